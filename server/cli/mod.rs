@@ -1,19 +1,35 @@
 //! The command line: parses arguments with clap and hands each subcommand to its module.
 //! Exit codes: 0 success, 1 bad input (file or flags); subcommands document their others.
 
+mod check;
+mod simulate;
+
+use std::path::Path;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+use crate::core::job::Job;
+use crate::core::jobfile;
+
 #[derive(Parser)]
-#[command(name = "tandem", version, about = "Operator guidance for human-robot collaborative assembly cells")]
+#[command(
+    name = "tandem",
+    version,
+    about = "Operator guidance for human-robot collaborative assembly cells"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
 }
 
 #[derive(Subcommand)]
-enum Command {}
+enum Command {
+    /// Check a job file: print every problem, or a summary of a valid job.
+    Check(check::CheckArgs),
+    /// Simulate a run of a job on nominal durations.
+    Simulate(simulate::SimulateArgs),
+}
 
 /// Parses the process arguments and runs the chosen subcommand.
 pub fn run() -> ExitCode {
@@ -26,5 +42,28 @@ pub fn run() -> ExitCode {
             return ExitCode::from(code);
         }
     };
-    match cli.command {}
+    match cli.command {
+        Command::Check(args) => check::run(&args),
+        Command::Simulate(args) => simulate::run(&args),
+    }
+}
+
+/// Reads and validates a job file, printing every problem to stderr when it is not valid.
+fn load_job(path: &Path) -> Result<Job, ExitCode> {
+    let text = std::fs::read_to_string(path).map_err(|err| {
+        eprintln!("{}: cannot read the job file: {err}", path.display());
+        ExitCode::from(1)
+    })?;
+    jobfile::read(&text).map_err(|problems| {
+        for problem in &problems {
+            eprintln!("{}:{problem}", path.display());
+        }
+        let s = if problems.len() == 1 { "" } else { "s" };
+        eprintln!(
+            "{}: {} problem{s}; the job is not valid",
+            path.display(),
+            problems.len()
+        );
+        ExitCode::from(1)
+    })
 }

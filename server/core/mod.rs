@@ -1,2 +1,20 @@
 //! The pure core: everything Tandem decides, with no I/O, no clock and no async in it.
 //! The shell (command line, later the server) stamps time, persists and sends.
+//!
+//! - [`job`], [`precedence`], [`jobfile`], [`validate`]: what a job is, how it is written,
+//!   and the rules a valid one obeys.
+//! - [`graph`], [`analysis`], [`ways`]: the AND/OR graph, its alternatives and equivalent
+//!   tasks, and which tasks a way of finishing still needs.
+//! - [`scheduler`], [`recovery`]: the online scheduler, event in, decisions out.
+//! - [`sim`]: a discrete-event run on nominal durations; [`generate`]: jobs of any size.
+
+pub mod analysis;
+pub mod graph;
+pub mod job;
+pub mod jobfile;
+pub mod precedence;
+pub mod recovery;
+pub mod scheduler;
+pub mod sim;
+pub mod validate;
+pub mod ways;

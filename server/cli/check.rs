@@ -1,0 +1,94 @@
+//! `tandem check FILE`: every problem of a job file, or a summary of a valid job (tasks
+//! per actor, final tasks, OR alternatives, equivalent-task groups).
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::Args;
+
+use crate::core::analysis::{self, OrPoint};
+use crate::core::graph::Graph;
+use crate::core::job::Job;
+
+#[derive(Args)]
+pub struct CheckArgs {
+    /// The job file (TOML).
+    file: PathBuf,
+}
+
+pub fn run(args: &CheckArgs) -> ExitCode {
+    match super::load_job(&args.file) {
+        Ok(job) => {
+            print!("{}", summary(&job));
+            ExitCode::SUCCESS
+        }
+        Err(code) => code,
+    }
+}
+
+/// The summary of a valid job, as `tandem check` prints it.
+pub fn summary(job: &Job) -> String {
+    let mut out = format!(
+        "\"{}\": valid, {} tasks, {} actors\n",
+        job.name,
+        job.tasks.len(),
+        job.actors.len()
+    );
+    out += "\nTasks per actor:\n";
+    for actor in &job.actors {
+        let tasks: Vec<&str> = job
+            .tasks
+            .iter()
+            .filter(|t| t.actor == actor.id)
+            .map(|t| t.id.as_str())
+            .collect();
+        out += &format!(
+            "  {} ({}): {} - {}\n",
+            actor.id,
+            actor.kind.as_str(),
+            tasks.len(),
+            tasks.join(" ")
+        );
+    }
+    let finals: Vec<&str> = job
+        .tasks
+        .iter()
+        .filter(|t| t.is_final)
+        .map(|t| t.id.as_str())
+        .collect();
+    out += &format!("\nFinal tasks: {}\n", finals.join(" "));
+
+    let ids: Vec<&str> = job.tasks.iter().map(|t| t.id.as_str()).collect();
+    let formulas: Vec<_> = job.tasks.iter().map(|t| &t.precedence).collect();
+    let is_final: Vec<bool> = job.tasks.iter().map(|t| t.is_final).collect();
+    let graph = Graph::build(&ids, &formulas, &is_final);
+    let points: Vec<OrPoint> = analysis::or_points(&graph)
+        .into_iter()
+        .filter(OrPoint::is_choice)
+        .collect();
+    let names = |ts: &[usize]| ts.iter().map(|&t| ids[t]).collect::<Vec<_>>().join(" ");
+
+    out += "\nOR alternatives:\n";
+    if points.is_empty() {
+        out += "  none\n";
+    }
+    for point in &points {
+        let whose = point.task.map_or("the job finishes".to_string(), |t| {
+            format!("{} waits", ids[t])
+        });
+        out += &format!("  {whose} for one of:\n");
+        for alt in point.alternatives.iter().filter(|a| !a.tasks.is_empty()) {
+            out += &format!("    - {}\n", names(&alt.tasks));
+        }
+    }
+    out += "\nEquivalent-task groups:\n";
+    let groups = analysis::equivalent_groups(&points);
+    if groups.is_empty() {
+        out += "  none\n";
+    }
+    for group in groups {
+        let alternatives: Vec<String> = group.iter().map(|g| names(g)).collect();
+        out += &format!("  {}\n", alternatives.join(" | "));
+    }
+    out
+}

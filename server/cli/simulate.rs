@@ -1,0 +1,250 @@
+//! `tandem simulate FILE`: a run of a job through the core scheduler on nominal durations,
+//! printed as JSON lines (one event a line, in time order) or as a table for a person.
+//! Exit codes: 0 finished, 3 blocked with nothing left to wait for, 1 bad file or flags.
+
+use std::collections::HashMap;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Args, ValueEnum};
+
+use crate::core::job::Job;
+use crate::core::recovery::ErrorKind;
+use crate::core::sim::{self, Ending, Outcome, Scenario, TraceEvent, What};
+
+#[derive(Args)]
+pub struct SimulateArgs {
+    /// The job file (TOML).
+    file: PathBuf,
+    /// The operator's expertise level.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
+    level: u32,
+    /// An actor absent from the start (repeatable).
+    #[arg(long, value_name = "ACTOR")]
+    without: Vec<String>,
+    /// Fail the next attempt of a task (repeat to fail later attempts too); without a
+    /// kind, escalation decides.
+    #[arg(long, value_name = "TASK[:restorable|non-restorable]", value_parser = parse_failure)]
+    fail: Vec<(String, Option<ErrorKind>)>,
+    /// An actor leaves at a time in seconds (repeatable).
+    #[arg(long, value_name = "ACTOR@SECONDS", value_parser = parse_at)]
+    leave: Vec<(String, f64)>,
+    /// An actor comes back at a time in seconds (repeatable).
+    #[arg(long = "return", value_name = "ACTOR@SECONDS", value_parser = parse_at)]
+    returns: Vec<(String, f64)>,
+    #[arg(long, value_enum, default_value_t = Format::Json)]
+    format: Format,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum Format {
+    Json,
+    Table,
+}
+
+fn parse_failure(text: &str) -> Result<(String, Option<ErrorKind>), String> {
+    let (task, kind) = match text.split_once(':') {
+        None => (text, None),
+        Some((task, "restorable")) => (task, Some(ErrorKind::Restorable)),
+        Some((task, "non-restorable")) => (task, Some(ErrorKind::NonRestorable)),
+        Some((_, other)) => {
+            return Err(format!(
+                "unknown failure kind '{other}': use restorable or non-restorable"
+            ));
+        }
+    };
+    if task.is_empty() {
+        return Err("name the task to fail, as TASK or TASK:restorable".to_string());
+    }
+    Ok((task.to_string(), kind))
+}
+
+fn parse_at(text: &str) -> Result<(String, f64), String> {
+    let (actor, at) = text
+        .split_once('@')
+        .ok_or("write it as ACTOR@SECONDS, for example panda@30")?;
+    let seconds: f64 = at
+        .parse()
+        .map_err(|_| format!("'{at}' is not a number of seconds"))?;
+    if actor.is_empty() || !seconds.is_finite() || seconds < 0.0 {
+        return Err(
+            "write it as ACTOR@SECONDS with SECONDS >= 0, for example panda@30".to_string(),
+        );
+    }
+    Ok((actor.to_string(), seconds))
+}
+
+pub fn run(args: &SimulateArgs) -> ExitCode {
+    let job = match super::load_job(&args.file) {
+        Ok(job) => job,
+        Err(code) => return code,
+    };
+    if let Err(message) = check_names(&job, args) {
+        eprintln!("error: {message}");
+        return ExitCode::from(1);
+    }
+    let scenario = Scenario {
+        level: args.level,
+        without: args.without.clone(),
+        failures: args.fail.clone(),
+        leaves: args.leave.clone(),
+        returns: args.returns.clone(),
+    };
+    let outcome = match sim::simulate(&job, &scenario) {
+        Ok(outcome) => outcome,
+        Err(err) => {
+            eprintln!("error: {err}");
+            return ExitCode::from(1);
+        }
+    };
+    match args.format {
+        Format::Json => print_json(&outcome.trace),
+        Format::Table => print!("{}", table(&job, &outcome)),
+    }
+    match outcome.ending {
+        Ending::Finished => ExitCode::SUCCESS,
+        Ending::Blocked(_) => ExitCode::from(3),
+    }
+}
+
+/// Flags that name an actor or a task must name one of the job's.
+fn check_names(job: &Job, args: &SimulateArgs) -> Result<(), String> {
+    let actors: Vec<&str> = job.actors.iter().map(|a| a.id.as_str()).collect();
+    let named = args.without.iter().map(|a| ("--without", a));
+    let named = named.chain(args.leave.iter().map(|(a, _)| ("--leave", a)));
+    let named = named.chain(args.returns.iter().map(|(a, _)| ("--return", a)));
+    for (flag, actor) in named {
+        if !actors.contains(&actor.as_str()) {
+            return Err(format!(
+                "{flag}: unknown actor '{actor}' (the job's actors: {})",
+                actors.join(", ")
+            ));
+        }
+    }
+    for (task, _) in &args.fail {
+        // Inserted recovery tasks are named after the task they recover (T4/restore-1/1).
+        let base = task.split('/').next().unwrap_or(task);
+        if job.task(base).is_none() {
+            return Err(format!("--fail: unknown task '{task}'"));
+        }
+    }
+    Ok(())
+}
+
+fn print_json(trace: &[TraceEvent]) {
+    use std::io::Write;
+    let stdout = std::io::stdout();
+    let mut out = stdout.lock();
+    for event in trace {
+        let mut event = event.clone();
+        event.t = (event.t * 1e6).round() / 1e6;
+        if let Ok(line) = serde_json::to_string(&event) {
+            let _ = writeln!(out, "{line}");
+        }
+    }
+}
+
+/// A timeline with one column per actor, then makespan, busy and idle time per actor.
+fn table(job: &Job, outcome: &Outcome) -> String {
+    let actors: Vec<&str> = job.actors.iter().map(|a| a.id.as_str()).collect();
+    let width = 34;
+    let mut out = format!("{:>8}  ", "time");
+    for actor in &actors {
+        out += &format!("{actor:<width$}");
+    }
+    out += "\n";
+    let mut busy: HashMap<&str, f64> = HashMap::new();
+    let mut started: HashMap<String, f64> = HashMap::new();
+    let mut counts: HashMap<&str, usize> = HashMap::new();
+    let mut end = 0.0f64;
+    for event in &outcome.trace {
+        let (actor, cell) = match &event.what {
+            What::Dispatch { task, actor } => {
+                started.insert(task.clone(), event.t);
+                let text = outcome
+                    .run
+                    .task(task)
+                    .map_or("", |t| t.task.description.as_str());
+                (Some(actor.as_str()), format!("> {task} {text}"))
+            }
+            What::Done { task, actor } | What::Failed { task, actor, .. } => {
+                let span = event.t - started.remove(task).unwrap_or(event.t);
+                *busy.entry(actor_name(&actors, actor)).or_default() += span;
+                end = end.max(event.t);
+                match &event.what {
+                    What::Failed { error, .. } => (
+                        Some(actor.as_str()),
+                        format!("x {task} failed ({})", error_text(*error)),
+                    ),
+                    _ => {
+                        *counts.entry(actor_name(&actors, actor)).or_default() += 1;
+                        (Some(actor.as_str()), format!("v {task} done"))
+                    }
+                }
+            }
+            What::Leave { actor } => (Some(actor.as_str()), "leaves".to_string()),
+            What::Return { actor } => (Some(actor.as_str()), "returns".to_string()),
+            What::Discard { tasks } => (None, format!("discarded {}", tasks.join(" "))),
+            What::Reinstate { tasks } => (None, format!("brought back {}", tasks.join(" "))),
+            What::Recovery {
+                task,
+                kind,
+                inserted,
+            } => (
+                None,
+                format!("{} path for {task}: {}", kind.as_str(), inserted.join(" ")),
+            ),
+            What::Blocked { reason } => (None, format!("BLOCKED: {reason}")),
+            What::Finished => (None, "FINISHED".to_string()),
+            What::Aborted { reason } => (None, format!("ABORTED: {reason}")),
+        };
+        out += &format!("{:>8.1}  ", event.t);
+        match actor {
+            Some(actor) => {
+                for a in &actors {
+                    let text = if *a == actor {
+                        truncate(&cell, width - 2)
+                    } else {
+                        String::new()
+                    };
+                    out += &format!("{text:<width$}");
+                }
+            }
+            None => out += &format!("-- {cell}"),
+        }
+        out = out.trim_end().to_string() + "\n";
+    }
+    out += "\nSummary\n";
+    match &outcome.ending {
+        Ending::Finished => out += &format!("  finished, makespan {end:.1} s\n"),
+        Ending::Blocked(reason) => out += &format!("  blocked at {end:.1} s: {reason}\n"),
+    }
+    for actor in &actors {
+        let b = busy.get(actor).copied().unwrap_or(0.0);
+        let n = counts.get(actor).copied().unwrap_or(0);
+        out += &format!(
+            "  {actor}: busy {b:.1} s, idle {:.1} s, {n} tasks done\n",
+            (end - b).max(0.0)
+        );
+    }
+    out
+}
+
+fn actor_name<'a>(actors: &[&'a str], actor: &str) -> &'a str {
+    actors.iter().copied().find(|a| *a == actor).unwrap_or("")
+}
+
+fn error_text(error: ErrorKind) -> &'static str {
+    match error {
+        ErrorKind::Restorable => "restorable",
+        ErrorKind::NonRestorable => "non-restorable",
+    }
+}
+
+fn truncate(text: &str, max: usize) -> String {
+    if text.chars().count() <= max {
+        text.to_string()
+    } else {
+        text.chars().take(max - 1).collect::<String>() + "~"
+    }
+}

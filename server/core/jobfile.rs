@@ -1,0 +1,485 @@
+//! Job files: the TOML format engineers write by hand. Owns reading a file into a [`Job`]
+//! with every problem found (unknown keys, wrong types, and the rules of `validate`), each
+//! with its line and column. Pure: it takes text, not paths.
+
+use std::collections::HashMap;
+use std::ops::Range;
+
+use toml::Spanned;
+use toml::de::{DeTable, DeValue};
+
+use super::job::{Actor, ActorKind, Job, OnFailure, RecoveryTemplate, RobotCommand, Task};
+use super::precedence::{Formula, is_id_char};
+use super::validate::{self, Problem};
+
+/// Reads a job file. On failure, all problems, in file order.
+pub fn read(text: &str) -> Result<Job, Vec<Problem>> {
+    let root = match DeTable::parse(text) {
+        Ok(root) => root,
+        Err(err) => {
+            let mut problem = Problem::new(None, None, err.message().trim().to_string());
+            problem.at = err.span().map(|s| line_column(text, s.start));
+            return Err(vec![problem]);
+        }
+    };
+    let mut reader = Reader {
+        text,
+        problems: Vec::new(),
+        spans: HashMap::new(),
+    };
+    let job = reader.job(root.get_ref(), root.span());
+    for mut problem in validate::check(&job) {
+        problem.at = reader.spans_locate(&problem);
+        reader.problems.push(problem);
+    }
+    let mut problems = reader.problems;
+    if problems.is_empty() {
+        Ok(job)
+    } else {
+        problems.sort_by_key(|p| p.at.unwrap_or((usize::MAX, 0)));
+        Err(problems)
+    }
+}
+
+/// 1-based line and column (in characters) of a byte offset.
+pub fn line_column(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, column)
+}
+
+struct Reader<'t> {
+    text: &'t str,
+    problems: Vec<Problem>,
+    /// (owner id, field) -> span of its value, to place the problems `validate` finds.
+    spans: HashMap<(String, &'static str), Range<usize>>,
+}
+
+/// The entries of one TOML table, read field by field; unknown keys are reported at once.
+struct Fields<'a, 'i> {
+    table: &'a DeTable<'i>,
+    span: Range<usize>,
+    owner: Option<String>,
+}
+
+type Value<'a, 'i> = &'a Spanned<DeValue<'i>>;
+
+impl<'t> Reader<'t> {
+    fn problem(
+        &mut self,
+        owner: &Option<String>,
+        field: Option<&'static str>,
+        span: Range<usize>,
+        message: String,
+    ) {
+        let mut problem = Problem::new(owner.as_deref(), field, message);
+        problem.at = Some(line_column(self.text, span.start));
+        self.problems.push(problem);
+    }
+
+    fn spans_locate(&self, problem: &Problem) -> Option<(usize, usize)> {
+        let owner = problem.task.clone().unwrap_or_default();
+        let field = problem.field.unwrap_or("id");
+        let span = self
+            .spans
+            .get(&(owner.clone(), field))
+            .or_else(|| self.spans.get(&(owner, "id")))?;
+        let mut offset = span.start;
+        if let Some(subject) = &problem.subject {
+            // Point at the id inside the formula or list, not at the start of the string.
+            let raw = &self.text[span.clone()];
+            if let Some(at) = find_token(raw, subject) {
+                offset += at;
+            }
+        }
+        Some(line_column(self.text, offset))
+    }
+
+    fn fields<'a, 'i>(
+        &mut self,
+        value: Value<'a, 'i>,
+        owner: Option<String>,
+        what: &str,
+        known: &[&str],
+    ) -> Option<Fields<'a, 'i>> {
+        let Some(table) = value.get_ref().as_table() else {
+            self.problem(
+                &owner,
+                None,
+                value.span(),
+                format!("{what} must be a table"),
+            );
+            return None;
+        };
+        Some(self.table_fields(table, value.span(), owner, what, known))
+    }
+
+    fn table_fields<'a, 'i>(
+        &mut self,
+        table: &'a DeTable<'i>,
+        span: Range<usize>,
+        owner: Option<String>,
+        what: &str,
+        known: &[&str],
+    ) -> Fields<'a, 'i> {
+        for (key, _) in table.iter() {
+            if !known.contains(&key.get_ref().as_ref()) {
+                self.problem(
+                    &owner,
+                    None,
+                    key.span(),
+                    format!(
+                        "unknown key '{}' in {what} (known keys: {})",
+                        key.get_ref(),
+                        known.join(", ")
+                    ),
+                );
+            }
+        }
+        Fields { table, span, owner }
+    }
+
+    fn job(&mut self, root: &DeTable<'_>, span: Range<usize>) -> Job {
+        let known = ["name", "description", "actors", "tasks", "recovery_tasks"];
+        let f = self.table_fields(root, span, None, "the job", &known);
+        let name = self.string(&f, "name", true).unwrap_or_default();
+        let description = self.string(&f, "description", false);
+        let actors = self
+            .array(&f, "actors")
+            .into_iter()
+            .filter_map(|v| self.actor(v))
+            .collect();
+        let tasks = self
+            .array(&f, "tasks")
+            .into_iter()
+            .filter_map(|v| self.task(v))
+            .collect();
+        let recovery_tasks = self
+            .array(&f, "recovery_tasks")
+            .into_iter()
+            .filter_map(|v| self.template(v))
+            .collect();
+        Job {
+            name,
+            description,
+            actors,
+            tasks,
+            recovery_tasks,
+        }
+    }
+
+    fn actor(&mut self, value: Value<'_, '_>) -> Option<Actor> {
+        let id = peek_id(value);
+        let f = self.fields(value, id.clone(), "an actor", &["id", "kind"])?;
+        let id = self.string(&f, "id", true)?;
+        let kind = match self.string(&f, "kind", true)?.as_str() {
+            "human" => ActorKind::Human,
+            "robot" => ActorKind::Robot,
+            other => {
+                let span = f.get("kind").map_or(f.span.clone(), |v| v.span());
+                self.problem(
+                    &f.owner,
+                    Some("kind"),
+                    span,
+                    format!("kind '{other}' is neither human nor robot"),
+                );
+                return None;
+            }
+        };
+        Some(Actor { id, kind })
+    }
+
+    fn task(&mut self, value: Value<'_, '_>) -> Option<Task> {
+        let known = [
+            "id",
+            "description",
+            "instruction",
+            "image",
+            "actor",
+            "precedence",
+            "level",
+            "duration",
+            "final",
+            "retries",
+            "robot",
+            "on_failure",
+        ];
+        let f = self.fields(value, peek_id(value), "a task", &known)?;
+        let id = self.string(&f, "id", true)?;
+        let mut task = Task::new(&id, "", "");
+        task.description = self.string(&f, "description", true).unwrap_or_default();
+        task.instruction = self.string(&f, "instruction", false);
+        task.image = self.string(&f, "image", false);
+        task.actor = self.string(&f, "actor", true).unwrap_or_default();
+        task.precedence = self.precedence(&f);
+        if let Some(level) = self.integer(&f, "level") {
+            task.level = u32::try_from(level).unwrap_or_else(|_| {
+                let span = f.get("level").map_or(f.span.clone(), |v| v.span());
+                self.problem(
+                    &f.owner,
+                    Some("level"),
+                    span,
+                    format!("level {level} is below 1"),
+                );
+                1
+            });
+        }
+        task.duration = self.seconds(&f, "duration").unwrap_or(task.duration);
+        task.is_final = self.boolean(&f, "final").unwrap_or(false);
+        if let Some(retries) = self.integer(&f, "retries") {
+            task.retries = u32::try_from(retries).unwrap_or_else(|_| {
+                let span = f.get("retries").map_or(f.span.clone(), |v| v.span());
+                self.problem(
+                    &f.owner,
+                    Some("retries"),
+                    span,
+                    format!("retries {retries} is below 0"),
+                );
+                0
+            });
+        }
+        task.robot = self.robot(&f);
+        task.on_failure = self.on_failure(&f);
+        Some(task)
+    }
+
+    fn template(&mut self, value: Value<'_, '_>) -> Option<RecoveryTemplate> {
+        let known = [
+            "id",
+            "description",
+            "instruction",
+            "actor",
+            "duration",
+            "robot",
+        ];
+        let f = self.fields(value, peek_id(value), "a recovery task", &known)?;
+        let id = self.string(&f, "id", true)?;
+        Some(RecoveryTemplate {
+            id,
+            description: self.string(&f, "description", true).unwrap_or_default(),
+            instruction: self.string(&f, "instruction", false),
+            actor: self.string(&f, "actor", true).unwrap_or_default(),
+            duration: self.seconds(&f, "duration").unwrap_or(1.0),
+            robot: self.robot(&f),
+        })
+    }
+
+    fn precedence(&mut self, f: &Fields<'_, '_>) -> Formula {
+        let Some(value) = f.get("precedence") else {
+            return Formula::True;
+        };
+        let Some(text) = self.string(f, "precedence", false) else {
+            return Formula::True;
+        };
+        Formula::parse(&text).unwrap_or_else(|err| {
+            // +1 skips the opening quote; exact for strings without escapes.
+            let at = value.span().start + 1 + err.offset;
+            self.problem(
+                &f.owner,
+                Some("precedence"),
+                at..at,
+                format!("{} in '{text}'", err.message),
+            );
+            Formula::True
+        })
+    }
+
+    fn robot(&mut self, f: &Fields<'_, '_>) -> Option<RobotCommand> {
+        let value = f.get("robot")?;
+        self.note_span(f, "robot", value);
+        let Some(table) = value.get_ref().as_table() else {
+            self.problem(
+                &f.owner,
+                Some("robot"),
+                value.span(),
+                "robot must be a table like { skill = \"pick_place\" }".into(),
+            );
+            return None;
+        };
+        let mut params = serde_json::Map::new();
+        let mut skill = None;
+        for (key, v) in table.iter() {
+            if key.get_ref() == "skill" {
+                skill = v.get_ref().as_str().map(str::to_string);
+            } else {
+                params.insert(key.get_ref().to_string(), to_json(v.get_ref()));
+            }
+        }
+        let Some(skill) = skill else {
+            self.problem(
+                &f.owner,
+                Some("robot"),
+                value.span(),
+                "robot needs a skill (a string)".into(),
+            );
+            return None;
+        };
+        Some(RobotCommand { skill, params })
+    }
+
+    fn on_failure(&mut self, f: &Fields<'_, '_>) -> OnFailure {
+        let Some(value) = f.get("on_failure") else {
+            return OnFailure::default();
+        };
+        self.note_span(f, "on_failure", value);
+        let Some(g) = self.fields(
+            value,
+            f.owner.clone(),
+            "on_failure",
+            &["restore", "correct"],
+        ) else {
+            return OnFailure::default();
+        };
+        OnFailure {
+            restore: self.strings(&g, "restore"),
+            correct: self.strings(&g, "correct"),
+        }
+    }
+
+    fn note_span(&mut self, f: &Fields<'_, '_>, field: &'static str, value: Value<'_, '_>) {
+        if let Some(owner) = &f.owner {
+            self.spans
+                .entry((owner.clone(), field))
+                .or_insert(value.span());
+        }
+    }
+
+    fn typed<T>(
+        &mut self,
+        f: &Fields<'_, '_>,
+        key: &'static str,
+        expected: &str,
+        get: impl Fn(&DeValue<'_>) -> Option<T>,
+    ) -> Option<T> {
+        let value = f.get(key)?;
+        if key == "id" {
+            // The last occurrence of a repeated id is the one reported as the repeat.
+            if let Some(id) = value.get_ref().as_str() {
+                self.spans.insert((id.to_string(), "id"), value.span());
+            }
+        } else {
+            self.note_span(f, key, value);
+        }
+        let got = get(value.get_ref());
+        if got.is_none() {
+            let found = value.get_ref().type_str();
+            self.problem(
+                &f.owner,
+                Some(key),
+                value.span(),
+                format!("{key} must be {expected}, found {found}"),
+            );
+        }
+        got
+    }
+
+    fn string(&mut self, f: &Fields<'_, '_>, key: &'static str, required: bool) -> Option<String> {
+        if required && f.get(key).is_none() {
+            self.problem(
+                &f.owner,
+                Some(key),
+                f.span.clone(),
+                format!("missing {key}"),
+            );
+            return None;
+        }
+        self.typed(f, key, "a string", |v| v.as_str().map(str::to_string))
+    }
+
+    fn integer(&mut self, f: &Fields<'_, '_>, key: &'static str) -> Option<i64> {
+        self.typed(f, key, "a whole number", |v| {
+            let int = v.as_integer()?;
+            i64::from_str_radix(&int.as_str().replace('_', ""), int.radix()).ok()
+        })
+    }
+
+    fn seconds(&mut self, f: &Fields<'_, '_>, key: &'static str) -> Option<f64> {
+        self.typed(f, key, "a number of seconds", |v| match v {
+            DeValue::Float(x) => x.as_str().replace('_', "").parse().ok(),
+            DeValue::Integer(i) => i64::from_str_radix(&i.as_str().replace('_', ""), i.radix())
+                .ok()
+                .map(|i| i as f64),
+            _ => None,
+        })
+    }
+
+    fn boolean(&mut self, f: &Fields<'_, '_>, key: &'static str) -> Option<bool> {
+        self.typed(f, key, "true or false", |v| v.as_bool())
+    }
+
+    fn strings(&mut self, f: &Fields<'_, '_>, key: &'static str) -> Option<Vec<String>> {
+        self.typed(f, key, "a list of template ids", |v| {
+            v.as_array()?
+                .iter()
+                .map(|s| s.get_ref().as_str().map(str::to_string))
+                .collect()
+        })
+    }
+
+    fn array<'a, 'i>(&mut self, f: &Fields<'a, 'i>, key: &'static str) -> Vec<Value<'a, 'i>> {
+        let Some(value) = f.get(key) else {
+            return Vec::new();
+        };
+        match value.get_ref().as_array() {
+            Some(items) => items.iter().collect(),
+            None => {
+                self.problem(
+                    &None,
+                    Some(key),
+                    value.span(),
+                    format!("{key} must be an array of tables, written [[{key}]]"),
+                );
+                Vec::new()
+            }
+        }
+    }
+}
+
+impl<'a, 'i> Fields<'a, 'i> {
+    fn get(&self, key: &str) -> Option<Value<'a, 'i>> {
+        self.table
+            .iter()
+            .find(|(k, _)| k.get_ref() == key)
+            .map(|(_, v)| v)
+    }
+}
+
+/// The id of a table, if it has a string one: owner of the problems found in it.
+fn peek_id(value: Value<'_, '_>) -> Option<String> {
+    let table = value.get_ref().as_table()?;
+    let (_, id) = table.iter().find(|(k, _)| k.get_ref() == "id")?;
+    id.get_ref().as_str().map(str::to_string)
+}
+
+/// Offset of `token` as a whole id inside `raw`.
+fn find_token(raw: &str, token: &str) -> Option<usize> {
+    raw.match_indices(token).map(|(at, _)| at).find(|&at| {
+        let before = raw[..at].chars().next_back();
+        let after = raw[at + token.len()..].chars().next();
+        !before.is_some_and(is_id_char) && !after.is_some_and(is_id_char)
+    })
+}
+
+fn to_json(value: &DeValue<'_>) -> serde_json::Value {
+    use serde_json::Value as J;
+    match value {
+        DeValue::String(s) => J::String(s.to_string()),
+        DeValue::Integer(i) => {
+            i64::from_str_radix(&i.as_str().replace('_', ""), i.radix()).map_or(J::Null, J::from)
+        }
+        DeValue::Float(x) => x
+            .as_str()
+            .replace('_', "")
+            .parse::<f64>()
+            .map_or(J::Null, J::from),
+        DeValue::Boolean(b) => J::Bool(*b),
+        DeValue::Datetime(d) => J::String(d.to_string()),
+        DeValue::Array(items) => J::Array(items.iter().map(|v| to_json(v.get_ref())).collect()),
+        DeValue::Table(t) => J::Object(
+            t.iter()
+                .map(|(k, v)| (k.get_ref().to_string(), to_json(v.get_ref())))
+                .collect(),
+        ),
+    }
+}

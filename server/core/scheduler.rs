@@ -1,0 +1,486 @@
+//! The online scheduler (scheduling.md sections 3 and 4): a run's state, and what it decides
+//! on each event. Deterministic: the same job, start and events give the same decisions, so
+//! a run can be rebuilt by replaying its log.
+
+use std::collections::HashMap;
+
+use thiserror::Error;
+
+use super::analysis;
+use super::graph::{Graph, TaskIx};
+use super::job::{Actor, ActorKind, Job, RecoveryTemplate, Task};
+use super::recovery::{self, ErrorKind, RecoveryKind};
+use super::ways::{self, Class};
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TaskState {
+    Pending,
+    Running,
+    Done,
+    Failed,
+    Discarded,
+}
+
+/// A task as the run knows it: the job's task (or an inserted recovery task) and its state.
+#[derive(Debug, Clone)]
+pub struct RunTask {
+    pub task: Task,
+    pub state: TaskState,
+    /// The actor running it, while it runs.
+    pub actor: Option<String>,
+    pub failures: u32,
+    /// For an inserted recovery task: the failed task and the kind of path.
+    pub recovery_of: Option<(String, RecoveryKind)>,
+}
+
+#[derive(Debug, Clone)]
+pub struct ActorState {
+    pub actor: Actor,
+    pub available: bool,
+    pub busy: Option<TaskIx>,
+}
+
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Status {
+    Running,
+    Blocked(String),
+    Finished,
+    Aborted(String),
+}
+
+/// Something that happened in the cell.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Event {
+    Done {
+        task: String,
+    },
+    Failed {
+        task: String,
+        error: Option<ErrorKind>,
+    },
+    ActorLeft {
+        actor: String,
+    },
+    ActorJoined {
+        actor: String,
+    },
+    LevelChanged {
+        level: u32,
+    },
+    Abort {
+        reason: String,
+    },
+}
+
+/// What the scheduler decided; the shell persists it and tells the actors.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Decision {
+    Dispatch {
+        task: String,
+        actor: String,
+    },
+    Discard {
+        tasks: Vec<String>,
+    },
+    /// Discarded tasks brought back because the chosen path can no longer finish.
+    Reinstate {
+        tasks: Vec<String>,
+    },
+    Recovery {
+        task: String,
+        kind: RecoveryKind,
+        inserted: Vec<String>,
+    },
+    Blocked {
+        reason: String,
+    },
+    Finished,
+    Aborted {
+        reason: String,
+    },
+}
+
+#[derive(Debug, Clone, PartialEq, Eq, Error)]
+pub enum RunError {
+    #[error("unknown task '{0}'")]
+    UnknownTask(String),
+    #[error("unknown actor '{0}'")]
+    UnknownActor(String),
+    #[error("task '{0}' is not running")]
+    NotRunning(String),
+    #[error("the run has ended")]
+    Ended,
+}
+
+#[derive(Debug, Clone)]
+pub struct Run {
+    tasks: Vec<RunTask>,
+    actors: Vec<ActorState>,
+    level: u32,
+    templates: Vec<RecoveryTemplate>,
+    operator: Option<String>,
+    status: Status,
+    graph: Graph,
+    equivalents: Vec<Vec<TaskIx>>,
+    index: HashMap<String, TaskIx>,
+}
+
+impl Run {
+    /// Starts a run of a valid job for an operator at `level`, with `absent` actors away.
+    pub fn start(
+        job: &Job,
+        level: u32,
+        absent: &[String],
+    ) -> Result<(Run, Vec<Decision>), RunError> {
+        if let Some(unknown) = absent.iter().find(|a| job.actor(a).is_none()) {
+            return Err(RunError::UnknownActor(unknown.clone()));
+        }
+        let tasks = job
+            .tasks
+            .iter()
+            .map(|task| RunTask {
+                task: task.clone(),
+                state: TaskState::Pending,
+                actor: None,
+                failures: 0,
+                recovery_of: None,
+            })
+            .collect();
+        let actors = job
+            .actors
+            .iter()
+            .map(|actor| ActorState {
+                actor: actor.clone(),
+                available: !absent.contains(&actor.id),
+                busy: None,
+            })
+            .collect();
+        let mut run = Run {
+            tasks,
+            actors,
+            level,
+            templates: job.recovery_tasks.clone(),
+            operator: job.first_human().map(|a| a.id.clone()),
+            status: Status::Running,
+            graph: Graph::build(&[], &[], &[]),
+            equivalents: Vec::new(),
+            index: HashMap::new(),
+        };
+        run.rebuild();
+        let mut out = Vec::new();
+        run.decide(&mut out);
+        Ok((run, out))
+    }
+
+    pub fn tasks(&self) -> &[RunTask] {
+        &self.tasks
+    }
+
+    pub fn actors(&self) -> &[ActorState] {
+        &self.actors
+    }
+
+    pub fn status(&self) -> &Status {
+        &self.status
+    }
+
+    pub fn level(&self) -> u32 {
+        self.level
+    }
+
+    pub fn graph(&self) -> &Graph {
+        &self.graph
+    }
+
+    pub fn task(&self, id: &str) -> Option<&RunTask> {
+        self.index.get(id).map(|&t| &self.tasks[t])
+    }
+
+    /// The equivalent tasks of a task (scheduling.md section 4).
+    pub fn equivalents_of(&self, id: &str) -> Vec<&str> {
+        self.index.get(id).map_or_else(Vec::new, |&t| {
+            self.equivalents[t]
+                .iter()
+                .map(|&e| self.tasks[e].task.id.as_str())
+                .collect()
+        })
+    }
+
+    /// Handles one event and returns the decisions it leads to.
+    pub fn handle(&mut self, event: Event) -> Result<Vec<Decision>, RunError> {
+        if matches!(self.status, Status::Finished | Status::Aborted(_)) {
+            return Err(RunError::Ended);
+        }
+        let mut out = Vec::new();
+        match event {
+            Event::Done { task } => {
+                let t = self.running(&task)?;
+                self.free(t);
+                self.tasks[t].state = TaskState::Done;
+                if self.tasks[t].task.is_final {
+                    self.status = Status::Finished;
+                    out.push(Decision::Finished);
+                    return Ok(out);
+                }
+            }
+            Event::Failed { task, error } => {
+                let t = self.running(&task)?;
+                self.free(t);
+                self.tasks[t].failures += 1;
+                let rt = &self.tasks[t];
+                let kind =
+                    if error == Some(ErrorKind::NonRestorable) || rt.failures > rt.task.retries {
+                        RecoveryKind::Correct
+                    } else {
+                        RecoveryKind::Restore
+                    };
+                let inserted = recovery::insert(
+                    &mut self.tasks,
+                    t,
+                    kind,
+                    &self.templates,
+                    self.operator.as_deref(),
+                    &self.actors,
+                );
+                self.rebuild();
+                out.push(Decision::Recovery {
+                    task,
+                    kind,
+                    inserted,
+                });
+            }
+            Event::ActorLeft { actor } => self.actor_mut(&actor)?.available = false,
+            Event::ActorJoined { actor } => self.actor_mut(&actor)?.available = true,
+            Event::LevelChanged { level } => self.level = level,
+            Event::Abort { reason } => {
+                self.status = Status::Aborted(reason.clone());
+                out.push(Decision::Aborted { reason });
+                return Ok(out);
+            }
+        }
+        self.decide(&mut out);
+        Ok(out)
+    }
+
+    fn running(&self, id: &str) -> Result<TaskIx, RunError> {
+        let &t = self
+            .index
+            .get(id)
+            .ok_or_else(|| RunError::UnknownTask(id.to_string()))?;
+        if self.tasks[t].state != TaskState::Running {
+            return Err(RunError::NotRunning(id.to_string()));
+        }
+        Ok(t)
+    }
+
+    fn actor_mut(&mut self, id: &str) -> Result<&mut ActorState, RunError> {
+        self.actors
+            .iter_mut()
+            .find(|a| a.actor.id == id)
+            .ok_or_else(|| RunError::UnknownActor(id.to_string()))
+    }
+
+    fn free(&mut self, t: TaskIx) {
+        if let Some(actor) = self.tasks[t].actor.take() {
+            if let Some(a) = self.actors.iter_mut().find(|a| a.actor.id == actor) {
+                a.busy = None;
+            }
+        }
+    }
+
+    fn rebuild(&mut self) {
+        let ids: Vec<&str> = self.tasks.iter().map(|t| t.task.id.as_str()).collect();
+        let formulas: Vec<_> = self.tasks.iter().map(|t| &t.task.precedence).collect();
+        let finals: Vec<bool> = self.tasks.iter().map(|t| t.task.is_final).collect();
+        self.graph = Graph::build(&ids, &formulas, &finals);
+        self.equivalents = analysis::equivalents(&analysis::or_points(&self.graph), ids.len());
+        self.index = ids
+            .iter()
+            .enumerate()
+            .map(|(i, id)| (id.to_string(), i))
+            .collect();
+    }
+
+    fn actor_state(&self, id: &str) -> Option<&ActorState> {
+        self.actors.iter().find(|a| a.actor.id == id)
+    }
+
+    /// May this task be done now, by who is here and at this level?
+    fn doable(&self, t: TaskIx) -> bool {
+        let task = &self.tasks[t].task;
+        self.actor_state(&task.actor).is_some_and(|a| {
+            a.available && (a.actor.kind == ActorKind::Robot || task.level <= self.level)
+        })
+    }
+
+    /// The classes the ways search sees. `feasible`: only what can be done now counts;
+    /// otherwise the job's structure alone. `with_discarded`: discarded tasks may come back.
+    fn classes(&self, feasible: bool, with_discarded: bool) -> Vec<Class> {
+        (0..self.tasks.len())
+            .map(|t| match self.tasks[t].state {
+                TaskState::Done => Class::Done,
+                TaskState::Running => Class::Running,
+                TaskState::Failed => Class::Closed,
+                TaskState::Discarded if !with_discarded => Class::Closed,
+                TaskState::Pending | TaskState::Discarded => {
+                    if !feasible || self.doable(t) {
+                        Class::Open
+                    } else {
+                        Class::Closed
+                    }
+                }
+            })
+            .collect()
+    }
+
+    fn ready(&self, t: TaskIx) -> bool {
+        self.tasks[t].task.precedence.eval(&|id| {
+            self.index
+                .get(id)
+                .is_some_and(|&p| self.tasks[p].state == TaskState::Done)
+        })
+    }
+
+    /// The level rule: a human task waits while an equivalent task that suits this operator
+    /// better (a higher level they have) is still a way to go.
+    fn level_allows(&self, t: TaskIx, needed: &[bool]) -> bool {
+        let task = &self.tasks[t].task;
+        let human = |e: TaskIx| {
+            self.actor_state(&self.tasks[e].task.actor)
+                .is_some_and(|a| a.actor.kind == ActorKind::Human)
+        };
+        if !human(t) {
+            return true;
+        }
+        task.level <= self.level
+            && !self.equivalents[t].iter().any(|&e| {
+                let other = &self.tasks[e].task;
+                human(e) && needed[e] && other.level > task.level && other.level <= self.level
+            })
+    }
+
+    /// The scheduling loop: dispatch in definition order until nothing more can start.
+    fn decide(&mut self, out: &mut Vec<Decision>) {
+        loop {
+            let Some(needed) = ways::needed(&self.graph, &self.classes(true, false)) else {
+                if self.tasks.iter().any(|t| t.state == TaskState::Running) {
+                    return; // wait: running work may still open a way
+                }
+                if let Some(back) = self.reinstate() {
+                    out.push(Decision::Reinstate { tasks: back });
+                    continue;
+                }
+                self.block(out);
+                return;
+            };
+            let next = (0..self.tasks.len()).find(|&t| {
+                self.tasks[t].state == TaskState::Pending
+                    && needed[t]
+                    && self
+                        .actor_state(&self.tasks[t].task.actor)
+                        .is_some_and(|a| a.available && a.busy.is_none())
+                    && self.ready(t)
+                    && self.level_allows(t, &needed)
+            });
+            let Some(t) = next else {
+                if !self.tasks.iter().any(|t| t.state == TaskState::Running) {
+                    self.block(out);
+                }
+                return;
+            };
+            self.dispatch(t, out);
+        }
+    }
+
+    fn dispatch(&mut self, t: TaskIx, out: &mut Vec<Decision>) {
+        let actor = self.tasks[t].task.actor.clone();
+        if let Some(a) = self.actors.iter_mut().find(|a| a.actor.id == actor) {
+            a.busy = Some(t);
+        }
+        self.tasks[t].state = TaskState::Running;
+        self.tasks[t].actor = Some(actor.clone());
+        self.status = Status::Running;
+        out.push(Decision::Dispatch {
+            task: self.tasks[t].task.id.clone(),
+            actor,
+        });
+        // What no way of finishing that uses the running tasks needs any more is discarded,
+        // whoever is present: absence alone never discards work.
+        let kept = ways::needed(&self.graph, &self.classes(false, false)).unwrap_or_default();
+        let discarded = self.shift(TaskState::Pending, TaskState::Discarded, |p| {
+            !kept.get(p).copied().unwrap_or(false)
+        });
+        if !discarded.is_empty() {
+            out.push(Decision::Discard { tasks: discarded });
+        }
+    }
+
+    /// Brings back the discarded tasks that a way of finishing with who is here needs.
+    fn reinstate(&mut self) -> Option<Vec<String>> {
+        let needed = ways::needed(&self.graph, &self.classes(true, true))?;
+        let back = self.shift(TaskState::Discarded, TaskState::Pending, |t| needed[t]);
+        (!back.is_empty()).then_some(back)
+    }
+
+    /// Moves the tasks in state `from` that `pick` picks to state `to`; returns their ids.
+    fn shift(
+        &mut self,
+        from: TaskState,
+        to: TaskState,
+        pick: impl Fn(TaskIx) -> bool,
+    ) -> Vec<String> {
+        let mut ids = Vec::new();
+        for (t, rt) in self.tasks.iter_mut().enumerate() {
+            if rt.state == from && pick(t) {
+                rt.state = to;
+                ids.push(rt.task.id.clone());
+            }
+        }
+        ids
+    }
+
+    fn block(&mut self, out: &mut Vec<Decision>) {
+        let reason = self.blocked_reason();
+        if self.status != Status::Blocked(reason.clone()) {
+            self.status = Status::Blocked(reason.clone());
+            out.push(Decision::Blocked { reason });
+        }
+    }
+
+    /// Why no way is left: the first task a way would need that cannot be done now.
+    fn blocked_reason(&self) -> String {
+        let structural = ways::needed(&self.graph, &self.classes(false, true)).unwrap_or_default();
+        for (t, rt) in self.tasks.iter().enumerate() {
+            if !structural.get(t).copied().unwrap_or(false) {
+                continue;
+            }
+            let task = &rt.task;
+            match self.actor_state(&task.actor) {
+                Some(a) if !a.available => {
+                    return format!("{} needs {}, which is absent", task.id, a.actor.id);
+                }
+                Some(a) if a.actor.kind == ActorKind::Human && task.level > self.level => {
+                    return format!(
+                        "{} needs level {}; the operator has level {}",
+                        task.id, task.level, self.level
+                    );
+                }
+                _ => {}
+            }
+        }
+        let failed: Vec<&str> = self
+            .tasks
+            .iter()
+            .filter(|t| t.state == TaskState::Failed)
+            .map(|t| t.task.id.as_str())
+            .collect();
+        if failed.is_empty() {
+            "no way to finish the job is left".to_string()
+        } else {
+            format!(
+                "no way to finish the job is left after {} failed",
+                failed.join(", ")
+            )
+        }
+    }
+}

@@ -1,0 +1,308 @@
+//! The run simulator: a discrete-event simulation of a run on nominal durations, through the
+//! same scheduler the server uses. A task's result arrives at its dispatch time plus its
+//! duration; injected failures, leaves and returns come from the scenario. Pure: it returns
+//! the trace, the caller prints it.
+
+use std::collections::{BTreeMap, HashMap, VecDeque};
+
+use serde::Serialize;
+
+use super::job::Job;
+use super::recovery::{ErrorKind, RecoveryKind};
+use super::scheduler::{Decision, Event, Run, RunError, Status};
+
+/// What to simulate.
+#[derive(Debug, Clone, Default)]
+pub struct Scenario {
+    pub level: u32,
+    pub without: Vec<String>,
+    /// Each entry fails the next attempt of that task; `None` lets escalation decide.
+    pub failures: Vec<(String, Option<ErrorKind>)>,
+    pub leaves: Vec<(String, f64)>,
+    pub returns: Vec<(String, f64)>,
+}
+
+/// One line of the trace.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TraceEvent {
+    pub t: f64,
+    #[serde(flatten)]
+    pub what: What,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "event", rename_all = "lowercase")]
+pub enum What {
+    Dispatch {
+        task: String,
+        actor: String,
+    },
+    Done {
+        task: String,
+        actor: String,
+    },
+    Failed {
+        task: String,
+        actor: String,
+        error: ErrorKind,
+    },
+    Recovery {
+        task: String,
+        kind: RecoveryKind,
+        inserted: Vec<String>,
+    },
+    Discard {
+        tasks: Vec<String>,
+    },
+    Reinstate {
+        tasks: Vec<String>,
+    },
+    Leave {
+        actor: String,
+    },
+    Return {
+        actor: String,
+    },
+    Blocked {
+        reason: String,
+    },
+    Finished,
+    Aborted {
+        reason: String,
+    },
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum Ending {
+    Finished,
+    Blocked(String),
+}
+
+#[derive(Debug, Clone)]
+pub struct Outcome {
+    pub trace: Vec<TraceEvent>,
+    pub ending: Ending,
+    /// The run at its end, for its tasks and actors.
+    pub run: Run,
+}
+
+/// Events waiting on the clock. Ties: results first, then leaves, then returns.
+#[derive(Debug, Clone)]
+enum Pending {
+    Result {
+        attempt: u64,
+        task: String,
+        actor: String,
+        fails: Option<Option<ErrorKind>>,
+    },
+    Leave(String),
+    Return(String),
+}
+
+/// A safety net against a job that fails forever; real runs stay far below.
+const MAX_EVENTS: usize = 100_000;
+
+pub fn simulate(job: &Job, scenario: &Scenario) -> Result<Outcome, RunError> {
+    let (run, first) = Run::start(job, scenario.level, &scenario.without)?;
+    let mut sim = Sim {
+        run,
+        now: 0.0,
+        trace: Vec::new(),
+        queue: BTreeMap::new(),
+        seq: 0,
+        attempts: HashMap::new(),
+        failures: HashMap::new(),
+    };
+    for (task, kind) in &scenario.failures {
+        sim.failures
+            .entry(task.clone())
+            .or_default()
+            .push_back(*kind);
+    }
+    for (actor, at) in &scenario.leaves {
+        sim.schedule(*at, Pending::Leave(actor.clone()));
+    }
+    for (actor, at) in &scenario.returns {
+        sim.schedule(*at, Pending::Return(actor.clone()));
+    }
+    sim.apply(first);
+    let mut handled = 0;
+    while let Some(((at, _, _), pending)) = sim.queue.pop_first() {
+        handled += 1;
+        if handled > MAX_EVENTS || matches!(sim.run.status(), Status::Finished) {
+            break;
+        }
+        sim.now = at.0;
+        sim.step(pending)?;
+    }
+    let ending = match sim.run.status() {
+        Status::Finished => Ending::Finished,
+        Status::Blocked(reason) => Ending::Blocked(reason.clone()),
+        _ => Ending::Blocked("the run stopped with nothing left to wait for".to_string()),
+    };
+    Ok(Outcome {
+        trace: sim.trace,
+        ending,
+        run: sim.run,
+    })
+}
+
+/// A time that orders totally (simulated times are finite).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Time(f64);
+impl Eq for Time {}
+impl PartialOrd for Time {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for Time {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        self.0.total_cmp(&other.0)
+    }
+}
+
+struct Sim {
+    run: Run,
+    now: f64,
+    trace: Vec<TraceEvent>,
+    queue: BTreeMap<(Time, u8, u64), Pending>,
+    seq: u64,
+    /// The current attempt of each running task: results of older attempts are stale.
+    attempts: HashMap<String, u64>,
+    failures: HashMap<String, VecDeque<Option<ErrorKind>>>,
+}
+
+impl Sim {
+    fn schedule(&mut self, at: f64, pending: Pending) {
+        let class = match pending {
+            Pending::Result { .. } => 0,
+            Pending::Leave(_) => 1,
+            Pending::Return(_) => 2,
+        };
+        self.seq += 1;
+        self.queue.insert((Time(at), class, self.seq), pending);
+    }
+
+    fn log(&mut self, what: What) {
+        self.trace.push(TraceEvent { t: self.now, what });
+    }
+
+    fn step(&mut self, pending: Pending) -> Result<(), RunError> {
+        match pending {
+            Pending::Result {
+                attempt,
+                task,
+                actor,
+                fails,
+            } => {
+                if self.attempts.get(&task) != Some(&attempt) {
+                    return Ok(()); // interrupted when its actor left
+                }
+                self.attempts.remove(&task);
+                self.result(task, actor, fails)
+            }
+            Pending::Leave(actor) => {
+                self.log(What::Leave {
+                    actor: actor.clone(),
+                });
+                let decisions = self.run.handle(Event::ActorLeft {
+                    actor: actor.clone(),
+                })?;
+                self.apply(decisions);
+                // A task its actor walks away from is a restorable failure.
+                let interrupted = self
+                    .run
+                    .actors()
+                    .iter()
+                    .find(|a| a.actor.id == actor)
+                    .and_then(|a| a.busy);
+                if let Some(t) = interrupted {
+                    let task = self.run.tasks()[t].task.id.clone();
+                    self.attempts.remove(&task);
+                    self.result(task, actor, Some(Some(ErrorKind::Restorable)))?;
+                }
+                Ok(())
+            }
+            Pending::Return(actor) => {
+                self.log(What::Return {
+                    actor: actor.clone(),
+                });
+                let decisions = self.run.handle(Event::ActorJoined { actor })?;
+                self.apply(decisions);
+                Ok(())
+            }
+        }
+    }
+
+    fn result(
+        &mut self,
+        task: String,
+        actor: String,
+        fails: Option<Option<ErrorKind>>,
+    ) -> Result<(), RunError> {
+        let decisions = match fails {
+            None => {
+                self.log(What::Done {
+                    task: task.clone(),
+                    actor,
+                });
+                self.run.handle(Event::Done { task })?
+            }
+            Some(error) => {
+                let decisions = self.run.handle(Event::Failed {
+                    task: task.clone(),
+                    error,
+                })?;
+                let error = decisions
+                    .iter()
+                    .find_map(|d| match d {
+                        Decision::Recovery { kind, .. } => Some(kind.error()),
+                        _ => None,
+                    })
+                    .unwrap_or(ErrorKind::Restorable);
+                self.log(What::Failed { task, actor, error });
+                decisions
+            }
+        };
+        self.apply(decisions);
+        Ok(())
+    }
+
+    fn apply(&mut self, decisions: Vec<Decision>) {
+        for decision in decisions {
+            let what = match decision {
+                Decision::Dispatch { task, actor } => {
+                    let duration = self.run.task(&task).map_or(0.0, |t| t.task.duration);
+                    let fails = self.failures.get_mut(&task).and_then(VecDeque::pop_front);
+                    self.seq += 1;
+                    let attempt = self.seq;
+                    self.attempts.insert(task.clone(), attempt);
+                    let result = Pending::Result {
+                        attempt,
+                        task: task.clone(),
+                        actor: actor.clone(),
+                        fails,
+                    };
+                    self.schedule(self.now + duration, result);
+                    What::Dispatch { task, actor }
+                }
+                Decision::Discard { tasks } => What::Discard { tasks },
+                Decision::Reinstate { tasks } => What::Reinstate { tasks },
+                Decision::Recovery {
+                    task,
+                    kind,
+                    inserted,
+                } => What::Recovery {
+                    task,
+                    kind,
+                    inserted,
+                },
+                Decision::Blocked { reason } => What::Blocked { reason },
+                Decision::Finished => What::Finished,
+                Decision::Aborted { reason } => What::Aborted { reason },
+            };
+            self.log(what);
+        }
+    }
+}
