@@ -268,18 +268,24 @@ fn check_graph(job: &Job, problems: &mut Vec<Problem>) {
         }
     }
     for (i, task) in job.tasks.iter().enumerate() {
-        if task.is_final && !doable[i] {
-            let blocker = task
-                .precedence
-                .task_ids()
-                .into_iter()
-                .find(|id| !index.get(id).is_some_and(|&p| doable[p]))
-                .unwrap_or(task.id.as_str());
-            problems.push(Problem::new(
-                Some(&task.id),
-                Some("precedence"),
-                format!("final task can never become ready: it waits for {blocker}, which can never be done"),
-            ));
+        if !task.is_final || doable[i] {
+            continue;
         }
+        // An unknown id is reported on its own; only a known blocker says more.
+        let ids = task.precedence.task_ids();
+        if ids.iter().any(|id| !index.contains_key(id)) {
+            continue;
+        }
+        let blocker = ids
+            .into_iter()
+            .find(|id| index.get(id).is_some_and(|&p| !doable[p]))
+            .unwrap_or(task.id.as_str());
+        problems.push(Problem::new(
+            Some(&task.id),
+            Some("precedence"),
+            format!(
+                "final task can never become ready: it waits for {blocker}, which can never be done"
+            ),
+        ));
     }
 }

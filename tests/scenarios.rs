@@ -1,0 +1,475 @@
+//! The acceptance scenarios of scheduling.md section 6, and actors leaving mid-run, driven
+//! through the core (the simulator over the scheduler) and through the `tandem simulate`
+//! command line.
+
+use std::process::Command;
+
+use tandem::core::job::Job;
+use tandem::core::jobfile;
+use tandem::core::recovery::{ErrorKind, RecoveryKind};
+use tandem::core::sim::{self, Ending, Outcome, Scenario, What};
+
+fn example(name: &str) -> Job {
+    let path = format!("{}/examples/{name}", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(&path).expect("example job file");
+    jobfile::read(&text).expect("example jobs are valid")
+}
+
+fn run(name: &str, scenario: Scenario) -> Outcome {
+    sim::simulate(&example(name), &scenario).expect("the scenario names known actors")
+}
+
+fn level(level: u32) -> Scenario {
+    Scenario {
+        level,
+        ..Scenario::default()
+    }
+}
+
+/// (task, actor, start) of every dispatch, in order.
+fn dispatches(outcome: &Outcome) -> Vec<(String, String, f64)> {
+    outcome
+        .trace
+        .iter()
+        .filter_map(|e| match &e.what {
+            What::Dispatch { task, actor } => Some((task.clone(), actor.clone(), e.t)),
+            _ => None,
+        })
+        .collect()
+}
+
+fn dispatched(outcome: &Outcome) -> Vec<String> {
+    dispatches(outcome)
+        .into_iter()
+        .map(|(task, _, _)| task)
+        .collect()
+}
+
+fn position(list: &[String], task: &str) -> usize {
+    list.iter()
+        .position(|t| t == task)
+        .unwrap_or_else(|| panic!("{task} was never dispatched: {list:?}"))
+}
+
+#[test]
+fn a_novice_gets_the_wires_one_by_one_and_never_the_merged_task() {
+    let outcome = run("connector-box.toml", level(1));
+    let tasks = dispatched(&outcome);
+    assert_eq!(outcome.ending, Ending::Finished);
+    assert!(!tasks.contains(&"T14".to_string()));
+    let wires: Vec<usize> = ["T10", "T11", "T12", "T13"]
+        .iter()
+        .map(|t| position(&tasks, t))
+        .collect();
+    assert!(
+        wires.windows(2).all(|w| w[0] < w[1]),
+        "one by one, in order: {tasks:?}"
+    );
+}
+
+#[test]
+fn an_expert_gets_the_merged_wiring_task_and_never_sees_the_single_wires() {
+    let outcome = run("connector-box.toml", level(2));
+    let tasks = dispatched(&outcome);
+    assert_eq!(outcome.ending, Ending::Finished);
+    assert!(tasks.contains(&"T14".to_string()));
+    for single in ["T10", "T11", "T12", "T13"] {
+        assert!(
+            !tasks.contains(&single.to_string()),
+            "{single} shown to an expert: {tasks:?}"
+        );
+    }
+}
+
+#[test]
+fn with_the_robot_absent_the_operator_places_the_connectors_and_the_job_finishes() {
+    let outcome = run(
+        "connector-box.toml",
+        Scenario {
+            without: vec!["panda".into()],
+            ..level(1)
+        },
+    );
+    let d = dispatches(&outcome);
+    assert_eq!(outcome.ending, Ending::Finished);
+    for task in ["T7", "T8", "T9"] {
+        assert!(
+            d.iter().any(|(t, a, _)| t == task && a == "operator"),
+            "{task}: {d:?}"
+        );
+    }
+    assert!(d.iter().all(|(_, actor, _)| actor != "panda"), "{d:?}");
+}
+
+#[test]
+fn with_the_robot_present_it_places_the_connectors_while_the_operator_waits() {
+    let outcome = run("connector-box.toml", level(1));
+    let tasks = dispatched(&outcome);
+    for task in ["T3", "T4", "T5", "T6"] {
+        position(&tasks, task);
+    }
+    assert!(
+        !tasks
+            .iter()
+            .any(|t| ["T7", "T8", "T9"].contains(&t.as_str()))
+    );
+    let discard_at_t3 = outcome
+        .trace
+        .iter()
+        .any(|e| matches!(&e.what, What::Discard { tasks } if tasks == &["T7", "T8", "T9"]));
+    assert!(
+        discard_at_t3,
+        "dispatching T3 discards the operator's connectors"
+    );
+}
+
+#[test]
+fn a_robot_failure_is_restored_then_retried_then_corrected_and_the_robot_goes_on() {
+    let failures = vec![("T4".to_string(), None), ("T4".to_string(), None)];
+    let outcome = run(
+        "connector-box.toml",
+        Scenario {
+            failures,
+            ..level(1)
+        },
+    );
+    assert_eq!(outcome.ending, Ending::Finished);
+    let recoveries: Vec<(RecoveryKind, Vec<String>)> = outcome
+        .trace
+        .iter()
+        .filter_map(|e| match &e.what {
+            What::Recovery {
+                task,
+                kind,
+                inserted,
+            } if task == "T4" => Some((*kind, inserted.clone())),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(recoveries.len(), 2, "{recoveries:?}");
+    assert_eq!(
+        recoveries[0],
+        (
+            RecoveryKind::Restore,
+            vec!["T4/restore-1/1".into(), "T4/restore-1/2".into()]
+        )
+    );
+    assert_eq!(recoveries[1].0, RecoveryKind::Correct);
+    assert_eq!(recoveries[1].1.len(), 3);
+
+    let failed: Vec<ErrorKind> = outcome
+        .trace
+        .iter()
+        .filter_map(|e| match &e.what {
+            What::Failed { error, .. } => Some(*error),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(failed, [ErrorKind::Restorable, ErrorKind::NonRestorable]);
+
+    let d = dispatches(&outcome);
+    let actor_of = |task: &str| {
+        d.iter()
+            .find(|(t, _, _)| t == task)
+            .map(|(_, a, _)| a.clone())
+    };
+    assert_eq!(
+        actor_of("T4/restore-1/1").as_deref(),
+        Some("operator"),
+        "operator confirms safety"
+    );
+    assert_eq!(
+        actor_of("T4/restore-1/2").as_deref(),
+        Some("panda"),
+        "robot moves home"
+    );
+    let by_hand = outcome.run.task("T4/correct-1/3").expect("inserted");
+    assert_eq!(by_hand.task.description, "Place connector 1 by hand");
+    assert_eq!(actor_of("T4/correct-1/3").as_deref(), Some("operator"));
+    let tasks = dispatched(&outcome);
+    let retry = tasks.iter().rposition(|t| t == "T4").expect("T4 retried");
+    assert!(
+        position(&tasks, "T4/restore-1/2") < retry,
+        "the restoring path runs before the retry"
+    );
+    assert!(position(&tasks, "T4/correct-1/3") < position(&tasks, "T5"));
+    assert_eq!(
+        actor_of("T5").as_deref(),
+        Some("panda"),
+        "the robot continues with T5"
+    );
+}
+
+#[test]
+fn two_products_keep_the_operator_and_the_robot_working_in_parallel() {
+    let outcome = run("connector-box-x2.toml", level(2));
+    assert_eq!(outcome.ending, Ending::Finished);
+    let d = dispatches(&outcome);
+    let start = |task: &str| {
+        d.iter()
+            .find(|(t, _, _)| t == task)
+            .map(|(_, _, s)| *s)
+            .expect("dispatched")
+    };
+    let job = example("connector-box-x2.toml");
+    let end = |task: &str| start(task) + job.task(task).map_or(0.0, |t| t.duration);
+    // Casing B while the robot works on A; wiring A while the robot works on B; B last.
+    assert!(start("B2") >= start("A3") && start("B2") < end("A6"));
+    assert!(start("A14") >= end("A6") && start("A14") < end("B6") && start("B4") < end("A14"));
+    assert!(start("B14") >= end("B6") && start("B14") > start("A14"));
+    // In parallel, the run is much shorter than the same tasks one after the other.
+    let makespan = outcome.trace.last().map_or(0.0, |e| e.t);
+    let sequential: f64 = d
+        .iter()
+        .map(|(t, _, _)| job.task(t).map_or(0.0, |t| t.duration))
+        .sum();
+    assert!(
+        makespan < 0.8 * sequential,
+        "makespan {makespan} vs {sequential} one after another"
+    );
+}
+
+#[test]
+fn a_robot_leaving_mid_task_brings_back_the_operators_alternative_and_the_run_finishes() {
+    let leaves = vec![("panda".to_string(), 16.0)];
+    let outcome = run("connector-box.toml", Scenario { leaves, ..level(1) });
+    assert_eq!(outcome.ending, Ending::Finished);
+    let reinstated = outcome
+        .trace
+        .iter()
+        .find_map(|e| match &e.what {
+            What::Reinstate { tasks } => Some((e.t, tasks.clone())),
+            _ => None,
+        })
+        .expect("the discarded alternative comes back");
+    assert_eq!(
+        reinstated,
+        (16.0, vec!["T7".into(), "T8".into(), "T9".into()])
+    );
+    let d = dispatches(&outcome);
+    assert!(
+        d.iter()
+            .any(|(t, a, s)| t == "T7" && a == "operator" && *s == 16.0),
+        "{d:?}"
+    );
+    assert!(
+        !d.iter()
+            .any(|(t, _, s)| t == "T5" || (t == "T4" && *s > 16.0))
+    );
+}
+
+#[test]
+fn a_robot_leaving_with_no_alternative_blocks_the_run_until_it_returns() {
+    let leaves = vec![("panda".to_string(), 3.0)];
+    let blocked = run(
+        "gearbox-cover.toml",
+        Scenario {
+            leaves: leaves.clone(),
+            ..level(1)
+        },
+    );
+    match &blocked.ending {
+        Ending::Blocked(reason) => assert!(
+            reason.contains("panda") && reason.contains("absent"),
+            "{reason}"
+        ),
+        other => panic!("expected blocked, got {other:?}"),
+    }
+    let returns = vec![("panda".to_string(), 100.0)];
+    let resumed = run(
+        "gearbox-cover.toml",
+        Scenario {
+            leaves,
+            returns,
+            ..level(1)
+        },
+    );
+    assert_eq!(resumed.ending, Ending::Finished);
+    let first_after = dispatches(&resumed)
+        .into_iter()
+        .find(|(_, _, s)| *s >= 100.0)
+        .expect("resumes");
+    assert_eq!((first_after.0.as_str(), first_after.2), ("K3", 100.0));
+}
+
+#[test]
+fn the_same_inputs_give_the_same_trace() {
+    let scenario = Scenario {
+        failures: vec![("T5".into(), None)],
+        leaves: vec![("panda".into(), 30.0)],
+        ..level(2)
+    };
+    let a = run("connector-box.toml", scenario.clone());
+    let b = run("connector-box.toml", scenario);
+    assert_eq!(a.trace, b.trace);
+}
+
+// ---- through the command line ----
+
+fn tandem(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_tandem"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("run tandem");
+    let text = |b: Vec<u8>| String::from_utf8(b).expect("utf-8");
+    (
+        out.status.code().unwrap_or(-1),
+        text(out.stdout),
+        text(out.stderr),
+    )
+}
+
+fn json_lines(stdout: &str) -> Vec<serde_json::Value> {
+    stdout
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap_or_else(|e| panic!("{l}: {e}")))
+        .collect()
+}
+
+fn events<'a>(lines: &'a [serde_json::Value], event: &str) -> Vec<&'a serde_json::Value> {
+    lines.iter().filter(|l| l["event"] == event).collect()
+}
+
+#[test]
+fn the_command_line_prints_one_json_event_a_line_in_time_order() {
+    let (code, stdout, _) = tandem(&["simulate", "examples/connector-box.toml"]);
+    assert_eq!(code, 0);
+    let lines = json_lines(&stdout);
+    let times: Vec<f64> = lines.iter().map(|l| l["t"].as_f64().expect("t")).collect();
+    assert!(times.windows(2).all(|w| w[0] <= w[1]));
+    assert_eq!(
+        stdout.lines().next(),
+        Some(r#"{"t":0.0,"event":"dispatch","task":"T1","actor":"operator"}"#)
+    );
+    assert_eq!(
+        stdout.lines().last(),
+        Some(r#"{"t":55.0,"event":"finished"}"#)
+    );
+    let done = events(&lines, "done");
+    assert!(
+        done.iter()
+            .all(|d| d["task"].is_string() && d["actor"].is_string())
+    );
+}
+
+#[test]
+fn the_command_line_runs_the_four_reference_scenarios() {
+    let (_, expert, _) = tandem(&["simulate", "examples/connector-box.toml", "--level", "2"]);
+    let tasks: Vec<String> = events(&json_lines(&expert), "dispatch")
+        .iter()
+        .map(|d| d["task"].to_string())
+        .collect();
+    assert!(tasks.contains(&"\"T14\"".into()) && !tasks.contains(&"\"T10\"".into()));
+
+    let (code, alone, _) = tandem(&[
+        "simulate",
+        "examples/connector-box.toml",
+        "--without",
+        "panda",
+    ]);
+    assert_eq!(code, 0);
+    assert!(
+        events(&json_lines(&alone), "dispatch")
+            .iter()
+            .all(|d| d["actor"] == "operator")
+    );
+
+    let (code, failing, _) = tandem(&[
+        "simulate",
+        "examples/connector-box.toml",
+        "--fail",
+        "T4",
+        "--fail",
+        "T4",
+    ]);
+    assert_eq!(code, 0);
+    let lines = json_lines(&failing);
+    let failed: Vec<&str> = events(&lines, "failed")
+        .iter()
+        .map(|f| f["error"].as_str().unwrap_or(""))
+        .collect();
+    assert_eq!(failed, ["restorable", "non-restorable"]);
+    let kinds: Vec<&str> = events(&lines, "recovery")
+        .iter()
+        .map(|r| r["kind"].as_str().unwrap_or(""))
+        .collect();
+    assert_eq!(kinds, ["restore", "correct"]);
+    assert_eq!(
+        events(&lines, "recovery")[0]["inserted"],
+        serde_json::json!(["T4/restore-1/1", "T4/restore-1/2"])
+    );
+
+    let (code, parallel, _) =
+        tandem(&["simulate", "examples/connector-box-x2.toml", "--level", "2"]);
+    assert_eq!(code, 0);
+    let lines = json_lines(&parallel);
+    let b2 = events(&lines, "dispatch")
+        .into_iter()
+        .find(|d| d["task"] == "B2")
+        .expect("B2");
+    assert_eq!(b2["t"], 10.0, "casing B while the robot starts on A");
+}
+
+#[test]
+fn a_forced_kind_overrides_escalation_on_the_first_failure() {
+    let (code, stdout, _) = tandem(&[
+        "simulate",
+        "examples/connector-box.toml",
+        "--fail",
+        "T4:non-restorable",
+    ]);
+    assert_eq!(code, 0);
+    let lines = json_lines(&stdout);
+    assert_eq!(events(&lines, "failed")[0]["error"], "non-restorable");
+    assert_eq!(events(&lines, "recovery")[0]["kind"], "correct");
+}
+
+#[test]
+fn a_blocked_run_exits_3_with_its_reason_and_leave_and_return_lines() {
+    let (code, stdout, _) = tandem(&[
+        "simulate",
+        "examples/gearbox-cover.toml",
+        "--leave",
+        "panda@3",
+    ]);
+    assert_eq!(code, 3);
+    let lines = json_lines(&stdout);
+    assert_eq!(
+        events(&lines, "leave")[0],
+        &serde_json::json!({"t": 3.0, "event": "leave", "actor": "panda"})
+    );
+    assert_eq!(
+        events(&lines, "blocked")[0]["reason"],
+        "K3 needs panda, which is absent"
+    );
+
+    let (code, stdout, _) = tandem(&[
+        "simulate",
+        "examples/gearbox-cover.toml",
+        "--leave",
+        "panda@3",
+        "--return",
+        "panda@100",
+    ]);
+    assert_eq!(code, 0);
+    assert_eq!(events(&json_lines(&stdout), "return")[0]["t"], 100.0);
+}
+
+#[test]
+fn the_table_format_shows_a_column_per_actor_and_a_summary() {
+    let (code, stdout, _) = tandem(&[
+        "simulate",
+        "examples/connector-box.toml",
+        "--format",
+        "table",
+    ]);
+    assert_eq!(code, 0);
+    let header = stdout.lines().next().expect("header");
+    assert!(header.contains("operator") && header.contains("panda"));
+    assert!(stdout.contains("finished, makespan 55.0 s"), "{stdout}");
+    assert!(
+        stdout.contains("panda: busy 22.0 s, idle 33.0 s, 4 tasks done"),
+        "{stdout}"
+    );
+}
