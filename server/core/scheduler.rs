@@ -37,7 +37,8 @@ pub struct RunTask {
 pub struct ActorState {
     pub actor: Actor,
     pub available: bool,
-    pub busy: Option<TaskIx>,
+    /// The task it is running.
+    pub busy: Option<String>,
 }
 
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -395,7 +396,7 @@ impl Run {
     fn dispatch(&mut self, t: TaskIx, out: &mut Vec<Decision>) {
         let actor = self.tasks[t].task.actor.clone();
         if let Some(a) = self.actors.iter_mut().find(|a| a.actor.id == actor) {
-            a.busy = Some(t);
+            a.busy = Some(self.tasks[t].task.id.clone());
         }
         self.tasks[t].state = TaskState::Running;
         self.tasks[t].actor = Some(actor.clone());

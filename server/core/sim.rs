@@ -216,9 +216,8 @@ impl Sim {
                     .actors()
                     .iter()
                     .find(|a| a.actor.id == actor)
-                    .and_then(|a| a.busy);
-                if let Some(t) = interrupted {
-                    let task = self.run.tasks()[t].task.id.clone();
+                    .and_then(|a| a.busy.clone());
+                if let Some(task) = interrupted {
                     self.attempts.remove(&task);
                     self.result(task, actor, Some(Some(ErrorKind::Restorable)))?;
                 }

@@ -1,0 +1,600 @@
+//! Property tests of the scheduler on random valid AND/OR graphs (DAGs with shared tasks,
+//! nested ORs, several actors), with random failures and actors leaving and returning.
+//!
+//! Each simulated run is replayed event by event through a fresh `Run`, and after every
+//! event the state is checked against an oracle written here independently of the core: it
+//! enumerates every combination of choices at every OR of every formula, derives each way
+//! of finishing from the final tasks, and keeps those that use every running task.
+
+use std::collections::HashMap;
+
+use proptest::prelude::*;
+
+use tandem::core::job::{Actor, ActorKind, Job, Task};
+use tandem::core::precedence::Formula;
+use tandem::core::recovery::ErrorKind;
+use tandem::core::scheduler::{Decision, Event, Run, RunTask, TaskState};
+use tandem::core::sim::{self, Ending, Scenario, What};
+use tandem::core::validate;
+
+// ---- random jobs ----
+
+/// SplitMix64: a tiny seeded generator, so a case is its seed.
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+    fn below(&mut self, n: usize) -> usize {
+        (self.next() % n as u64) as usize
+    }
+    fn chance(&mut self, percent: usize) -> bool {
+        self.below(100) < percent
+    }
+}
+
+fn formula(rng: &mut Rng, earlier: usize, depth: usize) -> Formula {
+    let atom = |rng: &mut Rng| Formula::Task(format!("T{}", rng.below(earlier)));
+    if depth >= 2 {
+        return atom(rng);
+    }
+    match rng.below(4) {
+        0 | 1 => atom(rng),
+        kind => {
+            let parts = (0..2 + rng.below(2))
+                .map(|_| formula(rng, earlier, depth + 1))
+                .collect();
+            if kind == 2 {
+                Formula::And(parts)
+            } else {
+                Formula::Or(parts)
+            }
+        }
+    }
+}
+
+fn random_case(seed: u64, size: usize) -> (Job, Scenario) {
+    let mut rng = Rng(seed);
+    let mut actors = vec![
+        Actor {
+            id: "op".into(),
+            kind: ActorKind::Human,
+        },
+        Actor {
+            id: "r1".into(),
+            kind: ActorKind::Robot,
+        },
+    ];
+    if rng.chance(50) {
+        actors.push(Actor {
+            id: "r2".into(),
+            kind: ActorKind::Robot,
+        });
+    }
+    if rng.chance(30) {
+        actors.push(Actor {
+            id: "op2".into(),
+            kind: ActorKind::Human,
+        });
+    }
+    let tasks: Vec<Task> = (0..size)
+        .map(|i| {
+            let actor = &actors[rng.below(actors.len())];
+            let mut task = Task::new(&format!("T{i}"), &format!("task {i}"), &actor.id);
+            if actor.kind == ActorKind::Human && rng.chance(30) {
+                task.level = 2;
+            }
+            if i > 0 && !rng.chance(10) {
+                task.precedence = formula(&mut rng, i, 0);
+            }
+            task.duration = (1 + rng.below(5)) as f64;
+            task.is_final = i == size - 1 || rng.chance(10);
+            task
+        })
+        .collect();
+    let job = Job {
+        name: "random".into(),
+        description: None,
+        actors,
+        tasks,
+        recovery_tasks: Vec::new(),
+    };
+    let mut scenario = Scenario {
+        level: 1 + rng.below(2) as u32,
+        ..Scenario::default()
+    };
+    for _ in 0..rng.below(3) {
+        let kind = [
+            None,
+            Some(ErrorKind::Restorable),
+            Some(ErrorKind::NonRestorable),
+        ][rng.below(3)];
+        scenario
+            .failures
+            .push((format!("T{}", rng.below(size)), kind));
+    }
+    for _ in 0..rng.below(3) {
+        let actor = job.actors[rng.below(job.actors.len())].id.clone();
+        let at = rng.below(20) as f64;
+        if rng.chance(60) {
+            scenario
+                .returns
+                .push((actor.clone(), at + 1.0 + rng.below(20) as f64));
+        }
+        scenario.leaves.push((actor, at));
+    }
+    (job, scenario)
+}
+
+// ---- the oracle ----
+
+enum ONode {
+    True,
+    Task(usize),
+    And(Vec<usize>),
+    Or(usize, Vec<usize>),
+}
+
+#[derive(Clone, Copy, PartialEq)]
+enum OClass {
+    Done,
+    Running,
+    Open,
+    Closed,
+}
+
+struct Oracle {
+    nodes: Vec<ONode>,
+    roots: Vec<usize>,
+    /// Number of alternatives of each OR, by OR id.
+    or_sizes: Vec<usize>,
+    finals: Vec<usize>,
+}
+
+impl Oracle {
+    fn new(tasks: &[RunTask]) -> Oracle {
+        let index: HashMap<&str, usize> = tasks
+            .iter()
+            .enumerate()
+            .map(|(i, t)| (t.task.id.as_str(), i))
+            .collect();
+        let mut oracle = Oracle {
+            nodes: Vec::new(),
+            roots: Vec::new(),
+            or_sizes: Vec::new(),
+            finals: Vec::new(),
+        };
+        for (i, t) in tasks.iter().enumerate() {
+            let root = oracle.add(&t.task.precedence, &index);
+            oracle.roots.push(root);
+            if t.task.is_final {
+                oracle.finals.push(i);
+            }
+        }
+        oracle
+    }
+
+    fn add(&mut self, f: &Formula, index: &HashMap<&str, usize>) -> usize {
+        let node = match f {
+            Formula::True => ONode::True,
+            Formula::Task(id) => ONode::Task(index[id.as_str()]),
+            Formula::And(parts) => ONode::And(parts.iter().map(|p| self.add(p, index)).collect()),
+            Formula::Or(parts) => {
+                let children: Vec<usize> = parts.iter().map(|p| self.add(p, index)).collect();
+                self.or_sizes.push(children.len());
+                ONode::Or(self.or_sizes.len() - 1, children)
+            }
+        };
+        self.nodes.push(node);
+        self.nodes.len() - 1
+    }
+
+    fn holds(&self, n: usize, class: &[OClass]) -> bool {
+        match &self.nodes[n] {
+            ONode::True => true,
+            ONode::Task(t) => class[*t] == OClass::Done,
+            ONode::And(cs) => cs.iter().all(|&c| self.holds(c, class)),
+            ONode::Or(_, cs) => cs.iter().any(|&c| self.holds(c, class)),
+        }
+    }
+
+    /// The open tasks some way of finishing needs, `None` when no way uses every running
+    /// task; `Err` when the graph is too big to enumerate.
+    fn needed(&self, class: &[OClass]) -> Result<Option<Vec<bool>>, ()> {
+        let combos: usize = self
+            .or_sizes
+            .iter()
+            .try_fold(self.finals.len(), |acc, &s| acc.checked_mul(s))
+            .ok_or(())?;
+        if combos > 20_000 {
+            return Err(());
+        }
+        let mut result: Option<Vec<bool>> = None;
+        let mut choice = vec![0usize; self.or_sizes.len()];
+        for combo in 0..combos {
+            let mut rest = combo;
+            let f = self.finals[rest % self.finals.len()];
+            rest /= self.finals.len();
+            for (i, size) in self.or_sizes.iter().enumerate() {
+                choice[i] = rest % size;
+                rest /= size;
+            }
+            let mut reached = vec![false; class.len()];
+            if self.derive(f, class, &choice, &mut reached)
+                && (0..class.len()).all(|t| class[t] != OClass::Running || reached[t])
+            {
+                let needed = result.get_or_insert_with(|| vec![false; class.len()]);
+                for t in 0..class.len() {
+                    needed[t] |= reached[t] && class[t] == OClass::Open;
+                }
+            }
+        }
+        Ok(result)
+    }
+
+    fn derive(&self, t: usize, class: &[OClass], choice: &[usize], reached: &mut [bool]) -> bool {
+        if reached[t] {
+            return true;
+        }
+        reached[t] = true;
+        match class[t] {
+            OClass::Done | OClass::Running => true,
+            OClass::Closed => false,
+            OClass::Open => self.expand(self.roots[t], class, choice, reached),
+        }
+    }
+
+    fn expand(&self, n: usize, class: &[OClass], choice: &[usize], reached: &mut [bool]) -> bool {
+        if self.holds(n, class) {
+            return true;
+        }
+        match &self.nodes[n] {
+            ONode::True => true,
+            ONode::Task(t) => self.derive(*t, class, choice, reached),
+            ONode::And(cs) => cs.iter().all(|&c| self.expand(c, class, choice, reached)),
+            ONode::Or(id, cs) => self.expand(cs[choice[*id]], class, choice, reached),
+        }
+    }
+}
+
+// ---- the checks ----
+
+struct Checker<'a> {
+    job: &'a Job,
+    level: u32,
+}
+
+impl Checker<'_> {
+    fn is_human(&self, rt: &RunTask) -> bool {
+        self.job
+            .actor(&rt.task.actor)
+            .is_some_and(|a| a.kind == ActorKind::Human)
+    }
+
+    fn doable(&self, run: &Run, rt: &RunTask) -> bool {
+        let here = run
+            .actors()
+            .iter()
+            .any(|a| a.actor.id == rt.task.actor && a.available);
+        here && (!self.is_human(rt) || rt.task.level <= self.level)
+    }
+
+    /// Classes for the oracle: `feasible` counts who is here and the level.
+    fn classes(
+        &self,
+        run: &Run,
+        states: &[TaskState],
+        feasible: bool,
+        with_discarded: bool,
+    ) -> Vec<OClass> {
+        run.tasks()
+            .iter()
+            .zip(states)
+            .map(|(rt, state)| match state {
+                TaskState::Done => OClass::Done,
+                TaskState::Running => OClass::Running,
+                TaskState::Failed => OClass::Closed,
+                TaskState::Discarded if !with_discarded => OClass::Closed,
+                _ if feasible && !self.doable(run, rt) => OClass::Closed,
+                _ => OClass::Open,
+            })
+            .collect()
+    }
+
+    fn ready(run: &Run, rt: &RunTask) -> bool {
+        rt.task
+            .precedence
+            .eval(&|id| run.task(id).is_some_and(|p| p.state == TaskState::Done))
+    }
+
+    /// A better-suited equivalent task of `t` that is still a way to go, if any.
+    fn better_equivalent(
+        &self,
+        run: &Run,
+        oracle: &Oracle,
+        states: &[TaskState],
+        t: usize,
+    ) -> Result<Option<String>, ()> {
+        let rt = &run.tasks()[t];
+        if !self.is_human(rt) {
+            return Ok(None);
+        }
+        let needed = oracle.needed(&self.classes(run, states, true, false))?;
+        for e in run.equivalents_of(&rt.task.id) {
+            let Some(ei) = run.tasks().iter().position(|x| x.task.id == e) else {
+                continue;
+            };
+            let other = &run.tasks()[ei];
+            let suits = other.task.level > rt.task.level && other.task.level <= self.level;
+            if self.is_human(other) && suits && needed.as_ref().is_some_and(|n| n[ei]) {
+                return Ok(Some(e.to_string()));
+            }
+        }
+        Ok(None)
+    }
+
+    /// Checks the state after one event and the decisions it led to.
+    fn step(&self, run: &Run, decisions: &[Decision]) -> Result<(), TestCaseError> {
+        let oracle = Oracle::new(run.tasks());
+        let states: Vec<TaskState> = run.tasks().iter().map(|t| t.state).collect();
+        let index = |id: &str| {
+            run.tasks()
+                .iter()
+                .position(|t| t.task.id == id)
+                .expect("known task")
+        };
+        let dispatched: Vec<usize> = decisions
+            .iter()
+            .filter_map(|d| match d {
+                Decision::Dispatch { task, .. } => Some(index(task)),
+                _ => None,
+            })
+            .collect();
+
+        for a in run.actors() {
+            let running = run
+                .tasks()
+                .iter()
+                .filter(|t| {
+                    t.state == TaskState::Running && t.actor.as_deref() == Some(&a.actor.id)
+                })
+                .count();
+            prop_assert!(running <= 1, "{} runs {running} tasks at once", a.actor.id);
+        }
+        for &t in &dispatched {
+            let rt = &run.tasks()[t];
+            prop_assert!(
+                self.doable(run, rt),
+                "{} dispatched to an absent actor or above the level",
+                rt.task.id
+            );
+            prop_assert!(
+                Self::ready(run, rt),
+                "{} started before its precedence held",
+                rt.task.id
+            );
+        }
+        let Ok(feasible) = oracle.needed(&self.classes(run, &states, true, false)) else {
+            return Ok(());
+        };
+        if !dispatched.is_empty() {
+            prop_assert!(
+                feasible.is_some(),
+                "the running tasks are on no single way of finishing: {decisions:?}"
+            );
+        }
+        // The level rule, for the first dispatch of the step, in the state just before it.
+        if let Some(&first) = dispatched.first() {
+            let mut before = states.clone();
+            for d in decisions {
+                if let Decision::Discard { tasks } = d {
+                    tasks
+                        .iter()
+                        .for_each(|id| before[index(id)] = TaskState::Pending);
+                }
+            }
+            dispatched
+                .iter()
+                .for_each(|&t| before[t] = TaskState::Pending);
+            if let Ok(Some(better)) = self.better_equivalent(run, &oracle, &before, first) {
+                return Err(TestCaseError::fail(format!(
+                    "{} dispatched while {better} suits the operator better",
+                    run.tasks()[first].task.id
+                )));
+            }
+        }
+        // Discarded work is work no way of finishing needs any more.
+        let structural = oracle
+            .needed(&self.classes(run, &states, false, false))
+            .ok()
+            .flatten()
+            .unwrap_or_default();
+        for d in decisions {
+            if let Decision::Discard { tasks } = d {
+                for id in tasks {
+                    prop_assert!(
+                        !structural.get(index(id)).copied().unwrap_or(false),
+                        "{id} discarded but still needed"
+                    );
+                }
+            }
+        }
+        // Nobody idles while a needed, ready task they may do waits.
+        if decisions.contains(&Decision::Finished) {
+            return Ok(());
+        }
+        for a in run
+            .actors()
+            .iter()
+            .filter(|a| a.available && a.busy.is_none())
+        {
+            for (t, rt) in run.tasks().iter().enumerate() {
+                if rt.state != TaskState::Pending
+                    || rt.task.actor != a.actor.id
+                    || !Self::ready(run, rt)
+                    || !self.doable(run, rt)
+                {
+                    continue;
+                }
+                let mut with_t = self.classes(run, &states, true, false);
+                with_t[t] = OClass::Running;
+                let Ok(way) = oracle.needed(&with_t) else {
+                    continue;
+                };
+                if way.is_some() && self.better_equivalent(run, &oracle, &states, t) == Ok(None) {
+                    return Err(TestCaseError::fail(format!(
+                        "{} idles while {} is ready and needed",
+                        a.actor.id, rt.task.id
+                    )));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+fn what_of(decision: &Decision) -> What {
+    match decision.clone() {
+        Decision::Dispatch { task, actor } => What::Dispatch { task, actor },
+        Decision::Discard { tasks } => What::Discard { tasks },
+        Decision::Reinstate { tasks } => What::Reinstate { tasks },
+        Decision::Recovery {
+            task,
+            kind,
+            inserted,
+        } => What::Recovery {
+            task,
+            kind,
+            inserted,
+        },
+        Decision::Blocked { reason } => What::Blocked { reason },
+        Decision::Finished => What::Finished,
+        Decision::Aborted { reason } => What::Aborted { reason },
+    }
+}
+
+fn check(job: &Job, scenario: &Scenario) -> Result<(), TestCaseError> {
+    prop_assert!(
+        validate::check(job).is_empty(),
+        "{:?}",
+        validate::check(job)
+    );
+    let outcome = sim::simulate(job, scenario).expect("known actors");
+    let again = sim::simulate(job, scenario).expect("known actors");
+    prop_assert_eq!(
+        &outcome.trace,
+        &again.trace,
+        "the same inputs give the same trace"
+    );
+
+    let checker = Checker {
+        job,
+        level: scenario.level,
+    };
+    let (mut run, first) = Run::start(job, scenario.level, &scenario.without).expect("start");
+    checker.step(&run, &first)?;
+    let mut replayed: Vec<What> = first.iter().map(what_of).collect();
+    for line in &outcome.trace {
+        let event = match &line.what {
+            What::Done { task, .. } => Event::Done { task: task.clone() },
+            What::Failed { task, error, .. } => Event::Failed {
+                task: task.clone(),
+                error: Some(*error),
+            },
+            What::Leave { actor } => Event::ActorLeft {
+                actor: actor.clone(),
+            },
+            What::Return { actor } => Event::ActorJoined {
+                actor: actor.clone(),
+            },
+            _ => continue,
+        };
+        replayed.push(line.what.clone());
+        let decisions = run.handle(event).expect("a replayed event is accepted");
+        checker.step(&run, &decisions)?;
+        replayed.extend(decisions.iter().map(what_of));
+    }
+    let logged: Vec<What> = outcome.trace.iter().map(|l| l.what.clone()).collect();
+    prop_assert_eq!(logged, replayed, "replaying the log rebuilds the same run");
+
+    match &outcome.ending {
+        Ending::Finished => {
+            prop_assert!(
+                run.tasks()
+                    .iter()
+                    .any(|t| t.task.is_final && t.state == TaskState::Done)
+            );
+        }
+        Ending::Blocked(reason) => {
+            prop_assert!(!reason.is_empty());
+            prop_assert!(
+                run.tasks().iter().all(|t| t.state != TaskState::Running),
+                "blocked with work running"
+            );
+            let states: Vec<TaskState> = run.tasks().iter().map(|t| t.state).collect();
+            let oracle = Oracle::new(run.tasks());
+            if let Ok(way) = oracle.needed(&checker.classes(&run, &states, true, true)) {
+                prop_assert!(
+                    way.is_none(),
+                    "blocked ({reason}) although a way of finishing is left"
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
+fn cases() -> u32 {
+    std::env::var("PROPTEST_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(400)
+}
+
+proptest! {
+    // 400 cases by default; PROPTEST_CASES=20000 for a longer hunt.
+    #![proptest_config(ProptestConfig { cases: cases(), ..ProptestConfig::default() })]
+
+    #[test]
+    fn the_scheduler_keeps_its_invariants_on_random_jobs(seed in any::<u64>(), size in 3usize..9) {
+        let (job, scenario) = random_case(seed, size);
+        check(&job, &scenario)?;
+    }
+}
+
+#[test]
+fn the_reference_job_keeps_the_invariants_under_failures_and_leaving() {
+    let text = std::fs::read_to_string(format!(
+        "{}/examples/connector-box.toml",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .expect("job");
+    let job = tandem::core::jobfile::read(&text).expect("valid");
+    for level in [1, 2] {
+        for leave in [None, Some(12.0), Some(30.0)] {
+            let scenario = Scenario {
+                level,
+                failures: vec![
+                    ("T4".into(), None),
+                    ("T4".into(), None),
+                    ("T14".into(), None),
+                ],
+                leaves: leave
+                    .map(|at| ("panda".to_string(), at))
+                    .into_iter()
+                    .collect(),
+                returns: leave
+                    .map(|at| ("panda".to_string(), at + 20.0))
+                    .into_iter()
+                    .collect(),
+                ..Scenario::default()
+            };
+            check(&job, &scenario)
+                .unwrap_or_else(|e| panic!("level {level}, leave {leave:?}: {e}"));
+        }
+    }
+}
