@@ -9,6 +9,7 @@
 //! - [`sim`]: a discrete-event run on nominal durations; [`generate`]: jobs of any size.
 
 pub mod analysis;
+pub mod generate;
 pub mod graph;
 pub mod job;
 pub mod jobfile;
@@ -18,3 +19,4 @@ pub mod scheduler;
 pub mod sim;
 pub mod validate;
 pub mod ways;
+mod ways_exact;

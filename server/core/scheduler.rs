@@ -10,7 +10,7 @@ use super::analysis;
 use super::graph::{Graph, TaskIx};
 use super::job::{Actor, ActorKind, Job, RecoveryTemplate, Task};
 use super::recovery::{self, ErrorKind, RecoveryKind};
-use super::ways::{self, Class};
+use super::ways::{Class, Ways};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum TaskState {
@@ -363,7 +363,9 @@ impl Run {
     /// The scheduling loop: dispatch in definition order until nothing more can start.
     fn decide(&mut self, out: &mut Vec<Decision>) {
         loop {
-            let Some(needed) = ways::needed(&self.graph, &self.classes(true, false)) else {
+            let classes = self.classes(true, false);
+            let ways = Ways::new(&self.graph, &classes);
+            let Some(needed) = ways.needed() else {
                 if self.tasks.iter().any(|t| t.state == TaskState::Running) {
                     return; // wait: running work may still open a way
                 }
@@ -381,7 +383,8 @@ impl Run {
                         .actor_state(&self.tasks[t].task.actor)
                         .is_some_and(|a| a.available && a.busy.is_none())
                     && self.ready(t)
-                    && self.level_allows(t, &needed)
+                    && self.level_allows(t, needed)
+                    && ways.compatible(t)
             });
             let Some(t) = next else {
                 if !self.tasks.iter().any(|t| t.state == TaskState::Running) {
@@ -407,7 +410,11 @@ impl Run {
         });
         // What no way of finishing that uses the running tasks needs any more is discarded,
         // whoever is present: absence alone never discards work.
-        let kept = ways::needed(&self.graph, &self.classes(false, false)).unwrap_or_default();
+        let classes = self.classes(false, false);
+        let kept = Ways::new(&self.graph, &classes)
+            .needed()
+            .map(<[bool]>::to_vec)
+            .unwrap_or_default();
         let discarded = self.shift(TaskState::Pending, TaskState::Discarded, |p| {
             !kept.get(p).copied().unwrap_or(false)
         });
@@ -418,7 +425,8 @@ impl Run {
 
     /// Brings back the discarded tasks that a way of finishing with who is here needs.
     fn reinstate(&mut self) -> Option<Vec<String>> {
-        let needed = ways::needed(&self.graph, &self.classes(true, true))?;
+        let classes = self.classes(true, true);
+        let needed = Ways::new(&self.graph, &classes).needed()?.to_vec();
         let back = self.shift(TaskState::Discarded, TaskState::Pending, |t| needed[t]);
         (!back.is_empty()).then_some(back)
     }
@@ -450,7 +458,11 @@ impl Run {
 
     /// Why no way is left: the first task a way would need that cannot be done now.
     fn blocked_reason(&self) -> String {
-        let structural = ways::needed(&self.graph, &self.classes(false, true)).unwrap_or_default();
+        let classes = self.classes(false, true);
+        let structural = Ways::new(&self.graph, &classes)
+            .needed()
+            .map(<[bool]>::to_vec)
+            .unwrap_or_default();
         for (t, rt) in self.tasks.iter().enumerate() {
             if !structural.get(t).copied().unwrap_or(false) {
                 continue;
