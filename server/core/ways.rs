@@ -228,3 +228,46 @@ fn members(family: Family) -> impl Iterator<Item = u32> {
 fn subsets(set: usize) -> impl Iterator<Item = usize> {
     (0..=set).filter(move |s| s & !set == 0)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::core::precedence::Formula;
+
+    /// `y` waits for `a` or `b`; `p` and `q` both wait for `y`; the job ends after both.
+    fn shared_choice() -> Graph {
+        let f = |text: &str| Formula::parse(text).unwrap();
+        let formulas = [f(""), f(""), f("a | b"), f("y"), f("y"), f("p & q")];
+        let refs: Vec<&Formula> = formulas.iter().collect();
+        Graph::build(&["a", "b", "y", "p", "q", "end"], &refs, &[false, false, false, false, false, true])
+    }
+
+    #[test]
+    fn a_task_competing_with_running_work_at_a_shared_task_is_not_compatible() {
+        let graph = shared_choice();
+        let class = [Class::Running, Class::Open, Class::Open, Class::Open, Class::Open, Class::Open];
+        let ways = Ways::new(&graph, &class);
+        let needed = ways.needed().unwrap();
+        // The linear walk keeps b (it reads the two routes to y as separate choices) ...
+        assert!(needed[1] && needed[2] && needed[5]);
+        // ... the exact check does not let it run beside a.
+        assert!(!ways.compatible(1));
+        assert!(ways.compatible(2), "y itself goes with a");
+    }
+
+    #[test]
+    fn with_nothing_running_every_alternative_is_needed() {
+        let graph = shared_choice();
+        let class = [Class::Open; 6];
+        let ways = Ways::new(&graph, &class);
+        assert_eq!(ways.needed().unwrap(), &[true; 6]);
+        assert!(ways.compatible(0) && ways.compatible(1));
+    }
+
+    #[test]
+    fn no_way_is_left_when_a_needed_task_is_closed() {
+        let graph = shared_choice();
+        let class = [Class::Closed, Class::Closed, Class::Open, Class::Open, Class::Open, Class::Open];
+        assert!(Ways::new(&graph, &class).needed().is_none());
+    }
+}
