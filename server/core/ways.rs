@@ -239,13 +239,24 @@ mod tests {
         let f = |text: &str| Formula::parse(text).unwrap();
         let formulas = [f(""), f(""), f("a | b"), f("y"), f("y"), f("p & q")];
         let refs: Vec<&Formula> = formulas.iter().collect();
-        Graph::build(&["a", "b", "y", "p", "q", "end"], &refs, &[false, false, false, false, false, true])
+        Graph::build(
+            &["a", "b", "y", "p", "q", "end"],
+            &refs,
+            &[false, false, false, false, false, true],
+        )
     }
 
     #[test]
     fn a_task_competing_with_running_work_at_a_shared_task_is_not_compatible() {
         let graph = shared_choice();
-        let class = [Class::Running, Class::Open, Class::Open, Class::Open, Class::Open, Class::Open];
+        let class = [
+            Class::Running,
+            Class::Open,
+            Class::Open,
+            Class::Open,
+            Class::Open,
+            Class::Open,
+        ];
         let ways = Ways::new(&graph, &class);
         let needed = ways.needed().unwrap();
         // The linear walk keeps b (it reads the two routes to y as separate choices) ...
@@ -267,7 +278,14 @@ mod tests {
     #[test]
     fn no_way_is_left_when_a_needed_task_is_closed() {
         let graph = shared_choice();
-        let class = [Class::Closed, Class::Closed, Class::Open, Class::Open, Class::Open, Class::Open];
+        let class = [
+            Class::Closed,
+            Class::Closed,
+            Class::Open,
+            Class::Open,
+            Class::Open,
+            Class::Open,
+        ];
         assert!(Ways::new(&graph, &class).needed().is_none());
     }
 }
