@@ -473,3 +473,81 @@ fn the_table_format_shows_a_column_per_actor_and_a_summary() {
         "{stdout}"
     );
 }
+
+// ---- events straight into the scheduler ----
+
+use tandem::core::scheduler::{Decision, Event, Run, RunError, Status};
+
+fn done(run: &mut Run, task: &str) -> Vec<Decision> {
+    run.handle(Event::Done { task: task.into() })
+        .expect("the task is running")
+}
+
+#[test]
+fn a_result_for_a_task_that_is_not_running_is_refused_and_changes_nothing() {
+    let (mut run, _) = Run::start(&example("connector-box.toml"), 1, &[]).expect("starts");
+    let before: Vec<_> = run.tasks().iter().map(|t| t.state).collect();
+    assert_eq!(
+        run.handle(Event::Done { task: "T5".into() }),
+        Err(RunError::NotRunning("T5".into()))
+    );
+    assert_eq!(
+        run.handle(Event::Done { task: "T99".into() }),
+        Err(RunError::UnknownTask("T99".into()))
+    );
+    assert_eq!(
+        run.handle(Event::ActorLeft {
+            actor: "robby".into()
+        }),
+        Err(RunError::UnknownActor("robby".into()))
+    );
+    let after: Vec<_> = run.tasks().iter().map(|t| t.state).collect();
+    assert_eq!(before, after);
+    // The same Done twice counts once: the second is refused.
+    done(&mut run, "T1");
+    assert_eq!(
+        run.handle(Event::Done { task: "T1".into() }),
+        Err(RunError::NotRunning("T1".into()))
+    );
+}
+
+#[test]
+fn a_level_change_mid_run_gives_the_operator_the_merged_instruction() {
+    let (mut run, _) =
+        Run::start(&example("connector-box.toml"), 1, &["panda".into()]).expect("starts");
+    for task in ["T1", "T2", "T7", "T8"] {
+        done(&mut run, task);
+    }
+    run.handle(Event::LevelChanged { level: 2 })
+        .expect("accepted");
+    let decisions = done(&mut run, "T9");
+    assert_eq!(
+        decisions[0],
+        Decision::Dispatch {
+            task: "T14".into(),
+            actor: "operator".into()
+        }
+    );
+}
+
+#[test]
+fn an_abort_ends_the_run_with_its_reason() {
+    let (mut run, _) = Run::start(&example("connector-box.toml"), 1, &[]).expect("starts");
+    let reason = "safety violation at the fixture".to_string();
+    let decisions = run
+        .handle(Event::Abort {
+            reason: reason.clone(),
+        })
+        .expect("accepted");
+    assert_eq!(
+        decisions,
+        [Decision::Aborted {
+            reason: reason.clone()
+        }]
+    );
+    assert_eq!(run.status(), &Status::Aborted(reason));
+    assert_eq!(
+        run.handle(Event::Done { task: "T1".into() }),
+        Err(RunError::Ended)
+    );
+}
