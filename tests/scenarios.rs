@@ -468,8 +468,11 @@ fn the_table_format_shows_a_column_per_actor_and_a_summary() {
     let header = stdout.lines().next().expect("header");
     assert!(header.contains("operator") && header.contains("panda"));
     assert!(stdout.contains("finished, makespan 55.0 s"), "{stdout}");
+    // The operator waits 22 s for the robot's connectors: 22 + 10 (the robot waits for
+    // the casing) over 55 s.
+    assert!(stdout.contains("C-ACT 0.00  F-DEL 0.58"), "{stdout}");
     assert!(
-        stdout.contains("panda: busy 22.0 s, idle 33.0 s, 4 tasks done"),
+        stdout.contains("panda: busy 22.0 s, idle 33.0 s, waiting for others 10.0 s, 4 tasks done"),
         "{stdout}"
     );
 }

@@ -2,12 +2,12 @@
 //! printed as JSON lines (one event a line, in time order) or as a table for a person.
 //! Exit codes: 0 finished, 3 blocked with nothing left to wait for, 1 bad file or flags.
 
-use std::collections::HashMap;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Args, ValueEnum};
 
+use crate::core::fluency;
 use crate::core::job::Job;
 use crate::core::recovery::ErrorKind;
 use crate::core::sim::{self, Ending, Outcome, Scenario, TraceEvent, What};
@@ -144,7 +144,8 @@ fn print_json(trace: &[TraceEvent]) {
     }
 }
 
-/// A timeline with one column per actor, then makespan, busy and idle time per actor.
+/// A timeline with one column per actor, then the run's figures: makespan, busy, idle and
+/// waiting time per actor, and the fluency metrics.
 fn table(job: &Job, outcome: &Outcome) -> String {
     let actors: Vec<&str> = job.actors.iter().map(|a| a.id.as_str()).collect();
     let width = 34;
@@ -153,37 +154,22 @@ fn table(job: &Job, outcome: &Outcome) -> String {
         out += &format!("{actor:<width$}");
     }
     out += "\n";
-    let mut busy: HashMap<&str, f64> = HashMap::new();
-    let mut started: HashMap<String, f64> = HashMap::new();
-    let mut counts: HashMap<&str, usize> = HashMap::new();
-    let mut end = 0.0f64;
     for event in &outcome.trace {
         let (actor, cell) = match &event.what {
             What::Dispatch { task, actor } => {
-                started.insert(task.clone(), event.t);
                 let text = outcome
                     .run
                     .task(task)
                     .map_or("", |t| t.task.description.as_str());
-                (Some(actor.as_str()), format!("> {task} {text}"))
+                (Some(actor), format!("> {task} {text}"))
             }
-            What::Done { task, actor } | What::Failed { task, actor, .. } => {
-                let span = event.t - started.remove(task).unwrap_or(event.t);
-                *busy.entry(actor_name(&actors, actor)).or_default() += span;
-                end = end.max(event.t);
-                match &event.what {
-                    What::Failed { error, .. } => (
-                        Some(actor.as_str()),
-                        format!("x {task} failed ({})", error_text(*error)),
-                    ),
-                    _ => {
-                        *counts.entry(actor_name(&actors, actor)).or_default() += 1;
-                        (Some(actor.as_str()), format!("v {task} done"))
-                    }
-                }
-            }
-            What::Leave { actor } => (Some(actor.as_str()), "leaves".to_string()),
-            What::Return { actor } => (Some(actor.as_str()), "returns".to_string()),
+            What::Done { task, actor } => (Some(actor), format!("v {task} done")),
+            What::Failed { task, actor, error } => (
+                Some(actor),
+                format!("x {task} failed ({})", error_text(*error)),
+            ),
+            What::Leave { actor } => (Some(actor), "leaves".to_string()),
+            What::Return { actor } => (Some(actor), "returns".to_string()),
             What::Discard { tasks } => (None, format!("discarded {}", tasks.join(" "))),
             What::Reinstate { tasks } => (None, format!("brought back {}", tasks.join(" "))),
             What::Recovery {
@@ -202,7 +188,7 @@ fn table(job: &Job, outcome: &Outcome) -> String {
         match actor {
             Some(actor) => {
                 for a in &actors {
-                    let text = if *a == actor {
+                    let text = if a == actor {
                         truncate(&cell, width - 2)
                     } else {
                         String::new()
@@ -214,24 +200,31 @@ fn table(job: &Job, outcome: &Outcome) -> String {
         }
         out = out.trim_end().to_string() + "\n";
     }
+    let m = fluency::metrics(&outcome.executions);
     out += "\nSummary\n";
     match &outcome.ending {
-        Ending::Finished => out += &format!("  finished, makespan {end:.1} s\n"),
-        Ending::Blocked(reason) => out += &format!("  blocked at {end:.1} s: {reason}\n"),
+        Ending::Finished => out += &format!("  finished, makespan {:.1} s\n", m.makespan),
+        Ending::Blocked(reason) => out += &format!("  blocked at {:.1} s: {reason}\n", m.makespan),
     }
     for actor in &actors {
-        let b = busy.get(actor).copied().unwrap_or(0.0);
-        let n = counts.get(actor).copied().unwrap_or(0);
+        let done = outcome
+            .executions
+            .iter()
+            .filter(|e| e.actor == *actor && !e.failed)
+            .count();
+        let (busy, idle, delay) = m
+            .per_actor
+            .get(*actor)
+            .map_or((0.0, m.makespan, 0.0), |a| (a.busy, a.idle, a.delay));
         out += &format!(
-            "  {actor}: busy {b:.1} s, idle {:.1} s, {n} tasks done\n",
-            (end - b).max(0.0)
+            "  {actor}: busy {busy:.1} s, idle {idle:.1} s, waiting for others {delay:.1} s, {done} tasks done\n"
         );
     }
+    out += &format!(
+        "  H-IDLE {:.2}  R-IDLE {:.2}  C-ACT {:.2}  F-DEL {:.2}  ({} failures)\n",
+        m.h_idle, m.r_idle, m.c_act, m.f_del, m.failures
+    );
     out
-}
-
-fn actor_name<'a>(actors: &[&'a str], actor: &str) -> &'a str {
-    actors.iter().copied().find(|a| *a == actor).unwrap_or("")
 }
 
 fn error_text(error: ErrorKind) -> &'static str {

@@ -9,6 +9,7 @@
 //! - [`sim`]: a discrete-event run on nominal durations; [`generate`]: jobs of any size.
 
 pub mod analysis;
+pub mod fluency;
 pub mod generate;
 pub mod graph;
 pub mod job;

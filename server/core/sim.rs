@@ -7,7 +7,8 @@ use std::collections::{BTreeMap, HashMap, VecDeque};
 
 use serde::Serialize;
 
-use super::job::Job;
+use super::fluency::{Execution, ready_time};
+use super::job::{ActorKind, Job};
 use super::recovery::{ErrorKind, RecoveryKind};
 use super::scheduler::{Decision, Event, Run, RunError, Status};
 
@@ -82,6 +83,8 @@ pub enum Ending {
 pub struct Outcome {
     pub trace: Vec<TraceEvent>,
     pub ending: Ending,
+    /// Every task execution, for the fluency metrics.
+    pub executions: Vec<Execution>,
     /// The run at its end, for its tasks and actors.
     pub run: Run,
 }
@@ -112,6 +115,9 @@ pub fn simulate(job: &Job, scenario: &Scenario) -> Result<Outcome, RunError> {
         seq: 0,
         attempts: HashMap::new(),
         failures: HashMap::new(),
+        started: HashMap::new(),
+        ended: HashMap::new(),
+        executions: Vec::new(),
     };
     for (task, kind) in &scenario.failures {
         sim.failures
@@ -141,6 +147,7 @@ pub fn simulate(job: &Job, scenario: &Scenario) -> Result<Outcome, RunError> {
         _ => Ending::Blocked("the run stopped with nothing left to wait for".to_string()),
     };
     Ok(Outcome {
+        executions: sim.executions,
         trace: sim.trace,
         ending,
         run: sim.run,
@@ -171,9 +178,38 @@ struct Sim {
     /// The current attempt of each running task: results of older attempts are stale.
     attempts: HashMap<String, u64>,
     failures: HashMap<String, VecDeque<Option<ErrorKind>>>,
+    /// Start and ready time of each running task; end time of each done task.
+    started: HashMap<String, (f64, f64)>,
+    ended: HashMap<String, f64>,
+    executions: Vec<Execution>,
 }
 
 impl Sim {
+    /// Logs the execution of a task that has just ended.
+    fn executed(&mut self, task: &str, actor: &str, failed: bool) {
+        let Some((start, ready)) = self.started.remove(task) else {
+            return;
+        };
+        if !failed {
+            self.ended.insert(task.to_string(), self.now);
+        }
+        let kind = self
+            .run
+            .actors()
+            .iter()
+            .find(|a| a.actor.id == actor)
+            .map_or(ActorKind::Human, |a| a.actor.kind);
+        self.executions.push(Execution {
+            task: task.to_string(),
+            actor: actor.to_string(),
+            kind,
+            start,
+            end: self.now,
+            ready,
+            failed,
+        });
+    }
+
     fn schedule(&mut self, at: f64, pending: Pending) {
         let class = match pending {
             Pending::Result { .. } => 0,
@@ -242,6 +278,7 @@ impl Sim {
     ) -> Result<(), RunError> {
         let decisions = match fails {
             None => {
+                self.executed(&task, &actor, false);
                 self.log(What::Done {
                     task: task.clone(),
                     actor,
@@ -249,6 +286,7 @@ impl Sim {
                 self.run.handle(Event::Done { task })?
             }
             Some(error) => {
+                self.executed(&task, &actor, true);
                 let decisions = self.run.handle(Event::Failed {
                     task: task.clone(),
                     error,
@@ -273,6 +311,14 @@ impl Sim {
             let what = match decision {
                 Decision::Dispatch { task, actor } => {
                     let duration = self.run.task(&task).map_or(0.0, |t| t.task.duration);
+                    let ready = self
+                        .run
+                        .task(&task)
+                        .and_then(|t| {
+                            ready_time(&t.task.precedence, &|id| self.ended.get(id).copied())
+                        })
+                        .unwrap_or(self.now);
+                    self.started.insert(task.clone(), (self.now, ready));
                     let fails = self.failures.get_mut(&task).and_then(VecDeque::pop_front);
                     self.seq += 1;
                     let attempt = self.seq;
