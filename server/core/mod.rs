@@ -7,8 +7,11 @@
 //!   tasks, and which tasks a way of finishing still needs.
 //! - [`scheduler`], [`recovery`]: the online scheduler, event in, decisions out.
 //! - [`sim`]: a discrete-event run on nominal durations; [`generate`]: jobs of any size.
+//! - [`fluency`]: the fluency metrics of a run; [`expertise`]: the rule that moves an
+//!   operator's level from their logged runs.
 
 pub mod analysis;
+pub mod expertise;
 pub mod fluency;
 pub mod generate;
 pub mod graph;
