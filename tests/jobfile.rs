@@ -295,7 +295,7 @@ fn check_summarises_a_valid_job() {
     assert!(stdout.contains("panda (robot): 4 - T3 T4 T5 T6"));
     assert!(stdout.contains("Final tasks: T15"));
     assert!(
-        stdout.contains("T15 waits for one of:\n    - T10 T11 T12 T13\n    - T14"),
+        stdout.contains("T15 waits for T13 | T14, one of:\n    - T10 T11 T12 T13\n    - T14"),
         "{stdout}"
     );
     assert!(
@@ -309,14 +309,14 @@ fn check_shows_the_shared_and_nested_alternatives_of_a_dag() {
     let (code, stdout, _) = tandem(&["check", "examples/gearbox-cover.toml"]);
     assert_eq!(code, 0);
     assert!(
-        stdout.contains("K10 waits for one of:\n    - K6\n    - K7 K8 K9"),
+        stdout.contains("K10 waits for K6 | (K8 | K9), one of:\n    - K6\n    - K7 K8 K9"),
         "{stdout}"
     );
     assert!(
         stdout.contains("K6 | K7 K9") || stdout.contains("K6 | K7 | K9"),
         "{stdout}"
     );
-    assert!(stdout.contains("K7 | K9"), "the nested choice: {stdout}");
+    assert!(stdout.contains("  K7 | K9\n"), "the nested choice: {stdout}");
 }
 
 #[test]

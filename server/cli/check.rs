@@ -7,7 +7,7 @@ use std::process::ExitCode;
 use clap::Args;
 
 use crate::core::analysis::{self, OrPoint};
-use crate::core::graph::Graph;
+use crate::core::graph::{Graph, Node};
 use crate::core::job::Job;
 
 #[derive(Args)]
@@ -76,7 +76,8 @@ pub fn summary(job: &Job) -> String {
         let whose = point.task.map_or("the job finishes".to_string(), |t| {
             format!("{} waits", ids[t])
         });
-        out += &format!("  {whose} for one of:\n");
+        let formula = formula_text(&graph, &ids, point.node);
+        out += &format!("  {whose} for {formula}, one of:\n");
         for alt in point.alternatives.iter().filter(|a| !a.tasks.is_empty()) {
             out += &format!("    - {}\n", names(&alt.tasks));
         }
@@ -87,8 +88,26 @@ pub fn summary(job: &Job) -> String {
         out += "  none\n";
     }
     for group in groups {
-        let alternatives: Vec<String> = group.iter().map(|g| names(g)).collect();
+        let alternatives: Vec<String> = group.iter().map(|g| names(g).replace(' ', ", ")).collect();
         out += &format!("  {}\n", alternatives.join(" | "));
     }
     out
+}
+
+/// The formula a node stands for, as an engineer would write it.
+fn formula_text(graph: &Graph, ids: &[&str], n: usize) -> String {
+    let part = |c: usize| {
+        let text = formula_text(graph, ids, c);
+        if matches!(graph.nodes[c], Node::Or(_) | Node::And(_)) {
+            format!("({text})")
+        } else {
+            text
+        }
+    };
+    match &graph.nodes[n] {
+        Node::True => String::new(),
+        Node::Atom(t) => ids[*t].to_string(),
+        Node::And(cs) => cs.iter().map(|&c| part(c)).collect::<Vec<_>>().join(" & "),
+        Node::Or(cs) => cs.iter().map(|&c| part(c)).collect::<Vec<_>>().join(" | "),
+    }
 }
