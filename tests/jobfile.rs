@@ -312,10 +312,7 @@ fn check_shows_the_shared_and_nested_alternatives_of_a_dag() {
         stdout.contains("K10 waits for K6 | (K8 | K9), one of:\n    - K6\n    - K7 K8 K9"),
         "{stdout}"
     );
-    assert!(
-        stdout.contains("K6 | K7 K9") || stdout.contains("K6 | K7 | K9"),
-        "{stdout}"
-    );
+    assert!(stdout.contains("  K6 | K7, K9\n"), "{stdout}");
     assert!(stdout.contains("  K7 | K9\n"), "the nested choice: {stdout}");
 }
 
