@@ -313,7 +313,10 @@ fn check_shows_the_shared_and_nested_alternatives_of_a_dag() {
         "{stdout}"
     );
     assert!(stdout.contains("  K6 | K7, K9\n"), "{stdout}");
-    assert!(stdout.contains("  K7 | K9\n"), "the nested choice: {stdout}");
+    assert!(
+        stdout.contains("  K7 | K9\n"),
+        "the nested choice: {stdout}"
+    );
 }
 
 #[test]

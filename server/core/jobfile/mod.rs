@@ -5,12 +5,16 @@
 use std::collections::HashMap;
 use std::ops::Range;
 
+mod write;
+
+pub use write::write;
+
 use toml::Spanned;
 use toml::de::{DeTable, DeValue};
 
-use super::job::{Actor, ActorKind, Job, OnFailure, RecoveryTemplate, RobotCommand, Task};
-use super::precedence::{Formula, is_id_char};
-use super::validate::{self, Problem};
+use crate::core::job::{Actor, ActorKind, Job, OnFailure, RecoveryTemplate, RobotCommand, Task};
+use crate::core::precedence::{Formula, is_id_char};
+use crate::core::validate::{self, Problem};
 
 /// Reads a job file. On failure, all problems, in file order.
 pub fn read(text: &str) -> Result<Job, Vec<Problem>> {
