@@ -5,6 +5,8 @@
 //!   AND/OR analysis, the online scheduler and its recovery, and the run simulator. It never
 //!   touches a socket, a clock or a database.
 //! - [`cli`] is the command line around it (`tandem check`, `tandem simulate`, ...).
+//! - [`export`] draws a job's AND/OR graph as SVG and writes it as Graphviz DOT.
 
 pub mod cli;
 pub mod core;
+pub mod export;

@@ -59,9 +59,7 @@ pub fn summary(job: &Job) -> String {
     out += &format!("\nFinal tasks: {}\n", finals.join(" "));
 
     let ids: Vec<&str> = job.tasks.iter().map(|t| t.id.as_str()).collect();
-    let formulas: Vec<_> = job.tasks.iter().map(|t| &t.precedence).collect();
-    let is_final: Vec<bool> = job.tasks.iter().map(|t| t.is_final).collect();
-    let graph = Graph::build(&ids, &formulas, &is_final);
+    let graph = Graph::of_job(job);
     let points: Vec<OrPoint> = analysis::or_points(&graph)
         .into_iter()
         .filter(OrPoint::is_choice)

@@ -5,6 +5,7 @@
 
 use std::collections::HashMap;
 
+use super::job::Job;
 use super::precedence::Formula;
 
 /// Index of a task in definition order.
@@ -69,6 +70,14 @@ impl Graph {
         graph.end = graph.add_or(&finals, &index, Owner::End, None);
         graph.topo = graph.topological_order();
         graph
+    }
+
+    /// The graph of a job as written.
+    pub fn of_job(job: &Job) -> Graph {
+        let ids: Vec<&str> = job.tasks.iter().map(|t| t.id.as_str()).collect();
+        let formulas: Vec<&Formula> = job.tasks.iter().map(|t| &t.precedence).collect();
+        let finals: Vec<bool> = job.tasks.iter().map(|t| t.is_final).collect();
+        Graph::build(&ids, &formulas, &finals)
     }
 
     fn push(&mut self, node: Node, owner: Owner, parent: Option<NodeIx>) -> NodeIx {

@@ -89,6 +89,59 @@ impl Formula {
         }
     }
 
+    /// The formula as alternatives of task sets (disjunctive normal form), each set sorted,
+    /// none containing another; `None` past `cap` alternatives. `True` is one empty set.
+    pub fn alternatives(&self, cap: usize) -> Option<Vec<Vec<String>>> {
+        let mut sets: Vec<Vec<String>> = match self {
+            Formula::True => vec![Vec::new()],
+            Formula::Task(id) => vec![vec![id.clone()]],
+            Formula::Or(parts) => {
+                let mut all = Vec::new();
+                for p in parts {
+                    all.extend(p.alternatives(cap)?);
+                }
+                all
+            }
+            Formula::And(parts) => {
+                let mut acc = vec![Vec::new()];
+                for p in parts {
+                    let theirs = p.alternatives(cap)?;
+                    let mut next = Vec::new();
+                    for a in &acc {
+                        for b in &theirs {
+                            let mut joined: Vec<String> = a.iter().chain(b).cloned().collect();
+                            joined.sort();
+                            joined.dedup();
+                            next.push(joined);
+                        }
+                    }
+                    if next.len() > cap * cap {
+                        return None;
+                    }
+                    acc = next;
+                }
+                acc
+            }
+        };
+        for set in &mut sets {
+            set.sort();
+            set.dedup();
+        }
+        sets.sort();
+        sets.dedup();
+        // Absorption: an alternative that contains another adds nothing.
+        let minimal: Vec<Vec<String>> = sets
+            .iter()
+            .filter(|s| {
+                !sets
+                    .iter()
+                    .any(|o| o != *s && o.iter().all(|x| s.contains(x)))
+            })
+            .cloned()
+            .collect();
+        (minimal.len() <= cap).then_some(minimal)
+    }
+
     /// Replaces every occurrence of task `id` with `by`.
     pub fn replace_task(&mut self, id: &str, by: &Formula) {
         match self {
@@ -266,6 +319,26 @@ mod tests {
                 .unwrap_err()
                 .message
                 .contains("matching")
+        );
+    }
+
+    #[test]
+    fn alternatives_are_the_minimal_task_sets() {
+        let f = Formula::parse("(T3 & T4) | T5 | (T5 & T6)").unwrap();
+        let sets = f.alternatives(16).unwrap();
+        assert_eq!(
+            sets,
+            vec![
+                vec!["T3".to_string(), "T4".to_string()],
+                vec!["T5".to_string()]
+            ]
+        );
+        let f = Formula::parse("(a | b) & (c | d)").unwrap();
+        assert_eq!(f.alternatives(16).unwrap().len(), 4);
+        assert_eq!(f.alternatives(3), None);
+        assert_eq!(
+            Formula::True.alternatives(1).unwrap(),
+            vec![Vec::<String>::new()]
         );
     }
 
