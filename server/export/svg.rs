@@ -146,13 +146,24 @@ fn edges(svg: &mut String, l: &Layout) {
             let mut angles = Vec::new();
             for &p in members {
                 let (px, py) = corner(l, p);
-                let (sx, sy) = (px + NODE_W, py + NODE_H / 2.0);
+                let mut points = vec![(px + NODE_W, py + NODE_H / 2.0)];
+                for &bend in l.bends.get(&(p, t)).into_iter().flatten() {
+                    let (bx, by) = corner(l, bend);
+                    points.push((bx, by + NODE_H / 2.0));
+                    points.push((bx + NODE_W, by + NODE_H / 2.0));
+                }
+                let last = points[points.len() - 1];
+                points.push(junction);
+                let d: Vec<String> = points
+                    .iter()
+                    .map(|(x, y)| format!("{x:.1},{y:.1}"))
+                    .collect();
                 let _ = write!(
                     svg,
-                    r##"<line class="edge" x1="{sx:.1}" y1="{sy:.1}" x2="{:.1}" y2="{:.1}" stroke="#555"{dash}/>"##,
-                    junction.0, junction.1
+                    r##"<polyline class="edge" points="{}" fill="none" stroke="#555"{dash}/>"##,
+                    d.join(" ")
                 );
-                angles.push((sy - junction.1).atan2(sx - junction.0));
+                angles.push((last.1 - junction.1).atan2(last.0 - junction.0));
             }
             let _ = write!(
                 svg,
