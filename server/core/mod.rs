@@ -11,6 +11,7 @@
 //!   operator's level from their logged runs.
 
 pub mod analysis;
+pub mod diff;
 pub mod expertise;
 pub mod fluency;
 pub mod generate;
