@@ -2,7 +2,7 @@
 //! The shell (command line, later the server) stamps time, persists and sends.
 //!
 //! - [`job`], [`precedence`], [`jobfile`], [`validate`]: what a job is, how it is written,
-//!   and the rules a valid one obeys.
+//!   and the rules a valid one obeys; [`diff`]: what changed between two versions.
 //! - [`graph`], [`analysis`], [`ways`]: the AND/OR graph, its alternatives and equivalent
 //!   tasks, and which tasks a way of finishing still needs.
 //! - [`scheduler`], [`recovery`]: the online scheduler, event in, decisions out.
