@@ -1,10 +1,12 @@
-//! Views of a job for people and other tools: the server-made SVG drawing of its AND/OR
-//! graph (with its layered layout) and Graphviz DOT. The job file itself is written by
-//! `core::jobfile::write`.
+//! Views of a job and of a run for people and other tools: the server-made SVG drawing of
+//! a job's AND/OR graph (with its layered layout), Graphviz DOT, and a run's Gantt
+//! timeline. The job file itself is written by `core::jobfile::write`.
 
 mod dot;
+mod gantt;
 mod layout;
 mod svg;
 
 pub use dot::dot;
+pub use gantt::gantt;
 pub use svg::draw;
