@@ -5,15 +5,24 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod plan;
+
 #[derive(Parser)]
-#[command(name = "tandem", version, about = "Operator guidance for human-robot collaborative assembly cells")]
+#[command(
+    name = "tandem",
+    version,
+    about = "Operator guidance for human-robot collaborative assembly cells"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
 }
 
 #[derive(Subcommand)]
-enum Command {}
+enum Command {
+    /// Find the optimal allocation of agents over an AND/OR graph (planning.md).
+    Plan(plan::PlanArgs),
+}
 
 /// Parses the process arguments and runs the chosen subcommand.
 pub fn run() -> ExitCode {
@@ -26,5 +35,7 @@ pub fn run() -> ExitCode {
             return ExitCode::from(code);
         }
     };
-    match cli.command {}
+    match cli.command {
+        Command::Plan(args) => plan::run(args),
+    }
 }

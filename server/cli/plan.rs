@@ -1,0 +1,164 @@
+//! `tandem plan`: solve an instance file, generate a benchmark instance, import a FlexHRC
+//! graph, or run the planner benchmark. Exit codes: 0 done, 1 bad file or flags, 4 timeout
+//! (the best plan found so far is still printed, with `"optimal": false`).
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Duration;
+
+use clap::{Args, Subcommand};
+use serde::Serialize;
+
+use crate::planner::generate::{Family, generate};
+use crate::planner::plan::EntryJson;
+use crate::planner::{self, Instance, Objective, Options, bench, flexhrc};
+
+#[derive(Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+pub struct PlanArgs {
+    #[command(subcommand)]
+    command: Option<PlanCommand>,
+    /// The instance file (JSON, planning.md section 3).
+    #[arg(required = true)]
+    file: Option<PathBuf>,
+    /// The cost to minimise.
+    #[arg(long, required = true)]
+    objective: Option<Objective>,
+    /// Run the paper's textbook A* instead of ours.
+    #[arg(long)]
+    baseline: bool,
+    /// Give up after this many seconds with the best plan so far (exit 4).
+    #[arg(long, value_parser = parse_seconds)]
+    timeout: Option<Duration>,
+}
+
+#[derive(Subcommand)]
+enum PlanCommand {
+    /// Write a benchmark instance (planning.md section 4) to stdout.
+    Generate {
+        #[arg(long)]
+        family: Family,
+        #[arg(long)]
+        parts: usize,
+        #[arg(long, default_value_t = 2)]
+        agents: usize,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+    },
+    /// Convert a FlexHRC AND/OR graph file into an instance for `total` on stdout.
+    ImportFlexhrc { file: PathBuf },
+    /// Run our planner and the paper's baseline side by side on seeded instances.
+    Bench(BenchArgs),
+}
+
+#[derive(Args)]
+struct BenchArgs {
+    /// Seeds per case (instances 1..=N); medians are reported.
+    #[arg(long, default_value_t = 5)]
+    seeds: u64,
+    /// Stop each baseline run after this many seconds (0 skips the baseline).
+    #[arg(long, default_value = "60", value_parser = parse_seconds)]
+    baseline_timeout: Duration,
+    /// Only the cases of this family.
+    #[arg(long)]
+    family: Option<Family>,
+}
+
+fn parse_seconds(text: &str) -> Result<Duration, String> {
+    let secs: f64 = text
+        .parse()
+        .map_err(|_| format!("{text:?} is not a number of seconds"))?;
+    Duration::try_from_secs_f64(secs)
+        .map_err(|_| format!("{text:?} is not a usable number of seconds"))
+}
+
+#[derive(Serialize)]
+struct Answer<'a> {
+    objective: &'a str,
+    cost: Option<f64>,
+    optimal: bool,
+    expanded: u64,
+    millis: f64,
+    plan: Vec<EntryJson<'a>>,
+}
+
+pub fn run(args: PlanArgs) -> ExitCode {
+    let result = match args.command {
+        Some(PlanCommand::Generate {
+            family,
+            parts,
+            agents,
+            seed,
+        }) => generate(family, parts, agents, seed)
+            .map(|instance| println!("{}", instance.to_json()))
+            .map_err(|e| e.to_string()),
+        Some(PlanCommand::ImportFlexhrc { file }) => flexhrc::import_file(&file)
+            .map(|instance| println!("{}", instance.to_json()))
+            .map_err(|e| e.to_string()),
+        Some(PlanCommand::Bench(bench_args)) => {
+            let cases: Vec<_> = bench::standard_cases()
+                .into_iter()
+                .filter(|c| bench_args.family.is_none_or(|f| f == c.family))
+                .collect();
+            let timeout = Some(bench_args.baseline_timeout).filter(|t| !t.is_zero());
+            print!("{}", bench::report(&cases, bench_args.seeds, timeout));
+            Ok(())
+        }
+        None => match (args.file, args.objective) {
+            (Some(file), Some(objective)) => {
+                return solve(
+                    &file,
+                    objective,
+                    Options {
+                        baseline: args.baseline,
+                        timeout: args.timeout,
+                    },
+                );
+            }
+            _ => Err("tandem plan needs FILE and --objective".to_string()),
+        },
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(message) => {
+            eprintln!("error: {message}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+fn solve(file: &Path, objective: Objective, options: Options) -> ExitCode {
+    let problem = std::fs::read_to_string(file)
+        .map_err(|e| format!("cannot read {}: {e}", file.display()))
+        .and_then(|text| Instance::from_json(&text).map_err(|e| format!("{}: {e}", file.display())))
+        .and_then(|instance| {
+            instance
+                .validate()
+                .map_err(|e| format!("{}: {e}", file.display()))
+        });
+    let problem = match problem {
+        Ok(problem) => problem,
+        Err(message) => {
+            eprintln!("error: {message}");
+            return ExitCode::from(1);
+        }
+    };
+    let outcome = planner::solve(&problem, objective, options);
+    let answer = Answer {
+        objective: objective.name(),
+        cost: outcome.cost,
+        optimal: outcome.optimal,
+        expanded: outcome.expanded,
+        millis: (outcome.elapsed.as_secs_f64() * 1e6).round() / 1e3,
+        plan: outcome.plan.to_json(&problem),
+    };
+    match serde_json::to_string(&answer) {
+        Ok(json) => println!("{json}"),
+        Err(e) => eprintln!("error: cannot write the answer: {e}"),
+    }
+    if outcome.optimal {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(4)
+    }
+}

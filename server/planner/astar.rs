@@ -1,0 +1,219 @@
+//! The A* engine shared by every search: open list with deterministic tie-breaking,
+//! duplicate detection with re-opening, deferred heuristic refinement, a timeout that
+//! returns the best plan found so far, and the count of nodes expanded. It knows nothing
+//! of assembly; a [`Space`] supplies states, moves and bounds.
+
+use std::cmp::Ordering;
+use std::collections::hash_map::Entry;
+use std::collections::{BinaryHeap, HashMap};
+use std::hash::Hash;
+use std::time::Instant;
+
+/// A search space: states, moves with non-negative costs, and admissible bounds.
+pub trait Space {
+    type State: Clone + Eq + Hash;
+    type Move: Clone;
+    fn start(&self) -> Self::State;
+    fn is_goal(&self, state: &Self::State) -> bool;
+    /// Appends `(successor, move, move cost)` for every move out of `state`.
+    fn successors(&self, state: &Self::State, out: &mut Vec<(Self::State, Self::Move, f64)>);
+    /// A cheap admissible bound on the cost to go, used when a state is generated.
+    fn quick_bound(&self, state: &Self::State) -> f64;
+    /// A tighter admissible bound, computed once when the state first reaches the front.
+    fn bound(&self, state: &Self::State) -> f64 {
+        self.quick_bound(state)
+    }
+}
+
+/// What a search returns: the moves from the start, their cost, and how it went.
+pub struct Found<M> {
+    pub moves: Option<(Vec<M>, f64)>,
+    pub optimal: bool,
+    pub expanded: u64,
+}
+
+struct Record<S, M> {
+    state: S,
+    parent: u32,
+    mv: Option<M>,
+    g: f64,
+    closed: bool,
+}
+
+#[derive(PartialEq)]
+struct Open {
+    f: f64,
+    g: f64,
+    seq: u64,
+    index: u32,
+    refined: bool,
+}
+
+impl Eq for Open {}
+
+impl Ord for Open {
+    /// The heap pops the greatest: least f first, then the deepest (greatest g), then
+    /// the earliest generated. Every key is a number, so ties break deterministically.
+    fn cmp(&self, other: &Open) -> Ordering {
+        other
+            .f
+            .total_cmp(&self.f)
+            .then(self.g.total_cmp(&other.g))
+            .then(other.seq.cmp(&self.seq))
+    }
+}
+
+impl PartialOrd for Open {
+    fn partial_cmp(&self, other: &Open) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+/// Runs A* until the goal is proved optimal or the `deadline` passes.
+pub fn search<S: Space>(space: &S, deadline: Option<Instant>) -> Found<S::Move> {
+    let mut records: Vec<Record<S::State, S::Move>> = Vec::new();
+    let mut index: HashMap<S::State, u32> = HashMap::new();
+    let mut open = BinaryHeap::new();
+    let mut seq = 0u64;
+    let start = space.start();
+    let f0 = space.quick_bound(&start);
+    index.insert(start.clone(), 0);
+    records.push(Record {
+        state: start,
+        parent: u32::MAX,
+        mv: None,
+        g: 0.0,
+        closed: false,
+    });
+    open.push(Open {
+        f: f0,
+        g: 0.0,
+        seq,
+        index: 0,
+        refined: false,
+    });
+    let mut incumbent: Option<(u32, f64)> = None;
+    let mut expanded = 0u64;
+    let mut children = Vec::new();
+    while let Some(top) = open.pop() {
+        let rec = &records[top.index as usize];
+        if rec.closed || top.g > rec.g {
+            continue;
+        }
+        if !top.refined {
+            let f = top.f.max(rec.g + space.bound(&rec.state));
+            if f > top.f {
+                open.push(Open {
+                    f,
+                    refined: true,
+                    ..top
+                });
+                continue;
+            }
+        }
+        if space.is_goal(&rec.state) {
+            return Found {
+                moves: Some(path(&records, top.index)),
+                optimal: true,
+                expanded,
+            };
+        }
+        if expanded % 256 == 0 && deadline.is_some_and(|d| Instant::now() >= d) {
+            let best = incumbent
+                .map(|(i, _)| i)
+                .or_else(|| dive(space, &mut records, top.index));
+            return Found {
+                moves: best.map(|i| path(&records, i)),
+                optimal: false,
+                expanded,
+            };
+        }
+        expanded += 1;
+        records[top.index as usize].closed = true;
+        let (g, f_parent) = (records[top.index as usize].g, top.f);
+        children.clear();
+        space.successors(&records[top.index as usize].state, &mut children);
+        for (child, mv, cost) in children.drain(..) {
+            let g_child = g + cost;
+            let i = match index.entry(child) {
+                Entry::Occupied(slot) => {
+                    let i = *slot.get();
+                    let rec = &mut records[i as usize];
+                    if g_child >= rec.g {
+                        continue;
+                    }
+                    (rec.parent, rec.mv, rec.g, rec.closed) = (top.index, Some(mv), g_child, false);
+                    i
+                }
+                Entry::Vacant(slot) => {
+                    let i = records.len() as u32;
+                    records.push(Record {
+                        state: slot.key().clone(),
+                        parent: top.index,
+                        mv: Some(mv),
+                        g: g_child,
+                        closed: false,
+                    });
+                    slot.insert(i);
+                    i
+                }
+            };
+            let rec = &records[i as usize];
+            if space.is_goal(&rec.state) && incumbent.is_none_or(|(_, c)| g_child < c) {
+                incumbent = Some((i, g_child));
+            }
+            // Pathmax: a child's f is never below its parent's, which keeps it admissible.
+            let f = f_parent.max(g_child + space.quick_bound(&rec.state));
+            seq += 1;
+            open.push(Open {
+                f,
+                g: g_child,
+                seq,
+                index: i,
+                refined: false,
+            });
+        }
+    }
+    Found {
+        moves: None,
+        optimal: true,
+        expanded,
+    }
+}
+
+/// After a timeout without a plan: completes the most promising open state greedily.
+fn dive<S: Space>(
+    space: &S,
+    records: &mut Vec<Record<S::State, S::Move>>,
+    mut at: u32,
+) -> Option<u32> {
+    let mut children = Vec::new();
+    while !space.is_goal(&records[at as usize].state) {
+        children.clear();
+        space.successors(&records[at as usize].state, &mut children);
+        let g = records[at as usize].g;
+        let (state, mv, cost) = children.drain(..).min_by(|a, b| {
+            (a.2 + space.quick_bound(&a.0)).total_cmp(&(b.2 + space.quick_bound(&b.0)))
+        })?;
+        records.push(Record {
+            state,
+            parent: at,
+            mv: Some(mv),
+            g: g + cost,
+            closed: true,
+        });
+        at = records.len() as u32 - 1;
+    }
+    Some(at)
+}
+
+fn path<S, M: Clone>(records: &[Record<S, M>], mut at: u32) -> (Vec<M>, f64) {
+    let cost = records[at as usize].g;
+    let mut moves = Vec::new();
+    while let Some(mv) = &records[at as usize].mv {
+        moves.push(mv.clone());
+        at = records[at as usize].parent;
+    }
+    moves.reverse();
+    (moves, cost)
+}

@@ -1,0 +1,124 @@
+//! Admissible bounds on the cost still to pay, precomputed per subassembly once per problem.
+//! Each table is a relaxation of the real problem; docs/planner.md says why each is a
+//! lower bound. It owns the numbers, not the search that uses them.
+
+use super::problem::Problem;
+
+/// Which bounds guide a search: ours, or the paper's (see `baseline`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Guide {
+    Ours,
+    Paper,
+}
+
+/// Per-subassembly lower bounds on building it from atomic parts.
+pub struct Bounds {
+    /// Longest chain of least durations: the time to build it with unlimited agents.
+    pub critical: Vec<f64>,
+    /// Least sum of (duration x agents occupied) over a way to build it (tree-like only).
+    pub slot_work: Vec<f64>,
+    /// Least agent-seconds over a way to build it (tree-like only).
+    pub work: Vec<f64>,
+    /// Least (duration x agents occupied) of the action that builds it.
+    pub own_slot_work: Vec<f64>,
+    /// Least agent-seconds of the action that builds it.
+    pub own_work: Vec<f64>,
+    /// Least duration of any action that may still be needed below it (the paper's).
+    pub least_duration_below: Vec<f64>,
+    /// Least agent-seconds of any action that may still be needed below it.
+    pub least_work_below: Vec<f64>,
+    /// Most inputs of any action: the paper's log2 becomes log of this.
+    pub arity: usize,
+    /// Subassemblies in topological order, inputs first.
+    pub order: Vec<usize>,
+    /// Least duration and least agent-seconds of each action (infinite if nobody can).
+    pub action_duration: Vec<f64>,
+    pub action_work: Vec<f64>,
+}
+
+impl Bounds {
+    pub fn new(problem: &Problem) -> Bounds {
+        let n = problem.subassemblies.len();
+        let mut order: Vec<usize> = (0..n).collect();
+        order.sort_by_key(|&v| problem.rank[v]);
+        let inf = f64::INFINITY;
+        let mut b = Bounds {
+            critical: vec![inf; n],
+            slot_work: vec![inf; n],
+            work: vec![inf; n],
+            own_slot_work: vec![inf; n],
+            own_work: vec![inf; n],
+            least_duration_below: vec![inf; n],
+            least_work_below: vec![inf; n],
+            arity: problem
+                .actions
+                .iter()
+                .map(|a| a.inputs.len())
+                .max()
+                .unwrap_or(2)
+                .max(2),
+            order: order.clone(),
+            action_duration: (0..problem.actions.len())
+                .map(|a| problem.least_duration(a))
+                .collect(),
+            action_work: (0..problem.actions.len())
+                .map(|a| problem.least_work(a))
+                .collect(),
+        };
+        for v in order {
+            if problem.is_atomic(v) {
+                b.critical[v] = 0.0;
+                b.slot_work[v] = 0.0;
+                b.work[v] = 0.0;
+                b.own_slot_work[v] = 0.0;
+                b.own_work[v] = 0.0;
+                continue;
+            }
+            for &a in &problem.producers[v] {
+                let inputs = &problem.actions[a].inputs;
+                let duration = b.action_duration[a];
+                let longest = inputs.iter().map(|&u| b.critical[u]).fold(0.0, f64::max);
+                let below = |table: &[f64]| inputs.iter().map(|&u| table[u]).sum::<f64>();
+                let least_below =
+                    |table: &[f64], own: f64| inputs.iter().map(|&u| table[u]).fold(own, f64::min);
+                let (slot, work) = (problem.least_slot_work(a), b.action_work[a]);
+                b.critical[v] = b.critical[v].min(duration + longest);
+                b.slot_work[v] = b.slot_work[v].min(slot + below(&b.slot_work));
+                b.work[v] = b.work[v].min(work + below(&b.work));
+                b.own_slot_work[v] = b.own_slot_work[v].min(slot);
+                b.own_work[v] = b.own_work[v].min(work);
+                let least_d = least_below(&b.least_duration_below, duration);
+                let least_w = least_below(&b.least_work_below, work);
+                b.least_duration_below[v] = b.least_duration_below[v].min(least_d);
+                b.least_work_below[v] = b.least_work_below[v].min(least_w);
+            }
+        }
+        b
+    }
+
+    /// `step-max`, still to build `todo`: no less than its longest chain, and no less than
+    /// its work spread over all agents (each step holds at most `agents` agent-slots).
+    pub fn step_max(&self, todo: &[u32], agents: usize, tree_like: bool) -> f64 {
+        let chain = todo
+            .iter()
+            .map(|&v| self.critical[v as usize])
+            .fold(0.0, f64::max);
+        let table = if tree_like {
+            &self.slot_work
+        } else {
+            &self.own_slot_work
+        };
+        let work: f64 = todo.iter().map(|&v| table[v as usize]).sum();
+        chain.max(work / agents as f64)
+    }
+
+    /// `total`, still to build `todo`: the least work of each (exact when tree-like).
+    pub fn total(&self, todo: &[u32], tree_like: bool) -> f64 {
+        let table = if tree_like {
+            &self.work
+        } else {
+            &self.own_work
+        };
+        todo.iter().map(|&v| table[v as usize]).sum()
+    }
+}

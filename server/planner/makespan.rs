@@ -1,0 +1,323 @@
+//! The forward search through time for `makespan`. A state is a moment: the time, the
+//! subassemblies available, the actions running and when each agent is free. A move
+//! starts one action now on free agents (hand-over first when needed), or waits for the
+//! next moment something finishes. Every optimal schedule starts each action at such a
+//! moment, so the search is exact.
+
+use super::astar::Space;
+use super::baseline;
+use super::bounds::{Bounds, Guide};
+use super::plan::{Entry, Plan};
+use super::problem::Problem;
+use super::steps::Assignment;
+
+/// A moment of the schedule. Times are stored as bits so moments can be hashed.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub struct Moment {
+    time: u64,
+    /// Tree-like: subassemblies built and not yet used, atomic ones included.
+    /// Otherwise: every non-atomic subassembly built so far.
+    have: Box<[u32]>,
+    /// (end time, action), sorted.
+    running: Box<[(u64, u32)]>,
+    /// When each agent is free, never before `time`.
+    free: Box<[u64]>,
+}
+
+#[derive(Debug, Clone)]
+pub enum Move {
+    Start { assignment: Assignment, at: f64 },
+    Wait,
+}
+
+pub struct TimeSpace<'a> {
+    problem: &'a Problem,
+    bounds: &'a Bounds,
+    guide: Guide,
+}
+
+fn t(bits: u64) -> f64 {
+    f64::from_bits(bits)
+}
+
+impl<'a> TimeSpace<'a> {
+    pub fn new(problem: &'a Problem, bounds: &'a Bounds, guide: Guide) -> Self {
+        TimeSpace {
+            problem,
+            bounds,
+            guide,
+        }
+    }
+
+    pub fn plan(&self, moves: &[Move]) -> Plan {
+        let mut entries = Vec::new();
+        for mv in moves {
+            let Move::Start { assignment: a, at } = *mv else {
+                continue;
+            };
+            let (action, agent) = (a.action as usize, usize::from(a.agent));
+            let Some(effort) = self.problem.effort(action, agent) else {
+                continue;
+            };
+            entries.push(Entry {
+                action,
+                agent,
+                start: at,
+                end: at + effort.duration,
+                hands_to: None,
+            });
+            if let (Some(helper), Some(len)) = (a.helper, effort.handover) {
+                entries.push(Entry {
+                    action,
+                    agent: usize::from(helper),
+                    start: at,
+                    end: at + len,
+                    hands_to: Some(agent),
+                });
+            }
+        }
+        Plan { entries }
+    }
+
+    fn available(&self, state: &Moment, node: usize) -> bool {
+        (!self.problem.tree_like && self.problem.is_atomic(node))
+            || state.have.binary_search(&(node as u32)).is_ok()
+    }
+
+    /// Actions that can start now: inputs available, output neither built nor under way.
+    fn startable(&self, state: &Moment) -> Vec<usize> {
+        let p = self.problem;
+        let claimed = |v: usize| {
+            state.have.binary_search(&(v as u32)).is_ok()
+                || state
+                    .running
+                    .iter()
+                    .any(|&(_, a)| p.actions[a as usize].output == v)
+        };
+        let ready = |a: usize| {
+            p.actions[a]
+                .inputs
+                .iter()
+                .all(|&u| self.available(state, u))
+                && !claimed(p.actions[a].output)
+        };
+        if p.tree_like {
+            // Each action once: from the first of its inputs.
+            let mut list: Vec<usize> = state
+                .have
+                .iter()
+                .flat_map(|&v| {
+                    p.consumers[v as usize]
+                        .iter()
+                        .copied()
+                        .filter(move |&a| p.actions[a].inputs[0] == v as usize)
+                })
+                .filter(|&a| ready(a))
+                .collect();
+            list.sort_unstable();
+            list
+        } else {
+            (0..p.actions.len()).filter(|&a| ready(a)).collect()
+        }
+    }
+
+    fn start_action(&self, state: &Moment, a: Assignment) -> Moment {
+        let now = t(state.time);
+        let (action, agent) = (a.action as usize, usize::from(a.agent));
+        let mut next = state.clone();
+        let Some(effort) = self.problem.effort(action, agent) else {
+            return next;
+        };
+        if self.problem.tree_like {
+            let inputs = &self.problem.actions[action].inputs;
+            next.have = state
+                .have
+                .iter()
+                .copied()
+                .filter(|&v| !inputs.contains(&(v as usize)))
+                .collect();
+        }
+        let mut running = state.running.to_vec();
+        running.push(((now + effort.duration).to_bits(), a.action));
+        running.sort_unstable_by(|x, y| t(x.0).total_cmp(&t(y.0)).then(x.1.cmp(&y.1)));
+        next.running = running.into();
+        next.free[agent] = (now + effort.duration).to_bits();
+        if let (Some(h), Some(len)) = (a.helper, effort.handover) {
+            next.free[usize::from(h)] = (now + len).to_bits();
+        }
+        next
+    }
+
+    /// Moves to the next moment something finishes or an agent becomes free.
+    fn wait(&self, state: &Moment) -> Option<Moment> {
+        let now = t(state.time);
+        let soonest = state
+            .running
+            .iter()
+            .map(|r| t(r.0))
+            .chain(state.free.iter().map(|&f| t(f)))
+            .filter(|&x| x > now)
+            .fold(f64::INFINITY, f64::min);
+        if !soonest.is_finite() {
+            return None;
+        }
+        let mut have = state.have.to_vec();
+        have.extend(
+            state
+                .running
+                .iter()
+                .filter(|r| t(r.0) <= soonest)
+                .map(|r| self.problem.actions[r.1 as usize].output as u32),
+        );
+        have.sort_unstable();
+        Some(Moment {
+            time: soonest.to_bits(),
+            have: have.into(),
+            running: state
+                .running
+                .iter()
+                .copied()
+                .filter(|r| t(r.0) > soonest)
+                .collect(),
+            free: state
+                .free
+                .iter()
+                .map(|&f| t(f).max(soonest).to_bits())
+                .collect(),
+        })
+    }
+
+    /// Earliest finish of the root and least remaining work, relaxing agent conflicts.
+    fn relaxed(&self, state: &Moment) -> (f64, f64) {
+        let p = self.problem;
+        let now = t(state.time);
+        let n = p.subassemblies.len();
+        let (mut ready, mut work) = (vec![f64::INFINITY; n], vec![f64::INFINITY; n]);
+        for &(end, a) in state.running.iter() {
+            let out = p.actions[a as usize].output;
+            (ready[out], work[out]) = (t(end), 0.0);
+        }
+        for &v in state.have.iter() {
+            (ready[v as usize], work[v as usize]) = (now, 0.0);
+        }
+        for &v in &self.bounds.order {
+            if ready[v].is_finite() || (p.is_atomic(v) && p.tree_like) {
+                continue;
+            }
+            if p.is_atomic(v) {
+                (ready[v], work[v]) = (now, 0.0);
+                continue;
+            }
+            for &a in &p.producers[v] {
+                let inputs = &p.actions[a].inputs;
+                let start = inputs.iter().map(|&u| ready[u]).fold(now, f64::max);
+                ready[v] = ready[v].min(start + self.bounds.action_duration[a]);
+                work[v] = work[v]
+                    .min(self.bounds.action_work[a] + inputs.iter().map(|&u| work[u]).sum::<f64>());
+            }
+        }
+        (ready[p.root], work[p.root])
+    }
+}
+
+impl Space for TimeSpace<'_> {
+    type State = Moment;
+    type Move = Move;
+
+    fn start(&self) -> Moment {
+        let p = self.problem;
+        let have = if p.tree_like {
+            (0..p.subassemblies.len())
+                .filter(|&v| p.is_atomic(v))
+                .map(|v| v as u32)
+                .collect()
+        } else {
+            Box::default()
+        };
+        Moment {
+            time: 0f64.to_bits(),
+            have,
+            running: Box::default(),
+            free: p.release.iter().map(|r| r.to_bits()).collect(),
+        }
+    }
+
+    fn is_goal(&self, state: &Moment) -> bool {
+        state.running.is_empty()
+            && state
+                .have
+                .binary_search(&(self.problem.root as u32))
+                .is_ok()
+    }
+
+    fn successors(&self, state: &Moment, out: &mut Vec<(Moment, Move, f64)>) {
+        let now = t(state.time);
+        if let Some(next) = self.wait(state) {
+            let cost = t(next.time) - now;
+            out.push((next, Move::Wait, cost));
+        }
+        let free: Vec<usize> = (0..state.free.len())
+            .filter(|&w| t(state.free[w]) <= now)
+            .collect();
+        for action in self.startable(state) {
+            for (agent, effort) in self
+                .problem
+                .efforts(action)
+                .filter(|(w, _)| free.contains(w))
+            {
+                let helpers: Vec<Option<u16>> = match effort.handover {
+                    None => vec![None],
+                    Some(_) => free
+                        .iter()
+                        .filter(|&&h| h != agent)
+                        .map(|&h| Some(h as u16))
+                        .collect(),
+                };
+                for helper in helpers {
+                    let assignment = Assignment {
+                        action: action as u32,
+                        agent: agent as u16,
+                        helper,
+                    };
+                    out.push((
+                        self.start_action(state, assignment),
+                        Move::Start {
+                            assignment,
+                            at: now,
+                        },
+                        0.0,
+                    ));
+                }
+            }
+        }
+    }
+
+    fn quick_bound(&self, state: &Moment) -> f64 {
+        let now = t(state.time);
+        let last = state.running.iter().map(|r| t(r.0)).fold(now, f64::max);
+        let joins = match self.guide {
+            Guide::Paper if self.problem.tree_like => baseline::paper_join_bound(
+                self.problem,
+                self.bounds,
+                state.have.len() + state.running.len(),
+            ),
+            _ => 0.0,
+        };
+        (last - now).max(joins)
+    }
+
+    fn bound(&self, state: &Moment) -> f64 {
+        if self.guide == Guide::Paper {
+            return self.quick_bound(state);
+        }
+        let now = t(state.time);
+        let (finish, work) = self.relaxed(state);
+        let mut lower = finish.max(now + self.quick_bound(state));
+        if self.problem.tree_like {
+            // Agents' remaining capacity up to the end must hold the remaining work.
+            let committed: f64 = state.free.iter().map(|&f| t(f)).sum();
+            lower = lower.max((work + committed) / state.free.len() as f64);
+        }
+        lower - now
+    }
+}

@@ -1,0 +1,133 @@
+//! The team-level planner (planning.md): given an AND/OR graph of an assembly, a team of
+//! agents and their costs, it finds the allocation and order that is optimal for an
+//! objective, and proves it. Pure and synchronous: no I/O and no clock except the optional
+//! search deadline.
+//!
+//! A tour: [`instance`] reads and validates the JSON instance into a [`Problem`];
+//! [`generate`] makes the benchmark families; [`flexhrc`] imports FlexHRC graphs;
+//! [`plan`] says what a valid plan is and what it costs; [`bounds`] holds the admissible
+//! bounds; [`steps`] searches step by step backwards from the root (`step-max`, `total`);
+//! [`makespan`] searches forwards through time (`makespan`); [`astar`] is the engine both
+//! run on; [`baseline`] is the paper's textbook A*, kept for the benchmark [`bench`].
+
+pub mod astar;
+pub mod baseline;
+pub mod bench;
+pub mod bounds;
+pub mod flexhrc;
+pub mod generate;
+pub mod instance;
+pub mod makespan;
+pub mod plan;
+pub mod problem;
+pub mod steps;
+
+use std::fmt;
+use std::str::FromStr;
+use std::time::{Duration, Instant};
+
+pub use instance::{Instance, InstanceError};
+pub use plan::{Entry, Plan, PlanError};
+pub use problem::Problem;
+
+/// The cost function a plan is optimal for (planning.md section 2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Objective {
+    /// Steps of simultaneous actions by distinct agents; a step costs its longest action.
+    StepMax,
+    /// Asynchronous agents: the time the last action ends.
+    Makespan,
+    /// The agent-seconds of all actions (hand-overs count for both agents).
+    Total,
+}
+
+impl Objective {
+    pub const ALL: [Objective; 3] = [Objective::StepMax, Objective::Makespan, Objective::Total];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Objective::StepMax => "step-max",
+            Objective::Makespan => "makespan",
+            Objective::Total => "total",
+        }
+    }
+}
+
+impl fmt::Display for Objective {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for Objective {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Objective, String> {
+        Objective::ALL
+            .into_iter()
+            .find(|o| o.name() == s)
+            .ok_or_else(|| format!("unknown objective {s:?} (step-max, makespan, total)"))
+    }
+}
+
+/// Which search to run and for how long.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Options {
+    /// Run the paper's textbook A* instead of ours.
+    pub baseline: bool,
+    /// Stop after this long with the best plan found so far.
+    pub timeout: Option<Duration>,
+}
+
+/// A search's answer.
+#[derive(Debug, Clone)]
+pub struct Outcome {
+    pub objective: Objective,
+    /// The plan's cost; `None` only when a timeout struck before any plan was found.
+    pub cost: Option<f64>,
+    /// True when the search proved the plan optimal.
+    pub optimal: bool,
+    pub expanded: u64,
+    pub elapsed: Duration,
+    pub plan: Plan,
+}
+
+/// Finds an optimal plan for `objective`, or the best found before the timeout.
+pub fn solve(problem: &Problem, objective: Objective, options: Options) -> Outcome {
+    let began = Instant::now();
+    let deadline = options.timeout.map(|t| began + t);
+    let table = bounds::Bounds::new(problem);
+    let guide = if options.baseline {
+        bounds::Guide::Paper
+    } else {
+        bounds::Guide::Ours
+    };
+    let (plan, found) = match objective {
+        Objective::StepMax | Objective::Total => {
+            let space = steps::StepSpace::new(problem, &table, objective, guide);
+            let found = astar::search(&space, deadline);
+            (
+                found.moves.as_ref().map(|(m, _)| space.plan(m)),
+                (found.optimal, found.expanded),
+            )
+        }
+        Objective::Makespan => {
+            let space = makespan::TimeSpace::new(problem, &table, guide);
+            let found = astar::search(&space, deadline);
+            (
+                found.moves.as_ref().map(|(m, _)| space.plan(m)),
+                (found.optimal, found.expanded),
+            )
+        }
+    };
+    let (optimal, expanded) = found;
+    let cost = plan.as_ref().map(|p| p.cost(objective));
+    let plan = plan.unwrap_or_default().sorted();
+    Outcome {
+        objective,
+        cost,
+        optimal,
+        expanded,
+        elapsed: began.elapsed(),
+        plan,
+    }
+}

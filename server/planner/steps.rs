@@ -1,0 +1,303 @@
+//! The backward step search for `step-max` and `total`. A state is the set of
+//! subassemblies still to build (plus, when one subassembly may feed several actions, those
+//! already placed later in the plan, which may not be inputs of earlier steps). A move is
+//! one step ending just before the steps already chosen: for `step-max` up to one action per
+//! agent-slot, costing its longest action; for `total` one action, costing its work.
+
+use super::Objective;
+use super::astar::Space;
+use super::baseline;
+use super::bounds::{Bounds, Guide};
+use super::plan::{Entry, Plan};
+use super::problem::Problem;
+
+/// One action given to an agent, with the agent handing it a part first, if any.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Assignment {
+    pub action: u32,
+    pub agent: u16,
+    pub helper: Option<u16>,
+}
+
+/// Subassemblies still to build, sorted; and those built later, when that matters.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub struct Pending {
+    todo: Box<[u32]>,
+    built_later: Box<[u32]>,
+}
+
+pub struct StepSpace<'a> {
+    problem: &'a Problem,
+    bounds: &'a Bounds,
+    objective: Objective,
+    guide: Guide,
+}
+
+type Successors = Vec<(Pending, Box<[Assignment]>, f64)>;
+
+impl<'a> StepSpace<'a> {
+    pub fn new(
+        problem: &'a Problem,
+        bounds: &'a Bounds,
+        objective: Objective,
+        guide: Guide,
+    ) -> Self {
+        StepSpace {
+            problem,
+            bounds,
+            objective,
+            guide,
+        }
+    }
+
+    /// Lays the steps end to end from time 0; `moves` run from the root's step backwards.
+    pub fn plan(&self, moves: &[Box<[Assignment]>]) -> Plan {
+        let mut entries = Vec::new();
+        let mut time = 0.0;
+        for step in moves.iter().rev() {
+            let mut longest: f64 = 0.0;
+            for a in step.iter() {
+                let (action, agent) = (a.action as usize, usize::from(a.agent));
+                let Some(effort) = self.problem.effort(action, agent) else {
+                    continue;
+                };
+                entries.push(Entry {
+                    action,
+                    agent,
+                    start: time,
+                    end: time + effort.duration,
+                    hands_to: None,
+                });
+                if let (Some(helper), Some(len)) = (a.helper, effort.handover) {
+                    let helper = usize::from(helper);
+                    entries.push(Entry {
+                        action,
+                        agent: helper,
+                        start: time,
+                        end: time + len,
+                        hands_to: Some(agent),
+                    });
+                }
+                longest = longest.max(effort.duration);
+            }
+            time += longest;
+        }
+        Plan { entries }
+    }
+
+    /// Producers of `node` some agent can do whose inputs are not built later.
+    fn usable<'s>(&'s self, node: u32, state: &'s Pending) -> impl Iterator<Item = usize> + 's {
+        let later = &state.built_later;
+        self.problem.producers[node as usize]
+            .iter()
+            .copied()
+            .filter(move |&a| {
+                self.bounds.action_duration[a].is_finite()
+                    && self.problem.actions[a]
+                        .inputs
+                        .iter()
+                        .all(|&u| later.binary_search(&(u as u32)).is_err())
+            })
+    }
+
+    /// Chooses up to one action per agent among the subassemblies from `from` on.
+    fn choose(
+        &self,
+        state: &Pending,
+        from: usize,
+        chosen: &mut Vec<(u32, usize)>,
+        out: &mut Successors,
+    ) {
+        if !chosen.is_empty() {
+            self.assign_all(state, chosen, out);
+        }
+        if chosen.len() == self.problem.agents.len() {
+            return;
+        }
+        for i in from..state.todo.len() {
+            for a in self.usable(state.todo[i], state) {
+                chosen.push((state.todo[i], a));
+                self.choose(state, i + 1, chosen, out);
+                chosen.pop();
+            }
+        }
+    }
+
+    /// Finds agent assignments for a step's actions: the best one (ours) or all (paper).
+    fn assign_all(&self, state: &Pending, chosen: &[(u32, usize)], out: &mut Successors) {
+        let outputs = || chosen.iter().map(|&(v, _)| v);
+        let feeds_step = chosen.iter().any(|&(_, a)| {
+            self.problem.actions[a]
+                .inputs
+                .iter()
+                .any(|&u| outputs().any(|v| v as usize == u))
+        });
+        if feeds_step {
+            return;
+        }
+        let mut current = Vec::with_capacity(chosen.len());
+        let mut best: Option<(f64, Vec<Assignment>)> = None;
+        let mut each = Vec::new();
+        self.assign(chosen, 0, 0.0, &mut current, &mut best, &mut each);
+        let next = self.after(state, chosen);
+        match self.guide {
+            Guide::Ours => {
+                if let Some((cost, step)) = best {
+                    out.push((next, step.into(), cost));
+                }
+            }
+            Guide::Paper => out.extend(
+                each.into_iter()
+                    .map(|(cost, step)| (next.clone(), step, cost)),
+            ),
+        }
+    }
+
+    fn assign(
+        &self,
+        chosen: &[(u32, usize)],
+        k: usize,
+        cost: f64,
+        current: &mut Vec<Assignment>,
+        best: &mut Option<(f64, Vec<Assignment>)>,
+        each: &mut Vec<(f64, Box<[Assignment]>)>,
+    ) {
+        if self.guide == Guide::Ours && best.as_ref().is_some_and(|(b, _)| cost >= *b) {
+            return;
+        }
+        let Some(&(_, action)) = chosen.get(k) else {
+            if self.guide == Guide::Paper {
+                each.push((cost, current.clone().into()));
+            }
+            *best = Some((cost, current.clone()));
+            return;
+        };
+        let used = current.iter().fold(0u64, |m, c| {
+            m | 1 << c.agent | c.helper.map_or(0, |h| 1 << h)
+        });
+        let busy = |w: usize| used & (1 << w) != 0;
+        for (agent, effort) in self.problem.efforts(action).filter(|&(w, _)| !busy(w)) {
+            let step_cost = match self.objective {
+                Objective::Total => cost + effort.work(),
+                _ => cost.max(effort.duration),
+            };
+            let helpers: Vec<Option<u16>> = match effort.handover {
+                None => vec![None],
+                // Under `total` any helper costs the same: the first free one stands for all.
+                Some(_) => (0..self.problem.agents.len())
+                    .filter(|&h| h != agent && !busy(h))
+                    .take(
+                        if self.objective == Objective::Total && self.guide == Guide::Ours {
+                            1
+                        } else {
+                            usize::MAX
+                        },
+                    )
+                    .map(|h| Some(h as u16))
+                    .collect(),
+            };
+            for helper in helpers {
+                current.push(Assignment {
+                    action: action as u32,
+                    agent: agent as u16,
+                    helper,
+                });
+                self.assign(chosen, k + 1, step_cost, current, best, each);
+                current.pop();
+            }
+        }
+    }
+
+    /// The state before a step: its outputs leave the to-do list, its inputs join it.
+    fn after(&self, state: &Pending, chosen: &[(u32, usize)]) -> Pending {
+        let mut todo: Vec<u32> = state
+            .todo
+            .iter()
+            .copied()
+            .filter(|v| !chosen.iter().any(|c| c.0 == *v))
+            .collect();
+        for &(_, a) in chosen {
+            for &u in &self.problem.actions[a].inputs {
+                if !self.problem.is_atomic(u) && !todo.contains(&(u as u32)) {
+                    todo.push(u as u32);
+                }
+            }
+        }
+        todo.sort_unstable();
+        let built_later = if self.problem.tree_like {
+            Box::default()
+        } else {
+            let mut later: Vec<u32> = state
+                .built_later
+                .iter()
+                .copied()
+                .chain(chosen.iter().map(|c| c.0))
+                .collect();
+            later.sort_unstable();
+            later.into()
+        };
+        Pending {
+            todo: todo.into(),
+            built_later,
+        }
+    }
+}
+
+impl Space for StepSpace<'_> {
+    type State = Pending;
+    type Move = Box<[Assignment]>;
+
+    fn start(&self) -> Pending {
+        Pending {
+            todo: Box::new([self.problem.root as u32]),
+            built_later: Box::default(),
+        }
+    }
+
+    fn is_goal(&self, state: &Pending) -> bool {
+        state.todo.is_empty()
+    }
+
+    fn successors(&self, state: &Pending, out: &mut Successors) {
+        match self.objective {
+            // One action per step, always for the subassembly nearest the root: every
+            // order gives the same total, and this one never places an input too late.
+            Objective::Total => {
+                let Some(&node) = state
+                    .todo
+                    .iter()
+                    .max_by_key(|&&v| self.problem.rank[v as usize])
+                else {
+                    return;
+                };
+                for a in self.usable(node, state) {
+                    self.assign_all(state, &[(node, a)], out);
+                }
+            }
+            _ => self.choose(state, 0, &mut Vec::new(), out),
+        }
+    }
+
+    fn quick_bound(&self, state: &Pending) -> f64 {
+        let tree_like = self.problem.tree_like;
+        match (self.guide, self.objective) {
+            (Guide::Ours, Objective::Total) => self.bounds.total(&state.todo, tree_like),
+            (Guide::Ours, _) => {
+                self.bounds
+                    .step_max(&state.todo, self.problem.agents.len(), tree_like)
+            }
+            (Guide::Paper, Objective::Total) => baseline::paper_bound(
+                self.problem,
+                self.bounds,
+                &state.todo,
+                &self.bounds.least_work_below,
+            ),
+            (Guide::Paper, _) => baseline::paper_bound(
+                self.problem,
+                self.bounds,
+                &state.todo,
+                &self.bounds.least_duration_below,
+            ),
+        }
+    }
+}
