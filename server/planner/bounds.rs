@@ -19,6 +19,8 @@ pub struct Bounds {
     pub slot_work: Vec<f64>,
     /// Least agent-seconds over a way to build it (tree-like only).
     pub work: Vec<f64>,
+    /// Least duration of the action that builds it.
+    pub own_duration: Vec<f64>,
     /// Least (duration x agents occupied) of the action that builds it.
     pub own_slot_work: Vec<f64>,
     /// Least agent-seconds of the action that builds it.
@@ -34,6 +36,9 @@ pub struct Bounds {
     /// Least duration and least agent-seconds of each action (infinite if nobody can).
     pub action_duration: Vec<f64>,
     pub action_work: Vec<f64>,
+    /// For a subassembly with one way to build it (one producer, whose inputs have one
+    /// way each, down to atomic parts): the least durations of all those actions.
+    pub forced: Vec<Option<Vec<f64>>>,
 }
 
 impl Bounds {
@@ -46,6 +51,7 @@ impl Bounds {
             critical: vec![inf; n],
             slot_work: vec![inf; n],
             work: vec![inf; n],
+            own_duration: vec![inf; n],
             own_slot_work: vec![inf; n],
             own_work: vec![inf; n],
             least_duration_below: vec![inf; n],
@@ -64,15 +70,30 @@ impl Bounds {
             action_work: (0..problem.actions.len())
                 .map(|a| problem.least_work(a))
                 .collect(),
+            forced: vec![None; n],
         };
         for v in order {
             if problem.is_atomic(v) {
                 b.critical[v] = 0.0;
                 b.slot_work[v] = 0.0;
                 b.work[v] = 0.0;
+                b.own_duration[v] = 0.0;
                 b.own_slot_work[v] = 0.0;
                 b.own_work[v] = 0.0;
+                b.forced[v] = Some(Vec::new());
                 continue;
+            }
+            if let [a] = problem.producers[v][..] {
+                let below: Option<Vec<&Vec<f64>>> = problem.actions[a]
+                    .inputs
+                    .iter()
+                    .map(|&u| b.forced[u].as_ref())
+                    .collect();
+                b.forced[v] = below.map(|lists| {
+                    let mut all: Vec<f64> = lists.into_iter().flatten().copied().collect();
+                    all.push(b.action_duration[a]);
+                    all
+                });
             }
             for &a in &problem.producers[v] {
                 let inputs = &problem.actions[a].inputs;
@@ -85,6 +106,7 @@ impl Bounds {
                 b.critical[v] = b.critical[v].min(duration + longest);
                 b.slot_work[v] = b.slot_work[v].min(slot + below(&b.slot_work));
                 b.work[v] = b.work[v].min(work + below(&b.work));
+                b.own_duration[v] = b.own_duration[v].min(duration);
                 b.own_slot_work[v] = b.own_slot_work[v].min(slot);
                 b.own_work[v] = b.own_work[v].min(work);
                 let least_d = least_below(&b.least_duration_below, duration);
@@ -109,7 +131,19 @@ impl Bounds {
             &self.own_slot_work
         };
         let work: f64 = todo.iter().map(|&v| table[v as usize]).sum();
-        chain.max(work / agents as f64)
+        // Every action still needed has at least its least duration; a step holds at most
+        // `agents` actions, so the j-th longest step is at least the (j-1)*agents+1-th
+        // longest action: the plan costs at least every agents-th duration, longest first.
+        let mut durations: Vec<f64> = Vec::new();
+        for &v in todo {
+            match &self.forced[v as usize] {
+                Some(list) => durations.extend(list),
+                None => durations.push(self.own_duration[v as usize]),
+            }
+        }
+        durations.sort_by(|x, y| y.total_cmp(x));
+        let packed: f64 = durations.iter().step_by(agents.max(1)).sum();
+        chain.max(work / agents as f64).max(packed)
     }
 
     /// `total`, still to build `todo`: the least work of each (exact when tree-like).

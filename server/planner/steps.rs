@@ -142,7 +142,9 @@ impl<'a> StepSpace<'a> {
         let next = self.after(state, chosen);
         match self.guide {
             Guide::Ours => {
-                if let Some((cost, step)) = best {
+                if let Some((cost, step)) =
+                    best.filter(|(cost, step)| !self.could_take_more(state, chosen, step, *cost))
+                {
                     out.push((next, step.into(), cost));
                 }
             }
@@ -151,6 +153,50 @@ impl<'a> StepSpace<'a> {
                     .map(|(cost, step)| (next.clone(), step, cost)),
             ),
         }
+    }
+
+    /// Whether a `step-max` step leaves a free agent that could build, within the step's
+    /// length, a pending subassembly with only one way to be built. Some optimal plan never
+    /// does that (moving such an action later into the step costs nothing), so the search
+    /// may skip the step; docs/planner.md gives the argument.
+    fn could_take_more(
+        &self,
+        state: &Pending,
+        chosen: &[(u32, usize)],
+        step: &[Assignment],
+        length: f64,
+    ) -> bool {
+        if self.objective != Objective::StepMax {
+            return false;
+        }
+        let used = step.iter().fold(0u64, |m, c| {
+            m | 1 << c.agent | c.helper.map_or(0, |h| 1 << h)
+        });
+        let free = |w: usize| used & (1 << w) == 0;
+        let helper_free = |w: usize| (0..self.problem.agents.len()).any(|h| h != w && free(h));
+        let consumed_now = |q: u32| {
+            chosen
+                .iter()
+                .any(|&(_, a)| self.problem.actions[a].inputs.contains(&(q as usize)))
+        };
+        state
+            .todo
+            .iter()
+            .filter(|q| !chosen.iter().any(|c| c.0 == **q) && !consumed_now(**q))
+            .any(|&q| {
+                let mut ways = self.usable(q, state);
+                let (Some(only), None) = (ways.next(), ways.next()) else {
+                    return false;
+                };
+                let fits_step = !self.problem.actions[only]
+                    .inputs
+                    .iter()
+                    .any(|&u| chosen.iter().any(|c| c.0 as usize == u));
+                fits_step
+                    && self.problem.efforts(only).any(|(w, e)| {
+                        free(w) && e.duration <= length && (e.handover.is_none() || helper_free(w))
+                    })
+            })
     }
 
     fn assign(
