@@ -92,7 +92,7 @@ pub fn run(args: PlanArgs) -> ExitCode {
         }) => generate(family, parts, agents, seed)
             .map(|instance| println!("{}", instance.to_json()))
             .map_err(|e| e.to_string()),
-        Some(PlanCommand::ImportFlexhrc { file }) => flexhrc::import_file(&file)
+        Some(PlanCommand::ImportFlexhrc { file }) => import_flexhrc(&file)
             .map(|instance| println!("{}", instance.to_json()))
             .map_err(|e| e.to_string()),
         Some(PlanCommand::Bench(bench_args)) => {
@@ -161,4 +161,17 @@ fn solve(file: &Path, objective: Objective, options: Options) -> ExitCode {
     } else {
         ExitCode::from(4)
     }
+}
+
+/// Reads the FlexHRC file and any subgraph files beside it, then converts them.
+fn import_flexhrc(file: &Path) -> Result<Instance, String> {
+    let folder = file.parent().unwrap_or(Path::new(".")).to_path_buf();
+    let read = |name: &str| {
+        std::fs::read_to_string(folder.join(name)).map_err(|e| format!("cannot read {name}: {e}"))
+    };
+    let name = file
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    flexhrc::import(&name, &read).map_err(|e| e.to_string())
 }

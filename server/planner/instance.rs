@@ -111,7 +111,7 @@ impl Instance {
             let w = *agent_index
                 .get(agent)
                 .ok_or_else(|| InstanceError::UnknownReleaseAgent(agent.clone()))?;
-            if !(time >= 0.0) {
+            if time < 0.0 {
                 return Err(InstanceError::NegativeRelease(agent.clone()));
             }
             release[w] = time;
@@ -215,7 +215,7 @@ impl ActionSpec {
                         action: self.id.clone(),
                         agent: agent.clone(),
                     })?;
-                if time.is_some_and(|t| !(t >= 0.0)) {
+                if time.is_some_and(|t| t < 0.0) {
                     return Err(InstanceError::NegativeTime {
                         action: self.id.clone(),
                         agent: agent.clone(),
