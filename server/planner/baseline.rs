@@ -22,20 +22,21 @@ pub fn least_levels(size: usize, arity: usize) -> f64 {
 /// The paper's bound for a backward step state still to build `todo`; `per_action` is the
 /// least cost of an action below each subassembly under the objective.
 pub fn paper_bound(problem: &Problem, bounds: &Bounds, todo: &[u32], per_action: &[f64]) -> f64 {
-    let largest = todo
+    // On the paper's model (parts join into their union) ceil(log2(size)) never exceeds
+    // the fewest levels of actions; on other graphs (a part may come from nowhere) the
+    // fewest levels keep the bound admissible.
+    let levels = todo
         .iter()
-        .map(|&v| problem.subassemblies[v as usize].parts.len())
-        .max()
-        .unwrap_or(0);
+        .map(|&v| {
+            let v = v as usize;
+            least_levels(problem.subassemblies[v].parts.len(), bounds.arity).min(bounds.levels[v])
+        })
+        .fold(0.0, f64::max);
     let least = todo
         .iter()
         .map(|&v| per_action[v as usize])
         .fold(f64::INFINITY, f64::min);
-    if todo.is_empty() {
-        0.0
-    } else {
-        least_levels(largest, bounds.arity) * least
-    }
+    if todo.is_empty() { 0.0 } else { levels * least }
 }
 
 /// The paper's bound for a forward state holding `blocks` separate subassemblies that

@@ -29,6 +29,8 @@ pub struct Bounds {
     pub least_duration_below: Vec<f64>,
     /// Least agent-seconds of any action that may still be needed below it.
     pub least_work_below: Vec<f64>,
+    /// Fewest levels of actions on a way to build it from atomic parts.
+    pub levels: Vec<f64>,
     /// Most inputs of any action: the paper's log2 becomes log of this.
     pub arity: usize,
     /// Subassemblies in topological order, inputs first.
@@ -51,6 +53,7 @@ impl Bounds {
             critical: vec![inf; n],
             slot_work: vec![inf; n],
             work: vec![inf; n],
+            levels: vec![inf; n],
             own_duration: vec![inf; n],
             own_slot_work: vec![inf; n],
             own_work: vec![inf; n],
@@ -77,6 +80,7 @@ impl Bounds {
                 b.critical[v] = 0.0;
                 b.slot_work[v] = 0.0;
                 b.work[v] = 0.0;
+                b.levels[v] = 0.0;
                 b.own_duration[v] = 0.0;
                 b.own_slot_work[v] = 0.0;
                 b.own_work[v] = 0.0;
@@ -107,6 +111,8 @@ impl Bounds {
                 b.slot_work[v] = b.slot_work[v].min(slot + below(&b.slot_work));
                 b.work[v] = b.work[v].min(work + below(&b.work));
                 b.own_duration[v] = b.own_duration[v].min(duration);
+                let deepest = inputs.iter().map(|&u| b.levels[u]).fold(0.0, f64::max);
+                b.levels[v] = b.levels[v].min(1.0 + deepest);
                 b.own_slot_work[v] = b.own_slot_work[v].min(slot);
                 b.own_work[v] = b.own_work[v].min(work);
                 let least_d = least_below(&b.least_duration_below, duration);
