@@ -32,17 +32,7 @@ impl<'a> Brute<'a> {
             .enumerate()
             .map(|(i, n)| (n.id.as_str(), i))
             .collect();
-        let agent = instance
-            .agents
-            .iter()
-            .enumerate()
-            .map(|(i, a)| (a.as_str(), i))
-            .collect();
-        Brute {
-            instance,
-            node,
-            agent,
-        }
+        Brute { instance, node }
     }
 
     fn atomic(&self, id: &str) -> bool {
