@@ -6,7 +6,7 @@
 use std::cmp::Ordering;
 use std::collections::hash_map::Entry;
 use std::collections::{BinaryHeap, HashMap};
-use std::hash::Hash;
+use std::hash::{BuildHasherDefault, Hash, Hasher};
 use std::time::Instant;
 
 /// A search space: states, moves with non-negative costs, and admissible bounds.
@@ -22,6 +22,36 @@ pub trait Space {
     /// A tighter admissible bound, computed once when the state first reaches the front.
     fn bound(&self, state: &Self::State) -> f64 {
         self.quick_bound(state)
+    }
+}
+
+/// A multiply-rotate hasher (as in rustc's FxHash): states are short arrays of small
+/// integers, for which std's DoS-resistant SipHash is several times slower. States come
+/// from our own search, not from an adversary.
+#[derive(Default)]
+struct QuickHasher(u64);
+
+impl Hasher for QuickHasher {
+    fn write(&mut self, bytes: &[u8]) {
+        for chunk in bytes.chunks(8) {
+            let mut word = [0u8; 8];
+            word[..chunk.len()].copy_from_slice(chunk);
+            self.write_u64(u64::from_le_bytes(word));
+        }
+    }
+    fn write_u64(&mut self, n: u64) {
+        self.0 = (self.0.rotate_left(5) ^ n).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+    fn write_u32(&mut self, n: u32) {
+        self.write_u64(u64::from(n));
+    }
+    fn write_usize(&mut self, n: usize) {
+        self.write_u64(n as u64);
+    }
+    fn finish(&self) -> u64 {
+        // The table indexes by the low bits, which a multiply mixes poorly: fold high in.
+        let z = (self.0 ^ (self.0 >> 33)).wrapping_mul(0xff51_afd7_ed55_8ccd);
+        z ^ (z >> 33)
     }
 }
 
@@ -72,7 +102,7 @@ impl PartialOrd for Open {
 /// Runs A* until the goal is proved optimal or the `deadline` passes.
 pub fn search<S: Space>(space: &S, deadline: Option<Instant>) -> Found<S::Move> {
     let mut records: Vec<Record<S::State, S::Move>> = Vec::new();
-    let mut index: HashMap<S::State, u32> = HashMap::new();
+    let mut index: HashMap<S::State, u32, BuildHasherDefault<QuickHasher>> = HashMap::default();
     let mut open = BinaryHeap::new();
     let mut seq = 0u64;
     let start = space.start();

@@ -126,7 +126,7 @@ impl Bounds {
 
     /// `step-max`, still to build `todo`: no less than its longest chain, and no less than
     /// its work spread over all agents (each step holds at most `agents` agent-slots).
-    pub fn step_max(&self, todo: &[u32], agents: usize, tree_like: bool) -> f64 {
+    pub fn step_max_quick(&self, todo: &[u32], agents: usize, tree_like: bool) -> f64 {
         let chain = todo
             .iter()
             .map(|&v| self.critical[v as usize])
@@ -137,6 +137,12 @@ impl Bounds {
             &self.own_slot_work
         };
         let work: f64 = todo.iter().map(|&v| table[v as usize]).sum();
+        chain.max(work / agents as f64)
+    }
+
+    /// [`Bounds::step_max_quick`], and no less than the steps needed to hold the longest
+    /// actions certainly still needed.
+    pub fn step_max(&self, todo: &[u32], agents: usize, tree_like: bool) -> f64 {
         // Every action still needed has at least its least duration; a step holds at most
         // `agents` actions, so the j-th longest step is at least the (j-1)*agents+1-th
         // longest action: the plan costs at least every agents-th duration, longest first.
@@ -149,7 +155,7 @@ impl Bounds {
         }
         durations.sort_by(|x, y| y.total_cmp(x));
         let packed: f64 = durations.iter().step_by(agents.max(1)).sum();
-        chain.max(work / agents as f64).max(packed)
+        self.step_max_quick(todo, agents, tree_like).max(packed)
     }
 
     /// `total`, still to build `todo`: the least work of each (exact when tree-like).

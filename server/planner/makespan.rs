@@ -22,6 +22,9 @@ pub struct Moment {
     running: Box<[(u64, u32)]>,
     /// When each agent is free, never before `time`.
     free: Box<[u64]>,
+    /// Actions started at this moment go in increasing order: any set of starts is
+    /// reached once, not once per order. Starting adds no inputs, so none is lost.
+    started_above: u32,
 }
 
 #[derive(Debug, Clone)]
@@ -142,6 +145,7 @@ impl<'a> TimeSpace<'a> {
         running.sort_unstable_by(|x, y| t(x.0).total_cmp(&t(y.0)).then(x.1.cmp(&y.1)));
         next.running = running.into();
         next.free[agent] = (now + effort.duration).to_bits();
+        next.started_above = a.action + 1;
         if let (Some(h), Some(len)) = (a.helper, effort.handover) {
             next.free[usize::from(h)] = (now + len).to_bits();
         }
@@ -171,6 +175,7 @@ impl<'a> TimeSpace<'a> {
         );
         have.sort_unstable();
         Some(Moment {
+            started_above: 0,
             time: soonest.to_bits(),
             have: have.into(),
             running: state
@@ -239,6 +244,7 @@ impl Space for TimeSpace<'_> {
             have,
             running: Box::default(),
             free: p.release.iter().map(|r| r.to_bits()).collect(),
+            started_above: 0,
         }
     }
 
@@ -259,7 +265,11 @@ impl Space for TimeSpace<'_> {
         let free: Vec<usize> = (0..state.free.len())
             .filter(|&w| t(state.free[w]) <= now)
             .collect();
-        for action in self.startable(state) {
+        for action in self
+            .startable(state)
+            .into_iter()
+            .filter(|&a| a as u32 >= state.started_above)
+        {
             for (agent, effort) in self
                 .problem
                 .efforts(action)

@@ -324,13 +324,24 @@ impl Space for StepSpace<'_> {
         }
     }
 
+    fn bound(&self, state: &Pending) -> f64 {
+        match (self.guide, self.objective) {
+            (Guide::Ours, Objective::StepMax) => {
+                let agents = self.problem.agents.len();
+                self.bounds
+                    .step_max(&state.todo, agents, self.problem.tree_like)
+            }
+            _ => self.quick_bound(state),
+        }
+    }
+
     fn quick_bound(&self, state: &Pending) -> f64 {
         let tree_like = self.problem.tree_like;
         match (self.guide, self.objective) {
             (Guide::Ours, Objective::Total) => self.bounds.total(&state.todo, tree_like),
             (Guide::Ours, _) => {
                 self.bounds
-                    .step_max(&state.todo, self.problem.agents.len(), tree_like)
+                    .step_max_quick(&state.todo, self.problem.agents.len(), tree_like)
             }
             (Guide::Paper, Objective::Total) => baseline::paper_bound(
                 self.problem,
