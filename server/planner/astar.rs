@@ -83,13 +83,14 @@ impl Eq for Open {}
 
 impl Ord for Open {
     /// The heap pops the greatest: least f first, then the deepest (greatest g), then
-    /// the earliest generated. Every key is a number, so ties break deterministically.
+    /// the latest generated (depth first across a plateau of equal f). Every key is a
+    /// number, so ties break deterministically.
     fn cmp(&self, other: &Open) -> Ordering {
         other
             .f
             .total_cmp(&self.f)
             .then(self.g.total_cmp(&other.g))
-            .then(other.seq.cmp(&self.seq))
+            .then(self.seq.cmp(&other.seq))
     }
 }
 

@@ -13,7 +13,8 @@ pub enum Guide {
 
 /// Per-subassembly lower bounds on building it from atomic parts.
 pub struct Bounds {
-    /// Longest chain of least durations: the time to build it with unlimited agents.
+    /// `step-max`: the longest chain of least durations, each action waiting for all the
+    /// work below it (spread over the agents, or packed into steps when forced).
     pub critical: Vec<f64>,
     /// Least sum of (duration x agents occupied) over a way to build it (tree-like only).
     pub slot_work: Vec<f64>,
@@ -49,6 +50,7 @@ impl Bounds {
         let mut order: Vec<usize> = (0..n).collect();
         order.sort_by_key(|&v| problem.rank[v]);
         let inf = f64::INFINITY;
+        let agents = problem.agents.len() as f64;
         let mut b = Bounds {
             critical: vec![inf; n],
             slot_work: vec![inf; n],
@@ -103,11 +105,23 @@ impl Bounds {
                 let inputs = &problem.actions[a].inputs;
                 let duration = b.action_duration[a];
                 let longest = inputs.iter().map(|&u| b.critical[u]).fold(0.0, f64::max);
+                // Everything below must be done in steps before this action's.
+                let beneath = if problem.tree_like {
+                    let forced: Option<Vec<f64>> = inputs
+                        .iter()
+                        .map(|&u| b.forced[u].as_ref())
+                        .collect::<Option<Vec<_>>>()
+                        .map(|lists| lists.into_iter().flatten().copied().collect());
+                    let spread = inputs.iter().map(|&u| b.slot_work[u]).sum::<f64>() / agents;
+                    spread.max(forced.map_or(0.0, |mut d| packed(&mut d, problem.agents.len())))
+                } else {
+                    0.0
+                };
                 let below = |table: &[f64]| inputs.iter().map(|&u| table[u]).sum::<f64>();
                 let least_below =
                     |table: &[f64], own: f64| inputs.iter().map(|&u| table[u]).fold(own, f64::min);
                 let (slot, work) = (problem.least_slot_work(a), b.action_work[a]);
-                b.critical[v] = b.critical[v].min(duration + longest);
+                b.critical[v] = b.critical[v].min(duration + longest.max(beneath));
                 b.slot_work[v] = b.slot_work[v].min(slot + below(&b.slot_work));
                 b.work[v] = b.work[v].min(work + below(&b.work));
                 b.own_duration[v] = b.own_duration[v].min(duration);
@@ -153,9 +167,8 @@ impl Bounds {
                 None => durations.push(self.own_duration[v as usize]),
             }
         }
-        durations.sort_by(|x, y| y.total_cmp(x));
-        let packed: f64 = durations.iter().step_by(agents.max(1)).sum();
-        self.step_max_quick(todo, agents, tree_like).max(packed)
+        self.step_max_quick(todo, agents, tree_like)
+            .max(packed(&mut durations, agents))
     }
 
     /// `total`, still to build `todo`: the least work of each (exact when tree-like).
@@ -167,4 +180,11 @@ impl Bounds {
         };
         todo.iter().map(|&v| table[v as usize]).sum()
     }
+}
+
+/// Least sum of step lengths holding these actions, `agents` per step: the j-th longest
+/// step is at least the ((j-1) * agents + 1)-th longest action.
+fn packed(durations: &mut [f64], agents: usize) -> f64 {
+    durations.sort_by(|x, y| y.total_cmp(x));
+    durations.iter().step_by(agents.max(1)).sum()
 }

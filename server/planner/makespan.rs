@@ -197,6 +197,7 @@ impl<'a> TimeSpace<'a> {
         let p = self.problem;
         let now = t(state.time);
         let n = p.subassemblies.len();
+        let agents = p.agents.len() as f64;
         let (mut ready, mut work) = (vec![f64::INFINITY; n], vec![f64::INFINITY; n]);
         for &(end, a) in state.running.iter() {
             let out = p.actions[a as usize].output;
@@ -215,7 +216,15 @@ impl<'a> TimeSpace<'a> {
             }
             for &a in &p.producers[v] {
                 let inputs = &p.actions[a].inputs;
-                let start = inputs.iter().map(|&u| ready[u]).fold(now, f64::max);
+                // It waits for its inputs, and for all the work below them spread over
+                // the agents.
+                let below = inputs.iter().map(|&u| work[u]).sum::<f64>();
+                let spread = if p.tree_like {
+                    now + below / agents
+                } else {
+                    now
+                };
+                let start = inputs.iter().map(|&u| ready[u]).fold(spread, f64::max);
                 ready[v] = ready[v].min(start + self.bounds.action_duration[a]);
                 work[v] = work[v]
                     .min(self.bounds.action_work[a] + inputs.iter().map(|&u| work[u]).sum::<f64>());
