@@ -2,6 +2,7 @@
 //! Exit codes: 0 success, 1 bad input (file or flags); subcommands document their others.
 
 mod check;
+mod plan;
 mod simulate;
 
 use std::path::Path;
@@ -29,6 +30,8 @@ enum Command {
     Check(check::CheckArgs),
     /// Simulate a run of a job on nominal durations.
     Simulate(simulate::SimulateArgs),
+    /// Find the optimal allocation of agents over an AND/OR graph (planning.md).
+    Plan(plan::PlanArgs),
 }
 
 /// Parses the process arguments and runs the chosen subcommand.
@@ -45,6 +48,7 @@ pub fn run() -> ExitCode {
     match cli.command {
         Command::Check(args) => check::run(&args),
         Command::Simulate(args) => simulate::run(&args),
+        Command::Plan(args) => plan::run(args),
     }
 }
 
