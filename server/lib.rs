@@ -4,7 +4,20 @@
 //! - [`core`] is the pure heart: the job model, precedence formulas, validation, the
 //!   AND/OR analysis, the online scheduler and its recovery, and the run simulator. It never
 //!   touches a socket, a clock or a database.
-//! - [`cli`] is the command line around it (`tandem check`, `tandem simulate`, ...).
+//! - [`cli`] is the command line around it (`tandem check`, `tandem simulate`, `tandem
+//!   serve`, `tandem panda`, ...).
+//! - [`protocol`] is the wire format of the robot and HMI WebSockets, shared by the server
+//!   and the simulated Panda.
+//! - [`db`] is the task database (SQLite): the only place with SQL.
+//! - [`cell`] is the cell runtime: one task per cell owns its run, logs each event, then
+//!   tells the screen and the robots.
+//! - [`web`] is the HTTP side: pages, WebSockets, the `Application` that serves them.
+//! - [`panda`] is the simulated Franka Panda, a WebSocket client like a real robot driver.
 
+pub mod cell;
 pub mod cli;
 pub mod core;
+pub mod db;
+pub mod panda;
+pub mod protocol;
+pub mod web;

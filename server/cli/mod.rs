@@ -2,6 +2,8 @@
 //! Exit codes: 0 success, 1 bad input (file or flags); subcommands document their others.
 
 mod check;
+mod panda;
+mod serve;
 mod simulate;
 
 use std::path::Path;
@@ -19,8 +21,9 @@ use crate::core::jobfile;
     about = "Operator guidance for human-robot collaborative assembly cells"
 )]
 struct Cli {
+    /// Without a subcommand, `serve` runs with its defaults.
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
 }
 
 #[derive(Subcommand)]
@@ -29,6 +32,10 @@ enum Command {
     Check(check::CheckArgs),
     /// Simulate a run of a job on nominal durations.
     Simulate(simulate::SimulateArgs),
+    /// Serve the operator HMI and the robot WebSocket (the default).
+    Serve(serve::ServeArgs),
+    /// Run the simulated Franka Panda against a server.
+    Panda(panda::PandaArgs),
 }
 
 /// Parses the process arguments and runs the chosen subcommand.
@@ -43,9 +50,22 @@ pub fn run() -> ExitCode {
         }
     };
     match cli.command {
-        Command::Check(args) => check::run(&args),
-        Command::Simulate(args) => simulate::run(&args),
+        Some(Command::Check(args)) => check::run(&args),
+        Some(Command::Simulate(args)) => simulate::run(&args),
+        Some(Command::Serve(args)) => serve::run(&args),
+        Some(Command::Panda(args)) => panda::run(&args),
+        None => serve::run(&serve::ServeArgs::default()),
     }
+}
+
+/// Logs to stderr, `RUST_LOG` to filter (default: info).
+fn init_logging() {
+    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info"));
+    let _ = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .try_init();
 }
 
 /// Reads and validates a job file, printing every problem to stderr when it is not valid.

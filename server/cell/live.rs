@@ -1,0 +1,200 @@
+//! A live run: the core's `Run` plus what the shell adds around it (the run id, the
+//! instruction id of every running task, the log position). Changes come in two steps,
+//! `plan` (ask the core, on a copy) and `commit` (after the log has the event), so the state
+//! in memory never gets ahead of the database. `replay` rebuilds a run from its log.
+
+use std::collections::{HashMap, HashSet};
+
+use crate::core::job::Job;
+use crate::core::recovery::ErrorKind;
+use crate::core::scheduler::{Decision, Event, Run, RunError, Status};
+use crate::db::runs::{Ended, EventRecord, Started};
+
+#[derive(Debug, Clone)]
+pub struct LiveRun {
+    pub id: i64,
+    pub job: Job,
+    pub job_id: i64,
+    pub operator: String,
+    pub run: Run,
+    /// The events logged so far.
+    pub seq: i64,
+    /// Running task -> its instruction (or goal) id.
+    pub running: HashMap<String, String>,
+    /// Instruction ids that have ended: a late or repeated report of one is ignored.
+    pub ended: HashSet<String>,
+    /// How often each task was dispatched, to name the next instruction.
+    attempts: HashMap<String, u32>,
+    /// Tasks done, in order.
+    pub done: Vec<String>,
+}
+
+/// A change worked out but not yet logged.
+pub struct Planned {
+    pub next: LiveRun,
+    pub record: EventRecord,
+    pub decisions: Vec<Decision>,
+}
+
+impl LiveRun {
+    /// A run that the core has just started, with the decisions of its start.
+    pub fn new(
+        id: i64,
+        job: Job,
+        job_id: i64,
+        operator: String,
+        run: Run,
+        first: &[Decision],
+    ) -> (LiveRun, Vec<Started>) {
+        let mut live = LiveRun {
+            id,
+            job,
+            job_id,
+            operator,
+            run,
+            seq: 0,
+            running: HashMap::new(),
+            ended: HashSet::new(),
+            attempts: HashMap::new(),
+            done: Vec::new(),
+        };
+        let started = live.dispatched(first);
+        (live, started)
+    }
+
+    /// The instruction id the next dispatch of `task` gets in run `run`.
+    pub fn instruction_id(run: i64, task: &str, attempt: u32) -> String {
+        format!("r{run}-{task}-{attempt}")
+    }
+
+    /// The executions a run's start begins (every first dispatch is attempt 1).
+    pub fn first_started(run: i64, first: &[Decision]) -> Vec<Started> {
+        first
+            .iter()
+            .filter_map(|d| match d {
+                Decision::Dispatch { task, actor } => Some(Started {
+                    instruction_id: LiveRun::instruction_id(run, task, 1),
+                    task: task.clone(),
+                    actor: actor.clone(),
+                }),
+                _ => None,
+            })
+            .collect()
+    }
+
+    /// Works out what `event` changes, without changing anything.
+    pub fn plan(&self, event: Event, note: Option<String>, at: i64) -> Result<Planned, RunError> {
+        let mut next = self.clone();
+        let decisions = next.run.handle(event.clone())?;
+        let mut ended = Vec::new();
+        match &event {
+            Event::Done { task } | Event::Failed { task, .. } => {
+                if let Some(id) = next.running.remove(task) {
+                    let (outcome, error) = match &event {
+                        Event::Failed { error, .. } => ("failed", Some(error_name(*error))),
+                        _ => ("done", None),
+                    };
+                    if outcome == "done" {
+                        next.done.push(task.clone());
+                    }
+                    next.ended.insert(id.clone());
+                    ended.push(Ended {
+                        instruction_id: id,
+                        outcome,
+                        error: error.map(str::to_string),
+                        note,
+                    });
+                }
+            }
+            Event::Abort { .. } => {
+                for (_, id) in next.running.drain() {
+                    next.ended.insert(id.clone());
+                    ended.push(Ended {
+                        instruction_id: id,
+                        outcome: "cancelled",
+                        error: None,
+                        note: note.clone(),
+                    });
+                }
+            }
+            _ => {}
+        }
+        let started = next.dispatched(&decisions);
+        next.seq += 1;
+        let outcome = match next.run.status() {
+            Status::Finished => Some(("finished", None)),
+            Status::Aborted(reason) => Some(("aborted", Some(reason.clone()))),
+            _ => None,
+        };
+        let record = EventRecord {
+            run: self.id,
+            seq: next.seq,
+            at,
+            event: super::event::encode(&event),
+            started,
+            ended,
+            outcome,
+        };
+        Ok(Planned {
+            next,
+            record,
+            decisions,
+        })
+    }
+
+    /// Rebuilds a run from its start and its logged events.
+    pub fn replay(
+        id: i64,
+        job: Job,
+        job_id: i64,
+        operator: String,
+        level: u32,
+        absent: &[String],
+        events: impl IntoIterator<Item = Event>,
+    ) -> Result<LiveRun, RunError> {
+        let (run, first) = Run::start(&job, level, absent)?;
+        let (mut live, _) = LiveRun::new(id, job, job_id, operator, run, &first);
+        for event in events {
+            live = live.plan(event, None, 0)?.next;
+        }
+        Ok(live)
+    }
+
+    pub fn is_open(&self) -> bool {
+        matches!(self.run.status(), Status::Running | Status::Blocked(_))
+    }
+
+    /// The task an instruction id names, if it is running now.
+    pub fn running_task(&self, instruction_id: &str) -> Option<&str> {
+        self.running
+            .iter()
+            .find(|(_, id)| id.as_str() == instruction_id)
+            .map(|(task, _)| task.as_str())
+    }
+
+    fn dispatched(&mut self, decisions: &[Decision]) -> Vec<Started> {
+        let mut started = Vec::new();
+        for decision in decisions {
+            if let Decision::Dispatch { task, actor } = decision {
+                let attempt = self.attempts.entry(task.clone()).or_insert(0);
+                *attempt += 1;
+                let id = LiveRun::instruction_id(self.id, task, *attempt);
+                self.running.insert(task.clone(), id.clone());
+                started.push(Started {
+                    instruction_id: id,
+                    task: task.clone(),
+                    actor: actor.clone(),
+                });
+            }
+        }
+        started
+    }
+}
+
+fn error_name(error: Option<ErrorKind>) -> &'static str {
+    match error {
+        Some(ErrorKind::Restorable) => "restorable",
+        Some(ErrorKind::NonRestorable) => "non-restorable",
+        None => "unspecified",
+    }
+}

@@ -1,0 +1,147 @@
+//! The cell runtime: one tokio task per cell owns that cell's run. Web handlers talk to it
+//! through a [`CellHandle`] (commands in on an mpsc channel, the station's snapshot out on a
+//! watch channel); nothing else touches a run, so there are no locks around it.
+//!
+//! - [`runtime`]: the task itself: asks the core, logs the event, then tells people.
+//! - [`live`]: a run plus the shell's bookkeeping (instruction ids), planned then committed.
+//! - [`event`]: the logged form of an event. [`view`]: what the station screen shows.
+
+pub mod event;
+pub mod live;
+pub mod robots;
+pub mod runtime;
+pub mod view;
+
+use std::collections::BTreeMap;
+use std::time::Duration;
+
+use tokio::sync::{mpsc, oneshot, watch};
+
+use crate::db::Db;
+use crate::protocol::{FromRobot, Snapshot, ToRobot};
+
+/// How a cell behaves.
+#[derive(Debug, Clone)]
+pub struct CellSettings {
+    /// How long a robot that left may take to come back and report a running goal before
+    /// the goal counts as a restorable failure.
+    pub robot_grace: Duration,
+}
+
+impl Default for CellSettings {
+    fn default() -> Self {
+        CellSettings {
+            robot_grace: Duration::from_secs(10),
+        }
+    }
+}
+
+/// The answer to a command: `Err` carries a message for the person or robot that sent it.
+pub type Reply = oneshot::Sender<Result<(), String>>;
+
+/// What the web side asks of a cell.
+#[derive(Debug)]
+pub enum Command {
+    StartRun {
+        operator: i64,
+        job: i64,
+        reply: Reply,
+    },
+    Done {
+        instruction_id: String,
+        reply: Reply,
+    },
+    Problem {
+        instruction_id: String,
+        retry: bool,
+        note: Option<String>,
+        reply: Reply,
+    },
+    Abort {
+        reason: String,
+        reply: Reply,
+    },
+    /// A robot connection introduced itself as `actor`; the cell sends to it through `tx`.
+    RobotHello {
+        actor: String,
+        conn: u64,
+        tx: mpsc::UnboundedSender<ToRobot>,
+        reply: Reply,
+    },
+    RobotMessage {
+        actor: String,
+        conn: u64,
+        message: FromRobot,
+        reply: Reply,
+    },
+    /// A robot connection closed (or stopped sending heartbeats).
+    RobotGone {
+        actor: String,
+        conn: u64,
+    },
+    /// The grace period of a goal whose robot left is over.
+    GraceOver {
+        actor: String,
+        goal_id: String,
+        generation: u64,
+    },
+}
+
+/// The way to one cell's task.
+#[derive(Debug, Clone)]
+pub struct CellHandle {
+    pub id: i64,
+    pub name: String,
+    tx: mpsc::Sender<Command>,
+    snapshot: watch::Receiver<Snapshot>,
+}
+
+impl CellHandle {
+    /// Sends a command and waits for its answer.
+    pub async fn ask(&self, command: impl FnOnce(Reply) -> Command) -> Result<(), String> {
+        let (reply, answer) = oneshot::channel();
+        self.tx
+            .send(command(reply))
+            .await
+            .map_err(|_| "the cell is shutting down".to_string())?;
+        answer
+            .await
+            .unwrap_or_else(|_| Err("the cell is shutting down".to_string()))
+    }
+
+    /// Sends a command that has no answer.
+    pub async fn tell(&self, command: Command) {
+        let _ = self.tx.send(command).await;
+    }
+
+    /// The station's state now and from now on.
+    pub fn watch(&self) -> watch::Receiver<Snapshot> {
+        self.snapshot.clone()
+    }
+}
+
+/// Every cell of the server, by id.
+#[derive(Debug, Clone, Default)]
+pub struct Cells {
+    cells: BTreeMap<i64, CellHandle>,
+}
+
+impl Cells {
+    /// Starts one task per cell in the database; each rebuilds its open run from the log.
+    pub async fn start(db: &Db, settings: &CellSettings) -> Result<Cells, sqlx::Error> {
+        let mut cells = BTreeMap::new();
+        for row in db.cells().await? {
+            let handle = runtime::spawn(db.clone(), settings.clone(), row.id, row.name).await?;
+            cells.insert(handle.id, handle);
+        }
+        Ok(Cells { cells })
+    }
+
+    pub fn get(&self, id: i64) -> Option<&CellHandle> {
+        self.cells.get(&id)
+    }
+
+    pub fn all(&self) -> impl Iterator<Item = &CellHandle> {
+        self.cells.values()
+    }
+}

@@ -1,0 +1,369 @@
+//! The task that owns one cell: it handles the cell's commands one at a time, asks the core
+//! what an event means, commits the event to the log, and only then tells the screen and the
+//! robots. At start it rebuilds the cell's last run by replaying its log. Robot connections
+//! are handled in [`super::robots`].
+
+use std::collections::HashMap;
+
+use tokio::sync::{mpsc, watch};
+
+use super::live::LiveRun;
+use super::{CellHandle, CellSettings, Command, view};
+use crate::core::job::ActorKind;
+use crate::core::scheduler::{Event, Run};
+use crate::db::runs::NewRun;
+use crate::db::{Db, now_ms};
+use crate::protocol::{Snapshot, ToRobot};
+
+/// A connected robot.
+pub(super) struct Link {
+    pub conn: u64,
+    pub tx: mpsc::UnboundedSender<ToRobot>,
+}
+
+pub(super) struct Cell {
+    pub id: i64,
+    pub name: String,
+    pub db: Db,
+    pub settings: CellSettings,
+    /// The robot actors of the cell.
+    pub robots: Vec<String>,
+    pub links: HashMap<String, Link>,
+    /// Bumped on every connect or disconnect of a robot, to tell stale timers.
+    pub generation: HashMap<String, u64>,
+    pub live: Option<LiveRun>,
+    /// Goal id -> last feedback.
+    pub progress: HashMap<String, f64>,
+    pub snapshot: watch::Sender<Snapshot>,
+    pub me: mpsc::WeakSender<Command>,
+}
+
+/// Loads a cell, rebuilds its last run and starts its task.
+pub async fn spawn(
+    db: Db,
+    settings: CellSettings,
+    id: i64,
+    name: String,
+) -> Result<CellHandle, sqlx::Error> {
+    let robots = db
+        .cell_actors(id)
+        .await?
+        .into_iter()
+        .filter(|a| a.kind == ActorKind::Robot.as_str())
+        .map(|a| a.actor)
+        .collect();
+    let (tx, rx) = mpsc::channel(256);
+    let (snapshot, watcher) = watch::channel(Snapshot::default());
+    let mut cell = Cell {
+        id,
+        name: name.clone(),
+        db,
+        settings,
+        robots,
+        links: HashMap::new(),
+        generation: HashMap::new(),
+        live: None,
+        progress: HashMap::new(),
+        snapshot,
+        me: tx.downgrade(),
+    };
+    cell.restore().await?;
+    cell.publish();
+    tokio::spawn(cell.serve(rx));
+    Ok(CellHandle {
+        id,
+        name,
+        tx,
+        snapshot: watcher,
+    })
+}
+
+impl Cell {
+    async fn serve(mut self, mut rx: mpsc::Receiver<Command>) {
+        while let Some(command) = rx.recv().await {
+            self.handle(command).await;
+            self.publish();
+        }
+    }
+
+    async fn handle(&mut self, command: Command) {
+        match command {
+            Command::StartRun {
+                operator,
+                job,
+                reply,
+            } => {
+                let _ = reply.send(self.start_run(operator, job).await);
+            }
+            Command::Done {
+                instruction_id,
+                reply,
+            } => {
+                let _ = reply.send(self.operator_report(&instruction_id, None, None).await);
+            }
+            Command::Problem {
+                instruction_id,
+                retry,
+                note,
+                reply,
+            } => {
+                let error = if retry {
+                    crate::core::recovery::ErrorKind::Restorable
+                } else {
+                    crate::core::recovery::ErrorKind::NonRestorable
+                };
+                let answer = self
+                    .operator_report(&instruction_id, Some(error), note)
+                    .await;
+                let _ = reply.send(answer);
+            }
+            Command::Abort { reason, reply } => {
+                let _ = reply.send(self.abort(reason).await);
+            }
+            Command::RobotHello {
+                actor,
+                conn,
+                tx,
+                reply,
+            } => {
+                let _ = reply.send(self.robot_hello(actor, conn, tx).await);
+            }
+            Command::RobotMessage {
+                actor,
+                conn,
+                message,
+                reply,
+            } => {
+                let _ = reply.send(self.robot_message(&actor, conn, message).await);
+            }
+            Command::RobotGone { actor, conn } => self.robot_gone(&actor, conn).await,
+            Command::GraceOver {
+                actor,
+                goal_id,
+                generation,
+            } => self.grace_over(&actor, &goal_id, generation).await,
+        }
+    }
+
+    /// Rebuilds the cell's last run from the log; robots are not connected yet, so an open
+    /// run learns that they left (and their running goals get the grace period to return).
+    async fn restore(&mut self) -> Result<(), sqlx::Error> {
+        let Some(row) = self.db.last_run(self.id).await? else {
+            return Ok(());
+        };
+        let Some(job) = self.db.job_version(row.job_version_id).await? else {
+            tracing::error!(run = row.id, "the job version of the run cannot be read");
+            return Ok(());
+        };
+        let job_id = self.job_id_of(row.job_version_id).await?;
+        let operator = self.operator_name(row.operator_id).await?;
+        let absent: Vec<String> = serde_json::from_str(&row.absent).unwrap_or_default();
+        let mut events = Vec::new();
+        for e in self.db.run_events(row.id).await? {
+            match super::event::decode(&e.event) {
+                Ok(event) => events.push(event),
+                Err(err) => {
+                    tracing::error!(run = row.id, seq = e.seq, %err, "a logged event cannot be read");
+                    return Ok(());
+                }
+            }
+        }
+        let level = u32::try_from(row.level).unwrap_or(1);
+        match LiveRun::replay(row.id, job, job_id, operator, level, &absent, events) {
+            Ok(live) => {
+                tracing::info!(
+                    cell = self.id,
+                    run = row.id,
+                    events = live.seq,
+                    "run rebuilt from its log"
+                );
+                self.live = Some(live);
+            }
+            Err(err) => tracing::error!(run = row.id, %err, "the run cannot be replayed"),
+        }
+        for robot in self.robots.clone() {
+            self.robot_left(&robot).await;
+        }
+        Ok(())
+    }
+
+    async fn job_id_of(&self, version: i64) -> Result<i64, sqlx::Error> {
+        Ok(self
+            .db
+            .jobs()
+            .await?
+            .into_iter()
+            .find(|j| j.version_id == version)
+            .map_or(0, |j| j.id))
+    }
+
+    async fn operator_name(&self, id: i64) -> Result<String, sqlx::Error> {
+        Ok(self
+            .db
+            .operator(id)
+            .await?
+            .map_or_else(|| format!("operator {id}"), |o| o.name))
+    }
+
+    async fn start_run(&mut self, operator: i64, job_id: i64) -> Result<(), String> {
+        if self.live.as_ref().is_some_and(LiveRun::is_open) {
+            return Err("a run is already in progress in this cell".to_string());
+        }
+        let jobs = self.db.jobs().await.map_err(db_error)?;
+        let row = jobs
+            .into_iter()
+            .find(|j| j.id == job_id)
+            .ok_or_else(|| format!("there is no job {job_id}"))?;
+        let person = self
+            .db
+            .operator(operator)
+            .await
+            .map_err(db_error)?
+            .ok_or_else(|| format!("there is no operator {operator}"))?;
+        let job = self
+            .db
+            .job_version(row.version_id)
+            .await
+            .map_err(db_error)?
+            .ok_or_else(|| format!("job {job_id} cannot be read"))?;
+        let level = self.db.level(operator, job_id).await.map_err(db_error)?;
+        let absent: Vec<String> = job
+            .actors
+            .iter()
+            .filter(|a| a.kind == ActorKind::Robot && !self.links.contains_key(&a.id))
+            .map(|a| a.id.clone())
+            .collect();
+        let (run, first) = Run::start(&job, level, &absent).map_err(|e| e.to_string())?;
+        let new = NewRun {
+            cell: self.id,
+            job_version: row.version_id,
+            operator,
+            level,
+            absent,
+            at: now_ms(),
+        };
+        let id = self
+            .db
+            .create_run(&new, |id| LiveRun::first_started(id, &first))
+            .await
+            .map_err(db_error)?;
+        let (live, started) = LiveRun::new(id, job, job_id, person.name, run, &first);
+        tracing::info!(cell = self.id, run = id, job = %live.job.name, level, "run started");
+        self.live = Some(live);
+        self.progress.clear();
+        self.send_goals(&started);
+        Ok(())
+    }
+
+    /// Logs an event, then makes it the state, then sends the robots their new goals.
+    pub(super) async fn apply(&mut self, event: Event, note: Option<String>) -> Result<(), String> {
+        let live = self.live.as_ref().ok_or("there is no run in this cell")?;
+        let planned = live
+            .plan(event, note, now_ms())
+            .map_err(|e| e.to_string())?;
+        self.db
+            .append_event(&planned.record)
+            .await
+            .map_err(db_error)?;
+        tracing::info!(
+            cell = self.id,
+            run = planned.record.run,
+            seq = planned.record.seq,
+            event = %planned.record.event,
+            decisions = ?planned.decisions,
+            "run event"
+        );
+        self.live = Some(planned.next);
+        self.send_goals(&planned.record.started);
+        let running: Vec<&String> = self.live.iter().flat_map(|l| l.running.values()).collect();
+        let keep: std::collections::HashSet<String> = running.into_iter().cloned().collect();
+        self.progress.retain(|goal, _| keep.contains(goal));
+        Ok(())
+    }
+
+    async fn operator_report(
+        &mut self,
+        instruction_id: &str,
+        error: Option<crate::core::recovery::ErrorKind>,
+        note: Option<String>,
+    ) -> Result<(), String> {
+        let live = self.live.as_ref().ok_or("there is no run in this cell")?;
+        if live.ended.contains(instruction_id) {
+            return Ok(()); // already counted: a double press or a resend after reconnect
+        }
+        let task = live
+            .running_task(instruction_id)
+            .filter(|t| {
+                live.run.task(t).is_some_and(|rt| {
+                    live.job
+                        .actor(&rt.task.actor)
+                        .is_some_and(|a| a.kind == ActorKind::Human)
+                })
+            })
+            .ok_or_else(|| format!("instruction '{instruction_id}' is not the current one"))?
+            .to_string();
+        let event = match error {
+            None => Event::Done { task },
+            Some(kind) => Event::Failed {
+                task,
+                error: Some(kind),
+            },
+        };
+        self.apply(event, note).await
+    }
+
+    async fn abort(&mut self, reason: String) -> Result<(), String> {
+        let reason = reason.trim().to_string();
+        if reason.is_empty() {
+            return Err("say why the run is aborted".to_string());
+        }
+        let goals = self.robot_goals();
+        self.apply(Event::Abort { reason }, None).await?;
+        for (actor, goal_id) in goals {
+            if let Some(link) = self.links.get(&actor) {
+                let _ = link.tx.send(ToRobot::Cancel { goal_id });
+            }
+        }
+        Ok(())
+    }
+
+    /// The running goals of robots: (actor, goal id).
+    pub(super) fn robot_goals(&self) -> Vec<(String, String)> {
+        let Some(live) = &self.live else {
+            return Vec::new();
+        };
+        live.running
+            .iter()
+            .filter_map(|(task, goal)| {
+                let actor = live.run.task(task)?.task.actor.clone();
+                self.robots.contains(&actor).then(|| (actor, goal.clone()))
+            })
+            .collect()
+    }
+
+    fn publish(&self) {
+        let live = self.live.as_ref();
+        let next = Snapshot {
+            cell: self.id,
+            cell_name: self.name.clone(),
+            robots: self
+                .robots
+                .iter()
+                .map(|r| view::robot_view(live, r, self.links.contains_key(r), &self.progress))
+                .collect(),
+            run: live.map(view::run_view),
+        };
+        self.snapshot.send_if_modified(|now| {
+            let changed = *now != next;
+            if changed {
+                *now = next;
+            }
+            changed
+        });
+    }
+}
+
+pub(super) fn db_error(err: sqlx::Error) -> String {
+    tracing::error!(%err, "database error");
+    "the change could not be saved; try again".to_string()
+}

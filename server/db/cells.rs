@@ -1,0 +1,110 @@
+//! Cells, their actors, operators and their expertise level per job.
+
+use sqlx::FromRow;
+
+use super::Db;
+
+#[derive(Debug, Clone, FromRow)]
+pub struct CellRow {
+    pub id: i64,
+    pub name: String,
+}
+
+#[derive(Debug, Clone, FromRow)]
+pub struct CellActorRow {
+    pub actor: String,
+    pub kind: String,
+    pub name: String,
+}
+
+#[derive(Debug, Clone, FromRow)]
+pub struct OperatorRow {
+    pub id: i64,
+    pub name: String,
+}
+
+impl Db {
+    pub async fn cells(&self) -> Result<Vec<CellRow>, sqlx::Error> {
+        sqlx::query_as("SELECT id, name FROM cells ORDER BY id")
+            .fetch_all(&self.pool)
+            .await
+    }
+
+    pub async fn add_cell(&self, name: &str) -> Result<i64, sqlx::Error> {
+        let (id,): (i64,) = sqlx::query_as("INSERT INTO cells (name) VALUES (?) RETURNING id")
+            .bind(name)
+            .fetch_one(&self.pool)
+            .await?;
+        Ok(id)
+    }
+
+    pub async fn add_cell_actor(
+        &self,
+        cell: i64,
+        actor: &str,
+        kind: &str,
+        name: &str,
+    ) -> Result<(), sqlx::Error> {
+        sqlx::query("INSERT INTO cell_actors (cell_id, actor, kind, name) VALUES (?, ?, ?, ?)")
+            .bind(cell)
+            .bind(actor)
+            .bind(kind)
+            .bind(name)
+            .execute(&self.pool)
+            .await?;
+        Ok(())
+    }
+
+    pub async fn cell_actors(&self, cell: i64) -> Result<Vec<CellActorRow>, sqlx::Error> {
+        sqlx::query_as("SELECT actor, kind, name FROM cell_actors WHERE cell_id = ? ORDER BY actor")
+            .bind(cell)
+            .fetch_all(&self.pool)
+            .await
+    }
+
+    pub async fn operators(&self) -> Result<Vec<OperatorRow>, sqlx::Error> {
+        sqlx::query_as("SELECT id, name FROM operators ORDER BY id")
+            .fetch_all(&self.pool)
+            .await
+    }
+
+    pub async fn operator(&self, id: i64) -> Result<Option<OperatorRow>, sqlx::Error> {
+        sqlx::query_as("SELECT id, name FROM operators WHERE id = ?")
+            .bind(id)
+            .fetch_optional(&self.pool)
+            .await
+    }
+
+    pub async fn add_operator(&self, name: &str) -> Result<i64, sqlx::Error> {
+        let (id,): (i64,) = sqlx::query_as("INSERT INTO operators (name) VALUES (?) RETURNING id")
+            .bind(name)
+            .fetch_one(&self.pool)
+            .await?;
+        Ok(id)
+    }
+
+    pub async fn set_level(&self, operator: i64, job: i64, level: u32) -> Result<(), sqlx::Error> {
+        sqlx::query(
+            "INSERT INTO operator_levels (operator_id, job_id, level) VALUES (?, ?, ?)
+             ON CONFLICT (operator_id, job_id) DO UPDATE SET level = excluded.level",
+        )
+        .bind(operator)
+        .bind(job)
+        .bind(i64::from(level))
+        .execute(&self.pool)
+        .await?;
+        Ok(())
+    }
+
+    /// The operator's level for a job; 1 when none is recorded.
+    pub async fn level(&self, operator: i64, job: i64) -> Result<u32, sqlx::Error> {
+        let row: Option<(i64,)> = sqlx::query_as(
+            "SELECT level FROM operator_levels WHERE operator_id = ? AND job_id = ?",
+        )
+        .bind(operator)
+        .bind(job)
+        .fetch_optional(&self.pool)
+        .await?;
+        Ok(row.map_or(1, |(level,)| u32::try_from(level).unwrap_or(1).max(1)))
+    }
+}

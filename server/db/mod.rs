@@ -1,0 +1,69 @@
+//! The task database: the only place with SQL. sqlx on SQLite in WAL mode, the schema in
+//! `migrations/` applied at start. Submodules own one area each: [`jobs`], [`cells`]
+//! (cells, their actors, operators and levels), [`runs`] (runs, their event log and the
+//! task executions derived from it), [`seed`] (the demo on an empty database).
+
+pub mod cells;
+pub mod jobs;
+pub mod runs;
+pub mod seed;
+
+use std::str::FromStr;
+use std::time::{Duration, SystemTime, UNIX_EPOCH};
+
+use sqlx::SqlitePool;
+use sqlx::sqlite::{SqliteConnectOptions, SqliteJournalMode, SqlitePoolOptions, SqliteSynchronous};
+
+pub use sqlx::Error;
+
+/// A handle on the database, cheap to clone.
+#[derive(Clone, Debug)]
+pub struct Db {
+    pool: SqlitePool,
+}
+
+impl Db {
+    /// Opens (creating the file if missing) and migrates the database at `url`.
+    pub async fn open(url: &str) -> Result<Db, OpenError> {
+        let options = SqliteConnectOptions::from_str(url)
+            .map_err(|err| OpenError::Url(url.to_string(), err.to_string()))?
+            .create_if_missing(true)
+            .journal_mode(SqliteJournalMode::Wal)
+            // FULL: a commit is on disk before anyone is told of the event, which survives
+            // power loss too, not only a killed process (NORMAL would, at less cost).
+            .synchronous(SqliteSynchronous::Full)
+            .foreign_keys(true)
+            .busy_timeout(Duration::from_secs(5));
+        let pool = SqlitePoolOptions::new()
+            .max_connections(4)
+            .connect_with(options)
+            .await
+            .map_err(|err| OpenError::Connect(url.to_string(), err))?;
+        sqlx::migrate!("./migrations")
+            .run(&pool)
+            .await
+            .map_err(OpenError::Migrate)?;
+        Ok(Db { pool })
+    }
+
+    pub fn pool(&self) -> &SqlitePool {
+        &self.pool
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum OpenError {
+    #[error("the database address '{0}' is not valid: {1}")]
+    Url(String, String),
+    #[error("cannot open the database '{0}': {1}")]
+    Connect(String, sqlx::Error),
+    #[error("cannot apply the migrations: {0}")]
+    Migrate(sqlx::migrate::MigrateError),
+}
+
+/// Milliseconds since the Unix epoch: how times are stored.
+pub fn now_ms() -> i64 {
+    SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .map_or(0, |d| i64::try_from(d.as_millis()).unwrap_or(i64::MAX))
+}

@@ -1,0 +1,195 @@
+//! Runs, their append-only event log and the task executions derived from it. An event and
+//! everything it changes (executions started or ended, the run's outcome) are written in
+//! one transaction, so the log and the executions never disagree.
+
+use sqlx::FromRow;
+
+use super::Db;
+
+#[derive(Debug, Clone, FromRow)]
+pub struct RunRow {
+    pub id: i64,
+    pub cell_id: i64,
+    pub job_version_id: i64,
+    pub operator_id: i64,
+    pub level: i64,
+    /// JSON array of actor ids.
+    pub absent: String,
+    pub outcome: String,
+    pub reason: Option<String>,
+}
+
+#[derive(Debug, Clone, FromRow)]
+pub struct EventRow {
+    pub seq: i64,
+    pub event: String,
+}
+
+#[derive(Debug, Clone, FromRow)]
+pub struct ExecutionRow {
+    pub instruction_id: String,
+    pub task: String,
+    pub actor: String,
+    pub started_at: i64,
+    pub ended_at: Option<i64>,
+    pub outcome: String,
+    pub error: Option<String>,
+}
+
+/// A task handed to an actor.
+#[derive(Debug, Clone)]
+pub struct Started {
+    pub instruction_id: String,
+    pub task: String,
+    pub actor: String,
+}
+
+/// A task execution that ended: outcome done, failed or cancelled.
+#[derive(Debug, Clone)]
+pub struct Ended {
+    pub instruction_id: String,
+    pub outcome: &'static str,
+    pub error: Option<String>,
+    pub note: Option<String>,
+}
+
+/// One event of a run and all it changes.
+#[derive(Debug, Clone)]
+pub struct EventRecord {
+    pub run: i64,
+    pub seq: i64,
+    pub at: i64,
+    pub event: String,
+    pub started: Vec<Started>,
+    pub ended: Vec<Ended>,
+    /// The run ended: "finished" or "aborted", with a reason.
+    pub outcome: Option<(&'static str, Option<String>)>,
+}
+
+/// What a new run starts with.
+#[derive(Debug, Clone)]
+pub struct NewRun {
+    pub cell: i64,
+    pub job_version: i64,
+    pub operator: i64,
+    pub level: u32,
+    pub absent: Vec<String>,
+    pub at: i64,
+}
+
+impl Db {
+    /// Creates a run and the executions its start dispatched, in one transaction;
+    /// `started` gets the new run's id to name the instructions.
+    pub async fn create_run(
+        &self,
+        run: &NewRun,
+        started: impl FnOnce(i64) -> Vec<Started>,
+    ) -> Result<i64, sqlx::Error> {
+        let mut tx = self.pool.begin().await?;
+        let (id,): (i64,) = sqlx::query_as(
+            "INSERT INTO runs (cell_id, job_version_id, operator_id, level, absent, started_at, outcome)
+             VALUES (?, ?, ?, ?, ?, ?, 'open') RETURNING id",
+        )
+        .bind(run.cell)
+        .bind(run.job_version)
+        .bind(run.operator)
+        .bind(i64::from(run.level))
+        .bind(serde_json::to_string(&run.absent).unwrap_or_else(|_| "[]".into()))
+        .bind(run.at)
+        .fetch_one(&mut *tx)
+        .await?;
+        for s in started(id) {
+            insert_started(&mut tx, id, run.at, &s).await?;
+        }
+        tx.commit().await?;
+        Ok(id)
+    }
+
+    /// Appends one event with its consequences, atomically.
+    pub async fn append_event(&self, record: &EventRecord) -> Result<(), sqlx::Error> {
+        let mut tx = self.pool.begin().await?;
+        sqlx::query("INSERT INTO run_events (run_id, seq, at, event) VALUES (?, ?, ?, ?)")
+            .bind(record.run)
+            .bind(record.seq)
+            .bind(record.at)
+            .bind(&record.event)
+            .execute(&mut *tx)
+            .await?;
+        for e in &record.ended {
+            sqlx::query(
+                "UPDATE task_executions SET ended_at = ?, outcome = ?, error = ?, note = ?
+                 WHERE run_id = ? AND instruction_id = ? AND outcome = 'running'",
+            )
+            .bind(record.at)
+            .bind(e.outcome)
+            .bind(&e.error)
+            .bind(&e.note)
+            .bind(record.run)
+            .bind(&e.instruction_id)
+            .execute(&mut *tx)
+            .await?;
+        }
+        for s in &record.started {
+            insert_started(&mut tx, record.run, record.at, s).await?;
+        }
+        if let Some((outcome, reason)) = &record.outcome {
+            sqlx::query("UPDATE runs SET outcome = ?, reason = ?, ended_at = ? WHERE id = ?")
+                .bind(*outcome)
+                .bind(reason)
+                .bind(record.at)
+                .bind(record.run)
+                .execute(&mut *tx)
+                .await?;
+        }
+        tx.commit().await
+    }
+
+    /// The newest run of a cell, open or not.
+    pub async fn last_run(&self, cell: i64) -> Result<Option<RunRow>, sqlx::Error> {
+        sqlx::query_as(
+            "SELECT id, cell_id, job_version_id, operator_id, level, absent, outcome, reason
+             FROM runs WHERE cell_id = ? ORDER BY id DESC LIMIT 1",
+        )
+        .bind(cell)
+        .fetch_optional(&self.pool)
+        .await
+    }
+
+    pub async fn run_events(&self, run: i64) -> Result<Vec<EventRow>, sqlx::Error> {
+        sqlx::query_as("SELECT seq, event FROM run_events WHERE run_id = ? ORDER BY seq")
+            .bind(run)
+            .fetch_all(&self.pool)
+            .await
+    }
+
+    /// The task executions of a run, in the order they started.
+    pub async fn executions(&self, run: i64) -> Result<Vec<ExecutionRow>, sqlx::Error> {
+        sqlx::query_as(
+            "SELECT instruction_id, task, actor, started_at, ended_at, outcome, error
+             FROM task_executions WHERE run_id = ? ORDER BY id",
+        )
+        .bind(run)
+        .fetch_all(&self.pool)
+        .await
+    }
+}
+
+async fn insert_started(
+    tx: &mut sqlx::Transaction<'_, sqlx::Sqlite>,
+    run: i64,
+    at: i64,
+    s: &Started,
+) -> Result<(), sqlx::Error> {
+    sqlx::query(
+        "INSERT INTO task_executions (run_id, instruction_id, task, actor, started_at, outcome)
+         VALUES (?, ?, ?, ?, ?, 'running')",
+    )
+    .bind(run)
+    .bind(&s.instruction_id)
+    .bind(&s.task)
+    .bind(&s.actor)
+    .bind(at)
+    .execute(&mut **tx)
+    .await?;
+    Ok(())
+}

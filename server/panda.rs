@@ -1,0 +1,235 @@
+//! The simulated Franka Panda: a WebSocket client of `/ws/robot/{cell}` that behaves like a
+//! real robot driver. It runs each goal by waiting its nominal duration times `speed` (with
+//! some jitter), sends feedback, and reports the result, failing where told. It remembers
+//! its goals across connections: a goal sent again after a reconnect is not run twice, and
+//! if it had finished, its result is sent again. It reconnects with backoff when the
+//! server goes away.
+
+use std::collections::{HashMap, VecDeque};
+use std::time::Duration;
+
+use futures_util::{SinkExt, StreamExt};
+use tokio::sync::mpsc;
+use tokio::task::JoinHandle;
+use tokio::time::{Instant, interval, sleep};
+use tokio_tungstenite::tungstenite::Message;
+
+use crate::protocol::{self, FromRobot, GoalStatus, RobotError, ToRobot};
+
+#[derive(Debug, Clone)]
+pub struct PandaSettings {
+    /// The server, e.g. ws://127.0.0.1:8080.
+    pub url: String,
+    pub cell: i64,
+    pub actor: String,
+    /// Factor on nominal durations: 1.0 real time, 0.01 a hundred times faster.
+    pub speed: f64,
+    /// Fail the next attempt of each task listed (repeat a task to fail later attempts).
+    pub fail: Vec<(String, RobotError)>,
+    /// Probability that any goal fails (restorable).
+    pub fail_rate: f64,
+    pub seed: u64,
+    pub heartbeat: Duration,
+}
+
+impl Default for PandaSettings {
+    fn default() -> Self {
+        PandaSettings {
+            url: "ws://127.0.0.1:8080".to_string(),
+            cell: 1,
+            actor: "panda".to_string(),
+            speed: 1.0,
+            fail: Vec::new(),
+            fail_rate: 0.0,
+            seed: 1,
+            heartbeat: Duration::from_secs(5),
+        }
+    }
+}
+
+/// A small deterministic random source (xorshift64*), enough for jitter and failure draws.
+struct Dice(u64);
+
+impl Dice {
+    fn unit(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        let x = self.0.wrapping_mul(0x2545_F491_4F6C_DD1D);
+        (x >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+enum Goal {
+    Running(JoinHandle<()>),
+    Finished(FromRobot),
+}
+
+struct Panda {
+    settings: PandaSettings,
+    dice: Dice,
+    failures: HashMap<String, VecDeque<RobotError>>,
+    goals: HashMap<String, Goal>,
+    /// Messages from running goals (feedback, results) to send.
+    reports: mpsc::UnboundedSender<FromRobot>,
+}
+
+/// Runs the simulated Panda until the task is dropped or aborted.
+pub async fn run(settings: PandaSettings) {
+    let (reports, mut incoming) = mpsc::unbounded_channel();
+    let mut failures: HashMap<String, VecDeque<RobotError>> = HashMap::new();
+    for (task, kind) in &settings.fail {
+        failures.entry(task.clone()).or_default().push_back(*kind);
+    }
+    let mut panda = Panda {
+        dice: Dice(settings.seed.max(1)),
+        settings,
+        failures,
+        goals: HashMap::new(),
+        reports,
+    };
+    let address = format!(
+        "{}/ws/robot/{}",
+        panda.settings.url.trim_end_matches('/'),
+        panda.settings.cell
+    );
+    let mut backoff = Duration::from_millis(100);
+    loop {
+        match tokio_tungstenite::connect_async(address.as_str()).await {
+            Ok((socket, _)) => {
+                tracing::info!(%address, "panda connected");
+                backoff = Duration::from_millis(100);
+                panda.session(socket, &mut incoming).await;
+                tracing::warn!(%address, "panda disconnected; reconnecting");
+            }
+            Err(err) => tracing::debug!(%address, %err, "panda cannot connect yet"),
+        }
+        sleep(backoff).await;
+        backoff = (backoff * 2).min(Duration::from_secs(2));
+    }
+}
+
+impl Panda {
+    /// One connection: hello, then goals in and reports out until it breaks.
+    async fn session<S>(&mut self, socket: S, incoming: &mut mpsc::UnboundedReceiver<FromRobot>)
+    where
+        S: StreamExt<Item = Result<Message, tokio_tungstenite::tungstenite::Error>>
+            + SinkExt<Message>
+            + Unpin,
+    {
+        let (mut sink, mut stream) = socket.split();
+        let hello = FromRobot::Hello {
+            actor: self.settings.actor.clone(),
+        };
+        if send(&mut sink, &hello).await.is_err() {
+            return;
+        }
+        // Results the server may have missed go again when it sends their goals again.
+        let mut beat = interval(self.settings.heartbeat);
+        let mut heard = Instant::now();
+        loop {
+            tokio::select! {
+                message = stream.next() => match message {
+                    Some(Ok(Message::Text(text))) => {
+                        heard = Instant::now();
+                        for answer in self.on_message(text.as_str()) {
+                            if send(&mut sink, &answer).await.is_err() { return; }
+                        }
+                    }
+                    Some(Ok(Message::Close(_))) | None | Some(Err(_)) => return,
+                    Some(Ok(_)) => heard = Instant::now(),
+                },
+                Some(report) = incoming.recv() => {
+                    if let FromRobot::Result { goal_id, .. } = &report {
+                        self.goals.insert(goal_id.clone(), Goal::Finished(report.clone()));
+                    }
+                    if send(&mut sink, &report).await.is_err() { return; }
+                }
+                _ = beat.tick() => {
+                    if heard.elapsed() > self.settings.heartbeat * 3 { return; }
+                    if send(&mut sink, &FromRobot::Heartbeat).await.is_err() { return; }
+                }
+            }
+        }
+    }
+
+    fn on_message(&mut self, text: &str) -> Vec<FromRobot> {
+        match protocol::parse::<ToRobot>(text) {
+            Ok(ToRobot::Goal {
+                goal_id,
+                task,
+                nominal_duration,
+                ..
+            }) => match self.goals.get(&goal_id) {
+                Some(Goal::Finished(result)) => vec![result.clone()],
+                Some(Goal::Running(_)) => vec![FromRobot::Accepted { goal_id }],
+                None => {
+                    self.start(goal_id.clone(), &task, nominal_duration.unwrap_or(1.0));
+                    vec![FromRobot::Accepted { goal_id }]
+                }
+            },
+            Ok(ToRobot::Cancel { goal_id }) => {
+                if let Some(Goal::Running(handle)) = self.goals.remove(&goal_id) {
+                    handle.abort();
+                }
+                Vec::new()
+            }
+            Ok(ToRobot::Error { message }) => {
+                tracing::warn!(%message, "the server refused a panda message");
+                Vec::new()
+            }
+            Ok(ToRobot::Welcome { .. } | ToRobot::Heartbeat) => Vec::new(),
+            Err(err) => {
+                tracing::warn!(%err, "the panda cannot read a server message");
+                Vec::new()
+            }
+        }
+    }
+
+    fn start(&mut self, goal_id: String, task: &str, nominal: f64) {
+        let jitter = 0.9 + 0.2 * self.dice.unit();
+        let seconds = (nominal.max(0.0) * self.settings.speed.max(0.0) * jitter).min(3600.0);
+        let planned = self.failures.get_mut(task).and_then(VecDeque::pop_front);
+        let failure = planned.or_else(|| {
+            (self.dice.unit() < self.settings.fail_rate).then_some(RobotError::Restorable)
+        });
+        let reports = self.reports.clone();
+        let id = goal_id.clone();
+        let handle = tokio::spawn(async move {
+            let step = Duration::from_secs_f64(seconds / 4.0);
+            for quarter in 1..=3 {
+                sleep(step).await;
+                let progress = f64::from(quarter) / 4.0;
+                let _ = reports.send(FromRobot::Feedback {
+                    goal_id: id.clone(),
+                    progress,
+                });
+            }
+            sleep(step).await;
+            let result = match failure {
+                None => FromRobot::Result {
+                    goal_id: id,
+                    status: GoalStatus::Succeeded,
+                    error: None,
+                    message: None,
+                },
+                Some(kind) => FromRobot::Result {
+                    goal_id: id,
+                    status: GoalStatus::Aborted,
+                    error: Some(kind),
+                    message: Some("simulated failure".to_string()),
+                },
+            };
+            let _ = reports.send(result);
+        });
+        self.goals.insert(goal_id, Goal::Running(handle));
+    }
+}
+
+async fn send<S>(sink: &mut S, message: &FromRobot) -> Result<(), S::Error>
+where
+    S: SinkExt<Message> + Unpin,
+{
+    sink.send(Message::Text(protocol::encode(message).into()))
+        .await
+}

@@ -1,0 +1,225 @@
+//! The wire protocol of the two WebSockets, shared by the server and the simulated Panda:
+//! `/ws/robot/{cell}` (shaped like a ROS 2 action: goal, cancel, accepted/rejected,
+//! feedback, result) and `/ws/hmi/{cell}` (snapshots down, operator actions up).
+//! Every message is one JSON text frame, an object tagged by `"type"`; docs/protocol.md
+//! shows each with an example. Plain data only: no sockets here.
+
+use serde::{Deserialize, Serialize};
+
+/// The largest text frame either side accepts; larger ones close the connection.
+pub const MAX_MESSAGE_BYTES: usize = 64 * 1024;
+
+/// Server -> robot.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case")]
+pub enum ToRobot {
+    /// The answer to `hello`: the robot is now the named actor of the cell.
+    Welcome {
+        actor: String,
+        cell: i64,
+    },
+    /// Execute a task. Sent again, with the same `goal_id`, after a reconnect while the goal
+    /// is still open: a robot that already has it must not run it twice.
+    Goal {
+        goal_id: String,
+        task: String,
+        skill: String,
+        #[serde(default)]
+        params: serde_json::Map<String, serde_json::Value>,
+        /// Nominal seconds, a hint for simulators; real drivers may ignore it.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        nominal_duration: Option<f64>,
+    },
+    /// Stop a goal (the run was aborted).
+    Cancel {
+        goal_id: String,
+    },
+    Heartbeat,
+    /// The last message could not be used; the connection stays open.
+    Error {
+        message: String,
+    },
+}
+
+/// Robot -> server.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case")]
+pub enum FromRobot {
+    /// The first message: which actor of the cell this robot is.
+    Hello {
+        actor: String,
+    },
+    Accepted {
+        goal_id: String,
+    },
+    Rejected {
+        goal_id: String,
+        reason: String,
+    },
+    Feedback {
+        goal_id: String,
+        /// 0.0 to 1.0.
+        progress: f64,
+    },
+    Result {
+        goal_id: String,
+        status: GoalStatus,
+        /// For `aborted`: can the task be retried? Missing means escalation decides.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        error: Option<RobotError>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        message: Option<String>,
+    },
+    Heartbeat,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GoalStatus {
+    Succeeded,
+    Aborted,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RobotError {
+    Restorable,
+    NonRestorable,
+}
+
+/// HMI -> server.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case")]
+pub enum FromHmi {
+    /// Start a run of a job for an operator (until sign-in exists, the screen says who).
+    StartRun {
+        operator: i64,
+        job: i64,
+    },
+    /// The current instruction is done. Counted once per `instruction_id`.
+    Done {
+        instruction_id: String,
+    },
+    /// The current instruction could not be completed.
+    Problem {
+        instruction_id: String,
+        /// true: "Retry possible" (restorable); false: "Cannot complete" (non-restorable).
+        retry: bool,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        note: Option<String>,
+    },
+    /// End the run now, with a reason that is logged.
+    Abort {
+        reason: String,
+    },
+    Heartbeat,
+}
+
+/// Server -> HMI.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case")]
+pub enum ToHmi {
+    /// The whole state of the station; sent on connect and after every change.
+    Snapshot(Box<Snapshot>),
+    Heartbeat,
+    Error {
+        message: String,
+    },
+}
+
+/// What the station screen shows.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Snapshot {
+    pub cell: i64,
+    pub cell_name: String,
+    /// Robots of the cell and whether each is connected now.
+    pub robots: Vec<RobotView>,
+    /// The current or last run of the cell; `None` before the first.
+    pub run: Option<RunView>,
+}
+
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct RobotView {
+    pub actor: String,
+    pub connected: bool,
+    /// What it is doing now.
+    pub doing: Option<RobotWork>,
+}
+
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct RobotWork {
+    pub task: String,
+    pub title: String,
+    pub progress: f64,
+}
+
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct RunView {
+    pub id: i64,
+    pub job: String,
+    pub operator: String,
+    pub level: u32,
+    /// running, blocked, finished or aborted.
+    pub status: String,
+    /// Why the run is blocked or was aborted.
+    pub reason: Option<String>,
+    /// The operator's current instruction, if they have one.
+    pub instruction: Option<Instruction>,
+    /// Step n of the path chosen: tasks done so far + 1, and the tasks of the path.
+    pub step: usize,
+    pub steps: usize,
+    /// Ids of the tasks done, in the order they were done.
+    pub done: Vec<String>,
+}
+
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Instruction {
+    /// Send it back with `done` or `problem`.
+    pub id: String,
+    pub task: String,
+    pub title: String,
+    pub text: String,
+    pub image: Option<String>,
+    /// "merged" when it stands for several step-by-step tasks, else "step".
+    pub kind: String,
+    /// For a recovery task: the failed task and "restore" or "correct".
+    pub recovery_of: Option<String>,
+    pub recovery_kind: Option<String>,
+}
+
+/// Parses one text frame, or says what is wrong with it.
+pub fn parse<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, String> {
+    serde_json::from_str(text).map_err(|err| format!("cannot read the message: {err}"))
+}
+
+/// One message as a text frame.
+pub fn encode<T: Serialize>(message: &T) -> String {
+    // Serializing these plain structs cannot fail (no maps with non-string keys).
+    serde_json::to_string(message).unwrap_or_else(|_| String::from("{}"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_result_reads_as_documented() {
+        let text = r#"{"type":"result","goal_id":"g1","status":"aborted","error":"restorable","message":"gripper slipped"}"#;
+        let msg: FromRobot = parse(text).unwrap();
+        assert_eq!(
+            msg,
+            FromRobot::Result {
+                goal_id: "g1".into(),
+                status: GoalStatus::Aborted,
+                error: Some(RobotError::Restorable),
+                message: Some("gripper slipped".into()),
+            }
+        );
+    }
+
+    #[test]
+    fn an_unknown_message_type_is_an_error_naming_it() {
+        let err = parse::<FromRobot>(r#"{"type":"dance"}"#).unwrap_err();
+        assert!(err.contains("dance"), "{err}");
+    }
+}

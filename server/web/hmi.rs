@@ -1,0 +1,137 @@
+//! `/ws/hmi/{cell}`: the station screen's connection. A full snapshot goes down on connect
+//! and after every change; the operator's actions come up. A bad message gets an `error`
+//! back and the connection stays open.
+
+use axum::Router;
+use axum::extract::ws::{Message, WebSocket, WebSocketUpgrade};
+use axum::extract::{Path, State};
+use axum::response::Response;
+use axum::routing::get;
+use futures_util::{SinkExt, StreamExt};
+use tokio::time::interval;
+
+use super::AppState;
+use super::error::WebError;
+use crate::cell::{CellHandle, Command};
+use crate::protocol::{self, FromHmi, MAX_MESSAGE_BYTES, ToHmi};
+
+pub fn router() -> Router<AppState> {
+    Router::new().route("/ws/hmi/{cell}", get(upgrade))
+}
+
+/// The cell a path names, or a 404.
+pub fn find_cell(state: &AppState, id: &str) -> Result<CellHandle, WebError> {
+    id.parse::<i64>()
+        .ok()
+        .and_then(|id| state.cells.get(id))
+        .cloned()
+        .ok_or_else(|| WebError::NotFound(format!("There is no cell '{id}'.")))
+}
+
+#[tracing::instrument(skip_all)]
+async fn upgrade(
+    State(state): State<AppState>,
+    Path(cell): Path<String>,
+    ws: WebSocketUpgrade,
+) -> Result<Response, WebError> {
+    let handle = find_cell(&state, &cell)?;
+    Ok(ws
+        .max_message_size(MAX_MESSAGE_BYTES)
+        .max_frame_size(MAX_MESSAGE_BYTES)
+        .on_upgrade(move |socket| serve(socket, handle, state)))
+}
+
+async fn serve(socket: WebSocket, cell: CellHandle, state: AppState) {
+    let (mut sink, mut stream) = socket.split();
+    let mut snapshots = cell.watch();
+    let first = snapshots.borrow_and_update().clone();
+    if send(&mut sink, &ToHmi::Snapshot(Box::new(first)))
+        .await
+        .is_err()
+    {
+        return;
+    }
+    let mut beat = interval(state.heartbeat);
+    let mut closing = state.closing.clone();
+    loop {
+        let mut reply = None;
+        tokio::select! {
+            incoming = stream.next() => match incoming {
+                Some(Ok(Message::Text(text))) => reply = handle(&cell, &text).await,
+                Some(Ok(Message::Binary(_))) => {
+                    reply = Some("send JSON text frames, not binary ones".to_string());
+                }
+                Some(Ok(Message::Close(_))) | None => break,
+                Some(Ok(_)) => {}
+                Some(Err(err)) => {
+                    tracing::debug!(%err, "station connection failed");
+                    break;
+                }
+            },
+            changed = snapshots.changed() => {
+                if changed.is_err() { break; }
+                let now = snapshots.borrow_and_update().clone();
+                if send(&mut sink, &ToHmi::Snapshot(Box::new(now))).await.is_err() { break; }
+            }
+            _ = beat.tick() => {
+                if send(&mut sink, &ToHmi::Heartbeat).await.is_err() { break; }
+            }
+            _ = closing.changed() => break,
+        }
+        if let Some(message) = reply {
+            if send(&mut sink, &ToHmi::Error { message }).await.is_err() {
+                break;
+            }
+        }
+    }
+}
+
+/// Handles one text frame; returns the error to send back, if any.
+async fn handle(cell: &CellHandle, text: &str) -> Option<String> {
+    let message = match protocol::parse::<FromHmi>(text) {
+        Ok(message) => message,
+        Err(err) => return Some(err),
+    };
+    let answer = match message {
+        FromHmi::Heartbeat => return None,
+        FromHmi::StartRun { operator, job } => {
+            cell.ask(|reply| Command::StartRun {
+                operator,
+                job,
+                reply,
+            })
+            .await
+        }
+        FromHmi::Done { instruction_id } => {
+            cell.ask(|reply| Command::Done {
+                instruction_id,
+                reply,
+            })
+            .await
+        }
+        FromHmi::Problem {
+            instruction_id,
+            retry,
+            note,
+        } => {
+            let note = note.map(|n| n.trim().to_string()).filter(|n| !n.is_empty());
+            cell.ask(|reply| Command::Problem {
+                instruction_id,
+                retry,
+                note,
+                reply,
+            })
+            .await
+        }
+        FromHmi::Abort { reason } => cell.ask(|reply| Command::Abort { reason, reply }).await,
+    };
+    answer.err()
+}
+
+async fn send<S>(sink: &mut S, message: &ToHmi) -> Result<(), S::Error>
+where
+    S: SinkExt<Message> + Unpin,
+{
+    sink.send(Message::Text(protocol::encode(message).into()))
+        .await
+}

@@ -1,0 +1,120 @@
+//! The pages: `/` lists the cells, `/cells/{id}/hmi` is the station screen (its live part
+//! comes from static/hmi.js over the HMI WebSocket), and the 404 page.
+
+use askama::Template;
+use axum::Router;
+use axum::extract::{Path, State};
+use axum::response::{Html, IntoResponse};
+use axum::routing::get;
+
+use super::AppState;
+use super::error::WebError;
+
+pub fn router() -> Router<AppState> {
+    Router::new()
+        .route("/", get(index))
+        .route("/cells/{id}/hmi", get(hmi))
+}
+
+pub struct CellItem {
+    pub id: i64,
+    pub name: String,
+    pub status: String,
+}
+
+#[derive(Template)]
+#[template(path = "index.html")]
+struct IndexPage {
+    cells: Vec<CellItem>,
+}
+
+#[tracing::instrument(skip_all)]
+async fn index(State(state): State<AppState>) -> Result<Html<String>, WebError> {
+    let cells = state
+        .cells
+        .all()
+        .map(|c| {
+            let snapshot = c.watch().borrow().clone();
+            let status = match snapshot.run {
+                Some(run) => format!("{}: {}", run.job, run.status),
+                None => "no run yet".to_string(),
+            };
+            CellItem {
+                id: c.id,
+                name: c.name.clone(),
+                status,
+            }
+        })
+        .collect();
+    Ok(Html(IndexPage { cells }.render()?))
+}
+
+pub struct Choice {
+    pub id: i64,
+    pub name: String,
+}
+
+#[derive(Template)]
+#[template(path = "hmi.html")]
+struct HmiPage {
+    cell: i64,
+    name: String,
+    operators: Vec<Choice>,
+    jobs: Vec<Choice>,
+}
+
+#[tracing::instrument(skip_all)]
+async fn hmi(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Html<String>, WebError> {
+    let cell = id
+        .parse::<i64>()
+        .ok()
+        .and_then(|id| state.cells.get(id))
+        .ok_or_else(|| WebError::NotFound(format!("There is no cell '{id}'.")))?;
+    let operators = state
+        .db
+        .operators()
+        .await?
+        .into_iter()
+        .map(|o| Choice {
+            id: o.id,
+            name: o.name,
+        })
+        .collect();
+    let jobs = state
+        .db
+        .jobs()
+        .await?
+        .into_iter()
+        .map(|j| Choice {
+            id: j.id,
+            name: j.name,
+        })
+        .collect();
+    let page = HmiPage {
+        cell: cell.id,
+        name: cell.name.clone(),
+        operators,
+        jobs,
+    };
+    Ok(Html(page.render()?))
+}
+
+#[derive(Template)]
+#[template(path = "not_found.html")]
+struct NotFoundPage<'a> {
+    what: &'a str,
+}
+
+/// The 404 page's HTML; a plain line should its template ever fail.
+pub fn not_found_page(what: &str) -> String {
+    NotFoundPage { what }
+        .render()
+        .unwrap_or_else(|_| format!("Not found: {what}"))
+}
+
+pub async fn not_found() -> impl IntoResponse {
+    WebError::NotFound("There is no such page.".to_string())
+}

@@ -1,0 +1,152 @@
+//! `/ws/robot/{cell}`: a robot driver's connection. It must first say `hello` with its
+//! actor id; then goals go down and goal reports come up (see docs/protocol.md). A bad
+//! message gets an `error` back and the connection stays open; a robot silent for three
+//! heartbeats is taken as gone.
+
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use axum::Router;
+use axum::extract::ws::{Message, WebSocket, WebSocketUpgrade};
+use axum::extract::{Path, State};
+use axum::response::Response;
+use axum::routing::get;
+use futures_util::{SinkExt, StreamExt};
+use tokio::sync::mpsc;
+use tokio::time::{Instant, interval};
+
+use super::AppState;
+use super::error::WebError;
+use crate::cell::{CellHandle, Command};
+use crate::protocol::{self, FromRobot, MAX_MESSAGE_BYTES, ToRobot};
+
+pub fn router() -> Router<AppState> {
+    Router::new().route("/ws/robot/{cell}", get(upgrade))
+}
+
+static CONNECTIONS: AtomicU64 = AtomicU64::new(1);
+
+#[tracing::instrument(skip_all)]
+async fn upgrade(
+    State(state): State<AppState>,
+    Path(cell): Path<String>,
+    ws: WebSocketUpgrade,
+) -> Result<Response, WebError> {
+    let handle = super::hmi::find_cell(&state, &cell)?;
+    Ok(ws
+        .max_message_size(MAX_MESSAGE_BYTES)
+        .max_frame_size(MAX_MESSAGE_BYTES)
+        .on_upgrade(move |socket| serve(socket, handle, state)))
+}
+
+async fn serve(socket: WebSocket, cell: CellHandle, state: AppState) {
+    let conn = CONNECTIONS.fetch_add(1, Ordering::Relaxed);
+    let (mut sink, mut stream) = socket.split();
+    let mut actor: Option<String> = None;
+    let mut outbox: Option<mpsc::UnboundedReceiver<ToRobot>> = None;
+    let mut beat = interval(state.heartbeat);
+    let mut heard = Instant::now();
+    let mut closing = state.closing.clone();
+    loop {
+        let mut reply = None;
+        tokio::select! {
+            incoming = stream.next() => match incoming {
+                Some(Ok(Message::Text(text))) => {
+                    heard = Instant::now();
+                    reply = handle(&cell, conn, &mut actor, &mut outbox, &text).await;
+                }
+                Some(Ok(Message::Binary(_))) => {
+                    reply = Some("send JSON text frames, not binary ones".to_string());
+                }
+                Some(Ok(Message::Close(_))) | None => break,
+                Some(Ok(_)) => heard = Instant::now(),
+                Some(Err(err)) => {
+                    tracing::warn!(conn, %err, "robot connection failed");
+                    break;
+                }
+            },
+            out = next_out(&mut outbox) => match out {
+                Some(message) => {
+                    if send(&mut sink, &message).await.is_err() { break; }
+                }
+                None => break, // another connection took over this robot
+            },
+            _ = beat.tick() => {
+                if heard.elapsed() > state.heartbeat * 3 {
+                    tracing::warn!(conn, ?actor, "robot missed its heartbeats");
+                    break;
+                }
+                if send(&mut sink, &ToRobot::Heartbeat).await.is_err() { break; }
+            }
+            _ = closing.changed() => break,
+        }
+        if let Some(message) = reply {
+            if send(&mut sink, &ToRobot::Error { message }).await.is_err() {
+                break;
+            }
+        }
+    }
+    if let Some(actor) = actor {
+        cell.tell(Command::RobotGone { actor, conn }).await;
+    }
+}
+
+/// Handles one text frame; returns the error to send back, if any.
+async fn handle(
+    cell: &CellHandle,
+    conn: u64,
+    actor: &mut Option<String>,
+    outbox: &mut Option<mpsc::UnboundedReceiver<ToRobot>>,
+    text: &str,
+) -> Option<String> {
+    let message = match protocol::parse::<FromRobot>(text) {
+        Ok(message) => message,
+        Err(err) => return Some(err),
+    };
+    match (message, actor.as_ref()) {
+        (FromRobot::Heartbeat, _) => None,
+        (FromRobot::Hello { actor: name }, None) => {
+            let (tx, rx) = mpsc::unbounded_channel();
+            let answer = cell
+                .ask(|reply| Command::RobotHello {
+                    actor: name.clone(),
+                    conn,
+                    tx,
+                    reply,
+                })
+                .await;
+            match answer {
+                Ok(()) => {
+                    *actor = Some(name);
+                    *outbox = Some(rx);
+                    None
+                }
+                Err(err) => Some(err),
+            }
+        }
+        (_, None) => Some("say hello with your actor id first".to_string()),
+        (message, Some(name)) => cell
+            .ask(|reply| Command::RobotMessage {
+                actor: name.clone(),
+                conn,
+                message,
+                reply,
+            })
+            .await
+            .err(),
+    }
+}
+
+async fn next_out(outbox: &mut Option<mpsc::UnboundedReceiver<ToRobot>>) -> Option<ToRobot> {
+    match outbox {
+        Some(rx) => rx.recv().await,
+        None => std::future::pending().await,
+    }
+}
+
+async fn send<S>(sink: &mut S, message: &ToRobot) -> Result<(), S::Error>
+where
+    S: SinkExt<Message> + Unpin,
+{
+    sink.send(Message::Text(protocol::encode(message).into()))
+        .await
+}

@@ -1,0 +1,218 @@
+// The station screen: shows the snapshot the server sends over /ws/hmi/{cell} and sends
+// the operator's actions back. Reconnects by itself with backoff and shows when it is
+// offline; an action pressed while offline is sent once the connection is back (the
+// server counts each instruction once, so a resend is harmless).
+(function () {
+  "use strict";
+  const root = document.getElementById("hmi");
+  const cell = root.dataset.cell;
+  const $ = (id) => document.getElementById(id);
+  let socket = null;
+  let backoff = 250;
+  let heard = Date.now();
+  let snapshot = null;
+  let pending = null; // an action waiting for the connection
+  let sentFor = null; // the instruction id a Done or problem was sent for
+
+  function connect() {
+    const scheme = location.protocol === "https:" ? "wss" : "ws";
+    socket = new WebSocket(scheme + "://" + location.host + "/ws/hmi/" + cell);
+    socket.onopen = function () {
+      backoff = 250;
+      heard = Date.now();
+      setOnline(true);
+      if (pending) {
+        socket.send(JSON.stringify(pending));
+        pending = null;
+      }
+    };
+    socket.onmessage = function (event) {
+      heard = Date.now();
+      let message;
+      try {
+        message = JSON.parse(event.data);
+      } catch (e) {
+        return;
+      }
+      if (message.type === "snapshot") {
+        snapshot = message;
+        render(message);
+      } else if (message.type === "error") {
+        showMessage(message.message);
+      }
+    };
+    socket.onclose = function () {
+      setOnline(false);
+      socket = null;
+      setTimeout(connect, backoff);
+      backoff = Math.min(backoff * 2, 4000);
+    };
+  }
+
+  // A connection that went quiet (no heartbeat) is closed so that a new one is made.
+  setInterval(function () {
+    if (socket && socket.readyState === WebSocket.OPEN && Date.now() - heard > 15000) {
+      socket.close();
+    }
+  }, 1000);
+
+  function setOnline(online) {
+    const badge = $("connection");
+    badge.textContent = online ? "Online" : "Offline: reconnecting…";
+    badge.className = "connection " + (online ? "online" : "offline");
+  }
+
+  function send(message) {
+    if (socket && socket.readyState === WebSocket.OPEN) {
+      socket.send(JSON.stringify(message));
+    } else {
+      pending = message;
+    }
+  }
+
+  function showMessage(text) {
+    const box = $("message");
+    box.textContent = text;
+    box.hidden = false;
+    clearTimeout(showMessage.timer);
+    showMessage.timer = setTimeout(function () { box.hidden = true; }, 6000);
+  }
+
+  function render(snap) {
+    const run = snap.run;
+    const open = run && (run.status === "running" || run.status === "blocked");
+    $("start").hidden = open;
+    $("work").hidden = !open;
+    $("run-line").textContent = run ? run.job + " · " + run.operator + " (level " + run.level + ")" : "";
+    const outcome = $("last-outcome");
+    if (run && run.status === "finished") {
+      outcome.textContent = "Run " + run.id + " finished: " + run.job + " is complete.";
+      outcome.hidden = false;
+      $("start-title").textContent = "Start the next run";
+    } else if (run && run.status === "aborted") {
+      outcome.textContent = "Run " + run.id + " was aborted: " + (run.reason || "");
+      outcome.hidden = false;
+      $("start-title").textContent = "Start the next run";
+    } else {
+      outcome.hidden = true;
+    }
+    if (open) {
+      renderWork(run);
+    }
+    renderRobots(snap.robots);
+  }
+
+  function renderWork(run) {
+    const ins = run.instruction;
+    $("progress").textContent = "Step " + run.step + " of " + run.steps;
+    $("instruction").hidden = !ins;
+    $("buttons").hidden = !ins;
+    $("blocked").hidden = !(run.status === "blocked" && !ins);
+    $("waiting").hidden = !!ins || run.status === "blocked";
+    $("blocked-reason").textContent = run.reason || "";
+    if (!ins) {
+      $("kind").textContent = "";
+      $("recovery").hidden = true;
+      $("problem-dialog").hidden = true;
+      return;
+    }
+    if (ins.id !== root.dataset.instruction) {
+      root.dataset.instruction = ins.id;
+      $("problem-dialog").hidden = true;
+      $("note").value = "";
+    }
+    $("title").textContent = ins.title;
+    $("text").textContent = ins.text;
+    const image = $("image");
+    if (ins.image) {
+      image.src = "/static/" + ins.image;
+      image.hidden = false;
+    } else {
+      image.hidden = true;
+    }
+    $("kind").textContent = ins.kind === "merged" ? "Merged instruction" : "Step by step";
+    const recovery = $("recovery");
+    if (ins.recovery_of) {
+      recovery.textContent = "Recovery for " + ins.recovery_of +
+        (ins.recovery_kind === "correct" ? " (corrective path)" : " (restoring path)");
+      recovery.hidden = false;
+    } else {
+      recovery.hidden = true;
+    }
+  }
+
+  function renderRobots(robots) {
+    const parts = (robots || []).map(function (r) {
+      if (!r.connected) {
+        return r.actor + ": offline";
+      }
+      if (r.doing) {
+        return r.actor + ": " + r.doing.title + " (" + Math.round(r.doing.progress * 100) + "%)";
+      }
+      return r.actor + ": idle";
+    });
+    $("robot-status").textContent = parts.length ? parts.join(" · ") : "none";
+  }
+
+  function current() {
+    const run = snapshot && snapshot.run;
+    return run && run.instruction ? run.instruction : null;
+  }
+
+  function done() {
+    const ins = current();
+    if (!ins || sentFor === ins.id || !$("problem-dialog").hidden) {
+      return;
+    }
+    sentFor = ins.id;
+    send({ type: "done", instruction_id: ins.id });
+  }
+
+  function problem(retry) {
+    const ins = current();
+    if (!ins || sentFor === ins.id) {
+      return;
+    }
+    sentFor = ins.id;
+    const note = $("note").value.trim();
+    const message = { type: "problem", instruction_id: ins.id, retry: retry };
+    if (note) {
+      message.note = note;
+    }
+    send(message);
+    $("problem-dialog").hidden = true;
+  }
+
+  $("done").addEventListener("click", done);
+  $("problem").addEventListener("click", function () {
+    if (current()) {
+      $("problem-dialog").hidden = false;
+    }
+  });
+  $("retry").addEventListener("click", function () { problem(true); });
+  $("cannot").addEventListener("click", function () { problem(false); });
+  $("cancel-problem").addEventListener("click", function () { $("problem-dialog").hidden = true; });
+  $("start-run").addEventListener("click", function () {
+    send({
+      type: "start_run",
+      operator: Number($("operator").value),
+      job: Number($("job").value),
+    });
+  });
+  document.addEventListener("keydown", function (event) {
+    if (event.key !== " " && event.key !== "Enter") {
+      return;
+    }
+    const tag = event.target && event.target.tagName;
+    if (tag === "INPUT" || tag === "SELECT" || tag === "TEXTAREA") {
+      return;
+    }
+    if ($("work").hidden || !$("problem-dialog").hidden) {
+      return;
+    }
+    event.preventDefault();
+    done();
+  });
+
+  connect();
+})();
