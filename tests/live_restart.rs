@@ -1,0 +1,143 @@
+//! Durability: the real `tandem serve` binary as a child process, killed with SIGKILL in
+//! the middle of a run and started again on the same database. The run goes on where it
+//! was, the HMI and the Panda reconnect, and each task execution is logged exactly once.
+
+mod common;
+
+use std::collections::HashMap;
+use std::process::{Child, Command, Stdio};
+use std::time::Duration;
+
+use common::{Hmi, tasks};
+use tandem::db::Db;
+use tandem::panda::{self, PandaSettings};
+use tandem::protocol::FromHmi;
+
+fn free_port() -> u16 {
+    std::net::TcpListener::bind("127.0.0.1:0")
+        .and_then(|l| l.local_addr())
+        .map(|a| a.port())
+        .expect("a free port")
+}
+
+/// The server process; killed when dropped, so a failing test leaves nothing behind.
+struct Server(Child);
+
+impl Server {
+    fn kill(&mut self) {
+        let _ = self.0.kill(); // SIGKILL on Unix
+        let _ = self.0.wait();
+    }
+}
+
+impl Drop for Server {
+    fn drop(&mut self) {
+        self.kill();
+    }
+}
+
+fn serve(port: u16, database: &str) -> Server {
+    let child = Command::new(env!("CARGO_BIN_EXE_tandem"))
+        .args(["serve", "--bind", &format!("127.0.0.1:{port}")])
+        .args(["--database", database, "--robot-grace", "10"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("tandem serve starts");
+    Server(child)
+}
+
+#[tokio::test]
+async fn a_run_killed_with_sigkill_continues_after_a_restart_and_logs_each_task_once() {
+    let dir = tempfile::tempdir().expect("a temp dir");
+    let database = format!("sqlite://{}", dir.path().join("tandem.db").display());
+    let port = free_port();
+    let mut server = serve(port, &database);
+    let _panda = tokio::spawn(panda::run(PandaSettings {
+        url: format!("ws://127.0.0.1:{port}"),
+        speed: 0.05,
+        heartbeat: Duration::from_secs(1),
+        ..PandaSettings::default()
+    }));
+    let hmi_url = format!("ws://127.0.0.1:{port}/ws/hmi/1");
+    let mut hmi = Hmi::connect_retrying(&hmi_url).await;
+    hmi.wait_for("the panda to connect", |s| {
+        s.robots.iter().any(|r| r.connected)
+    })
+    .await;
+    // The seed's first operator and first job: Nora Novice, Connector box.
+    hmi.send(&FromHmi::StartRun {
+        operator: 1,
+        job: 1,
+    })
+    .await;
+    let mut shown = Vec::new();
+    for n in 1..=2 {
+        let s = hmi
+            .wait_for("an instruction", |s| {
+                s.run
+                    .as_ref()
+                    .is_some_and(|r| r.instruction.is_some() && r.done.len() == n - 1)
+            })
+            .await;
+        let instruction = s.run.and_then(|r| r.instruction).expect("an instruction");
+        shown.push(instruction.task.clone());
+        hmi.send(&FromHmi::Done {
+            instruction_id: instruction.id,
+        })
+        .await;
+    }
+    hmi.wait_for("the panda to work on T4", |s| {
+        s.robots
+            .iter()
+            .any(|r| r.doing.as_ref().is_some_and(|d| d.task == "T4"))
+    })
+    .await;
+    server.kill();
+
+    let mut server = serve(port, &database);
+    let mut hmi = Hmi::connect_retrying(&hmi_url).await;
+    let s = hmi
+        .wait_for("the run to be back", |s| s.run.is_some())
+        .await;
+    let run = s.run.expect("the run");
+    assert_eq!(run.status, "running");
+    assert_eq!(run.done[..2], ["T1", "T2"]);
+    let rest = hmi.done_to_the_end().await;
+    shown.extend(tasks(&rest).iter().map(|t| t.to_string()));
+    assert_eq!(shown, ["T1", "T2", "T10", "T11", "T12", "T13", "T15"]);
+    let run = hmi.last.run.clone().expect("the run");
+    assert_eq!(run.status, "finished");
+
+    let db = Db::open(&database).await.expect("the database opens");
+    let executions = db.executions(run.id).await.expect("executions");
+    let mut count: HashMap<&str, usize> = HashMap::new();
+    for e in &executions {
+        *count.entry(e.task.as_str()).or_default() += 1;
+        assert_eq!(e.outcome, "done", "{} ended {}", e.task, e.outcome);
+    }
+    let mut logged: Vec<&str> = count.keys().copied().collect();
+    logged.sort_by_key(|t| t[1..].parse::<u32>().unwrap_or(0));
+    assert_eq!(
+        logged,
+        [
+            "T1", "T2", "T3", "T4", "T5", "T6", "T10", "T11", "T12", "T13", "T15"
+        ]
+    );
+    assert!(count.values().all(|&n| n == 1), "{count:?}");
+    let events = db.run_events(run.id).await.expect("events");
+    let kinds: Vec<&str> = events
+        .iter()
+        .filter(|e| e.event.contains("actor_"))
+        .map(|e| e.event.as_str())
+        .collect();
+    assert_eq!(
+        kinds,
+        [
+            r#"{"type":"actor_left","actor":"panda"}"#,
+            r#"{"type":"actor_joined","actor":"panda"}"#
+        ],
+        "the restart shows in the log as the panda leaving and coming back"
+    );
+    server.kill();
+}
