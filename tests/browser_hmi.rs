@@ -1,0 +1,322 @@
+//! The station screen in a real headless Chromium (Debian's chromium and chromium-driver),
+//! driven over WebDriver: what an operator sees and presses.
+
+mod common;
+
+use std::process::{Child, Command, Stdio};
+use std::time::Duration;
+
+use common::{WAIT, settings, spawn_app, start};
+use fantoccini::{Client, ClientBuilder, Locator};
+use hyper_util::client::legacy::connect::HttpConnector;
+use serde_json::json;
+
+const CHROMIUM: &str = "/usr/bin/chromium";
+const CHROMEDRIVER: &str = "/usr/bin/chromedriver";
+
+fn free_port() -> u16 {
+    std::net::TcpListener::bind("127.0.0.1:0")
+        .and_then(|l| l.local_addr())
+        .map(|a| a.port())
+        .expect("a free port")
+}
+
+/// A browser session; the driver (and its Chromium) is killed when dropped.
+struct Browser {
+    client: Client,
+    driver: Child,
+    _profile: tempfile::TempDir,
+}
+
+impl Drop for Browser {
+    fn drop(&mut self) {
+        let _ = self.driver.kill();
+        let _ = self.driver.wait();
+    }
+}
+
+async fn browser() -> Browser {
+    let port = free_port();
+    let driver = Command::new(CHROMEDRIVER)
+        .arg(format!("--port={port}"))
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("chromedriver starts (apt-get install chromium chromium-driver)");
+    let profile = tempfile::tempdir().expect("a profile dir");
+    let args = [
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--disable-quic",
+        "--no-first-run",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+        "--disable-dev-shm-usage",
+        "--window-size=1280,800",
+        &format!("--user-data-dir={}", profile.path().display()),
+    ];
+    let capabilities = json!({ "goog:chromeOptions": { "binary": CHROMIUM, "args": args } });
+    let capabilities = capabilities.as_object().cloned().unwrap_or_default();
+    let deadline = tokio::time::Instant::now() + WAIT;
+    let client = loop {
+        let attempt = ClientBuilder::new(HttpConnector::new())
+            .capabilities(capabilities.clone())
+            .connect(&format!("http://127.0.0.1:{port}"))
+            .await;
+        match attempt {
+            Ok(client) => break client,
+            Err(err) => {
+                assert!(tokio::time::Instant::now() < deadline, "no browser: {err}");
+                tokio::time::sleep(Duration::from_millis(100)).await;
+            }
+        }
+    };
+    Browser {
+        client,
+        driver,
+        _profile: profile,
+    }
+}
+
+/// The visible text of an element ("" when hidden or missing).
+async fn text(client: &Client, id: &str) -> String {
+    match client.find(Locator::Id(id)).await {
+        Ok(element) => element.text().await.unwrap_or_default(),
+        Err(_) => String::new(),
+    }
+}
+
+/// Waits until the element's visible text satisfies `pred`; returns it.
+async fn wait_text(client: &Client, id: &str, what: &str, pred: impl Fn(&str) -> bool) -> String {
+    let deadline = tokio::time::Instant::now() + WAIT;
+    loop {
+        let now = text(client, id).await;
+        if pred(&now) {
+            return now;
+        }
+        assert!(
+            tokio::time::Instant::now() < deadline,
+            "timed out waiting for {what}; #{id} shows '{now}'"
+        );
+        tokio::time::sleep(Duration::from_millis(30)).await;
+    }
+}
+
+async fn click(client: &Client, id: &str) {
+    client
+        .find(Locator::Id(id))
+        .await
+        .unwrap_or_else(|err| panic!("#{id} is on the page: {err}"))
+        .click()
+        .await
+        .unwrap_or_else(|err| panic!("#{id} can be clicked: {err}"));
+}
+
+/// The id of the instruction on screen.
+async fn instruction_id(client: &Client) -> String {
+    client
+        .execute(
+            "return document.getElementById('hmi').dataset.instruction || ''",
+            vec![],
+        )
+        .await
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap_or_default()
+}
+
+/// With TANDEM_SCREENSHOTS=DIR set, saves what the screen shows, for a person to look at.
+async fn screenshot(client: &Client, n: usize) {
+    if let Ok(dir) = std::env::var("TANDEM_SCREENSHOTS") {
+        if let Ok(png) = client.screenshot().await {
+            let _ = std::fs::write(format!("{dir}/step-{n}.png"), png);
+        }
+    }
+}
+
+/// Presses Done on each instruction until the screen says the run finished; returns the
+/// titles shown. Every third press uses the Space key instead of the button.
+async fn done_to_the_end(client: &Client) -> Vec<String> {
+    let mut titles = Vec::new();
+    let mut last = String::new();
+    loop {
+        let deadline = tokio::time::Instant::now() + WAIT;
+        loop {
+            if text(client, "last-outcome").await.contains("finished") {
+                return titles;
+            }
+            let id = instruction_id(client).await;
+            if id != last && !text(client, "title").await.is_empty() {
+                last = id;
+                break;
+            }
+            assert!(
+                tokio::time::Instant::now() < deadline,
+                "no new instruction; have {titles:?}"
+            );
+            tokio::time::sleep(Duration::from_millis(30)).await;
+        }
+        titles.push(text(client, "title").await);
+        screenshot(client, titles.len()).await;
+        if titles.len() % 3 == 0 {
+            let body = client.find(Locator::Css("body")).await.expect("a body");
+            body.send_keys(" ").await.expect("Space is pressed");
+        } else {
+            click(client, "done").await;
+        }
+    }
+}
+
+#[tokio::test]
+async fn an_operator_presses_done_through_the_reference_job_while_the_panda_works() {
+    let app = spawn_app().await;
+    let _panda = app.panda(0.005, &[]);
+    let b = browser().await;
+    b.client
+        .goto(&app.url("/cells/1/hmi"))
+        .await
+        .expect("the page opens");
+    wait_text(&b.client, "connection", "online", |t| t == "Online").await;
+    wait_text(&b.client, "robot-status", "the panda", |t| {
+        t.contains("panda: idle")
+    })
+    .await;
+    click(&b.client, "start-run").await;
+    wait_text(&b.client, "progress", "the progress", |t| {
+        t.starts_with("Step 1 of")
+    })
+    .await;
+    let titles = done_to_the_end(&b.client).await;
+    assert_eq!(
+        titles,
+        [
+            "Start the job",
+            "Pick and place casing",
+            "Connect wire 1",
+            "Connect wire 2",
+            "Connect wire 3",
+            "Connect wire 4",
+            "Confirm completion",
+        ]
+    );
+    let outcome = text(&b.client, "last-outcome").await;
+    assert!(outcome.contains("Connector box is complete"), "{outcome}");
+    assert_eq!(text(&b.client, "start-title").await, "Start the next run");
+    let _ = b.client.clone().close().await;
+}
+
+#[tokio::test]
+async fn reporting_a_problem_asks_whether_it_can_be_retried_and_shows_the_recovery_path() {
+    let app = spawn_app().await;
+    let b = browser().await;
+    b.client
+        .goto(&app.url("/cells/1/hmi"))
+        .await
+        .expect("the page opens");
+    wait_text(&b.client, "connection", "online", |t| t == "Online").await;
+    click(&b.client, "start-run").await;
+    wait_text(&b.client, "title", "the first task", |t| {
+        t == "Start the job"
+    })
+    .await;
+    click(&b.client, "problem").await;
+    wait_text(&b.client, "problem-dialog", "the question", |t| {
+        t.contains("Can it be retried?")
+    })
+    .await;
+    let note = b
+        .client
+        .find(Locator::Id("note"))
+        .await
+        .expect("a note field");
+    note.send_keys("the fixture was loose")
+        .await
+        .expect("typing");
+    click(&b.client, "retry").await;
+    let recovery = wait_text(&b.client, "recovery", "the recovery mark", |t| {
+        !t.is_empty()
+    })
+    .await;
+    assert_eq!(recovery, "Recovery for T1 (restoring path)");
+    assert_eq!(
+        text(&b.client, "title").await,
+        "Check the cell is safe, then confirm"
+    );
+    click(&b.client, "done").await;
+    wait_text(&b.client, "title", "the retry", |t| t == "Start the job").await;
+    assert_eq!(text(&b.client, "recovery").await, "");
+
+    click(&b.client, "problem").await;
+    click(&b.client, "cannot").await;
+    let recovery = wait_text(&b.client, "recovery", "the corrective path", |t| {
+        t.contains("corrective")
+    })
+    .await;
+    assert_eq!(recovery, "Recovery for T1 (corrective path)");
+
+    let run = app.db.last_run(1).await.expect("a run").expect("the run");
+    let executions = app.db.executions(run.id).await.expect("executions");
+    let failed: Vec<(&str, Option<&str>)> = executions
+        .iter()
+        .filter(|e| e.outcome == "failed")
+        .map(|e| (e.task.as_str(), e.error.as_deref()))
+        .collect();
+    assert_eq!(
+        failed,
+        [("T1", Some("restorable")), ("T1", Some("non-restorable"))]
+    );
+    let _ = b.client.clone().close().await;
+}
+
+#[tokio::test]
+async fn the_page_recovers_from_a_server_restart_and_sends_a_done_pressed_while_offline() {
+    let dir = tempfile::tempdir().expect("a temp dir");
+    let bind = format!("127.0.0.1:{}", free_port());
+    let s = settings(&dir, &bind);
+    let mut app = start(dir, &s).await;
+
+    let b = browser().await;
+    b.client
+        .goto(&app.url("/cells/1/hmi"))
+        .await
+        .expect("the page opens");
+    wait_text(&b.client, "connection", "online", |t| t == "Online").await;
+    click(&b.client, "start-run").await;
+    wait_text(&b.client, "title", "the first task", |t| {
+        t == "Start the job"
+    })
+    .await;
+    click(&b.client, "done").await;
+    wait_text(&b.client, "title", "the casing", |t| {
+        t == "Pick and place casing"
+    })
+    .await;
+
+    let dir = app.stop().await;
+    wait_text(&b.client, "connection", "offline", |t| {
+        t.starts_with("Offline")
+    })
+    .await;
+    click(&b.client, "done").await;
+    let app = start(dir, &s).await;
+    wait_text(&b.client, "connection", "online again", |t| t == "Online").await;
+    // The panda never came: the operator places the connectors after the casing.
+    wait_text(
+        &b.client,
+        "title",
+        "the Done sent after the reconnect",
+        |t| t == "Operator picks and places connector 1",
+    )
+    .await;
+    let run = app.db.last_run(1).await.expect("a run").expect("the run");
+    let executions = app.db.executions(run.id).await.expect("executions");
+    let t2: Vec<&str> = executions
+        .iter()
+        .filter(|e| e.task == "T2")
+        .map(|e| e.outcome.as_str())
+        .collect();
+    assert_eq!(t2, ["done"]);
+    let _ = b.client.clone().close().await;
+}
