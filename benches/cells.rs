@@ -1,0 +1,191 @@
+//! The live cell under load: 1 and 100 cells at once, each with an HMI client and a robot
+//! client that answer every instruction and goal at once (a simulated Panda at infinite
+//! speed). Measures the latency from a report being sent (an operator's Done or a robot's
+//! result) to the next instruction arriving (the next HMI instruction, the next goal, or the
+//! finished run), p50 and p99, and the run events committed per second. Every event is
+//! committed to SQLite (WAL, synchronous FULL) before it is told.
+//!
+//! `cargo bench --bench cells` prints the figures; under `cargo test` it runs one short
+//! cell as a smoke test.
+
+use std::time::{Duration, Instant};
+
+use futures_util::{SinkExt, StreamExt};
+use tandem::db::Db;
+use tandem::protocol::{self, FromHmi, FromRobot, GoalStatus, ToHmi, ToRobot};
+use tandem::web::app::{Application, Settings};
+use tokio_tungstenite::tungstenite::Message;
+
+fn main() {
+    let benching = std::env::args().any(|a| a == "--bench");
+    let runtime = tokio::runtime::Runtime::new().expect("a runtime");
+    let scenarios: &[(usize, usize)] = if benching {
+        &[(1, 30), (100, 3)]
+    } else {
+        &[(1, 1)]
+    };
+    for &(cells, runs) in scenarios {
+        let figures = runtime.block_on(measure(cells, runs));
+        println!(
+            "{cells:>3} cell(s) x {runs} runs: {} reports, p50 {:.2} ms, p99 {:.2} ms, max {:.2} ms, {:.0} events/s",
+            figures.latencies.len(),
+            percentile(&figures.latencies, 0.50),
+            percentile(&figures.latencies, 0.99),
+            percentile(&figures.latencies, 1.0),
+            figures.events as f64 / figures.seconds,
+        );
+    }
+}
+
+struct Figures {
+    latencies: Vec<f64>,
+    events: usize,
+    seconds: f64,
+}
+
+fn percentile(sorted: &[f64], p: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    let rank = ((sorted.len() as f64 - 1.0) * p).round() as usize;
+    sorted[rank.min(sorted.len() - 1)]
+}
+
+async fn measure(cells: usize, runs: usize) -> Figures {
+    let dir = tempfile::tempdir().expect("a temp dir");
+    let database = format!("sqlite://{}", dir.path().join("bench.db").display());
+    let db = Db::open(&database).await.expect("the database");
+    db.seed_demo_if_empty().await.expect("the demo");
+    for n in 2..=cells {
+        let cell = db.add_cell(&format!("Cell {n}")).await.expect("a cell");
+        db.add_cell_actor(cell, "operator", "human", "Operator station")
+            .await
+            .expect("an operator slot");
+        db.add_cell_actor(cell, "panda", "robot", "Franka Panda")
+            .await
+            .expect("a panda");
+    }
+    let settings = Settings {
+        bind: "127.0.0.1:0".to_string(),
+        database: database.clone(),
+        ..Settings::default()
+    };
+    let app = Application::build(&settings).await.expect("the app");
+    let address = app.address();
+    let (stop, stopped) = tokio::sync::oneshot::channel::<()>();
+    let server = tokio::spawn(app.run_until(async {
+        let _ = stopped.await;
+    }));
+    let started = Instant::now();
+    let drivers: Vec<_> = (1..=cells as i64)
+        .map(|cell| tokio::spawn(drive(address, cell, runs)))
+        .collect();
+    let mut latencies = Vec::new();
+    for driver in drivers {
+        latencies.extend(driver.await.expect("a driver"));
+    }
+    let seconds = started.elapsed().as_secs_f64();
+    let mut events = 0;
+    for run in 1..=(cells * runs) as i64 {
+        events += db.run_events(run).await.expect("events").len();
+    }
+    let _ = stop.send(());
+    let _ = server.await;
+    latencies.sort_by(f64::total_cmp);
+    Figures {
+        latencies,
+        events,
+        seconds,
+    }
+}
+
+/// One cell: an operator pressing Done at once and a robot reporting success at once,
+/// for `runs` runs of the reference job; returns the latencies in ms.
+async fn drive(address: std::net::SocketAddr, cell: i64, runs: usize) -> Vec<f64> {
+    let (robot, _) = tokio_tungstenite::connect_async(format!("ws://{address}/ws/robot/{cell}"))
+        .await
+        .expect("the robot connects");
+    let (mut robot_tx, mut robot_rx) = robot.split();
+    send(
+        &mut robot_tx,
+        &FromRobot::Hello {
+            actor: "panda".into(),
+        },
+    )
+    .await;
+    let (hmi, _) = tokio_tungstenite::connect_async(format!("ws://{address}/ws/hmi/{cell}"))
+        .await
+        .expect("the HMI connects");
+    let (mut hmi_tx, mut hmi_rx) = hmi.split();
+    let mut latencies = Vec::new();
+    let mut welcomed = false;
+    let mut finished_runs = 0;
+    let mut last_instruction = String::new();
+    let mut last_run = 0;
+    let mut sent: Option<Instant> = None;
+    let deadline = tokio::time::Instant::now() + Duration::from_secs(300);
+    while finished_runs < runs {
+        tokio::select! {
+            message = robot_rx.next() => {
+                let Some(Ok(Message::Text(text))) = message else { continue };
+                match protocol::parse::<ToRobot>(text.as_str()) {
+                    Ok(ToRobot::Welcome { .. }) => {
+                        welcomed = true;
+                        send(&mut hmi_tx, &FromHmi::StartRun { operator: 1, job: 1 }).await;
+                    }
+                    Ok(ToRobot::Goal { goal_id, .. }) => {
+                        if let Some(at) = sent.take() {
+                            latencies.push(at.elapsed().as_secs_f64() * 1000.0);
+                        }
+                        sent = Some(Instant::now());
+                        let result = FromRobot::Result {
+                            goal_id, status: GoalStatus::Succeeded, error: None, message: None,
+                        };
+                        send(&mut robot_tx, &result).await;
+                    }
+                    _ => {}
+                }
+            }
+            message = hmi_rx.next() => {
+                let Some(Ok(Message::Text(text))) = message else { continue };
+                let Ok(ToHmi::Snapshot(snapshot)) = protocol::parse::<ToHmi>(text.as_str()) else {
+                    continue;
+                };
+                let Some(run) = snapshot.run else { continue };
+                if run.status == "finished" && run.id != last_run {
+                    last_run = run.id;
+                    if let Some(at) = sent.take() {
+                        latencies.push(at.elapsed().as_secs_f64() * 1000.0);
+                    }
+                    finished_runs += 1;
+                    if finished_runs < runs && welcomed {
+                        send(&mut hmi_tx, &FromHmi::StartRun { operator: 1, job: 1 }).await;
+                    }
+                    continue;
+                }
+                let Some(instruction) = run.instruction else { continue };
+                if instruction.id == last_instruction {
+                    continue;
+                }
+                last_instruction = instruction.id.clone();
+                if let Some(at) = sent.take() {
+                    latencies.push(at.elapsed().as_secs_f64() * 1000.0);
+                }
+                sent = Some(Instant::now());
+                send(&mut hmi_tx, &FromHmi::Done { instruction_id: instruction.id }).await;
+            }
+            _ = tokio::time::sleep_until(deadline) => panic!("cell {cell} did not finish its runs"),
+        }
+    }
+    latencies
+}
+
+async fn send<S, T>(sink: &mut S, message: &T)
+where
+    S: SinkExt<Message> + Unpin,
+    T: serde::Serialize,
+{
+    let _ = sink
+        .send(Message::Text(protocol::encode(message).into()))
+        .await;
+}
