@@ -6,10 +6,23 @@
 //!   touches a socket, a clock or a database.
 //! - [`planner`] is the team-level planner: optimal allocation of agents to the actions of
 //!   an AND/OR graph for `step-max`, `makespan` or `total`, with the paper's A* as baseline.
-//! - [`cli`] is the command line around it (`tandem check`, `tandem simulate`, ...).
 //! - [`export`] draws a job's AND/OR graph and a run's timeline as SVG, and writes DOT.
+//! - [`cli`] is the command line around it (`tandem check`, `tandem simulate`, `tandem
+//!   serve`, `tandem panda`, ...).
+//! - [`protocol`] is the wire format of the robot and HMI WebSockets, shared by the server
+//!   and the simulated Panda.
+//! - [`db`] is the task database (SQLite): the only place with SQL.
+//! - [`cell`] is the cell runtime: one task per cell owns its run, logs each event, then
+//!   tells the screen and the robots.
+//! - [`web`] is the HTTP side: pages, WebSockets, the `Application` that serves them.
+//! - [`panda`] is the simulated Franka Panda, a WebSocket client like a real robot driver.
 
+pub mod cell;
 pub mod cli;
 pub mod core;
+pub mod db;
 pub mod export;
+pub mod panda;
 pub mod planner;
+pub mod protocol;
+pub mod web;

@@ -2,7 +2,9 @@
 //! Exit codes: 0 success, 1 bad input (file or flags); subcommands document their others.
 
 mod check;
+mod panda;
 mod plan;
+mod serve;
 mod simulate;
 
 use std::path::Path;
@@ -20,8 +22,9 @@ use crate::core::jobfile;
     about = "Operator guidance for human-robot collaborative assembly cells"
 )]
 struct Cli {
+    /// Without a subcommand, `serve` runs with its defaults.
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
 }
 
 #[derive(Subcommand)]
@@ -32,6 +35,10 @@ enum Command {
     Simulate(simulate::SimulateArgs),
     /// Find the optimal allocation of agents over an AND/OR graph (planning.md).
     Plan(plan::PlanArgs),
+    /// Serve the operator HMI and the robot WebSocket (the default).
+    Serve(serve::ServeArgs),
+    /// Run the simulated Franka Panda against a server.
+    Panda(panda::PandaArgs),
 }
 
 /// Parses the process arguments and runs the chosen subcommand.
@@ -46,10 +53,24 @@ pub fn run() -> ExitCode {
         }
     };
     match cli.command {
-        Command::Check(args) => check::run(&args),
-        Command::Simulate(args) => simulate::run(&args),
-        Command::Plan(args) => plan::run(args),
+        Some(Command::Check(args)) => check::run(&args),
+        Some(Command::Simulate(args)) => simulate::run(&args),
+        Some(Command::Plan(args)) => plan::run(args),
+        Some(Command::Serve(args)) => serve::run(&args),
+        Some(Command::Panda(args)) => panda::run(&args),
+        None => serve::run(&serve::ServeArgs::default()),
     }
+}
+
+/// Logs to stderr, `RUST_LOG` to filter (default: info).
+fn init_logging() {
+    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info"));
+    let _ = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
+        .try_init();
 }
 
 /// Reads and validates a job file, printing every problem to stderr when it is not valid.
