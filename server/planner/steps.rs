@@ -227,22 +227,15 @@ impl<'a> StepSpace<'a> {
                 Objective::Total => cost + effort.work(),
                 _ => cost.max(effort.duration),
             };
-            let helpers: Vec<Option<u16>> = match effort.handover {
-                None => vec![None],
-                // Under `total` any helper costs the same: the first free one stands for all.
-                Some(_) => (0..self.problem.agents.len())
-                    .filter(|&h| h != agent && !busy(h))
-                    .take(
-                        if self.objective == Objective::Total && self.guide == Guide::Ours {
-                            1
-                        } else {
-                            usize::MAX
-                        },
-                    )
-                    .map(|h| Some(h as u16))
-                    .collect(),
-            };
-            for helper in helpers {
+            // Under `total` any helper costs the same: the first free one stands for all.
+            let any_helper = self.objective == Objective::Total && self.guide == Guide::Ours;
+            let needs_helper = effort.handover.is_some();
+            let helpers = (0..self.problem.agents.len())
+                .filter(|&h| needs_helper && h != agent && !busy(h))
+                .take(if any_helper { 1 } else { usize::MAX })
+                .map(|h| Some(h as u16));
+            let alone = (!needs_helper).then_some(None);
+            for helper in alone.into_iter().chain(helpers) {
                 current.push(Assignment {
                     action: action as u32,
                     agent: agent as u16,
