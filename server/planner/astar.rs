@@ -149,7 +149,7 @@ pub fn search<S: Space>(space: &S, deadline: Option<Instant>) -> Found<S::Move> 
                 expanded,
             };
         }
-        if expanded % 256 == 0 && deadline.is_some_and(|d| Instant::now() >= d) {
+        if deadline.is_some_and(|d| Instant::now() >= d) {
             let best = incumbent
                 .map(|(i, _)| i)
                 .or_else(|| dive(space, &mut records, top.index));

@@ -11,6 +11,16 @@ pub enum Guide {
     Paper,
 }
 
+/// An action flattened for fast passes: output, its run in `ranked_inputs`, least
+/// duration and least work.
+#[derive(Debug, Clone, Copy)]
+pub struct RankedAction {
+    pub output: u32,
+    pub inputs: (u32, u32),
+    pub duration: f64,
+    pub work: f64,
+}
+
 /// Per-subassembly lower bounds on building it from atomic parts.
 pub struct Bounds {
     /// `step-max`: the longest chain of least durations, each action waiting for all the
@@ -34,11 +44,14 @@ pub struct Bounds {
     pub levels: Vec<f64>,
     /// Most inputs of any action: the paper's log2 becomes log of this.
     pub arity: usize,
-    /// Subassemblies in topological order, inputs first.
-    pub order: Vec<usize>,
     /// Least duration and least agent-seconds of each action (infinite if nobody can).
     pub action_duration: Vec<f64>,
     pub action_work: Vec<f64>,
+    /// Every action some agent can do, ordered by its output's topological rank, for
+    /// passes over the graph that must see inputs before outputs.
+    pub by_rank: Vec<RankedAction>,
+    /// All inputs of `by_rank`, each action's a contiguous run.
+    pub ranked_inputs: Vec<u32>,
     /// For a subassembly with one way to build it (one producer, whose inputs have one
     /// way each, down to atomic parts): the least durations of all those actions.
     pub forced: Vec<Option<Vec<f64>>>,
@@ -68,7 +81,6 @@ impl Bounds {
                 .max()
                 .unwrap_or(2)
                 .max(2),
-            order: order.clone(),
             action_duration: (0..problem.actions.len())
                 .map(|a| problem.least_duration(a))
                 .collect(),
@@ -76,7 +88,24 @@ impl Bounds {
                 .map(|a| problem.least_work(a))
                 .collect(),
             forced: vec![None; n],
+            by_rank: Vec::new(),
+            ranked_inputs: Vec::new(),
         };
+        let mut ranked: Vec<usize> = (0..problem.actions.len())
+            .filter(|&a| b.action_duration[a].is_finite())
+            .collect();
+        ranked.sort_by_key(|&a| (problem.rank[problem.actions[a].output], a));
+        for a in ranked {
+            let start = b.ranked_inputs.len() as u32;
+            b.ranked_inputs
+                .extend(problem.actions[a].inputs.iter().map(|&u| u as u32));
+            b.by_rank.push(RankedAction {
+                output: problem.actions[a].output as u32,
+                inputs: (start, b.ranked_inputs.len() as u32),
+                duration: b.action_duration[a],
+                work: b.action_work[a],
+            });
+        }
         for v in order {
             if problem.is_atomic(v) {
                 b.critical[v] = 0.0;

@@ -206,29 +206,33 @@ impl<'a> TimeSpace<'a> {
         for &v in state.have.iter() {
             (ready[v as usize], work[v as usize]) = (now, 0.0);
         }
-        for &v in &self.bounds.order {
-            if ready[v].is_finite() || (p.is_atomic(v) && p.tree_like) {
-                continue;
-            }
-            if p.is_atomic(v) {
+        if !p.tree_like {
+            for v in (0..n).filter(|&v| p.is_atomic(v)) {
                 (ready[v], work[v]) = (now, 0.0);
+            }
+        }
+        // Producers come before consumers, so each input is final when it is read.
+        for action in &self.bounds.by_rank {
+            let inputs =
+                &self.bounds.ranked_inputs[action.inputs.0 as usize..action.inputs.1 as usize];
+            let below: f64 = inputs.iter().map(|&u| work[u as usize]).sum();
+            if !below.is_finite() {
                 continue;
             }
-            for &a in &p.producers[v] {
-                let inputs = &p.actions[a].inputs;
-                // It waits for its inputs, and for all the work below them spread over
-                // the agents.
-                let below = inputs.iter().map(|&u| work[u]).sum::<f64>();
-                let spread = if p.tree_like {
-                    now + below / agents
-                } else {
-                    now
-                };
-                let start = inputs.iter().map(|&u| ready[u]).fold(spread, f64::max);
-                ready[v] = ready[v].min(start + self.bounds.action_duration[a]);
-                work[v] = work[v]
-                    .min(self.bounds.action_work[a] + inputs.iter().map(|&u| work[u]).sum::<f64>());
-            }
+            // It waits for its inputs, and for all the work below them spread over the
+            // agents.
+            let spread = if p.tree_like {
+                now + below / agents
+            } else {
+                now
+            };
+            let start = inputs
+                .iter()
+                .map(|&u| ready[u as usize])
+                .fold(spread, f64::max);
+            let out = action.output as usize;
+            ready[out] = ready[out].min(start + action.duration);
+            work[out] = work[out].min(action.work + below);
         }
         (ready[p.root], work[p.root])
     }
