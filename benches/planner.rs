@@ -16,5 +16,13 @@ fn main() {
     };
     let seeds = value("--seeds").map_or(5, |s| s as u64);
     let timeout = Duration::from_secs_f64(value("--baseline-timeout").unwrap_or(60.0));
-    print!("{}", report(&standard_cases(), seeds, Some(timeout)));
+    if args.iter().any(|a| a == "--bench") {
+        print!("{}", report(&standard_cases(), seeds, Some(timeout)));
+    } else {
+        // `cargo test --all-targets` runs benches without `--bench`: a smoke run only.
+        print!(
+            "{}",
+            report(&standard_cases()[..1], 1, Some(Duration::from_secs(5)))
+        );
+    }
 }

@@ -211,6 +211,54 @@ impl Bounds {
     }
 }
 
+impl Bounds {
+    /// `makespan`: the earliest the root can be finished and the least work still to do,
+    /// from `now`, given subassemblies available or running until a time (`seeds`),
+    /// relaxing agent conflicts: an action waits for its inputs and for all the work
+    /// below them spread over the agents.
+    pub fn earliest_finish(
+        &self,
+        problem: &Problem,
+        now: f64,
+        seeds: impl Iterator<Item = (usize, f64)>,
+    ) -> (f64, f64) {
+        let n = problem.subassemblies.len();
+        let agents = problem.agents.len() as f64;
+        let (mut ready, mut work) = (vec![f64::INFINITY; n], vec![f64::INFINITY; n]);
+        for (v, at) in seeds {
+            (ready[v], work[v]) = (at, 0.0);
+        }
+        if !problem.tree_like {
+            // Atomic parts are never used up.
+            for v in (0..n).filter(|&v| problem.is_atomic(v)) {
+                (ready[v], work[v]) = (now, 0.0);
+            }
+        }
+        // Producers come before consumers, so each input is final when it is read.
+        for action in &self.by_rank {
+            let inputs = &self.ranked_inputs[action.inputs.0 as usize..action.inputs.1 as usize];
+            let below: f64 = inputs.iter().map(|&u| work[u as usize]).sum();
+            if !below.is_finite() {
+                continue;
+            }
+            // Work below may count a shared subassembly twice unless tree-like.
+            let spread = if problem.tree_like {
+                now + below / agents
+            } else {
+                now
+            };
+            let start = inputs
+                .iter()
+                .map(|&u| ready[u as usize])
+                .fold(spread, f64::max);
+            let out = action.output as usize;
+            ready[out] = ready[out].min(start + action.duration);
+            work[out] = work[out].min(action.work + below);
+        }
+        (ready[problem.root], work[problem.root])
+    }
+}
+
 /// Least sum of step lengths holding these actions, `agents` per step: the j-th longest
 /// step is at least the ((j-1) * agents + 1)-th longest action.
 fn packed(durations: &mut [f64], agents: usize) -> f64 {

@@ -129,7 +129,7 @@ impl Instance {
                 consumers[input].push(a);
             }
         }
-        let tree_like = actions.iter().all(|a| splits_parts(a, &subassemblies));
+        let tree_like = actions.iter().all(|a| a.splits_parts(&subassemblies));
         let mut problem = Problem {
             agents: self.agents.clone(),
             release,
@@ -142,7 +142,7 @@ impl Instance {
             tree_like,
         };
         problem.rank = topological_rank(&problem)?;
-        if !buildable(&problem)[root] {
+        if !problem.buildable()[root] {
             return Err(InstanceError::NoFiniteWay(self.root.clone()));
         }
         Ok(problem)
@@ -250,21 +250,6 @@ fn index_of(
     Ok(index)
 }
 
-/// Whether the action's inputs have pairwise disjoint parts, all within the output's.
-fn splits_parts(action: &Action, subassemblies: &[Subassembly]) -> bool {
-    let output = &subassemblies[action.output].parts;
-    let mut seen: Vec<u32> = Vec::new();
-    for &input in &action.inputs {
-        for part in &subassemblies[input].parts {
-            if output.binary_search(part).is_err() || seen.contains(part) {
-                return false;
-            }
-            seen.push(*part);
-        }
-    }
-    true
-}
-
 /// Kahn's algorithm over input -> output edges; a leftover node lies on or after a cycle.
 fn topological_rank(problem: &Problem) -> Result<Vec<usize>, InstanceError> {
     let n = problem.subassemblies.len();
@@ -305,19 +290,4 @@ fn topological_rank(problem: &Problem) -> Result<Vec<usize>, InstanceError> {
         }
     }
     Err(InstanceError::Cycle(problem.subassemblies[v].id.clone()))
-}
-
-/// Which subassemblies can be built with finite cost, in topological order.
-fn buildable(problem: &Problem) -> Vec<bool> {
-    let mut order: Vec<usize> = (0..problem.subassemblies.len()).collect();
-    order.sort_by_key(|&v| problem.rank[v]);
-    let mut can = vec![false; order.len()];
-    for v in order {
-        can[v] = problem.is_atomic(v)
-            || problem.producers[v].iter().any(|&a| {
-                problem.least_duration(a).is_finite()
-                    && problem.actions[a].inputs.iter().all(|&u| can[u])
-            });
-    }
-    can
 }

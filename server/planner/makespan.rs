@@ -4,12 +4,12 @@
 //! next moment something finishes. Every optimal schedule starts each action at such a
 //! moment, so the search is exact.
 
+use super::assignment::Assignment;
 use super::astar::Space;
 use super::baseline;
 use super::bounds::{Bounds, Guide};
 use super::plan::{Entry, Plan};
 use super::problem::Problem;
-use super::steps::Assignment;
 
 /// A moment of the schedule. Times are stored as bits so moments can be hashed.
 #[derive(Debug, Clone, PartialEq, Eq, Hash)]
@@ -191,51 +191,6 @@ impl<'a> TimeSpace<'a> {
                 .collect(),
         })
     }
-
-    /// Earliest finish of the root and least remaining work, relaxing agent conflicts.
-    fn relaxed(&self, state: &Moment) -> (f64, f64) {
-        let p = self.problem;
-        let now = t(state.time);
-        let n = p.subassemblies.len();
-        let agents = p.agents.len() as f64;
-        let (mut ready, mut work) = (vec![f64::INFINITY; n], vec![f64::INFINITY; n]);
-        for &(end, a) in state.running.iter() {
-            let out = p.actions[a as usize].output;
-            (ready[out], work[out]) = (t(end), 0.0);
-        }
-        for &v in state.have.iter() {
-            (ready[v as usize], work[v as usize]) = (now, 0.0);
-        }
-        if !p.tree_like {
-            for v in (0..n).filter(|&v| p.is_atomic(v)) {
-                (ready[v], work[v]) = (now, 0.0);
-            }
-        }
-        // Producers come before consumers, so each input is final when it is read.
-        for action in &self.bounds.by_rank {
-            let inputs =
-                &self.bounds.ranked_inputs[action.inputs.0 as usize..action.inputs.1 as usize];
-            let below: f64 = inputs.iter().map(|&u| work[u as usize]).sum();
-            if !below.is_finite() {
-                continue;
-            }
-            // It waits for its inputs, and for all the work below them spread over the
-            // agents.
-            let spread = if p.tree_like {
-                now + below / agents
-            } else {
-                now
-            };
-            let start = inputs
-                .iter()
-                .map(|&u| ready[u as usize])
-                .fold(spread, f64::max);
-            let out = action.output as usize;
-            ready[out] = ready[out].min(start + action.duration);
-            work[out] = work[out].min(action.work + below);
-        }
-        (ready[p.root], work[p.root])
-    }
 }
 
 impl Space for TimeSpace<'_> {
@@ -334,7 +289,14 @@ impl Space for TimeSpace<'_> {
             return self.quick_bound(state);
         }
         let now = t(state.time);
-        let (finish, work) = self.relaxed(state);
+        let running = state
+            .running
+            .iter()
+            .map(|&(end, a)| (self.problem.actions[a as usize].output, t(end)));
+        let have = state.have.iter().map(|&v| (v as usize, now));
+        let (finish, work) = self
+            .bounds
+            .earliest_finish(self.problem, now, running.chain(have));
         let mut lower = finish.max(now + self.quick_bound(state));
         if self.problem.tree_like {
             // Agents' remaining capacity up to the end must hold the remaining work.

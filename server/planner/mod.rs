@@ -7,9 +7,11 @@
 //! [`generate`] makes the benchmark families; [`flexhrc`] imports FlexHRC graphs;
 //! [`plan`] says what a valid plan is and what it costs; [`bounds`] holds the admissible
 //! bounds; [`steps`] searches step by step backwards from the root (`step-max`, `total`);
-//! [`makespan`] searches forwards through time (`makespan`); [`astar`] is the engine both
+//! [`assignment`] gives a step's actions to agents; [`makespan`] searches forwards
+//! through time (`makespan`); [`astar`] is the engine both
 //! run on; [`baseline`] is the paper's textbook A*, kept for the benchmark [`bench`].
 
+pub mod assignment;
 pub mod astar;
 pub mod baseline;
 pub mod bench;

@@ -22,6 +22,23 @@ pub struct Action {
     pub handover: Vec<Option<f64>>,
 }
 
+impl Action {
+    /// Whether the action's inputs have pairwise disjoint parts, all within the output's.
+    pub fn splits_parts(&self, subassemblies: &[Subassembly]) -> bool {
+        let output = &subassemblies[self.output].parts;
+        let mut seen: Vec<u32> = Vec::new();
+        for &input in &self.inputs {
+            for part in &subassemblies[input].parts {
+                if output.binary_search(part).is_err() || seen.contains(part) {
+                    return false;
+                }
+                seen.push(*part);
+            }
+        }
+        true
+    }
+}
+
 /// How an agent does an action: its own time and the hand-over it needs first.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Effort {
@@ -104,5 +121,20 @@ impl Problem {
         self.efforts(action)
             .map(|(_, e)| e.duration * e.agents() as f64)
             .fold(f64::INFINITY, f64::min)
+    }
+
+    /// Which subassemblies can be built with finite cost, in topological order.
+    pub fn buildable(&self) -> Vec<bool> {
+        let mut order: Vec<usize> = (0..self.subassemblies.len()).collect();
+        order.sort_by_key(|&v| self.rank[v]);
+        let mut can = vec![false; order.len()];
+        for v in order {
+            can[v] = self.is_atomic(v)
+                || self.producers[v].iter().any(|&a| {
+                    self.least_duration(a).is_finite()
+                        && self.actions[a].inputs.iter().all(|&u| can[u])
+                });
+        }
+        can
     }
 }

@@ -5,35 +5,28 @@
 //! agent-slot, costing its longest action; for `total` one action, costing its work.
 
 use super::Objective;
+use super::assignment::Assignment;
 use super::astar::Space;
 use super::baseline;
 use super::bounds::{Bounds, Guide};
 use super::plan::{Entry, Plan};
 use super::problem::Problem;
 
-/// One action given to an agent, with the agent handing it a part first, if any.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Assignment {
-    pub action: u32,
-    pub agent: u16,
-    pub helper: Option<u16>,
-}
-
 /// Subassemblies still to build, sorted; and those built later, when that matters.
 #[derive(Debug, Clone, PartialEq, Eq, Hash)]
 pub struct Pending {
-    todo: Box<[u32]>,
-    built_later: Box<[u32]>,
+    pub(super) todo: Box<[u32]>,
+    pub(super) built_later: Box<[u32]>,
 }
 
 pub struct StepSpace<'a> {
-    problem: &'a Problem,
-    bounds: &'a Bounds,
-    objective: Objective,
-    guide: Guide,
+    pub(super) problem: &'a Problem,
+    pub(super) bounds: &'a Bounds,
+    pub(super) objective: Objective,
+    pub(super) guide: Guide,
 }
 
-type Successors = Vec<(Pending, Box<[Assignment]>, f64)>;
+pub(super) type Successors = Vec<(Pending, Box<[Assignment]>, f64)>;
 
 impl<'a> StepSpace<'a> {
     pub fn new(
@@ -86,7 +79,11 @@ impl<'a> StepSpace<'a> {
     }
 
     /// Producers of `node` some agent can do whose inputs are not built later.
-    fn usable<'s>(&'s self, node: u32, state: &'s Pending) -> impl Iterator<Item = usize> + 's {
+    pub(super) fn usable<'s>(
+        &'s self,
+        node: u32,
+        state: &'s Pending,
+    ) -> impl Iterator<Item = usize> + 's {
         let later = &state.built_later;
         self.problem.producers[node as usize]
             .iter()
@@ -123,132 +120,8 @@ impl<'a> StepSpace<'a> {
         }
     }
 
-    /// Finds agent assignments for a step's actions: the best one (ours) or all (paper).
-    fn assign_all(&self, state: &Pending, chosen: &[(u32, usize)], out: &mut Successors) {
-        let outputs = || chosen.iter().map(|&(v, _)| v);
-        let feeds_step = chosen.iter().any(|&(_, a)| {
-            self.problem.actions[a]
-                .inputs
-                .iter()
-                .any(|&u| outputs().any(|v| v as usize == u))
-        });
-        if feeds_step {
-            return;
-        }
-        let mut current = Vec::with_capacity(chosen.len());
-        let mut best: Option<(f64, Vec<Assignment>)> = None;
-        let mut each = Vec::new();
-        self.assign(chosen, 0, 0.0, &mut current, &mut best, &mut each);
-        let next = self.after(state, chosen);
-        match self.guide {
-            Guide::Ours => {
-                if let Some((cost, step)) =
-                    best.filter(|(cost, step)| !self.could_take_more(state, chosen, step, *cost))
-                {
-                    out.push((next, step.into(), cost));
-                }
-            }
-            Guide::Paper => out.extend(
-                each.into_iter()
-                    .map(|(cost, step)| (next.clone(), step, cost)),
-            ),
-        }
-    }
-
-    /// Whether a `step-max` step leaves a free agent that could build, within the step's
-    /// length, a pending subassembly with only one way to be built. Some optimal plan never
-    /// does that (moving such an action later into the step costs nothing), so the search
-    /// may skip the step; docs/planner.md gives the argument.
-    fn could_take_more(
-        &self,
-        state: &Pending,
-        chosen: &[(u32, usize)],
-        step: &[Assignment],
-        length: f64,
-    ) -> bool {
-        if self.objective != Objective::StepMax {
-            return false;
-        }
-        let used = step.iter().fold(0u64, |m, c| {
-            m | 1 << c.agent | c.helper.map_or(0, |h| 1 << h)
-        });
-        let free = |w: usize| used & (1 << w) == 0;
-        let helper_free = |w: usize| (0..self.problem.agents.len()).any(|h| h != w && free(h));
-        let consumed_now = |q: u32| {
-            chosen
-                .iter()
-                .any(|&(_, a)| self.problem.actions[a].inputs.contains(&(q as usize)))
-        };
-        state
-            .todo
-            .iter()
-            .filter(|q| !chosen.iter().any(|c| c.0 == **q) && !consumed_now(**q))
-            .any(|&q| {
-                let mut ways = self.usable(q, state);
-                let (Some(only), None) = (ways.next(), ways.next()) else {
-                    return false;
-                };
-                let fits_step = !self.problem.actions[only]
-                    .inputs
-                    .iter()
-                    .any(|&u| chosen.iter().any(|c| c.0 as usize == u));
-                fits_step
-                    && self.problem.efforts(only).any(|(w, e)| {
-                        free(w) && e.duration <= length && (e.handover.is_none() || helper_free(w))
-                    })
-            })
-    }
-
-    fn assign(
-        &self,
-        chosen: &[(u32, usize)],
-        k: usize,
-        cost: f64,
-        current: &mut Vec<Assignment>,
-        best: &mut Option<(f64, Vec<Assignment>)>,
-        each: &mut Vec<(f64, Box<[Assignment]>)>,
-    ) {
-        if self.guide == Guide::Ours && best.as_ref().is_some_and(|(b, _)| cost >= *b) {
-            return;
-        }
-        let Some(&(_, action)) = chosen.get(k) else {
-            if self.guide == Guide::Paper {
-                each.push((cost, current.clone().into()));
-            }
-            *best = Some((cost, current.clone()));
-            return;
-        };
-        let used = current.iter().fold(0u64, |m, c| {
-            m | 1 << c.agent | c.helper.map_or(0, |h| 1 << h)
-        });
-        let busy = |w: usize| used & (1 << w) != 0;
-        for (agent, effort) in self.problem.efforts(action).filter(|&(w, _)| !busy(w)) {
-            let step_cost = match self.objective {
-                Objective::Total => cost + effort.work(),
-                _ => cost.max(effort.duration),
-            };
-            // Under `total` any helper costs the same: the first free one stands for all.
-            let any_helper = self.objective == Objective::Total && self.guide == Guide::Ours;
-            let needs_helper = effort.handover.is_some();
-            let helpers = (0..self.problem.agents.len())
-                .filter(|&h| needs_helper && h != agent && !busy(h))
-                .take(if any_helper { 1 } else { usize::MAX })
-                .map(|h| Some(h as u16));
-            let alone = (!needs_helper).then_some(None);
-            for helper in alone.into_iter().chain(helpers) {
-                current.push(Assignment {
-                    action: action as u32,
-                    agent: agent as u16,
-                    helper,
-                });
-                self.assign(chosen, k + 1, step_cost, current, best, each);
-                current.pop();
-            }
-        }
-    }
-
     /// The state before a step: its outputs leave the to-do list, its inputs join it.
-    fn after(&self, state: &Pending, chosen: &[(u32, usize)]) -> Pending {
+    pub(super) fn after(&self, state: &Pending, chosen: &[(u32, usize)]) -> Pending {
         let mut todo: Vec<u32> = state
             .todo
             .iter()

@@ -1,0 +1,120 @@
+//! Instance validation: every refusal names its culprit.
+
+use tandem::planner::instance::NodeSpec;
+use tandem::planner::{Instance, Objective, Options, solve};
+
+fn small_instance() -> Instance {
+    Instance::from_json(
+        r#"{"agents": ["r1", "h"],
+            "nodes": [{"id": "A", "parts": ["A"]}, {"id": "B", "parts": ["B"]},
+                      {"id": "AB", "parts": ["A", "B"]}],
+            "root": "AB",
+            "actions": [{"id": "a1", "output": "AB", "inputs": ["A", "B"],
+                         "cost": {"r1": null, "h": 20}, "handover": {"h": 8}}]}"#,
+    )
+    .expect("the example parses")
+}
+
+fn refusal(edit: impl FnOnce(&mut Instance)) -> String {
+    let mut instance = small_instance();
+    edit(&mut instance);
+    instance
+        .validate()
+        .err()
+        .map(|e| e.to_string())
+        .unwrap_or_else(|| "accepted".into())
+}
+
+#[test]
+fn the_example_instance_is_accepted_and_its_hand_over_occupies_both_agents() {
+    let problem = small_instance().validate().expect("valid");
+    let outcome = solve(&problem, Objective::Makespan, Options::default());
+    assert_eq!(outcome.cost, Some(28.0));
+    let helper = outcome
+        .plan
+        .entries
+        .iter()
+        .find(|e| e.hands_to.is_some())
+        .expect("a hand-over entry");
+    assert_eq!((helper.agent, helper.start, helper.end), (0, 0.0, 8.0));
+    assert_eq!(
+        solve(&problem, Objective::Total, Options::default()).cost,
+        Some(36.0)
+    );
+}
+
+#[test]
+fn an_unknown_node_is_refused_naming_the_action_and_the_node() {
+    let message = refusal(|i| i.actions[0].inputs[1] = "Z".into());
+    assert_eq!(message, r#"action "a1" names unknown node "Z""#);
+}
+
+#[test]
+fn an_action_producing_an_atomic_node_is_refused() {
+    let message = refusal(|i| i.actions[0].output = "A".into());
+    assert!(
+        message.contains(r#"action "a1" produces atomic node "A""#),
+        "{message}"
+    );
+}
+
+#[test]
+fn a_cycle_is_refused_naming_a_node_on_it() {
+    let message = refusal(|i| {
+        let mut back = i.actions[0].clone();
+        back.id = "a2".into();
+        i.nodes.push(NodeSpec {
+            id: "ABC".into(),
+            parts: vec!["A".into(), "B".into(), "C".into()],
+        });
+        back.output = "ABC".into();
+        back.inputs = vec!["AB".into()];
+        i.actions[0].inputs = vec!["ABC".into()];
+        i.actions.push(back);
+    });
+    assert!(
+        message == r#"node "AB" is part of a cycle"#
+            || message == r#"node "ABC" is part of a cycle"#,
+        "{message}"
+    );
+}
+
+#[test]
+fn a_root_without_a_finite_way_to_build_it_is_refused() {
+    let message = refusal(|i| {
+        i.actions[0].cost.insert("h".into(), None);
+    });
+    assert_eq!(
+        message,
+        r#"there is no way to build the root "AB" with finite cost"#
+    );
+}
+
+#[test]
+fn an_unknown_agent_is_refused_naming_the_action_and_the_agent() {
+    let message = refusal(|i| {
+        i.actions[0].handover.insert("robot9".into(), 3.0);
+    });
+    assert_eq!(message, r#"action "a1" names unknown agent "robot9""#);
+}
+
+#[test]
+fn an_unknown_root_duplicates_and_bad_json_are_refused() {
+    assert_eq!(
+        refusal(|i| i.root = "XY".into()),
+        r#"the root "XY" is not a known node"#
+    );
+    assert_eq!(
+        refusal(|i| i.agents.push("h".into())),
+        r#"agent "h" is listed twice"#
+    );
+    assert_eq!(
+        refusal(|i| i.actions.push(i.actions[0].clone())),
+        r#"action "a1" is listed twice"#
+    );
+    let json = Instance::from_json(r#"{"agents": []}"#)
+        .err()
+        .map(|e| e.to_string())
+        .unwrap_or_default();
+    assert!(json.starts_with("not a valid instance file"), "{json}");
+}
