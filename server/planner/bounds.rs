@@ -213,17 +213,19 @@ impl Bounds {
 
 impl Bounds {
     /// `makespan`: the earliest the root can be finished and the least work still to do,
-    /// from `now`, given subassemblies available or running until a time (`seeds`),
-    /// relaxing agent conflicts: an action waits for its inputs and for all the work
-    /// below them spread over the agents.
+    /// given when each agent is `free` (never before now) and the subassemblies available
+    /// or running until a time (`seeds`), relaxing agent conflicts: an action waits for
+    /// its inputs and for all the work below them poured into the agents' free time.
     pub fn earliest_finish(
         &self,
         problem: &Problem,
-        now: f64,
+        free: &[f64],
         seeds: impl Iterator<Item = (usize, f64)>,
     ) -> (f64, f64) {
         let n = problem.subassemblies.len();
-        let agents = problem.agents.len() as f64;
+        let mut free = free.to_vec();
+        free.sort_by(f64::total_cmp);
+        let now = free.first().copied().unwrap_or(0.0);
         let (mut ready, mut work) = (vec![f64::INFINITY; n], vec![f64::INFINITY; n]);
         for (v, at) in seeds {
             (ready[v], work[v]) = (at, 0.0);
@@ -243,7 +245,7 @@ impl Bounds {
             }
             // Work below may count a shared subassembly twice unless tree-like.
             let spread = if problem.tree_like {
-                now + below / agents
+                fill(&free, below)
             } else {
                 now
             };
@@ -257,6 +259,20 @@ impl Bounds {
         }
         (ready[problem.root], work[problem.root])
     }
+}
+
+/// The earliest time by which agents free at the `free` times (sorted) can have done
+/// `work` between them: water-filling, the earliest-free agents first.
+fn fill(free: &[f64], work: f64) -> f64 {
+    let mut before = 0.0;
+    for (k, &f) in free.iter().enumerate() {
+        before += f;
+        let level = (work + before) / (k + 1) as f64;
+        if free.get(k + 1).is_none_or(|&next| level <= next) {
+            return level;
+        }
+    }
+    work
 }
 
 /// Least sum of step lengths holding these actions, `agents` per step: the j-th longest

@@ -294,9 +294,10 @@ impl Space for TimeSpace<'_> {
             .iter()
             .map(|&(end, a)| (self.problem.actions[a as usize].output, t(end)));
         let have = state.have.iter().map(|&v| (v as usize, now));
+        let free: Vec<f64> = state.free.iter().map(|&f| t(f)).collect();
         let (finish, work) = self
             .bounds
-            .earliest_finish(self.problem, now, running.chain(have));
+            .earliest_finish(self.problem, &free, running.chain(have));
         let mut lower = finish.max(now + self.quick_bound(state));
         if self.problem.tree_like {
             // Agents' remaining capacity up to the end must hold the remaining work.
