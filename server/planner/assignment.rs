@@ -64,7 +64,9 @@ impl StepSpace<'_> {
         step: &[Assignment],
         length: f64,
     ) -> bool {
-        if self.objective != Objective::StepMax {
+        // Only when tree-like: otherwise another pending subassembly may need it as an
+        // input before this step.
+        if self.objective != Objective::StepMax || !self.problem.tree_like {
             return false;
         }
         let used = step.iter().fold(0u64, |m, c| {
