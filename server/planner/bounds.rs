@@ -191,9 +191,10 @@ impl Bounds {
         // longest action: the plan costs at least every agents-th duration, longest first.
         let mut durations: Vec<f64> = Vec::new();
         for &v in todo {
+            // Unless tree-like, the actions below two pending subassemblies may be shared.
             match &self.forced[v as usize] {
-                Some(list) => durations.extend(list),
-                None => durations.push(self.own_duration[v as usize]),
+                Some(list) if tree_like => durations.extend(list),
+                _ => durations.push(self.own_duration[v as usize]),
             }
         }
         self.step_max_quick(todo, agents, tree_like)
