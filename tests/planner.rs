@@ -85,6 +85,95 @@ fn binary_eight_parts_with_three_agents_matches_the_exhaustive_optimum() {
     }
 }
 
+/// A random job-like graph: subassemblies built from any earlier ones, so that one may
+/// feed several actions, with one or two ways to build each.
+fn random_graph(seed: u64, agents: usize) -> Instance {
+    use tandem::planner::instance::{ActionSpec, NodeSpec};
+    let mut rng = tandem::planner::generate::SplitMix64::new(seed);
+    let names: Vec<String> = (1..=agents).map(|k| format!("w{k}")).collect();
+    let atoms = rng.between(2, 3) as usize;
+    let built = rng.between(2, 4) as usize;
+    let mut nodes: Vec<NodeSpec> = (0..atoms)
+        .map(|k| NodeSpec {
+            id: format!("p{k}"),
+            parts: vec![format!("p{k}")],
+        })
+        .collect();
+    let mut actions = Vec::new();
+    for k in 0..built {
+        let id = format!("n{k}");
+        let mut parts = vec![id.clone()];
+        for way in 0..rng.between(1, 2) {
+            let count = rng.between(1, 2.min(nodes.len() as u64)) as usize;
+            let mut inputs: Vec<String> = Vec::new();
+            while inputs.len() < count {
+                let pick = nodes[rng.between(0, nodes.len() as u64 - 1) as usize]
+                    .id
+                    .clone();
+                if !inputs.contains(&pick) {
+                    inputs.push(pick);
+                }
+            }
+            for input in &inputs {
+                let node = nodes
+                    .iter()
+                    .find(|n| &n.id == input)
+                    .map(|n| n.parts.clone());
+                parts.extend(node.unwrap_or_default());
+            }
+            actions.push(ActionSpec {
+                id: format!("a{k}{way}"),
+                output: id.clone(),
+                inputs,
+                cost: names
+                    .iter()
+                    .map(|w| (w.clone(), Some(rng.between(1, 20) as f64)))
+                    .collect(),
+                handover: Default::default(),
+            });
+        }
+        parts.sort();
+        parts.dedup();
+        nodes.push(NodeSpec { id, parts });
+    }
+    // The root needs the last two built subassemblies, so something is usually shared.
+    let root_inputs: Vec<String> = nodes.iter().rev().take(2).map(|n| n.id.clone()).collect();
+    nodes.push(NodeSpec {
+        id: "root".into(),
+        parts: vec!["root".into(), "p0".into()],
+    });
+    actions.push(ActionSpec {
+        id: "r".into(),
+        output: "root".into(),
+        inputs: root_inputs,
+        cost: names
+            .iter()
+            .map(|w| (w.clone(), Some(rng.between(1, 20) as f64)))
+            .collect(),
+        handover: Default::default(),
+    });
+    Instance {
+        agents: names,
+        nodes,
+        root: "root".into(),
+        actions,
+        release: Default::default(),
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 96, ..ProptestConfig::default() })]
+
+    #[test]
+    fn on_random_job_like_graphs_the_planner_finds_the_exhaustive_optimum(
+        seed in any::<u64>(), agents in 1usize..=3, rough in any::<u64>(), plain in any::<bool>(),
+    ) {
+        let instance = random_graph(seed, agents);
+        let instance = if plain { instance } else { roughen(instance, rough) };
+        assert_planner_matches_brute_force(&instance)?;
+    }
+}
+
 /// The root needs X, T and S; T needs U, which needs S: S must come well before T.
 fn deep_shared_instance(seed: u64) -> Instance {
     let mut rng = tandem::planner::generate::SplitMix64::new(seed);
