@@ -90,7 +90,8 @@ pub fn generate(
     seed: u64,
 ) -> Result<Instance, GenerateError> {
     let max = match family {
-        Family::StronglyConnected => 16,
+        // 3^N actions: 14 parts already make a 2.4 million action, gigabyte-sized file.
+        Family::StronglyConnected => 14,
         Family::Binary | Family::Chain => 256,
     };
     if parts < 2 {
