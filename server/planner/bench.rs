@@ -53,12 +53,11 @@ pub fn measure(
     let mut ours = Vec::new();
     let mut paper = Vec::new();
     for seed in 1..=seeds {
-        let Ok(problem) =
-            generate(case.family, case.parts, case.agents, seed).map(|i| i.validate())
-        else {
+        // Every standard case generates a valid instance; a bad custom case is skipped.
+        let instance = generate(case.family, case.parts, case.agents, seed).ok();
+        let Some(problem) = instance.and_then(|i| i.validate().ok()) else {
             continue;
         };
-        let Ok(problem) = problem else { continue };
         ours.push(solve(&problem, case.objective, Options::default()));
         if let Some(timeout) = baseline_timeout {
             let options = Options {
