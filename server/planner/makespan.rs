@@ -8,7 +8,7 @@ use super::assignment::Assignment;
 use super::astar::Space;
 use super::baseline;
 use super::bounds::{Bounds, Guide};
-use super::plan::{Entry, Plan};
+use super::plan::Plan;
 use super::problem::Problem;
 
 /// A moment of the schedule. Times are stored as bits so moments can be hashed.
@@ -53,33 +53,13 @@ impl<'a> TimeSpace<'a> {
     }
 
     pub fn plan(&self, moves: &[Move]) -> Plan {
-        let mut entries = Vec::new();
+        let mut plan = Plan::default();
         for mv in moves {
-            let Move::Start { assignment: a, at } = *mv else {
-                continue;
-            };
-            let (action, agent) = (a.action as usize, usize::from(a.agent));
-            let Some(effort) = self.problem.effort(action, agent) else {
-                continue;
-            };
-            entries.push(Entry {
-                action,
-                agent,
-                start: at,
-                end: at + effort.duration,
-                hands_to: None,
-            });
-            if let (Some(helper), Some(len)) = (a.helper, effort.handover) {
-                entries.push(Entry {
-                    action,
-                    agent: usize::from(helper),
-                    start: at,
-                    end: at + len,
-                    hands_to: Some(agent),
-                });
+            if let Move::Start { assignment, at } = *mv {
+                plan.push_action(self.problem, assignment, at);
             }
         }
-        Plan { entries }
+        plan
     }
 
     fn available(&self, state: &Moment, node: usize) -> bool {

@@ -8,6 +8,7 @@ use serde::Serialize;
 use thiserror::Error;
 
 use super::Objective;
+use super::assignment::Assignment;
 use super::problem::Problem;
 
 /// One agent busy with one action over `[start, end]`. A hand-over is its own entry:
@@ -64,6 +65,35 @@ pub struct EntryJson<'a> {
 }
 
 impl Plan {
+    /// Adds an assignment started at `start`: the doer's entry and, with a hand-over, the
+    /// helper's. Returns how long the doer is busy (0 if it cannot do the action).
+    pub fn push_action(&mut self, problem: &Problem, assignment: Assignment, start: f64) -> f64 {
+        let (action, agent) = (assignment.action as usize, usize::from(assignment.agent));
+        let Some(effort) = problem.effort(action, agent) else {
+            return 0.0;
+        };
+        let end = start + effort.duration;
+        self.entries.push(Entry {
+            action,
+            agent,
+            start,
+            end,
+            hands_to: None,
+        });
+        if let (Some(helper), Some(len)) = (assignment.helper, effort.handover) {
+            let helper = usize::from(helper);
+            let end = start + len;
+            self.entries.push(Entry {
+                action,
+                agent: helper,
+                start,
+                end,
+                hands_to: Some(agent),
+            });
+        }
+        effort.duration
+    }
+
     /// Sorts entries into the canonical order: start, then action, doer before helper.
     pub fn sorted(mut self) -> Plan {
         self.entries.sort_by(|a, b| {

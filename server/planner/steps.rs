@@ -9,7 +9,7 @@ use super::assignment::Assignment;
 use super::astar::Space;
 use super::baseline;
 use super::bounds::{Bounds, Guide};
-use super::plan::{Entry, Plan};
+use super::plan::Plan;
 use super::problem::Problem;
 
 /// Subassemblies still to build, sorted; and those built later, when that matters.
@@ -45,37 +45,16 @@ impl<'a> StepSpace<'a> {
 
     /// Lays the steps end to end from time 0; `moves` run from the root's step backwards.
     pub fn plan(&self, moves: &[Box<[Assignment]>]) -> Plan {
-        let mut entries = Vec::new();
+        let mut plan = Plan::default();
         let mut time = 0.0;
         for step in moves.iter().rev() {
-            let mut longest: f64 = 0.0;
-            for a in step.iter() {
-                let (action, agent) = (a.action as usize, usize::from(a.agent));
-                let Some(effort) = self.problem.effort(action, agent) else {
-                    continue;
-                };
-                entries.push(Entry {
-                    action,
-                    agent,
-                    start: time,
-                    end: time + effort.duration,
-                    hands_to: None,
-                });
-                if let (Some(helper), Some(len)) = (a.helper, effort.handover) {
-                    let helper = usize::from(helper);
-                    entries.push(Entry {
-                        action,
-                        agent: helper,
-                        start: time,
-                        end: time + len,
-                        hands_to: Some(agent),
-                    });
-                }
-                longest = longest.max(effort.duration);
-            }
+            let longest = step
+                .iter()
+                .map(|&a| plan.push_action(self.problem, a, time))
+                .fold(0.0, f64::max);
             time += longest;
         }
-        Plan { entries }
+        plan
     }
 
     /// Producers of `node` some agent can do whose inputs are not built later.
