@@ -11,6 +11,16 @@ pub enum Guide {
     Paper,
 }
 
+/// An action flattened for fast passes: output, its run in `ranked_inputs`, least
+/// duration and least work.
+#[derive(Debug, Clone, Copy)]
+pub struct RankedAction {
+    pub output: u32,
+    pub inputs: (u32, u32),
+    pub duration: f64,
+    pub work: f64,
+}
+
 /// Per-subassembly lower bounds on building it from atomic parts.
 pub struct Bounds {
     /// `step-max`: the longest chain of least durations, each action waiting for all the
@@ -34,11 +44,14 @@ pub struct Bounds {
     pub levels: Vec<f64>,
     /// Most inputs of any action: the paper's log2 becomes log of this.
     pub arity: usize,
-    /// Subassemblies in topological order, inputs first.
-    pub order: Vec<usize>,
     /// Least duration and least agent-seconds of each action (infinite if nobody can).
     pub action_duration: Vec<f64>,
     pub action_work: Vec<f64>,
+    /// Every action some agent can do, ordered by its output's topological rank, for
+    /// passes over the graph that must see inputs before outputs.
+    pub by_rank: Vec<RankedAction>,
+    /// All inputs of `by_rank`, each action's a contiguous run.
+    pub ranked_inputs: Vec<u32>,
     /// For a subassembly with one way to build it (one producer, whose inputs have one
     /// way each, down to atomic parts): the least durations of all those actions.
     pub forced: Vec<Option<Vec<f64>>>,
@@ -68,7 +81,6 @@ impl Bounds {
                 .max()
                 .unwrap_or(2)
                 .max(2),
-            order: order.clone(),
             action_duration: (0..problem.actions.len())
                 .map(|a| problem.least_duration(a))
                 .collect(),
@@ -76,7 +88,24 @@ impl Bounds {
                 .map(|a| problem.least_work(a))
                 .collect(),
             forced: vec![None; n],
+            by_rank: Vec::new(),
+            ranked_inputs: Vec::new(),
         };
+        let mut ranked: Vec<usize> = (0..problem.actions.len())
+            .filter(|&a| b.action_duration[a].is_finite())
+            .collect();
+        ranked.sort_by_key(|&a| (problem.rank[problem.actions[a].output], a));
+        for a in ranked {
+            let start = b.ranked_inputs.len() as u32;
+            b.ranked_inputs
+                .extend(problem.actions[a].inputs.iter().map(|&u| u as u32));
+            b.by_rank.push(RankedAction {
+                output: problem.actions[a].output as u32,
+                inputs: (start, b.ranked_inputs.len() as u32),
+                duration: b.action_duration[a],
+                work: b.action_work[a],
+            });
+        }
         for v in order {
             if problem.is_atomic(v) {
                 b.critical[v] = 0.0;
@@ -162,9 +191,10 @@ impl Bounds {
         // longest action: the plan costs at least every agents-th duration, longest first.
         let mut durations: Vec<f64> = Vec::new();
         for &v in todo {
+            // Unless tree-like, the actions below two pending subassemblies may be shared.
             match &self.forced[v as usize] {
-                Some(list) => durations.extend(list),
-                None => durations.push(self.own_duration[v as usize]),
+                Some(list) if tree_like => durations.extend(list),
+                _ => durations.push(self.own_duration[v as usize]),
             }
         }
         self.step_max_quick(todo, agents, tree_like)
@@ -180,6 +210,70 @@ impl Bounds {
         };
         todo.iter().map(|&v| table[v as usize]).sum()
     }
+}
+
+impl Bounds {
+    /// `makespan`: the earliest the root can be finished and the least work still to do,
+    /// given when each agent is `free` (never before now) and the subassemblies available
+    /// or running until a time (`seeds`), relaxing agent conflicts: an action waits for
+    /// its inputs and for all the work below them poured into the agents' free time.
+    pub fn earliest_finish(
+        &self,
+        problem: &Problem,
+        free: &[f64],
+        seeds: impl Iterator<Item = (usize, f64)>,
+    ) -> (f64, f64) {
+        let n = problem.subassemblies.len();
+        let mut free = free.to_vec();
+        free.sort_by(f64::total_cmp);
+        let now = free.first().copied().unwrap_or(0.0);
+        let (mut ready, mut work) = (vec![f64::INFINITY; n], vec![f64::INFINITY; n]);
+        for (v, at) in seeds {
+            (ready[v], work[v]) = (at, 0.0);
+        }
+        if !problem.tree_like {
+            // Atomic parts are never used up.
+            for v in (0..n).filter(|&v| problem.is_atomic(v)) {
+                (ready[v], work[v]) = (now, 0.0);
+            }
+        }
+        // Producers come before consumers, so each input is final when it is read.
+        for action in &self.by_rank {
+            let inputs = &self.ranked_inputs[action.inputs.0 as usize..action.inputs.1 as usize];
+            let below: f64 = inputs.iter().map(|&u| work[u as usize]).sum();
+            if !below.is_finite() {
+                continue;
+            }
+            // Work below may count a shared subassembly twice unless tree-like.
+            let spread = if problem.tree_like {
+                fill(&free, below)
+            } else {
+                now
+            };
+            let start = inputs
+                .iter()
+                .map(|&u| ready[u as usize])
+                .fold(spread, f64::max);
+            let out = action.output as usize;
+            ready[out] = ready[out].min(start + action.duration);
+            work[out] = work[out].min(action.work + below);
+        }
+        (ready[problem.root], work[problem.root])
+    }
+}
+
+/// The earliest time by which agents free at the `free` times (sorted) can have done
+/// `work` between them: water-filling, the earliest-free agents first.
+fn fill(free: &[f64], work: f64) -> f64 {
+    let mut before = 0.0;
+    for (k, &f) in free.iter().enumerate() {
+        before += f;
+        let level = (work + before) / (k + 1) as f64;
+        if free.get(k + 1).is_none_or(|&next| level <= next) {
+            return level;
+        }
+    }
+    work
 }
 
 /// Least sum of step lengths holding these actions, `agents` per step: the j-th longest

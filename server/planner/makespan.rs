@@ -4,12 +4,12 @@
 //! next moment something finishes. Every optimal schedule starts each action at such a
 //! moment, so the search is exact.
 
+use super::assignment::Assignment;
 use super::astar::Space;
 use super::baseline;
 use super::bounds::{Bounds, Guide};
-use super::plan::{Entry, Plan};
+use super::plan::Plan;
 use super::problem::Problem;
-use super::steps::Assignment;
 
 /// A moment of the schedule. Times are stored as bits so moments can be hashed.
 #[derive(Debug, Clone, PartialEq, Eq, Hash)]
@@ -53,33 +53,13 @@ impl<'a> TimeSpace<'a> {
     }
 
     pub fn plan(&self, moves: &[Move]) -> Plan {
-        let mut entries = Vec::new();
+        let mut plan = Plan::default();
         for mv in moves {
-            let Move::Start { assignment: a, at } = *mv else {
-                continue;
-            };
-            let (action, agent) = (a.action as usize, usize::from(a.agent));
-            let Some(effort) = self.problem.effort(action, agent) else {
-                continue;
-            };
-            entries.push(Entry {
-                action,
-                agent,
-                start: at,
-                end: at + effort.duration,
-                hands_to: None,
-            });
-            if let (Some(helper), Some(len)) = (a.helper, effort.handover) {
-                entries.push(Entry {
-                    action,
-                    agent: usize::from(helper),
-                    start: at,
-                    end: at + len,
-                    hands_to: Some(agent),
-                });
+            if let Move::Start { assignment, at } = *mv {
+                plan.push_action(self.problem, assignment, at);
             }
         }
-        Plan { entries }
+        plan
     }
 
     fn available(&self, state: &Moment, node: usize) -> bool {
@@ -191,47 +171,6 @@ impl<'a> TimeSpace<'a> {
                 .collect(),
         })
     }
-
-    /// Earliest finish of the root and least remaining work, relaxing agent conflicts.
-    fn relaxed(&self, state: &Moment) -> (f64, f64) {
-        let p = self.problem;
-        let now = t(state.time);
-        let n = p.subassemblies.len();
-        let agents = p.agents.len() as f64;
-        let (mut ready, mut work) = (vec![f64::INFINITY; n], vec![f64::INFINITY; n]);
-        for &(end, a) in state.running.iter() {
-            let out = p.actions[a as usize].output;
-            (ready[out], work[out]) = (t(end), 0.0);
-        }
-        for &v in state.have.iter() {
-            (ready[v as usize], work[v as usize]) = (now, 0.0);
-        }
-        for &v in &self.bounds.order {
-            if ready[v].is_finite() || (p.is_atomic(v) && p.tree_like) {
-                continue;
-            }
-            if p.is_atomic(v) {
-                (ready[v], work[v]) = (now, 0.0);
-                continue;
-            }
-            for &a in &p.producers[v] {
-                let inputs = &p.actions[a].inputs;
-                // It waits for its inputs, and for all the work below them spread over
-                // the agents.
-                let below = inputs.iter().map(|&u| work[u]).sum::<f64>();
-                let spread = if p.tree_like {
-                    now + below / agents
-                } else {
-                    now
-                };
-                let start = inputs.iter().map(|&u| ready[u]).fold(spread, f64::max);
-                ready[v] = ready[v].min(start + self.bounds.action_duration[a]);
-                work[v] = work[v]
-                    .min(self.bounds.action_work[a] + inputs.iter().map(|&u| work[u]).sum::<f64>());
-            }
-        }
-        (ready[p.root], work[p.root])
-    }
 }
 
 impl Space for TimeSpace<'_> {
@@ -330,7 +269,15 @@ impl Space for TimeSpace<'_> {
             return self.quick_bound(state);
         }
         let now = t(state.time);
-        let (finish, work) = self.relaxed(state);
+        let running = state
+            .running
+            .iter()
+            .map(|&(end, a)| (self.problem.actions[a as usize].output, t(end)));
+        let have = state.have.iter().map(|&v| (v as usize, now));
+        let free: Vec<f64> = state.free.iter().map(|&f| t(f)).collect();
+        let (finish, work) = self
+            .bounds
+            .earliest_finish(self.problem, &free, running.chain(have));
         let mut lower = finish.max(now + self.quick_bound(state));
         if self.problem.tree_like {
             // Agents' remaining capacity up to the end must hold the remaining work.
