@@ -102,9 +102,13 @@ async fn measure(cells: usize, runs: usize) -> Figures {
 /// One cell: an operator pressing Done at once and a robot reporting success at once,
 /// for `runs` runs of the reference job; returns the latencies in ms.
 async fn drive(address: std::net::SocketAddr, cell: i64, runs: usize) -> Vec<f64> {
-    let (robot, _) = tokio_tungstenite::connect_async(format!("ws://{address}/ws/robot/{cell}"))
-        .await
-        .expect("the robot connects");
+    let (robot, _) = tokio_tungstenite::connect_async_with_config(
+        format!("ws://{address}/ws/robot/{cell}"),
+        None,
+        true,
+    )
+    .await
+    .expect("the robot connects");
     let (mut robot_tx, mut robot_rx) = robot.split();
     send(
         &mut robot_tx,
@@ -113,9 +117,13 @@ async fn drive(address: std::net::SocketAddr, cell: i64, runs: usize) -> Vec<f64
         },
     )
     .await;
-    let (hmi, _) = tokio_tungstenite::connect_async(format!("ws://{address}/ws/hmi/{cell}"))
-        .await
-        .expect("the HMI connects");
+    let (hmi, _) = tokio_tungstenite::connect_async_with_config(
+        format!("ws://{address}/ws/hmi/{cell}"),
+        None,
+        true,
+    )
+    .await
+    .expect("the HMI connects");
     let (mut hmi_tx, mut hmi_rx) = hmi.split();
     let mut latencies = Vec::new();
     let mut welcomed = false;

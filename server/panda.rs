@@ -95,7 +95,7 @@ pub async fn run(settings: PandaSettings) {
     );
     let mut backoff = Duration::from_millis(100);
     loop {
-        match tokio_tungstenite::connect_async(address.as_str()).await {
+        match tokio_tungstenite::connect_async_with_config(address.as_str(), None, true).await {
             Ok((socket, _)) => {
                 tracing::info!(%address, "panda connected");
                 backoff = Duration::from_millis(100);

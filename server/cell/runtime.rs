@@ -261,10 +261,10 @@ impl Cell {
         let planned = live
             .plan(event, note, now_ms())
             .map_err(|e| e.to_string())?;
-        self.db
-            .append_event(&planned.record)
-            .await
-            .map_err(db_error)?;
+        self.db.append_event(&planned.record).await.map_err(|err| {
+            tracing::error!(%err, "the event could not be logged");
+            "the change could not be saved; try again".to_string()
+        })?;
         tracing::info!(
             cell = self.id,
             run = planned.record.run,

@@ -1,12 +1,14 @@
 //! The task database: the only place with SQL. sqlx on SQLite in WAL mode, the schema in
 //! `migrations/` applied at start. Submodules own one area each: [`jobs`], [`cells`]
 //! (cells, their actors, operators and levels), [`runs`] (runs, their event log and the
-//! task executions derived from it), [`seed`] (the demo on an empty database).
+//! task executions derived from it), [`seed`] (the demo on an empty database), [`writer`]
+//! (group commit of the event log).
 
 pub mod cells;
 pub mod jobs;
 pub mod runs;
 pub mod seed;
+pub mod writer;
 
 use std::str::FromStr;
 use std::time::{Duration, SystemTime, UNIX_EPOCH};
@@ -20,6 +22,7 @@ pub use sqlx::Error;
 #[derive(Clone, Debug)]
 pub struct Db {
     pool: SqlitePool,
+    writer: writer::Writer,
 }
 
 impl Db {
@@ -43,11 +46,17 @@ impl Db {
             .run(&pool)
             .await
             .map_err(OpenError::Migrate)?;
-        Ok(Db { pool })
+        let writer = writer::Writer::start(pool.clone());
+        Ok(Db { pool, writer })
     }
 
     pub fn pool(&self) -> &SqlitePool {
         &self.pool
+    }
+
+    /// Appends one run event with all it changes; returns once it is committed.
+    pub async fn append_event(&self, record: &runs::EventRecord) -> Result<(), String> {
+        self.writer.append(record.clone()).await
     }
 }
 

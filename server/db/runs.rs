@@ -1,8 +1,9 @@
 //! Runs, their append-only event log and the task executions derived from it. An event and
-//! everything it changes (executions started or ended, the run's outcome) are written in
-//! one transaction, so the log and the executions never disagree.
+//! everything it changes (executions started or ended, the run's outcome) are written
+//! together, all or nothing, so the log and the executions never disagree. Appending goes
+//! through the group-commit writer (`writer`).
 
-use sqlx::FromRow;
+use sqlx::{FromRow, QueryBuilder};
 
 use super::Db;
 
@@ -105,45 +106,6 @@ impl Db {
         Ok(id)
     }
 
-    /// Appends one event with its consequences, atomically.
-    pub async fn append_event(&self, record: &EventRecord) -> Result<(), sqlx::Error> {
-        let mut tx = self.pool.begin().await?;
-        sqlx::query("INSERT INTO run_events (run_id, seq, at, event) VALUES (?, ?, ?, ?)")
-            .bind(record.run)
-            .bind(record.seq)
-            .bind(record.at)
-            .bind(&record.event)
-            .execute(&mut *tx)
-            .await?;
-        for e in &record.ended {
-            sqlx::query(
-                "UPDATE task_executions SET ended_at = ?, outcome = ?, error = ?, note = ?
-                 WHERE run_id = ? AND instruction_id = ? AND outcome = 'running'",
-            )
-            .bind(record.at)
-            .bind(e.outcome)
-            .bind(&e.error)
-            .bind(&e.note)
-            .bind(record.run)
-            .bind(&e.instruction_id)
-            .execute(&mut *tx)
-            .await?;
-        }
-        for s in &record.started {
-            insert_started(&mut tx, record.run, record.at, s).await?;
-        }
-        if let Some((outcome, reason)) = &record.outcome {
-            sqlx::query("UPDATE runs SET outcome = ?, reason = ?, ended_at = ? WHERE id = ?")
-                .bind(*outcome)
-                .bind(reason)
-                .bind(record.at)
-                .bind(record.run)
-                .execute(&mut *tx)
-                .await?;
-        }
-        tx.commit().await
-    }
-
     /// The newest run of a cell, open or not.
     pub async fn last_run(&self, cell: i64) -> Result<Option<RunRow>, sqlx::Error> {
         sqlx::query_as(
@@ -191,5 +153,68 @@ async fn insert_started(
     .bind(at)
     .execute(&mut **tx)
     .await?;
+    Ok(())
+}
+
+/// Writes events with their consequences inside `tx` (the group-commit writer's
+/// transaction, see `writer`): the events and the executions started in one statement
+/// each, the executions ended and the runs ended one by one.
+pub(super) async fn write_events(
+    tx: &mut sqlx::Transaction<'_, sqlx::Sqlite>,
+    records: &[&EventRecord],
+) -> Result<(), sqlx::Error> {
+    // SQLite allows 32766 bound values; a batch stays far below (512 x 4 or x 6).
+    let mut events =
+        QueryBuilder::<sqlx::Sqlite>::new("INSERT INTO run_events (run_id, seq, at, event) ");
+    events.push_values(records, |mut row, r| {
+        row.push_bind(r.run)
+            .push_bind(r.seq)
+            .push_bind(r.at)
+            .push_bind(r.event.clone());
+    });
+    events.build().execute(&mut **tx).await?;
+    let started: Vec<(&EventRecord, &Started)> = records
+        .iter()
+        .flat_map(|r| r.started.iter().map(move |s| (*r, s)))
+        .collect();
+    if !started.is_empty() {
+        let mut rows = QueryBuilder::<sqlx::Sqlite>::new(
+            "INSERT INTO task_executions (run_id, instruction_id, task, actor, started_at, outcome) ",
+        );
+        rows.push_values(started, |mut row, (r, s)| {
+            row.push_bind(r.run)
+                .push_bind(s.instruction_id.clone())
+                .push_bind(s.task.clone())
+                .push_bind(s.actor.clone())
+                .push_bind(r.at)
+                .push_bind("running");
+        });
+        rows.build().execute(&mut **tx).await?;
+    }
+    for record in records {
+        for e in &record.ended {
+            sqlx::query(
+                "UPDATE task_executions SET ended_at = ?, outcome = ?, error = ?, note = ?
+                 WHERE run_id = ? AND instruction_id = ? AND outcome = 'running'",
+            )
+            .bind(record.at)
+            .bind(e.outcome)
+            .bind(&e.error)
+            .bind(&e.note)
+            .bind(record.run)
+            .bind(&e.instruction_id)
+            .execute(&mut **tx)
+            .await?;
+        }
+        if let Some((outcome, reason)) = &record.outcome {
+            sqlx::query("UPDATE runs SET outcome = ?, reason = ?, ended_at = ? WHERE id = ?")
+                .bind(*outcome)
+                .bind(reason)
+                .bind(record.at)
+                .bind(record.run)
+                .execute(&mut **tx)
+                .await?;
+        }
+    }
     Ok(())
 }

@@ -6,6 +6,7 @@ use std::net::SocketAddr;
 use std::path::PathBuf;
 use std::time::Duration;
 
+use axum::serve::ListenerExt;
 use tokio::net::TcpListener;
 use tokio::sync::watch;
 use tower_http::services::ServeDir;
@@ -114,7 +115,12 @@ impl Application {
             shutdown.await;
             let _ = closing.send(true);
         };
-        axum::serve(self.listener, app)
+        // Small messages one at a time: without TCP_NODELAY, Nagle's algorithm and delayed
+        // ACKs hold some of them back by 40 ms.
+        let listener = self.listener.tap_io(|tcp| {
+            let _ = tcp.set_nodelay(true);
+        });
+        axum::serve(listener, app)
             .with_graceful_shutdown(signal)
             .await
     }
