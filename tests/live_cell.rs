@@ -3,7 +3,9 @@
 
 mod common;
 
-use common::{Hmi, Robot, http_get, spawn_app, tasks};
+use std::time::Duration;
+
+use common::{Hmi, Robot, http_get, spawn_app, spawn_app_with_grace, tasks};
 use tandem::protocol::{FromHmi, FromRobot, GoalStatus, RobotError, ToRobot};
 
 const FAST: f64 = 0.005;
@@ -305,4 +307,85 @@ async fn an_unknown_cell_is_a_404_page() {
     let (status, body) = http_get(app.address, "/").await;
     assert_eq!(status, 200);
     assert!(body.contains("Cell 1"));
+}
+
+/// Presses Done on the operator's first two tasks (T1, T2).
+async fn do_t1_and_t2(hmi: &mut Hmi) {
+    for n in 1..=2 {
+        let s = hmi
+            .wait_for("an instruction", |s| {
+                s.run
+                    .as_ref()
+                    .is_some_and(|r| r.instruction.is_some() && r.done.len() == n - 1)
+            })
+            .await;
+        let id = s
+            .run
+            .and_then(|r| r.instruction)
+            .map(|i| i.id)
+            .unwrap_or_default();
+        hmi.send(&FromHmi::Done { instruction_id: id }).await;
+    }
+}
+
+#[tokio::test]
+async fn a_robot_that_comes_back_within_the_grace_period_reports_its_goal_once() {
+    let app = spawn_app_with_grace(Duration::from_secs(20)).await;
+    let mut robot = Robot::connect(&app).await;
+    robot.hello().await;
+    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    hmi.start_run(&app, "Nora Novice", "Connector box").await;
+    do_t1_and_t2(&mut hmi).await;
+    let (goal, task) = robot.goal().await;
+    assert_eq!(task, "T3");
+    robot.close().await;
+    hmi.wait_for("the panda to be away", |s| {
+        s.robots.iter().all(|r| !r.connected)
+    })
+    .await;
+
+    let mut robot = Robot::connect(&app).await;
+    robot.hello().await;
+    let (again, task) = robot.goal().await;
+    assert_eq!((again.as_str(), task.as_str()), (goal.as_str(), "T3"));
+    let result = FromRobot::Result {
+        goal_id: goal.clone(),
+        status: GoalStatus::Succeeded,
+        error: None,
+        message: None,
+    };
+    robot.send(&result).await;
+    robot.send(&result).await;
+    let (_, next) = robot.goal().await;
+    assert_eq!(next, "T4");
+    let run = hmi.last.run.clone().expect("a run");
+    let executions = app.db.executions(run.id).await.expect("executions");
+    let t3: Vec<&str> = executions
+        .iter()
+        .filter(|e| e.task == "T3")
+        .map(|e| e.outcome.as_str())
+        .collect();
+    assert_eq!(t3, ["done"]);
+    assert!(executions.iter().all(|e| e.task != "T7"));
+}
+
+#[tokio::test]
+async fn a_robot_that_stops_sending_heartbeats_is_taken_as_gone() {
+    let app = spawn_app().await;
+    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    let mut robot = Robot::connect(&app).await;
+    robot.hello().await;
+    hmi.wait_for("the panda to connect", |s| {
+        s.robots.iter().all(|r| r.connected)
+    })
+    .await;
+    // The test robot never sends a heartbeat (the app's interval is 1 s).
+    hmi.wait_for("the silent panda to be dropped", |s| {
+        s.robots.iter().all(|r| !r.connected)
+    })
+    .await;
+    assert!(
+        robot.next().await.is_none(),
+        "the server closes the connection"
+    );
 }

@@ -43,8 +43,14 @@ pub fn settings(dir: &TempDir, bind: &str) -> Settings {
 }
 
 pub async fn spawn_app() -> TestApp {
+    spawn_app_with_grace(Duration::from_millis(300)).await
+}
+
+/// An app whose robots may be away for `grace` before their running goal fails.
+pub async fn spawn_app_with_grace(grace: Duration) -> TestApp {
     let dir = tempfile::tempdir().expect("a temp dir");
-    let s = settings(&dir, "127.0.0.1:0");
+    let mut s = settings(&dir, "127.0.0.1:0");
+    s.cell.robot_grace = grace;
     start(dir, &s).await
 }
 
@@ -311,6 +317,26 @@ impl Robot {
                 }
                 Some(Ok(Message::Close(_))) | None | Some(Err(_)) => return None,
                 Some(Ok(_)) => {}
+            }
+        }
+    }
+
+    /// Says hello as the panda and expects the welcome.
+    pub async fn hello(&mut self) {
+        self.send(&FromRobot::Hello {
+            actor: "panda".into(),
+        })
+        .await;
+        assert!(matches!(self.next().await, Some(ToRobot::Welcome { .. })));
+    }
+
+    /// The next goal: (goal id, task).
+    pub async fn goal(&mut self) -> (String, String) {
+        loop {
+            match self.next().await {
+                Some(ToRobot::Goal { goal_id, task, .. }) => return (goal_id, task),
+                Some(_) => {}
+                None => panic!("the connection closed while waiting for a goal"),
             }
         }
     }
