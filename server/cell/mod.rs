@@ -3,11 +3,14 @@
 //! watch channel); nothing else touches a run, so there are no locks around it.
 //!
 //! - [`runtime`]: the task itself: asks the core, logs the event, then tells people.
+//! - [`operator`]: starting runs, Done and problem reports, aborts. [`robots`]: robot
+//!   connections and goals.
 //! - [`live`]: a run plus the shell's bookkeeping (instruction ids), planned then committed.
 //! - [`event`]: the logged form of an event. [`view`]: what the station screen shows.
 
 pub mod event;
 pub mod live;
+pub mod operator;
 pub mod robots;
 pub mod runtime;
 pub mod view;

@@ -1,7 +1,7 @@
 //! The task that owns one cell: it handles the cell's commands one at a time, asks the core
 //! what an event means, commits the event to the log, and only then tells the screen and the
 //! robots. At start it rebuilds the cell's last run by replaying its log. Robot connections
-//! are handled in [`super::robots`].
+//! are handled in [`super::robots`], the operator side in [`super::operator`].
 
 use std::collections::HashMap;
 
@@ -10,8 +10,7 @@ use tokio::sync::{mpsc, watch};
 use super::live::LiveRun;
 use super::{CellHandle, CellSettings, Command, view};
 use crate::core::job::ActorKind;
-use crate::core::scheduler::{Event, Run};
-use crate::db::runs::NewRun;
+use crate::core::scheduler::Event;
 use crate::db::{Db, now_ms};
 use crate::protocol::{Snapshot, ToRobot};
 
@@ -205,56 +204,6 @@ impl Cell {
             .map_or_else(|| format!("operator {id}"), |o| o.name))
     }
 
-    async fn start_run(&mut self, operator: i64, job_id: i64) -> Result<(), String> {
-        if self.live.as_ref().is_some_and(LiveRun::is_open) {
-            return Err("a run is already in progress in this cell".to_string());
-        }
-        let jobs = self.db.jobs().await.map_err(db_error)?;
-        let row = jobs
-            .into_iter()
-            .find(|j| j.id == job_id)
-            .ok_or_else(|| format!("there is no job {job_id}"))?;
-        let person = self
-            .db
-            .operator(operator)
-            .await
-            .map_err(db_error)?
-            .ok_or_else(|| format!("there is no operator {operator}"))?;
-        let job = self
-            .db
-            .job_version(row.version_id)
-            .await
-            .map_err(db_error)?
-            .ok_or_else(|| format!("job {job_id} cannot be read"))?;
-        let level = self.db.level(operator, job_id).await.map_err(db_error)?;
-        let absent: Vec<String> = job
-            .actors
-            .iter()
-            .filter(|a| a.kind == ActorKind::Robot && !self.links.contains_key(&a.id))
-            .map(|a| a.id.clone())
-            .collect();
-        let (run, first) = Run::start(&job, level, &absent).map_err(|e| e.to_string())?;
-        let new = NewRun {
-            cell: self.id,
-            job_version: row.version_id,
-            operator,
-            level,
-            absent,
-            at: now_ms(),
-        };
-        let id = self
-            .db
-            .create_run(&new, |id| LiveRun::first_started(id, &first))
-            .await
-            .map_err(db_error)?;
-        let (live, started) = LiveRun::new(id, job, job_id, person.name, run, &first);
-        tracing::info!(cell = self.id, run = id, job = %live.job.name, level, "run started");
-        self.live = Some(live);
-        self.progress.clear();
-        self.send_goals(&started);
-        Ok(())
-    }
-
     /// Logs an event, then makes it the state, then sends the robots their new goals.
     pub(super) async fn apply(&mut self, event: Event, note: Option<String>) -> Result<(), String> {
         let live = self.live.as_ref().ok_or("there is no run in this cell")?;
@@ -278,52 +227,6 @@ impl Cell {
         let running: Vec<&String> = self.live.iter().flat_map(|l| l.running.values()).collect();
         let keep: std::collections::HashSet<String> = running.into_iter().cloned().collect();
         self.progress.retain(|goal, _| keep.contains(goal));
-        Ok(())
-    }
-
-    async fn operator_report(
-        &mut self,
-        instruction_id: &str,
-        error: Option<crate::core::recovery::ErrorKind>,
-        note: Option<String>,
-    ) -> Result<(), String> {
-        let live = self.live.as_ref().ok_or("there is no run in this cell")?;
-        if live.ended.contains(instruction_id) {
-            return Ok(()); // already counted: a double press or a resend after reconnect
-        }
-        let task = live
-            .running_task(instruction_id)
-            .filter(|t| {
-                live.run.task(t).is_some_and(|rt| {
-                    live.job
-                        .actor(&rt.task.actor)
-                        .is_some_and(|a| a.kind == ActorKind::Human)
-                })
-            })
-            .ok_or_else(|| format!("instruction '{instruction_id}' is not the current one"))?
-            .to_string();
-        let event = match error {
-            None => Event::Done { task },
-            Some(kind) => Event::Failed {
-                task,
-                error: Some(kind),
-            },
-        };
-        self.apply(event, note).await
-    }
-
-    async fn abort(&mut self, reason: String) -> Result<(), String> {
-        let reason = reason.trim().to_string();
-        if reason.is_empty() {
-            return Err("say why the run is aborted".to_string());
-        }
-        let goals = self.robot_goals();
-        self.apply(Event::Abort { reason }, None).await?;
-        for (actor, goal_id) in goals {
-            if let Some(link) = self.links.get(&actor) {
-                let _ = link.tx.send(ToRobot::Cancel { goal_id });
-            }
-        }
         Ok(())
     }
 
