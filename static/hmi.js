@@ -192,6 +192,12 @@
   $("retry").addEventListener("click", function () { problem(true); });
   $("cannot").addEventListener("click", function () { problem(false); });
   $("cancel-problem").addEventListener("click", function () { $("problem-dialog").hidden = true; });
+  $("abort").addEventListener("click", function () {
+    const reason = window.prompt("Why is the run aborted?");
+    if (reason && reason.trim()) {
+      send({ type: "abort", reason: reason.trim() });
+    }
+  });
   $("start-run").addEventListener("click", function () {
     send({
       type: "start_run",

@@ -389,3 +389,55 @@ async fn a_robot_that_stops_sending_heartbeats_is_taken_as_gone() {
         "the server closes the connection"
     );
 }
+
+#[tokio::test]
+async fn a_run_that_needs_the_absent_robot_is_blocked_and_resumes_when_it_connects() {
+    let app = spawn_app().await;
+    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    hmi.start_run(&app, "Erik Expert", "Connector box x2").await;
+    let s = hmi
+        .wait_for("the run to be blocked", |s| {
+            s.run.as_ref().is_some_and(|r| r.status == "blocked")
+        })
+        .await;
+    let run = s.run.expect("a run");
+    assert_eq!(
+        run.reason.as_deref(),
+        Some("A3 needs panda, which is absent")
+    );
+    assert!(run.instruction.is_none());
+
+    let mut robot = Robot::connect(&app).await;
+    robot.hello().await;
+    hmi.wait_for("the run to resume with an instruction", |s| {
+        s.run
+            .as_ref()
+            .is_some_and(|r| r.status == "running" && r.instruction.is_some())
+    })
+    .await;
+}
+
+#[tokio::test]
+async fn an_aborted_run_is_logged_with_its_reason_and_cancels_the_robot_goal() {
+    let app = spawn_app().await;
+    let mut robot = Robot::connect(&app).await;
+    robot.hello().await;
+    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    hmi.start_run(&app, "Nora Novice", "Connector box").await;
+    do_t1_and_t2(&mut hmi).await;
+    let (goal, _) = robot.goal().await;
+    hmi.send(&FromHmi::Abort {
+        reason: "safety stop".into(),
+    })
+    .await;
+    let s = hmi
+        .wait_for("the run to be aborted", |s| {
+            s.run.as_ref().is_some_and(|r| r.status == "aborted")
+        })
+        .await;
+    assert_eq!(s.run.and_then(|r| r.reason).as_deref(), Some("safety stop"));
+    assert_eq!(robot.next().await, Some(ToRobot::Cancel { goal_id: goal }));
+    let row = app.db.last_run(1).await.expect("a run").expect("the run");
+    assert_eq!(row.outcome, "aborted");
+    assert_eq!(row.reason.as_deref(), Some("safety stop"));
+}
