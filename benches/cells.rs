@@ -12,6 +12,7 @@ use std::time::{Duration, Instant};
 
 use futures_util::{SinkExt, StreamExt};
 use tandem::db::Db;
+use tandem::panda::client_config;
 use tandem::protocol::{self, FromHmi, FromRobot, GoalStatus, ToHmi, ToRobot};
 use tandem::web::app::{Application, Settings};
 use tokio_tungstenite::tungstenite::Message;
@@ -104,7 +105,7 @@ async fn measure(cells: usize, runs: usize) -> Figures {
 async fn drive(address: std::net::SocketAddr, cell: i64, runs: usize) -> Vec<f64> {
     let (robot, _) = tokio_tungstenite::connect_async_with_config(
         format!("ws://{address}/ws/robot/{cell}"),
-        None,
+        Some(client_config()),
         true,
     )
     .await
@@ -119,7 +120,7 @@ async fn drive(address: std::net::SocketAddr, cell: i64, runs: usize) -> Vec<f64
     .await;
     let (hmi, _) = tokio_tungstenite::connect_async_with_config(
         format!("ws://{address}/ws/hmi/{cell}"),
-        None,
+        Some(client_config()),
         true,
     )
     .await

@@ -95,7 +95,13 @@ pub async fn run(settings: PandaSettings) {
     );
     let mut backoff = Duration::from_millis(100);
     loop {
-        match tokio_tungstenite::connect_async_with_config(address.as_str(), None, true).await {
+        match tokio_tungstenite::connect_async_with_config(
+            address.as_str(),
+            Some(client_config()),
+            true,
+        )
+        .await
+        {
             Ok((socket, _)) => {
                 tracing::info!(%address, "panda connected");
                 backoff = Duration::from_millis(100);
@@ -232,4 +238,12 @@ where
 {
     sink.send(Message::Text(protocol::encode(message).into()))
         .await
+}
+
+/// Small messages: a small read buffer (see `protocol::READ_BUFFER_BYTES`).
+pub fn client_config() -> tokio_tungstenite::tungstenite::protocol::WebSocketConfig {
+    tokio_tungstenite::tungstenite::protocol::WebSocketConfig::default()
+        .read_buffer_size(protocol::READ_BUFFER_BYTES)
+        .max_message_size(Some(protocol::MAX_MESSAGE_BYTES))
+        .max_frame_size(Some(protocol::MAX_MESSAGE_BYTES))
 }

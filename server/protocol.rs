@@ -9,6 +9,9 @@ use serde::{Deserialize, Serialize};
 /// The largest text frame either side accepts; larger ones close the connection.
 pub const MAX_MESSAGE_BYTES: usize = 64 * 1024;
 
+/// The WebSocket read buffer: messages are small, and a large buffer costs on every read.
+pub const READ_BUFFER_BYTES: usize = 8 * 1024;
+
 /// Server -> robot.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "type", rename_all = "snake_case")]

@@ -4,6 +4,7 @@
 //! in memory never gets ahead of the database. `replay` rebuilds a run from its log.
 
 use std::collections::{HashMap, HashSet};
+use std::sync::Arc;
 
 use crate::core::job::Job;
 use crate::core::recovery::ErrorKind;
@@ -13,7 +14,8 @@ use crate::db::runs::{Ended, EventRecord, Started};
 #[derive(Debug, Clone)]
 pub struct LiveRun {
     pub id: i64,
-    pub job: Job,
+    /// Shared: a plan clones the run, not the job.
+    pub job: Arc<Job>,
     pub job_id: i64,
     pub operator: String,
     pub run: Run,
@@ -48,7 +50,7 @@ impl LiveRun {
     ) -> (LiveRun, Vec<Started>) {
         let mut live = LiveRun {
             id,
-            job,
+            job: Arc::new(job),
             job_id,
             operator,
             run,

@@ -13,7 +13,7 @@ use tokio::time::interval;
 use super::AppState;
 use super::error::WebError;
 use crate::cell::{CellHandle, Command};
-use crate::protocol::{self, FromHmi, MAX_MESSAGE_BYTES, ToHmi};
+use crate::protocol::{self, FromHmi, MAX_MESSAGE_BYTES, READ_BUFFER_BYTES, ToHmi};
 
 pub fn router() -> Router<AppState> {
     Router::new().route("/ws/hmi/{cell}", get(upgrade))
@@ -38,6 +38,8 @@ async fn upgrade(
     Ok(ws
         .max_message_size(MAX_MESSAGE_BYTES)
         .max_frame_size(MAX_MESSAGE_BYTES)
+        // tungstenite zeroes its whole read buffer on reads: keep it small.
+        .read_buffer_size(READ_BUFFER_BYTES)
         .on_upgrade(move |socket| serve(socket, handle, state)))
 }
 

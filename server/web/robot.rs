@@ -17,7 +17,7 @@ use tokio::time::{Instant, interval};
 use super::AppState;
 use super::error::WebError;
 use crate::cell::{CellHandle, Command};
-use crate::protocol::{self, FromRobot, MAX_MESSAGE_BYTES, ToRobot};
+use crate::protocol::{self, FromRobot, MAX_MESSAGE_BYTES, READ_BUFFER_BYTES, ToRobot};
 
 pub fn router() -> Router<AppState> {
     Router::new().route("/ws/robot/{cell}", get(upgrade))
@@ -35,6 +35,8 @@ async fn upgrade(
     Ok(ws
         .max_message_size(MAX_MESSAGE_BYTES)
         .max_frame_size(MAX_MESSAGE_BYTES)
+        // tungstenite zeroes its whole read buffer on reads: keep it small.
+        .read_buffer_size(READ_BUFFER_BYTES)
         .on_upgrade(move |socket| serve(socket, handle, state)))
 }
 
