@@ -20,15 +20,19 @@ use tokio_tungstenite::tungstenite::Message;
 fn main() {
     let benching = std::env::args().any(|a| a == "--bench");
     let runtime = tokio::runtime::Runtime::new().expect("a runtime");
-    let scenarios: &[(usize, usize)] = if benching {
-        &[(1, 30), (100, 3)]
+    // (cells, runs each, think time before each answer). Think time 0 is a closed loop at
+    // saturation: every cell answers at once, so latency there is mostly queueing behind
+    // the other 99 cells. With think time the load is paced, like people and robots.
+    let scenarios: &[(usize, usize, u64)] = if benching {
+        &[(1, 30, 0), (100, 3, 0), (100, 3, 100)]
     } else {
-        &[(1, 1)]
+        &[(1, 1, 0)]
     };
-    for &(cells, runs) in scenarios {
-        let figures = runtime.block_on(measure(cells, runs));
+    for &(cells, runs, think) in scenarios {
+        let think = Duration::from_millis(think);
+        let figures = runtime.block_on(measure(cells, runs, think));
         println!(
-            "{cells:>3} cell(s) x {runs} runs: {} reports, p50 {:.2} ms, p99 {:.2} ms, max {:.2} ms, {:.0} events/s",
+            "{cells:>3} cell(s) x {runs} runs, think {think:>5?}: {} reports, p50 {:.2} ms, p99 {:.2} ms, max {:.2} ms, {:.0} events/s",
             figures.latencies.len(),
             percentile(&figures.latencies, 0.50),
             percentile(&figures.latencies, 0.99),
@@ -52,7 +56,7 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
     sorted[rank.min(sorted.len() - 1)]
 }
 
-async fn measure(cells: usize, runs: usize) -> Figures {
+async fn measure(cells: usize, runs: usize, think: Duration) -> Figures {
     let dir = tempfile::tempdir().expect("a temp dir");
     let database = format!("sqlite://{}", dir.path().join("bench.db").display());
     let db = Db::open(&database).await.expect("the database");
@@ -79,7 +83,7 @@ async fn measure(cells: usize, runs: usize) -> Figures {
     }));
     let started = Instant::now();
     let drivers: Vec<_> = (1..=cells as i64)
-        .map(|cell| tokio::spawn(drive(address, cell, runs)))
+        .map(|cell| tokio::spawn(drive(address, cell, runs, think)))
         .collect();
     let mut latencies = Vec::new();
     for driver in drivers {
@@ -101,8 +105,8 @@ async fn measure(cells: usize, runs: usize) -> Figures {
 }
 
 /// One cell: an operator pressing Done at once and a robot reporting success at once,
-/// for `runs` runs of the reference job; returns the latencies in ms.
-async fn drive(address: std::net::SocketAddr, cell: i64, runs: usize) -> Vec<f64> {
+/// after `think`, for `runs` runs of the reference job; returns the latencies in ms.
+async fn drive(address: std::net::SocketAddr, cell: i64, runs: usize, think: Duration) -> Vec<f64> {
     let (robot, _) = tokio_tungstenite::connect_async_with_config(
         format!("ws://{address}/ws/robot/{cell}"),
         Some(client_config()),
@@ -146,6 +150,7 @@ async fn drive(address: std::net::SocketAddr, cell: i64, runs: usize) -> Vec<f64
                         if let Some(at) = sent.take() {
                             latencies.push(at.elapsed().as_secs_f64() * 1000.0);
                         }
+                        tokio::time::sleep(think).await;
                         sent = Some(Instant::now());
                         let result = FromRobot::Result {
                             goal_id, status: GoalStatus::Succeeded, error: None, message: None,
@@ -180,6 +185,7 @@ async fn drive(address: std::net::SocketAddr, cell: i64, runs: usize) -> Vec<f64
                 if let Some(at) = sent.take() {
                     latencies.push(at.elapsed().as_secs_f64() * 1000.0);
                 }
+                tokio::time::sleep(think).await;
                 sent = Some(Instant::now());
                 send(&mut hmi_tx, &FromHmi::Done { instruction_id: instruction.id }).await;
             }
