@@ -166,6 +166,9 @@ pub struct RunView {
     pub status: String,
     /// Why the run is blocked or was aborted.
     pub reason: Option<String>,
+    /// Whose move it is: operator, robot, recovery (a recovery task is running), waiting,
+    /// blocked, finished or aborted.
+    pub phase: String,
     /// The operator's current instruction, if they have one.
     pub instruction: Option<Instruction>,
     /// Step n of the path chosen: tasks done so far + 1, and the tasks of the path.

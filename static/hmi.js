@@ -102,8 +102,18 @@
     renderRobots(snap.robots);
   }
 
+  const PHASES = {
+    operator: "Your turn",
+    robot: "Robot working",
+    recovery: "Recovery",
+    waiting: "Waiting",
+    blocked: "Blocked",
+  };
+
   function renderWork(run) {
     const ins = run.instruction;
+    $("phase").textContent = PHASES[run.phase] || run.phase;
+    $("phase").className = "phase phase-" + run.phase;
     $("progress").textContent = "Step " + run.step + " of " + run.steps;
     $("instruction").hidden = !ins;
     $("buttons").hidden = !ins;

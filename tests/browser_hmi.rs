@@ -240,6 +240,7 @@ async fn reporting_a_problem_asks_whether_it_can_be_retried_and_shows_the_recove
     })
     .await;
     assert_eq!(recovery, "Recovery for T1 (restoring path)");
+    assert_eq!(text(&b.client, "phase").await, "Recovery");
     assert_eq!(
         text(&b.client, "title").await,
         "Check the cell is safe, then confirm"

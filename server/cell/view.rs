@@ -5,7 +5,7 @@ use std::collections::HashMap;
 
 use super::live::LiveRun;
 use crate::core::job::ActorKind;
-use crate::core::scheduler::{Status, TaskState};
+use crate::core::scheduler::{RunTask, Status, TaskState};
 use crate::protocol::{Instruction, RobotView, RobotWork, RunView};
 
 /// The run as the screen shows it.
@@ -45,7 +45,21 @@ pub fn run_view(live: &LiveRun) -> RunView {
                 recovery_kind: t.recovery_of.as_ref().map(|(_, k)| k.as_str().to_string()),
             })
         });
+    let running: Vec<&RunTask> = run
+        .tasks()
+        .iter()
+        .filter(|t| t.state == TaskState::Running)
+        .collect();
+    let phase = match (status, &instruction) {
+        ("running", Some(i)) if i.recovery_of.is_some() => "recovery",
+        ("running", Some(_)) => "operator",
+        ("running", None) if running.iter().any(|t| t.recovery_of.is_some()) => "recovery",
+        ("running", None) if !running.is_empty() => "robot",
+        ("running", None) => "waiting",
+        (other, _) => other,
+    };
     RunView {
+        phase: phase.to_string(),
         id: live.id,
         job: live.job.name.clone(),
         operator: live.operator.clone(),
