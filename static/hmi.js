@@ -49,10 +49,15 @@
     };
   }
 
-  // A connection that went quiet (no heartbeat) is closed so that a new one is made.
+  // Heartbeats both ways: ours every 5 s; a connection that went quiet (no heartbeat from
+  // the server for 15 s) is closed so that a new one is made.
   setInterval(function () {
-    if (socket && socket.readyState === WebSocket.OPEN && Date.now() - heard > 15000) {
-      socket.close();
+    if (socket && socket.readyState === WebSocket.OPEN) {
+      if (Date.now() - heard > 15000) {
+        socket.close();
+      } else if (Date.now() - (send.last || 0) > 5000) {
+        send({ type: "heartbeat" });
+      }
     }
   }, 1000);
 
@@ -63,6 +68,7 @@
   }
 
   function send(message) {
+    send.last = Date.now();
     if (socket && socket.readyState === WebSocket.OPEN) {
       socket.send(JSON.stringify(message));
     } else {
