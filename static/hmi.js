@@ -138,7 +138,8 @@
       $("note").value = "";
     }
     $("title").textContent = ins.title;
-    $("text").textContent = ins.text;
+    // The default recovery tasks have no text of their own: the title says it all.
+    $("text").textContent = ins.text === ins.title ? "" : ins.text;
     const image = $("image");
     if (ins.image) {
       image.src = "/static/" + ins.image;
@@ -159,13 +160,14 @@
 
   function renderRobots(robots) {
     const parts = (robots || []).map(function (r) {
+      const name = "Robot " + r.actor;
       if (!r.connected) {
-        return r.actor + ": offline";
+        return name + ": offline";
       }
       if (r.doing) {
-        return r.actor + ": " + r.doing.title + " (" + Math.round(r.doing.progress * 100) + "%)";
+        return name + ": " + r.doing.title + " (" + Math.round(r.doing.progress * 100) + "%)";
       }
-      return r.actor + ": idle";
+      return name + ": idle";
     });
     $("robot-status").textContent = parts.length ? parts.join(" · ") : "none";
   }

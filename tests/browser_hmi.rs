@@ -128,10 +128,10 @@ async fn instruction_id(client: &Client) -> String {
 }
 
 /// With TANDEM_SCREENSHOTS=DIR set, saves what the screen shows, for a person to look at.
-async fn screenshot(client: &Client, n: usize) {
+async fn screenshot(client: &Client, name: &str) {
     if let Ok(dir) = std::env::var("TANDEM_SCREENSHOTS") {
         if let Ok(png) = client.screenshot().await {
-            let _ = std::fs::write(format!("{dir}/step-{n}.png"), png);
+            let _ = std::fs::write(format!("{dir}/{name}.png"), png);
         }
     }
 }
@@ -145,6 +145,7 @@ async fn done_to_the_end(client: &Client) -> Vec<String> {
         let deadline = tokio::time::Instant::now() + WAIT;
         loop {
             if text(client, "last-outcome").await.contains("finished") {
+                screenshot(client, "finished").await;
                 return titles;
             }
             let id = instruction_id(client).await;
@@ -159,7 +160,7 @@ async fn done_to_the_end(client: &Client) -> Vec<String> {
             tokio::time::sleep(Duration::from_millis(30)).await;
         }
         titles.push(text(client, "title").await);
-        screenshot(client, titles.len()).await;
+        screenshot(client, &format!("step-{}", titles.len())).await;
         if titles.len() % 3 == 0 {
             let body = client.find(Locator::Css("body")).await.expect("a body");
             body.send_keys(" ").await.expect("Space is pressed");
@@ -239,6 +240,7 @@ async fn reporting_a_problem_asks_whether_it_can_be_retried_and_shows_the_recove
         !t.is_empty()
     })
     .await;
+    screenshot(&b.client, "recovery").await;
     assert_eq!(recovery, "Recovery for T1 (restoring path)");
     assert_eq!(text(&b.client, "phase").await, "Recovery");
     assert_eq!(
@@ -300,6 +302,7 @@ async fn the_page_recovers_from_a_server_restart_and_sends_a_done_pressed_while_
         t.starts_with("Offline")
     })
     .await;
+    screenshot(&b.client, "offline").await;
     click(&b.client, "done").await;
     let app = start(dir, &s).await;
     wait_text(&b.client, "connection", "online again", |t| t == "Online").await;
