@@ -157,8 +157,8 @@ async fn insert_started(
 }
 
 /// Writes events with their consequences inside `tx` (the group-commit writer's
-/// transaction, see `writer`): the events and the executions started in one statement
-/// each, the executions ended and the runs ended one by one.
+/// transaction, see `writer`): the events, the executions started and the executions
+/// ended in one statement each, the runs that ended one by one.
 pub(super) async fn write_events(
     tx: &mut sqlx::Transaction<'_, sqlx::Sqlite>,
     records: &[&EventRecord],
@@ -191,21 +191,32 @@ pub(super) async fn write_events(
         });
         rows.build().execute(&mut **tx).await?;
     }
+    let ended: Vec<(&EventRecord, &Ended)> = records
+        .iter()
+        .flat_map(|r| r.ended.iter().map(move |e| (*r, e)))
+        .collect();
+    if !ended.is_empty() {
+        // One UPDATE for the batch: the new values joined in as a VALUES table.
+        let mut rows = QueryBuilder::<sqlx::Sqlite>::new(
+            "UPDATE task_executions SET ended_at = v.column3, outcome = v.column4,
+                 error = v.column5, note = v.column6 FROM (",
+        );
+        rows.push_values(ended, |mut row, (r, e)| {
+            row.push_bind(r.run)
+                .push_bind(e.instruction_id.clone())
+                .push_bind(r.at)
+                .push_bind(e.outcome)
+                .push_bind(e.error.clone())
+                .push_bind(e.note.clone());
+        });
+        rows.push(
+            ") AS v WHERE task_executions.run_id = v.column1
+                 AND task_executions.instruction_id = v.column2
+                 AND task_executions.outcome = 'running'",
+        );
+        rows.build().execute(&mut **tx).await?;
+    }
     for record in records {
-        for e in &record.ended {
-            sqlx::query(
-                "UPDATE task_executions SET ended_at = ?, outcome = ?, error = ?, note = ?
-                 WHERE run_id = ? AND instruction_id = ? AND outcome = 'running'",
-            )
-            .bind(record.at)
-            .bind(e.outcome)
-            .bind(&e.error)
-            .bind(&e.note)
-            .bind(record.run)
-            .bind(&e.instruction_id)
-            .execute(&mut **tx)
-            .await?;
-        }
         if let Some((outcome, reason)) = &record.outcome {
             sqlx::query("UPDATE runs SET outcome = ?, reason = ?, ended_at = ? WHERE id = ?")
                 .bind(*outcome)
