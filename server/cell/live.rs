@@ -200,3 +200,75 @@ fn error_name(error: Option<ErrorKind>) -> &'static str {
         None => "unspecified",
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::core::jobfile;
+
+    fn reference_job() -> Job {
+        jobfile::read(include_str!("../../examples/connector-box.toml")).expect("a valid job")
+    }
+
+    #[test]
+    fn replaying_the_log_gives_the_state_the_run_had_live() {
+        let job = reference_job();
+        let (run, first) = Run::start(&job, 1, &[]).expect("a start");
+        let (mut live, started) = LiveRun::new(7, job.clone(), 1, "Nora".into(), run, &first);
+        assert_eq!(started[0].instruction_id, "r7-T1-1");
+        let mut log = Vec::new();
+        let events = [
+            Event::Done { task: "T1".into() },
+            Event::Done { task: "T2".into() },
+            Event::ActorLeft {
+                actor: "panda".into(),
+            },
+            Event::Failed {
+                task: "T3".into(),
+                error: Some(ErrorKind::Restorable),
+            },
+        ];
+        for event in events {
+            let planned = live.plan(event, None, 0).expect("a plan");
+            log.push(planned.record.event.clone());
+            live = planned.next;
+        }
+        let replayed = LiveRun::replay(
+            7,
+            job,
+            1,
+            "Nora".into(),
+            1,
+            &[],
+            log.iter()
+                .map(|e| super::super::event::decode(e).expect("an event")),
+        )
+        .expect("a replay");
+        assert_eq!(replayed.seq, live.seq);
+        assert_eq!(replayed.running, live.running);
+        assert_eq!(replayed.ended, live.ended);
+        assert_eq!(replayed.done, live.done);
+        assert_eq!(replayed.run.status(), live.run.status());
+        assert_eq!(
+            replayed.running.get("T7").map(String::as_str),
+            Some("r7-T7-1")
+        );
+    }
+
+    #[test]
+    fn a_report_for_an_ended_instruction_changes_nothing() {
+        let job = reference_job();
+        let (run, first) = Run::start(&job, 1, &[]).expect("a start");
+        let (live, _) = LiveRun::new(1, job, 1, "Nora".into(), run, &first);
+        let next = live
+            .plan(Event::Done { task: "T1".into() }, None, 0)
+            .expect("a plan")
+            .next;
+        assert!(next.ended.contains("r1-T1-1"));
+        assert!(next.running_task("r1-T1-1").is_none());
+        assert!(
+            next.plan(Event::Done { task: "T1".into() }, None, 0)
+                .is_err()
+        );
+    }
+}
