@@ -273,6 +273,25 @@ impl Hmi {
     }
 }
 
+/// Presses Done on the operator's first two tasks (T1, T2).
+pub async fn do_t1_and_t2(hmi: &mut Hmi) {
+    for n in 1..=2 {
+        let s = hmi
+            .wait_for("an instruction", |s| {
+                s.run
+                    .as_ref()
+                    .is_some_and(|r| r.instruction.is_some() && r.done.len() == n - 1)
+            })
+            .await;
+        let id = s
+            .run
+            .and_then(|r| r.instruction)
+            .map(|i| i.id)
+            .unwrap_or_default();
+        hmi.send(&FromHmi::Done { instruction_id: id }).await;
+    }
+}
+
 /// The tasks of a list, without the kinds.
 pub fn tasks(shown: &[(String, String)]) -> Vec<&str> {
     shown.iter().map(|(t, _)| t.as_str()).collect()

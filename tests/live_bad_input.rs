@@ -1,0 +1,100 @@
+//! Bad input from peers: malformed and unknown messages, oversized frames, results for
+//! goals never given, unknown cells.
+
+mod common;
+
+use common::{Hmi, Robot, http_get, spawn_app};
+use tandem::protocol::{FromHmi, FromRobot, GoalStatus, ToRobot};
+
+#[tokio::test]
+async fn a_malformed_message_gets_an_error_and_the_connection_stays_open() {
+    let app = spawn_app().await;
+    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    hmi.send_text("this is not json").await;
+    assert!(hmi.error().await.contains("cannot read the message"));
+    hmi.send_text(r#"{"type":"dance"}"#).await;
+    assert!(hmi.error().await.contains("dance"));
+    hmi.send(&FromHmi::StartRun {
+        operator: 99,
+        job: 1,
+    })
+    .await;
+    assert!(hmi.error().await.contains("no operator 99"));
+    hmi.start_run(&app, "Nora Novice", "Connector box").await;
+
+    let mut robot = Robot::connect(&app).await;
+    robot.send_text("{").await;
+    assert!(matches!(robot.next().await, Some(ToRobot::Error { .. })));
+    robot
+        .send(&FromRobot::Hello {
+            actor: "kuka".into(),
+        })
+        .await;
+    let Some(ToRobot::Error { message }) = robot.next().await else {
+        panic!("an unknown actor should be refused");
+    };
+    assert!(message.contains("'kuka' is not a robot"), "{message}");
+    robot
+        .send(&FromRobot::Hello {
+            actor: "panda".into(),
+        })
+        .await;
+    assert!(matches!(robot.next().await, Some(ToRobot::Welcome { .. })));
+}
+
+#[tokio::test]
+async fn a_result_for_a_goal_never_given_is_refused() {
+    let app = spawn_app().await;
+    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    hmi.start_run(&app, "Nora Novice", "Connector box").await;
+    let mut robot = Robot::connect(&app).await;
+    robot
+        .send(&FromRobot::Hello {
+            actor: "panda".into(),
+        })
+        .await;
+    assert!(matches!(robot.next().await, Some(ToRobot::Welcome { .. })));
+    robot
+        .send(&FromRobot::Result {
+            goal_id: "r1-T3-1".into(),
+            status: GoalStatus::Succeeded,
+            error: None,
+            message: None,
+        })
+        .await;
+    let Some(ToRobot::Error { message }) = robot.next().await else {
+        panic!("the result should be refused");
+    };
+    assert!(message.contains("was not given"), "{message}");
+    let run = hmi.last.run.clone().expect("a run");
+    assert!(run.done.is_empty());
+}
+
+#[tokio::test]
+async fn a_message_over_64_kib_is_refused() {
+    let app = spawn_app().await;
+    let mut robot = Robot::connect(&app).await;
+    let huge = format!(r#"{{"type":"hello","actor":"{}"}}"#, "x".repeat(70 * 1024));
+    robot.send_text(&huge).await;
+    assert!(robot.next().await.is_none(), "the connection should close");
+    let mut again = Robot::connect(&app).await;
+    again
+        .send(&FromRobot::Hello {
+            actor: "panda".into(),
+        })
+        .await;
+    assert!(matches!(again.next().await, Some(ToRobot::Welcome { .. })));
+}
+
+#[tokio::test]
+async fn an_unknown_cell_is_a_404_page() {
+    let app = spawn_app().await;
+    let (status, body) = http_get(app.address, "/cells/42/hmi").await;
+    assert_eq!(status, 404);
+    assert!(body.contains("There is no cell"), "{body}");
+    let (status, _) = http_get(app.address, "/cells/abc/hmi").await;
+    assert_eq!(status, 404);
+    let (status, body) = http_get(app.address, "/").await;
+    assert_eq!(status, 200);
+    assert!(body.contains("Cell 1"));
+}

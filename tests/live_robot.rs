@@ -1,0 +1,152 @@
+//! Robots coming and going: leaving mid-run (its work goes to the operator), coming back
+//! within the grace period, missing heartbeats, and a run blocked until the robot connects.
+
+mod common;
+
+use std::time::Duration;
+
+use common::{Hmi, Robot, do_t1_and_t2, spawn_app, spawn_app_with_grace, tasks};
+use tandem::protocol::{FromHmi, FromRobot, GoalStatus, ToRobot};
+
+#[tokio::test]
+async fn the_robot_disconnecting_mid_run_sends_its_work_to_the_operator() {
+    let app = spawn_app().await;
+    let mut robot = Robot::connect(&app).await;
+    robot
+        .send(&FromRobot::Hello {
+            actor: "panda".into(),
+        })
+        .await;
+    assert!(matches!(robot.next().await, Some(ToRobot::Welcome { .. })));
+    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    hmi.start_run(&app, "Nora Novice", "Connector box").await;
+    for n in 1..=2 {
+        let s = hmi
+            .wait_for("an instruction", |s| {
+                s.run.as_ref().is_some_and(|r| r.instruction.is_some())
+            })
+            .await;
+        let id = s
+            .run
+            .and_then(|r| r.instruction)
+            .map(|i| i.id)
+            .unwrap_or_default();
+        hmi.send(&FromHmi::Done { instruction_id: id }).await;
+        hmi.wait_for("the instruction to be done", |s| {
+            s.run.as_ref().is_some_and(|r| r.done.len() >= n)
+        })
+        .await;
+    }
+    let Some(ToRobot::Goal { task, .. }) = robot.next().await else {
+        panic!("the robot should get a goal");
+    };
+    assert_eq!(task, "T3");
+    robot.close().await;
+
+    hmi.wait_for("the operator to get the connectors", |s| {
+        s.run
+            .as_ref()
+            .and_then(|r| r.instruction.as_ref())
+            .is_some_and(|i| i.task == "T7")
+    })
+    .await;
+    assert!(hmi.last.robots.iter().all(|r| !r.connected));
+    let shown = hmi.done_to_the_end().await;
+    assert_eq!(
+        tasks(&shown),
+        ["T7", "T8", "T9", "T10", "T11", "T12", "T13", "T15"]
+    );
+    assert_eq!(
+        hmi.last.run.as_ref().map(|r| r.status.as_str()),
+        Some("finished")
+    );
+}
+
+#[tokio::test]
+async fn a_robot_that_comes_back_within_the_grace_period_reports_its_goal_once() {
+    let app = spawn_app_with_grace(Duration::from_secs(20)).await;
+    let mut robot = Robot::connect(&app).await;
+    robot.hello().await;
+    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    hmi.start_run(&app, "Nora Novice", "Connector box").await;
+    do_t1_and_t2(&mut hmi).await;
+    let (goal, task) = robot.goal().await;
+    assert_eq!(task, "T3");
+    robot.close().await;
+    hmi.wait_for("the panda to be away", |s| {
+        s.robots.iter().all(|r| !r.connected)
+    })
+    .await;
+
+    let mut robot = Robot::connect(&app).await;
+    robot.hello().await;
+    let (again, task) = robot.goal().await;
+    assert_eq!((again.as_str(), task.as_str()), (goal.as_str(), "T3"));
+    let result = FromRobot::Result {
+        goal_id: goal.clone(),
+        status: GoalStatus::Succeeded,
+        error: None,
+        message: None,
+    };
+    robot.send(&result).await;
+    robot.send(&result).await;
+    let (_, next) = robot.goal().await;
+    assert_eq!(next, "T4");
+    let run = hmi.last.run.clone().expect("a run");
+    let executions = app.db.executions(run.id).await.expect("executions");
+    let t3: Vec<&str> = executions
+        .iter()
+        .filter(|e| e.task == "T3")
+        .map(|e| e.outcome.as_str())
+        .collect();
+    assert_eq!(t3, ["done"]);
+    assert!(executions.iter().all(|e| e.task != "T7"));
+}
+
+#[tokio::test]
+async fn a_robot_that_stops_sending_heartbeats_is_taken_as_gone() {
+    let app = spawn_app().await;
+    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    let mut robot = Robot::connect(&app).await;
+    robot.hello().await;
+    hmi.wait_for("the panda to connect", |s| {
+        s.robots.iter().all(|r| r.connected)
+    })
+    .await;
+    // The test robot never sends a heartbeat (the app's interval is 1 s).
+    hmi.wait_for("the silent panda to be dropped", |s| {
+        s.robots.iter().all(|r| !r.connected)
+    })
+    .await;
+    assert!(
+        robot.next().await.is_none(),
+        "the server closes the connection"
+    );
+}
+
+#[tokio::test]
+async fn a_run_that_needs_the_absent_robot_is_blocked_and_resumes_when_it_connects() {
+    let app = spawn_app().await;
+    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    hmi.start_run(&app, "Erik Expert", "Connector box x2").await;
+    let s = hmi
+        .wait_for("the run to be blocked", |s| {
+            s.run.as_ref().is_some_and(|r| r.status == "blocked")
+        })
+        .await;
+    let run = s.run.expect("a run");
+    assert_eq!(
+        run.reason.as_deref(),
+        Some("A3 needs panda, which is absent")
+    );
+    assert!(run.instruction.is_none());
+
+    let mut robot = Robot::connect(&app).await;
+    robot.hello().await;
+    hmi.wait_for("the run to resume with an instruction", |s| {
+        s.run
+            .as_ref()
+            .is_some_and(|r| r.status == "running" && r.instruction.is_some())
+    })
+    .await;
+}
