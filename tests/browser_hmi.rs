@@ -324,3 +324,31 @@ async fn the_page_recovers_from_a_server_restart_and_sends_a_done_pressed_while_
     assert_eq!(t2, ["done"]);
     let _ = b.client.clone().close().await;
 }
+
+#[tokio::test]
+async fn a_blocked_run_shows_why_and_goes_on_when_the_robot_connects() {
+    let app = spawn_app().await;
+    let b = browser().await;
+    b.client
+        .goto(&app.url("/cells/1/hmi"))
+        .await
+        .expect("the page opens");
+    wait_text(&b.client, "connection", "online", |t| t == "Online").await;
+    let operator = b.client.find(Locator::Id("operator")).await.expect("who");
+    operator.select_by_label("Erik Expert").await.expect("Erik");
+    let job = b.client.find(Locator::Id("job")).await.expect("which job");
+    job.select_by_label("Connector box x2")
+        .await
+        .expect("the job");
+    click(&b.client, "start-run").await;
+    let reason = wait_text(&b.client, "blocked-reason", "the reason", |t| !t.is_empty()).await;
+    assert_eq!(reason, "A3 needs panda, which is absent");
+    assert_eq!(text(&b.client, "phase").await, "Blocked");
+    assert_eq!(text(&b.client, "done").await, "", "no Done while blocked");
+
+    let _panda = app.panda(0.005, &[]);
+    wait_text(&b.client, "title", "an instruction", |t| !t.is_empty()).await;
+    assert_eq!(text(&b.client, "blocked-reason").await, "");
+    assert_eq!(text(&b.client, "phase").await, "Your turn");
+    let _ = b.client.clone().close().await;
+}
