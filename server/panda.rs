@@ -247,3 +247,76 @@ pub fn client_config() -> tokio_tungstenite::tungstenite::protocol::WebSocketCon
         .max_message_size(Some(protocol::MAX_MESSAGE_BYTES))
         .max_frame_size(Some(protocol::MAX_MESSAGE_BYTES))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn panda(settings: PandaSettings) -> (Panda, mpsc::UnboundedReceiver<FromRobot>) {
+        let (reports, incoming) = mpsc::unbounded_channel();
+        let mut failures: HashMap<String, VecDeque<RobotError>> = HashMap::new();
+        for (task, kind) in &settings.fail {
+            failures.entry(task.clone()).or_default().push_back(*kind);
+        }
+        let panda = Panda {
+            dice: Dice(settings.seed),
+            settings,
+            failures,
+            goals: HashMap::new(),
+            reports,
+        };
+        (panda, incoming)
+    }
+
+    fn goal(id: &str, task: &str) -> String {
+        protocol::encode(&ToRobot::Goal {
+            goal_id: id.into(),
+            task: task.into(),
+            skill: "pick_place".into(),
+            params: serde_json::Map::new(),
+            nominal_duration: Some(6.0),
+        })
+    }
+
+    #[tokio::test]
+    async fn a_goal_sent_again_is_not_run_twice_and_a_finished_one_is_reported_again() {
+        let settings = PandaSettings {
+            speed: 0.0,
+            fail: vec![("T4".into(), RobotError::NonRestorable)],
+            ..PandaSettings::default()
+        };
+        let (mut panda, mut incoming) = panda(settings);
+        let accepted = FromRobot::Accepted {
+            goal_id: "g1".into(),
+        };
+        assert_eq!(panda.on_message(&goal("g1", "T4")), [accepted.clone()]);
+        assert_eq!(panda.on_message(&goal("g1", "T4")), [accepted]);
+        let result = loop {
+            match incoming.recv().await {
+                Some(r @ FromRobot::Result { .. }) => break r,
+                Some(_) => {}
+                None => panic!("the goal should report"),
+            }
+        };
+        let FromRobot::Result { status, error, .. } = &result else {
+            unreachable!("matched above")
+        };
+        assert_eq!(
+            (*status, *error),
+            (GoalStatus::Aborted, Some(RobotError::NonRestorable))
+        );
+        panda
+            .goals
+            .insert("g1".into(), Goal::Finished(result.clone()));
+        assert_eq!(panda.on_message(&goal("g1", "T4")), [result]);
+        assert_eq!(panda.goals.len(), 1);
+    }
+
+    #[test]
+    fn the_same_seed_gives_the_same_jitter() {
+        let (mut a, mut b) = (Dice(42), Dice(42));
+        let draws: Vec<f64> = (0..5).map(|_| a.unit()).collect();
+        assert_eq!(draws, (0..5).map(|_| b.unit()).collect::<Vec<_>>());
+        assert!(draws.iter().all(|d| (0.0..1.0).contains(d)));
+    }
+}
