@@ -289,8 +289,8 @@ mod tests {
         let accepted = FromRobot::Accepted {
             goal_id: "g1".into(),
         };
-        assert_eq!(panda.on_message(&goal("g1", "T4")), [accepted.clone()]);
-        assert_eq!(panda.on_message(&goal("g1", "T4")), [accepted]);
+        assert_eq!(panda.on_message(&goal("g1", "T4")), vec![accepted.clone()]);
+        assert_eq!(panda.on_message(&goal("g1", "T4")), vec![accepted]);
         let result = loop {
             match incoming.recv().await {
                 Some(r @ FromRobot::Result { .. }) => break r,
@@ -298,13 +298,14 @@ mod tests {
                 None => panic!("the goal should report"),
             }
         };
-        let FromRobot::Result { status, error, .. } = &result else {
-            unreachable!("matched above")
-        };
-        assert_eq!(
-            (*status, *error),
-            (GoalStatus::Aborted, Some(RobotError::NonRestorable))
-        );
+        assert!(matches!(
+            result,
+            FromRobot::Result {
+                status: GoalStatus::Aborted,
+                error: Some(RobotError::NonRestorable),
+                ..
+            }
+        ));
         panda
             .goals
             .insert("g1".into(), Goal::Finished(result.clone()));
