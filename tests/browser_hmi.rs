@@ -3,6 +3,7 @@
 
 mod common;
 
+use std::os::unix::process::CommandExt;
 use std::process::{Child, Command, Stdio};
 use std::time::Duration;
 
@@ -21,7 +22,8 @@ fn free_port() -> u16 {
         .expect("a free port")
 }
 
-/// A browser session; the driver (and its Chromium) is killed when dropped.
+/// A browser session. When dropped, the driver's whole process group is killed: Chromium
+/// too, which would outlive a driver killed alone (a failing test must leave nothing).
 struct Browser {
     client: Client,
     driver: Child,
@@ -30,6 +32,8 @@ struct Browser {
 
 impl Drop for Browser {
     fn drop(&mut self) {
+        let group = format!("-{}", self.driver.id());
+        let _ = Command::new("kill").args(["-KILL", "--", &group]).status();
         let _ = self.driver.kill();
         let _ = self.driver.wait();
     }
@@ -39,6 +43,7 @@ async fn browser() -> Browser {
     let port = free_port();
     let driver = Command::new(CHROMEDRIVER)
         .arg(format!("--port={port}"))
+        .process_group(0)
         .stdout(Stdio::null())
         .stderr(Stdio::null())
         .spawn()
