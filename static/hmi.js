@@ -49,10 +49,15 @@
     };
   }
 
-  // A connection that went quiet (no heartbeat) is closed so that a new one is made.
+  // Heartbeats both ways: ours every 5 s; a connection that went quiet (no heartbeat from
+  // the server for 15 s) is closed so that a new one is made.
   setInterval(function () {
-    if (socket && socket.readyState === WebSocket.OPEN && Date.now() - heard > 15000) {
-      socket.close();
+    if (socket && socket.readyState === WebSocket.OPEN) {
+      if (Date.now() - heard > 15000) {
+        socket.close();
+      } else if (Date.now() - (send.last || 0) > 5000) {
+        send({ type: "heartbeat" });
+      }
     }
   }, 1000);
 
@@ -63,6 +68,7 @@
   }
 
   function send(message) {
+    send.last = Date.now();
     if (socket && socket.readyState === WebSocket.OPEN) {
       socket.send(JSON.stringify(message));
     } else {
@@ -102,8 +108,18 @@
     renderRobots(snap.robots);
   }
 
+  const PHASES = {
+    operator: "Your turn",
+    robot: "Robot working",
+    recovery: "Recovery",
+    waiting: "Waiting",
+    blocked: "Blocked",
+  };
+
   function renderWork(run) {
     const ins = run.instruction;
+    $("phase").textContent = PHASES[run.phase] || run.phase;
+    $("phase").className = "phase phase-" + run.phase;
     $("progress").textContent = "Step " + run.step + " of " + run.steps;
     $("instruction").hidden = !ins;
     $("buttons").hidden = !ins;
@@ -122,7 +138,8 @@
       $("note").value = "";
     }
     $("title").textContent = ins.title;
-    $("text").textContent = ins.text;
+    // The default recovery tasks have no text of their own: the title says it all.
+    $("text").textContent = ins.text === ins.title ? "" : ins.text;
     const image = $("image");
     if (ins.image) {
       image.src = "/static/" + ins.image;
@@ -143,13 +160,14 @@
 
   function renderRobots(robots) {
     const parts = (robots || []).map(function (r) {
+      const name = "Robot " + r.actor;
       if (!r.connected) {
-        return r.actor + ": offline";
+        return name + ": offline";
       }
       if (r.doing) {
-        return r.actor + ": " + r.doing.title + " (" + Math.round(r.doing.progress * 100) + "%)";
+        return name + ": " + r.doing.title + " (" + Math.round(r.doing.progress * 100) + "%)";
       }
-      return r.actor + ": idle";
+      return name + ": idle";
     });
     $("robot-status").textContent = parts.length ? parts.join(" · ") : "none";
   }
@@ -192,6 +210,12 @@
   $("retry").addEventListener("click", function () { problem(true); });
   $("cannot").addEventListener("click", function () { problem(false); });
   $("cancel-problem").addEventListener("click", function () { $("problem-dialog").hidden = true; });
+  $("abort").addEventListener("click", function () {
+    const reason = window.prompt("Why is the run aborted?");
+    if (reason && reason.trim()) {
+      send({ type: "abort", reason: reason.trim() });
+    }
+  });
   $("start-run").addEventListener("click", function () {
     send({
       type: "start_run",

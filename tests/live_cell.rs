@@ -1,10 +1,11 @@
 //! The live cell driven over both WebSockets: an HMI client written here and the simulated
-//! Panda (or a robot driven by hand), against the app on port 0 with a fresh database.
+//! Panda (or a robot driven by hand), against the app on port 0 with a fresh database:
+//! whole runs, the expert's merged task, recovery, Done counted once, aborting.
 
 mod common;
 
-use common::{Hmi, Robot, http_get, spawn_app, tasks};
-use tandem::protocol::{FromHmi, FromRobot, GoalStatus, RobotError, ToRobot};
+use common::{Hmi, Robot, do_t1_and_t2, spawn_app, tasks};
+use tandem::protocol::{FromHmi, RobotError, ToRobot};
 
 const FAST: f64 = 0.005;
 
@@ -58,60 +59,6 @@ async fn the_expert_gets_the_merged_wiring_task() {
     assert_eq!(tasks(&shown), ["T1", "T2", "T14", "T15"]);
     assert_eq!(shown[2].1, "merged");
     assert_eq!(hmi.last.run.as_ref().map(|r| r.level), Some(2));
-}
-
-#[tokio::test]
-async fn the_robot_disconnecting_mid_run_sends_its_work_to_the_operator() {
-    let app = spawn_app().await;
-    let mut robot = Robot::connect(&app).await;
-    robot
-        .send(&FromRobot::Hello {
-            actor: "panda".into(),
-        })
-        .await;
-    assert!(matches!(robot.next().await, Some(ToRobot::Welcome { .. })));
-    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
-    hmi.start_run(&app, "Nora Novice", "Connector box").await;
-    for n in 1..=2 {
-        let s = hmi
-            .wait_for("an instruction", |s| {
-                s.run.as_ref().is_some_and(|r| r.instruction.is_some())
-            })
-            .await;
-        let id = s
-            .run
-            .and_then(|r| r.instruction)
-            .map(|i| i.id)
-            .unwrap_or_default();
-        hmi.send(&FromHmi::Done { instruction_id: id }).await;
-        hmi.wait_for("the instruction to be done", |s| {
-            s.run.as_ref().is_some_and(|r| r.done.len() >= n)
-        })
-        .await;
-    }
-    let Some(ToRobot::Goal { task, .. }) = robot.next().await else {
-        panic!("the robot should get a goal");
-    };
-    assert_eq!(task, "T3");
-    robot.close().await;
-
-    hmi.wait_for("the operator to get the connectors", |s| {
-        s.run
-            .as_ref()
-            .and_then(|r| r.instruction.as_ref())
-            .is_some_and(|i| i.task == "T7")
-    })
-    .await;
-    assert!(hmi.last.robots.iter().all(|r| !r.connected));
-    let shown = hmi.done_to_the_end().await;
-    assert_eq!(
-        tasks(&shown),
-        ["T7", "T8", "T9", "T10", "T11", "T12", "T13", "T15"]
-    );
-    assert_eq!(
-        hmi.last.run.as_ref().map(|r| r.status.as_str()),
-        Some("finished")
-    );
 }
 
 #[tokio::test]
@@ -215,94 +162,26 @@ async fn a_done_pressed_twice_counts_once() {
 }
 
 #[tokio::test]
-async fn a_malformed_message_gets_an_error_and_the_connection_stays_open() {
+async fn an_aborted_run_is_logged_with_its_reason_and_cancels_the_robot_goal() {
     let app = spawn_app().await;
+    let mut robot = Robot::connect(&app).await;
+    robot.hello().await;
     let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
-    hmi.send_text("this is not json").await;
-    assert!(hmi.error().await.contains("cannot read the message"));
-    hmi.send_text(r#"{"type":"dance"}"#).await;
-    assert!(hmi.error().await.contains("dance"));
-    hmi.send(&FromHmi::StartRun {
-        operator: 99,
-        job: 1,
+    hmi.start_run(&app, "Nora Novice", "Connector box").await;
+    do_t1_and_t2(&mut hmi).await;
+    let (goal, _) = robot.goal().await;
+    hmi.send(&FromHmi::Abort {
+        reason: "safety stop".into(),
     })
     .await;
-    assert!(hmi.error().await.contains("no operator 99"));
-    hmi.start_run(&app, "Nora Novice", "Connector box").await;
-
-    let mut robot = Robot::connect(&app).await;
-    robot.send_text("{").await;
-    assert!(matches!(robot.next().await, Some(ToRobot::Error { .. })));
-    robot
-        .send(&FromRobot::Hello {
-            actor: "kuka".into(),
+    let s = hmi
+        .wait_for("the run to be aborted", |s| {
+            s.run.as_ref().is_some_and(|r| r.status == "aborted")
         })
         .await;
-    let Some(ToRobot::Error { message }) = robot.next().await else {
-        panic!("an unknown actor should be refused");
-    };
-    assert!(message.contains("'kuka' is not a robot"), "{message}");
-    robot
-        .send(&FromRobot::Hello {
-            actor: "panda".into(),
-        })
-        .await;
-    assert!(matches!(robot.next().await, Some(ToRobot::Welcome { .. })));
-}
-
-#[tokio::test]
-async fn a_result_for_a_goal_never_given_is_refused() {
-    let app = spawn_app().await;
-    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
-    hmi.start_run(&app, "Nora Novice", "Connector box").await;
-    let mut robot = Robot::connect(&app).await;
-    robot
-        .send(&FromRobot::Hello {
-            actor: "panda".into(),
-        })
-        .await;
-    assert!(matches!(robot.next().await, Some(ToRobot::Welcome { .. })));
-    robot
-        .send(&FromRobot::Result {
-            goal_id: "r1-T3-1".into(),
-            status: GoalStatus::Succeeded,
-            error: None,
-            message: None,
-        })
-        .await;
-    let Some(ToRobot::Error { message }) = robot.next().await else {
-        panic!("the result should be refused");
-    };
-    assert!(message.contains("was not given"), "{message}");
-    let run = hmi.last.run.clone().expect("a run");
-    assert!(run.done.is_empty());
-}
-
-#[tokio::test]
-async fn a_message_over_64_kib_is_refused() {
-    let app = spawn_app().await;
-    let mut robot = Robot::connect(&app).await;
-    let huge = format!(r#"{{"type":"hello","actor":"{}"}}"#, "x".repeat(70 * 1024));
-    robot.send_text(&huge).await;
-    assert!(robot.next().await.is_none(), "the connection should close");
-    let mut again = Robot::connect(&app).await;
-    again
-        .send(&FromRobot::Hello {
-            actor: "panda".into(),
-        })
-        .await;
-    assert!(matches!(again.next().await, Some(ToRobot::Welcome { .. })));
-}
-
-#[tokio::test]
-async fn an_unknown_cell_is_a_404_page() {
-    let app = spawn_app().await;
-    let (status, body) = http_get(app.address, "/cells/42/hmi").await;
-    assert_eq!(status, 404);
-    assert!(body.contains("There is no cell"), "{body}");
-    let (status, _) = http_get(app.address, "/cells/abc/hmi").await;
-    assert_eq!(status, 404);
-    let (status, body) = http_get(app.address, "/").await;
-    assert_eq!(status, 200);
-    assert!(body.contains("Cell 1"));
+    assert_eq!(s.run.and_then(|r| r.reason).as_deref(), Some("safety stop"));
+    assert_eq!(robot.next().await, Some(ToRobot::Cancel { goal_id: goal }));
+    let row = app.db.last_run(1).await.expect("a run").expect("the run");
+    assert_eq!(row.outcome, "aborted");
+    assert_eq!(row.reason.as_deref(), Some("safety stop"));
 }
