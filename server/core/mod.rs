@@ -6,7 +6,8 @@
 //! - [`graph`], [`analysis`], [`ways`]: the AND/OR graph, its alternatives and equivalent
 //!   tasks, and which tasks a way of finishing still needs.
 //! - [`scheduler`], [`recovery`]: the online scheduler, event in, decisions out.
-//! - [`sim`]: a discrete-event run on nominal durations; [`generate`]: jobs of any size.
+//! - [`sim`]: a discrete-event run on nominal durations; [`replay`]: a logged run replayed
+//!   for review (when each task became ready); [`generate`]: jobs of any size.
 //! - [`fluency`]: the fluency metrics of a run; [`expertise`]: the rule that moves an
 //!   operator's level from their logged runs.
 
@@ -18,8 +19,10 @@ pub mod generate;
 pub mod graph;
 pub mod job;
 pub mod jobfile;
+pub mod planning;
 pub mod precedence;
 pub mod recovery;
+pub mod replay;
 pub mod scheduler;
 pub mod sim;
 pub mod validate;

@@ -7,9 +7,10 @@ use std::collections::{BTreeMap, HashMap, VecDeque};
 
 use serde::Serialize;
 
-use super::fluency::{Execution, ready_time};
+use super::fluency::Execution;
 use super::job::{ActorKind, Job};
 use super::recovery::{ErrorKind, RecoveryKind};
+use super::replay::ready_at;
 use super::scheduler::{Decision, Event, Run, RunError, Status};
 
 /// What to simulate.
@@ -311,13 +312,12 @@ impl Sim {
             let what = match decision {
                 Decision::Dispatch { task, actor } => {
                     let duration = self.run.task(&task).map_or(0.0, |t| t.task.duration);
-                    let ready = self
-                        .run
-                        .task(&task)
-                        .and_then(|t| {
-                            ready_time(&t.task.precedence, &|id| self.ended.get(id).copied())
-                        })
-                        .unwrap_or(self.now);
+                    let ready = ready_at(
+                        &self.run,
+                        &task,
+                        &|id| self.ended.get(id).copied(),
+                        self.now,
+                    );
                     self.started.insert(task.clone(), (self.now, ready));
                     let fails = self.failures.get_mut(&task).and_then(VecDeque::pop_front);
                     self.seq += 1;

@@ -1,0 +1,170 @@
+//! A logged run replayed through the scheduler, for review: each dispatch stamped with the
+//! time of the event that led to it and the moment its task's precedence became true (what
+//! the fluency metrics call `ready`), the recovery paths inserted, and where the run stands
+//! after its last event. Pure: the caller reads the log and gives times in seconds from the
+//! run's start; nothing here touches the database or a clock.
+
+use std::collections::HashMap;
+
+use super::fluency::ready_time;
+use super::job::{ActorKind, Job};
+use super::scheduler::{Decision, Event, Run, RunError, Status};
+
+/// One task handed to an actor, in the order of the log.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Dispatch {
+    pub task: String,
+    pub actor: String,
+    pub kind: ActorKind,
+    /// When it was dispatched, seconds from the run's start.
+    pub at: f64,
+    /// When its precedence became true (never after `at`).
+    pub ready: f64,
+    /// Nominal seconds of the task (or of the recovery task inserted).
+    pub nominal: f64,
+    /// An inserted recovery task rather than one of the job's.
+    pub recovery: bool,
+}
+
+/// What the replay found.
+#[derive(Debug, Clone)]
+pub struct Replayed {
+    pub dispatches: Vec<Dispatch>,
+    /// Recovery paths inserted (one per failure handled).
+    pub recoveries: usize,
+    /// The run after its last logged event: running, blocked, finished or aborted.
+    pub status: Status,
+}
+
+/// When `task` of `run` became ready, given when tasks ended; `now` if its precedence is
+/// not true by that record (or the task is unknown). The simulator stamps with it too.
+pub fn ready_at(run: &Run, task: &str, ended: &impl Fn(&str) -> Option<f64>, now: f64) -> f64 {
+    run.task(task)
+        .and_then(|t| ready_time(&t.task.precedence, ended))
+        .unwrap_or(now)
+}
+
+/// Replays a run of `job` started at `level` with `absent` actors away, through `events`
+/// (each with its time in seconds from the start).
+pub fn replay(
+    job: &Job,
+    level: u32,
+    absent: &[String],
+    events: impl IntoIterator<Item = (f64, Event)>,
+) -> Result<Replayed, RunError> {
+    let (mut run, first) = Run::start(job, level, absent)?;
+    let mut ended: HashMap<String, f64> = HashMap::new();
+    let mut out = Replayed {
+        dispatches: Vec::new(),
+        recoveries: 0,
+        status: run.status().clone(),
+    };
+    stamp(&run, &first, 0.0, &ended, &mut out);
+    for (at, event) in events {
+        if let Event::Done { task } = &event {
+            ended.insert(task.clone(), at);
+        }
+        let decisions = run.handle(event)?;
+        stamp(&run, &decisions, at, &ended, &mut out);
+    }
+    out.status = run.status().clone();
+    Ok(out)
+}
+
+fn stamp(
+    run: &Run,
+    decisions: &[Decision],
+    at: f64,
+    ended: &HashMap<String, f64>,
+    out: &mut Replayed,
+) {
+    for decision in decisions {
+        match decision {
+            Decision::Dispatch { task, actor } => {
+                let known = run.task(task);
+                let kind = run
+                    .actors()
+                    .iter()
+                    .find(|a| &a.actor.id == actor)
+                    .map_or(ActorKind::Human, |a| a.actor.kind);
+                let ready = ready_at(run, task, &|id| ended.get(id).copied(), at);
+                out.dispatches.push(Dispatch {
+                    task: task.clone(),
+                    actor: actor.clone(),
+                    kind,
+                    at,
+                    ready: ready.min(at),
+                    nominal: known.map_or(0.0, |t| t.task.duration),
+                    recovery: known.is_some_and(|t| t.recovery_of.is_some()),
+                });
+            }
+            Decision::Recovery { .. } => out.recoveries += 1,
+            _ => {}
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::core::jobfile;
+
+    fn reference() -> Job {
+        jobfile::read(include_str!("../../examples/connector-box.toml")).unwrap()
+    }
+
+    fn done(at: f64, task: &str) -> (f64, Event) {
+        (at, Event::Done { task: task.into() })
+    }
+
+    #[test]
+    fn each_dispatch_is_stamped_with_its_event_time_and_when_it_became_ready() {
+        let events = [
+            done(2.0, "T1"),
+            done(10.0, "T2"),
+            done(14.0, "T3"),
+            done(20.0, "T4"),
+            done(26.0, "T5"),
+            done(32.0, "T6"),
+        ];
+        let replayed = replay(&reference(), 1, &[], events).unwrap();
+        let t10 = replayed
+            .dispatches
+            .iter()
+            .find(|d| d.task == "T10")
+            .unwrap();
+        assert_eq!(
+            (t10.at, t10.ready, t10.actor.as_str()),
+            (32.0, 32.0, "operator")
+        );
+        let t3 = replayed.dispatches.iter().find(|d| d.task == "T3").unwrap();
+        assert_eq!((t3.at, t3.ready, t3.kind), (10.0, 10.0, ActorKind::Robot));
+        assert_eq!(t3.nominal, 4.0);
+        assert_eq!(replayed.status, Status::Running);
+        assert_eq!(replayed.recoveries, 0);
+    }
+
+    #[test]
+    fn a_failure_counts_a_recovery_path_and_its_tasks_are_marked() {
+        let events = [
+            done(2.0, "T1"),
+            done(10.0, "T2"),
+            done(14.0, "T3"),
+            (
+                16.0,
+                Event::Failed {
+                    task: "T4".into(),
+                    error: None,
+                },
+            ),
+        ];
+        let replayed = replay(&reference(), 1, &[], events).unwrap();
+        assert_eq!(replayed.recoveries, 1);
+        assert!(
+            replayed
+                .dispatches
+                .iter()
+                .any(|d| d.recovery && d.at == 16.0)
+        );
+    }
+}
