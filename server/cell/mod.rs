@@ -5,8 +5,12 @@
 //! - [`runtime`]: the task itself: asks the core, logs the event, then tells people.
 //! - [`live`]: a run plus the shell's bookkeeping (instruction ids), planned then committed.
 //! - [`event`]: the logged form of an event. [`view`]: what the station screen shows.
+//! - [`history`]: a logged run made reviewable (ready times, metrics); [`levels`]: the
+//!   operator's level re-estimated from their runs when a run ends or starts.
 
 pub mod event;
+pub mod history;
+pub mod levels;
 pub mod live;
 pub mod robots;
 pub mod runtime;

@@ -7,8 +7,10 @@ use std::collections::HashMap;
 
 use tokio::sync::{mpsc, watch};
 
+use super::levels;
 use super::live::LiveRun;
 use super::{CellHandle, CellSettings, Command, view};
+use crate::core::expertise::Rule;
 use crate::core::job::ActorKind;
 use crate::core::scheduler::{Event, Run};
 use crate::db::runs::NewRun;
@@ -226,6 +228,12 @@ impl Cell {
             .await
             .map_err(db_error)?
             .ok_or_else(|| format!("job {job_id} cannot be read"))?;
+        // A long pause may have cost a level (docs/expertise.md).
+        if let Err(err) =
+            levels::reestimate(&self.db, &Rule::default(), operator, job_id, now_ms()).await
+        {
+            tracing::error!(%err, operator, job = job_id, "the level could not be re-estimated");
+        }
         let level = self.db.level(operator, job_id).await.map_err(db_error)?;
         let absent: Vec<String> = job
             .actors
@@ -274,6 +282,14 @@ impl Cell {
             "run event"
         );
         self.live = Some(planned.next);
+        if planned.record.outcome.is_some() {
+            // The run ended: its operator's level for the job is re-estimated before the cell
+            // takes its next command, so the next run starts at the new level.
+            let run = planned.record.run;
+            if let Err(err) = levels::after_run(&self.db, &Rule::default(), run, now_ms()).await {
+                tracing::error!(%err, run, "the level could not be re-estimated");
+            }
+        }
         self.send_goals(&planned.record.started);
         let running: Vec<&String> = self.live.iter().flat_map(|l| l.running.values()).collect();
         let keep: std::collections::HashSet<String> = running.into_iter().cloned().collect();

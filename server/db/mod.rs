@@ -1,10 +1,13 @@
 //! The task database: the only place with SQL. sqlx on SQLite in WAL mode, the schema in
 //! `migrations/` applied at start. Submodules own one area each: [`jobs`], [`cells`]
 //! (cells, their actors, operators and levels), [`runs`] (runs, their event log and the
-//! task executions derived from it), [`seed`] (the demo on an empty database).
+//! task executions derived from it), [`seed`] (the demo on an empty database), [`review`]
+//! (runs as a supervisor reads them), [`levels`] (changes of level and their audit rows).
 
 pub mod cells;
 pub mod jobs;
+pub mod levels;
+pub mod review;
 pub mod runs;
 pub mod seed;
 

@@ -1,0 +1,219 @@
+//! A logged run made reviewable: its task executions joined with the replay of its events
+//! (when each task became ready, its nominal time, whether it was a recovery task), the
+//! fluency metrics of `core::fluency`, the recovery paths, and whether an open run is
+//! running or blocked. Reads the database, decides nothing; the arithmetic is the core's.
+
+use std::collections::{BTreeMap, HashMap};
+
+use serde::Serialize;
+
+use crate::core::expertise::{Outcome, RunRecord};
+use crate::core::fluency::{self, Execution, Fluency};
+use crate::core::job::ActorKind;
+use crate::core::replay::{self, Dispatch};
+use crate::core::scheduler::Status;
+use crate::db::Db;
+use crate::db::review::{ReviewRow, TaskRow, TimedEventRow};
+
+/// One task execution as the review shows it; times in seconds from the run's start.
+#[derive(Debug, Clone, Serialize)]
+pub struct TaskReview {
+    pub instruction_id: String,
+    pub task: String,
+    pub actor: String,
+    pub kind: ActorKind,
+    pub ready: f64,
+    pub start: f64,
+    pub end: Option<f64>,
+    pub nominal: f64,
+    pub outcome: String,
+    pub recovery: bool,
+    pub error: Option<String>,
+    pub note: Option<String>,
+}
+
+/// A run with everything the review pages need.
+#[derive(Debug, Clone)]
+pub struct RunReview {
+    pub row: ReviewRow,
+    /// "running", "blocked", "finished" or "aborted".
+    pub status: String,
+    /// Why it was blocked or aborted.
+    pub reason: Option<String>,
+    pub tasks: Vec<TaskReview>,
+    pub fluency: Fluency,
+    pub recoveries: usize,
+    pub actors: Vec<(String, ActorKind)>,
+    pub events: Vec<TimedEventRow>,
+    /// Whether the operator got the merged instruction (a task above level 1) or steps.
+    pub merged: bool,
+}
+
+impl RunReview {
+    /// The executions that ended, for the metrics and the Gantt.
+    pub fn executions(&self) -> Vec<Execution> {
+        executions(&self.tasks)
+    }
+
+    /// The run as the expertise rule sees it: `None` while it is open.
+    pub fn record(&self) -> Option<RunRecord> {
+        let outcome = match self.status.as_str() {
+            "finished" => Outcome::Finished,
+            "aborted" => Outcome::Aborted,
+            _ => return None,
+        };
+        let human = |t: &&TaskReview| t.kind == ActorKind::Human;
+        let failures = self
+            .tasks
+            .iter()
+            .filter(human)
+            .filter(|t| t.outcome == "failed")
+            .count();
+        let mut ratios: Vec<f64> = self
+            .tasks
+            .iter()
+            .filter(human)
+            .filter(|t| t.outcome == "done" && t.nominal > 0.0)
+            .filter_map(|t| t.end.map(|end| (end - t.start) / t.nominal))
+            .collect();
+        Some(RunRecord {
+            run: self.row.id,
+            at: self.row.ended_at.unwrap_or(self.row.started_at) as f64 / 1000.0,
+            level: u32::try_from(self.row.level).unwrap_or(1),
+            outcome,
+            operator_failures: u32::try_from(failures).unwrap_or(u32::MAX),
+            time_ratio: median(&mut ratios).unwrap_or(0.0),
+        })
+    }
+}
+
+/// The median of some numbers (the mean of the middle two for an even count).
+pub fn median(values: &mut [f64]) -> Option<f64> {
+    values.sort_by(f64::total_cmp);
+    let n = values.len();
+    match n {
+        0 => None,
+        _ if n % 2 == 1 => Some(values[n / 2]),
+        _ => Some((values[n / 2 - 1] + values[n / 2]) / 2.0),
+    }
+}
+
+fn executions(tasks: &[TaskReview]) -> Vec<Execution> {
+    tasks
+        .iter()
+        .filter_map(|t| {
+            Some(Execution {
+                task: t.task.clone(),
+                actor: t.actor.clone(),
+                kind: t.kind,
+                start: t.start,
+                end: t.end?,
+                ready: t.ready,
+                failed: t.outcome == "failed",
+            })
+        })
+        .collect()
+}
+
+/// The review of run `id`; `None` when there is no such run.
+pub async fn review(db: &Db, id: i64) -> Result<Option<RunReview>, sqlx::Error> {
+    match db.review_run(id).await? {
+        Some(row) => Ok(Some(review_row(db, row).await?)),
+        None => Ok(None),
+    }
+}
+
+/// The review of a run already read.
+pub async fn review_row(db: &Db, row: ReviewRow) -> Result<RunReview, sqlx::Error> {
+    let events = db.timed_events(row.id).await?;
+    let rows = db.task_rows(row.id).await?;
+    let job = db.job_version(row.job_version_id).await?;
+    let absent: Vec<String> = serde_json::from_str(&row.absent).unwrap_or_default();
+    let seconds = |ms: i64| (ms - row.started_at) as f64 / 1000.0;
+    let decoded: Result<Vec<_>, _> = events
+        .iter()
+        .map(|e| super::event::decode(&e.event).map(|ev| (seconds(e.at), ev)))
+        .collect();
+    let level = u32::try_from(row.level).unwrap_or(1);
+    // A log that cannot be replayed still shows its executions, without ready times.
+    let replayed = match (&job, decoded) {
+        (Some(job), Ok(events)) => match replay::replay(job, level, &absent, events) {
+            Ok(replayed) => Some(replayed),
+            Err(err) => {
+                tracing::warn!(run = row.id, %err, "the run's log does not replay");
+                None
+            }
+        },
+        _ => {
+            tracing::warn!(run = row.id, "the run's job or log cannot be read");
+            None
+        }
+    };
+    let actors: Vec<(String, ActorKind)> = job
+        .as_ref()
+        .map(|j| j.actors.iter().map(|a| (a.id.clone(), a.kind)).collect())
+        .unwrap_or_default();
+    let dispatches = replayed.as_ref().map_or(&[][..], |r| &r.dispatches[..]);
+    let tasks = join(&rows, dispatches, &actors, seconds);
+    let (status, reason) = match replayed.as_ref().map(|r| &r.status) {
+        _ if row.outcome == "finished" => ("finished", None),
+        _ if row.outcome == "aborted" => ("aborted", row.reason.clone()),
+        Some(Status::Blocked(why)) => ("blocked", Some(why.clone())),
+        _ => ("running", None),
+    };
+    let merged = tasks.iter().any(|t| {
+        t.kind == ActorKind::Human
+            && job
+                .as_ref()
+                .and_then(|j| j.task(&t.task))
+                .is_some_and(|task| task.level > 1)
+    });
+    Ok(RunReview {
+        status: status.to_string(),
+        reason,
+        fluency: fluency::metrics(&executions(&tasks)),
+        recoveries: replayed.as_ref().map_or(0, |r| r.recoveries),
+        tasks,
+        actors,
+        events,
+        merged,
+        row,
+    })
+}
+
+/// Pairs the k-th logged execution of a task with the k-th dispatch of it in the replay.
+fn join(
+    rows: &[TaskRow],
+    dispatches: &[Dispatch],
+    actors: &[(String, ActorKind)],
+    seconds: impl Fn(i64) -> f64,
+) -> Vec<TaskReview> {
+    let mut by_task: HashMap<&str, Vec<&Dispatch>> = HashMap::new();
+    for d in dispatches.iter().rev() {
+        by_task.entry(d.task.as_str()).or_default().push(d);
+    }
+    let kinds: BTreeMap<&str, ActorKind> = actors.iter().map(|(a, k)| (a.as_str(), *k)).collect();
+    rows.iter()
+        .map(|r| {
+            let start = seconds(r.started_at);
+            let dispatch = by_task.get_mut(r.task.as_str()).and_then(Vec::pop);
+            TaskReview {
+                instruction_id: r.instruction_id.clone(),
+                task: r.task.clone(),
+                actor: r.actor.clone(),
+                kind: kinds
+                    .get(r.actor.as_str())
+                    .copied()
+                    .unwrap_or(ActorKind::Human),
+                ready: dispatch.map_or(start, |d| d.ready.min(start)),
+                start,
+                end: r.ended_at.map(&seconds),
+                nominal: dispatch.map_or(0.0, |d| d.nominal),
+                outcome: r.outcome.clone(),
+                recovery: dispatch.is_some_and(|d| d.recovery),
+                error: r.error.clone(),
+                note: r.note.clone(),
+            }
+        })
+        .collect()
+}

@@ -1,0 +1,106 @@
+//! Re-estimating an operator's level for a job from their logged runs, with
+//! `core::expertise::assess`: after each run ends and before each run starts (when a long
+//! pause may cost a level). A change sets the level the next run starts with and writes its
+//! audit row, with the runs and figures it rests on. Only runs ended after the last change
+//! count (docs/expertise.md), so a supervisor's override is never undone by old evidence.
+
+use serde_json::json;
+
+use super::history;
+use crate::core::expertise::{Change, Rule, assess};
+use crate::core::job::ActorKind;
+use crate::db::Db;
+use crate::db::levels::{NewLevelChange, RULE};
+
+/// How many of the newest runs since the last change the rule looks at; it needs the last
+/// `promote_after` at one level, so this is plenty.
+const RUNS_LOOKED_AT: i64 = 100;
+
+/// Re-estimates the level of the operator of run `run` for its job, after the run ended.
+pub async fn after_run(
+    db: &Db,
+    rule: &Rule,
+    run: i64,
+    now: i64,
+) -> Result<Option<Change>, sqlx::Error> {
+    match db.review_run(run).await? {
+        Some(row) => reestimate(db, rule, row.operator_id, row.job_id, now).await,
+        None => Ok(None),
+    }
+}
+
+/// Re-estimates an operator's level for a job at `now` (ms); writes and returns the change.
+pub async fn reestimate(
+    db: &Db,
+    rule: &Rule,
+    operator: i64,
+    job: i64,
+    now: i64,
+) -> Result<Option<Change>, sqlx::Error> {
+    let since = db.last_level_change(operator, job).await?;
+    let mut records = Vec::new();
+    for row in db
+        .ended_runs(operator, job, since.unwrap_or(i64::MIN), RUNS_LOOKED_AT)
+        .await?
+    {
+        if let Some(record) = history::review_row(db, row).await?.record() {
+            records.push(record);
+        }
+    }
+    if since.is_none() && records.is_empty() {
+        return Ok(None); // a level set by hand at first and never run: nothing to go on
+    }
+    let level = db.level(operator, job).await?;
+    let top = top_level(db, job).await?;
+    let since_s = since.map_or(f64::NEG_INFINITY, |ms| ms as f64 / 1000.0);
+    let Some(change) = assess(rule, level, top, &records, since_s, now as f64 / 1000.0) else {
+        return Ok(None);
+    };
+    let figures: Vec<_> = records
+        .iter()
+        .filter(|r| change.evidence.contains(&r.run))
+        .map(|r| {
+            json!({
+                "run": r.run,
+                "level": r.level,
+                "outcome": r.outcome,
+                "operator_failures": r.operator_failures,
+                "time_ratio": (r.time_ratio * 1000.0).round() / 1000.0,
+            })
+        })
+        .collect();
+    let evidence = json!({ "runs": change.evidence, "figures": figures });
+    db.change_level(&NewLevelChange {
+        operator,
+        job,
+        from: change.from,
+        to: change.to,
+        reason: change.reason.clone(),
+        evidence: evidence.to_string(),
+        who: RULE.to_string(),
+        at: now,
+    })
+    .await?;
+    tracing::info!(operator, job, from = change.from, to = change.to, reason = %change.reason, "level changed by the rule");
+    Ok(Some(change))
+}
+
+/// The highest level the newest version of the job asks of an operator (1 if unknown).
+pub async fn top_level(db: &Db, job: i64) -> Result<u32, sqlx::Error> {
+    let Some(row) = db.jobs().await?.into_iter().find(|j| j.id == job) else {
+        return Ok(1);
+    };
+    let Some(job) = db.job_version(row.version_id).await? else {
+        return Ok(1);
+    };
+    Ok(job
+        .tasks
+        .iter()
+        .filter(|t| {
+            job.actor(&t.actor)
+                .is_some_and(|a| a.kind == ActorKind::Human)
+        })
+        .map(|t| t.level)
+        .max()
+        .unwrap_or(1))
+}

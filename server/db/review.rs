@@ -1,0 +1,169 @@
+//! The runs as a supervisor reviews them: filtered and paginated lists with the names of
+//! their cell, job and operator, one run with its timed event log, and an operator's ended
+//! runs of a job for the expertise rule. Read-only; the runs are written in [`super::runs`].
+
+use sqlx::{FromRow, QueryBuilder, Sqlite};
+
+use super::Db;
+
+/// Which runs a list shows. `outcome` is a stored outcome ('open', 'finished', 'aborted'):
+/// a blocked run is an open one whose log leaves it blocked, which only a replay can tell.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct RunQuery {
+    pub cell: Option<i64>,
+    pub job: Option<i64>,
+    pub operator: Option<i64>,
+    pub outcome: Option<&'static str>,
+    /// Started at or after, ms.
+    pub from: Option<i64>,
+    /// Started before, ms.
+    pub until: Option<i64>,
+}
+
+/// A run with the names a reader needs.
+#[derive(Debug, Clone, FromRow, PartialEq)]
+pub struct ReviewRow {
+    pub id: i64,
+    pub cell_id: i64,
+    pub cell: String,
+    pub job_id: i64,
+    pub job: String,
+    pub job_version_id: i64,
+    pub version: i64,
+    pub operator_id: i64,
+    pub operator: String,
+    pub level: i64,
+    /// JSON array of actor ids.
+    pub absent: String,
+    pub started_at: i64,
+    pub ended_at: Option<i64>,
+    pub outcome: String,
+    pub reason: Option<String>,
+}
+
+/// One logged event with its time.
+#[derive(Debug, Clone, FromRow)]
+pub struct TimedEventRow {
+    pub seq: i64,
+    pub at: i64,
+    pub event: String,
+}
+
+/// One task execution as logged.
+#[derive(Debug, Clone, FromRow)]
+pub struct TaskRow {
+    pub instruction_id: String,
+    pub task: String,
+    pub actor: String,
+    pub started_at: i64,
+    pub ended_at: Option<i64>,
+    pub outcome: String,
+    pub error: Option<String>,
+    pub note: Option<String>,
+}
+
+const SELECT: &str = "SELECT r.id, r.cell_id, c.name AS cell, v.job_id, j.name AS job,
+        r.job_version_id, v.version, r.operator_id, o.name AS operator, r.level, r.absent,
+        r.started_at, r.ended_at, r.outcome, r.reason
+    FROM runs r
+    JOIN cells c ON c.id = r.cell_id
+    JOIN job_versions v ON v.id = r.job_version_id
+    JOIN jobs j ON j.id = v.job_id
+    JOIN operators o ON o.id = r.operator_id
+    WHERE 1 = 1";
+
+fn filtered(head: &str, query: &RunQuery) -> QueryBuilder<Sqlite> {
+    let mut sql = QueryBuilder::new(head);
+    if let Some(cell) = query.cell {
+        sql.push(" AND r.cell_id = ").push_bind(cell);
+    }
+    if let Some(job) = query.job {
+        sql.push(" AND v.job_id = ").push_bind(job);
+    }
+    if let Some(operator) = query.operator {
+        sql.push(" AND r.operator_id = ").push_bind(operator);
+    }
+    if let Some(outcome) = query.outcome {
+        sql.push(" AND r.outcome = ").push_bind(outcome);
+    }
+    if let Some(from) = query.from {
+        sql.push(" AND r.started_at >= ").push_bind(from);
+    }
+    if let Some(until) = query.until {
+        sql.push(" AND r.started_at < ").push_bind(until);
+    }
+    sql
+}
+
+impl Db {
+    /// The runs `query` selects, newest first; `page`: (limit, offset), `None` for all.
+    pub async fn review_runs(
+        &self,
+        query: &RunQuery,
+        page: Option<(i64, i64)>,
+    ) -> Result<Vec<ReviewRow>, sqlx::Error> {
+        let mut sql = filtered(SELECT, query);
+        sql.push(" ORDER BY r.started_at DESC, r.id DESC");
+        if let Some((limit, offset)) = page {
+            sql.push(" LIMIT ").push_bind(limit);
+            sql.push(" OFFSET ").push_bind(offset);
+        }
+        sql.build_query_as().fetch_all(&self.pool).await
+    }
+
+    /// How many runs `query` selects.
+    pub async fn count_runs(&self, query: &RunQuery) -> Result<i64, sqlx::Error> {
+        let head = "SELECT COUNT(*) FROM runs r JOIN job_versions v ON v.id = r.job_version_id
+            WHERE 1 = 1";
+        let (count,): (i64,) = filtered(head, query)
+            .build_query_as()
+            .fetch_one(&self.pool)
+            .await?;
+        Ok(count)
+    }
+
+    pub async fn review_run(&self, id: i64) -> Result<Option<ReviewRow>, sqlx::Error> {
+        let mut sql = QueryBuilder::new(SELECT);
+        sql.push(" AND r.id = ").push_bind(id);
+        sql.build_query_as().fetch_optional(&self.pool).await
+    }
+
+    /// An operator's ended runs of a job that ended after `after` (ms), oldest first, at
+    /// most the newest `limit` of them.
+    pub async fn ended_runs(
+        &self,
+        operator: i64,
+        job: i64,
+        after: i64,
+        limit: i64,
+    ) -> Result<Vec<ReviewRow>, sqlx::Error> {
+        let mut sql = QueryBuilder::new(SELECT);
+        sql.push(" AND r.operator_id = ").push_bind(operator);
+        sql.push(" AND v.job_id = ").push_bind(job);
+        sql.push(" AND r.outcome IN ('finished', 'aborted') AND r.ended_at > ")
+            .push_bind(after);
+        sql.push(" ORDER BY r.ended_at DESC, r.id DESC LIMIT ")
+            .push_bind(limit);
+        let mut rows: Vec<ReviewRow> = sql.build_query_as().fetch_all(&self.pool).await?;
+        rows.reverse();
+        Ok(rows)
+    }
+
+    pub async fn timed_events(&self, run: i64) -> Result<Vec<TimedEventRow>, sqlx::Error> {
+        sqlx::query_as("SELECT seq, at, event FROM run_events WHERE run_id = ? ORDER BY seq")
+            .bind(run)
+            .fetch_all(&self.pool)
+            .await
+    }
+
+    /// A run's task executions with their notes, in the order they started.
+    pub async fn task_rows(&self, run: i64) -> Result<Vec<TaskRow>, sqlx::Error> {
+        sqlx::query_as(
+            "SELECT instruction_id, task, actor, started_at, ended_at, outcome, error, note
+             FROM task_executions WHERE run_id = ? ORDER BY id",
+        )
+        .bind(run)
+        .fetch_all(&self.pool)
+        .await
+    }
+}
