@@ -4,11 +4,13 @@
 //! - [`pages`]: the cell list and the station screen (askama templates).
 //! - [`hmi`]: the station's WebSocket. [`robot`]: the robots' WebSocket.
 //! - [`error`]: the one error type, a 404 page or a 500 that hides its details.
+//! - [`review`]: the supervisor's review: runs, their exports, operators' history, shifts.
 
 pub mod app;
 pub mod error;
 pub mod hmi;
 pub mod pages;
+pub mod review;
 pub mod robot;
 
 use std::time::Duration;
@@ -36,6 +38,7 @@ pub fn router(state: AppState) -> Router {
         .merge(pages::router())
         .merge(hmi::router())
         .merge(robot::router())
+        .merge(review::router())
         .fallback(pages::not_found)
         .with_state(state)
 }

@@ -1,0 +1,224 @@
+//! The exports: `/runs.csv` and `/runs/{id}/tasks.csv` (the lists' filters apply), and the
+//! same data as JSON under `/api/runs` and `/api/runs/{id}/tasks`. The column names are the
+//! JSON field names, documented in docs/review.md; keep the three in step.
+
+use axum::Json;
+use axum::Router;
+use axum::extract::{Path, Query, State};
+use axum::http::{StatusCode, header};
+use axum::response::{IntoResponse, Response};
+use axum::routing::get;
+use serde::Serialize;
+use serde_json::json;
+
+use super::listing::{self, FilterParams, Filters, RunSummary};
+use super::{ReviewError, runs};
+use crate::cell::history::RunReview;
+use crate::core::job::ActorKind;
+use crate::web::AppState;
+use crate::web::error::WebError;
+
+pub fn router() -> Router<AppState> {
+    Router::new()
+        .route("/runs.csv", get(runs_csv))
+        .route("/runs/{id}/tasks.csv", get(tasks_csv))
+        .route("/api/runs", get(runs_json))
+        .route("/api/runs/{id}/tasks", get(tasks_json))
+}
+
+/// One task execution in the exports; times in seconds from the run's start.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct TaskExport {
+    pub run: i64,
+    pub instruction_id: String,
+    pub task: String,
+    pub actor: String,
+    pub kind: ActorKind,
+    pub recovery: bool,
+    pub ready_s: f64,
+    pub start_s: f64,
+    pub end_s: Option<f64>,
+    pub duration_s: Option<f64>,
+    pub nominal_s: f64,
+    pub outcome: String,
+    pub error: Option<String>,
+    pub note: Option<String>,
+}
+
+pub const RUN_COLUMNS: [&str; 20] = [
+    "run",
+    "cell",
+    "job",
+    "job_version",
+    "operator",
+    "operator_id",
+    "level",
+    "instructions",
+    "outcome",
+    "reason",
+    "started_at",
+    "ended_at",
+    "makespan_s",
+    "tasks",
+    "failures",
+    "recoveries",
+    "h_idle",
+    "r_idle",
+    "c_act",
+    "f_del",
+];
+
+pub const TASK_COLUMNS: [&str; 14] = [
+    "run",
+    "instruction_id",
+    "task",
+    "actor",
+    "kind",
+    "recovery",
+    "ready_s",
+    "start_s",
+    "end_s",
+    "duration_s",
+    "nominal_s",
+    "outcome",
+    "error",
+    "note",
+];
+
+fn tasks_of(review: &RunReview) -> Vec<TaskExport> {
+    let round = |x: f64| (x * 1000.0).round() / 1000.0;
+    review
+        .tasks
+        .iter()
+        .map(|t| TaskExport {
+            run: review.row.id,
+            instruction_id: t.instruction_id.clone(),
+            task: t.task.clone(),
+            actor: t.actor.clone(),
+            kind: t.kind,
+            recovery: t.recovery,
+            ready_s: round(t.ready),
+            start_s: round(t.start),
+            end_s: t.end.map(round),
+            duration_s: t.end.map(|e| round(e - t.start)),
+            nominal_s: t.nominal,
+            outcome: t.outcome.clone(),
+            error: t.error.clone(),
+            note: t.note.clone(),
+        })
+        .collect()
+}
+
+/// Rows as CSV (RFC 4180): a header of `columns`, then each row's fields by those names.
+pub fn csv<T: Serialize>(columns: &[&str], rows: &[T]) -> String {
+    let mut out = columns.join(",") + "\r\n";
+    for row in rows {
+        let value = serde_json::to_value(row).unwrap_or_default();
+        let fields: Vec<String> = columns
+            .iter()
+            .map(|c| match value.get(c) {
+                None | Some(serde_json::Value::Null) => String::new(),
+                Some(serde_json::Value::String(s)) => quote(s),
+                Some(other) => quote(&other.to_string()),
+            })
+            .collect();
+        out += &fields.join(",");
+        out += "\r\n";
+    }
+    out
+}
+
+fn quote(field: &str) -> String {
+    if field.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", field.replace('"', "\"\""))
+    } else {
+        field.to_string()
+    }
+}
+
+fn csv_response(name: &str, body: String) -> Response {
+    (
+        [
+            (header::CONTENT_TYPE, "text/csv; charset=utf-8".to_string()),
+            (
+                header::CONTENT_DISPOSITION,
+                format!("attachment; filename=\"{name}\""),
+            ),
+        ],
+        body,
+    )
+        .into_response()
+}
+
+/// The API's face of an error: JSON with a message; 5xx details stay in the log.
+pub struct ApiError(ReviewError);
+
+impl From<ReviewError> for ApiError {
+    fn from(err: ReviewError) -> Self {
+        ApiError(err)
+    }
+}
+
+impl IntoResponse for ApiError {
+    fn into_response(self) -> Response {
+        let (status, message) = match self.0 {
+            ReviewError::BadInput(message) => (StatusCode::BAD_REQUEST, message),
+            ReviewError::Web(WebError::NotFound(message)) => (StatusCode::NOT_FOUND, message),
+            ReviewError::Web(other) => {
+                tracing::error!(error = %other, "request failed");
+                (
+                    StatusCode::INTERNAL_SERVER_ERROR,
+                    "something went wrong; it was logged".to_string(),
+                )
+            }
+        };
+        (status, Json(json!({ "error": message }))).into_response()
+    }
+}
+
+async fn summaries(
+    state: &AppState,
+    params: &FilterParams,
+) -> Result<Vec<RunSummary>, ReviewError> {
+    let filters = Filters::parse(params)?;
+    let listing = listing::list(&state.db, &filters, true).await?;
+    Ok(listing.runs.iter().map(RunSummary::of).collect())
+}
+
+#[tracing::instrument(skip_all)]
+async fn runs_csv(
+    State(state): State<AppState>,
+    Query(params): Query<FilterParams>,
+) -> Result<Response, ReviewError> {
+    let rows = summaries(&state, &params).await?;
+    Ok(csv_response("runs.csv", csv(&RUN_COLUMNS, &rows)))
+}
+
+#[tracing::instrument(skip_all)]
+async fn runs_json(
+    State(state): State<AppState>,
+    Query(params): Query<FilterParams>,
+) -> Result<Response, ApiError> {
+    let rows = summaries(&state, &params).await?;
+    Ok(Json(json!({ "total": rows.len(), "runs": rows })).into_response())
+}
+
+#[tracing::instrument(skip_all)]
+async fn tasks_csv(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Response, ReviewError> {
+    let review = runs::find(&state, &id).await?;
+    let name = format!("run-{}-tasks.csv", review.row.id);
+    Ok(csv_response(&name, csv(&TASK_COLUMNS, &tasks_of(&review))))
+}
+
+#[tracing::instrument(skip_all)]
+async fn tasks_json(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Response, ApiError> {
+    let review = runs::find(&state, &id).await?;
+    let tasks = tasks_of(&review);
+    Ok(Json(json!({ "run": review.row.id, "tasks": tasks })).into_response())
+}

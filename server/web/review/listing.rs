@@ -1,0 +1,252 @@
+//! The run filters every list shares (cell, job, operator, outcome, date range, page), read
+//! from a query string with a message naming the field that is wrong, and one page of run
+//! summaries: each run with its makespan, failures, recovery paths, level and metrics.
+
+use serde::{Deserialize, Serialize};
+
+use super::ReviewError;
+use super::dates;
+use crate::cell::history::{self, RunReview};
+use crate::db::Db;
+use crate::db::review::RunQuery;
+
+pub const PAGE_SIZE: i64 = 25;
+
+/// The query string as typed; every field optional and checked by [`Filters::parse`].
+#[derive(Debug, Clone, Default, Deserialize)]
+pub struct FilterParams {
+    pub cell: Option<String>,
+    pub job: Option<String>,
+    pub operator: Option<String>,
+    pub outcome: Option<String>,
+    pub from: Option<String>,
+    pub to: Option<String>,
+    pub page: Option<String>,
+}
+
+/// The filters, checked.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Filters {
+    pub query: RunQuery,
+    /// "finished", "blocked", "aborted" or "running".
+    pub status: Option<&'static str>,
+    pub page: i64,
+    /// As typed, to fill the form again.
+    pub params: Echo,
+}
+
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Echo {
+    pub cell: String,
+    pub job: String,
+    pub operator: String,
+    pub outcome: String,
+    pub from: String,
+    pub to: String,
+}
+
+const STATUSES: [&str; 4] = ["finished", "blocked", "aborted", "running"];
+
+fn given(value: &Option<String>) -> Option<&str> {
+    value.as_deref().map(str::trim).filter(|v| !v.is_empty())
+}
+
+fn id(field: &str, value: &Option<String>) -> Result<Option<i64>, ReviewError> {
+    given(value)
+        .map(|v| {
+            v.parse::<i64>().map_err(|_| {
+                ReviewError::BadInput(format!("The {field} filter must be a number, not '{v}'."))
+            })
+        })
+        .transpose()
+}
+
+fn date(field: &str, value: &Option<String>) -> Result<Option<i64>, ReviewError> {
+    given(value)
+        .map(|v| {
+            dates::parse_day(v).ok_or_else(|| {
+                ReviewError::BadInput(format!(
+                    "The '{field}' date must be a day written YYYY-MM-DD, not '{v}'."
+                ))
+            })
+        })
+        .transpose()
+}
+
+impl Filters {
+    pub fn parse(p: &FilterParams) -> Result<Filters, ReviewError> {
+        let status = match given(&p.outcome) {
+            None => None,
+            Some(v) => Some(STATUSES.into_iter().find(|s| *s == v).ok_or_else(|| {
+                ReviewError::BadInput(format!(
+                    "The outcome filter must be one of finished, blocked, aborted or running, not '{v}'."
+                ))
+            })?),
+        };
+        let from = date("from", &p.from)?;
+        // "to" is the last day included.
+        let until = date("to", &p.to)?.map(|ms| ms + dates::day_ms());
+        if let (Some(from), Some(until)) = (from, until) {
+            if until <= from {
+                return Err(ReviewError::BadInput(
+                    "The 'to' date is before the 'from' date.".to_string(),
+                ));
+            }
+        }
+        let page = match given(&p.page) {
+            None => 1,
+            Some(v) => v.parse::<i64>().ok().filter(|n| *n >= 1).ok_or_else(|| {
+                ReviewError::BadInput(format!("The page must be a number from 1, not '{v}'."))
+            })?,
+        };
+        let stored = status.map(|s| match s {
+            "blocked" | "running" => "open",
+            other => other,
+        });
+        let echo = |v: &Option<String>| given(v).unwrap_or_default().to_string();
+        Ok(Filters {
+            query: RunQuery {
+                cell: id("cell", &p.cell)?,
+                job: id("job", &p.job)?,
+                operator: id("operator", &p.operator)?,
+                outcome: stored,
+                from,
+                until,
+            },
+            status,
+            page,
+            params: Echo {
+                cell: echo(&p.cell),
+                job: echo(&p.job),
+                operator: echo(&p.operator),
+                outcome: echo(&p.outcome),
+                from: echo(&p.from),
+                to: echo(&p.to),
+            },
+        })
+    }
+
+    /// The filters as a query string (without the page), for links and exports.
+    pub fn query_string(&self) -> String {
+        let e = &self.params;
+        [
+            ("cell", &e.cell),
+            ("job", &e.job),
+            ("operator", &e.operator),
+            ("outcome", &e.outcome),
+            ("from", &e.from),
+            ("to", &e.to),
+        ]
+        .iter()
+        .filter(|(_, v)| !v.is_empty())
+        .map(|(k, v)| format!("{k}={}", encode(v)))
+        .collect::<Vec<_>>()
+        .join("&")
+    }
+}
+
+fn encode(value: &str) -> String {
+    value
+        .bytes()
+        .map(|b| match b {
+            b'A'..=b'Z' | b'a'..=b'z' | b'0'..=b'9' | b'-' | b'_' | b'.' => (b as char).to_string(),
+            _ => format!("%{b:02X}"),
+        })
+        .collect()
+}
+
+/// One run in a list, in the words of the exports (docs/review.md names each field).
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct RunSummary {
+    pub run: i64,
+    pub cell: String,
+    pub job: String,
+    pub job_version: i64,
+    pub operator: String,
+    pub operator_id: i64,
+    pub level: i64,
+    /// "merged" when the operator got an instruction above level 1, else "step".
+    pub instructions: &'static str,
+    pub outcome: String,
+    pub reason: Option<String>,
+    pub started_at: String,
+    pub ended_at: Option<String>,
+    pub makespan_s: f64,
+    pub tasks: usize,
+    pub failures: usize,
+    pub recoveries: usize,
+    pub h_idle: f64,
+    pub r_idle: f64,
+    pub c_act: f64,
+    pub f_del: f64,
+}
+
+impl RunSummary {
+    pub fn of(review: &RunReview) -> RunSummary {
+        let (row, m) = (&review.row, &review.fluency);
+        let round = |x: f64| (x * 10_000.0).round() / 10_000.0;
+        RunSummary {
+            run: row.id,
+            cell: row.cell.clone(),
+            job: row.job.clone(),
+            job_version: row.version,
+            operator: row.operator.clone(),
+            operator_id: row.operator_id,
+            level: row.level,
+            instructions: if review.merged { "merged" } else { "step" },
+            outcome: review.status.clone(),
+            reason: review.reason.clone(),
+            started_at: dates::moment(row.started_at),
+            ended_at: row.ended_at.map(dates::moment),
+            makespan_s: round(m.makespan),
+            tasks: m.tasks,
+            failures: m.failures,
+            recoveries: review.recoveries,
+            h_idle: round(m.h_idle),
+            r_idle: round(m.r_idle),
+            c_act: round(m.c_act),
+            f_del: round(m.f_del),
+        }
+    }
+}
+
+/// A page of runs (or all of them, for the exports).
+pub struct Listing {
+    pub runs: Vec<RunReview>,
+    pub total: i64,
+}
+
+/// The runs `filters` select, newest first: one page, or all when `all`.
+pub async fn list(db: &Db, filters: &Filters, all: bool) -> Result<Listing, ReviewError> {
+    let offset = (filters.page - 1).saturating_mul(PAGE_SIZE);
+    match filters.status {
+        // Blocked or running is the open runs a replay says so of: few, one per cell at most.
+        Some(status @ ("blocked" | "running")) => {
+            let mut runs = Vec::new();
+            for row in db.review_runs(&filters.query, None).await? {
+                let review = history::review_row(db, row).await?;
+                if review.status == status {
+                    runs.push(review);
+                }
+            }
+            let total = runs.len() as i64;
+            if !all {
+                runs = runs
+                    .into_iter()
+                    .skip(usize::try_from(offset).unwrap_or(usize::MAX))
+                    .take(PAGE_SIZE as usize)
+                    .collect();
+            }
+            Ok(Listing { runs, total })
+        }
+        _ => {
+            let total = db.count_runs(&filters.query).await?;
+            let page = (!all).then_some((PAGE_SIZE, offset));
+            let mut runs = Vec::new();
+            for row in db.review_runs(&filters.query, page).await? {
+                runs.push(history::review_row(db, row).await?);
+            }
+            Ok(Listing { runs, total })
+        }
+    }
+}

@@ -1,0 +1,268 @@
+//! `/operators/{id}`: an operator's history per job (runs, median cycle time, failures,
+//! functional delay), their level over time as a small server-made SVG plot with the reason
+//! of every change, and the supervisor's override form (`POST /operators/{id}/override`),
+//! which writes its audit row like the rule does. The operator list and the engineer's level
+//! form are the workbench's, not this module's.
+
+use askama::Template;
+use axum::Router;
+use axum::extract::{Form, Path, State};
+use axum::response::{Html, IntoResponse, Redirect, Response};
+use axum::routing::{get, post};
+use serde::Deserialize;
+
+use super::{ReviewError, dates, escape, percent, seconds};
+use crate::cell::history::{self, median};
+use crate::cell::levels::top_level;
+use crate::db::levels::{LevelChangeRow, NewLevelChange, RULE};
+use crate::db::now_ms;
+use crate::db::review::RunQuery;
+use crate::web::AppState;
+
+pub fn router() -> Router<AppState> {
+    Router::new()
+        .route("/operators/{id}", get(operator))
+        .route("/operators/{id}/override", post(override_level))
+}
+
+pub struct ChangeLine {
+    pub at: String,
+    pub from: i64,
+    pub to: i64,
+    pub who: String,
+    pub reason: String,
+    pub runs: Vec<i64>,
+}
+
+pub struct JobHistory {
+    pub job_id: i64,
+    pub job: String,
+    pub level: u32,
+    pub top: u32,
+    pub runs: usize,
+    pub finished: usize,
+    pub median_cycle: String,
+    pub failures: usize,
+    pub operator_failures: u32,
+    pub median_f_del: String,
+    pub plot: String,
+    pub changes: Vec<ChangeLine>,
+}
+
+#[derive(Template)]
+#[template(path = "operator.html")]
+struct OperatorPage {
+    id: i64,
+    name: String,
+    jobs: Vec<JobHistory>,
+}
+
+async fn operator(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Html<String>, ReviewError> {
+    let missing = || ReviewError::not_found(format!("There is no operator '{id}'."));
+    let number = id.parse::<i64>().map_err(|_| missing())?;
+    let person = state.db.operator(number).await?.ok_or_else(missing)?;
+    let changes = state.db.level_changes(number).await?;
+    let mut jobs = Vec::new();
+    for job in state.db.jobs().await? {
+        let query = RunQuery {
+            operator: Some(number),
+            job: Some(job.id),
+            ..RunQuery::default()
+        };
+        let mut reviews = Vec::new();
+        for row in state.db.review_runs(&query, None).await? {
+            reviews.push(history::review_row(&state.db, row).await?);
+        }
+        let mine: Vec<&LevelChangeRow> = changes.iter().filter(|c| c.job_id == job.id).collect();
+        let level = state.db.level(number, job.id).await?;
+        let top = top_level(&state.db, job.id).await?;
+        let finished: Vec<_> = reviews.iter().filter(|r| r.status == "finished").collect();
+        let mut cycles: Vec<f64> = finished.iter().map(|r| r.fluency.makespan).collect();
+        let mut delays: Vec<f64> = finished.iter().map(|r| r.fluency.f_del).collect();
+        let first = reviews.iter().map(|r| r.row.started_at).min();
+        jobs.push(JobHistory {
+            job_id: job.id,
+            job: job.name,
+            level,
+            top,
+            runs: reviews.len(),
+            finished: finished.len(),
+            median_cycle: median(&mut cycles).map_or_else(|| "—".to_string(), seconds),
+            failures: reviews.iter().map(|r| r.fluency.failures).sum(),
+            operator_failures: reviews
+                .iter()
+                .filter_map(|r| r.record())
+                .map(|r| r.operator_failures)
+                .sum(),
+            median_f_del: median(&mut delays).map_or_else(|| "—".to_string(), percent),
+            plot: level_plot(&mine, level, top, first, now_ms()),
+            changes: mine
+                .iter()
+                .map(|c| ChangeLine {
+                    at: dates::moment(c.at),
+                    from: c.old_level,
+                    to: c.new_level,
+                    who: c.who.clone(),
+                    reason: c.reason.clone(),
+                    runs: evidence_runs(&c.evidence),
+                })
+                .collect(),
+        });
+    }
+    let page = OperatorPage {
+        id: person.id,
+        name: person.name,
+        jobs,
+    };
+    Ok(Html(page.render()?))
+}
+
+fn evidence_runs(evidence: &str) -> Vec<i64> {
+    serde_json::from_str::<serde_json::Value>(evidence)
+        .ok()
+        .and_then(|v| v.get("runs").cloned())
+        .and_then(|runs| serde_json::from_value(runs).ok())
+        .unwrap_or_default()
+}
+
+/// The level over time as a step line: from the first run (or change) to now, a dot at
+/// each change with its reason as a tooltip.
+pub fn level_plot(
+    changes: &[&LevelChangeRow],
+    level: u32,
+    top: u32,
+    first_run: Option<i64>,
+    now: i64,
+) -> String {
+    let (w, h, left, pad) = (420.0, 110.0, 34.0, 14.0);
+    let start = changes
+        .first()
+        .map(|c| c.at)
+        .into_iter()
+        .chain(first_run)
+        .min()
+        .unwrap_or(now);
+    let span = (now - start).max(1) as f64;
+    let top = top.max(level).max(2) as f64;
+    let x = |t: i64| left + (t - start) as f64 / span * (w - left - pad);
+    let y = |l: f64| pad + (top - l) / (top - 1.0).max(1.0) * (h - 2.0 * pad - 12.0);
+    let initial = changes.first().map_or(i64::from(level), |c| c.old_level) as f64;
+    let mut points = vec![(x(start), y(initial))];
+    let mut dots = String::new();
+    let mut current = initial;
+    for c in changes {
+        let (cx, to) = (x(c.at), c.new_level as f64);
+        points.push((cx, y(current)));
+        points.push((cx, y(to)));
+        current = to;
+        dots += &format!(
+            r##"<circle class="change" cx="{cx:.1}" cy="{:.1}" r="4" fill="{}"><title>{}: {} → {} by {}: {}</title></circle>"##,
+            y(to),
+            if c.who == RULE { "#0a6" } else { "#c60" },
+            dates::moment(c.at),
+            c.old_level,
+            c.new_level,
+            escape(&c.who),
+            escape(&c.reason)
+        );
+    }
+    points.push((x(now), y(current)));
+    let line: Vec<String> = points
+        .iter()
+        .map(|(px, py)| format!("{px:.1},{py:.1}"))
+        .collect();
+    let mut axis = String::new();
+    for l in 1..=top as u32 {
+        axis += &format!(
+            r##"<text x="4" y="{:.1}" fill="#666">L{l}</text><line x1="{left}" x2="{:.1}" y1="{:.1}" y2="{:.1}" stroke="#eee"/>"##,
+            y(f64::from(l)) + 4.0,
+            w - pad,
+            y(f64::from(l)),
+            y(f64::from(l))
+        );
+    }
+    format!(
+        r##"<svg xmlns="http://www.w3.org/2000/svg" class="level-plot" viewBox="0 0 {w} {h}" width="{w}" height="{h}" font-family="sans-serif" font-size="11">{axis}<polyline fill="none" stroke="#333" stroke-width="2" points="{}"/>{dots}<text x="{left}" y="{:.1}" fill="#666">{}</text><text x="{:.1}" y="{:.1}" fill="#666" text-anchor="end">now</text></svg>"##,
+        line.join(" "),
+        h - 4.0,
+        dates::day(start),
+        w - pad,
+        h - 4.0
+    )
+}
+
+#[derive(Debug, Deserialize)]
+pub struct OverrideForm {
+    pub job: String,
+    pub level: String,
+    pub reason: String,
+    pub name: String,
+}
+
+async fn override_level(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+    Form(form): Form<OverrideForm>,
+) -> Result<Response, ReviewError> {
+    let missing = || ReviewError::not_found(format!("There is no operator '{id}'."));
+    let operator = id.parse::<i64>().map_err(|_| missing())?;
+    state.db.operator(operator).await?.ok_or_else(missing)?;
+    let job = form
+        .job
+        .trim()
+        .parse::<i64>()
+        .map_err(|_| ReviewError::BadInput(format!("There is no job '{}'.", form.job)))?;
+    if !state.db.jobs().await?.iter().any(|j| j.id == job) {
+        return Err(ReviewError::BadInput(format!("There is no job '{job}'.")));
+    }
+    let top = top_level(&state.db, job).await?;
+    let level = form
+        .level
+        .trim()
+        .parse::<u32>()
+        .ok()
+        .filter(|l| (1..=top).contains(l))
+        .ok_or_else(|| {
+            ReviewError::BadInput(format!(
+                "The level must be a number from 1 to {top}, not '{}'.",
+                form.level
+            ))
+        })?;
+    let (reason, name) = (form.reason.trim(), form.name.trim());
+    if reason.is_empty() {
+        return Err(ReviewError::BadInput(
+            "Say why the level is changed.".to_string(),
+        ));
+    }
+    if name.is_empty() || name.eq_ignore_ascii_case(RULE) {
+        return Err(ReviewError::BadInput(
+            "Give your name: an override is signed by the supervisor who makes it.".to_string(),
+        ));
+    }
+    let from = state.db.level(operator, job).await?;
+    state
+        .db
+        .change_level(&NewLevelChange {
+            operator,
+            job,
+            from,
+            to: level,
+            reason: reason.to_string(),
+            evidence: serde_json::json!({ "runs": [], "override": true }).to_string(),
+            who: name.to_string(),
+            at: now_ms(),
+        })
+        .await?;
+    tracing::info!(
+        operator,
+        job,
+        from,
+        to = level,
+        who = name,
+        "level overridden"
+    );
+    Ok(Redirect::to(&format!("/operators/{operator}")).into_response())
+}

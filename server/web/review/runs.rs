@@ -1,0 +1,261 @@
+//! The completion logs as pages: `/runs` (every run newest first, filtered, paginated, each
+//! with its figures) and `/runs/{id}` (the Gantt timeline, the metrics with their values,
+//! the task executions and the full event log).
+
+use askama::Template;
+use axum::Router;
+use axum::extract::{Path, Query, State};
+use axum::response::Html;
+use axum::routing::get;
+
+use super::listing::{self, FilterParams, Filters, PAGE_SIZE, RunSummary};
+use super::{ReviewError, dates, percent, seconds};
+use crate::cell::history::{self, RunReview};
+use crate::export;
+use crate::web::AppState;
+
+pub fn router() -> Router<AppState> {
+    Router::new()
+        .route("/runs", get(runs))
+        .route("/runs/{id}", get(run))
+}
+
+pub struct Choice {
+    pub value: String,
+    pub label: String,
+}
+
+/// A run's line in the list, written out.
+pub struct RunLine {
+    pub s: RunSummary,
+    pub makespan: String,
+    pub h_idle: String,
+    pub r_idle: String,
+    pub c_act: String,
+    pub f_del: String,
+}
+
+impl RunLine {
+    fn of(review: &RunReview) -> RunLine {
+        let s = RunSummary::of(review);
+        RunLine {
+            makespan: seconds(s.makespan_s),
+            h_idle: percent(s.h_idle),
+            r_idle: percent(s.r_idle),
+            c_act: percent(s.c_act),
+            f_del: percent(s.f_del),
+            s,
+        }
+    }
+}
+
+#[derive(Template)]
+#[template(path = "runs.html")]
+struct RunsPage {
+    lines: Vec<RunLine>,
+    total: i64,
+    page: i64,
+    pages: i64,
+    filters: Filters,
+    query: String,
+    cells: Vec<Choice>,
+    jobs: Vec<Choice>,
+    operators: Vec<Choice>,
+    outcomes: Vec<Choice>,
+}
+
+#[tracing::instrument(skip_all)]
+async fn runs(
+    State(state): State<AppState>,
+    Query(params): Query<FilterParams>,
+) -> Result<Html<String>, ReviewError> {
+    let filters = Filters::parse(&params)?;
+    let listing = listing::list(&state.db, &filters, false).await?;
+    let choice = |value: i64, label: String| Choice {
+        value: value.to_string(),
+        label,
+    };
+    let cells = state.db.cells().await?;
+    let jobs = state.db.jobs().await?;
+    let operators = state.db.operators().await?;
+    let page = RunsPage {
+        lines: listing.runs.iter().map(RunLine::of).collect(),
+        total: listing.total,
+        page: filters.page,
+        pages: ((listing.total + PAGE_SIZE - 1) / PAGE_SIZE).max(1),
+        query: filters.query_string(),
+        cells: cells.into_iter().map(|c| choice(c.id, c.name)).collect(),
+        jobs: jobs.into_iter().map(|j| choice(j.id, j.name)).collect(),
+        operators: operators
+            .into_iter()
+            .map(|o| choice(o.id, o.name))
+            .collect(),
+        outcomes: ["finished", "blocked", "aborted", "running"]
+            .into_iter()
+            .map(|o| Choice {
+                value: o.to_string(),
+                label: o.to_string(),
+            })
+            .collect(),
+        filters,
+    };
+    Ok(Html(page.render()?))
+}
+
+pub struct Metric {
+    pub name: &'static str,
+    pub value: String,
+    pub meaning: &'static str,
+}
+
+pub struct ActorLine {
+    pub actor: String,
+    pub busy: String,
+    pub idle: String,
+    pub delay: String,
+    pub f_del: String,
+}
+
+pub struct TaskLine {
+    pub instruction_id: String,
+    pub task: String,
+    pub actor: String,
+    pub ready: String,
+    pub start: String,
+    pub end: String,
+    pub nominal: String,
+    pub outcome: String,
+    pub recovery: bool,
+    pub detail: String,
+}
+
+pub struct EventLine {
+    pub seq: i64,
+    pub at: String,
+    pub event: String,
+}
+
+#[derive(Template)]
+#[template(path = "run.html")]
+struct RunPage {
+    line: RunLine,
+    gantt: String,
+    metrics: Vec<Metric>,
+    actors: Vec<ActorLine>,
+    tasks: Vec<TaskLine>,
+    events: Vec<EventLine>,
+}
+
+/// The run `id` names, or a 404 naming it.
+pub async fn find(state: &AppState, id: &str) -> Result<RunReview, ReviewError> {
+    let missing = || ReviewError::not_found(format!("There is no run '{id}'."));
+    let number = id.parse::<i64>().map_err(|_| missing())?;
+    history::review(&state.db, number)
+        .await?
+        .ok_or_else(missing)
+}
+
+#[tracing::instrument(skip_all)]
+async fn run(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Html<String>, ReviewError> {
+    let review = find(&state, &id).await?;
+    let m = &review.fluency;
+    let metrics = vec![
+        Metric {
+            name: "Makespan T",
+            value: seconds(m.makespan),
+            meaning: "first dispatch to the end of the last task",
+        },
+        Metric {
+            name: "H-IDLE",
+            value: percent(m.h_idle),
+            meaning: "share of T with no human task active",
+        },
+        Metric {
+            name: "R-IDLE",
+            value: percent(m.r_idle),
+            meaning: "share of T with no robot task active",
+        },
+        Metric {
+            name: "C-ACT",
+            value: percent(m.c_act),
+            meaning: "share of T with a human and a robot task active together",
+        },
+        Metric {
+            name: "F-DEL",
+            value: percent(m.f_del),
+            meaning: "time actors waited, ready, for another actor's task, over T",
+        },
+        Metric {
+            name: "Tasks",
+            value: m.tasks.to_string(),
+            meaning: "task executions that ended",
+        },
+        Metric {
+            name: "Failures",
+            value: m.failures.to_string(),
+            meaning: "executions that failed",
+        },
+        Metric {
+            name: "Recovery paths",
+            value: review.recoveries.to_string(),
+            meaning: "paths inserted after failures",
+        },
+    ];
+    let actors = m
+        .per_actor
+        .iter()
+        .map(|(actor, a)| ActorLine {
+            actor: actor.clone(),
+            busy: seconds(a.busy),
+            idle: seconds(a.idle),
+            delay: seconds(a.delay),
+            f_del: percent(a.f_del),
+        })
+        .collect();
+    let tasks = review
+        .tasks
+        .iter()
+        .map(|t| TaskLine {
+            instruction_id: t.instruction_id.clone(),
+            task: t.task.clone(),
+            actor: t.actor.clone(),
+            ready: format!("{:.1}", t.ready),
+            start: format!("{:.1}", t.start),
+            end: t.end.map_or_else(|| "—".to_string(), |e| format!("{e:.1}")),
+            nominal: format!("{:.1}", t.nominal),
+            outcome: t.outcome.clone(),
+            recovery: t.recovery,
+            detail: [t.error.as_deref(), t.note.as_deref()]
+                .into_iter()
+                .flatten()
+                .collect::<Vec<_>>()
+                .join(": "),
+        })
+        .collect();
+    let start = review.row.started_at;
+    let events = review
+        .events
+        .iter()
+        .map(|e| EventLine {
+            seq: e.seq,
+            at: format!(
+                "{} (+{:.1} s)",
+                dates::moment(e.at),
+                (e.at - start) as f64 / 1000.0
+            ),
+            event: e.event.clone(),
+        })
+        .collect();
+    let page = RunPage {
+        gantt: export::gantt(&review.actors, &review.executions(), 960.0),
+        line: RunLine::of(&review),
+        metrics,
+        actors,
+        tasks,
+        events,
+    };
+    Ok(Html(page.render()?))
+}
