@@ -1,0 +1,553 @@
+//! Supervisor review and expertise learned from the logs: the rule through the database
+//! with runs logged here (driven through the same `LiveRun` the cell uses, on the
+//! simulator's nominal times), the review pages and exports over HTTP, and end to end five
+//! runs of the reference job by the novice through the live server, then the merged wiring.
+
+mod common;
+
+use common::{Hmi, TestApp, http_get, spawn_app, tasks};
+use tandem::cell::history;
+use tandem::cell::levels;
+use tandem::cell::live::LiveRun;
+use tandem::core::expertise::Rule;
+use tandem::core::recovery::ErrorKind;
+use tandem::core::scheduler::{Event, Run};
+use tandem::core::sim::{self, Scenario, What};
+use tandem::db::levels::NewLevelChange;
+use tandem::db::runs::NewRun;
+use tokio::io::{AsyncReadExt, AsyncWriteExt};
+use tokio::net::TcpStream;
+
+/// 2026-12-13 00:00 UTC, in ms: where the logged runs of these tests start.
+const DAY: i64 = 1_797_120_000_000;
+const HOUR: i64 = 3_600_000;
+
+/// How a logged run goes.
+#[derive(Clone, Copy, PartialEq)]
+enum Goes {
+    Clean,
+    /// The operator reports a problem on the casing (T2) once.
+    OperatorFails,
+    /// The robot fails T4 once.
+    RobotFails,
+    /// Aborted after the first task.
+    Aborted,
+}
+
+/// Logs a run of the reference job by `operator` at their level, starting at `at`, on
+/// the simulator's nominal times; returns the run id and when it ended.
+async fn log_run(app: &TestApp, operator: &str, goes: Goes, at: i64) -> (i64, i64) {
+    let (operator, job_id) = (
+        app.operator_id(operator).await,
+        app.job_id("Connector box").await,
+    );
+    let version = app
+        .db
+        .jobs()
+        .await
+        .expect("jobs")
+        .into_iter()
+        .find(|j| j.id == job_id)
+        .expect("the job")
+        .version_id;
+    let job = app
+        .db
+        .job_version(version)
+        .await
+        .expect("read")
+        .expect("the job");
+    let level = app.db.level(operator, job_id).await.expect("a level");
+    let failures = match goes {
+        Goes::OperatorFails => vec![("T2".to_string(), Some(ErrorKind::Restorable))],
+        Goes::RobotFails => vec![("T4".to_string(), Some(ErrorKind::Restorable))],
+        _ => Vec::new(),
+    };
+    let scenario = Scenario {
+        level,
+        failures,
+        ..Scenario::default()
+    };
+    let outcome = sim::simulate(&job, &scenario).expect("the simulation runs");
+    let (run, first) = Run::start(&job, level, &[]).expect("the run starts");
+    let new = NewRun {
+        cell: 1,
+        job_version: version,
+        operator,
+        level,
+        absent: Vec::new(),
+        at,
+    };
+    let id = app
+        .db
+        .create_run(&new, |id| LiveRun::first_started(id, &first))
+        .await
+        .expect("the run is logged");
+    let (mut live, _) = LiveRun::new(id, job, job_id, "someone".into(), run, &first);
+    let mut end = at;
+    for line in outcome.trace {
+        let event = match line.what {
+            What::Done { task, .. } => Event::Done { task },
+            What::Failed { task, error, .. } => Event::Failed {
+                task,
+                error: Some(error),
+            },
+            _ => continue,
+        };
+        end = at + (line.t * 1000.0).round() as i64;
+        let planned = live.plan(event, None, end).expect("the event applies");
+        app.db.append_event(&planned.record).await.expect("logged");
+        live = planned.next;
+        if goes == Goes::Aborted {
+            let reason = "the fixture broke".to_string();
+            let planned = live
+                .plan(Event::Abort { reason }, None, end)
+                .expect("abort");
+            app.db.append_event(&planned.record).await.expect("logged");
+            break;
+        }
+    }
+    (id, end)
+}
+
+/// Logs a run and lets the rule look at it when it ends, as the cell does.
+async fn run_and_assess(app: &TestApp, operator: &str, goes: Goes, at: i64) -> i64 {
+    let (id, end) = log_run(app, operator, goes, at).await;
+    levels::after_run(&app.db, &Rule::default(), id, end + 1)
+        .await
+        .expect("the rule runs");
+    id
+}
+
+async fn level_of(app: &TestApp, operator: &str) -> u32 {
+    let (operator, job) = (
+        app.operator_id(operator).await,
+        app.job_id("Connector box").await,
+    );
+    app.db.level(operator, job).await.expect("a level")
+}
+
+#[tokio::test]
+async fn the_novice_is_promoted_after_the_fifth_qualifying_run_and_the_change_is_audited() {
+    let app = spawn_app().await;
+    let mut runs = Vec::new();
+    for n in 0..4 {
+        runs.push(run_and_assess(&app, "Nora Novice", Goes::Clean, DAY + n * HOUR).await);
+        assert_eq!(
+            level_of(&app, "Nora Novice").await,
+            1,
+            "after {} runs",
+            n + 1
+        );
+    }
+    runs.push(run_and_assess(&app, "Nora Novice", Goes::Clean, DAY + 4 * HOUR).await);
+    assert_eq!(level_of(&app, "Nora Novice").await, 2);
+
+    let nora = app.operator_id("Nora Novice").await;
+    let changes = app.db.level_changes(nora).await.expect("changes");
+    assert_eq!(changes.len(), 1);
+    let change = &changes[0];
+    assert_eq!((change.old_level, change.new_level), (1, 2));
+    assert_eq!(change.who, "rule");
+    assert_eq!(change.job, "Connector box");
+    assert!(
+        change.reason.contains("the last 5 runs at level 1"),
+        "{}",
+        change.reason
+    );
+    let evidence: serde_json::Value = serde_json::from_str(&change.evidence).expect("JSON");
+    assert_eq!(evidence["runs"], serde_json::json!(runs));
+    assert_eq!(evidence["figures"][0]["time_ratio"], 1.0);
+}
+
+#[tokio::test]
+async fn a_run_with_an_operator_failure_stops_the_promotion_but_a_robot_failure_does_not() {
+    let app = spawn_app().await;
+    for (n, goes) in [
+        Goes::Clean,
+        Goes::Clean,
+        Goes::OperatorFails,
+        Goes::Clean,
+        Goes::Clean,
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        run_and_assess(&app, "Nora Novice", goes, DAY + n as i64 * HOUR).await;
+    }
+    assert_eq!(level_of(&app, "Nora Novice").await, 1);
+    let nora = app.operator_id("Nora Novice").await;
+    assert!(
+        app.db
+            .level_changes(nora)
+            .await
+            .expect("changes")
+            .is_empty()
+    );
+
+    // Five more, one with the robot failing: the robot's failure is not the operator's.
+    for n in 5..10 {
+        let goes = if n == 7 {
+            Goes::RobotFails
+        } else {
+            Goes::Clean
+        };
+        run_and_assess(&app, "Nora Novice", goes, DAY + n * HOUR).await;
+    }
+    assert_eq!(level_of(&app, "Nora Novice").await, 2);
+}
+
+#[tokio::test]
+async fn an_aborted_run_does_not_count_towards_a_promotion() {
+    let app = spawn_app().await;
+    for (n, goes) in [
+        Goes::Clean,
+        Goes::Clean,
+        Goes::Aborted,
+        Goes::Clean,
+        Goes::Clean,
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        run_and_assess(&app, "Nora Novice", goes, DAY + n as i64 * HOUR).await;
+    }
+    assert_eq!(level_of(&app, "Nora Novice").await, 1);
+}
+
+#[tokio::test]
+async fn repeated_operator_failures_demote_the_expert_with_the_failing_runs_as_evidence() {
+    let app = spawn_app().await;
+    let a = run_and_assess(&app, "Erik Expert", Goes::OperatorFails, DAY).await;
+    assert_eq!(
+        level_of(&app, "Erik Expert").await,
+        2,
+        "one failure is not enough"
+    );
+    run_and_assess(&app, "Erik Expert", Goes::Clean, DAY + HOUR).await;
+    let b = run_and_assess(&app, "Erik Expert", Goes::OperatorFails, DAY + 2 * HOUR).await;
+    assert_eq!(level_of(&app, "Erik Expert").await, 1);
+
+    let erik = app.operator_id("Erik Expert").await;
+    let changes = app.db.level_changes(erik).await.expect("changes");
+    assert_eq!(changes.len(), 1);
+    assert_eq!((changes[0].old_level, changes[0].new_level), (2, 1));
+    assert!(
+        changes[0]
+            .reason
+            .starts_with("2 of the last 3 runs had failures"),
+        "{}",
+        changes[0].reason
+    );
+    let evidence: serde_json::Value = serde_json::from_str(&changes[0].evidence).expect("JSON");
+    assert_eq!(evidence["runs"], serde_json::json!([a, b]));
+}
+
+#[tokio::test]
+async fn a_long_pause_costs_the_expert_a_level_before_the_next_run() {
+    let app = spawn_app().await;
+    run_and_assess(&app, "Erik Expert", Goes::Clean, DAY).await;
+    let (erik, job) = (
+        app.operator_id("Erik Expert").await,
+        app.job_id("Connector box").await,
+    );
+    let later = DAY + 91 * 24 * HOUR;
+    let change = levels::reestimate(&app.db, &Rule::default(), erik, job, later)
+        .await
+        .expect("the rule runs")
+        .expect("demoted");
+    assert_eq!((change.from, change.to), (2, 1));
+    assert_eq!(level_of(&app, "Erik Expert").await, 1);
+}
+
+#[tokio::test]
+async fn a_supervisor_override_is_kept_against_the_runs_it_overrode() {
+    let app = spawn_app().await;
+    for n in 0..4 {
+        run_and_assess(&app, "Nora Novice", Goes::Clean, DAY + n * HOUR).await;
+    }
+    let (nora, job) = (
+        app.operator_id("Nora Novice").await,
+        app.job_id("Connector box").await,
+    );
+    // The supervisor keeps Nora on the steps; her four runs plus one more would promote.
+    app.db
+        .change_level(&NewLevelChange {
+            operator: nora,
+            job,
+            from: 1,
+            to: 1,
+            reason: "careless with the wires".into(),
+            evidence: "{\"runs\": []}".into(),
+            who: "Sam Supervisor".into(),
+            at: DAY + 4 * HOUR,
+        })
+        .await
+        .expect("the override is written");
+    for n in 5..9 {
+        run_and_assess(&app, "Nora Novice", Goes::Clean, DAY + n * HOUR).await;
+    }
+    assert_eq!(
+        level_of(&app, "Nora Novice").await,
+        1,
+        "four fresh runs are not five"
+    );
+    run_and_assess(&app, "Nora Novice", Goes::Clean, DAY + 9 * HOUR).await;
+    assert_eq!(
+        level_of(&app, "Nora Novice").await,
+        2,
+        "five fresh runs meet the rule again"
+    );
+
+    let who: Vec<String> = app
+        .db
+        .level_changes(nora)
+        .await
+        .expect("changes")
+        .into_iter()
+        .map(|c| c.who)
+        .collect();
+    assert_eq!(who, ["Sam Supervisor", "rule"]);
+}
+
+/// A form POST: (status, Location header or body).
+async fn http_post_form(app: &TestApp, path: &str, form: &str) -> (u16, String) {
+    let mut stream = TcpStream::connect(app.address).await.expect("connect");
+    let request = format!(
+        "POST {path} HTTP/1.1\r\nHost: {}\r\nContent-Type: application/x-www-form-urlencoded\r\nContent-Length: {}\r\nConnection: close\r\n\r\n{form}",
+        app.address,
+        form.len()
+    );
+    stream.write_all(request.as_bytes()).await.expect("send");
+    let mut response = String::new();
+    stream.read_to_string(&mut response).await.expect("read");
+    let status = response
+        .split_whitespace()
+        .nth(1)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0);
+    (status, response)
+}
+
+#[tokio::test]
+async fn the_override_form_sets_the_level_writes_the_audit_row_and_refuses_unsigned_changes() {
+    let app = spawn_app().await;
+    let (nora, job) = (
+        app.operator_id("Nora Novice").await,
+        app.job_id("Connector box").await,
+    );
+    let path = format!("/operators/{nora}/override");
+    let (status, _) =
+        http_post_form(&app, &path, &format!("job={job}&level=2&reason=&name=Sam")).await;
+    assert_eq!(status, 400, "a change needs a reason");
+    let (status, _) =
+        http_post_form(&app, &path, &format!("job={job}&level=7&reason=x&name=Sam")).await;
+    assert_eq!(status, 400, "the job has no level 7");
+    let (status, _) = http_post_form(
+        &app,
+        &path,
+        &format!("job={job}&level=2&reason=trained+on+the+wiring&name="),
+    )
+    .await;
+    assert_eq!(status, 400, "a change is signed");
+    assert_eq!(level_of(&app, "Nora Novice").await, 1);
+
+    let (status, response) = http_post_form(
+        &app,
+        &path,
+        &format!("job={job}&level=2&reason=trained+on+the+wiring&name=Sam+Supervisor"),
+    )
+    .await;
+    assert_eq!(status, 303, "{response}");
+    assert_eq!(level_of(&app, "Nora Novice").await, 2);
+    let changes = app.db.level_changes(nora).await.expect("changes");
+    assert_eq!(changes.len(), 1);
+    assert_eq!(
+        (changes[0].who.as_str(), changes[0].reason.as_str()),
+        ("Sam Supervisor", "trained on the wiring")
+    );
+    let (status, page) = http_get(app.address, &format!("/operators/{nora}")).await;
+    assert_eq!(status, 200);
+    assert!(page.contains("trained on the wiring") && page.contains("Sam Supervisor"));
+    assert!(page.contains(r#"class="level-plot""#));
+}
+
+#[tokio::test]
+async fn the_runs_list_filters_and_exports_the_runs_with_their_metrics() {
+    let app = spawn_app().await;
+    let clean = run_and_assess(&app, "Nora Novice", Goes::Clean, DAY).await;
+    let failing = run_and_assess(&app, "Nora Novice", Goes::RobotFails, DAY + HOUR).await;
+    let aborted = run_and_assess(&app, "Erik Expert", Goes::Aborted, DAY + 2 * HOUR).await;
+
+    let (status, page) = http_get(app.address, "/runs").await;
+    assert_eq!(status, 200);
+    let newest = page
+        .find(&format!("data-run=\"{aborted}\""))
+        .expect("the aborted run");
+    let oldest = page
+        .find(&format!("data-run=\"{clean}\""))
+        .expect("the clean run");
+    assert!(newest < oldest, "newest first");
+
+    let (_, page) = http_get(app.address, "/runs?outcome=aborted").await;
+    assert_eq!(page.matches("<tr class=\"run\"").count(), 1);
+    assert!(page.contains("the fixture broke"));
+
+    let (_, json) = http_get(app.address, "/api/runs?outcome=finished").await;
+    let json: serde_json::Value = serde_json::from_str(&json).expect("JSON");
+    assert_eq!(json["total"], 2);
+    let runs = json["runs"].as_array().expect("runs");
+    assert_eq!(runs[0]["run"], failing);
+    assert_eq!(runs[0]["failures"], 1);
+    assert_eq!(runs[0]["recoveries"], 1);
+    assert_eq!(runs[1]["run"], clean);
+    assert_eq!(runs[1]["failures"], 0);
+    // The novice's clean run on nominal times: 2 + 8 + 4 + 3 x 6 + 4 x 5 + 3 s.
+    assert_eq!(runs[1]["makespan_s"], 55.0);
+    assert_eq!(runs[1]["instructions"], "step");
+
+    let (status, csv) = http_get(app.address, "/runs.csv?operator=2").await;
+    assert_eq!(status, 200);
+    let lines: Vec<&str> = csv.lines().collect();
+    assert!(
+        lines[0].starts_with("run,cell,job,job_version,operator,"),
+        "{}",
+        lines[0]
+    );
+    assert_eq!(lines.len(), 2, "Erik's one run: {csv}");
+    assert!(lines[1].starts_with(&format!("{aborted},Cell 1,Connector box,1,Erik Expert,")));
+
+    let (_, none) = http_get(app.address, "/runs?from=2026-12-14").await;
+    assert!(none.contains("No run matches these filters."));
+}
+
+#[tokio::test]
+async fn bad_filters_and_unknown_runs_get_a_clear_answer() {
+    let app = spawn_app().await;
+    let (status, page) = http_get(app.address, "/runs?outcome=lost").await;
+    assert_eq!(status, 400);
+    assert!(
+        page.contains(
+            "The outcome filter must be one of finished, blocked, aborted or running, not 'lost'."
+        ),
+        "{page}"
+    );
+    let (status, page) = http_get(app.address, "/runs?from=2026-02-30").await;
+    assert_eq!(status, 400);
+    assert!(page.contains("YYYY-MM-DD"));
+    let (status, body) = http_get(app.address, "/api/runs?cell=one").await;
+    assert_eq!(status, 400);
+    assert!(body.contains("The cell filter must be a number"), "{body}");
+    for path in [
+        "/runs/999",
+        "/runs/abc",
+        "/runs/999/tasks.csv",
+        "/operators/999",
+    ] {
+        let (status, _) = http_get(app.address, path).await;
+        assert_eq!(status, 404, "{path}");
+    }
+    let (status, body) = http_get(app.address, "/api/runs/999/tasks").await;
+    assert_eq!(status, 404);
+    assert!(body.contains("There is no run '999'."), "{body}");
+    let (status, _) = http_get(app.address, "/shifts?date=tomorrow").await;
+    assert_eq!(status, 400);
+}
+
+#[tokio::test]
+async fn the_run_page_shows_the_gantt_the_metrics_and_the_event_log() {
+    let app = spawn_app().await;
+    let id = run_and_assess(&app, "Nora Novice", Goes::RobotFails, DAY).await;
+    let review = history::review(&app.db, id)
+        .await
+        .expect("read")
+        .expect("the run");
+    let (status, page) = http_get(app.address, &format!("/runs/{id}")).await;
+    assert_eq!(status, 200);
+    assert_eq!(page.matches(r#"<g class="lane""#).count(), 2);
+    assert_eq!(page.matches(r#"<g class="bar"#).count(), review.tasks.len());
+    assert!(page.contains(r#"<g class="bar failed" data-task="T4""#));
+    for metric in ["H-IDLE", "R-IDLE", "C-ACT", "F-DEL", "Makespan T"] {
+        assert!(page.contains(metric), "{metric}");
+    }
+    assert_eq!(page.matches("<code>").count(), review.events.len());
+
+    let (status, csv) = http_get(app.address, &format!("/runs/{id}/tasks.csv")).await;
+    assert_eq!(status, 200);
+    assert_eq!(csv.lines().count(), review.tasks.len() + 1);
+    assert!(
+        csv.lines()
+            .any(|l| l.contains(",T4,panda,robot,false,") && l.contains(",failed,restorable,")),
+        "{csv}"
+    );
+    let (_, json) = http_get(app.address, &format!("/api/runs/{id}/tasks")).await;
+    let json: serde_json::Value = serde_json::from_str(&json).expect("JSON");
+    let t10 = json["tasks"]
+        .as_array()
+        .expect("tasks")
+        .iter()
+        .find(|t| t["task"] == "T10")
+        .expect("T10");
+    // The operator waits for the robot's last connector: T10 is ready when it starts.
+    assert_eq!(t10["ready_s"], t10["start_s"]);
+}
+
+#[tokio::test]
+async fn the_shift_view_counts_each_cells_runs_and_names_the_aborted_ones() {
+    let app = spawn_app().await;
+    run_and_assess(&app, "Nora Novice", Goes::Clean, DAY).await;
+    run_and_assess(&app, "Nora Novice", Goes::Clean, DAY + HOUR).await;
+    let aborted = run_and_assess(&app, "Erik Expert", Goes::Aborted, DAY + 2 * HOUR).await;
+    let (status, page) = http_get(app.address, "/shifts?date=2026-12-13").await;
+    assert_eq!(status, 200);
+    assert!(page.contains(r#"<td class="finished">2</td>"#), "{page}");
+    assert!(page.contains(r#"<td class="cycle">55.0 s</td>"#));
+    assert!(page.contains(&format!("/runs/{aborted}")) && page.contains("the fixture broke"));
+    let (_, other) = http_get(app.address, "/shifts?date=2026-12-12").await;
+    assert!(other.contains(r#"<td class="finished">0</td>"#));
+}
+
+#[tokio::test]
+async fn five_runs_by_the_novice_through_the_live_server_earn_the_merged_wiring_instruction() {
+    let app = spawn_app().await;
+    let _panda = app.panda(0.005, &[]);
+    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    hmi.wait_for("the panda to connect", |s| {
+        s.robots.iter().any(|r| r.connected)
+    })
+    .await;
+    for n in 1..=5 {
+        hmi.start_run(&app, "Nora Novice", "Connector box").await;
+        let shown = hmi.done_to_the_end().await;
+        assert_eq!(
+            tasks(&shown),
+            ["T1", "T2", "T10", "T11", "T12", "T13", "T15"],
+            "run {n} is step by step"
+        );
+        assert_eq!(
+            hmi.last.run.as_ref().map(|r| r.status.as_str()),
+            Some("finished")
+        );
+    }
+    hmi.start_run(&app, "Nora Novice", "Connector box").await;
+    let shown = hmi.done_to_the_end().await;
+    assert_eq!(tasks(&shown), ["T1", "T2", "T14", "T15"]);
+    assert_eq!(shown[2].1, "merged");
+    assert_eq!(hmi.last.run.as_ref().map(|r| r.level), Some(2));
+
+    let nora = app.operator_id("Nora Novice").await;
+    let changes = app.db.level_changes(nora).await.expect("changes");
+    assert_eq!(changes.len(), 1);
+    assert_eq!(
+        (
+            changes[0].old_level,
+            changes[0].new_level,
+            changes[0].who.as_str()
+        ),
+        (1, 2, "rule")
+    );
+    let (_, page) = http_get(app.address, &format!("/operators/{nora}")).await;
+    assert!(
+        page.contains("the last 5 runs at level 1 finished"),
+        "{page}"
+    );
+}
