@@ -344,6 +344,23 @@ async fn bad_filters_and_unknown_runs_get_a_clear_answer() {
 }
 
 #[tokio::test]
+async fn an_open_run_left_blocked_is_listed_as_blocked_with_its_reason() {
+    let app = spawn_app().await;
+    run_and_assess(&app, "Nora Novice", Goes::Clean, DAY).await;
+    let (blocked, _) = logged::log_run(&app, "Nora Novice", Goes::Blocked, DAY + HOUR).await;
+    let (_, json) = http_get(app.address, "/api/runs?outcome=blocked").await;
+    let json: serde_json::Value = serde_json::from_str(&json).expect("JSON");
+    assert_eq!(json["total"], 1);
+    assert_eq!(json["runs"][0]["run"], blocked);
+    let reason = json["runs"][0]["reason"].as_str().unwrap_or_default();
+    assert!(reason.contains("operator"), "{reason}");
+    let (_, json) = http_get(app.address, "/api/runs?outcome=running").await;
+    assert!(json.contains("\"total\":0"), "{json}");
+    let (_, page) = http_get(app.address, "/shifts?date=2026-12-13").await;
+    assert!(page.contains(&format!("/runs/{blocked}")) && page.contains("outcome-blocked"));
+}
+
+#[tokio::test]
 async fn the_run_page_shows_the_gantt_the_metrics_and_the_event_log() {
     let app = spawn_app().await;
     let id = run_and_assess(&app, "Nora Novice", Goes::RobotFails, DAY).await;

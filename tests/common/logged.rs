@@ -27,6 +27,8 @@ pub enum Goes {
     RobotFails,
     /// Aborted after the first task.
     Aborted,
+    /// Started with the operator absent: blocked from the start, and left open.
+    Blocked,
 }
 
 /// Logs a run of the reference job by `operator` at their level, starting at `at`, on
@@ -63,13 +65,18 @@ pub async fn log_run(app: &TestApp, operator: &str, goes: Goes, at: i64) -> (i64
         ..Scenario::default()
     };
     let outcome = sim::simulate(&job, &scenario).expect("the simulation runs");
-    let (run, first) = Run::start(&job, level, &[]).expect("the run starts");
+    let absent = if goes == Goes::Blocked {
+        vec!["operator".to_string()]
+    } else {
+        Vec::new()
+    };
+    let (run, first) = Run::start(&job, level, &absent).expect("the run starts");
     let new = NewRun {
         cell: 1,
         job_version: version,
         operator,
         level,
-        absent: Vec::new(),
+        absent: absent.clone(),
         at,
     };
     let id = app
@@ -79,6 +86,9 @@ pub async fn log_run(app: &TestApp, operator: &str, goes: Goes, at: i64) -> (i64
         .expect("the run is logged");
     let (mut live, _) = LiveRun::new(id, job, job_id, "someone".into(), run, &first);
     let mut end = at;
+    if goes == Goes::Blocked {
+        return (id, end);
+    }
     for line in outcome.trace {
         let event = match line.what {
             What::Done { task, .. } => Event::Done { task },
