@@ -59,6 +59,15 @@ async fn wait_listed(
     }
 }
 
+/// With TANDEM_SCREENSHOTS=DIR set, saves what the page shows, for a person to look at.
+async fn screenshot(client: &Client, name: &str) {
+    if let Ok(dir) = std::env::var("TANDEM_SCREENSHOTS") {
+        if let Ok(png) = client.screenshot().await {
+            let _ = std::fs::write(format!("{dir}/{name}.png"), png);
+        }
+    }
+}
+
 async fn count(client: &Client, css: &str) -> usize {
     client
         .find_all(Locator::Css(css))
@@ -78,6 +87,7 @@ async fn the_runs_list_filters_by_outcome_and_operator_and_its_csv_download_has_
         .await
         .expect("the page opens");
     let all = wait_listed(&b.client, "every run", |l| l.len() == 3).await;
+    screenshot(&b.client, "runs").await;
     let ids: Vec<String> = [aborted, second, first]
         .iter()
         .map(i64::to_string)
@@ -198,6 +208,7 @@ async fn the_run_page_shows_the_gantt_with_a_lane_per_actor_and_a_bar_per_execut
         );
     }
     assert_eq!(lanes, ["operator", "panda"]);
+    screenshot(&b.client, "run").await;
     assert_eq!(count(&b.client, "#gantt g.bar").await, executed.len());
     assert_eq!(count(&b.client, "#gantt g.bar.failed").await, 1);
     assert_eq!(count(&b.client, "#gantt g.bar.recovery").await, 2);
@@ -217,5 +228,105 @@ async fn the_run_page_shows_the_gantt_with_a_lane_per_actor_and_a_bar_per_execut
     for name in ["H-IDLE", "R-IDLE", "C-ACT", "F-DEL", "Recovery paths"] {
         assert!(metrics.contains(name), "{name} in {metrics}");
     }
+    let _ = b.client.clone().close().await;
+}
+
+#[tokio::test]
+async fn the_operator_page_plots_the_promotion_and_a_supervisor_overrides_it_through_the_form() {
+    let app = spawn_app().await;
+    for n in 0..5 {
+        run_and_assess(&app, "Nora Novice", Goes::Clean, DAY + n * HOUR).await;
+    }
+    let (nora, job) = (
+        app.operator_id("Nora Novice").await,
+        app.job_id("Connector box").await,
+    );
+    let b = browser().await;
+    b.client
+        .goto(&app.url(&format!("/operators/{nora}")))
+        .await
+        .expect("the page opens");
+    let section = format!("#job-{job}");
+    let level = b
+        .client
+        .find(Locator::Css(&format!("{section} .level")))
+        .await
+        .expect("the level")
+        .text()
+        .await
+        .expect("text");
+    assert_eq!(level, "2");
+    assert_eq!(
+        count(
+            &b.client,
+            &format!("{section} svg.level-plot circle.change")
+        )
+        .await,
+        1
+    );
+    let reason = b
+        .client
+        .find(Locator::Css(&format!("{section} tr.change .reason")))
+        .await
+        .expect("the reason")
+        .text()
+        .await
+        .expect("text");
+    assert!(
+        reason.starts_with("the last 5 runs at level 1 finished"),
+        "{reason}"
+    );
+
+    let form = b
+        .client
+        .find(Locator::Css(&format!("{section} form.override")))
+        .await
+        .expect("the override form");
+    let level = form
+        .find(Locator::Css("input[name=level]"))
+        .await
+        .expect("level");
+    level.clear().await.expect("clear");
+    level.send_keys("1").await.expect("type");
+    let why = form
+        .find(Locator::Css("input[name=reason]"))
+        .await
+        .expect("reason");
+    why.send_keys("mixed up the blue and yellow wires")
+        .await
+        .expect("type");
+    let name = form
+        .find(Locator::Css("input[name=name]"))
+        .await
+        .expect("name");
+    name.send_keys("Sam Supervisor").await.expect("type");
+    form.find(Locator::Css("button"))
+        .await
+        .expect("submit")
+        .click()
+        .await
+        .expect("click");
+
+    let deadline = tokio::time::Instant::now() + WAIT;
+    while count(&b.client, &format!("{section} tr.change")).await < 2 {
+        assert!(
+            tokio::time::Instant::now() < deadline,
+            "the override is not shown"
+        );
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+    screenshot(&b.client, "operator").await;
+    let who = b
+        .client
+        .find(Locator::Css(&format!(
+            "{section} tr.change:last-child .who"
+        )))
+        .await
+        .expect("who")
+        .text()
+        .await
+        .expect("text");
+    assert_eq!(who, "Sam Supervisor");
+    assert_eq!(app.db.level(nora, job).await.expect("a level"), 1);
     let _ = b.client.clone().close().await;
 }

@@ -457,4 +457,20 @@ async fn five_runs_by_the_novice_through_the_live_server_earn_the_merged_wiring_
         page.contains("the last 5 runs at level 1 finished"),
         "{page}"
     );
+    let (_, json) = http_get(app.address, &format!("/api/runs?operator={nora}")).await;
+    let json: serde_json::Value = serde_json::from_str(&json).expect("JSON");
+    assert_eq!(json["total"], 6);
+    let levels: Vec<(i64, &str)> = json["runs"]
+        .as_array()
+        .expect("runs")
+        .iter()
+        .map(|r| {
+            (
+                r["level"].as_i64().unwrap_or(0),
+                r["instructions"].as_str().unwrap_or(""),
+            )
+        })
+        .collect();
+    assert_eq!(levels[0], (2, "merged"), "the sixth run, newest first");
+    assert!(levels[1..].iter().all(|l| *l == (1, "step")), "{levels:?}");
 }
