@@ -294,6 +294,12 @@ async fn the_runs_list_filters_and_exports_the_runs_with_their_metrics() {
     // The novice's clean run on nominal times: 2 + 8 + 4 + 3 x 6 + 4 x 5 + 3 s.
     assert_eq!(runs[1]["makespan_s"], 55.0);
     assert_eq!(runs[1]["instructions"], "step");
+    // Operator busy 0-10 and 32-55, robot 10-32; the operator waits 10-32 for the robot's
+    // last connector, the robot 0-10 for the casing: F-DEL = (22 + 10) / 55.
+    assert_eq!(runs[1]["h_idle"], 0.4);
+    assert_eq!(runs[1]["r_idle"], 0.6);
+    assert_eq!(runs[1]["c_act"], 0.0);
+    assert_eq!(runs[1]["f_del"], 0.5818);
 
     let (status, csv) = http_get(app.address, "/runs.csv?operator=2").await;
     assert_eq!(status, 200);
@@ -308,6 +314,28 @@ async fn the_runs_list_filters_and_exports_the_runs_with_their_metrics() {
 
     let (_, none) = http_get(app.address, "/runs?from=2026-12-14").await;
     assert!(none.contains("No run matches these filters."));
+}
+
+#[tokio::test]
+async fn the_runs_list_is_paginated_twenty_five_a_page_with_or_without_a_filter() {
+    let app = spawn_app().await;
+    for n in 0..27 {
+        logged::log_run(&app, "Nora Novice", Goes::Blocked, DAY + n * HOUR).await;
+    }
+    let (_, first) = http_get(app.address, "/runs").await;
+    assert_eq!(first.matches("<tr class=\"run\"").count(), 25);
+    assert!(first.contains("page 1 of 2") && first.contains("id=\"next\""));
+    let (_, second) = http_get(app.address, "/runs?page=2").await;
+    assert_eq!(second.matches("<tr class=\"run\"").count(), 2);
+    assert!(second.contains("id=\"previous\"") && !second.contains("id=\"next\""));
+    let (_, blocked) = http_get(app.address, "/runs?outcome=blocked&page=2").await;
+    assert_eq!(blocked.matches("<tr class=\"run\"").count(), 2);
+    assert!(
+        blocked.contains("href=\"/runs?outcome=blocked&amp;page=1\""),
+        "{blocked}"
+    );
+    let (_, csv) = http_get(app.address, "/runs.csv?outcome=blocked").await;
+    assert_eq!(csv.lines().count(), 28, "the export holds every page");
 }
 
 #[tokio::test]
