@@ -7,8 +7,12 @@
 //!   connections and goals.
 //! - [`live`]: a run plus the shell's bookkeeping (instruction ids), planned then committed.
 //! - [`event`]: the logged form of an event. [`view`]: what the station screen shows.
+//! - [`history`]: a logged run made reviewable (ready times, metrics); [`levels`]: the
+//!   operator's level re-estimated from their runs when a run ends or starts.
 
 pub mod event;
+pub mod history;
+pub mod levels;
 pub mod live;
 pub mod operator;
 pub mod robots;

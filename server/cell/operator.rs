@@ -2,8 +2,10 @@
 //! robots present), the operator's Done and problem reports (counted once per instruction)
 //! and aborting a run.
 
+use super::levels;
 use super::live::LiveRun;
 use super::runtime::{Cell, db_error};
+use crate::core::expertise::Rule;
 use crate::core::job::ActorKind;
 use crate::core::recovery::ErrorKind;
 use crate::core::scheduler::{Event, Run};
@@ -33,6 +35,12 @@ impl Cell {
             .await
             .map_err(db_error)?
             .ok_or_else(|| format!("job {job_id} cannot be read"))?;
+        // A long pause may have cost a level (docs/expertise.md).
+        if let Err(err) =
+            levels::reestimate(&self.db, &Rule::default(), operator, job_id, now_ms()).await
+        {
+            tracing::error!(%err, operator, job = job_id, "the level could not be re-estimated");
+        }
         let level = self.db.level(operator, job_id).await.map_err(db_error)?;
         let absent: Vec<String> = job
             .actors

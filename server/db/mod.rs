@@ -2,10 +2,13 @@
 //! `migrations/` applied at start. Submodules own one area each: [`jobs`], [`cells`]
 //! (cells, their actors, operators and levels), [`runs`] (runs, their event log and the
 //! task executions derived from it), [`seed`] (the demo on an empty database), [`writer`]
-//! (group commit of the event log).
+//! (group commit of the event log), [`review`] (runs as a supervisor reads them),
+//! [`levels`] (changes of level and their audit rows).
 
 pub mod cells;
 pub mod jobs;
+pub mod levels;
+pub mod review;
 pub mod runs;
 pub mod seed;
 pub mod writer;
