@@ -188,13 +188,7 @@ impl Cell {
     }
 
     async fn job_id_of(&self, version: i64) -> Result<i64, sqlx::Error> {
-        Ok(self
-            .db
-            .jobs()
-            .await?
-            .into_iter()
-            .find(|j| j.version_id == version)
-            .map_or(0, |j| j.id))
+        Ok(self.db.job_of_version(version).await?.unwrap_or(0))
     }
 
     async fn operator_name(&self, id: i64) -> Result<String, sqlx::Error> {

@@ -18,6 +18,7 @@ pub mod generate;
 pub mod graph;
 pub mod job;
 pub mod jobfile;
+pub mod planning;
 pub mod precedence;
 pub mod recovery;
 pub mod scheduler;

@@ -2,7 +2,7 @@
 //! templates spread into rows for queries. The job file text of a version is the source
 //! the core reads the job from again.
 
-use sqlx::FromRow;
+use sqlx::{FromRow, SqliteConnection};
 
 use super::{Db, now_ms};
 use crate::core::job::Job;
@@ -41,66 +41,47 @@ impl Db {
         .bind(now_ms())
         .fetch_one(&mut *tx)
         .await?;
-        for (position, task) in job.tasks.iter().enumerate() {
-            sqlx::query(
-                "INSERT INTO tasks (job_version_id, position, task, description, instruction,
-                     image, actor, precedence, level, duration, is_final, robot)
-                 VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
-            )
-            .bind(version_id)
-            .bind(position as i64)
-            .bind(&task.id)
-            .bind(&task.description)
-            .bind(&task.instruction)
-            .bind(&task.image)
-            .bind(&task.actor)
-            .bind(task.precedence.to_string())
-            .bind(i64::from(task.level))
-            .bind(task.duration)
-            .bind(task.is_final)
-            .bind(
-                task.robot
-                    .as_ref()
-                    .map(|r| serde_json::to_string(r).unwrap_or_default()),
-            )
-            .execute(&mut *tx)
-            .await?;
-        }
-        for template in &job.recovery_tasks {
-            sqlx::query(
-                "INSERT INTO recovery_templates (job_version_id, template, description,
-                     instruction, actor, duration, robot)
-                 VALUES (?, ?, ?, ?, ?, ?, ?)",
-            )
-            .bind(version_id)
-            .bind(&template.id)
-            .bind(&template.description)
-            .bind(&template.instruction)
-            .bind(&template.actor)
-            .bind(template.duration)
-            .bind(
-                template
-                    .robot
-                    .as_ref()
-                    .map(|r| serde_json::to_string(r).unwrap_or_default()),
-            )
-            .execute(&mut *tx)
-            .await?;
-        }
+        insert_rows(&mut tx, version_id, job).await?;
         tx.commit().await?;
         Ok(version_id)
     }
 
-    /// Every job with its newest version, by name.
+    /// Every job with its newest released version, by name: what cells can run. A job
+    /// that only has a draft is not listed.
     pub async fn jobs(&self) -> Result<Vec<JobRow>, sqlx::Error> {
         sqlx::query_as(
             "SELECT j.id, j.name, v.id AS version_id, v.version
              FROM jobs j JOIN job_versions v ON v.job_id = j.id
-             WHERE v.version = (SELECT MAX(version) FROM job_versions WHERE job_id = j.id)
+             WHERE v.version = (SELECT MAX(version) FROM job_versions
+                                WHERE job_id = j.id AND status = 'released')
              ORDER BY j.name",
         )
         .fetch_all(&self.pool)
         .await
+    }
+
+    /// The released jobs a cell offers on its station screen, by name.
+    pub async fn offered_jobs(&self, cell: i64) -> Result<Vec<JobRow>, sqlx::Error> {
+        sqlx::query_as(
+            "SELECT j.id, j.name, v.id AS version_id, v.version
+             FROM jobs j JOIN job_versions v ON v.job_id = j.id
+             JOIN cell_jobs c ON c.job_id = j.id AND c.cell_id = ?
+             WHERE v.version = (SELECT MAX(version) FROM job_versions
+                                WHERE job_id = j.id AND status = 'released')
+             ORDER BY j.name",
+        )
+        .bind(cell)
+        .fetch_all(&self.pool)
+        .await
+    }
+
+    /// The job a version belongs to.
+    pub async fn job_of_version(&self, version_id: i64) -> Result<Option<i64>, sqlx::Error> {
+        let row: Option<(i64,)> = sqlx::query_as("SELECT job_id FROM job_versions WHERE id = ?")
+            .bind(version_id)
+            .fetch_optional(&self.pool)
+            .await?;
+        Ok(row.map(|(id,)| id))
     }
 
     /// The job of a saved version, read again from its source.
@@ -113,4 +94,67 @@ impl Db {
         // should it ever fail, the version is treated as missing and logged by the caller.
         Ok(row.and_then(|(source,)| jobfile::read(&source).ok()))
     }
+}
+
+/// Spreads a version's tasks and recovery templates into rows, replacing any it had.
+pub(super) async fn insert_rows(
+    conn: &mut SqliteConnection,
+    version_id: i64,
+    job: &Job,
+) -> Result<(), sqlx::Error> {
+    sqlx::query("DELETE FROM tasks WHERE job_version_id = ?")
+        .bind(version_id)
+        .execute(&mut *conn)
+        .await?;
+    sqlx::query("DELETE FROM recovery_templates WHERE job_version_id = ?")
+        .bind(version_id)
+        .execute(&mut *conn)
+        .await?;
+    for (position, task) in job.tasks.iter().enumerate() {
+        sqlx::query(
+            "INSERT INTO tasks (job_version_id, position, task, description, instruction,
+                 image, actor, precedence, level, duration, is_final, robot)
+             VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+        )
+        .bind(version_id)
+        .bind(position as i64)
+        .bind(&task.id)
+        .bind(&task.description)
+        .bind(&task.instruction)
+        .bind(&task.image)
+        .bind(&task.actor)
+        .bind(task.precedence.to_string())
+        .bind(i64::from(task.level))
+        .bind(task.duration)
+        .bind(task.is_final)
+        .bind(
+            task.robot
+                .as_ref()
+                .map(|r| serde_json::to_string(r).unwrap_or_default()),
+        )
+        .execute(&mut *conn)
+        .await?;
+    }
+    for template in &job.recovery_tasks {
+        sqlx::query(
+            "INSERT INTO recovery_templates (job_version_id, template, description,
+                 instruction, actor, duration, robot)
+             VALUES (?, ?, ?, ?, ?, ?, ?)",
+        )
+        .bind(version_id)
+        .bind(&template.id)
+        .bind(&template.description)
+        .bind(&template.instruction)
+        .bind(&template.actor)
+        .bind(template.duration)
+        .bind(
+            template
+                .robot
+                .as_ref()
+                .map(|r| serde_json::to_string(r).unwrap_or_default()),
+        )
+        .execute(&mut *conn)
+        .await?;
+    }
+    Ok(())
 }

@@ -1,12 +1,16 @@
 //! The task database: the only place with SQL. sqlx on SQLite in WAL mode, the schema in
 //! `migrations/` applied at start. Submodules own one area each: [`jobs`], [`cells`]
 //! (cells, their actors, operators and levels), [`runs`] (runs, their event log and the
-//! task executions derived from it), [`seed`] (the demo on an empty database).
+//! task executions derived from it), [`seed`] (the demo on an empty database),
+//! [`versions`] (drafts, releases, revisions) and [`workbench_cells`] (what cells offer,
+//! robot tokens, operators' levels set by hand).
 
 pub mod cells;
 pub mod jobs;
 pub mod runs;
 pub mod seed;
+pub mod versions;
+pub mod workbench_cells;
 
 use std::str::FromStr;
 use std::time::{Duration, SystemTime, UNIX_EPOCH};

@@ -1,5 +1,5 @@
-//! The demo on an empty database: the example jobs, "Cell 1" with an operator slot and a
-//! Panda, a novice (level 1) and an expert (level 2).
+//! The demo on an empty database: the example jobs (released), "Cell 1" offering them
+//! with an operator slot and a Panda, a novice (level 1) and an expert (level 2).
 
 use super::Db;
 use crate::core::jobfile;
@@ -40,6 +40,8 @@ impl Db {
             .await?;
         self.add_cell_actor(cell, "panda", "robot", "Franka Panda")
             .await?;
+        let offered: Vec<i64> = self.jobs().await?.iter().map(|j| j.id).collect();
+        self.set_offered_jobs(cell, &offered).await?;
         let novice = self.add_operator("Nora Novice").await?;
         let expert = self.add_operator("Erik Expert").await?;
         for job in self.jobs().await? {

@@ -3,6 +3,7 @@
 //!
 //! - [`pages`]: the cell list and the station screen (askama templates).
 //! - [`hmi`]: the station's WebSocket. [`robot`]: the robots' WebSocket.
+//! - [`workbench`]: the engineer's pages: jobs, versions, cells, operators.
 //! - [`error`]: the one error type, a 404 page or a 500 that hides its details.
 
 pub mod app;
@@ -10,6 +11,7 @@ pub mod error;
 pub mod hmi;
 pub mod pages;
 pub mod robot;
+pub mod workbench;
 
 use std::time::Duration;
 
@@ -36,6 +38,7 @@ pub fn router(state: AppState) -> Router {
         .merge(pages::router())
         .merge(hmi::router())
         .merge(robot::router())
+        .merge(workbench::router())
         .fallback(pages::not_found)
         .with_state(state)
 }

@@ -85,7 +85,7 @@ async fn hmi(
         .collect();
     let jobs = state
         .db
-        .jobs()
+        .offered_jobs(cell.id)
         .await?
         .into_iter()
         .map(|j| Choice {

@@ -45,6 +45,35 @@ pub fn read(text: &str) -> Result<Job, Vec<Problem>> {
     }
 }
 
+/// Reads a draft: a job still being built may break the rules that concern the whole job
+/// (no task yet, no final task yet). Returns the job with every rule it breaks, or, when the
+/// text cannot be read into a job at all (TOML syntax, unknown keys, wrong types), those
+/// problems. The web workbench stores drafts this way; [`read`] is for released jobs.
+pub fn read_draft(text: &str) -> Result<(Job, Vec<Problem>), Vec<Problem>> {
+    let root = DeTable::parse(text).map_err(|err| {
+        let mut problem = Problem::new(None, None, err.message().trim().to_string());
+        problem.at = err.span().map(|s| line_column(text, s.start));
+        vec![problem]
+    })?;
+    let mut reader = Reader {
+        text,
+        problems: Vec::new(),
+        spans: HashMap::new(),
+    };
+    let job = reader.job(root.get_ref(), root.span());
+    if !reader.problems.is_empty() {
+        return Err(reader.problems);
+    }
+    let problems = validate::check(&job)
+        .into_iter()
+        .map(|mut problem| {
+            problem.at = reader.spans_locate(&problem);
+            problem
+        })
+        .collect();
+    Ok((job, problems))
+}
+
 /// 1-based line and column (in characters) of a byte offset.
 pub fn line_column(text: &str, offset: usize) -> (usize, usize) {
     let before = &text[..offset.min(text.len())];

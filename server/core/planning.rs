@@ -1,0 +1,207 @@
+//! A job as a planning instance (planning.md section 3), so the team-level planner serves
+//! the cell: each task a node, each alternative of its precedence an action producing it,
+//! done by the task's actor in the task's duration. Also the rest of a running job
+//! (planning.md section 6): done tasks exist from the start, running tasks are ready when
+//! their actor is free again, absent actors and tasks above the level cannot be planned.
+
+use std::collections::BTreeMap;
+
+use super::job::{Job, Task};
+use crate::planner::instance::{ActionSpec, Instance, NodeSpec};
+
+/// A task has at most this many alternatives in an instance (their disjunctive form).
+const MAX_ALTERNATIVES: usize = 64;
+
+/// The node every task with no precedence waits for.
+const START: &str = "start";
+/// The node finished by any final task, when there are several.
+const FINISHED: &str = "finished";
+
+/// How far a run has come, for planning the rest of it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Progress {
+    /// Not started (or not needed any more): planned from scratch.
+    Open,
+    Done,
+    /// Running, this many seconds still to go.
+    Running(f64),
+    /// Failed or discarded: no way through it.
+    Closed,
+}
+
+/// Who can do what now: `None` when the task cannot be planned now (actor absent, or above
+/// the operator's level); otherwise its duration for its actor.
+pub type Durations<'a> = &'a dyn Fn(&Task) -> Option<f64>;
+
+/// The whole job, from scratch, with nominal durations.
+pub fn instance(job: &Job) -> Instance {
+    let open = vec![Progress::Open; job.tasks.len()];
+    remaining(job, &job.tasks, &open, &|t: &Task| Some(t.duration))
+}
+
+/// The rest of a run: `tasks` (the job's, with inserted recovery tasks) in `progress`.
+pub fn remaining(
+    job: &Job,
+    tasks: &[Task],
+    progress: &[Progress],
+    durations: Durations<'_>,
+) -> Instance {
+    let agents: Vec<String> = job.actors.iter().map(|a| a.id.clone()).collect();
+    let mut nodes = vec![NodeSpec {
+        id: START.into(),
+        parts: vec![START.into()],
+    }];
+    let mut actions = Vec::new();
+    let mut release = BTreeMap::new();
+    let only = |actor: &str, seconds: Option<f64>| -> BTreeMap<String, Option<f64>> {
+        agents
+            .iter()
+            .map(|a| (a.clone(), if a == actor { seconds } else { None }))
+            .collect()
+    };
+    for (task, progress) in tasks.iter().zip(progress) {
+        let parts = match progress {
+            // Done: one part, so it exists from the start.
+            Progress::Done => vec![task.id.clone()],
+            _ => vec![task.id.clone(), START.into()],
+        };
+        nodes.push(NodeSpec {
+            id: task.id.clone(),
+            parts,
+        });
+        match progress {
+            Progress::Done | Progress::Closed => {}
+            Progress::Running(left) => {
+                // Ready once its actor is free again: the actor is released then.
+                release.insert(task.actor.clone(), left.max(0.0));
+                actions.push(ActionSpec {
+                    id: task.id.clone(),
+                    output: task.id.clone(),
+                    inputs: vec![START.into()],
+                    cost: only(&task.actor, Some(0.0)),
+                    handover: BTreeMap::new(),
+                });
+            }
+            Progress::Open => {
+                let alternatives = task
+                    .precedence
+                    .alternatives(MAX_ALTERNATIVES)
+                    .unwrap_or_default();
+                let many = alternatives.len() > 1;
+                for (i, set) in alternatives.into_iter().enumerate() {
+                    let inputs = if set.is_empty() {
+                        vec![START.into()]
+                    } else {
+                        set
+                    };
+                    actions.push(ActionSpec {
+                        id: if many {
+                            format!("{}#{}", task.id, i + 1)
+                        } else {
+                            task.id.clone()
+                        },
+                        output: task.id.clone(),
+                        inputs,
+                        cost: only(&task.actor, durations(task)),
+                        handover: BTreeMap::new(),
+                    });
+                }
+            }
+        }
+    }
+    let finals: Vec<&Task> = tasks.iter().filter(|t| t.is_final).collect();
+    let root = match finals.as_slice() {
+        [single] => single.id.clone(),
+        _ => {
+            nodes.push(NodeSpec {
+                id: FINISHED.into(),
+                parts: vec![FINISHED.into(), START.into()],
+            });
+            for f in &finals {
+                actions.push(ActionSpec {
+                    id: format!("{FINISHED}#{}", f.id),
+                    output: FINISHED.into(),
+                    inputs: vec![f.id.clone()],
+                    cost: agents.iter().map(|a| (a.clone(), Some(0.0))).collect(),
+                    handover: BTreeMap::new(),
+                });
+            }
+            FINISHED.into()
+        }
+    };
+    Instance {
+        agents,
+        nodes,
+        root,
+        actions,
+        release,
+    }
+}
+
+/// The task an action of an instance made here does (`None` for the finishing actions).
+pub fn task_of(action: &str) -> Option<&str> {
+    if action.starts_with(FINISHED) && action.contains('#') {
+        return None;
+    }
+    Some(action.split('#').next().unwrap_or(action))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::core::jobfile;
+    use crate::planner::{self, Objective, Options};
+
+    fn reference() -> Job {
+        jobfile::read(include_str!("../../examples/connector-box.toml")).unwrap()
+    }
+
+    #[test]
+    fn the_reference_job_is_an_instance_with_a_node_per_task_and_an_action_per_alternative() {
+        let job = reference();
+        let instance = instance(&job);
+        assert_eq!(instance.nodes.len(), 1 + job.tasks.len());
+        // T10, T14 and T15 have two alternatives each.
+        assert_eq!(instance.actions.len(), job.tasks.len() + 3);
+        assert_eq!(instance.root, "T15");
+        let problem = instance.validate().expect("a valid instance");
+        assert_eq!(problem.agents, ["operator", "panda"]);
+    }
+
+    #[test]
+    fn the_planner_finds_the_quickest_way_through_the_reference_job() {
+        let problem = instance(&reference()).validate().unwrap();
+        let outcome = planner::solve(&problem, Objective::Makespan, Options::default());
+        assert!(outcome.optimal);
+        // T1 2 + T2 8 + robot T3..T6 22 + expert wiring T14 12 + T15 3 = 47 s.
+        assert_eq!(outcome.cost, Some(47.0));
+    }
+
+    #[test]
+    fn the_rest_of_a_run_plans_around_the_absent_robot() {
+        let job = reference();
+        let mut progress = vec![Progress::Open; job.tasks.len()];
+        progress[0] = Progress::Done;
+        progress[1] = Progress::Done;
+        let level1 = |t: &Task| (t.actor != "panda" && t.level <= 1).then_some(t.duration);
+        let problem = remaining(&job, &job.tasks, &progress, &level1)
+            .validate()
+            .unwrap();
+        let outcome = planner::solve(&problem, Objective::Makespan, Options::default());
+        // T7..T9 30 s, T10..T13 20 s, T15 3 s.
+        assert_eq!(outcome.cost, Some(53.0));
+        assert_eq!(task_of("T10#2"), Some("T10"));
+        assert_eq!(task_of("finished#T15"), None);
+    }
+
+    #[test]
+    fn a_running_task_holds_its_actor_until_it_ends() {
+        let job = reference();
+        let mut progress = vec![Progress::Open; job.tasks.len()];
+        progress[0] = Progress::Done;
+        progress[1] = Progress::Running(3.0);
+        let instance = remaining(&job, &job.tasks, &progress, &|t: &Task| Some(t.duration));
+        assert_eq!(instance.release.get("operator"), Some(&3.0));
+        assert!(instance.validate().is_ok());
+    }
+}

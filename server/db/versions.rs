@@ -1,0 +1,242 @@
+//! Job versions as the workbench sees them: drafts (editable, each save counted in a
+//! revision and kept, so a refused save can show what changed), released versions (never
+//! changed again) and retired ones. Saving a draft checks the revision the engineer opened
+//! inside the transaction that writes it: two saves of one revision cannot both win.
+
+use sqlx::FromRow;
+
+use super::jobs::insert_rows;
+use super::{Db, now_ms};
+use crate::core::job::Job;
+
+#[derive(Debug, Clone, FromRow)]
+pub struct JobName {
+    pub id: i64,
+    pub name: String,
+}
+
+#[derive(Debug, Clone, FromRow)]
+pub struct VersionRow {
+    pub id: i64,
+    pub job_id: i64,
+    pub version: i64,
+    /// draft, released or retired.
+    pub status: String,
+    pub revision: i64,
+    pub source: String,
+    pub created_at: i64,
+    pub released_at: Option<i64>,
+}
+
+impl VersionRow {
+    pub fn is_draft(&self) -> bool {
+        self.status == "draft"
+    }
+}
+
+/// What a save of a draft came to.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Saved {
+    /// Saved as this version and revision.
+    Saved { version_id: i64, revision: i64 },
+    /// Someone saved since the given revision was opened: nothing was written.
+    Conflict,
+}
+
+/// The query of a version row, with the rest of the statement appended.
+macro_rules! version_sql {
+    ($rest:literal) => {
+        concat!(
+            "SELECT id, job_id, version, status, revision, source, created_at, released_at
+             FROM job_versions ",
+            $rest
+        )
+    };
+}
+
+impl Db {
+    /// Every job, drafts-only ones too, by name.
+    pub async fn job_names(&self) -> Result<Vec<JobName>, sqlx::Error> {
+        sqlx::query_as("SELECT id, name FROM jobs ORDER BY name")
+            .fetch_all(&self.pool)
+            .await
+    }
+
+    pub async fn job_name(&self, job: i64) -> Result<Option<JobName>, sqlx::Error> {
+        sqlx::query_as("SELECT id, name FROM jobs WHERE id = ?")
+            .bind(job)
+            .fetch_optional(&self.pool)
+            .await
+    }
+
+    /// The versions of a job, newest first.
+    pub async fn versions(&self, job: i64) -> Result<Vec<VersionRow>, sqlx::Error> {
+        sqlx::query_as(version_sql!("WHERE job_id = ? ORDER BY version DESC"))
+            .bind(job)
+            .fetch_all(&self.pool)
+            .await
+    }
+
+    pub async fn version(&self, version_id: i64) -> Result<Option<VersionRow>, sqlx::Error> {
+        sqlx::query_as(version_sql!("WHERE id = ?"))
+            .bind(version_id)
+            .fetch_optional(&self.pool)
+            .await
+    }
+
+    /// The version the job page edits: its draft if it has one, else its newest version.
+    pub async fn working_version(&self, job: i64) -> Result<Option<VersionRow>, sqlx::Error> {
+        Ok(self.versions(job).await?.into_iter().min_by_key(|v| {
+            // Drafts first, then newest.
+            (!v.is_draft(), -v.version)
+        }))
+    }
+
+    /// The job file text of a version as it was at a revision (0: as created or released).
+    pub async fn source_at(
+        &self,
+        version_id: i64,
+        revision: i64,
+    ) -> Result<Option<String>, sqlx::Error> {
+        let kept: Option<(String,)> = sqlx::query_as(
+            "SELECT source FROM draft_revisions WHERE job_version_id = ? AND revision = ?",
+        )
+        .bind(version_id)
+        .bind(revision)
+        .fetch_optional(&self.pool)
+        .await?;
+        match kept {
+            Some((source,)) => Ok(Some(source)),
+            None => Ok(self.version(version_id).await?.map(|v| v.source)),
+        }
+    }
+
+    /// A new job whose first version is a draft; `None` when the name is taken.
+    pub async fn create_job(&self, source: &str, job: &Job) -> Result<Option<i64>, sqlx::Error> {
+        let mut tx = self.pool.begin().await?;
+        let created: Option<(i64,)> = sqlx::query_as(
+            "INSERT INTO jobs (name) VALUES (?) ON CONFLICT (name) DO NOTHING RETURNING id",
+        )
+        .bind(&job.name)
+        .fetch_optional(&mut *tx)
+        .await?;
+        let Some((job_id,)) = created else {
+            return Ok(None);
+        };
+        let (version_id,): (i64,) = sqlx::query_as(
+            "INSERT INTO job_versions (job_id, version, source, created_at, status, revision)
+             VALUES (?, 1, ?, ?, 'draft', 1) RETURNING id",
+        )
+        .bind(job_id)
+        .bind(source)
+        .bind(now_ms())
+        .fetch_one(&mut *tx)
+        .await?;
+        keep_revision(&mut tx, version_id, 1, source).await?;
+        insert_rows(&mut tx, version_id, job).await?;
+        tx.commit().await?;
+        Ok(Some(job_id))
+    }
+
+    /// Saves an edit of the job's working version opened at `(version_id, revision)`. A
+    /// released version is never changed: the edit becomes a new draft version.
+    pub async fn save_draft(
+        &self,
+        job_id: i64,
+        opened: (i64, i64),
+        source: &str,
+        job: &Job,
+    ) -> Result<Saved, sqlx::Error> {
+        let mut tx = self.pool.begin().await?;
+        let versions: Vec<VersionRow> =
+            sqlx::query_as(version_sql!("WHERE job_id = ? ORDER BY version DESC"))
+                .bind(job_id)
+                .fetch_all(&mut *tx)
+                .await?;
+        let working = versions.iter().min_by_key(|v| (!v.is_draft(), -v.version));
+        let Some(working) = working.filter(|w| (w.id, w.revision) == opened) else {
+            return Ok(Saved::Conflict);
+        };
+        let (version_id, revision) = if working.is_draft() {
+            let updated = sqlx::query(
+                "UPDATE job_versions SET source = ?, revision = revision + 1
+                 WHERE id = ? AND revision = ? AND status = 'draft'",
+            )
+            .bind(source)
+            .bind(working.id)
+            .bind(working.revision)
+            .execute(&mut *tx)
+            .await?;
+            if updated.rows_affected() != 1 {
+                return Ok(Saved::Conflict);
+            }
+            (working.id, working.revision + 1)
+        } else {
+            let (id,): (i64,) = sqlx::query_as(
+                "INSERT INTO job_versions (job_id, version, source, created_at, status, revision)
+                 VALUES (?, ?, ?, ?, 'draft', 1) RETURNING id",
+            )
+            .bind(job_id)
+            .bind(working.version + 1)
+            .bind(source)
+            .bind(now_ms())
+            .fetch_one(&mut *tx)
+            .await?;
+            (id, 1)
+        };
+        keep_revision(&mut tx, version_id, revision, source).await?;
+        insert_rows(&mut tx, version_id, job).await?;
+        tx.commit().await?;
+        Ok(Saved::Saved {
+            version_id,
+            revision,
+        })
+    }
+
+    /// Releases a draft opened at `revision`; false when it changed or is not a draft. The
+    /// caller has validated the whole job.
+    pub async fn release(&self, version_id: i64, revision: i64) -> Result<bool, sqlx::Error> {
+        let mut tx = self.pool.begin().await?;
+        let done = sqlx::query(
+            "UPDATE job_versions SET status = 'released', released_at = ?
+             WHERE id = ? AND revision = ? AND status = 'draft'",
+        )
+        .bind(now_ms())
+        .bind(version_id)
+        .bind(revision)
+        .execute(&mut *tx)
+        .await?;
+        tx.commit().await?;
+        Ok(done.rows_affected() == 1)
+    }
+
+    /// Retires a released version: cells no longer start it (runs on it keep it).
+    pub async fn retire(&self, version_id: i64) -> Result<bool, sqlx::Error> {
+        let done = sqlx::query(
+            "UPDATE job_versions SET status = 'retired' WHERE id = ? AND status = 'released'",
+        )
+        .bind(version_id)
+        .execute(&self.pool)
+        .await?;
+        Ok(done.rows_affected() == 1)
+    }
+}
+
+async fn keep_revision(
+    conn: &mut sqlx::SqliteConnection,
+    version_id: i64,
+    revision: i64,
+    source: &str,
+) -> Result<(), sqlx::Error> {
+    sqlx::query(
+        "INSERT INTO draft_revisions (job_version_id, revision, source, saved_at)
+         VALUES (?, ?, ?, ?)",
+    )
+    .bind(version_id)
+    .bind(revision)
+    .bind(source)
+    .bind(now_ms())
+    .execute(&mut *conn)
+    .await?;
+    Ok(())
+}

@@ -1,0 +1,204 @@
+//! What the workbench manages around jobs: which released jobs a cell offers, its actors
+//! with the token a robot driver connects with, operators' levels set by hand (each change
+//! recorded with who and why), and the "who runs it, when last" facts of the job list.
+
+use sqlx::FromRow;
+
+use super::{Db, now_ms};
+
+#[derive(Debug, Clone, FromRow)]
+pub struct ActorTokenRow {
+    pub actor: String,
+    pub kind: String,
+    pub name: String,
+    pub token: Option<String>,
+}
+
+#[derive(Debug, Clone, FromRow)]
+pub struct LevelRow {
+    pub job_id: i64,
+    pub level: i64,
+}
+
+#[derive(Debug, Clone, FromRow)]
+pub struct LevelChangeRow {
+    pub job_id: i64,
+    pub level_before: Option<i64>,
+    pub level: i64,
+    pub changed_by: String,
+    pub reason: String,
+    pub at: i64,
+}
+
+#[derive(Debug, Clone, FromRow)]
+pub struct LastRunRow {
+    pub job_id: i64,
+    pub version: i64,
+    pub cell: String,
+    pub started_at: i64,
+    pub outcome: String,
+}
+
+impl Db {
+    /// The ids of the jobs a cell offers.
+    pub async fn offered_job_ids(&self, cell: i64) -> Result<Vec<i64>, sqlx::Error> {
+        let rows: Vec<(i64,)> = sqlx::query_as("SELECT job_id FROM cell_jobs WHERE cell_id = ?")
+            .bind(cell)
+            .fetch_all(&self.pool)
+            .await?;
+        Ok(rows.into_iter().map(|(id,)| id).collect())
+    }
+
+    /// Replaces the jobs a cell offers.
+    pub async fn set_offered_jobs(&self, cell: i64, jobs: &[i64]) -> Result<(), sqlx::Error> {
+        let mut tx = self.pool.begin().await?;
+        sqlx::query("DELETE FROM cell_jobs WHERE cell_id = ?")
+            .bind(cell)
+            .execute(&mut *tx)
+            .await?;
+        for job in jobs {
+            sqlx::query("INSERT INTO cell_jobs (cell_id, job_id) VALUES (?, ?)")
+                .bind(cell)
+                .bind(job)
+                .execute(&mut *tx)
+                .await?;
+        }
+        tx.commit().await
+    }
+
+    /// The names of the cells that offer a job.
+    pub async fn cells_offering(&self, job: i64) -> Result<Vec<String>, sqlx::Error> {
+        let rows: Vec<(String,)> = sqlx::query_as(
+            "SELECT c.name FROM cells c JOIN cell_jobs o ON o.cell_id = c.id
+             WHERE o.job_id = ? ORDER BY c.id",
+        )
+        .bind(job)
+        .fetch_all(&self.pool)
+        .await?;
+        Ok(rows.into_iter().map(|(name,)| name).collect())
+    }
+
+    pub async fn rename_cell(&self, cell: i64, name: &str) -> Result<(), sqlx::Error> {
+        sqlx::query("UPDATE cells SET name = ? WHERE id = ?")
+            .bind(name)
+            .bind(cell)
+            .execute(&self.pool)
+            .await?;
+        Ok(())
+    }
+
+    pub async fn actors_with_tokens(&self, cell: i64) -> Result<Vec<ActorTokenRow>, sqlx::Error> {
+        sqlx::query_as(
+            "SELECT actor, kind, name, token FROM cell_actors WHERE cell_id = ? ORDER BY actor",
+        )
+        .bind(cell)
+        .fetch_all(&self.pool)
+        .await
+    }
+
+    /// Adds or replaces a cell's actor (the token only matters for robots).
+    pub async fn put_cell_actor(
+        &self,
+        cell: i64,
+        actor: &ActorTokenRow,
+    ) -> Result<(), sqlx::Error> {
+        sqlx::query(
+            "INSERT INTO cell_actors (cell_id, actor, kind, name, token) VALUES (?, ?, ?, ?, ?)
+             ON CONFLICT (cell_id, actor) DO UPDATE
+             SET kind = excluded.kind, name = excluded.name, token = excluded.token",
+        )
+        .bind(cell)
+        .bind(&actor.actor)
+        .bind(&actor.kind)
+        .bind(&actor.name)
+        .bind(&actor.token)
+        .execute(&self.pool)
+        .await?;
+        Ok(())
+    }
+
+    pub async fn remove_cell_actor(&self, cell: i64, actor: &str) -> Result<(), sqlx::Error> {
+        sqlx::query("DELETE FROM cell_actors WHERE cell_id = ? AND actor = ?")
+            .bind(cell)
+            .bind(actor)
+            .execute(&self.pool)
+            .await?;
+        Ok(())
+    }
+
+    pub async fn levels(&self, operator: i64) -> Result<Vec<LevelRow>, sqlx::Error> {
+        sqlx::query_as("SELECT job_id, level FROM operator_levels WHERE operator_id = ?")
+            .bind(operator)
+            .fetch_all(&self.pool)
+            .await
+    }
+
+    /// Sets an operator's level for a job by hand, recording who and why, in one
+    /// transaction.
+    pub async fn set_level_by_hand(
+        &self,
+        operator: i64,
+        job: i64,
+        level: u32,
+        by: &str,
+        why: &str,
+    ) -> Result<(), sqlx::Error> {
+        let mut tx = self.pool.begin().await?;
+        let before: Option<(i64,)> = sqlx::query_as(
+            "SELECT level FROM operator_levels WHERE operator_id = ? AND job_id = ?",
+        )
+        .bind(operator)
+        .bind(job)
+        .fetch_optional(&mut *tx)
+        .await?;
+        sqlx::query(
+            "INSERT INTO operator_levels (operator_id, job_id, level) VALUES (?, ?, ?)
+             ON CONFLICT (operator_id, job_id) DO UPDATE SET level = excluded.level",
+        )
+        .bind(operator)
+        .bind(job)
+        .bind(i64::from(level))
+        .execute(&mut *tx)
+        .await?;
+        sqlx::query(
+            "INSERT INTO operator_level_changes
+                 (operator_id, job_id, level_before, level, changed_by, reason, at)
+             VALUES (?, ?, ?, ?, ?, ?, ?)",
+        )
+        .bind(operator)
+        .bind(job)
+        .bind(before.map(|(l,)| l))
+        .bind(i64::from(level))
+        .bind(by)
+        .bind(why)
+        .bind(now_ms())
+        .execute(&mut *tx)
+        .await?;
+        tx.commit().await
+    }
+
+    /// The manual level changes of an operator, newest first.
+    pub async fn level_changes(&self, operator: i64) -> Result<Vec<LevelChangeRow>, sqlx::Error> {
+        sqlx::query_as(
+            "SELECT job_id, level_before, level, changed_by, reason, at
+             FROM operator_level_changes WHERE operator_id = ? ORDER BY id DESC",
+        )
+        .bind(operator)
+        .fetch_all(&self.pool)
+        .await
+    }
+
+    /// The newest run of each job: which version, where, when, how it ended.
+    pub async fn last_runs(&self) -> Result<Vec<LastRunRow>, sqlx::Error> {
+        sqlx::query_as(
+            "SELECT v.job_id, v.version, c.name AS cell, r.started_at, r.outcome
+             FROM runs r JOIN job_versions v ON v.id = r.job_version_id
+             JOIN cells c ON c.id = r.cell_id
+             WHERE r.id = (SELECT MAX(r2.id) FROM runs r2
+                           JOIN job_versions v2 ON v2.id = r2.job_version_id
+                           WHERE v2.job_id = v.job_id)",
+        )
+        .fetch_all(&self.pool)
+        .await
+    }
+}

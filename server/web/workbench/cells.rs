@@ -1,0 +1,191 @@
+//! `/cells`: managing cells: a cell's name, which released jobs its station offers, and
+//! its actors: operator slots and robots with the token their driver connects with. (The
+//! token is stored and shown; the robot WebSocket does not check it yet.) A cell added here
+//! gets its runtime at the next server start.
+
+use std::collections::HashSet;
+
+use askama::Template;
+use axum::Form;
+use axum::Router;
+use axum::extract::{Path, State};
+use axum::http::StatusCode;
+use axum::response::{Html, IntoResponse, Redirect, Response};
+use axum::routing::{get, post};
+use serde::Deserialize;
+
+use crate::db::workbench_cells::ActorTokenRow;
+use crate::web::AppState;
+use crate::web::error::WebError;
+
+pub fn router() -> Router<AppState> {
+    Router::new()
+        .route("/cells", get(list).post(create))
+        .route("/cells/{id}", post(save))
+        .route("/cells/{id}/actors", post(put_actor))
+        .route("/cells/{id}/actors/{actor}/delete", post(remove_actor))
+}
+
+pub struct Offer {
+    pub id: i64,
+    pub name: String,
+    pub offered: bool,
+}
+
+pub struct CellView {
+    pub id: i64,
+    pub name: String,
+    pub offers: Vec<Offer>,
+    pub actors: Vec<ActorTokenRow>,
+}
+
+#[derive(Template)]
+#[template(path = "cells.html")]
+struct CellsPage {
+    cells: Vec<CellView>,
+    error: String,
+}
+
+async fn page(state: &AppState, error: String, status: StatusCode) -> Result<Response, WebError> {
+    let released = state.db.jobs().await?;
+    let mut cells = Vec::new();
+    for cell in state.db.cells().await? {
+        let offered: HashSet<i64> = state
+            .db
+            .offered_job_ids(cell.id)
+            .await?
+            .into_iter()
+            .collect();
+        cells.push(CellView {
+            id: cell.id,
+            name: cell.name,
+            offers: released
+                .iter()
+                .map(|j| Offer {
+                    id: j.id,
+                    name: j.name.clone(),
+                    offered: offered.contains(&j.id),
+                })
+                .collect(),
+            actors: state.db.actors_with_tokens(cell.id).await?,
+        });
+    }
+    Ok((status, Html(CellsPage { cells, error }.render()?)).into_response())
+}
+
+async fn list(State(state): State<AppState>) -> Result<Response, WebError> {
+    page(&state, String::new(), StatusCode::OK).await
+}
+
+fn cell_id(text: &str) -> Result<i64, WebError> {
+    text.parse()
+        .map_err(|_| WebError::NotFound(format!("There is no cell '{text}'.")))
+}
+
+fn back() -> Response {
+    Redirect::to("/cells").into_response()
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(default)]
+struct NewCell {
+    name: String,
+}
+
+async fn create(
+    State(state): State<AppState>,
+    Form(input): Form<NewCell>,
+) -> Result<Response, WebError> {
+    let name = input.name.trim();
+    if name.is_empty() {
+        return page(
+            &state,
+            "name: give the cell a name".into(),
+            StatusCode::UNPROCESSABLE_ENTITY,
+        )
+        .await;
+    }
+    state.db.add_cell(name).await?;
+    Ok(back())
+}
+
+/// The cell form: `name`, and `job` once for each job offered.
+async fn save(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+    Form(fields): Form<Vec<(String, String)>>,
+) -> Result<Response, WebError> {
+    let cell = cell_id(&id)?;
+    let name = fields
+        .iter()
+        .find(|(k, _)| k == "name")
+        .map(|(_, v)| v.trim().to_string())
+        .unwrap_or_default();
+    if name.is_empty() {
+        return page(
+            &state,
+            "name: a cell needs a name".into(),
+            StatusCode::UNPROCESSABLE_ENTITY,
+        )
+        .await;
+    }
+    let released: HashSet<i64> = state.db.jobs().await?.iter().map(|j| j.id).collect();
+    let jobs: Vec<i64> = fields
+        .iter()
+        .filter(|(k, _)| k == "job")
+        .filter_map(|(_, v)| v.parse().ok())
+        .filter(|j| released.contains(j))
+        .collect();
+    state.db.rename_cell(cell, &name).await?;
+    state.db.set_offered_jobs(cell, &jobs).await?;
+    Ok(back())
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(default)]
+struct ActorInput {
+    actor: String,
+    kind: String,
+    name: String,
+    token: String,
+}
+
+async fn put_actor(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+    Form(input): Form<ActorInput>,
+) -> Result<Response, WebError> {
+    let cell = cell_id(&id)?;
+    let actor = input.actor.trim().to_string();
+    let error = if actor.is_empty() || actor.contains(char::is_whitespace) {
+        "actor: give the actor an id without spaces, as the jobs name it (e.g. panda)"
+    } else if input.kind != "human" && input.kind != "robot" {
+        "kind: an actor is human or robot"
+    } else {
+        ""
+    };
+    if !error.is_empty() {
+        return page(&state, error.into(), StatusCode::UNPROCESSABLE_ENTITY).await;
+    }
+    let token = input.token.trim();
+    let row = ActorTokenRow {
+        name: if input.name.trim().is_empty() {
+            actor.clone()
+        } else {
+            input.name.trim().to_string()
+        },
+        actor,
+        token: (input.kind == "robot" && !token.is_empty()).then(|| token.to_string()),
+        kind: input.kind,
+    };
+    state.db.put_cell_actor(cell, &row).await?;
+    Ok(back())
+}
+
+async fn remove_actor(
+    State(state): State<AppState>,
+    Path((id, actor)): Path<(String, String)>,
+) -> Result<Response, WebError> {
+    state.db.remove_cell_actor(cell_id(&id)?, &actor).await?;
+    Ok(back())
+}

@@ -1,0 +1,419 @@
+//! The edits of a job, each posted by a form. All go through [`apply`]: it refuses a save
+//! of a revision someone else has saved over (showing what they changed), refuses an edit
+//! that would break the job's rules (each problem next to its field), and only then writes
+//! the new revision in one transaction. A released version is never changed: the first
+//! edit makes a new draft. Nothing stored is lost or half-written on bad input.
+
+use axum::Form;
+use axum::Router;
+use axum::extract::{Path, State};
+use axum::http::StatusCode;
+use axum::response::{IntoResponse, Redirect, Response};
+use axum::routing::post;
+use serde::Deserialize;
+
+use super::forms::{self, FieldError, JobInput, TaskInput, TemplateInput, field_error};
+use super::page::{Extras, diff_lines, render};
+use super::{Working, job_id, only_stops_release, parse_opened, to_job_page, working};
+use crate::core::diff::diff;
+use crate::core::job::Job;
+use crate::core::jobfile;
+use crate::core::precedence::Formula;
+use crate::core::validate;
+use crate::db::versions::Saved;
+use crate::web::AppState;
+use crate::web::error::WebError;
+
+pub fn router() -> Router<AppState> {
+    Router::new()
+        .route("/jobs/{id}/tasks", post(save_task))
+        .route("/jobs/{id}/tasks/{task}/move", post(move_task))
+        .route("/jobs/{id}/tasks/{task}/duplicate", post(duplicate_task))
+        .route("/jobs/{id}/tasks/{task}/delete", post(delete_task))
+        .route("/jobs/{id}/templates", post(save_template))
+        .route(
+            "/jobs/{id}/templates/{template}/delete",
+            post(delete_template),
+        )
+        .route("/jobs/{id}/job", post(save_job_fields))
+        .route("/jobs/{id}/release", post(release))
+}
+
+/// Checks and stores one edit of the job's working version (see the module comment).
+/// `subject` is the task or template the form is about, to place its problems.
+async fn apply(
+    state: &AppState,
+    job_id: i64,
+    opened: &str,
+    subject: Option<&str>,
+    mut extras: Extras,
+    edit: impl FnOnce(&mut Job) -> Result<(), Vec<FieldError>>,
+) -> Result<Response, WebError> {
+    let w = working(state, job_id).await?;
+    if parse_opened(opened) != Some((w.row.id, w.row.revision)) {
+        return conflict(state, &w, opened, extras).await;
+    }
+    let mut job = w.job.clone();
+    if let Err(errors) = edit(&mut job) {
+        extras.errors = errors;
+        return page(state, &w, extras, StatusCode::UNPROCESSABLE_ENTITY).await;
+    }
+    let problems: Vec<_> = validate::check(&job)
+        .into_iter()
+        .filter(|p| !only_stops_release(p))
+        .collect();
+    if !problems.is_empty() {
+        for p in problems {
+            let about_subject = subject.is_some_and(|s| {
+                p.task.as_deref() == Some(s) || p.message.split([' ', ',']).any(|w| w == s)
+            });
+            match (extras.errors_in, p.field) {
+                ("job", _) => extras.errors.push(field_error("actors", p.to_string())),
+                (_, Some(field)) if about_subject => {
+                    let field = match field {
+                        "robot" => "skill",
+                        "on_failure" => "restore",
+                        other => other,
+                    };
+                    extras.errors.push(field_error(field, p.message.clone()));
+                }
+                _ => extras.notices.push(p.to_string()),
+            }
+        }
+        return page(state, &w, extras, StatusCode::UNPROCESSABLE_ENTITY).await;
+    }
+    let source = jobfile::write(&job);
+    match state
+        .db
+        .save_draft(job_id, (w.row.id, w.row.revision), &source, &job)
+        .await?
+    {
+        Saved::Saved { .. } => Ok(to_job_page(job_id)),
+        Saved::Conflict => {
+            let w = working(state, job_id).await?;
+            conflict(state, &w, opened, extras).await
+        }
+    }
+}
+
+/// The refusal of a save over someone else's: what they changed since `opened`, with the
+/// refused form filled in again to resubmit on the new revision.
+async fn conflict(
+    state: &AppState,
+    w: &Working,
+    opened: &str,
+    mut extras: Extras,
+) -> Result<Response, WebError> {
+    let mut lines = Vec::new();
+    if let Some((version, revision)) = parse_opened(opened) {
+        if let Some(source) = state.db.source_at(version, revision).await? {
+            if let Ok((before, _)) = jobfile::read_draft(&source) {
+                lines = diff_lines(&diff(&before, &w.job));
+            }
+        }
+    }
+    if lines.is_empty() {
+        lines.push("a newer version of the job was saved".to_string());
+    }
+    extras.conflict = Some(lines);
+    page(state, w, extras, StatusCode::CONFLICT).await
+}
+
+pub async fn page(
+    state: &AppState,
+    w: &Working,
+    extras: Extras,
+    status: StatusCode,
+) -> Result<Response, WebError> {
+    let versions = state.db.versions(w.job_id).await?;
+    render(w, &versions, extras, status)
+}
+
+async fn save_task(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+    Form(input): Form<TaskInput>,
+) -> Result<Response, WebError> {
+    let job = job_id(&id)?;
+    let opened = input.opened.clone();
+    let subject = input.id.trim().to_string();
+    let original = input.original.trim().to_string();
+    let parsed = input.task();
+    let extras = Extras {
+        task_form: Some(input),
+        errors_in: "task",
+        ..Extras::default()
+    };
+    apply(&state, job, &opened, Some(&subject), extras, move |job| {
+        let task = parsed?;
+        if original.is_empty() {
+            if job.task(&task.id).is_some() {
+                return Err(vec![field_error(
+                    "id",
+                    format!("there is already a task '{}'", task.id),
+                )]);
+            }
+            job.tasks.push(task);
+            return Ok(());
+        }
+        let Some(at) = job.tasks.iter().position(|t| t.id == original) else {
+            return Err(vec![field_error(
+                "id",
+                format!("task '{original}' was deleted meanwhile; add it as a new task"),
+            )]);
+        };
+        if task.id != original {
+            if job.task(&task.id).is_some() {
+                return Err(vec![field_error(
+                    "id",
+                    format!("there is already a task '{}'", task.id),
+                )]);
+            }
+            // A renamed task keeps the tasks that wait for it waiting for it.
+            let renamed = Formula::Task(task.id.clone());
+            for other in &mut job.tasks {
+                other.precedence.replace_task(&original, &renamed);
+            }
+        }
+        job.tasks[at] = task;
+        Ok(())
+    })
+    .await
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(default)]
+struct MoveInput {
+    opened: String,
+    /// up or down.
+    dir: String,
+}
+
+async fn move_task(
+    State(state): State<AppState>,
+    Path((id, task)): Path<(String, String)>,
+    Form(input): Form<MoveInput>,
+) -> Result<Response, WebError> {
+    let job = job_id(&id)?;
+    apply(&state, job, &input.opened, None, Extras::default(), |job| {
+        let at = position(job, &task)?;
+        let to = match input.dir.as_str() {
+            "up" => at.checked_sub(1),
+            _ => Some(at + 1).filter(|&i| i < job.tasks.len()),
+        };
+        if let Some(to) = to {
+            job.tasks.swap(at, to);
+        }
+        Ok(())
+    })
+    .await
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(default)]
+struct OpenedInput {
+    opened: String,
+    /// For a delete that others depend on: "remove" takes it out of their precedence.
+    then: String,
+}
+
+async fn duplicate_task(
+    State(state): State<AppState>,
+    Path((id, task)): Path<(String, String)>,
+    Form(input): Form<OpenedInput>,
+) -> Result<Response, WebError> {
+    let job = job_id(&id)?;
+    apply(&state, job, &input.opened, None, Extras::default(), |job| {
+        let at = position(job, &task)?;
+        let mut copy = job.tasks[at].clone();
+        copy.id = (2..)
+            .map(|n| format!("{task}_{n}"))
+            .find(|id| job.task(id).is_none())
+            .unwrap_or_default();
+        job.tasks.insert(at + 1, copy);
+        Ok(())
+    })
+    .await
+}
+
+async fn delete_task(
+    State(state): State<AppState>,
+    Path((id, task)): Path<(String, String)>,
+    Form(input): Form<OpenedInput>,
+) -> Result<Response, WebError> {
+    let job_id = job_id(&id)?;
+    let w = working(&state, job_id).await?;
+    let dependents: Vec<String> = w
+        .job
+        .tasks
+        .iter()
+        .filter(|t| t.precedence.task_ids().contains(&task.as_str()))
+        .map(|t| t.id.clone())
+        .collect();
+    if !dependents.is_empty() && input.then != "remove" {
+        let extras = Extras {
+            confirm_delete: Some((task, dependents)),
+            ..Extras::default()
+        };
+        return page(&state, &w, extras, StatusCode::OK).await;
+    }
+    apply(
+        &state,
+        job_id,
+        &input.opened,
+        Some(&task),
+        Extras::default(),
+        |job| {
+            let at = position(job, &task)?;
+            job.tasks.remove(at);
+            for other in &mut job.tasks {
+                other.precedence = without(&other.precedence, &task).unwrap_or(Formula::True);
+            }
+            Ok(())
+        },
+    )
+    .await
+}
+
+/// The formula with a task taken out: from an AND it is dropped, from an OR its
+/// alternative goes. `None` when nothing is left.
+pub fn without(formula: &Formula, id: &str) -> Option<Formula> {
+    match formula {
+        Formula::Task(t) if t == id => None,
+        Formula::True | Formula::Task(_) => Some(formula.clone()),
+        Formula::And(parts) => {
+            let kept: Vec<Formula> = parts.iter().filter_map(|p| without(p, id)).collect();
+            Some(match kept.len() {
+                0 => Formula::True,
+                1 => kept.into_iter().next().unwrap_or(Formula::True),
+                _ => Formula::And(kept),
+            })
+        }
+        Formula::Or(parts) => {
+            let kept: Vec<Formula> = parts.iter().filter_map(|p| without(p, id)).collect();
+            match kept.len() {
+                0 => None,
+                1 => kept.into_iter().next(),
+                _ => Some(Formula::Or(kept)),
+            }
+        }
+    }
+}
+
+fn position(job: &Job, task: &str) -> Result<usize, Vec<FieldError>> {
+    job.tasks.iter().position(|t| t.id == task).ok_or_else(|| {
+        vec![field_error(
+            "id",
+            format!("there is no task '{task}' (deleted meanwhile?)"),
+        )]
+    })
+}
+
+async fn save_template(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+    Form(input): Form<TemplateInput>,
+) -> Result<Response, WebError> {
+    let job = job_id(&id)?;
+    let opened = input.opened.clone();
+    let subject = input.id.trim().to_string();
+    let original = input.original.trim().to_string();
+    let parsed = input.template();
+    let extras = Extras {
+        template_form: Some(input),
+        errors_in: "template",
+        ..Extras::default()
+    };
+    apply(&state, job, &opened, Some(&subject), extras, move |job| {
+        let template = parsed?;
+        let taken =
+            |job: &Job| job.template(&template.id).is_some() || job.task(&template.id).is_some();
+        if original.is_empty() || template.id != original {
+            if taken(job) {
+                return Err(vec![field_error(
+                    "id",
+                    format!("the id '{}' is already used", template.id),
+                )]);
+            }
+        }
+        match job.recovery_tasks.iter().position(|t| t.id == original) {
+            Some(at) if !original.is_empty() => job.recovery_tasks[at] = template,
+            _ => job.recovery_tasks.push(template),
+        }
+        Ok(())
+    })
+    .await
+}
+
+async fn delete_template(
+    State(state): State<AppState>,
+    Path((id, template)): Path<(String, String)>,
+    Form(input): Form<OpenedInput>,
+) -> Result<Response, WebError> {
+    let job = job_id(&id)?;
+    apply(&state, job, &input.opened, None, Extras::default(), |job| {
+        job.recovery_tasks.retain(|t| t.id != template);
+        Ok(())
+    })
+    .await
+}
+
+async fn save_job_fields(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+    Form(input): Form<JobInput>,
+) -> Result<Response, WebError> {
+    let job = job_id(&id)?;
+    let opened = input.opened.clone();
+    let description = input.description.trim().to_string();
+    let actors = forms::actors(&input.actors);
+    let extras = Extras {
+        job_form: Some(input),
+        errors_in: "job",
+        ..Extras::default()
+    };
+    apply(&state, job, &opened, None, extras, move |job| {
+        job.actors = actors?;
+        job.description = (!description.is_empty()).then_some(description);
+        Ok(())
+    })
+    .await
+}
+
+async fn release(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+    Form(input): Form<OpenedInput>,
+) -> Result<Response, WebError> {
+    let job_id = job_id(&id)?;
+    let w = working(&state, job_id).await?;
+    if parse_opened(&input.opened) != Some((w.row.id, w.row.revision)) {
+        return conflict(&state, &w, &input.opened, Extras::default()).await;
+    }
+    if !w.row.is_draft() {
+        let extras = Extras {
+            release_problems: vec![format!("version {} is already released", w.row.version)],
+            ..Extras::default()
+        };
+        return page(&state, &w, extras, StatusCode::UNPROCESSABLE_ENTITY).await;
+    }
+    let problems: Vec<String> = match jobfile::read(&w.row.source) {
+        Ok(job) => validate::check(&job)
+            .iter()
+            .map(ToString::to_string)
+            .collect(),
+        Err(problems) => problems.iter().map(ToString::to_string).collect(),
+    };
+    if !problems.is_empty() {
+        let extras = Extras {
+            release_problems: problems,
+            ..Extras::default()
+        };
+        return page(&state, &w, extras, StatusCode::UNPROCESSABLE_ENTITY).await;
+    }
+    if !state.db.release(w.row.id, w.row.revision).await? {
+        let w = working(&state, job_id).await?;
+        return conflict(&state, &w, &input.opened, Extras::default()).await;
+    }
+    Ok(Redirect::to(&format!("/jobs/{job_id}/versions/{}", w.row.version)).into_response())
+}

@@ -1,0 +1,289 @@
+//! `/jobs`: every job with its versions and status, the cells that offer it and its last
+//! run; a form for a new job and an upload of a job file (an invalid file shows every
+//! problem with its line and stores nothing). `GET /jobs/{id}` shows the job page.
+
+use askama::Template;
+use axum::Form;
+use axum::Router;
+use axum::extract::{Multipart, Path, Query, State};
+use axum::http::StatusCode;
+use axum::response::{Html, IntoResponse, Response};
+use axum::routing::{get, post};
+use serde::Deserialize;
+
+use super::edits::page;
+use super::forms::TaskInput;
+use super::forms::TemplateInput;
+use super::page::Extras;
+use super::trial::{self, TrialInput};
+use super::{job_id, to_job_page, working};
+use crate::core::job::{Actor, ActorKind, Job};
+use crate::core::jobfile;
+use crate::db::versions::Saved;
+use crate::web::AppState;
+use crate::web::error::WebError;
+
+pub fn router() -> Router<AppState> {
+    Router::new()
+        .route("/jobs", get(list).post(create))
+        .route("/jobs/import", post(import))
+        .route("/jobs/{id}", get(show))
+}
+
+pub struct JobItem {
+    pub id: i64,
+    pub name: String,
+    pub versions: String,
+    pub cells: String,
+    pub last_run: String,
+}
+
+#[derive(Template)]
+#[template(path = "jobs.html")]
+struct JobsPage {
+    jobs: Vec<JobItem>,
+    name: String,
+    name_error: String,
+    import_problems: Vec<String>,
+}
+
+async fn list_page(
+    state: &AppState,
+    name: String,
+    name_error: String,
+    import_problems: Vec<String>,
+    status: StatusCode,
+) -> Result<Response, WebError> {
+    let last_runs = state.db.last_runs().await?;
+    let mut jobs = Vec::new();
+    for job in state.db.job_names().await? {
+        let versions = state
+            .db
+            .versions(job.id)
+            .await?
+            .iter()
+            .map(|v| format!("v{} {}", v.version, v.status))
+            .collect::<Vec<_>>()
+            .join(", ");
+        let cells = state.db.cells_offering(job.id).await?.join(", ");
+        let last_run = last_runs.iter().find(|r| r.job_id == job.id).map_or_else(
+            || "never run".to_string(),
+            |r| format!("v{} in {}: {}", r.version, r.cell, r.outcome),
+        );
+        jobs.push(JobItem {
+            id: job.id,
+            name: job.name,
+            versions,
+            cells: if cells.is_empty() {
+                "none".into()
+            } else {
+                cells
+            },
+            last_run,
+        });
+    }
+    let page = JobsPage {
+        jobs,
+        name,
+        name_error,
+        import_problems,
+    };
+    Ok((status, Html(page.render()?)).into_response())
+}
+
+async fn list(State(state): State<AppState>) -> Result<Response, WebError> {
+    list_page(
+        &state,
+        String::new(),
+        String::new(),
+        Vec::new(),
+        StatusCode::OK,
+    )
+    .await
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(default)]
+struct NewJob {
+    name: String,
+}
+
+/// A new job: a draft with an operator slot and a Panda, and no task yet.
+async fn create(
+    State(state): State<AppState>,
+    Form(input): Form<NewJob>,
+) -> Result<Response, WebError> {
+    let name = input.name.trim().to_string();
+    if name.is_empty() {
+        let error = "name: give the job a name".to_string();
+        return list_page(
+            &state,
+            name,
+            error,
+            Vec::new(),
+            StatusCode::UNPROCESSABLE_ENTITY,
+        )
+        .await;
+    }
+    let job = Job {
+        name: name.clone(),
+        description: None,
+        actors: vec![
+            Actor {
+                id: "operator".into(),
+                kind: ActorKind::Human,
+            },
+            Actor {
+                id: "panda".into(),
+                kind: ActorKind::Robot,
+            },
+        ],
+        tasks: Vec::new(),
+        recovery_tasks: Vec::new(),
+    };
+    match state.db.create_job(&jobfile::write(&job), &job).await? {
+        Some(id) => Ok(to_job_page(id)),
+        None => {
+            let error = format!("name: there is already a job named '{name}'");
+            list_page(
+                &state,
+                name,
+                error,
+                Vec::new(),
+                StatusCode::UNPROCESSABLE_ENTITY,
+            )
+            .await
+        }
+    }
+}
+
+/// An uploaded job file (field `file`) or pasted text (field `source`). A valid file
+/// becomes a new job's first draft, or the next draft of the job with its name.
+async fn import(
+    State(state): State<AppState>,
+    mut multipart: Multipart,
+) -> Result<Response, WebError> {
+    let mut source = String::new();
+    loop {
+        let field = match multipart.next_field().await {
+            Ok(Some(field)) => field,
+            Ok(None) => break,
+            Err(err) => {
+                let problem = format!("the upload could not be read: {err}");
+                return refuse_import(&state, vec![problem]).await;
+            }
+        };
+        let name = field.name().unwrap_or_default().to_string();
+        let text = match field.text().await {
+            Ok(text) => text,
+            Err(err) => {
+                let problem = format!("the file is not text (UTF-8): {err}");
+                return refuse_import(&state, vec![problem]).await;
+            }
+        };
+        if (name == "file" || name == "source") && !text.trim().is_empty() {
+            source = text;
+        }
+    }
+    if source.trim().is_empty() {
+        return refuse_import(&state, vec!["choose a job file to upload".to_string()]).await;
+    }
+    let job = match jobfile::read(&source) {
+        Ok(job) => job,
+        Err(problems) => {
+            let problems = problems
+                .iter()
+                .map(|p| match p.at {
+                    Some((line, column)) => {
+                        let mut p = p.clone();
+                        p.at = None;
+                        format!("line {line}, column {column}: {p}")
+                    }
+                    None => p.to_string(),
+                })
+                .collect();
+            return refuse_import(&state, problems).await;
+        }
+    };
+    let existing = state
+        .db
+        .job_names()
+        .await?
+        .into_iter()
+        .find(|j| j.name == job.name);
+    let id = match existing {
+        None => match state.db.create_job(&source, &job).await? {
+            Some(id) => id,
+            None => {
+                return refuse_import(
+                    &state,
+                    vec!["the job was just created by someone else; upload again".into()],
+                )
+                .await;
+            }
+        },
+        Some(existing) => {
+            let w = working(&state, existing.id).await?;
+            match state
+                .db
+                .save_draft(existing.id, (w.row.id, w.row.revision), &source, &job)
+                .await?
+            {
+                Saved::Saved { .. } => existing.id,
+                Saved::Conflict => {
+                    return refuse_import(
+                        &state,
+                        vec!["the job changed while uploading; upload again".into()],
+                    )
+                    .await;
+                }
+            }
+        }
+    };
+    Ok(to_job_page(id))
+}
+
+async fn refuse_import(state: &AppState, problems: Vec<String>) -> Result<Response, WebError> {
+    list_page(
+        state,
+        String::new(),
+        String::new(),
+        problems,
+        StatusCode::UNPROCESSABLE_ENTITY,
+    )
+    .await
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(default)]
+struct ShowQuery {
+    /// A task to edit in the task form.
+    edit: Option<String>,
+    /// A recovery template to edit in its form.
+    template: Option<String>,
+    #[serde(flatten)]
+    trial: TrialInput,
+}
+
+async fn show(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+    Query(query): Query<ShowQuery>,
+) -> Result<Response, WebError> {
+    let w = working(&state, job_id(&id)?).await?;
+    let mut extras = Extras::default();
+    if let Some(task) = query.edit.as_deref().and_then(|t| w.job.task(t)) {
+        extras.task_form = Some(TaskInput::of(task));
+    }
+    if let Some(t) = query.template.as_deref().and_then(|t| w.job.template(t)) {
+        extras.template_form = Some(TemplateInput::of(t));
+    }
+    if query.trial.tried.is_some() {
+        extras.trial = Some(match w.problems.first() {
+            None => trial::run(&w.job, &query.trial),
+            Some(problem) => trial::refused(format!("the job cannot run yet: {problem}")),
+        });
+    }
+    extras.trial_input = query.trial;
+    page(&state, &w, extras, StatusCode::OK).await
+}

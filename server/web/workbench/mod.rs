@@ -1,0 +1,107 @@
+//! The engineer's workbench: author, check, release and version jobs in the browser, and
+//! manage the cells and operators that run them. Server-rendered pages that work without
+//! JavaScript; every form posts, and a good post redirects back (post/redirect/get).
+//!
+//! - [`jobs`]: the job list, a new job, import of a job file.
+//! - [`page`]: the job page (task table, drawing, forms, try-it panel) and its view model.
+//! - [`forms`]: reading the task, template and actor forms into the job model, each
+//!   mistake named by field.
+//! - [`edits`]: the edits themselves (add, change, move, duplicate, delete, release),
+//!   all through [`apply`], which checks the revision the engineer opened and the job's
+//!   rules before anything is stored.
+//! - [`versions`]: a version's page (what changed since the previous) and its downloads.
+//! - [`trial`]: the "try it" simulation. [`cells`], [`operators`]: management pages.
+
+pub mod cells;
+pub mod edits;
+pub mod forms;
+pub mod jobs;
+pub mod operators;
+pub mod page;
+pub mod trial;
+pub mod versions;
+
+use axum::Router;
+use axum::response::{IntoResponse, Redirect, Response};
+
+use super::AppState;
+use super::error::WebError;
+use crate::core::job::Job;
+use crate::core::jobfile;
+use crate::core::validate::Problem;
+use crate::db::versions::VersionRow;
+
+pub fn router() -> Router<AppState> {
+    Router::new()
+        .merge(jobs::router())
+        .merge(edits::router())
+        .merge(versions::router())
+        .merge(cells::router())
+        .merge(operators::router())
+}
+
+/// The version a job page edits, read into the job model.
+pub struct Working {
+    pub job_id: i64,
+    pub row: VersionRow,
+    pub job: Job,
+    /// The rules the job still breaks (a draft may have no final task yet).
+    pub problems: Vec<Problem>,
+}
+
+impl Working {
+    /// The revision the page was opened at, sent back with every form.
+    pub fn opened(&self) -> String {
+        format!("{}:{}", self.row.id, self.row.revision)
+    }
+}
+
+/// Parses the `opened` field of a form: "version id:revision".
+pub fn parse_opened(text: &str) -> Option<(i64, i64)> {
+    let (version, revision) = text.split_once(':')?;
+    Some((version.trim().parse().ok()?, revision.trim().parse().ok()?))
+}
+
+pub fn job_id(text: &str) -> Result<i64, WebError> {
+    text.parse::<i64>()
+        .map_err(|_| WebError::NotFound(format!("There is no job '{text}'.")))
+}
+
+/// A stored version's job. Stored text was checked when saved, so failing here is a bug.
+pub fn read_version(row: &VersionRow) -> Result<(Job, Vec<Problem>), WebError> {
+    jobfile::read_draft(&row.source).map_err(|problems| {
+        tracing::error!(
+            version = row.id,
+            ?problems,
+            "a stored job version cannot be read"
+        );
+        WebError::NotFound(format!(
+            "Version {} of this job cannot be read; see the server log.",
+            row.version
+        ))
+    })
+}
+
+pub async fn working(state: &AppState, job_id: i64) -> Result<Working, WebError> {
+    let row = state
+        .db
+        .working_version(job_id)
+        .await?
+        .ok_or_else(|| WebError::NotFound(format!("There is no job {job_id}.")))?;
+    let (job, problems) = read_version(&row)?;
+    Ok(Working {
+        job_id,
+        row,
+        job,
+        problems,
+    })
+}
+
+/// Problems a draft may have while it is being built: they only stop a release.
+pub fn only_stops_release(problem: &Problem) -> bool {
+    problem.task.is_none() && problem.field.is_none()
+}
+
+pub fn to_job_page(job_id: i64) -> Response {
+    Redirect::to(&format!("/jobs/{job_id}")).into_response()
+}

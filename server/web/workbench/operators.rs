@@ -1,0 +1,170 @@
+//! `/operators`: managing operators: add one, and set an operator's level for a job by hand
+//! (`/operators/{id}/levels`), each change recorded with who made it and why. The
+//! operator's history page (`/operators/{id}`) belongs to the supervisor pages.
+
+use askama::Template;
+use axum::Form;
+use axum::Router;
+use axum::extract::{Path, State};
+use axum::http::StatusCode;
+use axum::response::{Html, IntoResponse, Redirect, Response};
+use axum::routing::{get, post};
+use serde::Deserialize;
+
+use crate::web::AppState;
+use crate::web::error::WebError;
+
+pub fn router() -> Router<AppState> {
+    Router::new()
+        .route("/operators", get(list).post(create))
+        .route("/operators/{id}/levels", post(set_level))
+}
+
+pub struct OperatorView {
+    pub id: i64,
+    pub name: String,
+    /// (job, level) for every job.
+    pub levels: Vec<(String, i64)>,
+    pub changes: Vec<String>,
+}
+
+#[derive(Template)]
+#[template(path = "operators.html")]
+struct OperatorsPage {
+    operators: Vec<OperatorView>,
+    jobs: Vec<(i64, String)>,
+    error: String,
+}
+
+async fn page(state: &AppState, error: String, status: StatusCode) -> Result<Response, WebError> {
+    let jobs: Vec<(i64, String)> = state
+        .db
+        .job_names()
+        .await?
+        .into_iter()
+        .map(|j| (j.id, j.name))
+        .collect();
+    let job_name = |id: i64| {
+        jobs.iter()
+            .find(|(j, _)| *j == id)
+            .map_or_else(|| format!("job {id}"), |(_, n)| n.clone())
+    };
+    let mut operators = Vec::new();
+    for o in state.db.operators().await? {
+        let levels = state.db.levels(o.id).await?;
+        let changes = state
+            .db
+            .level_changes(o.id)
+            .await?
+            .into_iter()
+            .map(|c| {
+                let before = c.level_before.map_or("none".to_string(), |l| l.to_string());
+                format!(
+                    "{}: {} → {} by {}: {}",
+                    job_name(c.job_id),
+                    before,
+                    c.level,
+                    c.changed_by,
+                    c.reason
+                )
+            })
+            .collect();
+        operators.push(OperatorView {
+            id: o.id,
+            name: o.name,
+            levels: jobs
+                .iter()
+                .map(|(id, name)| {
+                    let level = levels
+                        .iter()
+                        .find(|l| l.job_id == *id)
+                        .map_or(1, |l| l.level);
+                    (name.clone(), level)
+                })
+                .collect(),
+            changes,
+        });
+    }
+    let page = OperatorsPage {
+        operators,
+        jobs,
+        error,
+    };
+    Ok((status, Html(page.render()?)).into_response())
+}
+
+async fn list(State(state): State<AppState>) -> Result<Response, WebError> {
+    page(&state, String::new(), StatusCode::OK).await
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(default)]
+struct NewOperator {
+    name: String,
+}
+
+async fn create(
+    State(state): State<AppState>,
+    Form(input): Form<NewOperator>,
+) -> Result<Response, WebError> {
+    let name = input.name.trim();
+    let taken = state.db.operators().await?.iter().any(|o| o.name == name);
+    let error = if name.is_empty() {
+        "name: give the operator's name"
+    } else if taken {
+        "name: there is already an operator with this name"
+    } else {
+        ""
+    };
+    if !error.is_empty() {
+        return page(&state, error.into(), StatusCode::UNPROCESSABLE_ENTITY).await;
+    }
+    state.db.add_operator(name).await?;
+    Ok(Redirect::to("/operators").into_response())
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(default)]
+struct LevelInput {
+    job: String,
+    level: String,
+    by: String,
+    why: String,
+}
+
+async fn set_level(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+    Form(input): Form<LevelInput>,
+) -> Result<Response, WebError> {
+    let operator = id
+        .parse::<i64>()
+        .ok()
+        .ok_or_else(|| WebError::NotFound(format!("There is no operator '{id}'.")))?;
+    if state.db.operator(operator).await?.is_none() {
+        return Err(WebError::NotFound(format!(
+            "There is no operator {operator}."
+        )));
+    }
+    let job = input.job.parse::<i64>().ok();
+    let known = match job {
+        Some(job) => state.db.job_name(job).await?.is_some(),
+        None => false,
+    };
+    let level = input.level.trim().parse::<u32>().ok().filter(|l| *l >= 1);
+    let error = match (known, level) {
+        (false, _) => "job: choose one of the jobs",
+        (_, None) => "level: a level is a whole number, 1 or more",
+        _ if input.by.trim().is_empty() => "by: say who changes the level",
+        _ if input.why.trim().is_empty() => "why: say why the level changes",
+        _ => "",
+    };
+    let (Some(job), Some(level), "") = (job, level, error) else {
+        return page(&state, error.into(), StatusCode::UNPROCESSABLE_ENTITY).await;
+    };
+    state
+        .db
+        .set_level_by_hand(operator, job, level, input.by.trim(), input.why.trim())
+        .await?;
+    Ok(Redirect::to("/operators").into_response())
+}

@@ -1,0 +1,212 @@
+//! The job page: the task table in definition order, the drawing of the AND/OR graph, the
+//! forms (filled again with what was typed, each mistake next to its field), the version
+//! list and the try-it panel. Owns the view model and its rendering, not the edits.
+
+use askama::Template;
+use axum::http::StatusCode;
+use axum::response::{Html, IntoResponse, Response};
+
+use super::Working;
+use super::forms::{FieldError, JobInput, TaskInput, TemplateInput, actors_text};
+use super::trial::{TrialInput, TrialView};
+use crate::core::diff::Diff;
+use crate::core::job::Job;
+use crate::db::versions::VersionRow;
+use crate::export;
+use crate::web::error::WebError;
+
+/// What the page shows besides the job: forms being filled, refusals, the trial.
+#[derive(Default)]
+pub struct Extras {
+    pub task_form: Option<TaskInput>,
+    pub template_form: Option<TemplateInput>,
+    pub job_form: Option<JobInput>,
+    pub errors: Vec<FieldError>,
+    /// Which form the errors belong to: task, template or job.
+    pub errors_in: &'static str,
+    /// Problems of a refused edit that are not about one field of the form.
+    pub notices: Vec<String>,
+    pub release_problems: Vec<String>,
+    /// A save refused because someone saved first: what they changed.
+    pub conflict: Option<Vec<String>>,
+    /// A delete that others depend on: the task and who depends on it.
+    pub confirm_delete: Option<(String, Vec<String>)>,
+    pub trial: Option<TrialView>,
+    pub trial_input: TrialInput,
+}
+
+pub struct TaskRow {
+    pub id: String,
+    pub description: String,
+    pub actor: String,
+    pub level: u32,
+    pub duration: f64,
+    pub precedence: String,
+    pub is_final: bool,
+    pub recovery: String,
+    pub first: bool,
+    pub last: bool,
+}
+
+pub struct TemplateRow {
+    pub id: String,
+    pub description: String,
+    pub actor: String,
+    pub duration: f64,
+}
+
+pub struct VersionItem {
+    pub version: i64,
+    pub status: String,
+    pub current: bool,
+}
+
+#[derive(Template)]
+#[template(path = "job.html")]
+pub struct JobPage {
+    pub job_id: i64,
+    pub name: String,
+    pub description: String,
+    pub version: i64,
+    pub status: String,
+    pub opened: String,
+    pub versions: Vec<VersionItem>,
+    pub tasks: Vec<TaskRow>,
+    pub templates: Vec<TemplateRow>,
+    pub actor_ids: Vec<String>,
+    pub actors_text: String,
+    pub drawing: String,
+    pub task_form: TaskInput,
+    pub template_form: TemplateInput,
+    pub editing_task: bool,
+    pub editing_template: bool,
+    pub draft_problems: Vec<String>,
+    pub extras: Extras,
+}
+
+impl JobPage {
+    /// The mistakes shown next to one field of one form.
+    pub fn errors_for(&self, form: &str, field: &str) -> Vec<String> {
+        if self.extras.errors_in != form {
+            return Vec::new();
+        }
+        self.extras
+            .errors
+            .iter()
+            .filter(|e| e.field == field)
+            .map(|e| e.message.clone())
+            .collect()
+    }
+
+    pub fn is_draft(&self) -> bool {
+        self.status == "draft"
+    }
+}
+
+pub fn render(
+    working: &Working,
+    versions: &[VersionRow],
+    mut extras: Extras,
+    status: StatusCode,
+) -> Result<Response, WebError> {
+    let job = &working.job;
+    let task_form = extras.task_form.take().unwrap_or_default();
+    let template_form = extras.template_form.take().unwrap_or_default();
+    let job_form = extras.job_form.take();
+    let page = JobPage {
+        job_id: working.job_id,
+        name: job.name.clone(),
+        description: job_form.as_ref().map_or_else(
+            || job.description.clone().unwrap_or_default(),
+            |f| f.description.clone(),
+        ),
+        version: working.row.version,
+        status: working.row.status.clone(),
+        opened: working.opened(),
+        versions: versions
+            .iter()
+            .map(|v| VersionItem {
+                version: v.version,
+                status: v.status.clone(),
+                current: v.id == working.row.id,
+            })
+            .collect(),
+        tasks: task_rows(job),
+        templates: job
+            .recovery_tasks
+            .iter()
+            .map(|t| TemplateRow {
+                id: t.id.clone(),
+                description: t.description.clone(),
+                actor: t.actor.clone(),
+                duration: t.duration,
+            })
+            .collect(),
+        actor_ids: job.actors.iter().map(|a| a.id.clone()).collect(),
+        actors_text: job_form.map_or_else(|| actors_text(&job.actors), |f| f.actors),
+        drawing: if job.tasks.is_empty() {
+            String::new()
+        } else {
+            export::draw(job)
+        },
+        editing_task: !task_form.original.is_empty(),
+        editing_template: !template_form.original.is_empty(),
+        task_form,
+        template_form,
+        draft_problems: working.problems.iter().map(ToString::to_string).collect(),
+        extras,
+    };
+    Ok((status, Html(page.render()?)).into_response())
+}
+
+fn task_rows(job: &Job) -> Vec<TaskRow> {
+    let n = job.tasks.len();
+    job.tasks
+        .iter()
+        .enumerate()
+        .map(|(i, t)| {
+            let mut recovery = Vec::new();
+            if let Some(r) = &t.on_failure.restore {
+                recovery.push(format!("restore: {}", r.join(", ")));
+            }
+            if let Some(c) = &t.on_failure.correct {
+                recovery.push(format!("correct: {}", c.join(", ")));
+            }
+            TaskRow {
+                id: t.id.clone(),
+                description: t.description.clone(),
+                actor: t.actor.clone(),
+                level: t.level,
+                duration: t.duration,
+                precedence: t.precedence.to_string(),
+                is_final: t.is_final,
+                recovery: recovery.join("; "),
+                first: i == 0,
+                last: i + 1 == n,
+            }
+        })
+        .collect()
+}
+
+/// A diff in lines a person reads: added, removed, and each changed field.
+pub fn diff_lines(diff: &Diff) -> Vec<String> {
+    let mut lines = Vec::new();
+    for c in &diff.job {
+        lines.push(format!("job {}: '{}' → '{}'", c.field, c.before, c.after));
+    }
+    for id in &diff.added {
+        lines.push(format!("added {id}"));
+    }
+    for id in &diff.removed {
+        lines.push(format!("removed {id}"));
+    }
+    for t in &diff.changed {
+        for c in &t.fields {
+            lines.push(format!(
+                "{} {}: '{}' → '{}'",
+                t.id, c.field, c.before, c.after
+            ));
+        }
+    }
+    lines
+}

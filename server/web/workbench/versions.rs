@@ -1,0 +1,172 @@
+//! A version's page (its status, its tasks, its drawing and what changed since the previous
+//! version) and its downloads: the job file as stored (which reads back as the same job),
+//! the graph as Graphviz DOT and as SVG.
+
+use askama::Template;
+use axum::Router;
+use axum::extract::{Path, State};
+use axum::http::header;
+use axum::response::{Html, IntoResponse, Response};
+use axum::routing::get;
+
+use super::page::diff_lines;
+use super::{job_id, read_version};
+use crate::core::diff::diff;
+use crate::db::versions::VersionRow;
+use crate::export;
+use crate::web::AppState;
+use crate::web::error::WebError;
+
+pub fn router() -> Router<AppState> {
+    Router::new()
+        .route("/jobs/{id}/versions/{version}", get(show))
+        .route("/jobs/{id}/versions/{version}/job.toml", get(toml))
+        .route("/jobs/{id}/versions/{version}/graph.dot", get(dot))
+        .route("/jobs/{id}/versions/{version}/drawing.svg", get(svg))
+}
+
+#[derive(Template)]
+#[template(path = "job_version.html")]
+struct VersionPage {
+    job_id: i64,
+    name: String,
+    version: i64,
+    status: String,
+    previous: i64,
+    changes: Vec<String>,
+    tasks: Vec<(String, String, String, String)>,
+    drawing: String,
+}
+
+/// The versions of the job and the one the path names.
+async fn find(
+    state: &AppState,
+    id: &str,
+    version: &str,
+) -> Result<(Vec<VersionRow>, VersionRow), WebError> {
+    let job = job_id(id)?;
+    let versions = state.db.versions(job).await?;
+    let n: i64 = version
+        .parse()
+        .map_err(|_| WebError::NotFound(format!("There is no version '{version}'.")))?;
+    let row = versions
+        .iter()
+        .find(|v| v.version == n)
+        .cloned()
+        .ok_or_else(|| WebError::NotFound(format!("Job {job} has no version {n}.")))?;
+    Ok((versions, row))
+}
+
+async fn show(
+    State(state): State<AppState>,
+    Path((id, version)): Path<(String, String)>,
+) -> Result<Html<String>, WebError> {
+    let (versions, row) = find(&state, &id, &version).await?;
+    let (job, _) = read_version(&row)?;
+    let previous = versions
+        .iter()
+        .filter(|v| v.version < row.version)
+        .max_by_key(|v| v.version);
+    let changes = match previous {
+        Some(p) => {
+            let (before, _) = read_version(p)?;
+            diff_lines(&diff(&before, &job))
+        }
+        None => Vec::new(),
+    };
+    let page = VersionPage {
+        job_id: row.job_id,
+        name: job.name.clone(),
+        version: row.version,
+        status: row.status.clone(),
+        previous: previous.map_or(0, |p| p.version),
+        changes,
+        tasks: job
+            .tasks
+            .iter()
+            .map(|t| {
+                (
+                    t.id.clone(),
+                    t.description.clone(),
+                    t.actor.clone(),
+                    t.precedence.to_string(),
+                )
+            })
+            .collect(),
+        drawing: if job.tasks.is_empty() {
+            String::new()
+        } else {
+            export::draw(&job)
+        },
+    };
+    Ok(Html(page.render()?))
+}
+
+fn download(kind: &'static str, name: String, body: String) -> Response {
+    (
+        [
+            (header::CONTENT_TYPE, kind.to_string()),
+            (
+                header::CONTENT_DISPOSITION,
+                format!("attachment; filename=\"{name}\""),
+            ),
+        ],
+        body,
+    )
+        .into_response()
+}
+
+fn file_name(row: &VersionRow, name: &str, ext: &str) -> String {
+    let stem: String = name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() {
+                c.to_ascii_lowercase()
+            } else {
+                '-'
+            }
+        })
+        .collect();
+    format!("{stem}-v{}.{ext}", row.version)
+}
+
+async fn toml(
+    State(state): State<AppState>,
+    Path((id, version)): Path<(String, String)>,
+) -> Result<Response, WebError> {
+    let (_, row) = find(&state, &id, &version).await?;
+    let (job, _) = read_version(&row)?;
+    let name = file_name(&row, &job.name, "toml");
+    Ok(download(
+        "application/toml; charset=utf-8",
+        name,
+        row.source,
+    ))
+}
+
+async fn dot(
+    State(state): State<AppState>,
+    Path((id, version)): Path<(String, String)>,
+) -> Result<Response, WebError> {
+    let (_, row) = find(&state, &id, &version).await?;
+    let (job, _) = read_version(&row)?;
+    let name = file_name(&row, &job.name, "dot");
+    Ok(download(
+        "text/vnd.graphviz; charset=utf-8",
+        name,
+        export::dot(&job),
+    ))
+}
+
+async fn svg(
+    State(state): State<AppState>,
+    Path((id, version)): Path<(String, String)>,
+) -> Result<Response, WebError> {
+    let (_, row) = find(&state, &id, &version).await?;
+    let (job, _) = read_version(&row)?;
+    Ok((
+        [(header::CONTENT_TYPE, "image/svg+xml")],
+        export::draw(&job),
+    )
+        .into_response())
+}

@@ -1,0 +1,513 @@
+//! The engineer's workbench in a real headless Chromium (Debian's chromium and
+//! chromium-driver) over WebDriver: a job built through the forms alone, released and run
+//! on the station; a new version released while a run goes on; the drawing rendered.
+
+mod common;
+
+use std::process::{Child, Command, Stdio};
+use std::time::Duration;
+
+use common::{WAIT, settings, spawn_app, start};
+use fantoccini::{Client, ClientBuilder, Locator};
+use hyper_util::client::legacy::connect::HttpConnector;
+use serde_json::json;
+use tandem::core::job::Job;
+use tandem::core::jobfile;
+use tandem::db::Db;
+
+const CHROMIUM: &str = "/usr/bin/chromium";
+const CHROMEDRIVER: &str = "/usr/bin/chromedriver";
+
+fn free_port() -> u16 {
+    std::net::TcpListener::bind("127.0.0.1:0")
+        .and_then(|l| l.local_addr())
+        .map(|a| a.port())
+        .expect("a free port")
+}
+
+/// A browser session; the driver (and its Chromium) is killed when dropped.
+struct Browser {
+    client: Client,
+    driver: Child,
+    _profile: tempfile::TempDir,
+}
+
+impl Drop for Browser {
+    fn drop(&mut self) {
+        let _ = self.driver.kill();
+        let _ = self.driver.wait();
+    }
+}
+
+async fn browser() -> Browser {
+    let port = free_port();
+    let driver = Command::new(CHROMEDRIVER)
+        .arg(format!("--port={port}"))
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("chromedriver starts (apt-get install chromium chromium-driver)");
+    let profile = tempfile::tempdir().expect("a profile dir");
+    let args = [
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--disable-quic",
+        "--no-first-run",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+        "--disable-dev-shm-usage",
+        "--window-size=1280,800",
+        &format!("--user-data-dir={}", profile.path().display()),
+    ];
+    let capabilities = json!({ "goog:chromeOptions": { "binary": CHROMIUM, "args": args } });
+    let capabilities = capabilities.as_object().cloned().unwrap_or_default();
+    let deadline = tokio::time::Instant::now() + WAIT;
+    let client = loop {
+        let attempt = ClientBuilder::new(HttpConnector::new())
+            .capabilities(capabilities.clone())
+            .connect(&format!("http://127.0.0.1:{port}"))
+            .await;
+        match attempt {
+            Ok(client) => break client,
+            Err(err) => {
+                assert!(tokio::time::Instant::now() < deadline, "no browser: {err}");
+                tokio::time::sleep(Duration::from_millis(100)).await;
+            }
+        }
+    };
+    Browser {
+        client,
+        driver,
+        _profile: profile,
+    }
+}
+
+/// The visible text of an element ("" when hidden or missing).
+async fn text(client: &Client, id: &str) -> String {
+    match client.find(Locator::Id(id)).await {
+        Ok(element) => element.text().await.unwrap_or_default(),
+        Err(_) => String::new(),
+    }
+}
+
+/// Waits until the element's visible text satisfies `pred`; returns it.
+async fn wait_text(client: &Client, id: &str, what: &str, pred: impl Fn(&str) -> bool) -> String {
+    let deadline = tokio::time::Instant::now() + WAIT;
+    loop {
+        let now = text(client, id).await;
+        if pred(&now) {
+            return now;
+        }
+        assert!(
+            tokio::time::Instant::now() < deadline,
+            "timed out waiting for {what}; #{id} shows '{now}'"
+        );
+        tokio::time::sleep(Duration::from_millis(30)).await;
+    }
+}
+
+async fn click(client: &Client, id: &str) {
+    client
+        .find(Locator::Id(id))
+        .await
+        .unwrap_or_else(|err| panic!("#{id} is on the page: {err}"))
+        .click()
+        .await
+        .unwrap_or_else(|err| panic!("#{id} can be clicked: {err}"));
+}
+
+/// The id of the instruction on screen.
+async fn instruction_id(client: &Client) -> String {
+    client
+        .execute(
+            "return document.getElementById('hmi').dataset.instruction || ''",
+            vec![],
+        )
+        .await
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap_or_default()
+}
+
+/// With TANDEM_SCREENSHOTS=DIR set, saves what the screen shows, for a person to look at.
+async fn screenshot(client: &Client, n: usize) {
+    if let Ok(dir) = std::env::var("TANDEM_SCREENSHOTS") {
+        if let Ok(png) = client.screenshot().await {
+            let _ = std::fs::write(format!("{dir}/step-{n}.png"), png);
+        }
+    }
+}
+
+/// Presses Done on each instruction until the screen says the run finished; returns the
+/// titles shown. Every third press uses the Space key instead of the button.
+async fn done_to_the_end(client: &Client) -> Vec<String> {
+    let mut titles = Vec::new();
+    let mut last = String::new();
+    loop {
+        let deadline = tokio::time::Instant::now() + WAIT;
+        loop {
+            if text(client, "last-outcome").await.contains("finished") {
+                return titles;
+            }
+            let id = instruction_id(client).await;
+            if id != last && !text(client, "title").await.is_empty() {
+                last = id;
+                break;
+            }
+            assert!(
+                tokio::time::Instant::now() < deadline,
+                "no new instruction; have {titles:?}"
+            );
+            tokio::time::sleep(Duration::from_millis(30)).await;
+        }
+        titles.push(text(client, "title").await);
+        screenshot(client, titles.len()).await;
+        if titles.len() % 3 == 0 {
+            let body = client.find(Locator::Css("body")).await.expect("a body");
+            body.send_keys(" ").await.expect("Space is pressed");
+        } else {
+            click(client, "done").await;
+        }
+    }
+}
+
+/// Types `value` into the field with this id, replacing what it held.
+async fn fill(client: &Client, id: &str, value: &str) {
+    let field = client
+        .find(Locator::Id(id))
+        .await
+        .unwrap_or_else(|err| panic!("#{id} is on the page: {err}"));
+    field.clear().await.expect("the field clears");
+    if !value.is_empty() {
+        field.send_keys(value).await.expect("typing");
+    }
+}
+
+/// Waits until an element with this id is on the page.
+async fn wait_for(client: &Client, id: &str) {
+    let deadline = tokio::time::Instant::now() + WAIT;
+    while client.find(Locator::Id(id)).await.is_err() {
+        assert!(
+            tokio::time::Instant::now() < deadline,
+            "#{id} never appeared"
+        );
+        tokio::time::sleep(Duration::from_millis(30)).await;
+    }
+}
+
+fn list(items: Option<&Vec<String>>) -> String {
+    items.map(|l| l.join(", ")).unwrap_or_default()
+}
+
+fn params(robot: Option<&tandem::core::job::RobotCommand>) -> (String, String) {
+    match robot {
+        None => (String::new(), String::new()),
+        Some(r) if r.params.is_empty() => (r.skill.clone(), String::new()),
+        Some(r) => (
+            r.skill.clone(),
+            serde_json::Value::Object(r.params.clone()).to_string(),
+        ),
+    }
+}
+
+/// Builds `job` on the page of a new, empty job through its forms; types a formula that
+/// does not parse first for `T10` and checks the message shown next to the field.
+async fn build_in_the_forms(client: &Client, job: &Job) {
+    for template in &job.recovery_tasks {
+        let (skill, params) = params(template.robot.as_ref());
+        fill(client, "template-id", &template.id).await;
+        fill(client, "template-description", &template.description).await;
+        fill(
+            client,
+            "template-instruction",
+            template.instruction.as_deref().unwrap_or(""),
+        )
+        .await;
+        fill(client, "template-actor", &template.actor).await;
+        fill(client, "template-duration", &template.duration.to_string()).await;
+        fill(client, "template-skill", &skill).await;
+        fill(client, "template-params", &params).await;
+        click(client, "save-template").await;
+        wait_text(client, "templates", "the new template", |t| {
+            t.contains(&template.description)
+        })
+        .await;
+    }
+    for task in &job.tasks {
+        let (skill, params) = params(task.robot.as_ref());
+        fill(client, "task-id", &task.id).await;
+        fill(client, "task-description", &task.description).await;
+        fill(
+            client,
+            "task-instruction",
+            task.instruction.as_deref().unwrap_or(""),
+        )
+        .await;
+        fill(client, "task-actor", &task.actor).await;
+        fill(client, "task-level", &task.level.to_string()).await;
+        fill(client, "task-duration", &task.duration.to_string()).await;
+        fill(client, "task-skill", &skill).await;
+        fill(client, "task-params", &params).await;
+        fill(
+            client,
+            "task-restore",
+            &list(task.on_failure.restore.as_ref()),
+        )
+        .await;
+        fill(
+            client,
+            "task-correct",
+            &list(task.on_failure.correct.as_ref()),
+        )
+        .await;
+        if task.is_final {
+            click(client, "task-final").await;
+        }
+        if task.id == "T10" {
+            fill(client, "task-precedence", "T6 |").await;
+            click(client, "save-task").await;
+            let error = wait_text(
+                client,
+                "error-task-precedence",
+                "the formula's error",
+                |t| !t.is_empty(),
+            )
+            .await;
+            assert!(error.contains("does not parse"), "{error}");
+            assert!(
+                text(client, "tasks")
+                    .await
+                    .lines()
+                    .all(|l| !l.starts_with("T10 "))
+            );
+        }
+        fill(client, "task-precedence", &task.precedence.to_string()).await;
+        click(client, "save-task").await;
+        wait_for(client, &format!("task-{}", task.id)).await;
+    }
+}
+
+/// A database with a cell, its actors and an operator, but no job: what an engineer
+/// starts from.
+async fn empty_database(dir: &tempfile::TempDir) {
+    let url = format!("sqlite://{}", dir.path().join("tandem.db").display());
+    let db = Db::open(&url).await.expect("the database opens");
+    let cell = db.add_cell("Cell 1").await.expect("a cell");
+    db.add_cell_actor(cell, "operator", "human", "Operator station")
+        .await
+        .expect("a slot");
+    db.add_cell_actor(cell, "panda", "robot", "Franka Panda")
+        .await
+        .expect("a robot");
+    db.add_operator("Nora Novice").await.expect("an operator");
+}
+
+#[tokio::test]
+async fn an_engineer_builds_the_reference_job_in_the_forms_releases_it_and_runs_it_on_the_station()
+{
+    let dir = tempfile::tempdir().expect("a temp dir");
+    empty_database(&dir).await;
+    let s = settings(&dir, "127.0.0.1:0");
+    let app = start(dir, &s).await;
+    let reference = jobfile::read(include_str!("../examples/connector-box.toml")).expect("valid");
+    let b = browser().await;
+    let client = &b.client;
+    client
+        .goto(&app.url("/jobs"))
+        .await
+        .expect("the job list opens");
+    fill(client, "new-name", &reference.name).await;
+    click(client, "create-job").await;
+    wait_for(client, "task-form").await;
+    fill(
+        client,
+        "job-description",
+        reference.description.as_deref().unwrap_or(""),
+    )
+    .await;
+    click(client, "save-job").await;
+    wait_for(client, "task-form").await;
+    build_in_the_forms(client, &reference).await;
+
+    let jobs = app.db.job_names().await.expect("jobs");
+    let row = app
+        .db
+        .working_version(jobs[0].id)
+        .await
+        .expect("db")
+        .expect("a draft");
+    assert_eq!(row.status, "draft");
+    assert_eq!(
+        jobfile::read(&row.source).expect("a complete job"),
+        reference
+    );
+
+    click(client, "release").await;
+    wait_text(client, "version-status", "the release", |t| {
+        t.contains("released")
+    })
+    .await;
+
+    client
+        .goto(&app.url("/cells"))
+        .await
+        .expect("the cells page opens");
+    let offer = client
+        .find(Locator::Css("#cell-1 input[name=job]"))
+        .await
+        .expect("the job can be offered");
+    offer.click().await.expect("ticked");
+    client
+        .find(Locator::Css("#cell-1 button[type=submit]"))
+        .await
+        .expect("a save button")
+        .click()
+        .await
+        .expect("saved");
+    wait_for(client, "cell-1").await;
+
+    let _panda = app.panda(0.005, &[]);
+    client
+        .goto(&app.url("/cells/1/hmi"))
+        .await
+        .expect("the station opens");
+    wait_text(client, "connection", "online", |t| t == "Online").await;
+    wait_text(client, "robot-status", "the panda", |t| {
+        t.contains("panda: idle")
+    })
+    .await;
+    click(client, "start-run").await;
+    let titles = done_to_the_end(client).await;
+    assert_eq!(titles.first().map(String::as_str), Some("Start the job"));
+    assert_eq!(
+        titles.last().map(String::as_str),
+        Some("Confirm completion")
+    );
+    let run = app.db.last_run(1).await.expect("db").expect("a run");
+    assert_eq!(run.outcome, "finished");
+    let _ = b.client.clone().close().await;
+}
+
+#[tokio::test]
+async fn a_run_in_progress_finishes_on_version_1_while_version_2_is_released() {
+    let app = spawn_app().await;
+    let _panda = app.panda(0.005, &[]);
+    let b = browser().await;
+    let client = &b.client;
+    client
+        .goto(&app.url("/cells/1/hmi"))
+        .await
+        .expect("the station opens");
+    wait_text(client, "connection", "online", |t| t == "Online").await;
+    click(client, "start-run").await;
+    wait_text(client, "title", "the first task", |t| t == "Start the job").await;
+
+    let job = app.job_id("Connector box").await;
+    client
+        .goto(&app.url(&format!("/jobs/{job}?edit=T2")))
+        .await
+        .expect("the job page opens");
+    fill(client, "task-description", "Place the casing").await;
+    click(client, "save-task").await;
+    wait_text(client, "job-status", "the new draft", |t| {
+        t.contains("version 2 (draft)")
+    })
+    .await;
+    click(client, "release").await;
+    wait_text(client, "version-status", "version 2 released", |t| {
+        t.contains("released")
+    })
+    .await;
+    let changes = text(client, "changes").await;
+    assert!(changes.contains("T2 description"), "{changes}");
+
+    client
+        .goto(&app.url("/cells/1/hmi"))
+        .await
+        .expect("back to the station");
+    wait_text(client, "connection", "online", |t| t == "Online").await;
+    let titles = done_to_the_end(client).await;
+    assert_eq!(
+        titles.get(1).map(String::as_str),
+        Some("Pick and place casing"),
+        "v1's text"
+    );
+    client
+        .goto(&app.url("/jobs"))
+        .await
+        .expect("the job list opens");
+    let jobs = text(client, "jobs").await;
+    assert!(jobs.contains("v1 in Cell 1: finished"), "{jobs}");
+    let _ = b.client.clone().close().await;
+}
+
+#[tokio::test]
+async fn the_drawing_of_the_reference_job_renders_in_the_browser() {
+    let app = spawn_app().await;
+    let job = app.job_id("Connector box").await;
+    let b = browser().await;
+    let client = &b.client;
+    client
+        .goto(&app.url(&format!("/jobs/{job}")))
+        .await
+        .expect("the job page opens");
+    let drawing = client
+        .find(Locator::Css("#drawing svg"))
+        .await
+        .expect("a drawing");
+    let png = drawing
+        .screenshot()
+        .await
+        .expect("a screenshot of the drawing");
+    assert!(png.starts_with(b"\x89PNG"), "a PNG");
+    // The screenshot goes back into the page to count its pixels that are not background.
+    let data = format!("data:image/png;base64,{}", base64(&png));
+    let counted = client
+        .execute_async(
+            "const [src, done] = arguments; const img = new Image();
+             img.onload = () => { const c = document.createElement('canvas');
+               c.width = img.width; c.height = img.height; const g = c.getContext('2d');
+               g.drawImage(img, 0, 0); const d = g.getImageData(0, 0, c.width, c.height).data;
+               let ink = 0; for (let i = 0; i < d.length; i += 4) {
+                 if (d[i] < 200 || d[i + 1] < 200 || d[i + 2] < 200) ink++; }
+               done([ink, c.width * c.height]); };
+             img.onerror = () => done([-1, 0]); img.src = src;",
+            vec![json!(data)],
+        )
+        .await
+        .expect("the pixels are counted");
+    let ink = counted[0].as_i64().unwrap_or(-1);
+    let all = counted[1].as_i64().unwrap_or(0);
+    assert!(all > 10_000, "the drawing has a size: {all} pixels");
+    assert!(
+        ink > all / 200,
+        "the drawing is not blank: {ink} of {all} pixels drawn"
+    );
+    let nodes = client
+        .find_all(Locator::Css("#drawing g.task"))
+        .await
+        .expect("nodes");
+    assert_eq!(nodes.len(), 15);
+    let _ = b.client.clone().close().await;
+}
+
+fn base64(bytes: &[u8]) -> String {
+    const ABC: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut out = String::new();
+    for chunk in bytes.chunks(3) {
+        let n = chunk
+            .iter()
+            .enumerate()
+            .fold(0u32, |n, (i, b)| n | u32::from(*b) << (16 - 8 * i));
+        for i in 0..4 {
+            if i <= chunk.len() {
+                out.push(ABC[(n >> (18 - 6 * i) & 63) as usize] as char);
+            } else {
+                out.push('=');
+            }
+        }
+    }
+    out
+}

@@ -1,0 +1,460 @@
+//! The engineer's workbench over plain HTTP against the app on port 0 with a fresh
+//! database per test: versions and release, the forms' refusals, optimistic concurrency,
+//! import and export, the drawing, and a run that keeps its version.
+
+mod common;
+
+use std::net::SocketAddr;
+
+use common::{Hmi, http_get, spawn_app};
+use tandem::core::jobfile;
+use tokio::io::{AsyncReadExt, AsyncWriteExt};
+use tokio::net::TcpStream;
+
+const EXAMPLES: [(&str, &str); 3] = [
+    (
+        "Connector box",
+        include_str!("../examples/connector-box.toml"),
+    ),
+    (
+        "Connector box x2",
+        include_str!("../examples/connector-box-x2.toml"),
+    ),
+    (
+        "Gearbox cover",
+        include_str!("../examples/gearbox-cover.toml"),
+    ),
+];
+
+/// A response: status, the Location header (for redirects), body.
+struct Reply {
+    status: u16,
+    location: String,
+    body: String,
+}
+
+async fn request(address: SocketAddr, path: &str, kind: &str, body: &[u8]) -> Reply {
+    let mut stream = TcpStream::connect(address).await.expect("connect");
+    let head = format!(
+        "POST {path} HTTP/1.1\r\nHost: {address}\r\nConnection: close\r\nContent-Type: {kind}\r\nContent-Length: {}\r\n\r\n",
+        body.len()
+    );
+    stream.write_all(head.as_bytes()).await.expect("send");
+    stream.write_all(body).await.expect("send");
+    let mut response = String::new();
+    stream.read_to_string(&mut response).await.expect("read");
+    let (head, body) = response.split_once("\r\n\r\n").unwrap_or((&response, ""));
+    let status = head
+        .split_whitespace()
+        .nth(1)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0);
+    let location = head
+        .lines()
+        .find_map(|l| l.strip_prefix("location: "))
+        .unwrap_or_default()
+        .to_string();
+    Reply {
+        status,
+        location,
+        body: body.to_string(),
+    }
+}
+
+fn encode(text: &str) -> String {
+    text.bytes()
+        .map(|b| match b {
+            b'A'..=b'Z' | b'a'..=b'z' | b'0'..=b'9' | b'-' | b'_' | b'.' => (b as char).to_string(),
+            _ => format!("%{b:02X}"),
+        })
+        .collect()
+}
+
+async fn post(address: SocketAddr, path: &str, fields: &[(&str, &str)]) -> Reply {
+    let body = fields
+        .iter()
+        .map(|(k, v)| format!("{}={}", encode(k), encode(v)))
+        .collect::<Vec<_>>()
+        .join("&");
+    request(
+        address,
+        path,
+        "application/x-www-form-urlencoded",
+        body.as_bytes(),
+    )
+    .await
+}
+
+async fn upload(address: SocketAddr, text: &str) -> Reply {
+    let boundary = "----tandem-test-boundary";
+    let body = format!(
+        "--{boundary}\r\nContent-Disposition: form-data; name=\"file\"; filename=\"job.toml\"\r\nContent-Type: text/plain\r\n\r\n{text}\r\n--{boundary}--\r\n"
+    );
+    let kind = format!("multipart/form-data; boundary={boundary}");
+    request(address, "/jobs/import", &kind, body.as_bytes()).await
+}
+
+/// The revision the job page was opened at, as its forms send it back.
+async fn opened(address: SocketAddr, job: i64) -> String {
+    let (status, page) = http_get(address, &format!("/jobs/{job}")).await;
+    assert_eq!(status, 200, "the job page opens");
+    let at = page
+        .find("name=\"opened\" value=\"")
+        .expect("a form with its revision")
+        + 21;
+    page[at..].split('"').next().unwrap_or_default().to_string()
+}
+
+async fn job_named(app: &common::TestApp, name: &str) -> i64 {
+    let jobs = app.db.job_names().await.expect("jobs");
+    jobs.iter().find(|j| j.name == name).expect("the job").id
+}
+
+/// The job the page edits now (its draft, or its newest version).
+async fn working_job(app: &common::TestApp, job: i64) -> tandem::core::job::Job {
+    let row = app
+        .db
+        .working_version(job)
+        .await
+        .expect("db")
+        .expect("a version");
+    jobfile::read_draft(&row.source)
+        .expect("a readable version")
+        .0
+}
+
+fn task<'a>(id: &'a str, actor: &'a str, precedence: &'a str) -> Vec<(&'a str, &'a str)> {
+    vec![
+        ("id", id),
+        ("description", "A task"),
+        ("actor", actor),
+        ("precedence", precedence),
+        ("level", "1"),
+        ("duration", "2"),
+    ]
+}
+
+/// Sets one field of a form, replacing its value.
+fn set<'a>(fields: &mut Vec<(&'a str, &'a str)>, key: &'a str, value: &'a str) {
+    fields.retain(|(k, _)| *k != key);
+    fields.push((key, value));
+}
+
+async fn add_task(app: &common::TestApp, job: i64, fields: &[(&str, &str)]) -> Reply {
+    let opened = opened(app.address, job).await;
+    let mut all = vec![("opened", opened.as_str())];
+    all.extend_from_slice(fields);
+    post(app.address, &format!("/jobs/{job}/tasks"), &all).await
+}
+
+async fn new_job(app: &common::TestApp, name: &str) -> i64 {
+    let reply = post(app.address, "/jobs", &[("name", name)]).await;
+    assert_eq!(reply.status, 303, "a new job is created: {}", reply.body);
+    job_named(app, name).await
+}
+
+#[tokio::test]
+async fn every_example_job_downloaded_and_imported_again_is_the_same_job() {
+    let app = spawn_app().await;
+    for (name, text) in EXAMPLES {
+        let expected = jobfile::read(text).expect("a valid example");
+        let job = job_named(&app, name).await;
+        let (status, v1) = http_get(app.address, &format!("/jobs/{job}/versions/1/job.toml")).await;
+        assert_eq!(status, 200);
+        assert_eq!(jobfile::read(&v1).expect("the download reads"), expected);
+        let reply = upload(app.address, &v1).await;
+        assert_eq!(reply.status, 303, "{name} imports: {}", reply.body);
+        let (_, v2) = http_get(app.address, &format!("/jobs/{job}/versions/2/job.toml")).await;
+        assert_eq!(
+            jobfile::read(&v2).expect("the re-import reads"),
+            expected,
+            "{name}"
+        );
+    }
+}
+
+#[tokio::test]
+async fn a_job_built_in_the_forms_downloads_as_a_file_that_imports_as_the_same_job() {
+    let app = spawn_app().await;
+    let job = new_job(&app, "Two steps").await;
+    assert_eq!(
+        add_task(&app, job, &task("A", "operator", "")).await.status,
+        303
+    );
+    let mut last = task("B", "panda", "A");
+    last.push(("final", "on"));
+    last.push(("skill", "move_home"));
+    assert_eq!(add_task(&app, job, &last).await.status, 303);
+    let (_, text) = http_get(app.address, &format!("/jobs/{job}/versions/1/job.toml")).await;
+    let built = jobfile::read(&text).expect("the built job is a valid job file");
+    assert_eq!(built, working_job(&app, job).await);
+    assert_eq!(upload(app.address, &text).await.status, 303);
+    assert_eq!(working_job(&app, job).await, built);
+}
+
+#[tokio::test]
+async fn an_invalid_upload_lists_every_problem_with_its_line_and_stores_nothing() {
+    let app = spawn_app().await;
+    let before = app.db.job_names().await.expect("jobs").len();
+    let text = "name = \"Broken\"\n\n[[actors]]\nid = \"operator\"\nkind = \"human\"\n\n[[tasks]]\nid = \"A\"\ndescription = \"a\"\nactor = \"nobody\"\nprecedence = \"B &\"\n";
+    let reply = upload(app.address, text).await;
+    assert_eq!(reply.status, 422);
+    assert!(reply.body.contains("Not imported"), "{}", reply.body);
+    assert!(
+        reply.body.contains("line 10"),
+        "the unknown actor's line: {}",
+        reply.body
+    );
+    assert!(
+        reply.body.contains("line 11"),
+        "the formula's line: {}",
+        reply.body
+    );
+    assert!(reply.body.contains("no task is final"), "{}", reply.body);
+    assert_eq!(app.db.job_names().await.expect("jobs").len(), before);
+    let reply = upload(app.address, "name = [").await;
+    assert_eq!(reply.status, 422);
+    assert!(reply.body.contains("line 1"), "{}", reply.body);
+}
+
+#[tokio::test]
+async fn a_second_save_of_the_same_revision_is_refused_and_shows_the_first_change() {
+    let app = spawn_app().await;
+    let job = new_job(&app, "Shared").await;
+    let opened = opened(app.address, job).await;
+    let path = format!("/jobs/{job}/tasks");
+    let mut first = vec![("opened", opened.as_str())];
+    first.extend(task("Alice", "operator", ""));
+    assert_eq!(post(app.address, &path, &first).await.status, 303);
+    let mut second = vec![("opened", opened.as_str())];
+    second.extend(task("Bob", "operator", ""));
+    let reply = post(app.address, &path, &second).await;
+    assert_eq!(reply.status, 409);
+    assert!(
+        reply.body.contains("changed since you opened it"),
+        "{}",
+        reply.body
+    );
+    assert!(
+        reply.body.contains("added Alice"),
+        "the other's change: {}",
+        reply.body
+    );
+    assert!(
+        reply.body.contains("value=\"Bob\""),
+        "the refused entry is kept"
+    );
+    let stored = working_job(&app, job).await;
+    let ids: Vec<&str> = stored.tasks.iter().map(|t| t.id.as_str()).collect();
+    assert_eq!(ids, ["Alice"]);
+}
+
+#[tokio::test]
+async fn deleting_a_task_others_depend_on_asks_and_then_takes_it_out_of_their_precedence() {
+    let app = spawn_app().await;
+    let job = job_named(&app, "Connector box").await;
+    let opened = opened(app.address, job).await;
+    let path = format!("/jobs/{job}/tasks/T9/delete");
+    let reply = post(app.address, &path, &[("opened", &opened)]).await;
+    assert_eq!(reply.status, 200);
+    assert!(
+        reply.body.contains("T10, T14 wait for T9"),
+        "{}",
+        reply.body
+    );
+    assert_eq!(
+        app.db.versions(job).await.expect("versions").len(),
+        1,
+        "nothing saved yet"
+    );
+    let reply = post(
+        app.address,
+        &path,
+        &[("opened", &opened), ("then", "remove")],
+    )
+    .await;
+    assert_eq!(reply.status, 303, "{}", reply.body);
+    let draft = working_job(&app, job).await;
+    assert!(draft.task("T9").is_none());
+    let t10 = draft.task("T10").expect("T10 stays");
+    assert_eq!(t10.precedence.to_string(), "T6");
+    let versions = app.db.versions(job).await.expect("versions");
+    assert_eq!(
+        versions.len(),
+        2,
+        "the released version stays, a draft is added"
+    );
+    assert_eq!(versions[1].status, "released");
+    assert!(
+        jobfile::read(&versions[1].source)
+            .expect("v1")
+            .task("T9")
+            .is_some()
+    );
+}
+
+#[tokio::test]
+async fn form_mistakes_are_shown_in_words_next_to_the_field_and_nothing_is_stored() {
+    let app = spawn_app().await;
+    let job = new_job(&app, "Careful").await;
+    assert_eq!(
+        add_task(&app, job, &task("A", "operator", "")).await.status,
+        303
+    );
+    let reply = add_task(&app, job, &task("B", "operator", "A & | C")).await;
+    assert_eq!(reply.status, 422);
+    assert!(
+        reply.body.contains("id=\"error-task-precedence\""),
+        "{}",
+        reply.body
+    );
+    assert!(
+        reply.body.contains("does not parse at character 5"),
+        "{}",
+        reply.body
+    );
+    let reply = add_task(&app, job, &task("B", "operator", "A & Z")).await;
+    assert!(
+        reply.body.contains("unknown task &#39;Z&#39;") || reply.body.contains("unknown task 'Z'"),
+        "{}",
+        reply.body
+    );
+    let reply = add_task(&app, job, &task("B", "robot_arm", "A")).await;
+    assert!(reply.body.contains("unknown actor"), "{}", reply.body);
+    assert_eq!(
+        add_task(&app, job, &task("B", "operator", "A"))
+            .await
+            .status,
+        303
+    );
+    let mut cycle = task("A", "operator", "B");
+    cycle.push(("original", "A"));
+    let reply = add_task(&app, job, &cycle).await;
+    assert_eq!(reply.status, 422);
+    assert!(
+        reply.body.contains("precedence cycle through A, B"),
+        "{}",
+        reply.body
+    );
+    let stored = working_job(&app, job).await;
+    assert_eq!(stored.task("A").expect("A").precedence.to_string(), "");
+    assert_eq!(stored.tasks.len(), 2);
+}
+
+#[tokio::test]
+async fn releasing_an_incomplete_draft_lists_its_problems_and_releases_nothing() {
+    let app = spawn_app().await;
+    let job = new_job(&app, "Unfinished").await;
+    assert_eq!(
+        add_task(&app, job, &task("A", "operator", "")).await.status,
+        303
+    );
+    let opened = opened(app.address, job).await;
+    let reply = post(
+        app.address,
+        &format!("/jobs/{job}/release"),
+        &[("opened", &opened)],
+    )
+    .await;
+    assert_eq!(reply.status, 422);
+    assert!(reply.body.contains("Not released"), "{}", reply.body);
+    assert!(reply.body.contains("no task is final"), "{}", reply.body);
+    assert_eq!(app.db.versions(job).await.expect("v")[0].status, "draft");
+    let (_, hmi) = http_get(app.address, "/cells/1/hmi").await;
+    assert!(
+        !hmi.contains("Unfinished"),
+        "a draft is not offered to the station"
+    );
+}
+
+#[tokio::test]
+async fn the_reference_job_drawing_has_one_node_per_task_and_shows_the_two_or_choices() {
+    let app = spawn_app().await;
+    let job = job_named(&app, "Connector box").await;
+    let (status, svg) = http_get(app.address, &format!("/jobs/{job}/versions/1/drawing.svg")).await;
+    assert_eq!(status, 200);
+    assert_eq!(svg.matches("<g class=\"task").count(), 15);
+    assert_eq!(
+        svg.matches("class=\"task final\"").count(),
+        1,
+        "the final task is marked"
+    );
+    assert_eq!(svg.matches("<g class=\"choice\"").count(), 2);
+    let (_, page) = http_get(app.address, &format!("/jobs/{job}")).await;
+    assert_eq!(
+        page.matches("<g class=\"task").count(),
+        15,
+        "the job page shows it"
+    );
+}
+
+#[tokio::test]
+async fn a_new_version_page_shows_what_changed_since_the_previous_one() {
+    let app = spawn_app().await;
+    let job = job_named(&app, "Connector box").await;
+    let mut edit = task("T10", "operator", "T6 | T9");
+    edit.push(("original", "T10"));
+    set(&mut edit, "duration", "7");
+    assert_eq!(add_task(&app, job, &edit).await.status, 303);
+    let opened = opened(app.address, job).await;
+    let reply = post(
+        app.address,
+        &format!("/jobs/{job}/release"),
+        &[("opened", &opened)],
+    )
+    .await;
+    assert_eq!(reply.status, 303, "{}", reply.body);
+    assert_eq!(reply.location, format!("/jobs/{job}/versions/2"));
+    let (_, page) = http_get(app.address, &reply.location).await;
+    assert!(page.contains("What changed since version 1"), "{page}");
+    assert!(page.contains("T10 duration"), "{page}");
+    assert!(page.contains("T10 description"), "{page}");
+}
+
+#[tokio::test]
+async fn the_try_it_panel_shows_a_timeline_and_the_makespan() {
+    let app = spawn_app().await;
+    let job = job_named(&app, "Connector box").await;
+    let path = format!("/jobs/{job}?try=1&level=2&robot=absent&fail=");
+    let (status, page) = http_get(app.address, &path).await;
+    assert_eq!(status, 200);
+    assert!(page.contains("id=\"makespan\""), "{page}");
+    assert!(page.contains("class=\"gantt\""), "a timeline");
+    let (_, page) = http_get(app.address, &format!("/jobs/{job}?try=1&fail=T99")).await;
+    assert!(
+        page.contains("there is no task &#39;T99&#39;") || page.contains("there is no task 'T99'")
+    );
+}
+
+#[tokio::test]
+async fn a_run_keeps_the_version_it_started_on_when_a_newer_one_is_released() {
+    let app = spawn_app().await;
+    let _panda = app.panda(0.005, &[]);
+    let job = job_named(&app, "Connector box").await;
+    let v1 = app.db.versions(job).await.expect("v")[0].id;
+    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    hmi.wait_for("the panda", |s| s.robots.iter().any(|r| r.connected))
+        .await;
+    hmi.start_run(&app, "Nora Novice", "Connector box").await;
+
+    let mut edit = task("T1", "operator", "");
+    edit.push(("original", "T1"));
+    set(&mut edit, "description", "Begin the job");
+    assert_eq!(add_task(&app, job, &edit).await.status, 303);
+    let opened = opened(app.address, job).await;
+    let reply = post(
+        app.address,
+        &format!("/jobs/{job}/release"),
+        &[("opened", &opened)],
+    )
+    .await;
+    assert_eq!(reply.status, 303);
+
+    hmi.done_to_the_end().await;
+    let run = app.db.last_run(1).await.expect("db").expect("a run");
+    assert_eq!(run.outcome, "finished");
+    assert_eq!(run.job_version_id, v1, "the run finished on version 1");
+    let newest = app.db.jobs().await.expect("jobs");
+    let newest = newest.iter().find(|j| j.id == job).expect("the job");
+    assert_eq!(newest.version, 2, "the next run starts version 2");
+}
