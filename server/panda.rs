@@ -95,7 +95,13 @@ pub async fn run(settings: PandaSettings) {
     );
     let mut backoff = Duration::from_millis(100);
     loop {
-        match tokio_tungstenite::connect_async(address.as_str()).await {
+        match tokio_tungstenite::connect_async_with_config(
+            address.as_str(),
+            Some(client_config()),
+            true,
+        )
+        .await
+        {
             Ok((socket, _)) => {
                 tracing::info!(%address, "panda connected");
                 backoff = Duration::from_millis(100);
@@ -232,4 +238,86 @@ where
 {
     sink.send(Message::Text(protocol::encode(message).into()))
         .await
+}
+
+/// Small messages: a small read buffer (see `protocol::READ_BUFFER_BYTES`).
+pub fn client_config() -> tokio_tungstenite::tungstenite::protocol::WebSocketConfig {
+    tokio_tungstenite::tungstenite::protocol::WebSocketConfig::default()
+        .read_buffer_size(protocol::READ_BUFFER_BYTES)
+        .max_message_size(Some(protocol::MAX_MESSAGE_BYTES))
+        .max_frame_size(Some(protocol::MAX_MESSAGE_BYTES))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn panda(settings: PandaSettings) -> (Panda, mpsc::UnboundedReceiver<FromRobot>) {
+        let (reports, incoming) = mpsc::unbounded_channel();
+        let mut failures: HashMap<String, VecDeque<RobotError>> = HashMap::new();
+        for (task, kind) in &settings.fail {
+            failures.entry(task.clone()).or_default().push_back(*kind);
+        }
+        let panda = Panda {
+            dice: Dice(settings.seed),
+            settings,
+            failures,
+            goals: HashMap::new(),
+            reports,
+        };
+        (panda, incoming)
+    }
+
+    fn goal(id: &str, task: &str) -> String {
+        protocol::encode(&ToRobot::Goal {
+            goal_id: id.into(),
+            task: task.into(),
+            skill: "pick_place".into(),
+            params: serde_json::Map::new(),
+            nominal_duration: Some(6.0),
+        })
+    }
+
+    #[tokio::test]
+    async fn a_goal_sent_again_is_not_run_twice_and_a_finished_one_is_reported_again() {
+        let settings = PandaSettings {
+            speed: 0.0,
+            fail: vec![("T4".into(), RobotError::NonRestorable)],
+            ..PandaSettings::default()
+        };
+        let (mut panda, mut incoming) = panda(settings);
+        let accepted = FromRobot::Accepted {
+            goal_id: "g1".into(),
+        };
+        assert_eq!(panda.on_message(&goal("g1", "T4")), vec![accepted.clone()]);
+        assert_eq!(panda.on_message(&goal("g1", "T4")), vec![accepted]);
+        let result = loop {
+            match incoming.recv().await {
+                Some(r @ FromRobot::Result { .. }) => break r,
+                Some(_) => {}
+                None => panic!("the goal should report"),
+            }
+        };
+        assert!(matches!(
+            result,
+            FromRobot::Result {
+                status: GoalStatus::Aborted,
+                error: Some(RobotError::NonRestorable),
+                ..
+            }
+        ));
+        panda
+            .goals
+            .insert("g1".into(), Goal::Finished(result.clone()));
+        assert_eq!(panda.on_message(&goal("g1", "T4")), [result]);
+        assert_eq!(panda.goals.len(), 1);
+    }
+
+    #[test]
+    fn the_same_seed_gives_the_same_jitter() {
+        let (mut a, mut b) = (Dice(42), Dice(42));
+        let draws: Vec<f64> = (0..5).map(|_| a.unit()).collect();
+        assert_eq!(draws, (0..5).map(|_| b.unit()).collect::<Vec<_>>());
+        assert!(draws.iter().all(|d| (0.0..1.0).contains(d)));
+    }
 }

@@ -3,6 +3,7 @@
 
 mod common;
 
+use std::os::unix::process::CommandExt;
 use std::process::{Child, Command, Stdio};
 use std::time::Duration;
 
@@ -21,7 +22,8 @@ fn free_port() -> u16 {
         .expect("a free port")
 }
 
-/// A browser session; the driver (and its Chromium) is killed when dropped.
+/// A browser session. When dropped, the driver's whole process group is killed: Chromium
+/// too, which would outlive a driver killed alone (a failing test must leave nothing).
 struct Browser {
     client: Client,
     driver: Child,
@@ -30,6 +32,8 @@ struct Browser {
 
 impl Drop for Browser {
     fn drop(&mut self) {
+        let group = format!("-{}", self.driver.id());
+        let _ = Command::new("kill").args(["-KILL", "--", &group]).status();
         let _ = self.driver.kill();
         let _ = self.driver.wait();
     }
@@ -39,6 +43,7 @@ async fn browser() -> Browser {
     let port = free_port();
     let driver = Command::new(CHROMEDRIVER)
         .arg(format!("--port={port}"))
+        .process_group(0)
         .stdout(Stdio::null())
         .stderr(Stdio::null())
         .spawn()
@@ -128,10 +133,10 @@ async fn instruction_id(client: &Client) -> String {
 }
 
 /// With TANDEM_SCREENSHOTS=DIR set, saves what the screen shows, for a person to look at.
-async fn screenshot(client: &Client, n: usize) {
+async fn screenshot(client: &Client, name: &str) {
     if let Ok(dir) = std::env::var("TANDEM_SCREENSHOTS") {
         if let Ok(png) = client.screenshot().await {
-            let _ = std::fs::write(format!("{dir}/step-{n}.png"), png);
+            let _ = std::fs::write(format!("{dir}/{name}.png"), png);
         }
     }
 }
@@ -145,6 +150,7 @@ async fn done_to_the_end(client: &Client) -> Vec<String> {
         let deadline = tokio::time::Instant::now() + WAIT;
         loop {
             if text(client, "last-outcome").await.contains("finished") {
+                screenshot(client, "finished").await;
                 return titles;
             }
             let id = instruction_id(client).await;
@@ -159,7 +165,7 @@ async fn done_to_the_end(client: &Client) -> Vec<String> {
             tokio::time::sleep(Duration::from_millis(30)).await;
         }
         titles.push(text(client, "title").await);
-        screenshot(client, titles.len()).await;
+        screenshot(client, &format!("step-{}", titles.len())).await;
         if titles.len() % 3 == 0 {
             let body = client.find(Locator::Css("body")).await.expect("a body");
             body.send_keys(" ").await.expect("Space is pressed");
@@ -239,7 +245,9 @@ async fn reporting_a_problem_asks_whether_it_can_be_retried_and_shows_the_recove
         !t.is_empty()
     })
     .await;
+    screenshot(&b.client, "recovery").await;
     assert_eq!(recovery, "Recovery for T1 (restoring path)");
+    assert_eq!(text(&b.client, "phase").await, "Recovery");
     assert_eq!(
         text(&b.client, "title").await,
         "Check the cell is safe, then confirm"
@@ -299,6 +307,7 @@ async fn the_page_recovers_from_a_server_restart_and_sends_a_done_pressed_while_
         t.starts_with("Offline")
     })
     .await;
+    screenshot(&b.client, "offline").await;
     click(&b.client, "done").await;
     let app = start(dir, &s).await;
     wait_text(&b.client, "connection", "online again", |t| t == "Online").await;
@@ -318,5 +327,33 @@ async fn the_page_recovers_from_a_server_restart_and_sends_a_done_pressed_while_
         .map(|e| e.outcome.as_str())
         .collect();
     assert_eq!(t2, ["done"]);
+    let _ = b.client.clone().close().await;
+}
+
+#[tokio::test]
+async fn a_blocked_run_shows_why_and_goes_on_when_the_robot_connects() {
+    let app = spawn_app().await;
+    let b = browser().await;
+    b.client
+        .goto(&app.url("/cells/1/hmi"))
+        .await
+        .expect("the page opens");
+    wait_text(&b.client, "connection", "online", |t| t == "Online").await;
+    let operator = b.client.find(Locator::Id("operator")).await.expect("who");
+    operator.select_by_label("Erik Expert").await.expect("Erik");
+    let job = b.client.find(Locator::Id("job")).await.expect("which job");
+    job.select_by_label("Connector box x2")
+        .await
+        .expect("the job");
+    click(&b.client, "start-run").await;
+    let reason = wait_text(&b.client, "blocked-reason", "the reason", |t| !t.is_empty()).await;
+    assert_eq!(reason, "A3 needs panda, which is absent");
+    assert_eq!(text(&b.client, "phase").await, "Blocked");
+    assert_eq!(text(&b.client, "done").await, "", "no Done while blocked");
+
+    let _panda = app.panda(0.005, &[]);
+    wait_text(&b.client, "title", "an instruction", |t| !t.is_empty()).await;
+    assert_eq!(text(&b.client, "blocked-reason").await, "");
+    assert_eq!(text(&b.client, "phase").await, "Your turn");
     let _ = b.client.clone().close().await;
 }

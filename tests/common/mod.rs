@@ -43,8 +43,14 @@ pub fn settings(dir: &TempDir, bind: &str) -> Settings {
 }
 
 pub async fn spawn_app() -> TestApp {
+    spawn_app_with_grace(Duration::from_millis(300)).await
+}
+
+/// An app whose robots may be away for `grace` before their running goal fails.
+pub async fn spawn_app_with_grace(grace: Duration) -> TestApp {
     let dir = tempfile::tempdir().expect("a temp dir");
-    let s = settings(&dir, "127.0.0.1:0");
+    let mut s = settings(&dir, "127.0.0.1:0");
+    s.cell.robot_grace = grace;
     start(dir, &s).await
 }
 
@@ -267,6 +273,25 @@ impl Hmi {
     }
 }
 
+/// Presses Done on the operator's first two tasks (T1, T2).
+pub async fn do_t1_and_t2(hmi: &mut Hmi) {
+    for n in 1..=2 {
+        let s = hmi
+            .wait_for("an instruction", |s| {
+                s.run
+                    .as_ref()
+                    .is_some_and(|r| r.instruction.is_some() && r.done.len() == n - 1)
+            })
+            .await;
+        let id = s
+            .run
+            .and_then(|r| r.instruction)
+            .map(|i| i.id)
+            .unwrap_or_default();
+        hmi.send(&FromHmi::Done { instruction_id: id }).await;
+    }
+}
+
 /// The tasks of a list, without the kinds.
 pub fn tasks(shown: &[(String, String)]) -> Vec<&str> {
     shown.iter().map(|(t, _)| t.as_str()).collect()
@@ -311,6 +336,26 @@ impl Robot {
                 }
                 Some(Ok(Message::Close(_))) | None | Some(Err(_)) => return None,
                 Some(Ok(_)) => {}
+            }
+        }
+    }
+
+    /// Says hello as the panda and expects the welcome.
+    pub async fn hello(&mut self) {
+        self.send(&FromRobot::Hello {
+            actor: "panda".into(),
+        })
+        .await;
+        assert!(matches!(self.next().await, Some(ToRobot::Welcome { .. })));
+    }
+
+    /// The next goal: (goal id, task).
+    pub async fn goal(&mut self) -> (String, String) {
+        loop {
+            match self.next().await {
+                Some(ToRobot::Goal { goal_id, task, .. }) => return (goal_id, task),
+                Some(_) => {}
+                None => panic!("the connection closed while waiting for a goal"),
             }
         }
     }
