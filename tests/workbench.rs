@@ -458,3 +458,96 @@ async fn a_run_keeps_the_version_it_started_on_when_a_newer_one_is_released() {
     let newest = newest.iter().find(|j| j.id == job).expect("the job");
     assert_eq!(newest.version, 2, "the next run starts version 2");
 }
+
+#[tokio::test]
+async fn a_version_downloads_as_graphviz_dot_and_as_a_planner_instance_the_planner_accepts() {
+    let app = spawn_app().await;
+    let job = job_named(&app, "Connector box").await;
+    let (status, dot) = http_get(app.address, &format!("/jobs/{job}/versions/1/graph.dot")).await;
+    assert_eq!(status, 200);
+    assert!(dot.starts_with("digraph"), "{dot}");
+    assert!(dot.contains("T15"));
+    let path = format!("/jobs/{job}/versions/1/planner.json");
+    let (status, json) = http_get(app.address, &path).await;
+    assert_eq!(status, 200);
+    let instance = tandem::planner::instance::Instance::from_json(&json).expect("an instance");
+    assert!(instance.validate().is_ok(), "the planner accepts it");
+}
+
+#[tokio::test]
+async fn a_cell_offers_only_the_released_jobs_ticked_for_it_and_stores_a_robot_token() {
+    let app = spawn_app().await;
+    let job = job_named(&app, "Gearbox cover").await;
+    let job = job.to_string();
+    let reply = post(
+        app.address,
+        "/cells/1",
+        &[("name", "Cell A"), ("job", &job)],
+    )
+    .await;
+    assert_eq!(reply.status, 303, "{}", reply.body);
+    let (_, hmi) = http_get(app.address, "/cells/1/hmi").await;
+    assert!(hmi.contains("Gearbox cover"));
+    assert!(!hmi.contains(">Connector box<"), "no longer offered: {hmi}");
+    let fields = [
+        ("actor", "ur5"),
+        ("kind", "robot"),
+        ("name", "UR5"),
+        ("token", "s3cret"),
+    ];
+    assert_eq!(
+        post(app.address, "/cells/1/actors", &fields).await.status,
+        303
+    );
+    let actors = app.db.actors_with_tokens(1).await.expect("actors");
+    let ur5 = actors.iter().find(|a| a.actor == "ur5").expect("the robot");
+    assert_eq!(ur5.token.as_deref(), Some("s3cret"));
+    let (_, page) = http_get(app.address, "/cells").await;
+    assert!(page.contains("Cell A") && page.contains("s3cret"));
+    let bad = [("actor", "arm two"), ("kind", "robot")];
+    let reply = post(app.address, "/cells/1/actors", &bad).await;
+    assert_eq!(reply.status, 422);
+    assert!(reply.body.contains("without spaces"));
+}
+
+#[tokio::test]
+async fn a_level_set_by_hand_is_recorded_with_who_and_why() {
+    let app = spawn_app().await;
+    let job = job_named(&app, "Connector box").await.to_string();
+    let nora = app.operator_id("Nora Novice").await;
+    let path = format!("/operators/{nora}/levels");
+    let fields = [
+        ("job", job.as_str()),
+        ("level", "2"),
+        ("by", "Sam Supervisor"),
+        ("why", "passed the wiring course"),
+    ];
+    assert_eq!(post(app.address, &path, &fields).await.status, 303);
+    assert_eq!(
+        app.db
+            .level(nora, job.parse().unwrap_or(0))
+            .await
+            .expect("level"),
+        2
+    );
+    let (_, page) = http_get(app.address, "/operators").await;
+    assert!(
+        page.contains("1 → 2 by Sam Supervisor: passed the wiring course"),
+        "{page}"
+    );
+    let reply = post(
+        app.address,
+        &path,
+        &[("job", &job), ("level", "0"), ("by", "x"), ("why", "y")],
+    )
+    .await;
+    assert_eq!(reply.status, 422);
+    assert!(reply.body.contains("1 or more"));
+    let reply = post(
+        app.address,
+        &path,
+        &[("job", &job), ("level", "3"), ("by", "x")],
+    )
+    .await;
+    assert!(reply.body.contains("say why"));
+}

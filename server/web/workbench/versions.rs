@@ -1,6 +1,6 @@
 //! A version's page (its status, its tasks, its drawing and what changed since the previous
 //! version) and its downloads: the job file as stored (which reads back as the same job),
-//! the graph as Graphviz DOT and as SVG.
+//! the graph as Graphviz DOT and as SVG, and the planner's JSON instance (planning.md).
 
 use askama::Template;
 use axum::Router;
@@ -12,6 +12,7 @@ use axum::routing::get;
 use super::page::diff_lines;
 use super::{job_id, read_version};
 use crate::core::diff::diff;
+use crate::core::planning;
 use crate::db::versions::VersionRow;
 use crate::export;
 use crate::web::AppState;
@@ -23,6 +24,7 @@ pub fn router() -> Router<AppState> {
         .route("/jobs/{id}/versions/{version}/job.toml", get(toml))
         .route("/jobs/{id}/versions/{version}/graph.dot", get(dot))
         .route("/jobs/{id}/versions/{version}/drawing.svg", get(svg))
+        .route("/jobs/{id}/versions/{version}/planner.json", get(planner))
 }
 
 #[derive(Template)]
@@ -169,4 +171,15 @@ async fn svg(
         export::draw(&job),
     )
         .into_response())
+}
+
+async fn planner(
+    State(state): State<AppState>,
+    Path((id, version)): Path<(String, String)>,
+) -> Result<Response, WebError> {
+    let (_, row) = find(&state, &id, &version).await?;
+    let (job, _) = read_version(&row)?;
+    let name = file_name(&row, &job.name, "json");
+    let instance = planning::instance(&job).to_json();
+    Ok(download("application/json", name, instance))
 }
