@@ -551,3 +551,15 @@ async fn a_level_set_by_hand_is_recorded_with_who_and_why() {
     .await;
     assert!(reply.body.contains("say why"));
 }
+
+#[tokio::test]
+async fn a_retired_job_is_no_longer_offered_on_the_station() {
+    let app = spawn_app().await;
+    let job = job_named(&app, "Gearbox cover").await;
+    let reply = post(app.address, &format!("/jobs/{job}/versions/1/retire"), &[]).await;
+    assert_eq!(reply.status, 303);
+    assert_eq!(app.db.versions(job).await.expect("v")[0].status, "retired");
+    let (_, hmi) = http_get(app.address, "/cells/1/hmi").await;
+    assert!(!hmi.contains("Gearbox cover"), "{hmi}");
+    assert!(hmi.contains("Connector box"));
+}

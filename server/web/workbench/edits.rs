@@ -1,26 +1,22 @@
-//! The edits of a job, each posted by a form. All go through [`apply`]: it refuses a save
-//! of a revision someone else has saved over (showing what they changed), refuses an edit
-//! that would break the job's rules (each problem next to its field), and only then writes
-//! the new revision in one transaction. A released version is never changed: the first
-//! edit makes a new draft. Nothing stored is lost or half-written on bad input.
+//! The edits of a job's tasks, recovery templates, description and actors, each posted by
+//! a form and stored through [`super::apply::apply`]. A delete of a task that others wait
+//! for asks first, and then takes it out of their precedence. Nothing stored is lost or
+//! half-written on bad input.
 
 use axum::Form;
 use axum::Router;
 use axum::extract::{Path, State};
 use axum::http::StatusCode;
-use axum::response::{IntoResponse, Redirect, Response};
+use axum::response::Response;
 use axum::routing::post;
 use serde::Deserialize;
 
+use super::apply::{apply, page};
 use super::forms::{self, FieldError, JobInput, TaskInput, TemplateInput, field_error};
-use super::page::{Extras, diff_lines, render};
-use super::{Working, job_id, only_stops_release, parse_opened, to_job_page, working};
-use crate::core::diff::diff;
+use super::page::Extras;
+use super::{job_id, working};
 use crate::core::job::Job;
-use crate::core::jobfile;
 use crate::core::precedence::Formula;
-use crate::core::validate;
-use crate::db::versions::Saved;
 use crate::web::AppState;
 use crate::web::error::WebError;
 
@@ -36,97 +32,7 @@ pub fn router() -> Router<AppState> {
             post(delete_template),
         )
         .route("/jobs/{id}/job", post(save_job_fields))
-        .route("/jobs/{id}/release", post(release))
-}
-
-/// Checks and stores one edit of the job's working version (see the module comment).
-/// `subject` is the task or template the form is about, to place its problems.
-async fn apply(
-    state: &AppState,
-    job_id: i64,
-    opened: &str,
-    subject: Option<&str>,
-    mut extras: Extras,
-    edit: impl FnOnce(&mut Job) -> Result<(), Vec<FieldError>>,
-) -> Result<Response, WebError> {
-    let w = working(state, job_id).await?;
-    if parse_opened(opened) != Some((w.row.id, w.row.revision)) {
-        return conflict(state, &w, opened, extras).await;
-    }
-    let mut job = w.job.clone();
-    if let Err(errors) = edit(&mut job) {
-        extras.errors = errors;
-        return page(state, &w, extras, StatusCode::UNPROCESSABLE_ENTITY).await;
-    }
-    let problems: Vec<_> = validate::check(&job)
-        .into_iter()
-        .filter(|p| !only_stops_release(p))
-        .collect();
-    if !problems.is_empty() {
-        for p in problems {
-            let about_subject = subject.is_some_and(|s| {
-                p.task.as_deref() == Some(s) || p.message.split([' ', ',']).any(|w| w == s)
-            });
-            match (extras.errors_in, p.field) {
-                ("job", _) => extras.errors.push(field_error("actors", p.to_string())),
-                (_, Some(field)) if about_subject => {
-                    let field = match field {
-                        "robot" => "skill",
-                        "on_failure" => "restore",
-                        other => other,
-                    };
-                    extras.errors.push(field_error(field, p.message.clone()));
-                }
-                _ => extras.notices.push(p.to_string()),
-            }
-        }
-        return page(state, &w, extras, StatusCode::UNPROCESSABLE_ENTITY).await;
-    }
-    let source = jobfile::write(&job);
-    match state
-        .db
-        .save_draft(job_id, (w.row.id, w.row.revision), &source, &job)
-        .await?
-    {
-        Saved::Saved { .. } => Ok(to_job_page(job_id)),
-        Saved::Conflict => {
-            let w = working(state, job_id).await?;
-            conflict(state, &w, opened, extras).await
-        }
-    }
-}
-
-/// The refusal of a save over someone else's: what they changed since `opened`, with the
-/// refused form filled in again to resubmit on the new revision.
-async fn conflict(
-    state: &AppState,
-    w: &Working,
-    opened: &str,
-    mut extras: Extras,
-) -> Result<Response, WebError> {
-    let mut lines = Vec::new();
-    if let Some((version, revision)) = parse_opened(opened) {
-        if let Some(source) = state.db.source_at(version, revision).await? {
-            if let Ok((before, _)) = jobfile::read_draft(&source) {
-                lines = diff_lines(&diff(&before, &w.job));
-            }
-        }
-    }
-    if lines.is_empty() {
-        lines.push("a newer version of the job was saved".to_string());
-    }
-    extras.conflict = Some(lines);
-    page(state, w, extras, StatusCode::CONFLICT).await
-}
-
-pub async fn page(
-    state: &AppState,
-    w: &Working,
-    extras: Extras,
-    status: StatusCode,
-) -> Result<Response, WebError> {
-    let versions = state.db.versions(w.job_id).await?;
-    render(w, &versions, extras, status)
+        .route("/jobs/{id}/release", post(super::release::release))
 }
 
 async fn save_task(
@@ -209,12 +115,13 @@ async fn move_task(
     .await
 }
 
+/// A form that only says which revision it was opened at.
 #[derive(Debug, Default, Deserialize)]
 #[serde(default)]
-struct OpenedInput {
-    opened: String,
+pub struct OpenedInput {
+    pub opened: String,
     /// For a delete that others depend on: "remove" takes it out of their precedence.
-    then: String,
+    pub then: String,
 }
 
 async fn duplicate_task(
@@ -378,42 +285,4 @@ async fn save_job_fields(
         Ok(())
     })
     .await
-}
-
-async fn release(
-    State(state): State<AppState>,
-    Path(id): Path<String>,
-    Form(input): Form<OpenedInput>,
-) -> Result<Response, WebError> {
-    let job_id = job_id(&id)?;
-    let w = working(&state, job_id).await?;
-    if parse_opened(&input.opened) != Some((w.row.id, w.row.revision)) {
-        return conflict(&state, &w, &input.opened, Extras::default()).await;
-    }
-    if !w.row.is_draft() {
-        let extras = Extras {
-            release_problems: vec![format!("version {} is already released", w.row.version)],
-            ..Extras::default()
-        };
-        return page(&state, &w, extras, StatusCode::UNPROCESSABLE_ENTITY).await;
-    }
-    let problems: Vec<String> = match jobfile::read(&w.row.source) {
-        Ok(job) => validate::check(&job)
-            .iter()
-            .map(ToString::to_string)
-            .collect(),
-        Err(problems) => problems.iter().map(ToString::to_string).collect(),
-    };
-    if !problems.is_empty() {
-        let extras = Extras {
-            release_problems: problems,
-            ..Extras::default()
-        };
-        return page(&state, &w, extras, StatusCode::UNPROCESSABLE_ENTITY).await;
-    }
-    if !state.db.release(w.row.id, w.row.revision).await? {
-        let w = working(&state, job_id).await?;
-        return conflict(&state, &w, &input.opened, Extras::default()).await;
-    }
-    Ok(Redirect::to(&format!("/jobs/{job_id}/versions/{}", w.row.version)).into_response())
 }

@@ -11,7 +11,7 @@ use axum::response::{Html, IntoResponse, Response};
 use axum::routing::{get, post};
 use serde::Deserialize;
 
-use super::edits::page;
+use super::apply::page;
 use super::forms::TaskInput;
 use super::forms::TemplateInput;
 use super::page::Extras;

@@ -6,18 +6,20 @@
 //! - [`page`]: the job page (task table, drawing, forms, try-it panel) and its view model.
 //! - [`forms`]: reading the task, template and actor forms into the job model, each
 //!   mistake named by field.
-//! - [`edits`]: the edits themselves (add, change, move, duplicate, delete, release),
-//!   all through [`apply`], which checks the revision the engineer opened and the job's
-//!   rules before anything is stored.
+//! - [`edits`]: the edits themselves (add, change, move, duplicate, delete), all through
+//!   [`apply`], which checks the revision the engineer opened and the job's rules before
+//!   anything is stored. [`release`]: releasing a draft, retiring a version.
 //! - [`versions`]: a version's page (what changed since the previous) and its downloads.
 //! - [`trial`]: the "try it" simulation. [`cells`], [`operators`]: management pages.
 
+pub mod apply;
 pub mod cells;
 pub mod edits;
 pub mod forms;
 pub mod jobs;
 pub mod operators;
 pub mod page;
+pub mod release;
 pub mod trial;
 pub mod versions;
 

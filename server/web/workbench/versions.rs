@@ -7,7 +7,7 @@ use axum::Router;
 use axum::extract::{Path, State};
 use axum::http::header;
 use axum::response::{Html, IntoResponse, Response};
-use axum::routing::get;
+use axum::routing::{get, post};
 
 use super::page::diff_lines;
 use super::{job_id, read_version};
@@ -25,6 +25,10 @@ pub fn router() -> Router<AppState> {
         .route("/jobs/{id}/versions/{version}/graph.dot", get(dot))
         .route("/jobs/{id}/versions/{version}/drawing.svg", get(svg))
         .route("/jobs/{id}/versions/{version}/planner.json", get(planner))
+        .route(
+            "/jobs/{id}/versions/{version}/retire",
+            post(super::release::retire),
+        )
 }
 
 #[derive(Template)]

@@ -1,0 +1,109 @@
+//! The one way an edit of a job is stored. [`apply`] refuses a save of a revision someone
+//! else has saved over (showing what they changed, the refused entry kept in its form),
+//! refuses an edit that would break the job's rules (each problem next to its field, or
+//! listed when it is about another task), and only then writes the new revision in one
+//! transaction. A released version is never changed: the first edit makes a new draft.
+
+use axum::http::StatusCode;
+use axum::response::Response;
+
+use super::forms::{FieldError, field_error};
+use super::page::{Extras, diff_lines, render};
+use super::{Working, only_stops_release, parse_opened, to_job_page, working};
+use crate::core::diff::diff;
+use crate::core::job::Job;
+use crate::core::jobfile;
+use crate::core::validate;
+use crate::db::versions::Saved;
+use crate::web::AppState;
+use crate::web::error::WebError;
+
+/// Checks and stores one edit of the job's working version (see the module comment).
+/// `subject` is the task or template the form is about, to place its problems.
+pub async fn apply(
+    state: &AppState,
+    job_id: i64,
+    opened: &str,
+    subject: Option<&str>,
+    mut extras: Extras,
+    edit: impl FnOnce(&mut Job) -> Result<(), Vec<FieldError>>,
+) -> Result<Response, WebError> {
+    let w = working(state, job_id).await?;
+    if parse_opened(opened) != Some((w.row.id, w.row.revision)) {
+        return conflict(state, &w, opened, extras).await;
+    }
+    let mut job = w.job.clone();
+    if let Err(errors) = edit(&mut job) {
+        extras.errors = errors;
+        return page(state, &w, extras, StatusCode::UNPROCESSABLE_ENTITY).await;
+    }
+    let problems: Vec<_> = validate::check(&job)
+        .into_iter()
+        .filter(|p| !only_stops_release(p))
+        .collect();
+    if !problems.is_empty() {
+        for p in problems {
+            let about_subject = subject.is_some_and(|s| {
+                p.task.as_deref() == Some(s) || p.message.split([' ', ',']).any(|w| w == s)
+            });
+            match (extras.errors_in, p.field) {
+                ("job", _) => extras.errors.push(field_error("actors", p.to_string())),
+                (_, Some(field)) if about_subject => {
+                    let field = match field {
+                        "robot" => "skill",
+                        "on_failure" => "restore",
+                        other => other,
+                    };
+                    extras.errors.push(field_error(field, p.message.clone()));
+                }
+                _ => extras.notices.push(p.to_string()),
+            }
+        }
+        return page(state, &w, extras, StatusCode::UNPROCESSABLE_ENTITY).await;
+    }
+    let source = jobfile::write(&job);
+    match state
+        .db
+        .save_draft(job_id, (w.row.id, w.row.revision), &source, &job)
+        .await?
+    {
+        Saved::Saved { .. } => Ok(to_job_page(job_id)),
+        Saved::Conflict => {
+            let w = working(state, job_id).await?;
+            conflict(state, &w, opened, extras).await
+        }
+    }
+}
+
+/// The refusal of a save over someone else's: what they changed since `opened`, with the
+/// refused form filled in again to resubmit on the new revision.
+pub async fn conflict(
+    state: &AppState,
+    w: &Working,
+    opened: &str,
+    mut extras: Extras,
+) -> Result<Response, WebError> {
+    let mut lines = Vec::new();
+    if let Some((version, revision)) = parse_opened(opened) {
+        if let Some(source) = state.db.source_at(version, revision).await? {
+            if let Ok((before, _)) = jobfile::read_draft(&source) {
+                lines = diff_lines(&diff(&before, &w.job));
+            }
+        }
+    }
+    if lines.is_empty() {
+        lines.push("a newer version of the job was saved".to_string());
+    }
+    extras.conflict = Some(lines);
+    page(state, w, extras, StatusCode::CONFLICT).await
+}
+
+pub async fn page(
+    state: &AppState,
+    w: &Working,
+    extras: Extras,
+    status: StatusCode,
+) -> Result<Response, WebError> {
+    let versions = state.db.versions(w.job_id).await?;
+    render(w, &versions, extras, status)
+}

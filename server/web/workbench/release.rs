@@ -1,0 +1,71 @@
+//! Releasing a draft (the whole job checked, every problem listed, nothing released on a
+//! problem) and retiring a released version (cells no longer start it; runs on it keep it).
+
+use axum::Form;
+use axum::extract::{Path, State};
+use axum::http::StatusCode;
+use axum::response::{IntoResponse, Redirect, Response};
+
+use super::apply::{conflict, page};
+use super::edits::OpenedInput;
+use super::page::Extras;
+use super::{job_id, parse_opened, working};
+use crate::core::jobfile;
+use crate::core::validate;
+use crate::web::AppState;
+use crate::web::error::WebError;
+
+pub async fn release(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+    Form(input): Form<OpenedInput>,
+) -> Result<Response, WebError> {
+    let job_id = job_id(&id)?;
+    let w = working(&state, job_id).await?;
+    if parse_opened(&input.opened) != Some((w.row.id, w.row.revision)) {
+        return conflict(&state, &w, &input.opened, Extras::default()).await;
+    }
+    if !w.row.is_draft() {
+        let extras = Extras {
+            release_problems: vec![format!("version {} is already released", w.row.version)],
+            ..Extras::default()
+        };
+        return page(&state, &w, extras, StatusCode::UNPROCESSABLE_ENTITY).await;
+    }
+    let problems: Vec<String> = match jobfile::read(&w.row.source) {
+        Ok(job) => validate::check(&job)
+            .iter()
+            .map(ToString::to_string)
+            .collect(),
+        Err(problems) => problems.iter().map(ToString::to_string).collect(),
+    };
+    if !problems.is_empty() {
+        let extras = Extras {
+            release_problems: problems,
+            ..Extras::default()
+        };
+        return page(&state, &w, extras, StatusCode::UNPROCESSABLE_ENTITY).await;
+    }
+    if !state.db.release(w.row.id, w.row.revision).await? {
+        let w = working(&state, job_id).await?;
+        return conflict(&state, &w, &input.opened, Extras::default()).await;
+    }
+    Ok(Redirect::to(&format!("/jobs/{job_id}/versions/{}", w.row.version)).into_response())
+}
+
+/// `POST /jobs/{id}/versions/{n}/retire`: a released version no longer offered to cells.
+pub async fn retire(
+    State(state): State<AppState>,
+    Path((id, version)): Path<(String, String)>,
+) -> Result<Response, WebError> {
+    let job = job_id(&id)?;
+    let row = state
+        .db
+        .versions(job)
+        .await?
+        .into_iter()
+        .find(|v| v.version.to_string() == version)
+        .ok_or_else(|| WebError::NotFound(format!("Job {job} has no version '{version}'.")))?;
+    state.db.retire(row.id).await?;
+    Ok(Redirect::to(&format!("/jobs/{job}/versions/{}", row.version)).into_response())
+}
