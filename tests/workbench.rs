@@ -563,3 +563,86 @@ async fn a_retired_job_is_no_longer_offered_on_the_station() {
     assert!(!hmi.contains("Gearbox cover"), "{hmi}");
     assert!(hmi.contains("Connector box"));
 }
+
+#[tokio::test]
+async fn tasks_move_up_and_down_and_a_duplicate_comes_right_after_its_original() {
+    let app = spawn_app().await;
+    let job = new_job(&app, "Order").await;
+    for id in ["A", "B", "C"] {
+        assert_eq!(
+            add_task(&app, job, &task(id, "operator", "")).await.status,
+            303
+        );
+    }
+    let first = opened(app.address, job).await;
+    let path = format!("/jobs/{job}/tasks/C/move");
+    let fields = [("opened", first.as_str()), ("dir", "up")];
+    assert_eq!(post(app.address, &path, &fields).await.status, 303);
+    let second = opened(app.address, job).await;
+    let path = format!("/jobs/{job}/tasks/A/duplicate");
+    assert_eq!(
+        post(app.address, &path, &[("opened", &second)])
+            .await
+            .status,
+        303
+    );
+    let ids: Vec<String> = working_job(&app, job)
+        .await
+        .tasks
+        .iter()
+        .map(|t| t.id.clone())
+        .collect();
+    assert_eq!(ids, ["A", "A_2", "C", "B"]);
+}
+
+#[tokio::test]
+async fn removing_an_actor_that_tasks_use_is_refused_with_the_tasks_named() {
+    let app = spawn_app().await;
+    let job = job_named(&app, "Connector box").await;
+    let opened = opened(app.address, job).await;
+    let fields = [
+        ("opened", opened.as_str()),
+        ("description", "Casing, three connectors, four wires"),
+        ("actors", "operator human"),
+    ];
+    let reply = post(app.address, &format!("/jobs/{job}/job"), &fields).await;
+    assert_eq!(reply.status, 422);
+    assert!(
+        reply.body.contains("T3: actor: unknown actor"),
+        "{}",
+        reply.body
+    );
+    assert_eq!(
+        app.db.versions(job).await.expect("v").len(),
+        1,
+        "nothing stored"
+    );
+    let fields = [("opened", opened.as_str()), ("actors", "panda android")];
+    let reply = post(app.address, &format!("/jobs/{job}/job"), &fields).await;
+    assert!(reply.body.contains("human or robot"), "{}", reply.body);
+}
+
+#[tokio::test]
+async fn a_recovery_template_still_named_by_a_task_cannot_be_deleted() {
+    let app = spawn_app().await;
+    let job = job_named(&app, "Connector box").await;
+    let opened = opened(app.address, job).await;
+    let path = format!("/jobs/{job}/templates/by_hand_c1/delete");
+    let reply = post(app.address, &path, &[("opened", &opened)]).await;
+    assert_eq!(reply.status, 422);
+    assert!(
+        reply
+            .body
+            .contains("unknown recovery template &#39;by_hand_c1&#39;")
+            || reply
+                .body
+                .contains("unknown recovery template 'by_hand_c1'"),
+        "{}",
+        reply.body
+    );
+    assert_eq!(
+        app.db.versions(job).await.expect("v").len(),
+        1,
+        "nothing stored"
+    );
+}
