@@ -327,6 +327,12 @@ async fn form_mistakes_are_shown_in_words_next_to_the_field_and_nothing_is_store
             .status,
         303
     );
+    let (_, page) = http_get(app.address, &format!("/jobs/{job}")).await;
+    assert_eq!(
+        page.matches("<g class=\"task").count(),
+        2,
+        "the drawing follows the edits"
+    );
     let mut cycle = task("A", "operator", "B");
     cycle.push(("original", "A"));
     let reply = add_task(&app, job, &cycle).await;

@@ -286,3 +286,24 @@ async fn save_job_fields(
     })
     .await
 }
+
+#[cfg(test)]
+mod tests {
+    use super::without;
+    use crate::core::precedence::Formula;
+
+    fn minus(text: &str, id: &str) -> String {
+        let formula = Formula::parse(text).expect("a formula");
+        without(&formula, id).map_or("(nothing)".to_string(), |f| f.to_string())
+    }
+
+    #[test]
+    fn a_deleted_task_leaves_an_and_as_a_part_and_an_or_as_an_alternative() {
+        assert_eq!(minus("(T3 & T4) | T5", "T3"), "T4 | T5");
+        assert_eq!(minus("(T3 & T4) | T5", "T5"), "T3 & T4");
+        assert_eq!(minus("T6 | T9", "T9"), "T6");
+        assert_eq!(minus("T9", "T9"), "(nothing)");
+        assert_eq!(minus("T1 & T9", "T9"), "T1");
+        assert_eq!(minus("T1 & (T8 | T9)", "T2"), "T1 & (T8 | T9)");
+    }
+}
