@@ -262,6 +262,12 @@ async fn deleting_a_task_others_depend_on_asks_and_then_takes_it_out_of_their_pr
         "{}",
         reply.body
     );
+    let outcome = "T10: &#39;T6 | T9&#39; becomes &#39;T6&#39;";
+    assert!(
+        reply.body.contains(outcome),
+        "what T10 becomes: {}",
+        reply.body
+    );
     assert_eq!(
         app.db.versions(job).await.expect("versions").len(),
         1,

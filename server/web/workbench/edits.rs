@@ -158,8 +158,21 @@ async fn delete_task(
         .map(|t| t.id.clone())
         .collect();
     if !dependents.is_empty() && input.then != "remove" {
+        // What each dependent's precedence would become, so nothing changes unseen.
+        let outcome = dependents
+            .iter()
+            .filter_map(|d| w.job.task(d))
+            .map(|t| {
+                let after = without(&t.precedence, &task).unwrap_or(Formula::True);
+                let after = match after.to_string() {
+                    text if text.is_empty() => "no precedence: it could start at once".to_string(),
+                    text => format!("'{text}'"),
+                };
+                format!("{}: '{}' becomes {after}", t.id, t.precedence)
+            })
+            .collect();
         let extras = Extras {
-            confirm_delete: Some((task, dependents)),
+            confirm_delete: Some((task, dependents, outcome)),
             ..Extras::default()
         };
         return page(&state, &w, extras, StatusCode::OK).await;

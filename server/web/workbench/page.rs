@@ -29,8 +29,9 @@ pub struct Extras {
     pub release_problems: Vec<String>,
     /// A save refused because someone saved first: what they changed.
     pub conflict: Option<Vec<String>>,
-    /// A delete that others depend on: the task and who depends on it.
-    pub confirm_delete: Option<(String, Vec<String>)>,
+    /// A delete that others depend on: the task, who depends on it, and what each one's
+    /// precedence would become.
+    pub confirm_delete: Option<(String, Vec<String>, Vec<String>)>,
     pub trial: Option<TrialView>,
     pub trial_input: TrialInput,
 }
