@@ -5,6 +5,8 @@ ALTER TABLE job_versions ADD COLUMN status TEXT NOT NULL DEFAULT 'released'
     CHECK (status IN ('draft', 'released', 'retired'));
 ALTER TABLE job_versions ADD COLUMN revision INTEGER NOT NULL DEFAULT 0;
 ALTER TABLE job_versions ADD COLUMN released_at INTEGER;
+-- A job has at most one draft: the one its page edits.
+CREATE UNIQUE INDEX job_versions_one_draft ON job_versions (job_id) WHERE status = 'draft';
 
 -- Every saved revision of a draft, so a refused save can show what the other engineer
 -- changed since the refused one was opened.

@@ -658,3 +658,23 @@ async fn a_recovery_template_still_named_by_a_task_cannot_be_deleted() {
         "nothing stored"
     );
 }
+
+#[tokio::test]
+async fn two_first_edits_of_a_released_job_make_one_draft_and_the_second_is_refused() {
+    let app = spawn_app().await;
+    let job = job_named(&app, "Connector box").await;
+    let opened = opened(app.address, job).await;
+    let path = format!("/jobs/{job}/tasks");
+    let mut first = vec![("opened", opened.as_str()), ("original", "T1")];
+    first.extend(task("T1", "operator", ""));
+    assert_eq!(post(app.address, &path, &first).await.status, 303);
+    let mut second = vec![("opened", opened.as_str())];
+    second.extend(task("T16", "operator", "T15"));
+    let reply = post(app.address, &path, &second).await;
+    assert_eq!(reply.status, 409);
+    assert!(reply.body.contains("T1 description"), "{}", reply.body);
+    let versions = app.db.versions(job).await.expect("versions");
+    let statuses: Vec<&str> = versions.iter().map(|v| v.status.as_str()).collect();
+    assert_eq!(statuses, ["draft", "released"]);
+    assert!(working_job(&app, job).await.task("T16").is_none());
+}

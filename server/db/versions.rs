@@ -172,7 +172,7 @@ impl Db {
             }
             (working.id, working.revision + 1)
         } else {
-            let (id,): (i64,) = sqlx::query_as(
+            let inserted = sqlx::query_as::<_, (i64,)>(
                 "INSERT INTO job_versions (job_id, version, source, created_at, status, revision)
                  VALUES (?, ?, ?, ?, 'draft', 1) RETURNING id",
             )
@@ -181,8 +181,15 @@ impl Db {
             .bind(source)
             .bind(now_ms())
             .fetch_one(&mut *tx)
-            .await?;
-            (id, 1)
+            .await;
+            match inserted {
+                Ok((id,)) => (id, 1),
+                // Another engineer's first edit made the draft (or the version) first.
+                Err(sqlx::Error::Database(e)) if e.is_unique_violation() => {
+                    return Ok(Saved::Conflict);
+                }
+                Err(other) => return Err(other),
+            }
         };
         keep_revision(&mut tx, version_id, revision, source).await?;
         insert_rows(&mut tx, version_id, job).await?;
