@@ -3,7 +3,8 @@
 //! (cells, their actors, operators and levels), [`runs`] (runs, their event log and the
 //! task executions derived from it), [`seed`] (the demo on an empty database), [`writer`]
 //! (group commit of the event log), [`review`] (runs as a supervisor reads them),
-//! [`levels`] (changes of level and their audit rows).
+//! [`levels`] (changes of level and their audit rows), [`versions`] (drafts, releases,
+//! revisions) and [`workbench_cells`] (what cells offer, robot tokens, levels set by hand).
 
 pub mod cells;
 pub mod jobs;
@@ -11,6 +12,8 @@ pub mod levels;
 pub mod review;
 pub mod runs;
 pub mod seed;
+pub mod versions;
+pub mod workbench_cells;
 pub mod writer;
 
 use std::str::FromStr;

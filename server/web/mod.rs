@@ -3,6 +3,7 @@
 //!
 //! - [`pages`]: the cell list and the station screen (askama templates).
 //! - [`hmi`]: the station's WebSocket. [`robot`]: the robots' WebSocket.
+//! - [`workbench`]: the engineer's pages: jobs, versions, cells, operators.
 //! - [`error`]: the one error type, a 404 page or a 500 that hides its details.
 //! - [`review`]: the supervisor's review: runs, their exports, operators' history, shifts.
 
@@ -12,6 +13,7 @@ pub mod hmi;
 pub mod pages;
 pub mod review;
 pub mod robot;
+pub mod workbench;
 
 use std::time::Duration;
 
@@ -39,6 +41,7 @@ pub fn router(state: AppState) -> Router {
         .merge(hmi::router())
         .merge(robot::router())
         .merge(review::router())
+        .merge(workbench::router())
         .fallback(pages::not_found)
         .with_state(state)
 }

@@ -1,0 +1,322 @@
+//! The edits of a job's tasks, recovery templates, description and actors, each posted by
+//! a form and stored through [`super::apply::apply`]. A delete of a task that others wait
+//! for asks first, and then takes it out of their precedence. Nothing stored is lost or
+//! half-written on bad input.
+
+use axum::Form;
+use axum::Router;
+use axum::extract::{Path, State};
+use axum::http::StatusCode;
+use axum::response::Response;
+use axum::routing::post;
+use serde::Deserialize;
+
+use super::apply::{apply, page};
+use super::forms::{self, FieldError, JobInput, TaskInput, TemplateInput, field_error};
+use super::page::Extras;
+use super::{job_id, working};
+use crate::core::job::Job;
+use crate::core::precedence::Formula;
+use crate::web::AppState;
+use crate::web::error::WebError;
+
+pub fn router() -> Router<AppState> {
+    Router::new()
+        .route("/jobs/{id}/tasks", post(save_task))
+        .route("/jobs/{id}/tasks/{task}/move", post(move_task))
+        .route("/jobs/{id}/tasks/{task}/duplicate", post(duplicate_task))
+        .route("/jobs/{id}/tasks/{task}/delete", post(delete_task))
+        .route("/jobs/{id}/templates", post(save_template))
+        .route(
+            "/jobs/{id}/templates/{template}/delete",
+            post(delete_template),
+        )
+        .route("/jobs/{id}/job", post(save_job_fields))
+        .route("/jobs/{id}/release", post(super::release::release))
+}
+
+async fn save_task(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+    Form(input): Form<TaskInput>,
+) -> Result<Response, WebError> {
+    let job = job_id(&id)?;
+    let opened = input.opened.clone();
+    let subject = input.id.trim().to_string();
+    let original = input.original.trim().to_string();
+    let parsed = input.task();
+    let extras = Extras {
+        task_form: Some(input),
+        errors_in: "task",
+        ..Extras::default()
+    };
+    apply(&state, job, &opened, Some(&subject), extras, move |job| {
+        let task = parsed?;
+        if original.is_empty() {
+            if job.task(&task.id).is_some() {
+                return Err(vec![field_error(
+                    "id",
+                    format!("there is already a task '{}'", task.id),
+                )]);
+            }
+            job.tasks.push(task);
+            return Ok(());
+        }
+        let Some(at) = job.tasks.iter().position(|t| t.id == original) else {
+            return Err(vec![field_error(
+                "id",
+                format!("task '{original}' was deleted meanwhile; add it as a new task"),
+            )]);
+        };
+        if task.id != original {
+            if job.task(&task.id).is_some() {
+                return Err(vec![field_error(
+                    "id",
+                    format!("there is already a task '{}'", task.id),
+                )]);
+            }
+            // A renamed task keeps the tasks that wait for it waiting for it.
+            let renamed = Formula::Task(task.id.clone());
+            for other in &mut job.tasks {
+                other.precedence.replace_task(&original, &renamed);
+            }
+        }
+        job.tasks[at] = task;
+        Ok(())
+    })
+    .await
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(default)]
+struct MoveInput {
+    opened: String,
+    /// up or down.
+    dir: String,
+}
+
+async fn move_task(
+    State(state): State<AppState>,
+    Path((id, task)): Path<(String, String)>,
+    Form(input): Form<MoveInput>,
+) -> Result<Response, WebError> {
+    let job = job_id(&id)?;
+    apply(&state, job, &input.opened, None, Extras::default(), |job| {
+        let at = position(job, &task)?;
+        let to = match input.dir.as_str() {
+            "up" => at.checked_sub(1),
+            _ => Some(at + 1).filter(|&i| i < job.tasks.len()),
+        };
+        if let Some(to) = to {
+            job.tasks.swap(at, to);
+        }
+        Ok(())
+    })
+    .await
+}
+
+/// A form that only says which revision it was opened at.
+#[derive(Debug, Default, Deserialize)]
+#[serde(default)]
+pub struct OpenedInput {
+    pub opened: String,
+    /// For a delete that others depend on: "remove" takes it out of their precedence.
+    pub then: String,
+}
+
+async fn duplicate_task(
+    State(state): State<AppState>,
+    Path((id, task)): Path<(String, String)>,
+    Form(input): Form<OpenedInput>,
+) -> Result<Response, WebError> {
+    let job = job_id(&id)?;
+    apply(&state, job, &input.opened, None, Extras::default(), |job| {
+        let at = position(job, &task)?;
+        let mut copy = job.tasks[at].clone();
+        copy.id = (2..)
+            .map(|n| format!("{task}_{n}"))
+            .find(|id| job.task(id).is_none())
+            .unwrap_or_default();
+        job.tasks.insert(at + 1, copy);
+        Ok(())
+    })
+    .await
+}
+
+async fn delete_task(
+    State(state): State<AppState>,
+    Path((id, task)): Path<(String, String)>,
+    Form(input): Form<OpenedInput>,
+) -> Result<Response, WebError> {
+    let job_id = job_id(&id)?;
+    let w = working(&state, job_id).await?;
+    let dependents: Vec<String> = w
+        .job
+        .tasks
+        .iter()
+        .filter(|t| t.precedence.task_ids().contains(&task.as_str()))
+        .map(|t| t.id.clone())
+        .collect();
+    if !dependents.is_empty() && input.then != "remove" {
+        // What each dependent's precedence would become, so nothing changes unseen.
+        let outcome = dependents
+            .iter()
+            .filter_map(|d| w.job.task(d))
+            .map(|t| {
+                let after = without(&t.precedence, &task).unwrap_or(Formula::True);
+                let after = match after.to_string() {
+                    text if text.is_empty() => "no precedence: it could start at once".to_string(),
+                    text => format!("'{text}'"),
+                };
+                format!("{}: '{}' becomes {after}", t.id, t.precedence)
+            })
+            .collect();
+        let extras = Extras {
+            confirm_delete: Some((task, dependents, outcome)),
+            ..Extras::default()
+        };
+        return page(&state, &w, extras, StatusCode::OK).await;
+    }
+    apply(
+        &state,
+        job_id,
+        &input.opened,
+        Some(&task),
+        Extras::default(),
+        |job| {
+            let at = position(job, &task)?;
+            job.tasks.remove(at);
+            for other in &mut job.tasks {
+                other.precedence = without(&other.precedence, &task).unwrap_or(Formula::True);
+            }
+            Ok(())
+        },
+    )
+    .await
+}
+
+/// The formula with a task taken out: from an AND it is dropped, from an OR its
+/// alternative goes. `None` when nothing is left.
+pub fn without(formula: &Formula, id: &str) -> Option<Formula> {
+    match formula {
+        Formula::Task(t) if t == id => None,
+        Formula::True | Formula::Task(_) => Some(formula.clone()),
+        Formula::And(parts) => {
+            let kept: Vec<Formula> = parts.iter().filter_map(|p| without(p, id)).collect();
+            Some(match kept.len() {
+                0 => Formula::True,
+                1 => kept.into_iter().next().unwrap_or(Formula::True),
+                _ => Formula::And(kept),
+            })
+        }
+        Formula::Or(parts) => {
+            let kept: Vec<Formula> = parts.iter().filter_map(|p| without(p, id)).collect();
+            match kept.len() {
+                0 => None,
+                1 => kept.into_iter().next(),
+                _ => Some(Formula::Or(kept)),
+            }
+        }
+    }
+}
+
+fn position(job: &Job, task: &str) -> Result<usize, Vec<FieldError>> {
+    job.tasks.iter().position(|t| t.id == task).ok_or_else(|| {
+        vec![field_error(
+            "id",
+            format!("there is no task '{task}' (deleted meanwhile?)"),
+        )]
+    })
+}
+
+async fn save_template(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+    Form(input): Form<TemplateInput>,
+) -> Result<Response, WebError> {
+    let job = job_id(&id)?;
+    let opened = input.opened.clone();
+    let subject = input.id.trim().to_string();
+    let original = input.original.trim().to_string();
+    let parsed = input.template();
+    let extras = Extras {
+        template_form: Some(input),
+        errors_in: "template",
+        ..Extras::default()
+    };
+    apply(&state, job, &opened, Some(&subject), extras, move |job| {
+        let template = parsed?;
+        let taken =
+            |job: &Job| job.template(&template.id).is_some() || job.task(&template.id).is_some();
+        if original.is_empty() || template.id != original {
+            if taken(job) {
+                return Err(vec![field_error(
+                    "id",
+                    format!("the id '{}' is already used", template.id),
+                )]);
+            }
+        }
+        match job.recovery_tasks.iter().position(|t| t.id == original) {
+            Some(at) if !original.is_empty() => job.recovery_tasks[at] = template,
+            _ => job.recovery_tasks.push(template),
+        }
+        Ok(())
+    })
+    .await
+}
+
+async fn delete_template(
+    State(state): State<AppState>,
+    Path((id, template)): Path<(String, String)>,
+    Form(input): Form<OpenedInput>,
+) -> Result<Response, WebError> {
+    let job = job_id(&id)?;
+    apply(&state, job, &input.opened, None, Extras::default(), |job| {
+        job.recovery_tasks.retain(|t| t.id != template);
+        Ok(())
+    })
+    .await
+}
+
+async fn save_job_fields(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+    Form(input): Form<JobInput>,
+) -> Result<Response, WebError> {
+    let job = job_id(&id)?;
+    let opened = input.opened.clone();
+    let description = input.description.trim().to_string();
+    let actors = forms::actors(&input.actors);
+    let extras = Extras {
+        job_form: Some(input),
+        errors_in: "job",
+        ..Extras::default()
+    };
+    apply(&state, job, &opened, None, extras, move |job| {
+        job.actors = actors?;
+        job.description = (!description.is_empty()).then_some(description);
+        Ok(())
+    })
+    .await
+}
+
+#[cfg(test)]
+mod tests {
+    use super::without;
+    use crate::core::precedence::Formula;
+
+    fn minus(text: &str, id: &str) -> String {
+        let formula = Formula::parse(text).expect("a formula");
+        without(&formula, id).map_or("(nothing)".to_string(), |f| f.to_string())
+    }
+
+    #[test]
+    fn a_deleted_task_leaves_an_and_as_a_part_and_an_or_as_an_alternative() {
+        assert_eq!(minus("(T3 & T4) | T5", "T3"), "T4 | T5");
+        assert_eq!(minus("(T3 & T4) | T5", "T5"), "T3 & T4");
+        assert_eq!(minus("T6 | T9", "T9"), "T6");
+        assert_eq!(minus("T9", "T9"), "(nothing)");
+        assert_eq!(minus("T1 & T9", "T9"), "T1");
+        assert_eq!(minus("T1 & (T8 | T9)", "T2"), "T1 & (T8 | T9)");
+    }
+}
