@@ -9,11 +9,17 @@ mod cli;
 mod exhaustive;
 #[path = "planner/validation.rs"]
 mod validation;
+#[path = "planner/zero_and_release.rs"]
+mod zero_and_release;
 
 use exhaustive::{Brute, roughen, shared_instance};
 use proptest::prelude::*;
+use tandem::planner::astar::Space;
+use tandem::planner::bounds::{Bounds, Guide};
 use tandem::planner::generate::{Family, generate};
-use tandem::planner::{Instance, Objective, Options, solve};
+use tandem::planner::makespan::TimeSpace;
+use tandem::planner::steps::StepSpace;
+use tandem::planner::{Instance, Objective, Options, Problem, solve};
 
 fn assert_planner_matches_brute_force(instance: &Instance) -> Result<(), TestCaseError> {
     // Random gaps may leave no finite way to the root; such instances are refused.
@@ -23,6 +29,18 @@ fn assert_planner_matches_brute_force(instance: &Instance) -> Result<(), TestCas
     let brute = Brute::new(instance);
     for objective in Objective::ALL {
         let expected = brute.best(objective);
+        for guide in [Guide::Ours, Guide::Paper] {
+            let bound = start_bound(&problem, objective, guide);
+            prop_assert!(
+                bound <= expected + 1e-9,
+                "{} {:?}: the start's bound {} exceeds the optimum {} on {}",
+                objective,
+                guide,
+                bound,
+                expected,
+                instance.to_json()
+            );
+        }
         for baseline in [false, true] {
             let outcome = solve(
                 &problem,
@@ -47,6 +65,19 @@ fn assert_planner_matches_brute_force(instance: &Instance) -> Result<(), TestCas
         }
     }
     Ok(())
+}
+
+/// Both bounds of the search's start state: admissible, so never above the optimum.
+fn start_bound(problem: &Problem, objective: Objective, guide: Guide) -> f64 {
+    let table = Bounds::new(problem);
+    fn both<S: Space>(space: &S) -> f64 {
+        let start = space.start();
+        space.quick_bound(&start).max(space.bound(&start))
+    }
+    match objective {
+        Objective::Makespan => both(&TimeSpace::new(problem, &table, guide)),
+        _ => both(&StepSpace::new(problem, &table, objective, guide)),
+    }
 }
 
 fn small_family() -> impl Strategy<Value = (Family, usize, usize)> {

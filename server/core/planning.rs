@@ -202,6 +202,14 @@ mod tests {
         progress[1] = Progress::Running(3.0);
         let instance = remaining(&job, &job.tasks, &progress, &|t: &Task| Some(t.duration));
         assert_eq!(instance.release.get("operator"), Some(&3.0));
-        assert!(instance.validate().is_ok());
+        let problem = instance.validate().expect("a valid instance");
+        let outcome = planner::solve(&problem, Objective::Makespan, Options::default());
+        assert!(outcome.optimal);
+        // T2 ends at 3 (an action of cost 0 once the operator is released), robot T3..T6
+        // 22 s, expert wiring T14 12 s, T15 3 s: 3 + 22 + 12 + 3 = 40 s. Nothing is quicker:
+        // everything waits for T2, the connectors take 22 s at best (30 s by hand), the
+        // wiring 12 s at best (20 s one by one), then T15.
+        assert_eq!(outcome.cost, Some(40.0));
+        assert_eq!(outcome.plan.check(&problem, Objective::Makespan), Ok(()));
     }
 }

@@ -263,8 +263,9 @@ impl Bounds {
 }
 
 /// The earliest time by which agents free at the `free` times (sorted) can have done
-/// `work` between them: water-filling, the earliest-free agents first.
-fn fill(free: &[f64], work: f64) -> f64 {
+/// `work` between them: water-filling, the earliest-free agents first. An agent free only
+/// after that time takes no part.
+pub fn fill(free: &[f64], work: f64) -> f64 {
     let mut before = 0.0;
     for (k, &f) in free.iter().enumerate() {
         before += f;

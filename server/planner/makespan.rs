@@ -7,7 +7,7 @@
 use super::assignment::Assignment;
 use super::astar::Space;
 use super::baseline;
-use super::bounds::{Bounds, Guide};
+use super::bounds::{Bounds, Guide, fill};
 use super::plan::Plan;
 use super::problem::Problem;
 
@@ -23,7 +23,8 @@ pub struct Moment {
     /// When each agent is free, never before `time`.
     free: Box<[u64]>,
     /// Actions started at this moment go in increasing order: any set of starts is
-    /// reached once, not once per order. Starting adds no inputs, so none is lost.
+    /// reached once, not once per order. Starting adds no inputs, so none is lost; an
+    /// action of cost 0 adds its output through a wait of length 0, which resets this.
     started_above: u32,
 }
 
@@ -132,16 +133,23 @@ impl<'a> TimeSpace<'a> {
         next
     }
 
-    /// Moves to the next moment something finishes or an agent becomes free.
+    /// Moves to the next moment something finishes or an agent becomes free. An action
+    /// that ends now (cost 0) finishes now: a wait of length 0 makes its output available
+    /// at this very moment, so nothing waits for a later event to see it.
     fn wait(&self, state: &Moment) -> Option<Moment> {
         let now = t(state.time);
-        let soonest = state
-            .running
-            .iter()
-            .map(|r| t(r.0))
-            .chain(state.free.iter().map(|&f| t(f)))
-            .filter(|&x| x > now)
-            .fold(f64::INFINITY, f64::min);
+        let ends_now = state.running.first().is_some_and(|r| t(r.0) <= now);
+        let soonest = if ends_now {
+            now
+        } else {
+            state
+                .running
+                .iter()
+                .map(|r| t(r.0))
+                .chain(state.free.iter().map(|&f| t(f)))
+                .filter(|&x| x > now)
+                .fold(f64::INFINITY, f64::min)
+        };
         if !soonest.is_finite() {
             return None;
         }
@@ -280,9 +288,12 @@ impl Space for TimeSpace<'_> {
             .earliest_finish(self.problem, &free, running.chain(have));
         let mut lower = finish.max(now + self.quick_bound(state));
         if self.problem.tree_like {
-            // Agents' remaining capacity up to the end must hold the remaining work.
-            let committed: f64 = state.free.iter().map(|&f| t(f)).sum();
-            lower = lower.max((work + committed) / state.free.len() as f64);
+            // Agents' remaining capacity up to the end must hold the remaining work. An
+            // agent free only after the end adds no capacity (and no cost: it may stay
+            // idle), so this is water-filling, not (work + sum of free times) / K.
+            let mut free = free;
+            free.sort_by(f64::total_cmp);
+            lower = lower.max(fill(&free, work));
         }
         lower - now
     }

@@ -217,7 +217,8 @@ impl Plan {
     fn check_agents(&self, problem: &Problem, release: bool) -> Result<(), PlanError> {
         for (w, agent) in problem.agents.iter().enumerate() {
             let mut busy: Vec<&Entry> = self.entries.iter().filter(|e| e.agent == w).collect();
-            busy.sort_by(|a, b| a.start.total_cmp(&b.start));
+            // By start, then end: an action of cost 0 may end the instant the next starts.
+            busy.sort_by(|a, b| a.start.total_cmp(&b.start).then(a.end.total_cmp(&b.end)));
             let released = |e: &&&Entry| !release || e.start + 1e-9 >= problem.release[w];
             if let Some(first) = busy.first().filter(|e| !released(e)) {
                 return Err(PlanError::BeforeRelease {

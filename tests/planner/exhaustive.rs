@@ -200,14 +200,16 @@ fn steps(picks: &[Pick], needs: &[Vec<usize>], done: u32, memo: &mut HashMap<u32
 }
 
 // ---------------------------------------------------------------------------------------
-// Random small instances: a family, then random hand-overs, gaps and release times.
+// Random small instances: a family, then random hand-overs, gaps, costs of 0 (the cell's
+// running tasks and finishing actions) and release times, some of them later than the
+// optimum and some on an agent that can do nothing (its release must cost nothing).
 
 pub fn roughen(mut instance: Instance, seed: u64) -> Instance {
     let mut rng = SplitMix64::new(seed);
     let agents = instance.agents.clone();
     for action in &mut instance.actions {
         for agent in &agents {
-            match rng.between(0, 9) {
+            match rng.between(0, 11) {
                 0 => {
                     action.cost.insert(agent.clone(), None);
                 }
@@ -216,16 +218,34 @@ pub fn roughen(mut instance: Instance, seed: u64) -> Instance {
                         .handover
                         .insert(agent.clone(), rng.between(1, 8) as f64);
                 }
+                3 | 4 => {
+                    action.cost.insert(agent.clone(), Some(0.0));
+                }
                 _ => {}
             }
         }
     }
     for agent in &agents {
-        if rng.between(0, 2) == 0 {
-            instance
-                .release
-                .insert(agent.clone(), rng.between(1, 10) as f64);
+        match rng.between(0, 5) {
+            0 | 1 => {
+                instance
+                    .release
+                    .insert(agent.clone(), rng.between(1, 10) as f64);
+            }
+            2 => {
+                instance
+                    .release
+                    .insert(agent.clone(), rng.between(20, 80) as f64);
+            }
+            _ => {}
         }
+    }
+    if rng.between(0, 3) == 0 {
+        // An agent able to do no action (it may still hand parts over), busy until some time.
+        instance.agents.push("idle".into());
+        instance
+            .release
+            .insert("idle".into(), rng.between(1, 80) as f64);
     }
     instance
 }
