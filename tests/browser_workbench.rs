@@ -2,176 +2,19 @@
 //! chromium-driver) over WebDriver: a job built through the forms alone, released and run
 //! on the station; a new version released while a run goes on; the drawing rendered.
 
+#[path = "common/browser.rs"]
+mod browser;
 mod common;
 
-use std::process::{Child, Command, Stdio};
 use std::time::Duration;
 
+use browser::{browser, click, done_to_the_end, text, wait_text};
 use common::{WAIT, settings, spawn_app, start};
-use fantoccini::{Client, ClientBuilder, Locator};
-use hyper_util::client::legacy::connect::HttpConnector;
+use fantoccini::{Client, Locator};
 use serde_json::json;
 use tandem::core::job::Job;
 use tandem::core::jobfile;
 use tandem::db::Db;
-
-const CHROMIUM: &str = "/usr/bin/chromium";
-const CHROMEDRIVER: &str = "/usr/bin/chromedriver";
-
-fn free_port() -> u16 {
-    std::net::TcpListener::bind("127.0.0.1:0")
-        .and_then(|l| l.local_addr())
-        .map(|a| a.port())
-        .expect("a free port")
-}
-
-/// A browser session; the driver (and its Chromium) is killed when dropped.
-struct Browser {
-    client: Client,
-    driver: Child,
-    _profile: tempfile::TempDir,
-}
-
-impl Drop for Browser {
-    fn drop(&mut self) {
-        let _ = self.driver.kill();
-        let _ = self.driver.wait();
-    }
-}
-
-async fn browser() -> Browser {
-    let port = free_port();
-    let driver = Command::new(CHROMEDRIVER)
-        .arg(format!("--port={port}"))
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .expect("chromedriver starts (apt-get install chromium chromium-driver)");
-    let profile = tempfile::tempdir().expect("a profile dir");
-    let args = [
-        "--headless",
-        "--no-sandbox",
-        "--disable-gpu",
-        "--disable-quic",
-        "--no-first-run",
-        "--disable-background-networking",
-        "--disable-component-update",
-        "--disable-sync",
-        "--disable-dev-shm-usage",
-        "--window-size=1280,800",
-        &format!("--user-data-dir={}", profile.path().display()),
-    ];
-    let capabilities = json!({ "goog:chromeOptions": { "binary": CHROMIUM, "args": args } });
-    let capabilities = capabilities.as_object().cloned().unwrap_or_default();
-    let deadline = tokio::time::Instant::now() + WAIT;
-    let client = loop {
-        let attempt = ClientBuilder::new(HttpConnector::new())
-            .capabilities(capabilities.clone())
-            .connect(&format!("http://127.0.0.1:{port}"))
-            .await;
-        match attempt {
-            Ok(client) => break client,
-            Err(err) => {
-                assert!(tokio::time::Instant::now() < deadline, "no browser: {err}");
-                tokio::time::sleep(Duration::from_millis(100)).await;
-            }
-        }
-    };
-    Browser {
-        client,
-        driver,
-        _profile: profile,
-    }
-}
-
-/// The visible text of an element ("" when hidden or missing).
-async fn text(client: &Client, id: &str) -> String {
-    match client.find(Locator::Id(id)).await {
-        Ok(element) => element.text().await.unwrap_or_default(),
-        Err(_) => String::new(),
-    }
-}
-
-/// Waits until the element's visible text satisfies `pred`; returns it.
-async fn wait_text(client: &Client, id: &str, what: &str, pred: impl Fn(&str) -> bool) -> String {
-    let deadline = tokio::time::Instant::now() + WAIT;
-    loop {
-        let now = text(client, id).await;
-        if pred(&now) {
-            return now;
-        }
-        assert!(
-            tokio::time::Instant::now() < deadline,
-            "timed out waiting for {what}; #{id} shows '{now}'"
-        );
-        tokio::time::sleep(Duration::from_millis(30)).await;
-    }
-}
-
-async fn click(client: &Client, id: &str) {
-    client
-        .find(Locator::Id(id))
-        .await
-        .unwrap_or_else(|err| panic!("#{id} is on the page: {err}"))
-        .click()
-        .await
-        .unwrap_or_else(|err| panic!("#{id} can be clicked: {err}"));
-}
-
-/// The id of the instruction on screen.
-async fn instruction_id(client: &Client) -> String {
-    client
-        .execute(
-            "return document.getElementById('hmi').dataset.instruction || ''",
-            vec![],
-        )
-        .await
-        .ok()
-        .and_then(|v| v.as_str().map(str::to_string))
-        .unwrap_or_default()
-}
-
-/// With TANDEM_SCREENSHOTS=DIR set, saves what the screen shows, for a person to look at.
-async fn screenshot(client: &Client, n: usize) {
-    if let Ok(dir) = std::env::var("TANDEM_SCREENSHOTS") {
-        if let Ok(png) = client.screenshot().await {
-            let _ = std::fs::write(format!("{dir}/step-{n}.png"), png);
-        }
-    }
-}
-
-/// Presses Done on each instruction until the screen says the run finished; returns the
-/// titles shown. Every third press uses the Space key instead of the button.
-async fn done_to_the_end(client: &Client) -> Vec<String> {
-    let mut titles = Vec::new();
-    let mut last = String::new();
-    loop {
-        let deadline = tokio::time::Instant::now() + WAIT;
-        loop {
-            if text(client, "last-outcome").await.contains("finished") {
-                return titles;
-            }
-            let id = instruction_id(client).await;
-            if id != last && !text(client, "title").await.is_empty() {
-                last = id;
-                break;
-            }
-            assert!(
-                tokio::time::Instant::now() < deadline,
-                "no new instruction; have {titles:?}"
-            );
-            tokio::time::sleep(Duration::from_millis(30)).await;
-        }
-        titles.push(text(client, "title").await);
-        screenshot(client, titles.len()).await;
-        if titles.len() % 3 == 0 {
-            let body = client.find(Locator::Css("body")).await.expect("a body");
-            body.send_keys(" ").await.expect("Space is pressed");
-        } else {
-            click(client, "done").await;
-        }
-    }
-}
 
 /// Types `value` into the field with this id, replacing what it held.
 async fn fill(client: &Client, id: &str, value: &str) {

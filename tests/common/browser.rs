@@ -1,18 +1,20 @@
 //! A headless Chromium (Debian's chromium and chromium-driver) driven over WebDriver, for
-//! the browser tests: the same launcher tests/browser_hmi.rs uses, kept here to be shared.
+//! the browser tests, and the station-screen steps several of them take (read a field,
+//! wait for it, press a button, confirm every instruction to the end).
 #![allow(dead_code)]
 
+use std::os::unix::process::CommandExt;
 use std::process::{Child, Command, Stdio};
 use std::time::Duration;
 
-use fantoccini::{Client, ClientBuilder};
+use fantoccini::{Client, ClientBuilder, Locator};
 use hyper_util::client::legacy::connect::HttpConnector;
 use serde_json::json;
 
 use crate::common::WAIT;
 
-const CHROMIUM: &str = "/usr/bin/chromium";
-const CHROMEDRIVER: &str = "/usr/bin/chromedriver";
+pub const CHROMIUM: &str = "/usr/bin/chromium";
+pub const CHROMEDRIVER: &str = "/usr/bin/chromedriver";
 
 pub fn free_port() -> u16 {
     std::net::TcpListener::bind("127.0.0.1:0")
@@ -21,7 +23,8 @@ pub fn free_port() -> u16 {
         .expect("a free port")
 }
 
-/// A browser session; the driver (and its Chromium) is killed when dropped.
+/// A browser session. When dropped, the driver's whole process group is killed: Chromium
+/// too, which would outlive a driver killed alone (a failing test must leave nothing).
 pub struct Browser {
     pub client: Client,
     driver: Child,
@@ -30,6 +33,8 @@ pub struct Browser {
 
 impl Drop for Browser {
     fn drop(&mut self) {
+        let group = format!("-{}", self.driver.id());
+        let _ = Command::new("kill").args(["-KILL", "--", &group]).status();
         let _ = self.driver.kill();
         let _ = self.driver.wait();
     }
@@ -39,6 +44,7 @@ pub async fn browser() -> Browser {
     let port = free_port();
     let driver = Command::new(CHROMEDRIVER)
         .arg(format!("--port={port}"))
+        .process_group(0)
         .stdout(Stdio::null())
         .stderr(Stdio::null())
         .spawn()
@@ -77,5 +83,100 @@ pub async fn browser() -> Browser {
         client,
         driver,
         _profile: profile,
+    }
+}
+
+/// The visible text of an element ("" when hidden or missing).
+pub async fn text(client: &Client, id: &str) -> String {
+    match client.find(Locator::Id(id)).await {
+        Ok(element) => element.text().await.unwrap_or_default(),
+        Err(_) => String::new(),
+    }
+}
+
+/// Waits until the element's visible text satisfies `pred`; returns it.
+pub async fn wait_text(
+    client: &Client,
+    id: &str,
+    what: &str,
+    pred: impl Fn(&str) -> bool,
+) -> String {
+    let deadline = tokio::time::Instant::now() + WAIT;
+    loop {
+        let now = text(client, id).await;
+        if pred(&now) {
+            return now;
+        }
+        assert!(
+            tokio::time::Instant::now() < deadline,
+            "timed out waiting for {what}; #{id} shows '{now}'"
+        );
+        tokio::time::sleep(Duration::from_millis(30)).await;
+    }
+}
+
+pub async fn click(client: &Client, id: &str) {
+    client
+        .find(Locator::Id(id))
+        .await
+        .unwrap_or_else(|err| panic!("#{id} is on the page: {err}"))
+        .click()
+        .await
+        .unwrap_or_else(|err| panic!("#{id} can be clicked: {err}"));
+}
+
+/// The id of the instruction on screen.
+pub async fn instruction_id(client: &Client) -> String {
+    client
+        .execute(
+            "return document.getElementById('hmi').dataset.instruction || ''",
+            vec![],
+        )
+        .await
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap_or_default()
+}
+
+/// With TANDEM_SCREENSHOTS=DIR set, saves what the screen shows, for a person to look at.
+pub async fn screenshot(client: &Client, name: &str) {
+    if let Ok(dir) = std::env::var("TANDEM_SCREENSHOTS") {
+        if let Ok(png) = client.screenshot().await {
+            let _ = std::fs::write(format!("{dir}/{name}.png"), png);
+        }
+    }
+}
+
+/// Presses Done on each instruction until the screen says the run finished; returns the
+/// titles shown. Every third press uses the Space key instead of the button.
+pub async fn done_to_the_end(client: &Client) -> Vec<String> {
+    let mut titles = Vec::new();
+    let mut last = String::new();
+    loop {
+        let deadline = tokio::time::Instant::now() + WAIT;
+        loop {
+            if text(client, "last-outcome").await.contains("finished") {
+                screenshot(client, "finished").await;
+                return titles;
+            }
+            let id = instruction_id(client).await;
+            if id != last && !text(client, "title").await.is_empty() {
+                last = id;
+                break;
+            }
+            assert!(
+                tokio::time::Instant::now() < deadline,
+                "no new instruction; have {titles:?}"
+            );
+            tokio::time::sleep(Duration::from_millis(30)).await;
+        }
+        titles.push(text(client, "title").await);
+        screenshot(client, &format!("step-{}", titles.len())).await;
+        if titles.len() % 3 == 0 {
+            let body = client.find(Locator::Css("body")).await.expect("a body");
+            body.send_keys(" ").await.expect("Space is pressed");
+        } else {
+            click(client, "done").await;
+        }
     }
 }
