@@ -457,26 +457,6 @@ impl Checker<'_> {
     }
 }
 
-fn what_of(decision: &Decision) -> What {
-    match decision.clone() {
-        Decision::Dispatch { task, actor } => What::Dispatch { task, actor },
-        Decision::Discard { tasks } => What::Discard { tasks },
-        Decision::Reinstate { tasks } => What::Reinstate { tasks },
-        Decision::Recovery {
-            task,
-            kind,
-            inserted,
-        } => What::Recovery {
-            task,
-            kind,
-            inserted,
-        },
-        Decision::Blocked { reason } => What::Blocked { reason },
-        Decision::Finished => What::Finished,
-        Decision::Aborted { reason } => What::Aborted { reason },
-    }
-}
-
 fn check(job: &Job, scenario: &Scenario) -> Result<(), TestCaseError> {
     prop_assert!(
         validate::check(job).is_empty(),
@@ -497,7 +477,7 @@ fn check(job: &Job, scenario: &Scenario) -> Result<(), TestCaseError> {
     };
     let (mut run, first) = Run::start(job, scenario.level, &scenario.without).expect("start");
     checker.step(&run, &first)?;
-    let mut replayed: Vec<What> = first.iter().map(what_of).collect();
+    let mut replayed: Vec<What> = first.iter().cloned().map(What::from).collect();
     for line in &outcome.trace {
         let event = match &line.what {
             What::Done { task, .. } => Event::Done { task: task.clone() },
@@ -516,7 +496,7 @@ fn check(job: &Job, scenario: &Scenario) -> Result<(), TestCaseError> {
         replayed.push(line.what.clone());
         let decisions = run.handle(event).expect("a replayed event is accepted");
         checker.step(&run, &decisions)?;
-        replayed.extend(decisions.iter().map(what_of));
+        replayed.extend(decisions.iter().cloned().map(What::from));
     }
     let logged: Vec<What> = outcome.trace.iter().map(|l| l.what.clone()).collect();
     prop_assert_eq!(logged, replayed, "replaying the log rebuilds the same run");

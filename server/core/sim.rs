@@ -332,22 +332,32 @@ impl Sim {
                     self.schedule(self.now + duration, result);
                     What::Dispatch { task, actor }
                 }
-                Decision::Discard { tasks } => What::Discard { tasks },
-                Decision::Reinstate { tasks } => What::Reinstate { tasks },
-                Decision::Recovery {
-                    task,
-                    kind,
-                    inserted,
-                } => What::Recovery {
-                    task,
-                    kind,
-                    inserted,
-                },
-                Decision::Blocked { reason } => What::Blocked { reason },
-                Decision::Finished => What::Finished,
-                Decision::Aborted { reason } => What::Aborted { reason },
+                other => What::from(other),
             };
             self.log(what);
+        }
+    }
+}
+
+impl From<Decision> for What {
+    /// The trace line of a decision.
+    fn from(decision: Decision) -> What {
+        match decision {
+            Decision::Dispatch { task, actor } => What::Dispatch { task, actor },
+            Decision::Discard { tasks } => What::Discard { tasks },
+            Decision::Reinstate { tasks } => What::Reinstate { tasks },
+            Decision::Recovery {
+                task,
+                kind,
+                inserted,
+            } => What::Recovery {
+                task,
+                kind,
+                inserted,
+            },
+            Decision::Blocked { reason } => What::Blocked { reason },
+            Decision::Finished => What::Finished,
+            Decision::Aborted { reason } => What::Aborted { reason },
         }
     }
 }
