@@ -1,8 +1,12 @@
 //! Job files: every validation rule gives its message with the task and the place in the
 //! file, all problems are reported at once, and `tandem check` / bad flags behave.
 
+#[path = "common/cli.rs"]
+mod cli;
+
+use cli::tandem;
+
 use std::io::Write;
-use std::process::Command;
 
 use tandem::core::jobfile;
 use tandem::core::validate::Problem;
@@ -269,20 +273,6 @@ fn every_example_job_is_valid() {
 }
 
 // ---- through the command line ----
-
-fn tandem(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_tandem"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("run tandem");
-    let text = |b: Vec<u8>| String::from_utf8(b).expect("utf-8");
-    (
-        out.status.code().unwrap_or(-1),
-        text(out.stdout),
-        text(out.stderr),
-    )
-}
 
 #[test]
 fn check_summarises_a_valid_job() {

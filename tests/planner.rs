@@ -5,6 +5,8 @@
 
 #[path = "planner/cli.rs"]
 mod cli;
+#[path = "common/cli.rs"]
+mod cli_run;
 #[path = "planner/exhaustive.rs"]
 mod exhaustive;
 #[path = "planner/validation.rs"]

@@ -2,7 +2,10 @@
 //! through the core (the simulator over the scheduler) and through the `tandem simulate`
 //! command line.
 
-use std::process::Command;
+#[path = "common/cli.rs"]
+mod cli;
+
+use cli::tandem;
 
 use tandem::core::job::Job;
 use tandem::core::jobfile;
@@ -305,20 +308,6 @@ fn the_same_inputs_give_the_same_trace() {
 }
 
 // ---- through the command line ----
-
-fn tandem(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_tandem"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("run tandem");
-    let text = |b: Vec<u8>| String::from_utf8(b).expect("utf-8");
-    (
-        out.status.code().unwrap_or(-1),
-        text(out.stdout),
-        text(out.stderr),
-    )
-}
 
 fn json_lines(stdout: &str) -> Vec<serde_json::Value> {
     stdout

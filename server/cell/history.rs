@@ -13,7 +13,8 @@ use crate::core::job::ActorKind;
 use crate::core::replay::{self, Dispatch};
 use crate::core::scheduler::Status;
 use crate::db::Db;
-use crate::db::review::{ReviewRow, TaskRow, TimedEventRow};
+use crate::db::review::ReviewRow;
+use crate::db::runs::{EventRow, ExecutionRow};
 
 /// One task execution as the review shows it; times in seconds from the run's start.
 #[derive(Debug, Clone, Serialize)]
@@ -44,7 +45,7 @@ pub struct RunReview {
     pub fluency: Fluency,
     pub recoveries: usize,
     pub actors: Vec<(String, ActorKind)>,
-    pub events: Vec<TimedEventRow>,
+    pub events: Vec<EventRow>,
     /// Whether the operator got the merged instruction (a task above level 1) or steps.
     pub merged: bool,
 }
@@ -125,8 +126,8 @@ pub async fn review(db: &Db, id: i64) -> Result<Option<RunReview>, sqlx::Error> 
 
 /// The review of a run already read.
 pub async fn review_row(db: &Db, row: ReviewRow) -> Result<RunReview, sqlx::Error> {
-    let events = db.timed_events(row.id).await?;
-    let rows = db.task_rows(row.id).await?;
+    let events = db.run_events(row.id).await?;
+    let rows = db.executions(row.id).await?;
     let job = db.job_version(row.job_version_id).await?;
     let absent: Vec<String> = serde_json::from_str(&row.absent).unwrap_or_default();
     let seconds = |ms: i64| (ms - row.started_at) as f64 / 1000.0;
@@ -183,7 +184,7 @@ pub async fn review_row(db: &Db, row: ReviewRow) -> Result<RunReview, sqlx::Erro
 
 /// Pairs the k-th logged execution of a task with the k-th dispatch of it in the replay.
 fn join(
-    rows: &[TaskRow],
+    rows: &[ExecutionRow],
     dispatches: &[Dispatch],
     actors: &[(String, ActorKind)],
     seconds: impl Fn(i64) -> f64,

@@ -41,27 +41,6 @@ pub struct ReviewRow {
     pub reason: Option<String>,
 }
 
-/// One logged event with its time.
-#[derive(Debug, Clone, FromRow)]
-pub struct TimedEventRow {
-    pub seq: i64,
-    pub at: i64,
-    pub event: String,
-}
-
-/// One task execution as logged.
-#[derive(Debug, Clone, FromRow)]
-pub struct TaskRow {
-    pub instruction_id: String,
-    pub task: String,
-    pub actor: String,
-    pub started_at: i64,
-    pub ended_at: Option<i64>,
-    pub outcome: String,
-    pub error: Option<String>,
-    pub note: Option<String>,
-}
-
 const SELECT: &str = "SELECT r.id, r.cell_id, c.name AS cell, v.job_id, j.name AS job,
         r.job_version_id, v.version, r.operator_id, o.name AS operator, r.level, r.absent,
         r.started_at, r.ended_at, r.outcome, r.reason
@@ -147,23 +126,5 @@ impl Db {
         let mut rows: Vec<ReviewRow> = sql.build_query_as().fetch_all(&self.pool).await?;
         rows.reverse();
         Ok(rows)
-    }
-
-    pub async fn timed_events(&self, run: i64) -> Result<Vec<TimedEventRow>, sqlx::Error> {
-        sqlx::query_as("SELECT seq, at, event FROM run_events WHERE run_id = ? ORDER BY seq")
-            .bind(run)
-            .fetch_all(&self.pool)
-            .await
-    }
-
-    /// A run's task executions with their notes, in the order they started.
-    pub async fn task_rows(&self, run: i64) -> Result<Vec<TaskRow>, sqlx::Error> {
-        sqlx::query_as(
-            "SELECT instruction_id, task, actor, started_at, ended_at, outcome, error, note
-             FROM task_executions WHERE run_id = ? ORDER BY id",
-        )
-        .bind(run)
-        .fetch_all(&self.pool)
-        .await
     }
 }

@@ -23,6 +23,8 @@ pub struct RunRow {
 #[derive(Debug, Clone, FromRow)]
 pub struct EventRow {
     pub seq: i64,
+    /// ms.
+    pub at: i64,
     pub event: String,
 }
 
@@ -35,6 +37,8 @@ pub struct ExecutionRow {
     pub ended_at: Option<i64>,
     pub outcome: String,
     pub error: Option<String>,
+    /// The operator's note with a problem report.
+    pub note: Option<String>,
 }
 
 /// A task handed to an actor.
@@ -118,7 +122,7 @@ impl Db {
     }
 
     pub async fn run_events(&self, run: i64) -> Result<Vec<EventRow>, sqlx::Error> {
-        sqlx::query_as("SELECT seq, event FROM run_events WHERE run_id = ? ORDER BY seq")
+        sqlx::query_as("SELECT seq, at, event FROM run_events WHERE run_id = ? ORDER BY seq")
             .bind(run)
             .fetch_all(&self.pool)
             .await
@@ -127,7 +131,7 @@ impl Db {
     /// The task executions of a run, in the order they started.
     pub async fn executions(&self, run: i64) -> Result<Vec<ExecutionRow>, sqlx::Error> {
         sqlx::query_as(
-            "SELECT instruction_id, task, actor, started_at, ended_at, outcome, error
+            "SELECT instruction_id, task, actor, started_at, ended_at, outcome, error, note
              FROM task_executions WHERE run_id = ? ORDER BY id",
         )
         .bind(run)

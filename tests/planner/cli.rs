@@ -1,27 +1,15 @@
 //! The command line, run as a user would.
 
 use std::path::PathBuf;
-use std::process::Command;
 
 use tandem::planner::{Instance, Objective, Options, solve};
+
+use super::cli_run::tandem;
 
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("tandem-planner-{}-{name}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("scratch folder");
     dir
-}
-
-fn tandem(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_tandem"))
-        .args(args)
-        .output()
-        .expect("tandem runs");
-    let text = |b: Vec<u8>| String::from_utf8_lossy(&b).into_owned();
-    (
-        out.status.code().unwrap_or(-1),
-        text(out.stdout),
-        text(out.stderr),
-    )
 }
 
 fn generated(dir: &std::path::Path, family: &str, parts: &str, agents: &str) -> String {
