@@ -11,6 +11,7 @@ use std::collections::HashMap;
 use proptest::prelude::*;
 
 use tandem::core::job::{Actor, ActorKind, Job, Task};
+use tandem::core::policy::Policy;
 use tandem::core::precedence::Formula;
 use tandem::core::recovery::ErrorKind;
 use tandem::core::scheduler::{Decision, Event, Run, RunTask, TaskState};
@@ -105,6 +106,11 @@ fn random_case(seed: u64, size: usize) -> (Job, Scenario) {
     };
     let mut scenario = Scenario {
         level: 1 + rng.below(2) as u32,
+        policy: if rng.chance(30) {
+            Policy::Fastest
+        } else {
+            Policy::Paper
+        },
         ..Scenario::default()
     };
     for _ in 0..rng.below(3) {
@@ -266,6 +272,8 @@ impl Oracle {
 struct Checker<'a> {
     job: &'a Job,
     level: u32,
+    /// The fastest policy may leave an actor waiting when its plan says so.
+    may_wait: bool,
 }
 
 impl Checker<'_> {
@@ -424,7 +432,7 @@ impl Checker<'_> {
             }
         }
         // Nobody idles while a needed, ready task they may do waits.
-        if decisions.contains(&Decision::Finished) {
+        if decisions.contains(&Decision::Finished) || self.may_wait {
             return Ok(());
         }
         for a in run
@@ -474,8 +482,10 @@ fn check(job: &Job, scenario: &Scenario) -> Result<(), TestCaseError> {
     let checker = Checker {
         job,
         level: scenario.level,
+        may_wait: scenario.policy == Policy::Fastest,
     };
-    let (mut run, first) = Run::start(job, scenario.level, &scenario.without).expect("start");
+    let (mut run, first) =
+        Run::start_with(job, scenario.level, &scenario.without, scenario.policy).expect("start");
     checker.step(&run, &first)?;
     let mut replayed: Vec<What> = first.iter().cloned().map(What::from).collect();
     for line in &outcome.trace {
@@ -494,6 +504,7 @@ fn check(job: &Job, scenario: &Scenario) -> Result<(), TestCaseError> {
             _ => continue,
         };
         replayed.push(line.what.clone());
+        run.set_clock(line.t);
         let decisions = run.handle(event).expect("a replayed event is accepted");
         checker.step(&run, &decisions)?;
         replayed.extend(decisions.iter().cloned().map(What::from));

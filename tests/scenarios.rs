@@ -543,3 +543,125 @@ fn an_abort_ends_the_run_with_its_reason() {
         Err(RunError::Ended)
     );
 }
+
+// ---- the cost-aware policy ----
+
+use tandem::core::fluency;
+use tandem::core::policy::Policy;
+
+fn makespan(outcome: &Outcome) -> f64 {
+    fluency::metrics(&outcome.executions).makespan
+}
+
+#[test]
+fn the_fastest_policy_is_never_slower_than_the_papers_on_the_example_jobs() {
+    for name in [
+        "connector-box.toml",
+        "connector-box-x2.toml",
+        "gearbox-cover.toml",
+    ] {
+        for level in [1, 2] {
+            for without in [vec![], vec!["panda".to_string()]] {
+                let scenario = Scenario {
+                    level,
+                    without: without.clone(),
+                    ..Scenario::default()
+                };
+                let paper = run(name, scenario.clone());
+                let fastest = run(
+                    name,
+                    Scenario {
+                        policy: Policy::Fastest,
+                        ..scenario
+                    },
+                );
+                assert_eq!(
+                    paper.ending == Ending::Finished,
+                    fastest.ending == Ending::Finished,
+                    "{name}"
+                );
+                if paper.ending == Ending::Finished {
+                    assert!(
+                        makespan(&fastest) <= makespan(&paper) + 1e-9,
+                        "{name} level {level} without {without:?}: {} > {}",
+                        makespan(&fastest),
+                        makespan(&paper)
+                    );
+                }
+            }
+        }
+    }
+    // Where the choice matters, it is quicker: the expert's gearbox (89 s against 90 s).
+    let expert = Scenario {
+        level: 2,
+        ..Scenario::default()
+    };
+    let paper = makespan(&run("gearbox-cover.toml", expert.clone()));
+    let fastest = makespan(&run(
+        "gearbox-cover.toml",
+        Scenario {
+            policy: Policy::Fastest,
+            ..expert
+        },
+    ));
+    assert!(fastest < paper, "{fastest} against {paper}");
+}
+
+#[test]
+fn with_a_slow_robot_the_fastest_policy_gives_the_connectors_to_the_operator() {
+    let mut job = example("connector-box.toml");
+    for id in ["T4", "T5", "T6"] {
+        if let Some(task) = job.tasks.iter_mut().find(|t| t.id == id) {
+            task.duration = 15.0;
+        }
+    }
+    let paper = sim::simulate(&job, &level(1)).expect("runs");
+    let fastest = sim::simulate(
+        &job,
+        &Scenario {
+            policy: Policy::Fastest,
+            ..level(1)
+        },
+    )
+    .expect("runs");
+    assert!(
+        dispatched(&paper).contains(&"T4".to_string()),
+        "definition order takes the robot"
+    );
+    let by_fastest = dispatched(&fastest);
+    assert!(
+        by_fastest.contains(&"T7".to_string()) && !by_fastest.contains(&"T4".to_string()),
+        "{by_fastest:?}"
+    );
+    assert!(
+        makespan(&fastest) < makespan(&paper),
+        "{} against {}",
+        makespan(&fastest),
+        makespan(&paper)
+    );
+}
+
+#[test]
+fn the_command_line_runs_the_fastest_policy_and_refuses_an_unknown_one() {
+    let (code, stdout, _) = tandem(&[
+        "simulate",
+        "examples/gearbox-cover.toml",
+        "--level",
+        "2",
+        "--policy",
+        "fastest",
+    ]);
+    assert_eq!(code, 0);
+    assert_eq!(
+        stdout.lines().last(),
+        Some(r#"{"t":89.0,"event":"finished"}"#)
+    );
+    let (code, _, stderr) = tandem(&[
+        "simulate",
+        "examples/connector-box.toml",
+        "--policy",
+        "slowest",
+    ]);
+    assert_eq!(code, 1);
+    assert!(stderr.contains("slowest"), "{stderr}");
+}

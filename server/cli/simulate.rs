@@ -9,6 +9,7 @@ use clap::{Args, ValueEnum};
 
 use crate::core::fluency;
 use crate::core::job::Job;
+use crate::core::policy::Policy;
 use crate::core::recovery::ErrorKind;
 use crate::core::sim::{self, Ending, Outcome, Scenario, TraceEvent, What};
 
@@ -34,6 +35,16 @@ pub struct SimulateArgs {
     returns: Vec<(String, f64)>,
     #[arg(long, value_enum, default_value_t = Format::Json)]
     format: Format,
+    /// Which ready task goes first: definition order (paper), or the quickest plan to the
+    /// end from the team-level planner (fastest).
+    #[arg(long, value_enum, default_value_t = PolicyArg::Paper)]
+    policy: PolicyArg,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum PolicyArg {
+    Paper,
+    Fastest,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -89,6 +100,10 @@ pub fn run(args: &SimulateArgs) -> ExitCode {
         failures: args.fail.clone(),
         leaves: args.leave.clone(),
         returns: args.returns.clone(),
+        policy: match args.policy {
+            PolicyArg::Paper => Policy::Paper,
+            PolicyArg::Fastest => Policy::Fastest,
+        },
     };
     let outcome = match sim::simulate(&job, &scenario) {
         Ok(outcome) => outcome,

@@ -5,7 +5,8 @@
 //!   and the rules a valid one obeys; [`diff`]: what changed between two versions.
 //! - [`graph`], [`analysis`], [`ways`]: the AND/OR graph, its alternatives and equivalent
 //!   tasks, and which tasks a way of finishing still needs.
-//! - [`scheduler`], [`recovery`]: the online scheduler, event in, decisions out.
+//! - [`scheduler`], [`recovery`], [`policy`]: the online scheduler, event in, decisions
+//!   out; which ready task goes first.
 //! - [`sim`]: a discrete-event run on nominal durations; [`replay`]: a logged run replayed
 //!   for review (when each task became ready); [`generate`]: jobs of any size.
 //! - [`fluency`]: the fluency metrics of a run; [`expertise`]: the rule that moves an
@@ -20,6 +21,7 @@ pub mod graph;
 pub mod job;
 pub mod jobfile;
 pub mod planning;
+pub mod policy;
 pub mod precedence;
 pub mod recovery;
 pub mod replay;

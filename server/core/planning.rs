@@ -36,17 +36,18 @@ pub type Durations<'a> = &'a dyn Fn(&Task) -> Option<f64>;
 /// The whole job, from scratch, with nominal durations.
 pub fn instance(job: &Job) -> Instance {
     let open = vec![Progress::Open; job.tasks.len()];
-    remaining(job, &job.tasks, &open, &|t: &Task| Some(t.duration))
+    let agents: Vec<String> = job.actors.iter().map(|a| a.id.clone()).collect();
+    remaining(&agents, &job.tasks, &open, &|t: &Task| Some(t.duration))
 }
 
-/// The rest of a run: `tasks` (the job's, with inserted recovery tasks) in `progress`.
+/// The rest of a run: `tasks` (the job's, with inserted recovery tasks) in `progress`, for
+/// the team of `agents` (the job's actors).
 pub fn remaining(
-    job: &Job,
+    agents: &[String],
     tasks: &[Task],
     progress: &[Progress],
     durations: Durations<'_>,
 ) -> Instance {
-    let agents: Vec<String> = job.actors.iter().map(|a| a.id.clone()).collect();
     let mut nodes = vec![NodeSpec {
         id: START.into(),
         parts: vec![START.into()],
@@ -130,7 +131,7 @@ pub fn remaining(
         }
     };
     Instance {
-        agents,
+        agents: agents.to_vec(),
         nodes,
         root,
         actions,
@@ -151,6 +152,10 @@ mod tests {
     use super::*;
     use crate::core::jobfile;
     use crate::planner::{self, Objective, Options};
+
+    fn ids(job: &Job) -> Vec<String> {
+        job.actors.iter().map(|a| a.id.clone()).collect()
+    }
 
     fn reference() -> Job {
         jobfile::read(include_str!("../../examples/connector-box.toml")).unwrap()
@@ -184,7 +189,7 @@ mod tests {
         progress[0] = Progress::Done;
         progress[1] = Progress::Done;
         let level1 = |t: &Task| (t.actor != "panda" && t.level <= 1).then_some(t.duration);
-        let problem = remaining(&job, &job.tasks, &progress, &level1)
+        let problem = remaining(&ids(&job), &job.tasks, &progress, &level1)
             .validate()
             .unwrap();
         let outcome = planner::solve(&problem, Objective::Makespan, Options::default());
@@ -200,7 +205,9 @@ mod tests {
         let mut progress = vec![Progress::Open; job.tasks.len()];
         progress[0] = Progress::Done;
         progress[1] = Progress::Running(3.0);
-        let instance = remaining(&job, &job.tasks, &progress, &|t: &Task| Some(t.duration));
+        let instance = remaining(&ids(&job), &job.tasks, &progress, &|t: &Task| {
+            Some(t.duration)
+        });
         assert_eq!(instance.release.get("operator"), Some(&3.0));
         let problem = instance.validate().expect("a valid instance");
         let outcome = planner::solve(&problem, Objective::Makespan, Options::default());

@@ -9,6 +9,7 @@ use thiserror::Error;
 use super::analysis;
 use super::graph::{Graph, TaskIx};
 use super::job::{Actor, ActorKind, Job, RecoveryTemplate, Task};
+use super::policy::{self, Policy, Situation};
 use super::recovery::{self, ErrorKind, RecoveryKind};
 use super::ways::{Class, Ways};
 
@@ -124,6 +125,11 @@ pub struct Run {
     graph: Graph,
     equivalents: Vec<Vec<TaskIx>>,
     index: HashMap<String, TaskIx>,
+    policy: Policy,
+    /// Seconds on the shell's clock, as last told; only the `Fastest` policy reads it.
+    clock: f64,
+    /// When each running task started, on that clock.
+    started: HashMap<String, f64>,
 }
 
 impl Run {
@@ -132,6 +138,16 @@ impl Run {
         job: &Job,
         level: u32,
         absent: &[String],
+    ) -> Result<(Run, Vec<Decision>), RunError> {
+        Run::start_with(job, level, absent, Policy::Paper)
+    }
+
+    /// Starts a run that picks ready tasks by `policy`.
+    pub fn start_with(
+        job: &Job,
+        level: u32,
+        absent: &[String],
+        policy: Policy,
     ) -> Result<(Run, Vec<Decision>), RunError> {
         if let Some(unknown) = absent.iter().find(|a| job.actor(a).is_none()) {
             return Err(RunError::UnknownActor(unknown.clone()));
@@ -166,6 +182,9 @@ impl Run {
             graph: Graph::build(&[], &[], &[]),
             equivalents: Vec::new(),
             index: HashMap::new(),
+            policy,
+            clock: 0.0,
+            started: HashMap::new(),
         };
         run.rebuild();
         let mut out = Vec::new();
@@ -376,7 +395,8 @@ impl Run {
                 self.block(out);
                 return;
             };
-            let next = (0..self.tasks.len()).find(|&t| {
+            let order = self.order(needed);
+            let next = order.into_iter().find(|&t| {
                 self.tasks[t].state == TaskState::Pending
                     && needed[t]
                     && self
@@ -396,8 +416,50 @@ impl Run {
         }
     }
 
+    /// Tells the run the time on the shell's clock, in seconds (read by `Fastest`).
+    pub fn set_clock(&mut self, now: f64) {
+        self.clock = now;
+    }
+
+    /// The pending tasks in the order the policy would start them.
+    fn order(&self, needed: &[bool]) -> Vec<TaskIx> {
+        let in_definition_order = (0..self.tasks.len()).collect();
+        if self.policy == Policy::Paper {
+            return in_definition_order;
+        }
+        let agents: Vec<String> = self.actors.iter().map(|a| a.actor.id.clone()).collect();
+        let tasks: Vec<Task> = self.tasks.iter().map(|t| t.task.clone()).collect();
+        let states: Vec<TaskState> = self.tasks.iter().map(|t| t.state).collect();
+        let left = |t: TaskIx| {
+            let task = &self.tasks[t].task;
+            let since = self.started.get(&task.id).map_or(0.0, |s| self.clock - s);
+            (task.duration - since).max(0.0)
+        };
+        let durations = |t: TaskIx| {
+            (self.doable(t) && self.level_allows(t, needed)).then_some(self.tasks[t].task.duration)
+        };
+        let situation = Situation {
+            agents: &agents,
+            tasks: &tasks,
+            states: &states,
+            left: &left,
+            durations: &durations,
+        };
+        match policy::start_now(&situation) {
+            // Nothing running and nothing the plan starts: keep the run going by definition order.
+            Some(now)
+                if !now.is_empty() || self.tasks.iter().any(|t| t.state == TaskState::Running) =>
+            {
+                now
+            }
+            _ => in_definition_order,
+        }
+    }
+
     fn dispatch(&mut self, t: TaskIx, out: &mut Vec<Decision>) {
         let actor = self.tasks[t].task.actor.clone();
+        self.started
+            .insert(self.tasks[t].task.id.clone(), self.clock);
         if let Some(a) = self.actors.iter_mut().find(|a| a.actor.id == actor) {
             a.busy = Some(self.tasks[t].task.id.clone());
         }

@@ -9,6 +9,7 @@ use serde::Serialize;
 
 use super::fluency::Execution;
 use super::job::{ActorKind, Job};
+use super::policy::Policy;
 use super::recovery::{ErrorKind, RecoveryKind};
 use super::replay::ready_at;
 use super::scheduler::{Decision, Event, Run, RunError, Status};
@@ -17,6 +18,8 @@ use super::scheduler::{Decision, Event, Run, RunError, Status};
 #[derive(Debug, Clone, Default)]
 pub struct Scenario {
     pub level: u32,
+    /// Which ready task goes first.
+    pub policy: Policy,
     pub without: Vec<String>,
     /// Each entry fails the next attempt of that task; `None` lets escalation decide.
     pub failures: Vec<(String, Option<ErrorKind>)>,
@@ -107,7 +110,7 @@ enum Pending {
 const MAX_EVENTS: usize = 100_000;
 
 pub fn simulate(job: &Job, scenario: &Scenario) -> Result<Outcome, RunError> {
-    let (run, first) = Run::start(job, scenario.level, &scenario.without)?;
+    let (run, first) = Run::start_with(job, scenario.level, &scenario.without, scenario.policy)?;
     let mut sim = Sim {
         run,
         now: 0.0,
@@ -140,6 +143,7 @@ pub fn simulate(job: &Job, scenario: &Scenario) -> Result<Outcome, RunError> {
             break;
         }
         sim.now = at.0;
+        sim.run.set_clock(at.0);
         sim.step(pending)?;
     }
     let ending = match sim.run.status() {

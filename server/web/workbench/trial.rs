@@ -104,8 +104,7 @@ fn scenario(job: &Job, input: &TrialInput) -> Result<Scenario, String> {
         level,
         without,
         failures,
-        leaves: Vec::new(),
-        returns: Vec::new(),
+        ..Scenario::default()
     })
 }
 

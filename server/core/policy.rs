@@ -1,0 +1,78 @@
+//! Which ready task goes first (scheduling.md section 7). `Paper`: definition order, the
+//! paper's rule. `Fastest`: ask the planner (planning.md section 6) for the quickest way
+//! to finish the rest of the run from now, and start only what that plan starts now; it
+//! may leave an actor waiting when waiting is quicker. Either way the scheduler still checks
+//! every rule of scheduling.md (needed, compatible, ready, the level rule) before a task
+//! starts.
+
+use std::time::Duration;
+
+use super::graph::TaskIx;
+use super::job::Task;
+use super::planning::{self, Progress};
+use super::scheduler::TaskState;
+use crate::planner::{self, Objective, Options};
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Policy {
+    #[default]
+    Paper,
+    Fastest,
+}
+
+/// How long the planner may think per decision; past it, the best plan found so far.
+const THINKING: Duration = Duration::from_millis(200);
+
+/// What the planner sees of a run.
+pub struct Situation<'a> {
+    pub agents: &'a [String],
+    pub tasks: &'a [Task],
+    pub states: &'a [TaskState],
+    /// Seconds each running task still needs.
+    pub left: &'a dyn Fn(TaskIx) -> f64,
+    /// The task's duration if it may be done now (actor present, level), else `None`.
+    pub durations: &'a dyn Fn(TaskIx) -> Option<f64>,
+}
+
+/// The tasks the quickest plan starts now, in its order; `None` when the planner finds
+/// no plan (the caller then keeps to definition order).
+pub fn start_now(situation: &Situation<'_>) -> Option<Vec<TaskIx>> {
+    let progress: Vec<Progress> = situation
+        .states
+        .iter()
+        .enumerate()
+        .map(|(t, state)| match state {
+            TaskState::Done => Progress::Done,
+            TaskState::Running => Progress::Running((situation.left)(t)),
+            TaskState::Pending => Progress::Open,
+            TaskState::Failed | TaskState::Discarded => Progress::Closed,
+        })
+        .collect();
+    let index = |t: &Task| situation.tasks.iter().position(|x| x.id == t.id);
+    let durations = |t: &Task| index(t).and_then(|i| (situation.durations)(i));
+    let instance = planning::remaining(situation.agents, situation.tasks, &progress, &durations);
+    let problem = instance.validate().ok()?;
+    let options = Options {
+        baseline: false,
+        timeout: Some(THINKING),
+    };
+    let outcome = planner::solve(&problem, Objective::Makespan, options);
+    outcome.cost?;
+    let mut now: Vec<TaskIx> = Vec::new();
+    for entry in outcome
+        .plan
+        .entries
+        .iter()
+        .filter(|e| e.start <= 1e-9 && e.hands_to.is_none())
+    {
+        let action = &problem.actions[entry.action].id;
+        let task = planning::task_of(action)
+            .and_then(|id| situation.tasks.iter().position(|t| t.id == id));
+        if let Some(t) = task.filter(|&t| situation.states[t] == TaskState::Pending) {
+            if !now.contains(&t) {
+                now.push(t);
+            }
+        }
+    }
+    Some(now)
+}
