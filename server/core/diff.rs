@@ -4,7 +4,7 @@
 
 use serde::Serialize;
 
-use super::job::{Job, RecoveryTemplate, Task};
+use super::job::{Job, RecoveryTemplate, RobotCommand, Task};
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Diff {
@@ -173,13 +173,7 @@ fn task_fields(a: &Task, b: &Task) -> Vec<FieldChange> {
         a.retries.to_string(),
         b.retries.to_string(),
     );
-    let robot = |t: &Task| {
-        t.robot
-            .as_ref()
-            .map(|r| serde_json::to_string(r).unwrap_or_default())
-            .unwrap_or_default()
-    };
-    push(&mut f, "robot", robot(a), robot(b));
+    push(&mut f, "robot", robot(&a.robot), robot(&b.robot));
     let list = |l: &Option<Vec<String>>| {
         l.as_ref()
             .map(|l| l.join(", "))
@@ -198,6 +192,14 @@ fn task_fields(a: &Task, b: &Task) -> Vec<FieldChange> {
         list(&b.on_failure.correct),
     );
     f
+}
+
+/// A robot command as one comparable line (its JSON).
+fn robot(command: &Option<RobotCommand>) -> String {
+    command
+        .as_ref()
+        .map(|r| serde_json::to_string(r).unwrap_or_default())
+        .unwrap_or_default()
 }
 
 fn template_fields(a: &RecoveryTemplate, b: &RecoveryTemplate) -> Vec<FieldChange> {
@@ -221,13 +223,7 @@ fn template_fields(a: &RecoveryTemplate, b: &RecoveryTemplate) -> Vec<FieldChang
         a.duration.to_string(),
         b.duration.to_string(),
     );
-    let robot = |t: &RecoveryTemplate| {
-        t.robot
-            .as_ref()
-            .map(|r| serde_json::to_string(r).unwrap_or_default())
-            .unwrap_or_default()
-    };
-    push(&mut f, "robot", robot(a), robot(b));
+    push(&mut f, "robot", robot(&a.robot), robot(&b.robot));
     f
 }
 
