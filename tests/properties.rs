@@ -484,8 +484,7 @@ fn check(job: &Job, scenario: &Scenario) -> Result<(), TestCaseError> {
         level: scenario.level,
         may_wait: scenario.policy == Policy::Fastest,
     };
-    let (mut run, first) =
-        Run::start_with(job, scenario.level, &scenario.without, scenario.policy).expect("start");
+    let (mut run, first) = Run::start_with(job, scenario.setup()).expect("start");
     checker.step(&run, &first)?;
     let mut replayed: Vec<What> = first.iter().cloned().map(What::from).collect();
     for line in &outcome.trace {

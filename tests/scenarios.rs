@@ -548,6 +548,7 @@ fn an_abort_ends_the_run_with_its_reason() {
 
 use tandem::core::fluency;
 use tandem::core::policy::Policy;
+use tandem::core::timings::Timings;
 
 fn makespan(outcome: &Outcome) -> f64 {
     fluency::metrics(&outcome.executions).makespan
@@ -558,6 +559,7 @@ fn the_fastest_policy_is_never_slower_than_the_papers_on_the_example_jobs() {
     for name in [
         "connector-box.toml",
         "connector-box-x2.toml",
+        "connector-box-x2-manual.toml",
         "gearbox-cover.toml",
     ] {
         for level in [1, 2] {
@@ -608,19 +610,57 @@ fn the_fastest_policy_is_never_slower_than_the_papers_on_the_example_jobs() {
 }
 
 #[test]
-fn with_a_slow_robot_the_fastest_policy_gives_the_connectors_to_the_operator() {
-    let mut job = example("connector-box.toml");
-    for id in ["T4", "T5", "T6"] {
-        if let Some(task) = job.tasks.iter_mut().find(|t| t.id == id) {
-            task.duration = 15.0;
-        }
-    }
-    let paper = sim::simulate(&job, &level(1)).expect("runs");
+fn on_the_parallel_job_the_fastest_policy_has_the_operator_wait_for_the_robot() {
+    let expert = level(2);
+    let paper = run("connector-box-x2-manual.toml", expert.clone());
+    let fastest = run(
+        "connector-box-x2-manual.toml",
+        Scenario {
+            policy: Policy::Fastest,
+            ..expert
+        },
+    );
+    // Once casing B is placed (18 s) the robot is still placing A's connectors. The paper's
+    // rule never leaves the operator idle: B's connectors go by hand and the robot stops at 32 s.
+    let by_paper = dispatched(&paper);
+    assert!(by_paper.contains(&"B7".to_string()) && !by_paper.contains(&"B4".to_string()));
+    // The planner has the operator wait until A's connectors are in, wire A meanwhile the
+    // robot does B, and finishes 13 s sooner.
+    let by_fastest = dispatched(&fastest);
+    assert!(
+        by_fastest.contains(&"B4".to_string()) && !by_fastest.contains(&"B7".to_string()),
+        "{by_fastest:?}"
+    );
+    let operator_after_b2 =
+        fastest
+            .trace
+            .iter()
+            .filter(|e| e.t > 10.0)
+            .find_map(|e| match &e.what {
+                What::Dispatch { task, actor } if actor == "operator" => Some((e.t, task.clone())),
+                _ => None,
+            });
+    assert_eq!(operator_after_b2, Some((32.0, "A14".to_string())));
+    assert_eq!((makespan(&paper), makespan(&fastest)), (81.0, 68.0));
+}
+
+#[test]
+fn with_a_slow_robot_in_the_logs_the_fastest_policy_gives_the_connectors_to_the_operator() {
+    let job = example("connector-box.toml");
+    // The cell's logged runs: the robot took 14 to 16 s per connector, not the nominal 6 s.
+    let samples = ["T4", "T5", "T6"]
+        .into_iter()
+        .flat_map(|task| [14.0, 15.0, 16.0].map(|s| (task, "panda", s)));
+    let logged = Scenario {
+        timings: Timings::from_samples(&job, samples),
+        ..level(1)
+    };
+    let paper = sim::simulate(&job, &logged).expect("runs");
     let fastest = sim::simulate(
         &job,
         &Scenario {
             policy: Policy::Fastest,
-            ..level(1)
+            ..logged.clone()
         },
     )
     .expect("runs");
@@ -639,6 +679,16 @@ fn with_a_slow_robot_the_fastest_policy_gives_the_connectors_to_the_operator() {
         makespan(&fastest),
         makespan(&paper)
     );
+    // On nominal times the robot is quicker, and the same policy keeps it.
+    let nominal = sim::simulate(
+        &job,
+        &Scenario {
+            policy: Policy::Fastest,
+            ..level(1)
+        },
+    )
+    .expect("runs");
+    assert!(dispatched(&nominal).contains(&"T4".to_string()));
 }
 
 #[test]

@@ -129,16 +129,14 @@ pub async fn review_row(db: &Db, row: ReviewRow) -> Result<RunReview, sqlx::Erro
     let events = db.run_events(row.id).await?;
     let rows = db.executions(row.id).await?;
     let job = db.job_version(row.job_version_id).await?;
-    let absent: Vec<String> = serde_json::from_str(&row.absent).unwrap_or_default();
     let seconds = |ms: i64| (ms - row.started_at) as f64 / 1000.0;
     let decoded: Result<Vec<_>, _> = events
         .iter()
         .map(|e| super::event::decode(&e.event).map(|ev| (seconds(e.at), ev)))
         .collect();
-    let level = u32::try_from(row.level).unwrap_or(1);
     // A log that cannot be replayed still shows its executions, without ready times.
     let replayed = match (&job, decoded) {
-        (Some(job), Ok(events)) => match replay::replay(job, level, &absent, events) {
+        (Some(job), Ok(events)) => match replay::replay(job, row.setup(), events) {
             Ok(replayed) => Some(replayed),
             Err(err) => {
                 tracing::warn!(run = row.id, %err, "the run's log does not replay");

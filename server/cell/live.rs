@@ -8,7 +8,7 @@ use std::sync::Arc;
 
 use crate::core::job::Job;
 use crate::core::recovery::ErrorKind;
-use crate::core::scheduler::{Decision, Event, Run, RunError, Status};
+use crate::core::scheduler::{Decision, Event, Run, RunError, Setup, Status};
 use crate::db::runs::{Ended, EventRecord, Started};
 
 #[derive(Debug, Clone)]
@@ -19,6 +19,8 @@ pub struct LiveRun {
     pub job_id: i64,
     pub operator: String,
     pub run: Run,
+    /// When the run started, ms; the policy's clock counts from it.
+    pub started_at: i64,
     /// The events logged so far.
     pub seq: i64,
     /// Running task -> its instruction (or goal) id.
@@ -46,6 +48,7 @@ impl LiveRun {
         job_id: i64,
         operator: String,
         run: Run,
+        started_at: i64,
         first: &[Decision],
     ) -> (LiveRun, Vec<Started>) {
         let mut live = LiveRun {
@@ -54,6 +57,7 @@ impl LiveRun {
             job_id,
             operator,
             run,
+            started_at,
             seq: 0,
             running: HashMap::new(),
             ended: HashSet::new(),
@@ -84,9 +88,10 @@ impl LiveRun {
             .collect()
     }
 
-    /// Works out what `event` changes, without changing anything.
+    /// Works out what `event`, at `at` ms, changes, without changing anything.
     pub fn plan(&self, event: Event, note: Option<String>, at: i64) -> Result<Planned, RunError> {
         let mut next = self.clone();
+        next.run.set_clock((at - self.started_at) as f64 / 1000.0);
         let decisions = next.run.handle(event.clone())?;
         let mut ended = Vec::new();
         match &event {
@@ -144,20 +149,20 @@ impl LiveRun {
         })
     }
 
-    /// Rebuilds a run from its start and its logged events.
+    /// Rebuilds a run from how it started and its logged events, each with its time (ms).
     pub fn replay(
         id: i64,
         job: Job,
         job_id: i64,
         operator: String,
-        level: u32,
-        absent: &[String],
-        events: impl IntoIterator<Item = Event>,
+        setup: Setup,
+        started_at: i64,
+        events: impl IntoIterator<Item = (i64, Event)>,
     ) -> Result<LiveRun, RunError> {
-        let (run, first) = Run::start(&job, level, absent)?;
-        let (mut live, _) = LiveRun::new(id, job, job_id, operator, run, &first);
-        for event in events {
-            live = live.plan(event, None, 0)?.next;
+        let (run, first) = Run::start_with(&job, setup)?;
+        let (mut live, _) = LiveRun::new(id, job, job_id, operator, run, started_at, &first);
+        for (at, event) in events {
+            live = live.plan(event, None, at)?.next;
         }
         Ok(live)
     }
@@ -214,7 +219,7 @@ mod tests {
     fn replaying_the_log_gives_the_state_the_run_had_live() {
         let job = reference_job();
         let (run, first) = Run::start(&job, 1, &[]).expect("a start");
-        let (mut live, started) = LiveRun::new(7, job.clone(), 1, "Nora".into(), run, &first);
+        let (mut live, started) = LiveRun::new(7, job.clone(), 1, "Nora".into(), run, 0, &first);
         assert_eq!(started[0].instruction_id, "r7-T1-1");
         let mut log = Vec::new();
         let events = [
@@ -233,15 +238,19 @@ mod tests {
             log.push(planned.record.event.clone());
             live = planned.next;
         }
+        let setup = Setup {
+            level: 1,
+            ..Setup::default()
+        };
         let replayed = LiveRun::replay(
             7,
             job,
             1,
             "Nora".into(),
-            1,
-            &[],
+            setup,
+            0,
             log.iter()
-                .map(|e| super::super::event::decode(e).expect("an event")),
+                .map(|e| (0, super::super::event::decode(e).expect("an event"))),
         )
         .expect("a replay");
         assert_eq!(replayed.seq, live.seq);
@@ -259,7 +268,7 @@ mod tests {
     fn a_report_for_an_ended_instruction_changes_nothing() {
         let job = reference_job();
         let (run, first) = Run::start(&job, 1, &[]).expect("a start");
-        let (live, _) = LiveRun::new(1, job, 1, "Nora".into(), run, &first);
+        let (live, _) = LiveRun::new(1, job, 1, "Nora".into(), run, 0, &first);
         let next = live
             .plan(Event::Done { task: "T1".into() }, None, 0)
             .expect("a plan")

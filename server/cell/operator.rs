@@ -4,11 +4,13 @@
 
 use super::levels;
 use super::live::LiveRun;
-use super::runtime::{Cell, db_error};
+use super::runtime::{Cell, db_error, thinking};
 use crate::core::expertise::Rule;
 use crate::core::job::ActorKind;
+use crate::core::policy::Policy;
 use crate::core::recovery::ErrorKind;
-use crate::core::scheduler::{Event, Run};
+use crate::core::scheduler::{Event, Run, Setup};
+use crate::core::timings::Timings;
 use crate::db::now_ms;
 use crate::db::runs::NewRun;
 use crate::protocol::ToRobot;
@@ -48,13 +50,33 @@ impl Cell {
             .filter(|a| a.kind == ActorKind::Robot && !self.links.contains_key(&a.id))
             .map(|a| a.id.clone())
             .collect();
-        let (run, first) = Run::start(&job, level, &absent).map_err(|e| e.to_string())?;
+        let policy = self.db.cell_policy(self.id).await.map_err(db_error)?;
+        // Only the cost-aware policy plans with times; the paper's needs none.
+        let timings = match policy {
+            Policy::Paper => Timings::nominal(),
+            Policy::Fastest => self
+                .db
+                .logged_timings(self.id, job_id, &job)
+                .await
+                .map_err(db_error)?,
+        };
+        let setup = Setup {
+            level,
+            absent,
+            policy,
+            timings,
+        };
+        let (run, first) = thinking(policy, {
+            let (job, setup) = (job.clone(), setup.clone());
+            move || Run::start_with(&job, setup)
+        })
+        .await
+        .map_err(|e| e.to_string())?;
         let new = NewRun {
             cell: self.id,
             job_version: row.version_id,
             operator,
-            level,
-            absent,
+            setup,
             at: now_ms(),
         };
         let id = self
@@ -62,8 +84,16 @@ impl Cell {
             .create_run(&new, |id| LiveRun::first_started(id, &first))
             .await
             .map_err(db_error)?;
-        let (live, started) = LiveRun::new(id, job, job_id, person.name, run, &first);
-        tracing::info!(cell = self.id, run = id, job = %live.job.name, level, "run started");
+        let (live, started) = LiveRun::new(id, job, job_id, person.name, run, new.at, &first);
+        tracing::info!(
+            cell = self.id,
+            run = id,
+            job = %live.job.name,
+            level,
+            policy = policy.name(),
+            logged = live.run.timings().logged(),
+            "run started"
+        );
         self.live = Some(live);
         self.progress.clear();
         self.send_goals(&started);

@@ -12,6 +12,7 @@ use super::live::LiveRun;
 use super::{CellHandle, CellSettings, Command, view};
 use crate::core::expertise::Rule;
 use crate::core::job::ActorKind;
+use crate::core::policy::Policy;
 use crate::core::scheduler::Event;
 use crate::db::{Db, now_ms};
 use crate::protocol::{Snapshot, ToRobot};
@@ -158,19 +159,18 @@ impl Cell {
         };
         let job_id = self.job_id_of(row.job_version_id).await?;
         let operator = self.operator_name(row.operator_id).await?;
-        let absent: Vec<String> = serde_json::from_str(&row.absent).unwrap_or_default();
         let mut events = Vec::new();
         for e in self.db.run_events(row.id).await? {
             match super::event::decode(&e.event) {
-                Ok(event) => events.push(event),
+                Ok(event) => events.push((e.at, event)),
                 Err(err) => {
                     tracing::error!(run = row.id, seq = e.seq, %err, "a logged event cannot be read");
                     return Ok(());
                 }
             }
         }
-        let level = u32::try_from(row.level).unwrap_or(1);
-        match LiveRun::replay(row.id, job, job_id, operator, level, &absent, events) {
+        let setup = row.setup();
+        match LiveRun::replay(row.id, job, job_id, operator, setup, row.started_at, events) {
             Ok(live) => {
                 tracing::info!(
                     cell = self.id,
@@ -203,9 +203,13 @@ impl Cell {
     /// Logs an event, then makes it the state, then sends the robots their new goals.
     pub(super) async fn apply(&mut self, event: Event, note: Option<String>) -> Result<(), String> {
         let live = self.live.as_ref().ok_or("there is no run in this cell")?;
-        let planned = live
-            .plan(event, note, now_ms())
-            .map_err(|e| e.to_string())?;
+        let at = now_ms();
+        let planned = thinking(live.run.policy(), {
+            let live = live.clone();
+            move || live.plan(event, note, at)
+        })
+        .await
+        .map_err(|e| e.to_string())?;
         self.db.append_event(&planned.record).await.map_err(|err| {
             tracing::error!(%err, "the event could not be logged");
             "the change could not be saved; try again".to_string()
@@ -267,6 +271,22 @@ impl Cell {
             }
             changed
         });
+    }
+}
+
+/// Runs `work` (a scheduler decision) and returns its answer. The cost-aware policy asks the
+/// planner, which may think for up to 200 ms: that is done on a blocking thread so that the
+/// other cells' tasks keep running meanwhile.
+pub(super) async fn thinking<T: Send + 'static>(
+    policy: Policy,
+    work: impl FnOnce() -> T + Send + 'static,
+) -> T {
+    match policy {
+        Policy::Paper => work(),
+        Policy::Fastest => match tokio::task::spawn_blocking(work).await {
+            Ok(answer) => answer,
+            Err(err) => std::panic::resume_unwind(err.into_panic()),
+        },
     }
 }
 

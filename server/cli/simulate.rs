@@ -12,6 +12,7 @@ use crate::core::job::Job;
 use crate::core::policy::Policy;
 use crate::core::recovery::ErrorKind;
 use crate::core::sim::{self, Ending, Outcome, Scenario, TraceEvent, What};
+use crate::core::timings::Timings;
 
 #[derive(Args)]
 pub struct SimulateArgs {
@@ -104,6 +105,7 @@ pub fn run(args: &SimulateArgs) -> ExitCode {
             PolicyArg::Paper => Policy::Paper,
             PolicyArg::Fastest => Policy::Fastest,
         },
+        timings: Timings::nominal(),
     };
     let outcome = match sim::simulate(&job, &scenario) {
         Ok(outcome) => outcome,

@@ -27,6 +27,7 @@ pub mod recovery;
 pub mod replay;
 pub mod scheduler;
 pub mod sim;
+pub mod timings;
 pub mod validate;
 pub mod ways;
 mod ways_exact;

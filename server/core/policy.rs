@@ -11,13 +11,30 @@ use super::graph::TaskIx;
 use super::job::Task;
 use super::planning::{self, Progress};
 use super::scheduler::TaskState;
-use crate::planner::{self, Objective, Options};
+use crate::planner::{self, Objective, Options, Plan, Problem};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Policy {
     #[default]
     Paper,
     Fastest,
+}
+
+impl Policy {
+    pub const ALL: [Policy; 2] = [Policy::Paper, Policy::Fastest];
+
+    /// The setting's name, as stored and as the forms and the command line spell it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Policy::Paper => "paper",
+            Policy::Fastest => "fastest",
+        }
+    }
+
+    /// The policy a name names; `None` for anything else.
+    pub fn named(name: &str) -> Option<Policy> {
+        Policy::ALL.into_iter().find(|p| p.name() == name)
+    }
 }
 
 /// How long the planner may think per decision; past it, the best plan found so far.
@@ -58,12 +75,15 @@ pub fn start_now(situation: &Situation<'_>) -> Option<Vec<TaskIx>> {
     };
     let outcome = planner::solve(&problem, Objective::Makespan, options);
     outcome.cost?;
+    let used = used_entries(&problem, &outcome.plan);
     let mut now: Vec<TaskIx> = Vec::new();
     for entry in outcome
         .plan
         .entries
         .iter()
-        .filter(|e| e.start <= 1e-9 && e.hands_to.is_none())
+        .zip(&used)
+        .filter(|(e, used)| **used && e.start <= 1e-9 && e.hands_to.is_none())
+        .map(|(e, _)| e)
     {
         let action = &problem.actions[entry.action].id;
         let task = planning::task_of(action)
@@ -75,4 +95,26 @@ pub fn start_now(situation: &Situation<'_>) -> Option<Vec<TaskIx>> {
         }
     }
     Some(now)
+}
+
+/// Which entries of `plan` the root is built from. A makespan plan may also start an action
+/// nothing uses (an idle agent costs nothing): starting that task would spend the actor on a
+/// path the plan does not take, and discard the one it does.
+fn used_entries(problem: &Problem, plan: &Plan) -> Vec<bool> {
+    let mut used = vec![false; plan.entries.len()];
+    let mut wanted = vec![problem.root];
+    let mut seen = vec![false; problem.subassemblies.len()];
+    while let Some(node) = wanted.pop() {
+        if std::mem::replace(&mut seen[node], true) {
+            continue;
+        }
+        for (i, entry) in plan.entries.iter().enumerate() {
+            let action = &problem.actions[entry.action];
+            if action.output == node {
+                used[i] = true;
+                wanted.extend(&action.inputs);
+            }
+        }
+    }
+    used
 }

@@ -8,7 +8,7 @@ use std::collections::HashMap;
 
 use super::fluency::ready_time;
 use super::job::{ActorKind, Job};
-use super::scheduler::{Decision, Event, Run, RunError, Status};
+use super::scheduler::{Decision, Event, Run, RunError, Setup, Status};
 
 /// One task handed to an actor, in the order of the log.
 #[derive(Debug, Clone, PartialEq)]
@@ -44,15 +44,14 @@ pub fn ready_at(run: &Run, task: &str, ended: &impl Fn(&str) -> Option<f64>, now
         .unwrap_or(now)
 }
 
-/// Replays a run of `job` started at `level` with `absent` actors away, through `events`
-/// (each with its time in seconds from the start).
+/// Replays a run of `job` started as `setup` says, through `events` (each with its time in
+/// seconds from the start, which is also the clock the policy was told).
 pub fn replay(
     job: &Job,
-    level: u32,
-    absent: &[String],
+    setup: Setup,
     events: impl IntoIterator<Item = (f64, Event)>,
 ) -> Result<Replayed, RunError> {
-    let (mut run, first) = Run::start(job, level, absent)?;
+    let (mut run, first) = Run::start_with(job, setup)?;
     let mut ended: HashMap<String, f64> = HashMap::new();
     let mut out = Replayed {
         dispatches: Vec::new(),
@@ -64,6 +63,7 @@ pub fn replay(
         if let Event::Done { task } = &event {
             ended.insert(task.clone(), at);
         }
+        run.set_clock(at);
         let decisions = run.handle(event)?;
         stamp(&run, &decisions, at, &ended, &mut out);
     }
@@ -113,6 +113,13 @@ mod tests {
         jobfile::read(include_str!("../../examples/connector-box.toml")).unwrap()
     }
 
+    fn level_1() -> Setup {
+        Setup {
+            level: 1,
+            ..Setup::default()
+        }
+    }
+
     fn done(at: f64, task: &str) -> (f64, Event) {
         (at, Event::Done { task: task.into() })
     }
@@ -127,7 +134,7 @@ mod tests {
             done(26.0, "T5"),
             done(32.0, "T6"),
         ];
-        let replayed = replay(&reference(), 1, &[], events).unwrap();
+        let replayed = replay(&reference(), level_1(), events).unwrap();
         let t10 = replayed
             .dispatches
             .iter()
@@ -158,7 +165,7 @@ mod tests {
                 },
             ),
         ];
-        let replayed = replay(&reference(), 1, &[], events).unwrap();
+        let replayed = replay(&reference(), level_1(), events).unwrap();
         assert_eq!(replayed.recoveries, 1);
         assert!(
             replayed

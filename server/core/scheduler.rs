@@ -11,6 +11,7 @@ use super::graph::{Graph, TaskIx};
 use super::job::{Actor, ActorKind, Job, RecoveryTemplate, Task};
 use super::policy::{self, Policy, Situation};
 use super::recovery::{self, ErrorKind, RecoveryKind};
+use super::timings::Timings;
 use super::ways::{Class, Ways};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -114,6 +115,16 @@ pub enum RunError {
     Ended,
 }
 
+/// How a run starts: the operator's level, the actors away, how ready tasks are picked and
+/// how long tasks are expected to take.
+#[derive(Debug, Clone, Default)]
+pub struct Setup {
+    pub level: u32,
+    pub absent: Vec<String>,
+    pub policy: Policy,
+    pub timings: Timings,
+}
+
 #[derive(Debug, Clone)]
 pub struct Run {
     tasks: Vec<RunTask>,
@@ -126,6 +137,8 @@ pub struct Run {
     equivalents: Vec<Vec<TaskIx>>,
     index: HashMap<String, TaskIx>,
     policy: Policy,
+    /// How long tasks are expected to take; only the `Fastest` policy reads it.
+    timings: Timings,
     /// Seconds on the shell's clock, as last told; only the `Fastest` policy reads it.
     clock: f64,
     /// When each running task started, on that clock.
@@ -139,16 +152,24 @@ impl Run {
         level: u32,
         absent: &[String],
     ) -> Result<(Run, Vec<Decision>), RunError> {
-        Run::start_with(job, level, absent, Policy::Paper)
+        Run::start_with(
+            job,
+            Setup {
+                level,
+                absent: absent.to_vec(),
+                ..Setup::default()
+            },
+        )
     }
 
-    /// Starts a run that picks ready tasks by `policy`.
-    pub fn start_with(
-        job: &Job,
-        level: u32,
-        absent: &[String],
-        policy: Policy,
-    ) -> Result<(Run, Vec<Decision>), RunError> {
+    /// Starts a run as `setup` says.
+    pub fn start_with(job: &Job, setup: Setup) -> Result<(Run, Vec<Decision>), RunError> {
+        let Setup {
+            level,
+            absent,
+            policy,
+            timings,
+        } = setup;
         if let Some(unknown) = absent.iter().find(|a| job.actor(a).is_none()) {
             return Err(RunError::UnknownActor(unknown.clone()));
         }
@@ -183,6 +204,7 @@ impl Run {
             equivalents: Vec::new(),
             index: HashMap::new(),
             policy,
+            timings,
             clock: 0.0,
             started: HashMap::new(),
         };
@@ -202,6 +224,14 @@ impl Run {
 
     pub fn status(&self) -> &Status {
         &self.status
+    }
+
+    pub fn policy(&self) -> Policy {
+        self.policy
+    }
+
+    pub fn timings(&self) -> &Timings {
+        &self.timings
     }
 
     pub fn level(&self) -> u32 {
@@ -433,10 +463,11 @@ impl Run {
         let left = |t: TaskIx| {
             let task = &self.tasks[t].task;
             let since = self.started.get(&task.id).map_or(0.0, |s| self.clock - s);
-            (task.duration - since).max(0.0)
+            (self.timings.of(task) - since).max(0.0)
         };
         let durations = |t: TaskIx| {
-            (self.doable(t) && self.level_allows(t, needed)).then_some(self.tasks[t].task.duration)
+            (self.doable(t) && self.level_allows(t, needed))
+                .then(|| self.timings.of(&self.tasks[t].task))
         };
         let situation = Situation {
             agents: &agents,

@@ -1,6 +1,6 @@
-//! The run simulator: a discrete-event simulation of a run on nominal durations, through the
-//! same scheduler the server uses. A task's result arrives at its dispatch time plus its
-//! duration; injected failures, leaves and returns come from the scenario. Pure: it returns
+//! The run simulator: a discrete-event simulation of a run through the same scheduler the
+//! server uses. A task's result arrives at its dispatch time plus its expected duration
+//! (nominal, or the scenario's logged timings); injected failures, leaves and returns come from the scenario. Pure: it returns
 //! the trace, the caller prints it.
 
 use std::collections::{BTreeMap, HashMap, VecDeque};
@@ -12,7 +12,8 @@ use super::job::{ActorKind, Job};
 use super::policy::Policy;
 use super::recovery::{ErrorKind, RecoveryKind};
 use super::replay::ready_at;
-use super::scheduler::{Decision, Event, Run, RunError, Status};
+use super::scheduler::{Decision, Event, Run, RunError, Setup, Status};
+use super::timings::Timings;
 
 /// What to simulate.
 #[derive(Debug, Clone, Default)]
@@ -20,11 +21,25 @@ pub struct Scenario {
     pub level: u32,
     /// Which ready task goes first.
     pub policy: Policy,
+    /// How long tasks take; nominal durations unless given.
+    pub timings: Timings,
     pub without: Vec<String>,
     /// Each entry fails the next attempt of that task; `None` lets escalation decide.
     pub failures: Vec<(String, Option<ErrorKind>)>,
     pub leaves: Vec<(String, f64)>,
     pub returns: Vec<(String, f64)>,
+}
+
+impl Scenario {
+    /// How the simulated run starts.
+    pub fn setup(&self) -> Setup {
+        Setup {
+            level: self.level,
+            absent: self.without.clone(),
+            policy: self.policy,
+            timings: self.timings.clone(),
+        }
+    }
 }
 
 /// One line of the trace.
@@ -110,7 +125,7 @@ enum Pending {
 const MAX_EVENTS: usize = 100_000;
 
 pub fn simulate(job: &Job, scenario: &Scenario) -> Result<Outcome, RunError> {
-    let (run, first) = Run::start_with(job, scenario.level, &scenario.without, scenario.policy)?;
+    let (run, first) = Run::start_with(job, scenario.setup())?;
     let mut sim = Sim {
         run,
         now: 0.0,
@@ -315,7 +330,10 @@ impl Sim {
         for decision in decisions {
             let what = match decision {
                 Decision::Dispatch { task, actor } => {
-                    let duration = self.run.task(&task).map_or(0.0, |t| t.task.duration);
+                    let duration = self
+                        .run
+                        .task(&task)
+                        .map_or(0.0, |t| self.run.timings().of(&t.task));
                     let ready = ready_at(
                         &self.run,
                         &task,

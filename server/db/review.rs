@@ -5,6 +5,7 @@
 use sqlx::{FromRow, QueryBuilder, Sqlite};
 
 use super::Db;
+use crate::core::scheduler::Setup;
 
 /// Which runs a list shows. `outcome` is a stored outcome ('open', 'finished', 'aborted'):
 /// a blocked run is an open one whose log leaves it blocked, which only a replay can tell.
@@ -39,11 +40,21 @@ pub struct ReviewRow {
     pub ended_at: Option<i64>,
     pub outcome: String,
     pub reason: Option<String>,
+    pub policy: String,
+    /// JSON object, see `Timings`.
+    pub timings: String,
+}
+
+impl ReviewRow {
+    /// How the run was started, to replay it.
+    pub fn setup(&self) -> Setup {
+        super::runs::setup(self.level, &self.absent, &self.policy, &self.timings)
+    }
 }
 
 const SELECT: &str = "SELECT r.id, r.cell_id, c.name AS cell, v.job_id, j.name AS job,
         r.job_version_id, v.version, r.operator_id, o.name AS operator, r.level, r.absent,
-        r.started_at, r.ended_at, r.outcome, r.reason
+        r.started_at, r.ended_at, r.outcome, r.reason, r.policy, r.timings
     FROM runs r
     JOIN cells c ON c.id = r.cell_id
     JOIN job_versions v ON v.id = r.job_version_id

@@ -6,6 +6,10 @@
 use sqlx::{FromRow, QueryBuilder};
 
 use super::Db;
+use crate::core::job::Job;
+use crate::core::policy::Policy;
+use crate::core::scheduler::Setup;
+use crate::core::timings::Timings;
 
 #[derive(Debug, Clone, FromRow)]
 pub struct RunRow {
@@ -18,6 +22,29 @@ pub struct RunRow {
     pub absent: String,
     pub outcome: String,
     pub reason: Option<String>,
+    pub policy: String,
+    /// JSON object, see `Timings`.
+    pub timings: String,
+    /// ms.
+    pub started_at: i64,
+}
+
+impl RunRow {
+    /// How the run was started, to replay it.
+    pub fn setup(&self) -> Setup {
+        setup(self.level, &self.absent, &self.policy, &self.timings)
+    }
+}
+
+/// A run's start as its row stores it. A row written by hand that does not parse falls back
+/// to what rows had before policies existed: level 1, nobody absent, paper, nominal.
+pub fn setup(level: i64, absent: &str, policy: &str, timings: &str) -> Setup {
+    Setup {
+        level: u32::try_from(level).unwrap_or(1),
+        absent: serde_json::from_str(absent).unwrap_or_default(),
+        policy: Policy::named(policy).unwrap_or_default(),
+        timings: serde_json::from_str(timings).unwrap_or_default(),
+    }
 }
 
 #[derive(Debug, Clone, FromRow)]
@@ -77,8 +104,7 @@ pub struct NewRun {
     pub cell: i64,
     pub job_version: i64,
     pub operator: i64,
-    pub level: u32,
-    pub absent: Vec<String>,
+    pub setup: Setup,
     pub at: i64,
 }
 
@@ -92,14 +118,17 @@ impl Db {
     ) -> Result<i64, sqlx::Error> {
         let mut tx = self.pool.begin().await?;
         let (id,): (i64,) = sqlx::query_as(
-            "INSERT INTO runs (cell_id, job_version_id, operator_id, level, absent, started_at, outcome)
-             VALUES (?, ?, ?, ?, ?, ?, 'open') RETURNING id",
+            "INSERT INTO runs (cell_id, job_version_id, operator_id, level, absent, policy, timings,
+                 started_at, outcome)
+             VALUES (?, ?, ?, ?, ?, ?, ?, ?, 'open') RETURNING id",
         )
         .bind(run.cell)
         .bind(run.job_version)
         .bind(run.operator)
-        .bind(i64::from(run.level))
-        .bind(serde_json::to_string(&run.absent).unwrap_or_else(|_| "[]".into()))
+        .bind(i64::from(run.setup.level))
+        .bind(serde_json::to_string(&run.setup.absent).unwrap_or_else(|_| "[]".into()))
+        .bind(run.setup.policy.name())
+        .bind(serde_json::to_string(&run.setup.timings).unwrap_or_else(|_| "{}".into()))
         .bind(run.at)
         .fetch_one(&mut *tx)
         .await?;
@@ -113,12 +142,39 @@ impl Db {
     /// The newest run of a cell, open or not.
     pub async fn last_run(&self, cell: i64) -> Result<Option<RunRow>, sqlx::Error> {
         sqlx::query_as(
-            "SELECT id, cell_id, job_version_id, operator_id, level, absent, outcome, reason
+            "SELECT id, cell_id, job_version_id, operator_id, level, absent, outcome, reason,
+                 policy, timings, started_at
              FROM runs WHERE cell_id = ? ORDER BY id DESC LIMIT 1",
         )
         .bind(cell)
         .fetch_optional(&self.pool)
         .await
+    }
+
+    /// What the cell has logged of `job` (any version): the median time of each task's
+    /// actor on it, over the executions done in the cell's ended runs.
+    pub async fn logged_timings(
+        &self,
+        cell: i64,
+        job_id: i64,
+        job: &Job,
+    ) -> Result<Timings, sqlx::Error> {
+        let rows: Vec<(String, String, i64)> = sqlx::query_as(
+            "SELECT e.task, e.actor, e.ended_at - e.started_at
+             FROM task_executions e
+             JOIN runs r ON r.id = e.run_id
+             JOIN job_versions v ON v.id = r.job_version_id
+             WHERE r.cell_id = ? AND v.job_id = ? AND r.outcome <> 'open'
+                 AND e.outcome = 'done' AND e.ended_at IS NOT NULL",
+        )
+        .bind(cell)
+        .bind(job_id)
+        .fetch_all(&self.pool)
+        .await?;
+        let samples = rows
+            .iter()
+            .map(|(task, actor, ms)| (task.as_str(), actor.as_str(), *ms as f64 / 1000.0));
+        Ok(Timings::from_samples(job, samples))
     }
 
     pub async fn run_events(&self, run: i64) -> Result<Vec<EventRow>, sqlx::Error> {

@@ -1,4 +1,4 @@
-//! What the workbench manages around jobs: which released jobs a cell offers, its actors
+//! What the workbench manages around jobs: which released jobs a cell offers, its policy, its actors
 //! with the token a robot driver connects with, operators' levels set by hand (each change
 //! recorded with who and why), and the "who runs it, when last" facts of the job list.
 
@@ -6,6 +6,7 @@ use sqlx::FromRow;
 
 use super::levels::NewLevelChange;
 use super::{Db, now_ms};
+use crate::core::policy::Policy;
 
 #[derive(Debug, Clone, FromRow)]
 pub struct ActorTokenRow {
@@ -72,6 +73,26 @@ impl Db {
     pub async fn rename_cell(&self, cell: i64, name: &str) -> Result<(), sqlx::Error> {
         sqlx::query("UPDATE cells SET name = ? WHERE id = ?")
             .bind(name)
+            .bind(cell)
+            .execute(&self.pool)
+            .await?;
+        Ok(())
+    }
+
+    /// How the cell picks among ready tasks; paper for a cell that is not there.
+    pub async fn cell_policy(&self, cell: i64) -> Result<Policy, sqlx::Error> {
+        let row: Option<(String,)> = sqlx::query_as("SELECT policy FROM cells WHERE id = ?")
+            .bind(cell)
+            .fetch_optional(&self.pool)
+            .await?;
+        Ok(row
+            .and_then(|(name,)| Policy::named(&name))
+            .unwrap_or_default())
+    }
+
+    pub async fn set_cell_policy(&self, cell: i64, policy: Policy) -> Result<(), sqlx::Error> {
+        sqlx::query("UPDATE cells SET policy = ? WHERE id = ?")
+            .bind(policy.name())
             .bind(cell)
             .execute(&self.pool)
             .await?;

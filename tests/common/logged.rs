@@ -7,7 +7,7 @@ use tandem::cell::levels;
 use tandem::cell::live::LiveRun;
 use tandem::core::expertise::Rule;
 use tandem::core::recovery::ErrorKind;
-use tandem::core::scheduler::{Event, Run};
+use tandem::core::scheduler::{Event, Run, Setup};
 use tandem::core::sim::{self, Scenario, What};
 use tandem::db::runs::NewRun;
 
@@ -70,13 +70,17 @@ pub async fn log_run(app: &TestApp, operator: &str, goes: Goes, at: i64) -> (i64
     } else {
         Vec::new()
     };
-    let (run, first) = Run::start(&job, level, &absent).expect("the run starts");
+    let setup = Setup {
+        level,
+        absent,
+        ..Setup::default()
+    };
+    let (run, first) = Run::start_with(&job, setup.clone()).expect("the run starts");
     let new = NewRun {
         cell: 1,
         job_version: version,
         operator,
-        level,
-        absent: absent.clone(),
+        setup,
         at,
     };
     let id = app
@@ -84,7 +88,7 @@ pub async fn log_run(app: &TestApp, operator: &str, goes: Goes, at: i64) -> (i64
         .create_run(&new, |id| LiveRun::first_started(id, &first))
         .await
         .expect("the run is logged");
-    let (mut live, _) = LiveRun::new(id, job, job_id, "someone".into(), run, &first);
+    let (mut live, _) = LiveRun::new(id, job, job_id, "someone".into(), run, at, &first);
     let mut end = at;
     if goes == Goes::Blocked {
         return (id, end);

@@ -1,5 +1,5 @@
-//! `/cells`: managing cells: a cell's name, which released jobs its station offers, and
-//! its actors: operator slots and robots with the token their driver connects with. (The
+//! `/cells`: managing cells: a cell's name, which released jobs its station offers, how it
+//! picks among ready tasks (its policy, read when a run starts), and its actors: operator slots and robots with the token their driver connects with. (The
 //! token is stored and shown; the robot WebSocket does not check it yet.) A cell added here
 //! gets its runtime at the next server start.
 
@@ -14,6 +14,7 @@ use axum::response::{Html, IntoResponse, Redirect, Response};
 use axum::routing::{get, post};
 use serde::Deserialize;
 
+use crate::core::policy::Policy;
 use crate::db::workbench_cells::ActorTokenRow;
 use crate::web::AppState;
 use crate::web::error::WebError;
@@ -35,6 +36,7 @@ pub struct Offer {
 pub struct CellView {
     pub id: i64,
     pub name: String,
+    pub policy: String,
     pub offers: Vec<Offer>,
     pub actors: Vec<ActorTokenRow>,
 }
@@ -59,6 +61,7 @@ async fn page(state: &AppState, error: String, status: StatusCode) -> Result<Res
         cells.push(CellView {
             id: cell.id,
             name: cell.name,
+            policy: cell.policy,
             offers: released
                 .iter()
                 .map(|j| Offer {
@@ -109,26 +112,35 @@ async fn create(
     Ok(back())
 }
 
-/// The cell form: `name`, and `job` once for each job offered.
+/// The cell form: `name`, `policy`, and `job` once for each job offered.
 async fn save(
     State(state): State<AppState>,
     Path(id): Path<String>,
     Form(fields): Form<Vec<(String, String)>>,
 ) -> Result<Response, WebError> {
     let cell = cell_id(&id)?;
-    let name = fields
-        .iter()
-        .find(|(k, _)| k == "name")
-        .map(|(_, v)| v.trim().to_string())
-        .unwrap_or_default();
+    let field = |name: &str| {
+        fields
+            .iter()
+            .find(|(k, _)| k == name)
+            .map(|(_, v)| v.trim().to_string())
+    };
+    let name = field("name").unwrap_or_default();
+    let refuse = |error: String| page(&state, error, StatusCode::UNPROCESSABLE_ENTITY);
     if name.is_empty() {
-        return page(
-            &state,
-            "name: a cell needs a name".into(),
-            StatusCode::UNPROCESSABLE_ENTITY,
-        )
-        .await;
+        return refuse("name: a cell needs a name".into()).await;
     }
+    // A form without the field (an older page) keeps the cell's policy.
+    let policy = match field("policy") {
+        None => state.db.cell_policy(cell).await?,
+        Some(text) => match Policy::named(&text) {
+            Some(policy) => policy,
+            None => {
+                let error = format!("policy: '{text}' is not a policy; choose paper or fastest");
+                return refuse(error).await;
+            }
+        },
+    };
     let released: HashSet<i64> = state.db.jobs().await?.iter().map(|j| j.id).collect();
     let jobs: Vec<i64> = fields
         .iter()
@@ -138,6 +150,7 @@ async fn save(
         .collect();
     state.db.rename_cell(cell, &name).await?;
     state.db.set_offered_jobs(cell, &jobs).await?;
+    state.db.set_cell_policy(cell, policy).await?;
     Ok(back())
 }
 
