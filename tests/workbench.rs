@@ -8,6 +8,7 @@ use std::net::SocketAddr;
 
 use common::{Hmi, http_get, spawn_app};
 use tandem::core::jobfile;
+use tandem::core::policy::Policy;
 use tokio::io::{AsyncReadExt, AsyncWriteExt};
 use tokio::net::TcpStream;
 
@@ -520,6 +521,45 @@ async fn a_cell_offers_only_the_released_jobs_ticked_for_it_and_stores_a_robot_t
     let reply = post(app.address, "/cells/1/actors", &bad).await;
     assert_eq!(reply.status, 422);
     assert!(reply.body.contains("without spaces"));
+}
+
+#[tokio::test]
+async fn a_cells_policy_is_chosen_on_its_form_and_a_wrong_one_is_refused_without_storing() {
+    let app = spawn_app().await;
+    let (_, page) = http_get(app.address, "/cells").await;
+    assert!(
+        page.contains(r#"<option value="paper" selected>"#),
+        "{page}"
+    );
+    let job = job_named(&app, "Connector box").await.to_string();
+    let reply = post(
+        app.address,
+        "/cells/1",
+        &[("name", "Cell 1"), ("policy", "fastest"), ("job", &job)],
+    )
+    .await;
+    assert_eq!(reply.status, 303, "{}", reply.body);
+    assert_eq!(app.db.cell_policy(1).await.expect("read"), Policy::Fastest);
+    let (_, page) = http_get(app.address, "/cells").await;
+    assert!(page.contains(r#"<option value="fastest" selected>"#));
+
+    let reply = post(
+        app.address,
+        "/cells/1",
+        &[("name", "Renamed"), ("policy", "quickest"), ("job", &job)],
+    )
+    .await;
+    assert_eq!(reply.status, 422);
+    assert!(
+        reply
+            .body
+            .contains("policy: &#39;quickest&#39; is not a policy; choose paper or fastest"),
+        "{}",
+        reply.body
+    );
+    assert_eq!(app.db.cell_policy(1).await.expect("read"), Policy::Fastest);
+    let cells = app.db.cells().await.expect("cells");
+    assert_eq!(cells[0].name, "Cell 1", "nothing stored");
 }
 
 #[tokio::test]

@@ -1,5 +1,5 @@
-//! Runs logged by hand for the review tests: the reference job driven through the same
-//! `LiveRun` the cell uses, on the simulator's nominal times, each event written to the
+//! Runs logged by hand for the review and policy tests: the reference job driven through
+//! the same `LiveRun` the cell uses, on the simulator's times (nominal unless `Goes` says), each event written to the
 //! log as the cell writes it; then the expertise rule looks at the run, as the cell does.
 #![allow(dead_code)]
 
@@ -9,6 +9,7 @@ use tandem::core::expertise::Rule;
 use tandem::core::recovery::ErrorKind;
 use tandem::core::scheduler::{Event, Run, Setup};
 use tandem::core::sim::{self, Scenario, What};
+use tandem::core::timings::Timings;
 use tandem::db::runs::NewRun;
 
 use crate::common::TestApp;
@@ -29,6 +30,8 @@ pub enum Goes {
     Aborted,
     /// Started with the operator absent: blocked from the start, and left open.
     Blocked,
+    /// Clean, but the robot takes 15 s per connector (T4..T6) instead of the nominal 6 s.
+    SlowRobot,
 }
 
 /// Logs a run of the reference job by `operator` at their level, starting at `at`, on
@@ -59,9 +62,15 @@ pub async fn log_run(app: &TestApp, operator: &str, goes: Goes, at: i64) -> (i64
         Goes::RobotFails => vec![("T4".to_string(), Some(ErrorKind::Restorable))],
         _ => Vec::new(),
     };
+    let timings = if goes == Goes::SlowRobot {
+        Timings::from_samples(&job, ["T4", "T5", "T6"].map(|t| (t, "panda", 15.0)))
+    } else {
+        Timings::nominal()
+    };
     let scenario = Scenario {
         level,
         failures,
+        timings,
         ..Scenario::default()
     };
     let outcome = sim::simulate(&job, &scenario).expect("the simulation runs");

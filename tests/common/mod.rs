@@ -215,7 +215,10 @@ impl Hmi {
                 Ok(Some(ToHmi::Snapshot(s))) if pred(&s) => return *s,
                 Ok(Some(_)) => {}
                 Ok(None) => panic!("the connection closed while waiting for {what}"),
-                Err(_) => panic!("timed out waiting for {what}; last: {:#?}", self.last),
+                Err(_) => panic!(
+                    "timed out waiting for {what}; errors: {:?}; last: {:#?}",
+                    self.errors, self.last
+                ),
             }
         }
     }

@@ -45,7 +45,7 @@ pub struct TaskExport {
     pub note: Option<String>,
 }
 
-pub const RUN_COLUMNS: [&str; 20] = [
+pub const RUN_COLUMNS: [&str; 21] = [
     "run",
     "cell",
     "job",
@@ -54,6 +54,7 @@ pub const RUN_COLUMNS: [&str; 20] = [
     "operator_id",
     "level",
     "instructions",
+    "policy",
     "outcome",
     "reason",
     "started_at",

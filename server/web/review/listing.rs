@@ -167,6 +167,8 @@ pub struct RunSummary {
     pub level: i64,
     /// "merged" when the operator got an instruction above level 1, else "step".
     pub instructions: &'static str,
+    /// How ready tasks were picked: "paper" or "fastest".
+    pub policy: &'static str,
     pub outcome: String,
     pub reason: Option<String>,
     pub started_at: String,
@@ -194,6 +196,7 @@ impl RunSummary {
             operator_id: row.operator_id,
             level: row.level,
             instructions: if review.merged { "merged" } else { "step" },
+            policy: row.setup().policy.name(),
             outcome: review.status.clone(),
             reason: review.reason.clone(),
             started_at: dates::moment(row.started_at),
