@@ -3,6 +3,8 @@
 //! valid and cost what they say; bad instances are refused naming the culprit; and the
 //! `tandem plan` command line behaves as issue 6 describes.
 
+#[path = "planner/budget.rs"]
+mod budget;
 #[path = "planner/cli.rs"]
 mod cli;
 #[path = "common/cli.rs"]
@@ -49,7 +51,7 @@ fn assert_planner_matches_brute_force(instance: &Instance) -> Result<(), TestCas
                 objective,
                 Options {
                     baseline,
-                    timeout: None,
+                    ..Options::default()
                 },
             );
             prop_assert!(outcome.optimal);

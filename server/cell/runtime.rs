@@ -275,8 +275,8 @@ impl Cell {
 }
 
 /// Runs `work` (a scheduler decision) and returns its answer. The cost-aware policy asks the
-/// planner, which may think for up to 200 ms: that is done on a blocking thread so that the
-/// other cells' tasks keep running meanwhile.
+/// planner, which may think for a tenth of a second: that is done on a blocking thread so
+/// that the other cells' tasks keep running meanwhile.
 pub(super) async fn thinking<T: Send + 'static>(
     policy: Policy,
     work: impl FnOnce() -> T + Send + 'static,

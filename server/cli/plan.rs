@@ -112,6 +112,7 @@ pub fn run(args: PlanArgs) -> ExitCode {
                     Options {
                         baseline: args.baseline,
                         timeout: args.timeout,
+                        ..Options::default()
                     },
                 );
             }

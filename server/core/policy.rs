@@ -5,8 +5,6 @@
 //! every rule of scheduling.md (needed, compatible, ready, the level rule) before a task
 //! starts.
 
-use std::time::Duration;
-
 use super::graph::TaskIx;
 use super::job::Task;
 use super::planning::{self, Progress};
@@ -37,8 +35,11 @@ impl Policy {
     }
 }
 
-/// How long the planner may think per decision; past it, the best plan found so far.
-const THINKING: Duration = Duration::from_millis(200);
+/// How many states the planner may expand per decision; past it, the best plan found so
+/// far. A count, not a time, so that replaying a run's log decides exactly as the run did
+/// however busy the machine is. The policy benchmark's jobs need at most 13,523 (a line of
+/// six stations, 30 ms on this machine); the budget is about 0.1 s of thinking.
+const THINKING: u64 = 50_000;
 
 /// What the planner sees of a run.
 pub struct Situation<'a> {
@@ -70,8 +71,8 @@ pub fn start_now(situation: &Situation<'_>) -> Option<Vec<TaskIx>> {
     let instance = planning::remaining(situation.agents, situation.tasks, &progress, &durations);
     let problem = instance.validate().ok()?;
     let options = Options {
-        baseline: false,
-        timeout: Some(THINKING),
+        expansions: Some(THINKING),
+        ..Options::default()
     };
     let outcome = planner::solve(&problem, Objective::Makespan, options);
     outcome.cost?;

@@ -100,8 +100,23 @@ impl PartialOrd for Open {
     }
 }
 
-/// Runs A* until the goal is proved optimal or the `deadline` passes.
-pub fn search<S: Space>(space: &S, deadline: Option<Instant>) -> Found<S::Move> {
+/// When a search stops short of proving optimality.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Limit {
+    pub deadline: Option<Instant>,
+    /// States expanded at most: unlike the deadline, the same answer on every machine.
+    pub expansions: Option<u64>,
+}
+
+impl Limit {
+    fn reached(&self, expanded: u64) -> bool {
+        self.expansions.is_some_and(|n| expanded >= n)
+            || self.deadline.is_some_and(|d| Instant::now() >= d)
+    }
+}
+
+/// Runs A* until the goal is proved optimal or the `limit` is reached.
+pub fn search<S: Space>(space: &S, limit: Limit) -> Found<S::Move> {
     let mut records: Vec<Record<S::State, S::Move>> = Vec::new();
     let mut index: HashMap<S::State, u32, BuildHasherDefault<QuickHasher>> = HashMap::default();
     let mut open = BinaryHeap::new();
@@ -149,7 +164,7 @@ pub fn search<S: Space>(space: &S, deadline: Option<Instant>) -> Found<S::Move> 
                 expanded,
             };
         }
-        if deadline.is_some_and(|d| Instant::now() >= d) {
+        if limit.reached(expanded) {
             let best = incumbent
                 .map(|(i, _)| i)
                 .or_else(|| dive(space, &mut records, top.index));

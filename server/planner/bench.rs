@@ -63,6 +63,7 @@ pub fn measure(
             let options = Options {
                 baseline: true,
                 timeout: Some(timeout),
+                ..Options::default()
             };
             paper.push(solve(&problem, case.objective, options));
         }

@@ -78,6 +78,9 @@ pub struct Options {
     pub baseline: bool,
     /// Stop after this long with the best plan found so far.
     pub timeout: Option<Duration>,
+    /// Stop after expanding this many states with the best plan found so far: the same
+    /// answer however busy the machine is (the cell's policy needs that to replay a run).
+    pub expansions: Option<u64>,
 }
 
 /// A search's answer.
@@ -93,10 +96,13 @@ pub struct Outcome {
     pub plan: Plan,
 }
 
-/// Finds an optimal plan for `objective`, or the best found before the timeout.
+/// Finds an optimal plan for `objective`, or the best found within the limits.
 pub fn solve(problem: &Problem, objective: Objective, options: Options) -> Outcome {
     let began = Instant::now();
-    let deadline = options.timeout.map(|t| began + t);
+    let limit = astar::Limit {
+        deadline: options.timeout.map(|t| began + t),
+        expansions: options.expansions,
+    };
     let table = bounds::Bounds::new(problem);
     let guide = if options.baseline {
         bounds::Guide::Paper
@@ -106,7 +112,7 @@ pub fn solve(problem: &Problem, objective: Objective, options: Options) -> Outco
     let (plan, found) = match objective {
         Objective::StepMax | Objective::Total => {
             let space = steps::StepSpace::new(problem, &table, objective, guide);
-            let found = astar::search(&space, deadline);
+            let found = astar::search(&space, limit);
             (
                 found.moves.as_ref().map(|(m, _)| space.plan(m)),
                 (found.optimal, found.expanded),
@@ -114,7 +120,7 @@ pub fn solve(problem: &Problem, objective: Objective, options: Options) -> Outco
         }
         Objective::Makespan => {
             let space = makespan::TimeSpace::new(problem, &table, guide);
-            let found = astar::search(&space, deadline);
+            let found = astar::search(&space, limit);
             (
                 found.moves.as_ref().map(|(m, _)| space.plan(m)),
                 (found.optimal, found.expanded),
