@@ -14,6 +14,7 @@ use fantoccini::{Client, Locator};
 use serde_json::json;
 use tandem::core::job::Job;
 use tandem::core::jobfile;
+use tandem::core::policy::Policy;
 use tandem::db::Db;
 
 /// Types `value` into the field with this id, replacing what it held.
@@ -202,6 +203,14 @@ async fn an_engineer_builds_the_reference_job_in_the_forms_releases_it_and_runs_
         .await
         .expect("the job can be offered");
     offer.click().await.expect("ticked");
+    // The cell lets the planner pick what starts (docs/scheduling.md).
+    client
+        .find(Locator::Css("#policy-1 option[value=fastest]"))
+        .await
+        .expect("the policy can be chosen")
+        .click()
+        .await
+        .expect("chosen");
     client
         .find(Locator::Css("#cell-1 button[type=submit]"))
         .await
@@ -230,6 +239,7 @@ async fn an_engineer_builds_the_reference_job_in_the_forms_releases_it_and_runs_
     );
     let run = app.db.last_run(1).await.expect("db").expect("a run");
     assert_eq!(run.outcome, "finished");
+    assert_eq!(run.setup().policy, Policy::Fastest);
     let _ = b.client.clone().close().await;
 }
 
