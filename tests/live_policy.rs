@@ -1,7 +1,7 @@
 //! The cell's policy over real WebSockets: a cell set to "fastest" plans with the median
 //! times of its own logged runs (a robot slow in the logs loses the connectors to the
-//! operator), each run keeps the policy and the times it planned with, and a restart
-//! rebuilds the same run from the log.
+//! operator), each run keeps the policy and the times it planned with, a failed robot task
+//! is still repaired as scheduling.md says, and a restart rebuilds the same run from the log.
 
 mod common;
 #[path = "common/logged.rs"]
@@ -10,7 +10,7 @@ mod logged;
 use common::{Hmi, TestApp, http_get, settings, spawn_app, start, tasks};
 use logged::{DAY, Goes, HOUR, log_run};
 use tandem::core::policy::Policy;
-use tandem::protocol::FromHmi;
+use tandem::protocol::{FromHmi, RobotError};
 
 const FAST: f64 = 0.005;
 
@@ -175,5 +175,64 @@ async fn a_fastest_run_is_rebuilt_after_a_restart_and_goes_on_where_it_was() {
             "T1", "T2", "T7", "T8", "T9", "T10", "T11", "T12", "T13", "T15"
         ],
         "each task logged once"
+    );
+}
+
+#[tokio::test]
+async fn a_fastest_cell_still_repairs_a_failed_robot_task_by_restoring_then_correcting() {
+    let app = spawn_app().await;
+    app.db
+        .set_cell_policy(1, Policy::Fastest)
+        .await
+        .expect("set");
+    let fails = [
+        ("T4", RobotError::Restorable),
+        ("T4", RobotError::Restorable),
+    ];
+    let _panda = app.panda(FAST, &fails);
+    let mut hmi = station(&app).await;
+    hmi.start_run(&app, "Nora Novice", "Connector box").await;
+    let shown = hmi.done_to_the_end().await;
+    assert_eq!(
+        tasks(&shown),
+        [
+            "T1",
+            "T2",
+            "T4/restore-1/1",
+            "T4/correct-1/1",
+            "T4/correct-1/3",
+            "T10",
+            "T11",
+            "T12",
+            "T13",
+            "T15"
+        ]
+    );
+    let run = app.db.last_run(1).await.expect("read").expect("a run");
+    assert_eq!(run.outcome, "finished");
+    let robot: Vec<(String, String)> = app
+        .db
+        .executions(run.id)
+        .await
+        .expect("executions")
+        .into_iter()
+        .filter(|e| e.actor == "panda")
+        .map(|e| (e.task, e.outcome))
+        .collect();
+    let robot: Vec<(&str, &str)> = robot
+        .iter()
+        .map(|(t, o)| (t.as_str(), o.as_str()))
+        .collect();
+    assert_eq!(
+        robot,
+        [
+            ("T3", "done"),
+            ("T4", "failed"),
+            ("T4/restore-1/2", "done"),
+            ("T4", "failed"),
+            ("T4/correct-1/2", "done"),
+            ("T5", "done"),
+            ("T6", "done")
+        ]
     );
 }
