@@ -1,5 +1,5 @@
 //! Bad input from peers: malformed and unknown messages, oversized frames, results for
-//! goals never given, unknown cells.
+//! goals never given, a job the cell does not offer, unknown cells.
 
 mod common;
 
@@ -40,6 +40,32 @@ async fn a_malformed_message_gets_an_error_and_the_connection_stays_open() {
         })
         .await;
     assert!(matches!(robot.next().await, Some(ToRobot::Welcome { .. })));
+}
+
+#[tokio::test]
+async fn a_job_the_cell_does_not_offer_is_refused_and_nothing_starts() {
+    let app = spawn_app().await;
+    let gearbox = app.job_id("Gearbox cover").await;
+    let others: Vec<i64> = app
+        .db
+        .offered_job_ids(1)
+        .await
+        .expect("offers")
+        .into_iter()
+        .filter(|&j| j != gearbox)
+        .collect();
+    app.db.set_offered_jobs(1, &others).await.expect("set");
+    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    let operator = app.operator_id("Nora Novice").await;
+    hmi.send(&FromHmi::StartRun {
+        operator,
+        job: gearbox,
+    })
+    .await;
+    let message = hmi.error().await;
+    assert_eq!(message, "Gearbox cover is not offered in this cell");
+    assert!(app.db.last_run(1).await.expect("read").is_none());
+    hmi.start_run(&app, "Nora Novice", "Connector box").await;
 }
 
 #[tokio::test]

@@ -25,6 +25,10 @@ impl Cell {
             .into_iter()
             .find(|j| j.id == job_id)
             .ok_or_else(|| format!("there is no job {job_id}"))?;
+        let offered = self.db.offered_job_ids(self.id).await.map_err(db_error)?;
+        if !offered.contains(&job_id) {
+            return Err(format!("{} is not offered in this cell", row.name));
+        }
         let person = self
             .db
             .operator(operator)
