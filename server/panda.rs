@@ -22,6 +22,8 @@ pub struct PandaSettings {
     pub url: String,
     pub cell: i64,
     pub actor: String,
+    /// The token set for the robot on `/cells`, if any.
+    pub token: Option<String>,
     /// Factor on nominal durations: 1.0 real time, 0.01 a hundred times faster.
     pub speed: f64,
     /// Fail the next attempt of each task listed (repeat a task to fail later attempts).
@@ -38,6 +40,7 @@ impl Default for PandaSettings {
             url: "ws://127.0.0.1:8080".to_string(),
             cell: 1,
             actor: "panda".to_string(),
+            token: None,
             speed: 1.0,
             fail: Vec::new(),
             fail_rate: 0.0,
@@ -126,6 +129,7 @@ impl Panda {
         let (mut sink, mut stream) = socket.split();
         let hello = FromRobot::Hello {
             actor: self.settings.actor.clone(),
+            token: self.settings.token.clone(),
         };
         if send(&mut sink, &hello).await.is_err() {
             return;

@@ -48,9 +48,12 @@ pub enum ToRobot {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "type", rename_all = "snake_case")]
 pub enum FromRobot {
-    /// The first message: which actor of the cell this robot is.
+    /// The first message: which actor of the cell this robot is, with the token set for it
+    /// on `/cells` (needed only when one is set).
     Hello {
         actor: String,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        token: Option<String>,
     },
     Accepted {
         goal_id: String,

@@ -28,6 +28,7 @@ async fn a_malformed_message_gets_an_error_and_the_connection_stays_open() {
     robot
         .send(&FromRobot::Hello {
             actor: "kuka".into(),
+            token: None,
         })
         .await;
     let Some(ToRobot::Error { message }) = robot.next().await else {
@@ -37,6 +38,7 @@ async fn a_malformed_message_gets_an_error_and_the_connection_stays_open() {
     robot
         .send(&FromRobot::Hello {
             actor: "panda".into(),
+            token: None,
         })
         .await;
     assert!(matches!(robot.next().await, Some(ToRobot::Welcome { .. })));
@@ -77,6 +79,7 @@ async fn a_result_for_a_goal_never_given_is_refused() {
     robot
         .send(&FromRobot::Hello {
             actor: "panda".into(),
+            token: None,
         })
         .await;
     assert!(matches!(robot.next().await, Some(ToRobot::Welcome { .. })));
@@ -107,6 +110,7 @@ async fn a_message_over_64_kib_is_refused() {
     again
         .send(&FromRobot::Hello {
             actor: "panda".into(),
+            token: None,
         })
         .await;
     assert!(matches!(again.next().await, Some(ToRobot::Welcome { .. })));

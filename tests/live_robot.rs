@@ -1,11 +1,14 @@
 //! Robots coming and going: leaving mid-run (its work goes to the operator), coming back
-//! within the grace period, missing heartbeats, and a run blocked until the robot connects.
+//! within the grace period, missing heartbeats, a run blocked until the robot connects, and
+//! a robot whose token is set connecting only with it.
 
 mod common;
 
 use std::time::Duration;
 
 use common::{Hmi, Robot, do_t1_and_t2, spawn_app, spawn_app_with_grace, tasks};
+use tandem::db::workbench_cells::ActorTokenRow;
+use tandem::panda::{self, PandaSettings};
 use tandem::protocol::{FromHmi, FromRobot, GoalStatus, ToRobot};
 
 #[tokio::test]
@@ -15,6 +18,7 @@ async fn the_robot_disconnecting_mid_run_sends_its_work_to_the_operator() {
     robot
         .send(&FromRobot::Hello {
             actor: "panda".into(),
+            token: None,
         })
         .await;
     assert!(matches!(robot.next().await, Some(ToRobot::Welcome { .. })));
@@ -149,4 +153,70 @@ async fn a_run_that_needs_the_absent_robot_is_blocked_and_resumes_when_it_connec
             .is_some_and(|r| r.status == "running" && r.instruction.is_some())
     })
     .await;
+}
+
+#[tokio::test]
+async fn a_robot_with_a_token_set_connects_only_when_its_hello_gives_it() {
+    let app = spawn_app().await;
+    let panda = ActorTokenRow {
+        actor: "panda".into(),
+        kind: "robot".into(),
+        name: "Franka Panda".into(),
+        token: Some("s3cret".into()),
+    };
+    app.db
+        .put_cell_actor(1, &panda)
+        .await
+        .expect("the token is set");
+    let mut robot = Robot::connect(&app).await;
+    for (token, refusal) in [
+        (None, "robot 'panda' needs its token in hello"),
+        (Some("guess"), "wrong token for robot 'panda'"),
+    ] {
+        robot
+            .send(&FromRobot::Hello {
+                actor: "panda".into(),
+                token: token.map(String::from),
+            })
+            .await;
+        let Some(ToRobot::Error { message }) = robot.next().await else {
+            panic!("a hello without the right token is refused");
+        };
+        assert_eq!(message, refusal);
+    }
+    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    assert!(
+        hmi.last.robots.iter().all(|r| !r.connected),
+        "still not connected"
+    );
+    robot
+        .send(&FromRobot::Hello {
+            actor: "panda".into(),
+            token: Some("s3cret".into()),
+        })
+        .await;
+    assert!(matches!(robot.next().await, Some(ToRobot::Welcome { .. })));
+    hmi.wait_for("the panda to connect", |s| {
+        s.robots.iter().any(|r| r.connected)
+    })
+    .await;
+    robot.close().await;
+
+    // The simulated Panda given the token (`tandem panda --token`) runs the robot's part.
+    let _panda = tokio::spawn(panda::run(PandaSettings {
+        url: format!("ws://{}", app.address),
+        speed: 0.005,
+        token: Some("s3cret".into()),
+        ..PandaSettings::default()
+    }));
+    hmi.wait_for("the simulated panda to connect", |s| {
+        s.robots.iter().any(|r| r.connected)
+    })
+    .await;
+    hmi.start_run(&app, "Nora Novice", "Connector box").await;
+    let shown = hmi.done_to_the_end().await;
+    assert_eq!(
+        tasks(&shown),
+        ["T1", "T2", "T10", "T11", "T12", "T13", "T15"]
+    );
 }

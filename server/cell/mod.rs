@@ -71,6 +71,7 @@ pub enum Command {
     /// A robot connection introduced itself as `actor`; the cell sends to it through `tx`.
     RobotHello {
         actor: String,
+        token: Option<String>,
         conn: u64,
         tx: mpsc::UnboundedSender<ToRobot>,
         reply: Reply,

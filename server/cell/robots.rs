@@ -17,6 +17,7 @@ impl Cell {
     pub(super) async fn robot_hello(
         &mut self,
         actor: String,
+        token: Option<String>,
         conn: u64,
         tx: mpsc::UnboundedSender<ToRobot>,
     ) -> Result<(), String> {
@@ -26,6 +27,25 @@ impl Cell {
                 self.id,
                 self.robots.join(", ")
             ));
+        }
+        // Read at each hello, so a token set on /cells holds from the next connection on.
+        let expected = self
+            .db
+            .actors_with_tokens(self.id)
+            .await
+            .map_err(super::runtime::db_error)?
+            .into_iter()
+            .find(|a| a.actor == actor)
+            .and_then(|a| a.token);
+        if let Some(expected) = expected {
+            match token {
+                None => return Err(format!("robot '{actor}' needs its token in hello")),
+                Some(given) if given != expected => {
+                    tracing::warn!(cell = self.id, %actor, "a robot gave a wrong token");
+                    return Err(format!("wrong token for robot '{actor}'"));
+                }
+                Some(_) => {}
+            }
         }
         let _ = tx.send(ToRobot::Welcome {
             actor: actor.clone(),

@@ -124,11 +124,12 @@ impl Cell {
             }
             Command::RobotHello {
                 actor,
+                token,
                 conn,
                 tx,
                 reply,
             } => {
-                let _ = reply.send(self.robot_hello(actor, conn, tx).await);
+                let _ = reply.send(self.robot_hello(actor, token, conn, tx).await);
             }
             Command::RobotMessage {
                 actor,

@@ -20,6 +20,9 @@ pub struct PandaArgs {
     /// The actor id to connect as.
     #[arg(long, default_value = "panda")]
     actor: String,
+    /// The token set for this robot on /cells, if one is.
+    #[arg(long, env = "TANDEM_ROBOT_TOKEN")]
+    token: Option<String>,
     /// Factor on nominal durations (0.01 = a hundred times faster).
     #[arg(long, default_value_t = 1.0)]
     speed: f64,
@@ -65,6 +68,7 @@ pub fn run(args: &PandaArgs) -> ExitCode {
         url: args.url.clone(),
         cell: args.cell,
         actor: args.actor.clone(),
+        token: args.token.clone(),
         speed: args.speed,
         fail: args.fail.clone(),
         fail_rate: args.fail_rate,

@@ -81,10 +81,20 @@ async fn serve(args: &ServeArgs) -> ExitCode {
     let address = app.address();
     eprintln!("Tandem is serving: open http://{address}/");
     if args.with_panda {
+        let defaults = PandaSettings::default();
+        // The demo's Panda is cell 1's: it gives the token set for it on /cells, if any.
+        let token = match app.db().actors_with_tokens(defaults.cell).await {
+            Ok(actors) => actors
+                .into_iter()
+                .find(|a| a.actor == defaults.actor)
+                .and_then(|a| a.token),
+            Err(_) => None,
+        };
         let panda = PandaSettings {
             url: format!("ws://{address}"),
             speed: args.panda_speed,
-            ..PandaSettings::default()
+            token,
+            ..defaults
         };
         tokio::spawn(panda::run(panda));
     }

@@ -106,11 +106,12 @@ async fn handle(
     };
     match (message, actor.as_ref()) {
         (FromRobot::Heartbeat, _) => None,
-        (FromRobot::Hello { actor: name }, None) => {
+        (FromRobot::Hello { actor: name, token }, None) => {
             let (tx, rx) = mpsc::unbounded_channel();
             let answer = cell
                 .ask(|reply| Command::RobotHello {
                     actor: name.clone(),
+                    token,
                     conn,
                     tx,
                     reply,

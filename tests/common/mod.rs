@@ -347,6 +347,7 @@ impl Robot {
     pub async fn hello(&mut self) {
         self.send(&FromRobot::Hello {
             actor: "panda".into(),
+            token: None,
         })
         .await;
         assert!(matches!(self.next().await, Some(ToRobot::Welcome { .. })));

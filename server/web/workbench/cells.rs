@@ -1,6 +1,6 @@
 //! `/cells`: managing cells: a cell's name, which released jobs its station offers, how it
-//! picks among ready tasks (its policy, read when a run starts), and its actors: operator slots and robots with the token their driver connects with. (The
-//! token is stored and shown; the robot WebSocket does not check it yet.) A cell added here
+//! picks among ready tasks (its policy, read when a run starts), and its actors: operator
+//! slots and robots with the token their driver must give in its hello. A cell added here
 //! gets its runtime at the next server start.
 
 use std::collections::HashSet;
