@@ -119,6 +119,7 @@ async fn drive(address: std::net::SocketAddr, cell: i64, runs: usize, think: Dur
         &mut robot_tx,
         &FromRobot::Hello {
             actor: "panda".into(),
+            token: None,
         },
     )
     .await;
