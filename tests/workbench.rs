@@ -6,9 +6,10 @@ mod common;
 
 use std::net::SocketAddr;
 
-use common::{Hmi, http_get, spawn_app};
+use common::{Hmi, Robot, http_get, spawn_app};
 use tandem::core::jobfile;
 use tandem::core::policy::Policy;
+use tandem::protocol::{FromRobot, ToRobot};
 use tokio::io::{AsyncReadExt, AsyncWriteExt};
 use tokio::net::TcpStream;
 
@@ -560,6 +561,50 @@ async fn a_cells_policy_is_chosen_on_its_form_and_a_wrong_one_is_refused_without
     assert_eq!(app.db.cell_policy(1).await.expect("read"), Policy::Fastest);
     let cells = app.db.cells().await.expect("cells");
     assert_eq!(cells[0].name, "Cell 1", "nothing stored");
+}
+
+#[tokio::test]
+async fn a_cell_added_on_the_form_runs_at_once_with_the_robot_added_to_it() {
+    let app = spawn_app().await;
+    assert_eq!(
+        post(app.address, "/cells", &[("name", "Cell 2")])
+            .await
+            .status,
+        303
+    );
+    let cell = app.db.cells().await.expect("cells")[1].id;
+    let (status, station) = http_get(app.address, &format!("/cells/{cell}/hmi")).await;
+    assert_eq!(status, 200, "the station is there without a restart");
+    assert!(station.contains("Cell 2"));
+
+    let mut robot = Robot::connect_to(&app, cell).await;
+    let hello = FromRobot::Hello {
+        actor: "panda".into(),
+        token: None,
+    };
+    robot.send(&hello).await;
+    assert!(
+        matches!(robot.next().await, Some(ToRobot::Error { message }) if message.contains("not a robot")),
+        "no robot yet"
+    );
+    let fields = [("actor", "panda"), ("kind", "robot"), ("name", "Panda 2")];
+    let path = format!("/cells/{cell}/actors");
+    assert_eq!(post(app.address, &path, &fields).await.status, 303);
+    let job = job_named(&app, "Connector box").await.to_string();
+    let fields = [("name", "Cell 2, left"), ("policy", "paper"), ("job", &job)];
+    let path = format!("/cells/{cell}");
+    assert_eq!(post(app.address, &path, &fields).await.status, 303);
+    robot.send(&hello).await;
+    assert!(matches!(robot.next().await, Some(ToRobot::Welcome { .. })));
+
+    let mut hmi = Hmi::connect(&app.ws(&format!("/ws/hmi/{cell}"))).await;
+    hmi.wait_for("the new name and the robot", |s| {
+        s.cell_name == "Cell 2, left" && s.robots.iter().any(|r| r.connected)
+    })
+    .await;
+    hmi.start_run(&app, "Nora Novice", "Connector box").await;
+    let run = hmi.last.run.clone().expect("a run");
+    assert_eq!(run.instruction.map(|i| i.task).as_deref(), Some("T1"));
 }
 
 #[tokio::test]

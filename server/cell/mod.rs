@@ -20,6 +20,7 @@ pub mod runtime;
 pub mod view;
 
 use std::collections::BTreeMap;
+use std::sync::{Arc, RwLock, RwLockReadGuard, RwLockWriteGuard};
 use std::time::Duration;
 
 use tokio::sync::{mpsc, oneshot, watch};
@@ -49,6 +50,8 @@ pub type Reply = oneshot::Sender<Result<(), String>>;
 /// What the web side asks of a cell.
 #[derive(Debug)]
 pub enum Command {
+    /// The cell's name or actors changed: read them again.
+    Reload,
     StartRun {
         operator: i64,
         job: i64,
@@ -99,7 +102,6 @@ pub enum Command {
 #[derive(Debug, Clone)]
 pub struct CellHandle {
     pub id: i64,
-    pub name: String,
     tx: mpsc::Sender<Command>,
     snapshot: watch::Receiver<Snapshot>,
 }
@@ -126,30 +128,64 @@ impl CellHandle {
     pub fn watch(&self) -> watch::Receiver<Snapshot> {
         self.snapshot.clone()
     }
+
+    /// The cell's name as its task knows it.
+    pub fn name(&self) -> String {
+        self.snapshot.borrow().cell_name.clone()
+    }
 }
 
-/// Every cell of the server, by id.
-#[derive(Debug, Clone, Default)]
+/// Every cell of the server, by id; cells added on `/cells` join while it runs.
+#[derive(Debug, Clone)]
 pub struct Cells {
-    cells: BTreeMap<i64, CellHandle>,
+    cells: Arc<RwLock<BTreeMap<i64, CellHandle>>>,
+    db: Db,
+    settings: CellSettings,
 }
 
 impl Cells {
     /// Starts one task per cell in the database; each rebuilds its open run from the log.
     pub async fn start(db: &Db, settings: &CellSettings) -> Result<Cells, sqlx::Error> {
-        let mut cells = BTreeMap::new();
+        let cells = Cells {
+            cells: Arc::default(),
+            db: db.clone(),
+            settings: settings.clone(),
+        };
         for row in db.cells().await? {
-            let handle = runtime::spawn(db.clone(), settings.clone(), row.id, row.name).await?;
-            cells.insert(handle.id, handle);
+            cells.open(row.id).await?;
         }
-        Ok(Cells { cells })
+        Ok(cells)
     }
 
-    pub fn get(&self, id: i64) -> Option<&CellHandle> {
-        self.cells.get(&id)
+    /// Starts the task of a cell just added to the database.
+    pub async fn open(&self, id: i64) -> Result<(), sqlx::Error> {
+        let handle = runtime::spawn(self.db.clone(), self.settings.clone(), id).await?;
+        self.write().insert(id, handle);
+        Ok(())
     }
 
-    pub fn all(&self) -> impl Iterator<Item = &CellHandle> {
-        self.cells.values()
+    /// Tells a cell its name or actors changed on `/cells`.
+    pub async fn reload(&self, id: i64) {
+        if let Some(cell) = self.get(id) {
+            cell.tell(Command::Reload).await;
+        }
+    }
+
+    pub fn get(&self, id: i64) -> Option<CellHandle> {
+        self.read().get(&id).cloned()
+    }
+
+    pub fn all(&self) -> Vec<CellHandle> {
+        self.read().values().cloned().collect()
+    }
+
+    // Only single inserts happen under the write lock, so a lock poisoned by a panic
+    // elsewhere still holds a whole map and is used as it is.
+    fn read(&self) -> RwLockReadGuard<'_, BTreeMap<i64, CellHandle>> {
+        self.cells.read().unwrap_or_else(|e| e.into_inner())
+    }
+
+    fn write(&self) -> RwLockWriteGuard<'_, BTreeMap<i64, CellHandle>> {
+        self.cells.write().unwrap_or_else(|e| e.into_inner())
     }
 }

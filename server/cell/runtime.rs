@@ -41,27 +41,15 @@ pub(super) struct Cell {
 }
 
 /// Loads a cell, rebuilds its last run and starts its task.
-pub async fn spawn(
-    db: Db,
-    settings: CellSettings,
-    id: i64,
-    name: String,
-) -> Result<CellHandle, sqlx::Error> {
-    let robots = db
-        .cell_actors(id)
-        .await?
-        .into_iter()
-        .filter(|a| a.kind == ActorKind::Robot.as_str())
-        .map(|a| a.actor)
-        .collect();
+pub async fn spawn(db: Db, settings: CellSettings, id: i64) -> Result<CellHandle, sqlx::Error> {
     let (tx, rx) = mpsc::channel(256);
     let (snapshot, watcher) = watch::channel(Snapshot::default());
     let mut cell = Cell {
         id,
-        name: name.clone(),
+        name: String::new(),
         db,
         settings,
-        robots,
+        robots: Vec::new(),
         links: HashMap::new(),
         generation: HashMap::new(),
         live: None,
@@ -69,12 +57,12 @@ pub async fn spawn(
         snapshot,
         me: tx.downgrade(),
     };
+    cell.reload().await?;
     cell.restore().await?;
     cell.publish();
     tokio::spawn(cell.serve(rx));
     Ok(CellHandle {
         id,
-        name,
         tx,
         snapshot: watcher,
     })
@@ -88,8 +76,30 @@ impl Cell {
         }
     }
 
+    /// Reads the cell's name and robots (changed on `/cells`). A robot taken out stays
+    /// connected until it goes; it gets no new goals once no job of the cell names it.
+    async fn reload(&mut self) -> Result<(), sqlx::Error> {
+        if let Some(row) = self.db.cells().await?.into_iter().find(|c| c.id == self.id) {
+            self.name = row.name;
+        }
+        self.robots = self
+            .db
+            .cell_actors(self.id)
+            .await?
+            .into_iter()
+            .filter(|a| a.kind == ActorKind::Robot.as_str())
+            .map(|a| a.actor)
+            .collect();
+        Ok(())
+    }
+
     async fn handle(&mut self, command: Command) {
         match command {
+            Command::Reload => {
+                if let Err(err) = self.reload().await {
+                    tracing::error!(cell = self.id, %err, "the cell's settings cannot be read");
+                }
+            }
             Command::StartRun {
                 operator,
                 job,

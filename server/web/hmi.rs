@@ -24,7 +24,6 @@ pub fn find_cell(state: &AppState, id: &str) -> Result<CellHandle, WebError> {
     id.parse::<i64>()
         .ok()
         .and_then(|id| state.cells.get(id))
-        .cloned()
         .ok_or_else(|| WebError::NotFound(format!("There is no cell '{id}'.")))
 }
 

@@ -9,6 +9,7 @@ use axum::routing::get;
 
 use super::AppState;
 use super::error::WebError;
+use super::hmi::find_cell;
 
 pub fn router() -> Router<AppState> {
     Router::new()
@@ -33,6 +34,7 @@ async fn index(State(state): State<AppState>) -> Result<Html<String>, WebError> 
     let cells = state
         .cells
         .all()
+        .into_iter()
         .map(|c| {
             let snapshot = c.watch().borrow().clone();
             let status = match snapshot.run {
@@ -41,7 +43,7 @@ async fn index(State(state): State<AppState>) -> Result<Html<String>, WebError> 
             };
             CellItem {
                 id: c.id,
-                name: c.name.clone(),
+                name: c.name(),
                 status,
             }
         })
@@ -68,11 +70,7 @@ async fn hmi(
     State(state): State<AppState>,
     Path(id): Path<String>,
 ) -> Result<Html<String>, WebError> {
-    let cell = id
-        .parse::<i64>()
-        .ok()
-        .and_then(|id| state.cells.get(id))
-        .ok_or_else(|| WebError::NotFound(format!("There is no cell '{id}'.")))?;
+    let cell = find_cell(&state, &id)?;
     let operators = state
         .db
         .operators()
@@ -95,7 +93,7 @@ async fn hmi(
         .collect();
     let page = HmiPage {
         cell: cell.id,
-        name: cell.name.clone(),
+        name: cell.name(),
         operators,
         jobs,
     };

@@ -307,7 +307,11 @@ pub struct Robot {
 
 impl Robot {
     pub async fn connect(app: &TestApp) -> Robot {
-        let (socket, _) = tokio_tungstenite::connect_async(app.ws("/ws/robot/1"))
+        Robot::connect_to(app, 1).await
+    }
+
+    pub async fn connect_to(app: &TestApp, cell: i64) -> Robot {
+        let (socket, _) = tokio_tungstenite::connect_async(app.ws(&format!("/ws/robot/{cell}")))
             .await
             .expect("the robot connects");
         Robot { socket }

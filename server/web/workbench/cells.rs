@@ -1,7 +1,7 @@
 //! `/cells`: managing cells: a cell's name, which released jobs its station offers, how it
 //! picks among ready tasks (its policy, read when a run starts), and its actors: operator
 //! slots and robots with the token their driver must give in its hello. A cell added here
-//! gets its runtime at the next server start.
+//! gets its task (and station) at once; a changed name or actor is told to the cell's task.
 
 use std::collections::HashSet;
 
@@ -108,7 +108,8 @@ async fn create(
         )
         .await;
     }
-    state.db.add_cell(name).await?;
+    let id = state.db.add_cell(name).await?;
+    state.cells.open(id).await?;
     Ok(back())
 }
 
@@ -151,6 +152,7 @@ async fn save(
     state.db.rename_cell(cell, &name).await?;
     state.db.set_offered_jobs(cell, &jobs).await?;
     state.db.set_cell_policy(cell, policy).await?;
+    state.cells.reload(cell).await;
     Ok(back())
 }
 
@@ -192,6 +194,7 @@ async fn put_actor(
         kind: input.kind,
     };
     state.db.put_cell_actor(cell, &row).await?;
+    state.cells.reload(cell).await;
     Ok(back())
 }
 
@@ -199,6 +202,8 @@ async fn remove_actor(
     State(state): State<AppState>,
     Path((id, actor)): Path<(String, String)>,
 ) -> Result<Response, WebError> {
-    state.db.remove_cell_actor(cell_id(&id)?, &actor).await?;
+    let cell = cell_id(&id)?;
+    state.db.remove_cell_actor(cell, &actor).await?;
+    state.cells.reload(cell).await;
     Ok(back())
 }
