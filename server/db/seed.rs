@@ -4,7 +4,7 @@
 use super::Db;
 use crate::core::jobfile;
 
-const EXAMPLES: [(&str, &str); 3] = [
+const EXAMPLES: [(&str, &str); 4] = [
     (
         "connector-box.toml",
         include_str!("../../examples/connector-box.toml"),
@@ -12,6 +12,10 @@ const EXAMPLES: [(&str, &str); 3] = [
     (
         "connector-box-x2.toml",
         include_str!("../../examples/connector-box-x2.toml"),
+    ),
+    (
+        "connector-box-x2-manual.toml",
+        include_str!("../../examples/connector-box-x2-manual.toml"),
     ),
     (
         "gearbox-cover.toml",
