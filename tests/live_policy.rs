@@ -22,6 +22,16 @@ async fn log_a_slow_robot(app: &TestApp) {
     }
 }
 
+/// The app with cell 1 on the fastest policy.
+async fn fastest_cell() -> TestApp {
+    let app = spawn_app().await;
+    app.db
+        .set_cell_policy(1, Policy::Fastest)
+        .await
+        .expect("set");
+    app
+}
+
 async fn station(app: &TestApp) -> Hmi {
     let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
     hmi.wait_for("the panda to connect", |s| {
@@ -33,12 +43,8 @@ async fn station(app: &TestApp) -> Hmi {
 
 #[tokio::test]
 async fn a_fastest_cell_with_a_slow_robot_in_its_logs_gives_the_connectors_to_the_operator() {
-    let app = spawn_app().await;
+    let app = fastest_cell().await;
     log_a_slow_robot(&app).await;
-    app.db
-        .set_cell_policy(1, Policy::Fastest)
-        .await
-        .expect("set");
     let _panda = app.panda(FAST, &[]);
     let mut hmi = station(&app).await;
 
@@ -89,11 +95,7 @@ async fn a_fastest_cell_with_a_slow_robot_in_its_logs_gives_the_connectors_to_th
 
 #[tokio::test]
 async fn a_fastest_cell_without_logged_runs_plans_with_nominal_times_and_keeps_the_robot() {
-    let app = spawn_app().await;
-    app.db
-        .set_cell_policy(1, Policy::Fastest)
-        .await
-        .expect("set");
+    let app = fastest_cell().await;
     let _panda = app.panda(FAST, &[]);
     let mut hmi = station(&app).await;
     hmi.start_run(&app, "Nora Novice", "Connector box").await;
@@ -180,11 +182,7 @@ async fn a_fastest_run_is_rebuilt_after_a_restart_and_goes_on_where_it_was() {
 
 #[tokio::test]
 async fn a_fastest_cell_still_repairs_a_failed_robot_task_by_restoring_then_correcting() {
-    let app = spawn_app().await;
-    app.db
-        .set_cell_policy(1, Policy::Fastest)
-        .await
-        .expect("set");
+    let app = fastest_cell().await;
     let fails = [
         ("T4", RobotError::Restorable),
         ("T4", RobotError::Restorable),
