@@ -9,6 +9,8 @@ mod cli;
 mod cli_run;
 #[path = "planner/exhaustive.rs"]
 mod exhaustive;
+#[path = "planner/packing.rs"]
+mod packing;
 #[path = "planner/validation.rs"]
 mod validation;
 #[path = "planner/zero_and_release.rs"]

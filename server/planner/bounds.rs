@@ -2,6 +2,7 @@
 //! Each table is a relaxation of the real problem; docs/planner.md says why each is a
 //! lower bound. It owns the numbers, not the search that uses them.
 
+use super::packing::AgentPacking;
 use super::problem::Problem;
 
 /// Which bounds guide a search: ours, or the paper's (see `baseline`).
@@ -53,8 +54,10 @@ pub struct Bounds {
     /// All inputs of `by_rank`, each action's a contiguous run.
     pub ranked_inputs: Vec<u32>,
     /// For a subassembly with one way to build it (one producer, whose inputs have one
-    /// way each, down to atomic parts): the least durations of all those actions.
-    pub forced: Vec<Option<Vec<f64>>>,
+    /// way each, down to atomic parts): the subassemblies those actions build, itself too.
+    pub forced: Vec<Option<Vec<u32>>>,
+    /// `step-max`: the per-agent packing of the actions certainly still needed.
+    pub packing: AgentPacking,
 }
 
 impl Bounds {
@@ -64,6 +67,9 @@ impl Bounds {
         order.sort_by_key(|&v| problem.rank[v]);
         let inf = f64::INFINITY;
         let agents = problem.agents.len() as f64;
+        let action_duration: Vec<f64> = (0..problem.actions.len())
+            .map(|a| problem.least_duration(a))
+            .collect();
         let mut b = Bounds {
             critical: vec![inf; n],
             slot_work: vec![inf; n],
@@ -81,9 +87,8 @@ impl Bounds {
                 .max()
                 .unwrap_or(2)
                 .max(2),
-            action_duration: (0..problem.actions.len())
-                .map(|a| problem.least_duration(a))
-                .collect(),
+            packing: AgentPacking::new(problem, &action_duration),
+            action_duration,
             action_work: (0..problem.actions.len())
                 .map(|a| problem.least_work(a))
                 .collect(),
@@ -119,14 +124,14 @@ impl Bounds {
                 continue;
             }
             if let [a] = problem.producers[v][..] {
-                let below: Option<Vec<&Vec<f64>>> = problem.actions[a]
+                let below: Option<Vec<&Vec<u32>>> = problem.actions[a]
                     .inputs
                     .iter()
                     .map(|&u| b.forced[u].as_ref())
                     .collect();
                 b.forced[v] = below.map(|lists| {
-                    let mut all: Vec<f64> = lists.into_iter().flatten().copied().collect();
-                    all.push(b.action_duration[a]);
+                    let mut all: Vec<u32> = lists.into_iter().flatten().copied().collect();
+                    all.push(v as u32);
                     all
                 });
             }
@@ -136,13 +141,13 @@ impl Bounds {
                 let longest = inputs.iter().map(|&u| b.critical[u]).fold(0.0, f64::max);
                 // Everything below must be done in steps before this action's.
                 let beneath = if problem.tree_like {
-                    let forced: Option<Vec<f64>> = inputs
+                    let forced: Option<Vec<u32>> = inputs
                         .iter()
                         .map(|&u| b.forced[u].as_ref())
                         .collect::<Option<Vec<_>>>()
                         .map(|lists| lists.into_iter().flatten().copied().collect());
                     let spread = inputs.iter().map(|&u| b.slot_work[u]).sum::<f64>() / agents;
-                    spread.max(forced.map_or(0.0, |mut d| packed(&mut d, problem.agents.len())))
+                    spread.max(forced.map_or(0.0, |items| b.packing.bound(&items)))
                 } else {
                     0.0
                 };
@@ -183,22 +188,20 @@ impl Bounds {
         chain.max(work / agents as f64)
     }
 
-    /// [`Bounds::step_max_quick`], and no less than the steps needed to hold the longest
-    /// actions certainly still needed.
+    /// [`Bounds::step_max_quick`], and no less than the per-agent packing of the actions
+    /// certainly still needed: each pending subassembly's own, and when tree-like all
+    /// those below one with a single way to be built.
     pub fn step_max(&self, todo: &[u32], agents: usize, tree_like: bool) -> f64 {
-        // Every action still needed has at least its least duration; a step holds at most
-        // `agents` actions, so the j-th longest step is at least the (j-1)*agents+1-th
-        // longest action: the plan costs at least every agents-th duration, longest first.
-        let mut durations: Vec<f64> = Vec::new();
+        let mut items: Vec<u32> = Vec::new();
         for &v in todo {
             // Unless tree-like, the actions below two pending subassemblies may be shared.
             match &self.forced[v as usize] {
-                Some(list) if tree_like => durations.extend(list),
-                _ => durations.push(self.own_duration[v as usize]),
+                Some(list) if tree_like => items.extend(list),
+                _ => items.push(v),
             }
         }
         self.step_max_quick(todo, agents, tree_like)
-            .max(packed(&mut durations, agents))
+            .max(self.packing.bound(&items))
     }
 
     /// `total`, still to build `todo`: the least work of each (exact when tree-like).
@@ -275,11 +278,4 @@ pub fn fill(free: &[f64], work: f64) -> f64 {
         }
     }
     work
-}
-
-/// Least sum of step lengths holding these actions, `agents` per step: the j-th longest
-/// step is at least the ((j-1) * agents + 1)-th longest action.
-fn packed(durations: &mut [f64], agents: usize) -> f64 {
-    durations.sort_by(|x, y| y.total_cmp(x));
-    durations.iter().step_by(agents.max(1)).sum()
 }

@@ -20,6 +20,7 @@ pub mod flexhrc;
 pub mod generate;
 pub mod instance;
 pub mod makespan;
+pub mod packing;
 pub mod plan;
 pub mod problem;
 pub mod steps;
