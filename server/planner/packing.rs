@@ -110,7 +110,7 @@ impl AgentPacking {
             let (least, most) = (c[0].1, c[c.len() - 1].1);
             std::cmp::Reverse((most - least, most))
         });
-        let mut search = Search::new(&self.widths, self.agents);
+        let mut search = Search::new(&self.widths, self.agents, options.len());
         for c in &options {
             for j in 0..usize::from(c[0].1) {
                 search.sums[j] += 1;
@@ -126,7 +126,6 @@ impl AgentPacking {
 /// the best value seen (a complete assignment's, or a cut-off node's lower bound).
 struct Search<'a> {
     widths: &'a [f64],
-    agents: usize,
     bands: usize,
     /// `counts[w * bands + j]`: actions given to agent w that fill band j.
     counts: Vec<u16>,
@@ -135,34 +134,36 @@ struct Search<'a> {
     /// Per band: actions certain to fill it, given out or filling it whichever agent does
     /// them.
     sums: Vec<u16>,
+    /// `share[s]`: s actions spread evenly over the agents, the most one agent gets.
+    share: Vec<u16>,
     /// Sum over bands of width x (the band's most, or its sum spread over the agents):
     /// every completion costs at least this.
     lower: f64,
     best: f64,
     nodes: u32,
-    /// The `most` values an assignment replaced, restored when it is undone.
-    undo: Vec<u16>,
+    /// Bands whose `most` an assignment raised by one, lowered again when it is undone.
+    raised: Vec<u16>,
 }
 
 impl<'a> Search<'a> {
-    fn new(widths: &'a [f64], agents: usize) -> Search<'a> {
+    fn new(widths: &'a [f64], agents: usize, actions: usize) -> Search<'a> {
         let bands = widths.len();
         Search {
             widths,
-            agents,
             bands,
             counts: vec![0; agents * bands],
             most: vec![0; bands],
             sums: vec![0; bands],
+            share: (0..=actions).map(|s| s.div_ceil(agents) as u16).collect(),
             lower: 0.0,
             best: f64::INFINITY,
             nodes: 0,
-            undo: Vec::new(),
+            raised: Vec::new(),
         }
     }
 
     fn term(&self, j: usize) -> u16 {
-        self.most[j].max(self.sums[j].div_ceil(self.agents as u16))
+        self.most[j].max(self.share[usize::from(self.sums[j])])
     }
 
     /// `lower` from scratch, without the rounding of its running updates.
@@ -172,25 +173,38 @@ impl<'a> Search<'a> {
             .sum()
     }
 
-    /// Gives an action filling `least` bands whoever does it to agent `w`, filling `fill`.
-    fn give(&mut self, w: usize, least: usize, fill: usize) {
+    /// Gives an action filling `least` bands whoever does it to agent `w`, filling `fill`;
+    /// returns how many bands' `most` it raised.
+    fn give(&mut self, w: usize, least: usize, fill: usize) -> usize {
         let row = w * self.bands;
+        let mut raised = 0;
         for j in 0..fill {
             let before = self.term(j);
-            self.undo.push(self.most[j]);
             self.counts[row + j] += 1;
-            self.most[j] = self.most[j].max(self.counts[row + j]);
+            if self.counts[row + j] > self.most[j] {
+                self.most[j] += 1;
+                self.raised.push(j as u16);
+                raised += 1;
+            }
             self.sums[j] += u16::from(j >= least);
-            self.lower += self.widths[j] * (f64::from(self.term(j)) - f64::from(before));
+            let after = self.term(j);
+            if after > before {
+                self.lower += self.widths[j] * f64::from(after - before);
+            }
         }
+        raised
     }
 
-    fn take_back(&mut self, w: usize, least: usize, fill: usize) {
+    fn take_back(&mut self, w: usize, least: usize, fill: usize, raised: usize) {
         let row = w * self.bands;
-        for j in (0..fill).rev() {
+        for j in 0..fill {
             self.counts[row + j] -= 1;
             self.sums[j] -= u16::from(j >= least);
-            self.most[j] = self.undo.pop().unwrap_or(0);
+        }
+        for _ in 0..raised {
+            if let Some(j) = self.raised.pop() {
+                self.most[usize::from(j)] -= 1;
+            }
         }
     }
 
@@ -212,9 +226,9 @@ impl<'a> Search<'a> {
         let least = usize::from(first[0].1);
         for &(w, fill) in first.iter() {
             let (lower, w, fill) = (self.lower, usize::from(w), usize::from(fill));
-            self.give(w, least, fill);
+            let raised = self.give(w, least, fill);
             self.descend(rest);
-            self.take_back(w, least, fill);
+            self.take_back(w, least, fill, raised);
             self.lower = lower;
         }
     }
