@@ -13,6 +13,8 @@ mod exhaustive;
 mod packing;
 #[path = "planner/validation.rs"]
 mod validation;
+#[path = "planner/whole_seconds.rs"]
+mod whole_seconds;
 #[path = "planner/zero_and_release.rs"]
 mod zero_and_release;
 

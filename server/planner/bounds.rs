@@ -58,6 +58,9 @@ pub struct Bounds {
     pub forced: Vec<Option<Vec<u32>>>,
     /// `step-max`: the per-agent packing of the actions certainly still needed.
     pub packing: AgentPacking,
+    /// Every time (cost, hand-over, release) is a whole number of seconds, so is every
+    /// plan's cost and every cost still to pay: bounds may be rounded up.
+    pub whole_seconds: bool,
 }
 
 impl Bounds {
@@ -93,6 +96,7 @@ impl Bounds {
                 .map(|a| problem.least_work(a))
                 .collect(),
             forced: vec![None; n],
+            whole_seconds: whole_seconds(problem),
             by_rank: Vec::new(),
             ranked_inputs: Vec::new(),
         };
@@ -170,6 +174,16 @@ impl Bounds {
             }
         }
         b
+    }
+
+    /// Rounds a bound on a cost still to pay up to whole seconds when every cost is whole
+    /// (the small allowance keeps a sum of whole numbers with rounding noise as it is).
+    pub fn whole(&self, bound: f64) -> f64 {
+        if self.whole_seconds && bound.is_finite() {
+            (bound - 1e-9).ceil()
+        } else {
+            bound
+        }
     }
 
     /// `step-max`, still to build `todo`: no less than its longest chain, and no less than
@@ -263,6 +277,16 @@ impl Bounds {
         }
         (ready[problem.root], work[problem.root])
     }
+}
+
+/// Whether every finite cost, hand-over and release time is a whole number of seconds.
+fn whole_seconds(problem: &Problem) -> bool {
+    let whole = |x: &f64| x.fract() == 0.0;
+    problem.release.iter().all(whole)
+        && problem
+            .actions
+            .iter()
+            .all(|a| a.cost.iter().flatten().all(whole) && a.handover.iter().flatten().all(whole))
 }
 
 /// The earliest time by which agents free at the `free` times (sorted) can have done

@@ -295,6 +295,7 @@ impl Space for TimeSpace<'_> {
             free.sort_by(f64::total_cmp);
             lower = lower.max(fill(&free, work));
         }
-        lower - now
+        // The moment's time is whole when every cost is, so the end's bound may round up.
+        self.bounds.whole(lower) - now
     }
 }

@@ -173,8 +173,10 @@ impl Space for StepSpace<'_> {
         match (self.guide, self.objective) {
             (Guide::Ours, Objective::StepMax) => {
                 let agents = self.problem.agents.len();
-                self.bounds
-                    .step_max(&state.todo, agents, self.problem.tree_like)
+                let bound = self
+                    .bounds
+                    .step_max(&state.todo, agents, self.problem.tree_like);
+                self.bounds.whole(bound)
             }
             _ => self.quick_bound(state),
         }
@@ -185,8 +187,9 @@ impl Space for StepSpace<'_> {
         match (self.guide, self.objective) {
             (Guide::Ours, Objective::Total) => self.bounds.total(&state.todo, tree_like),
             (Guide::Ours, _) => {
-                self.bounds
-                    .step_max_quick(&state.todo, self.problem.agents.len(), tree_like)
+                let agents = self.problem.agents.len();
+                let bound = self.bounds.step_max_quick(&state.todo, agents, tree_like);
+                self.bounds.whole(bound)
             }
             (Guide::Paper, Objective::Total) => baseline::paper_bound(
                 self.problem,
