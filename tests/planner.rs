@@ -7,6 +7,8 @@
 mod cli;
 #[path = "common/cli.rs"]
 mod cli_run;
+#[path = "planner/earliest_starts.rs"]
+mod earliest_starts;
 #[path = "planner/exhaustive.rs"]
 mod exhaustive;
 #[path = "planner/packing.rs"]

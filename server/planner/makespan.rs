@@ -2,7 +2,8 @@
 //! subassemblies available, the actions running and when each agent is free. A move
 //! starts one action now on free agents (hand-over first when needed), or waits for the
 //! next moment something finishes. Every optimal schedule starts each action at such a
-//! moment, so the search is exact.
+//! moment, so the search is exact. Our search (not the baseline) also skips a start that
+//! could have happened at an earlier moment: some optimal schedule has none.
 
 use super::assignment::Assignment;
 use super::astar::Space;
@@ -22,6 +23,12 @@ pub struct Moment {
     running: Box<[(u64, u32)]>,
     /// When each agent is free, never before `time`.
     free: Box<[u64]>,
+    /// Our search only: agents free since exactly this moment (bit per agent; busy
+    /// agents' bits are clear), and subassemblies available since exactly this moment,
+    /// sorted. A start needs one of its agents or inputs among them; the baseline keeps
+    /// both empty.
+    fresh_agents: u64,
+    fresh_have: Box<[u32]>,
     /// Actions started at this moment go in increasing order: any set of starts is
     /// reached once, not once per order. Starting adds no inputs, so none is lost; an
     /// action of cost 0 adds its output through a wait of length 0, which resets this.
@@ -114,12 +121,14 @@ impl<'a> TimeSpace<'a> {
         };
         if self.problem.tree_like {
             let inputs = &self.problem.actions[action].inputs;
-            next.have = state
-                .have
-                .iter()
-                .copied()
-                .filter(|&v| !inputs.contains(&(v as usize)))
-                .collect();
+            let unused = |list: &[u32]| -> Box<[u32]> {
+                list.iter()
+                    .copied()
+                    .filter(|&v| !inputs.contains(&(v as usize)))
+                    .collect()
+            };
+            next.have = unused(&state.have);
+            next.fresh_have = unused(&state.fresh_have);
         }
         let mut running = state.running.to_vec();
         running.push(((now + effort.duration).to_bits(), a.action));
@@ -127,10 +136,44 @@ impl<'a> TimeSpace<'a> {
         next.running = running.into();
         next.free[agent] = (now + effort.duration).to_bits();
         next.started_above = a.action + 1;
+        let mut busy = 1u64 << agent;
         if let (Some(h), Some(len)) = (a.helper, effort.handover) {
             next.free[usize::from(h)] = (now + len).to_bits();
+            busy |= 1 << h;
+        }
+        // An agent busy for no time (an action or hand-over of cost 0) is free again now.
+        next.fresh_agents &= !busy;
+        if self.guide == Guide::Ours {
+            for w in (0..next.free.len()).filter(|&w| busy & (1 << w) != 0) {
+                if t(next.free[w]) <= now {
+                    next.fresh_agents |= 1 << w;
+                }
+            }
         }
         next
+    }
+
+    /// Whether starting `action` now on `agent` (and `helper`) is as early as it could
+    /// have started: one of them became free, or one of its inputs available, just now.
+    /// Otherwise all were ready at an earlier moment while the agents stayed idle, and the
+    /// start could move there. Moving starts earlier never delays anything (the agents
+    /// were idle, the inputs unused, the output unclaimed, or the action would not be
+    /// startable now), so some optimal schedule never needs such a start. The baseline
+    /// keeps every start.
+    fn starts_at_its_earliest(
+        &self,
+        state: &Moment,
+        action: usize,
+        agent: usize,
+        helper: Option<u16>,
+    ) -> bool {
+        let agents = 1u64 << agent | helper.map_or(0, |h| 1 << h);
+        self.guide == Guide::Paper
+            || state.fresh_agents & agents != 0
+            || self.problem.actions[action]
+                .inputs
+                .iter()
+                .any(|&u| state.fresh_have.binary_search(&(u as u32)).is_ok())
     }
 
     /// Moves to the next moment something finishes or an agent becomes free. An action
@@ -153,19 +196,38 @@ impl<'a> TimeSpace<'a> {
         if !soonest.is_finite() {
             return None;
         }
+        let ended: Vec<u32> = state
+            .running
+            .iter()
+            .filter(|r| t(r.0) <= soonest)
+            .map(|r| self.problem.actions[r.1 as usize].output as u32)
+            .collect();
         let mut have = state.have.to_vec();
-        have.extend(
-            state
-                .running
-                .iter()
-                .filter(|r| t(r.0) <= soonest)
-                .map(|r| self.problem.actions[r.1 as usize].output as u32),
-        );
+        have.extend(&ended);
         have.sort_unstable();
+        // Fresh at the next moment: what ends or becomes free then; after a wait of
+        // length 0, also what was fresh already.
+        let later = soonest > now;
+        let (mut fresh_have, mut fresh_agents) = if later {
+            (Vec::new(), 0)
+        } else {
+            (state.fresh_have.to_vec(), state.fresh_agents)
+        };
+        if self.guide == Guide::Ours {
+            fresh_have.extend(&ended);
+            fresh_have.sort_unstable();
+            for (w, &f) in state.free.iter().enumerate() {
+                if later && t(f) == soonest {
+                    fresh_agents |= 1 << w;
+                }
+            }
+        }
         Some(Moment {
             started_above: 0,
             time: soonest.to_bits(),
             have: have.into(),
+            fresh_have: fresh_have.into(),
+            fresh_agents,
             running: state
                 .running
                 .iter()
@@ -195,11 +257,20 @@ impl Space for TimeSpace<'_> {
         } else {
             Box::default()
         };
+        // At time 0 every agent free is fresh, and only those can start anything.
+        let fresh_agents = match self.guide {
+            Guide::Ours => (0..p.agents.len())
+                .filter(|&w| p.release[w] <= 0.0)
+                .fold(0, |m, w| m | 1 << w),
+            Guide::Paper => 0,
+        };
         Moment {
             time: 0f64.to_bits(),
             have,
             running: Box::default(),
             free: p.release.iter().map(|r| r.to_bits()).collect(),
+            fresh_agents,
+            fresh_have: Box::default(),
             started_above: 0,
         }
     }
@@ -240,6 +311,9 @@ impl Space for TimeSpace<'_> {
                         .collect(),
                 };
                 for helper in helpers {
+                    if !self.starts_at_its_earliest(state, action, agent, helper) {
+                        continue;
+                    }
                     let assignment = Assignment {
                         action: action as u32,
                         agent: agent as u16,
