@@ -12,12 +12,13 @@ pub enum Guide {
     Paper,
 }
 
-/// An action flattened for fast passes: output, its run in `ranked_inputs`, least
-/// duration and least work.
+/// An action flattened for fast passes: output, its runs in `ranked_inputs` and
+/// `ranked_efforts`, least duration and least work.
 #[derive(Debug, Clone, Copy)]
 pub struct RankedAction {
     pub output: u32,
     pub inputs: (u32, u32),
+    pub efforts: (u32, u32),
     pub duration: f64,
     pub work: f64,
 }
@@ -53,6 +54,8 @@ pub struct Bounds {
     pub by_rank: Vec<RankedAction>,
     /// All inputs of `by_rank`, each action's a contiguous run.
     pub ranked_inputs: Vec<u32>,
+    /// (agent, duration) of every agent able to do each action of `by_rank`, likewise.
+    pub ranked_efforts: Vec<(usize, f64)>,
     /// For a subassembly with one way to build it (one producer, whose inputs have one
     /// way each, down to atomic parts): the subassemblies those actions build, itself too.
     pub forced: Vec<Option<Vec<u32>>>,
@@ -99,6 +102,7 @@ impl Bounds {
             whole_seconds: whole_seconds(problem),
             by_rank: Vec::new(),
             ranked_inputs: Vec::new(),
+            ranked_efforts: Vec::new(),
         };
         let mut ranked: Vec<usize> = (0..problem.actions.len())
             .filter(|&a| b.action_duration[a].is_finite())
@@ -108,9 +112,13 @@ impl Bounds {
             let start = b.ranked_inputs.len() as u32;
             b.ranked_inputs
                 .extend(problem.actions[a].inputs.iter().map(|&u| u as u32));
+            let first_effort = b.ranked_efforts.len() as u32;
+            b.ranked_efforts
+                .extend(problem.efforts(a).map(|(w, e)| (w, e.duration)));
             b.by_rank.push(RankedAction {
                 output: problem.actions[a].output as u32,
                 inputs: (start, b.ranked_inputs.len() as u32),
+                efforts: (first_effort, b.ranked_efforts.len() as u32),
                 duration: b.action_duration[a],
                 work: b.action_work[a],
             });
@@ -241,6 +249,8 @@ impl Bounds {
         seeds: impl Iterator<Item = (usize, f64)>,
     ) -> (f64, f64) {
         let n = problem.subassemblies.len();
+        let agent_free = free;
+        let latest_free = free.iter().copied().fold(0.0, f64::max);
         let mut free = free.to_vec();
         free.sort_by(f64::total_cmp);
         let now = free.first().copied().unwrap_or(0.0);
@@ -271,8 +281,17 @@ impl Bounds {
                 .iter()
                 .map(|&u| ready[u as usize])
                 .fold(spread, f64::max);
+            // The action's agent must be free too (its helper is left out).
+            let end = if start >= latest_free {
+                start + action.duration
+            } else {
+                self.ranked_efforts[action.efforts.0 as usize..action.efforts.1 as usize]
+                    .iter()
+                    .map(|&(w, d)| start.max(agent_free[w]) + d)
+                    .fold(f64::INFINITY, f64::min)
+            };
             let out = action.output as usize;
-            ready[out] = ready[out].min(start + action.duration);
+            ready[out] = ready[out].min(end);
             work[out] = work[out].min(action.work + below);
         }
         (ready[problem.root], work[problem.root])
