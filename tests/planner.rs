@@ -283,3 +283,25 @@ fn a_subassembly_needed_both_by_the_root_and_by_another_input_is_built_first() {
     let outcome = solve(&problem, Objective::StepMax, Options::default());
     assert_eq!(outcome.cost, Some(8.0), "s, then t, then r, one step each");
 }
+
+/// The root's r2 brings B's part from nowhere, so piece B is not needed: a bound that
+/// counted the way up from every piece within the root (B's through r1, 10 s) would
+/// overestimate the optimum (r2, 1 s).
+#[test]
+fn a_part_from_nowhere_makes_a_piece_unneeded() {
+    let instance = Instance::from_json(
+        r#"{"agents": ["w1"],
+            "nodes": [{"id": "A", "parts": ["A"]}, {"id": "B", "parts": ["B"]},
+                      {"id": "R", "parts": ["A", "B"]}],
+            "root": "R",
+            "actions": [
+              {"id": "r1", "output": "R", "inputs": ["A", "B"], "cost": {"w1": 10}},
+              {"id": "r2", "output": "R", "inputs": ["A"], "cost": {"w1": 1}}]}"#,
+    )
+    .expect("parses");
+    assert_planner_matches_brute_force(&instance).expect("matches the exhaustive search");
+    let problem = instance.validate().expect("valid");
+    assert!(problem.tree_like);
+    let outcome = solve(&problem, Objective::Makespan, Options::default());
+    assert_eq!(outcome.cost, Some(1.0));
+}

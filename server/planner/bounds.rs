@@ -64,6 +64,9 @@ pub struct Bounds {
     /// Every time (cost, hand-over, release) is a whole number of seconds, so is every
     /// plan's cost and every cost still to pay: bounds may be rounded up.
     pub whole_seconds: bool,
+    /// `makespan`: the least sum of durations from a subassembly up to the root, when it
+    /// is certainly needed (else 0; see `to_root`).
+    pub to_root: Vec<f64>,
 }
 
 impl Bounds {
@@ -100,6 +103,7 @@ impl Bounds {
                 .collect(),
             forced: vec![None; n],
             whole_seconds: whole_seconds(problem),
+            to_root: vec![f64::INFINITY; n],
             by_rank: Vec::new(),
             ranked_inputs: Vec::new(),
             ranked_efforts: Vec::new(),
@@ -181,6 +185,7 @@ impl Bounds {
                 b.least_work_below[v] = b.least_work_below[v].min(least_w);
             }
         }
+        b.to_root = to_root(problem, &b.action_duration);
         b
     }
 
@@ -296,6 +301,42 @@ impl Bounds {
         }
         (ready[problem.root], work[problem.root])
     }
+}
+
+/// The least sum of durations on a way up from each subassembly to the root, through
+/// consumers, top down; 0 for one whose parts are not all the root's. All 0 unless the
+/// problem is tree-like and every action's output is exactly its inputs' parts: an
+/// output with a part from nowhere can make a piece holding that part unneeded.
+fn to_root(problem: &Problem, action_duration: &[f64]) -> Vec<f64> {
+    let n = problem.subassemblies.len();
+    let size = |v: usize| problem.subassemblies[v].parts.len();
+    let parts_add_up = problem
+        .actions
+        .iter()
+        .all(|a| a.inputs.iter().map(|&u| size(u)).sum::<usize>() == size(a.output));
+    if !problem.tree_like || !parts_add_up {
+        return vec![0.0; n];
+    }
+    let root_parts = &problem.subassemblies[problem.root].parts;
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by_key(|&v| std::cmp::Reverse(problem.rank[v]));
+    let mut up = vec![f64::INFINITY; n];
+    up[problem.root] = 0.0;
+    for v in order {
+        let within = problem.subassemblies[v]
+            .parts
+            .iter()
+            .all(|p| root_parts.binary_search(p).is_ok());
+        if !within {
+            up[v] = 0.0;
+            continue;
+        }
+        for &a in &problem.consumers[v] {
+            let via = action_duration[a] + up[problem.actions[a].output];
+            up[v] = up[v].min(via);
+        }
+    }
+    up
 }
 
 /// Whether every finite cost, hand-over and release time is a whole number of seconds.

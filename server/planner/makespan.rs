@@ -335,6 +335,16 @@ impl Space for TimeSpace<'_> {
     fn quick_bound(&self, state: &Moment) -> f64 {
         let now = t(state.time);
         let last = state.running.iter().map(|r| t(r.0)).fold(now, f64::max);
+        if self.guide == Guide::Ours && self.problem.tree_like {
+            // Every piece within the root is used on the way up (its parts are nowhere
+            // else), each action up from it after the one below.
+            let up = |v: usize| self.bounds.to_root[v];
+            let output = |a: u32| self.problem.actions[a as usize].output;
+            let running = state.running.iter().map(|&(end, a)| t(end) + up(output(a)));
+            let have = state.have.iter().map(|&v| now + up(v as usize));
+            let latest = running.chain(have).fold(last, f64::max);
+            return self.bounds.whole(latest) - now;
+        }
         let joins = match self.guide {
             Guide::Paper if self.problem.tree_like => baseline::paper_join_bound(
                 self.problem,
