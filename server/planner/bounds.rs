@@ -2,6 +2,7 @@
 //! Each table is a relaxation of the real problem; docs/planner.md says why each is a
 //! lower bound. It owns the numbers, not the search that uses them.
 
+use super::packing::AgentPacking;
 use super::problem::Problem;
 
 /// Which bounds guide a search: ours, or the paper's (see `baseline`).
@@ -11,12 +12,13 @@ pub enum Guide {
     Paper,
 }
 
-/// An action flattened for fast passes: output, its run in `ranked_inputs`, least
-/// duration and least work.
+/// An action flattened for fast passes: output, its runs in `ranked_inputs` and
+/// `ranked_efforts`, least duration and least work.
 #[derive(Debug, Clone, Copy)]
 pub struct RankedAction {
     pub output: u32,
     pub inputs: (u32, u32),
+    pub efforts: (u32, u32),
     pub duration: f64,
     pub work: f64,
 }
@@ -52,9 +54,19 @@ pub struct Bounds {
     pub by_rank: Vec<RankedAction>,
     /// All inputs of `by_rank`, each action's a contiguous run.
     pub ranked_inputs: Vec<u32>,
+    /// (agent, duration) of every agent able to do each action of `by_rank`, likewise.
+    pub ranked_efforts: Vec<(usize, f64)>,
     /// For a subassembly with one way to build it (one producer, whose inputs have one
-    /// way each, down to atomic parts): the least durations of all those actions.
-    pub forced: Vec<Option<Vec<f64>>>,
+    /// way each, down to atomic parts): the subassemblies those actions build, itself too.
+    pub forced: Vec<Option<Vec<u32>>>,
+    /// `step-max`: the per-agent packing of the actions certainly still needed.
+    pub packing: AgentPacking,
+    /// Every time (cost, hand-over, release) is a whole number of seconds, so is every
+    /// plan's cost and every cost still to pay: bounds may be rounded up.
+    pub whole_seconds: bool,
+    /// `makespan`: the least sum of durations from a subassembly up to the root, when it
+    /// is certainly needed (else 0; see `to_root`).
+    pub to_root: Vec<f64>,
 }
 
 impl Bounds {
@@ -64,6 +76,9 @@ impl Bounds {
         order.sort_by_key(|&v| problem.rank[v]);
         let inf = f64::INFINITY;
         let agents = problem.agents.len() as f64;
+        let action_duration: Vec<f64> = (0..problem.actions.len())
+            .map(|a| problem.least_duration(a))
+            .collect();
         let mut b = Bounds {
             critical: vec![inf; n],
             slot_work: vec![inf; n],
@@ -81,15 +96,17 @@ impl Bounds {
                 .max()
                 .unwrap_or(2)
                 .max(2),
-            action_duration: (0..problem.actions.len())
-                .map(|a| problem.least_duration(a))
-                .collect(),
+            packing: AgentPacking::new(problem, &action_duration),
+            action_duration,
             action_work: (0..problem.actions.len())
                 .map(|a| problem.least_work(a))
                 .collect(),
             forced: vec![None; n],
+            whole_seconds: whole_seconds(problem),
+            to_root: vec![f64::INFINITY; n],
             by_rank: Vec::new(),
             ranked_inputs: Vec::new(),
+            ranked_efforts: Vec::new(),
         };
         let mut ranked: Vec<usize> = (0..problem.actions.len())
             .filter(|&a| b.action_duration[a].is_finite())
@@ -99,9 +116,13 @@ impl Bounds {
             let start = b.ranked_inputs.len() as u32;
             b.ranked_inputs
                 .extend(problem.actions[a].inputs.iter().map(|&u| u as u32));
+            let first_effort = b.ranked_efforts.len() as u32;
+            b.ranked_efforts
+                .extend(problem.efforts(a).map(|(w, e)| (w, e.duration)));
             b.by_rank.push(RankedAction {
                 output: problem.actions[a].output as u32,
                 inputs: (start, b.ranked_inputs.len() as u32),
+                efforts: (first_effort, b.ranked_efforts.len() as u32),
                 duration: b.action_duration[a],
                 work: b.action_work[a],
             });
@@ -119,14 +140,14 @@ impl Bounds {
                 continue;
             }
             if let [a] = problem.producers[v][..] {
-                let below: Option<Vec<&Vec<f64>>> = problem.actions[a]
+                let below: Option<Vec<&Vec<u32>>> = problem.actions[a]
                     .inputs
                     .iter()
                     .map(|&u| b.forced[u].as_ref())
                     .collect();
                 b.forced[v] = below.map(|lists| {
-                    let mut all: Vec<f64> = lists.into_iter().flatten().copied().collect();
-                    all.push(b.action_duration[a]);
+                    let mut all: Vec<u32> = lists.into_iter().flatten().copied().collect();
+                    all.push(v as u32);
                     all
                 });
             }
@@ -136,13 +157,13 @@ impl Bounds {
                 let longest = inputs.iter().map(|&u| b.critical[u]).fold(0.0, f64::max);
                 // Everything below must be done in steps before this action's.
                 let beneath = if problem.tree_like {
-                    let forced: Option<Vec<f64>> = inputs
+                    let forced: Option<Vec<u32>> = inputs
                         .iter()
                         .map(|&u| b.forced[u].as_ref())
                         .collect::<Option<Vec<_>>>()
                         .map(|lists| lists.into_iter().flatten().copied().collect());
                     let spread = inputs.iter().map(|&u| b.slot_work[u]).sum::<f64>() / agents;
-                    spread.max(forced.map_or(0.0, |mut d| packed(&mut d, problem.agents.len())))
+                    spread.max(forced.map_or(0.0, |items| b.packing.bound(&items)))
                 } else {
                     0.0
                 };
@@ -164,7 +185,18 @@ impl Bounds {
                 b.least_work_below[v] = b.least_work_below[v].min(least_w);
             }
         }
+        b.to_root = to_root(problem, &b.action_duration);
         b
+    }
+
+    /// Rounds a bound on a cost still to pay up to whole seconds when every cost is whole
+    /// (the small allowance keeps a sum of whole numbers with rounding noise as it is).
+    pub fn whole(&self, bound: f64) -> f64 {
+        if self.whole_seconds && bound.is_finite() {
+            (bound - 1e-9).ceil()
+        } else {
+            bound
+        }
     }
 
     /// `step-max`, still to build `todo`: no less than its longest chain, and no less than
@@ -183,22 +215,20 @@ impl Bounds {
         chain.max(work / agents as f64)
     }
 
-    /// [`Bounds::step_max_quick`], and no less than the steps needed to hold the longest
-    /// actions certainly still needed.
+    /// [`Bounds::step_max_quick`], and no less than the per-agent packing of the actions
+    /// certainly still needed: each pending subassembly's own, and when tree-like all
+    /// those below one with a single way to be built.
     pub fn step_max(&self, todo: &[u32], agents: usize, tree_like: bool) -> f64 {
-        // Every action still needed has at least its least duration; a step holds at most
-        // `agents` actions, so the j-th longest step is at least the (j-1)*agents+1-th
-        // longest action: the plan costs at least every agents-th duration, longest first.
-        let mut durations: Vec<f64> = Vec::new();
+        let mut items: Vec<u32> = Vec::new();
         for &v in todo {
             // Unless tree-like, the actions below two pending subassemblies may be shared.
             match &self.forced[v as usize] {
-                Some(list) if tree_like => durations.extend(list),
-                _ => durations.push(self.own_duration[v as usize]),
+                Some(list) if tree_like => items.extend(list),
+                _ => items.push(v),
             }
         }
         self.step_max_quick(todo, agents, tree_like)
-            .max(packed(&mut durations, agents))
+            .max(self.packing.bound(&items))
     }
 
     /// `total`, still to build `todo`: the least work of each (exact when tree-like).
@@ -224,6 +254,8 @@ impl Bounds {
         seeds: impl Iterator<Item = (usize, f64)>,
     ) -> (f64, f64) {
         let n = problem.subassemblies.len();
+        let agent_free = free;
+        let latest_free = free.iter().copied().fold(0.0, f64::max);
         let mut free = free.to_vec();
         free.sort_by(f64::total_cmp);
         let now = free.first().copied().unwrap_or(0.0);
@@ -254,12 +286,67 @@ impl Bounds {
                 .iter()
                 .map(|&u| ready[u as usize])
                 .fold(spread, f64::max);
+            // The action's agent must be free too (its helper is left out).
+            let end = if start >= latest_free {
+                start + action.duration
+            } else {
+                self.ranked_efforts[action.efforts.0 as usize..action.efforts.1 as usize]
+                    .iter()
+                    .map(|&(w, d)| start.max(agent_free[w]) + d)
+                    .fold(f64::INFINITY, f64::min)
+            };
             let out = action.output as usize;
-            ready[out] = ready[out].min(start + action.duration);
+            ready[out] = ready[out].min(end);
             work[out] = work[out].min(action.work + below);
         }
         (ready[problem.root], work[problem.root])
     }
+}
+
+/// The least sum of durations on a way up from each subassembly to the root, through
+/// consumers, top down; 0 for one whose parts are not all the root's. All 0 unless the
+/// problem is tree-like and every action's output is exactly its inputs' parts: an
+/// output with a part from nowhere can make a piece holding that part unneeded.
+fn to_root(problem: &Problem, action_duration: &[f64]) -> Vec<f64> {
+    let n = problem.subassemblies.len();
+    let size = |v: usize| problem.subassemblies[v].parts.len();
+    let parts_add_up = problem
+        .actions
+        .iter()
+        .all(|a| a.inputs.iter().map(|&u| size(u)).sum::<usize>() == size(a.output));
+    if !problem.tree_like || !parts_add_up {
+        return vec![0.0; n];
+    }
+    let root_parts = &problem.subassemblies[problem.root].parts;
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by_key(|&v| std::cmp::Reverse(problem.rank[v]));
+    let mut up = vec![f64::INFINITY; n];
+    up[problem.root] = 0.0;
+    for v in order {
+        let within = problem.subassemblies[v]
+            .parts
+            .iter()
+            .all(|p| root_parts.binary_search(p).is_ok());
+        if !within {
+            up[v] = 0.0;
+            continue;
+        }
+        for &a in &problem.consumers[v] {
+            let via = action_duration[a] + up[problem.actions[a].output];
+            up[v] = up[v].min(via);
+        }
+    }
+    up
+}
+
+/// Whether every finite cost, hand-over and release time is a whole number of seconds.
+fn whole_seconds(problem: &Problem) -> bool {
+    let whole = |x: &f64| x.fract() == 0.0;
+    problem.release.iter().all(whole)
+        && problem
+            .actions
+            .iter()
+            .all(|a| a.cost.iter().flatten().all(whole) && a.handover.iter().flatten().all(whole))
 }
 
 /// The earliest time by which agents free at the `free` times (sorted) can have done
@@ -275,11 +362,4 @@ pub fn fill(free: &[f64], work: f64) -> f64 {
         }
     }
     work
-}
-
-/// Least sum of step lengths holding these actions, `agents` per step: the j-th longest
-/// step is at least the ((j-1) * agents + 1)-th longest action.
-fn packed(durations: &mut [f64], agents: usize) -> f64 {
-    durations.sort_by(|x, y| y.total_cmp(x));
-    durations.iter().step_by(agents.max(1)).sum()
 }
