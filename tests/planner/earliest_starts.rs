@@ -13,7 +13,7 @@ fn makespan(instance: &Instance) -> f64 {
     for baseline in [false, true] {
         let options = Options {
             baseline,
-            timeout: None,
+            ..Options::default()
         };
         let outcome = solve(&problem, Objective::Makespan, options);
         assert!(outcome.optimal, "baseline {baseline}");
