@@ -69,6 +69,9 @@ async fn measure(cells: usize, runs: usize, think: Duration) -> Figures {
         db.add_cell_actor(cell, "panda", "robot", "Franka Panda")
             .await
             .expect("a panda");
+        db.set_offered_jobs(cell, &[1])
+            .await
+            .expect("the reference job offered");
     }
     let settings = Settings {
         bind: "127.0.0.1:0".to_string(),
