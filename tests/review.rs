@@ -141,7 +141,7 @@ async fn a_long_pause_costs_the_expert_a_level_before_the_next_run() {
         app.job_id("Connector box").await,
     );
     let later = DAY + 91 * 24 * HOUR;
-    let change = levels::reestimate(&app.db, &Rule::default(), erik, job, later)
+    let change = levels::before_run(&app.db, &Rule::default(), erik, job, later)
         .await
         .expect("the rule runs")
         .expect("demoted");

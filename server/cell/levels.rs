@@ -12,9 +12,15 @@ use crate::core::job::ActorKind;
 use crate::db::Db;
 use crate::db::levels::{NewLevelChange, RULE};
 
-/// How many of the newest runs since the last change the rule looks at; it needs the last
-/// `promote_after` at one level, so this is plenty.
-const RUNS_LOOKED_AT: i64 = 100;
+/// How many of the newest runs since the last change the rule looks at. It needs the last
+/// `promote_after` at the level (or `demote_window` of any), and every run looked at is
+/// replayed, at each run's start and end: looking at 100 stalled 100 busy cells for
+/// seconds. The margin covers runs started at another level before a change that ended
+/// after it.
+fn runs_looked_at(rule: &Rule) -> i64 {
+    let needed = rule.promote_after.max(rule.demote_window) + 10;
+    i64::try_from(needed).unwrap_or(i64::MAX)
+}
 
 /// Re-estimates the level of the operator of run `run` for its job, after the run ended.
 pub async fn after_run(
@@ -29,6 +35,19 @@ pub async fn after_run(
     }
 }
 
+/// Re-estimates an operator's level for a job before a run starts. The runs' evidence was
+/// weighed when each ended; what can be new now is a long pause, which only the newest run
+/// tells, so only it is replayed.
+pub async fn before_run(
+    db: &Db,
+    rule: &Rule,
+    operator: i64,
+    job: i64,
+    now: i64,
+) -> Result<Option<Change>, sqlx::Error> {
+    reestimate_over(db, rule, operator, job, now, 1).await
+}
+
 /// Re-estimates an operator's level for a job at `now` (ms); writes and returns the change.
 pub async fn reestimate(
     db: &Db,
@@ -37,10 +56,22 @@ pub async fn reestimate(
     job: i64,
     now: i64,
 ) -> Result<Option<Change>, sqlx::Error> {
+    reestimate_over(db, rule, operator, job, now, runs_looked_at(rule)).await
+}
+
+/// The rule over the newest `looked_at` runs ended since the last change.
+async fn reestimate_over(
+    db: &Db,
+    rule: &Rule,
+    operator: i64,
+    job: i64,
+    now: i64,
+    looked_at: i64,
+) -> Result<Option<Change>, sqlx::Error> {
     let since = db.last_level_change(operator, job).await?;
     let mut records = Vec::new();
     for row in db
-        .ended_runs(operator, job, since.unwrap_or(i64::MIN), RUNS_LOOKED_AT)
+        .ended_runs(operator, job, since.unwrap_or(i64::MIN), looked_at)
         .await?
     {
         if let Some(record) = history::review_row(db, row).await?.record() {

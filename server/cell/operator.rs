@@ -43,7 +43,7 @@ impl Cell {
             .ok_or_else(|| format!("job {job_id} cannot be read"))?;
         // A long pause may have cost a level (docs/expertise.md).
         if let Err(err) =
-            levels::reestimate(&self.db, &Rule::default(), operator, job_id, now_ms()).await
+            levels::before_run(&self.db, &Rule::default(), operator, job_id, now_ms()).await
         {
             tracing::error!(%err, operator, job = job_id, "the level could not be re-estimated");
         }
