@@ -70,12 +70,13 @@ impl Cell {
             policy,
             timings,
         };
-        let (run, first) = thinking(policy, {
-            let (job, setup) = (job.clone(), setup.clone());
-            move || Run::start_with(&job, setup)
+        let start = (job, setup);
+        let (run, first) = thinking(policy, &start, |(job, setup)| {
+            Run::start_with(job, setup.clone())
         })
         .await
         .map_err(|e| e.to_string())?;
+        let (job, setup) = start;
         let new = NewRun {
             cell: self.id,
             job_version: row.version_id,

@@ -215,9 +215,8 @@ impl Cell {
     pub(super) async fn apply(&mut self, event: Event, note: Option<String>) -> Result<(), String> {
         let live = self.live.as_ref().ok_or("there is no run in this cell")?;
         let at = now_ms();
-        let planned = thinking(live.run.policy(), {
-            let live = live.clone();
-            move || live.plan(event, note, at)
+        let planned = thinking(live.run.policy(), live, move |live| {
+            live.plan(event, note, at)
         })
         .await
         .map_err(|e| e.to_string())?;
@@ -286,18 +285,23 @@ impl Cell {
 }
 
 /// Runs `work` (a scheduler decision) and returns its answer. The cost-aware policy asks the
-/// planner, which may think for a tenth of a second: that is done on a blocking thread so
-/// that the other cells' tasks keep running meanwhile.
-pub(super) async fn thinking<T: Send + 'static>(
+/// planner, which may think for a tenth of a second: that is done on a blocking thread, on
+/// a copy of `subject`, so that the other cells' tasks keep running meanwhile. The paper's
+/// rule decides in microseconds, in place, with no copy.
+pub(super) async fn thinking<S: Clone + Send + 'static, T: Send + 'static>(
     policy: Policy,
-    work: impl FnOnce() -> T + Send + 'static,
+    subject: &S,
+    work: impl FnOnce(&S) -> T + Send + 'static,
 ) -> T {
     match policy {
-        Policy::Paper => work(),
-        Policy::Fastest => match tokio::task::spawn_blocking(work).await {
-            Ok(answer) => answer,
-            Err(err) => std::panic::resume_unwind(err.into_panic()),
-        },
+        Policy::Paper => work(subject),
+        Policy::Fastest => {
+            let subject = subject.clone();
+            match tokio::task::spawn_blocking(move || work(&subject)).await {
+                Ok(answer) => answer,
+                Err(err) => std::panic::resume_unwind(err.into_panic()),
+            }
+        }
     }
 }
 
