@@ -19,7 +19,7 @@ pub struct CheckArgs {
 pub fn run(args: &CheckArgs) -> ExitCode {
     match super::load_job(&args.file) {
         Ok(job) => {
-            print!("{}", summary(&job));
+            super::emit(&summary(&job));
             ExitCode::SUCCESS
         }
         Err(code) => code,

@@ -73,6 +73,18 @@ fn init_logging() {
         .try_init();
 }
 
+/// Writes a command's answer to standard output. A reader that has gone away (`| head`)
+/// wanted no more, which is no error; any other failure to write is said on stderr.
+fn emit(text: &str) {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    if let Err(err) = out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        if err.kind() != std::io::ErrorKind::BrokenPipe {
+            eprintln!("error: cannot write the answer: {err}");
+        }
+    }
+}
+
 /// Reads and validates a job file, printing every problem to stderr when it is not valid.
 fn load_job(path: &Path) -> Result<Job, ExitCode> {
     let text = std::fs::read_to_string(path).map_err(|err| {

@@ -90,10 +90,10 @@ pub fn run(args: PlanArgs) -> ExitCode {
             agents,
             seed,
         }) => generate(family, parts, agents, seed)
-            .map(|instance| println!("{}", instance.to_json()))
+            .map(|instance| super::emit(&format!("{}\n", instance.to_json())))
             .map_err(|e| e.to_string()),
         Some(PlanCommand::ImportFlexhrc { file }) => import_flexhrc(&file)
-            .map(|instance| println!("{}", instance.to_json()))
+            .map(|instance| super::emit(&format!("{}\n", instance.to_json())))
             .map_err(|e| e.to_string()),
         Some(PlanCommand::Bench(bench_args)) => {
             let cases: Vec<_> = bench::standard_cases()
@@ -101,7 +101,7 @@ pub fn run(args: PlanArgs) -> ExitCode {
                 .filter(|c| bench_args.family.is_none_or(|f| f == c.family))
                 .collect();
             let timeout = Some(bench_args.baseline_timeout).filter(|t| !t.is_zero());
-            print!("{}", bench::report(&cases, bench_args.seeds, timeout));
+            super::emit(&bench::report(&cases, bench_args.seeds, timeout));
             Ok(())
         }
         None => match (args.file, args.objective) {
@@ -154,7 +154,7 @@ fn solve(file: &Path, objective: Objective, options: Options) -> ExitCode {
         plan: outcome.plan.to_json(&problem),
     };
     match serde_json::to_string(&answer) {
-        Ok(json) => println!("{json}"),
+        Ok(json) => super::emit(&format!("{json}\n")),
         Err(e) => eprintln!("error: cannot write the answer: {e}"),
     }
     if outcome.optimal {

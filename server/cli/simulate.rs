@@ -116,7 +116,7 @@ pub fn run(args: &SimulateArgs) -> ExitCode {
     };
     match args.format {
         Format::Json => print_json(&outcome.trace),
-        Format::Table => print!("{}", table(&job, &outcome)),
+        Format::Table => super::emit(&table(&job, &outcome)),
     }
     match outcome.ending {
         Ending::Finished => ExitCode::SUCCESS,
@@ -149,16 +149,16 @@ fn check_names(job: &Job, args: &SimulateArgs) -> Result<(), String> {
 }
 
 fn print_json(trace: &[TraceEvent]) {
-    use std::io::Write;
-    let stdout = std::io::stdout();
-    let mut out = stdout.lock();
+    let mut lines = String::new();
     for event in trace {
         let mut event = event.clone();
         event.t = (event.t * 1e6).round() / 1e6;
         if let Ok(line) = serde_json::to_string(&event) {
-            let _ = writeln!(out, "{line}");
+            lines.push_str(&line);
+            lines.push('\n');
         }
     }
+    super::emit(&lines);
 }
 
 /// A timeline with one column per actor, then the run's figures: makespan, busy, idle and

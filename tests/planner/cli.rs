@@ -175,3 +175,22 @@ fn a_broken_flexhrc_file_is_refused_naming_the_line() {
         "{err}"
     );
 }
+
+#[test]
+fn a_reader_that_stops_reading_early_is_no_crash() {
+    // As in `tandem plan generate ... | head`: the reading end is closed before anything
+    // is written, so the write fails with a broken pipe.
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_tandem"))
+        .args([
+            "plan", "generate", "--family", "chain", "--parts", "8", "--agents", "2", "--seed", "1",
+        ])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("tandem runs");
+    drop(child.stdout.take());
+    let out = child.wait_with_output().expect("tandem ends");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+}
