@@ -24,7 +24,7 @@ mod zero_and_release;
 
 use exhaustive::{Brute, roughen, shared_instance};
 use proptest::prelude::*;
-use tandem::planner::astar::Space;
+use tandem::planner::astar::{Refined, Space};
 use tandem::planner::bounds::{Bounds, Guide};
 use tandem::planner::generate::{Family, generate};
 use tandem::planner::makespan::TimeSpace;
@@ -50,6 +50,9 @@ fn assert_planner_matches_brute_force(instance: &Instance) -> Result<(), TestCas
                 expected,
                 instance.to_json()
             );
+        }
+        if objective == Objective::Makespan {
+            assert_cut_bounds_hold(&problem, expected, instance)?;
         }
         for baseline in [false, true] {
             let outcome = solve(
@@ -82,12 +85,46 @@ fn start_bound(problem: &Problem, objective: Objective, guide: Guide) -> f64 {
     let table = Bounds::new(problem);
     fn both<S: Space>(space: &S) -> f64 {
         let start = space.start();
-        space.quick_bound(&start).max(space.bound(&start))
+        space
+            .quick_bound(&start)
+            .max(space.bound(&start, f64::INFINITY).value())
     }
     match objective {
         Objective::Makespan => both(&TimeSpace::new(problem, &table, guide)),
         _ => both(&StepSpace::new(problem, &table, objective, guide)),
     }
+}
+
+/// The makespan bound asked only whether it passes some cost still to pay (`above`, as
+/// the search asks at the front): never above the optimum, a stop short only past what was
+/// asked, and the full bound whenever that is what was asked about.
+fn assert_cut_bounds_hold(
+    problem: &Problem,
+    optimum: f64,
+    instance: &Instance,
+) -> Result<(), TestCaseError> {
+    let table = Bounds::new(problem);
+    let space = TimeSpace::new(problem, &table, Guide::Ours);
+    let start = space.start();
+    let full = space.bound(&start, f64::INFINITY);
+    prop_assert!(matches!(full, Refined::Exact(_)));
+    for above in [0.0, optimum / 2.0, optimum - 1.0, optimum, optimum + 1.0] {
+        let cut = space.bound(&start, above);
+        prop_assert!(
+            cut.value() <= optimum + 1e-9,
+            "asked above {}: {:?} exceeds the optimum {} on {}",
+            above,
+            cut,
+            optimum,
+            instance.to_json()
+        );
+        match cut {
+            Refined::AtLeast(h) => prop_assert!(h > above, "{:?} asked above {}", cut, above),
+            Refined::Exact(h) if full.value() <= above => prop_assert!(h >= full.value()),
+            Refined::Exact(_) => {}
+        }
+    }
+    Ok(())
 }
 
 fn small_family() -> impl Strategy<Value = (Family, usize, usize)> {

@@ -1,13 +1,15 @@
 //! The A* engine shared by every search: open list with deterministic tie-breaking,
-//! duplicate detection with re-opening, deferred heuristic refinement, a timeout that
+//! duplicate detection with re-opening, deferred (and, where a space allows, stepwise)
+//! heuristic refinement, a timeout that
 //! returns the best plan found so far, and the count of nodes expanded. It knows nothing
 //! of assembly; a [`Space`] supplies states, moves and bounds.
 
 use std::cmp::Ordering;
-use std::collections::hash_map::Entry;
-use std::collections::{BinaryHeap, HashMap};
-use std::hash::{BuildHasherDefault, Hash, Hasher};
+use std::collections::BinaryHeap;
+use std::hash::{BuildHasher, BuildHasherDefault, Hash, Hasher};
 use std::time::Instant;
+
+use hashbrown::HashTable;
 
 /// A search space: states, moves with non-negative costs, and admissible bounds.
 pub trait Space {
@@ -19,9 +21,32 @@ pub trait Space {
     fn successors(&self, state: &Self::State, out: &mut Vec<(Self::State, Self::Move, f64)>);
     /// A cheap admissible bound on the cost to go, used when a state is generated.
     fn quick_bound(&self, state: &Self::State) -> f64;
-    /// A tighter admissible bound, computed once when the state first reaches the front.
-    fn bound(&self, state: &Self::State) -> f64 {
-        self.quick_bound(state)
+    /// A tighter admissible bound, computed when the state reaches the front at `f` with
+    /// `above = f - g` still to pay. Only whether it lifts the state above `above`, and by
+    /// how much when that is little, matters then: a space may stop short (see [`Refined`]).
+    fn bound(&self, state: &Self::State, above: f64) -> Refined {
+        let _ = above;
+        Refined::Exact(self.quick_bound(state))
+    }
+}
+
+/// A refined bound on the cost to go.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Refined {
+    /// The bound, computed in full.
+    Exact(f64),
+    /// The bound is at least this, more than was asked (`above`), and was not computed
+    /// further: the state comes back to the front to be refined again when the search
+    /// gets there.
+    AtLeast(f64),
+}
+
+impl Refined {
+    /// The bound as far as it was computed: admissible either way.
+    pub fn value(self) -> f64 {
+        match self {
+            Refined::Exact(h) | Refined::AtLeast(h) => h,
+        }
     }
 }
 
@@ -64,6 +89,8 @@ pub struct Found<M> {
 
 struct Record<S, M> {
     state: S,
+    /// The state's hash, kept so that growing the index never hashes a state again.
+    hash: u64,
     parent: u32,
     mv: Option<M>,
     g: f64,
@@ -117,15 +144,19 @@ impl Limit {
 
 /// Runs A* until the goal is proved optimal or the `limit` is reached.
 pub fn search<S: Space>(space: &S, limit: Limit) -> Found<S::Move> {
+    // Each state is stored once, in `records`; the index holds record numbers.
     let mut records: Vec<Record<S::State, S::Move>> = Vec::new();
-    let mut index: HashMap<S::State, u32, BuildHasherDefault<QuickHasher>> = HashMap::default();
+    let mut index: HashTable<u32> = HashTable::new();
+    let hasher = BuildHasherDefault::<QuickHasher>::default();
     let mut open = BinaryHeap::new();
     let mut seq = 0u64;
     let start = space.start();
     let f0 = space.quick_bound(&start);
-    index.insert(start.clone(), 0);
+    let hash = hasher.hash_one(&start);
+    index.insert_unique(hash, 0, |_| hash);
     records.push(Record {
         state: start,
+        hash,
         parent: u32::MAX,
         mv: None,
         g: 0.0,
@@ -147,13 +178,11 @@ pub fn search<S: Space>(space: &S, limit: Limit) -> Found<S::Move> {
             continue;
         }
         if !top.refined {
-            let f = top.f.max(rec.g + space.bound(&rec.state));
+            let bound = space.bound(&rec.state, top.f - rec.g);
+            let f = top.f.max(rec.g + bound.value());
+            let refined = matches!(bound, Refined::Exact(_));
             if f > top.f {
-                open.push(Open {
-                    f,
-                    refined: true,
-                    ..top
-                });
+                open.push(Open { f, refined, ..top });
                 continue;
             }
         }
@@ -181,9 +210,10 @@ pub fn search<S: Space>(space: &S, limit: Limit) -> Found<S::Move> {
         space.successors(&records[top.index as usize].state, &mut children);
         for (child, mv, cost) in children.drain(..) {
             let g_child = g + cost;
-            let i = match index.entry(child) {
-                Entry::Occupied(slot) => {
-                    let i = *slot.get();
+            let hash = hasher.hash_one(&child);
+            let seen = index.find(hash, |&i| records[i as usize].state == child);
+            let i = match seen.copied() {
+                Some(i) => {
                     let rec = &mut records[i as usize];
                     if g_child >= rec.g {
                         continue;
@@ -191,16 +221,17 @@ pub fn search<S: Space>(space: &S, limit: Limit) -> Found<S::Move> {
                     (rec.parent, rec.mv, rec.g, rec.closed) = (top.index, Some(mv), g_child, false);
                     i
                 }
-                Entry::Vacant(slot) => {
+                None => {
                     let i = records.len() as u32;
                     records.push(Record {
-                        state: slot.key().clone(),
+                        state: child,
+                        hash,
                         parent: top.index,
                         mv: Some(mv),
                         g: g_child,
                         closed: false,
                     });
-                    slot.insert(i);
+                    index.insert_unique(hash, i, |&j| records[j as usize].hash);
                     i
                 }
             };
@@ -243,6 +274,7 @@ fn dive<S: Space>(
         })?;
         records.push(Record {
             state,
+            hash: 0, // never indexed: the dive ends the search
             parent: at,
             mv: Some(mv),
             g: g + cost,

@@ -23,6 +23,13 @@ pub struct RankedAction {
     pub work: f64,
 }
 
+/// Whether [`Bounds::earliest_finish`] dropped ways past its cutoff.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Cut {
+    None,
+    Some,
+}
+
 /// Per-subassembly lower bounds on building it from atomic parts.
 pub struct Bounds {
     /// `step-max`: the longest chain of least durations, each action waiting for all the
@@ -49,9 +56,14 @@ pub struct Bounds {
     /// Least duration and least agent-seconds of each action (infinite if nobody can).
     pub action_duration: Vec<f64>,
     pub action_work: Vec<f64>,
-    /// Every action some agent can do, ordered by its output's topological rank, for
-    /// passes over the graph that must see inputs before outputs.
+    /// Every action some agent can do, grouped by its last input in topological order:
+    /// a pass that takes subassemblies by rank meets each action when all its inputs are
+    /// final, and only those of subassemblies it reached.
     pub by_rank: Vec<RankedAction>,
+    /// The run of `by_rank` whose last input is each subassembly.
+    pub after_input: Vec<(u32, u32)>,
+    /// Subassemblies by topological rank.
+    pub node_at_rank: Vec<u32>,
     /// All inputs of `by_rank`, each action's a contiguous run.
     pub ranked_inputs: Vec<u32>,
     /// (agent, duration) of every agent able to do each action of `by_rank`, likewise.
@@ -105,14 +117,28 @@ impl Bounds {
             whole_seconds: whole_seconds(problem),
             to_root: vec![f64::INFINITY; n],
             by_rank: Vec::new(),
+            after_input: vec![(0, 0); n],
+            node_at_rank: order.iter().map(|&v| v as u32).collect(),
             ranked_inputs: Vec::new(),
             ranked_efforts: Vec::new(),
         };
         let mut ranked: Vec<usize> = (0..problem.actions.len())
             .filter(|&a| b.action_duration[a].is_finite())
             .collect();
-        ranked.sort_by_key(|&a| (problem.rank[problem.actions[a].output], a));
+        let last_input = |a: usize| {
+            let inputs = problem.actions[a].inputs.iter();
+            inputs
+                .copied()
+                .max_by_key(|&u| problem.rank[u])
+                .unwrap_or(0)
+        };
+        ranked.sort_by_key(|&a| (problem.rank[last_input(a)], a));
         for a in ranked {
+            let run = &mut b.after_input[last_input(a)];
+            if run.0 == run.1 {
+                *run = (b.by_rank.len() as u32, b.by_rank.len() as u32);
+            }
+            run.1 += 1;
             let start = b.ranked_inputs.len() as u32;
             b.ranked_inputs
                 .extend(problem.actions[a].inputs.iter().map(|&u| u as u32));
@@ -247,19 +273,26 @@ impl Bounds {
     /// given when each agent is `free` (never before now) and the subassemblies available
     /// or running until a time (`seeds`), relaxing agent conflicts: an action waits for
     /// its inputs and for all the work below them poured into the agents' free time.
+    ///
+    /// Ways whose relaxed finish is certainly past `cutoff` are dropped on the way up (a
+    /// subassembly ready at r is no sooner at the root than r + `to_root`), which leaves
+    /// most of the graph unvisited when the question is only whether the bound passes the
+    /// cutoff. Then both figures hold over the ways kept, and the real finish is no less
+    /// than the smaller of the cutoff and what the ways kept give (`Cut::Some`).
     pub fn earliest_finish(
         &self,
         problem: &Problem,
         free: &[f64],
         seeds: impl Iterator<Item = (usize, f64)>,
-    ) -> (f64, f64) {
+        cutoff: f64,
+    ) -> (f64, f64, Cut) {
         let n = problem.subassemblies.len();
         let agent_free = free;
-        let latest_free = free.iter().copied().fold(0.0, f64::max);
         let mut free = free.to_vec();
         free.sort_by(f64::total_cmp);
         let now = free.first().copied().unwrap_or(0.0);
         let (mut ready, mut work) = (vec![f64::INFINITY; n], vec![f64::INFINITY; n]);
+        let mut cut = Cut::None;
         for (v, at) in seeds {
             (ready[v], work[v]) = (at, 0.0);
         }
@@ -269,37 +302,95 @@ impl Bounds {
                 (ready[v], work[v]) = (now, 0.0);
             }
         }
-        // Producers come before consumers, so each input is final when it is read.
-        for action in &self.by_rank {
-            let inputs = &self.ranked_inputs[action.inputs.0 as usize..action.inputs.1 as usize];
-            let below: f64 = inputs.iter().map(|&u| work[u as usize]).sum();
-            if !below.is_finite() {
-                continue;
-            }
-            // Work below may count a shared subassembly twice unless tree-like.
-            let spread = if problem.tree_like {
-                fill(&free, below)
-            } else {
-                now
-            };
-            let start = inputs
-                .iter()
-                .map(|&u| ready[u as usize])
-                .fold(spread, f64::max);
-            // The action's agent must be free too (its helper is left out).
-            let end = if start >= latest_free {
-                start + action.duration
-            } else {
-                self.ranked_efforts[action.efforts.0 as usize..action.efforts.1 as usize]
-                    .iter()
-                    .map(|&(w, d)| start.max(agent_free[w]) + d)
-                    .fold(f64::INFINITY, f64::min)
-            };
-            let out = action.output as usize;
-            ready[out] = ready[out].min(end);
-            work[out] = work[out].min(action.work + below);
+        // Subassemblies reached, a bit each by rank, taken lowest first. Producers come
+        // before consumers, so an action met at its last input finds every input final,
+        // and an output it reaches ranks above and is taken later.
+        let mut reached = vec![0u64; n.div_ceil(64)];
+        let reach = |reached: &mut [u64], v: usize| {
+            let r = problem.rank[v];
+            reached[r / 64] |= 1 << (r % 64);
+        };
+        for v in (0..n).filter(|&v| work[v].is_finite()) {
+            reach(&mut reached, v);
         }
-        (ready[problem.root], work[problem.root])
+        for word in 0..reached.len() {
+            while reached[word] != 0 {
+                let bit = reached[word].trailing_zeros() as usize;
+                reached[word] &= reached[word] - 1;
+                let (first, last) = self.after_input[self.node_at_rank[word * 64 + bit] as usize];
+                for action in &self.by_rank[first as usize..last as usize] {
+                    let inputs =
+                        &self.ranked_inputs[action.inputs.0 as usize..action.inputs.1 as usize];
+                    let below: f64 = inputs.iter().map(|&u| work[u as usize]).sum();
+                    if !below.is_finite() {
+                        continue;
+                    }
+                    let inputs_ready = inputs.iter().map(|&u| ready[u as usize]);
+                    let end = self.relaxed_end(
+                        problem.tree_like,
+                        action,
+                        &free,
+                        agent_free,
+                        inputs_ready,
+                        below,
+                    );
+                    let out = action.output as usize;
+                    if end + self.to_root[out] > cutoff {
+                        cut = Cut::Some;
+                        continue;
+                    }
+                    if work[out].is_infinite() {
+                        reach(&mut reached, out);
+                    }
+                    ready[out] = ready[out].min(end);
+                    work[out] = work[out].min(action.work + below);
+                }
+            }
+        }
+        (ready[problem.root], work[problem.root], cut)
+    }
+
+    /// When `action` ends at the earliest in [`Bounds::earliest_finish`]'s relaxation: after
+    /// its inputs are ready and the work `below` them is poured into the agents' free time
+    /// (sorted in `free`), and no sooner than one of its agents is free (`agent_free`, by
+    /// agent) plus its duration. Work below may count a shared subassembly twice unless
+    /// `tree_like`, so only then does it delay the start.
+    fn relaxed_end(
+        &self,
+        tree_like: bool,
+        action: &RankedAction,
+        free: &[f64],
+        agent_free: &[f64],
+        inputs_ready: impl Iterator<Item = f64>,
+        below: f64,
+    ) -> f64 {
+        let now = free.first().copied().unwrap_or(0.0);
+        let spread = if tree_like { fill(free, below) } else { now };
+        let start = inputs_ready.fold(spread, f64::max);
+        let latest_free = free.last().copied().unwrap_or(0.0);
+        if start >= latest_free {
+            return start + action.duration;
+        }
+        // The action's agent must be free too (its helper is left out).
+        let efforts = &self.ranked_efforts[action.efforts.0 as usize..action.efforts.1 as usize];
+        efforts
+            .iter()
+            .map(|&(w, d)| start.max(agent_free[w]) + d)
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// How far past what is asked a refined `makespan` bound is worth computing exactly:
+    /// the next whole second when every time is whole (no cost lies between), otherwise
+    /// the least action's duration.
+    pub fn lift(&self) -> f64 {
+        if self.whole_seconds {
+            return 1.0;
+        }
+        self.action_duration
+            .iter()
+            .copied()
+            .filter(|&d| d > 0.0)
+            .fold(f64::INFINITY, f64::min)
     }
 }
 

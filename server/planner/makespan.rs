@@ -6,9 +6,9 @@
 //! could have happened at an earlier moment: some optimal schedule has none.
 
 use super::assignment::Assignment;
-use super::astar::Space;
+use super::astar::{Refined, Space};
 use super::baseline;
-use super::bounds::{Bounds, Guide, fill};
+use super::bounds::{Bounds, Cut, Guide, fill};
 use super::plan::Plan;
 use super::problem::Problem;
 
@@ -356,20 +356,24 @@ impl Space for TimeSpace<'_> {
         (last - now).max(joins)
     }
 
-    fn bound(&self, state: &Moment) -> f64 {
+    /// The relaxed ready time of the root, computed exactly up to a lift past `above`
+    /// (see [`Bounds::earliest_finish`]): past that, the state goes back to the open list
+    /// at the cutoff and is looked at again only if the search gets there.
+    fn bound(&self, state: &Moment, above: f64) -> Refined {
         if self.guide == Guide::Paper {
-            return self.quick_bound(state);
+            return Refined::Exact(self.quick_bound(state));
         }
         let now = t(state.time);
+        let cutoff = now + above + self.bounds.lift();
         let running = state
             .running
             .iter()
             .map(|&(end, a)| (self.problem.actions[a as usize].output, t(end)));
         let have = state.have.iter().map(|&v| (v as usize, now));
         let free: Vec<f64> = state.free.iter().map(|&f| t(f)).collect();
-        let (finish, work) = self
-            .bounds
-            .earliest_finish(self.problem, &free, running.chain(have));
+        let (finish, work, cut) =
+            self.bounds
+                .earliest_finish(self.problem, &free, running.chain(have), cutoff);
         let mut lower = finish.max(now + self.quick_bound(state));
         if self.problem.tree_like {
             // Agents' remaining capacity up to the end must hold the remaining work. An
@@ -380,6 +384,9 @@ impl Space for TimeSpace<'_> {
             lower = lower.max(fill(&free, work));
         }
         // The moment's time is whole when every cost is, so the end's bound may round up.
-        self.bounds.whole(lower) - now
+        match cut {
+            Cut::Some if lower >= cutoff => Refined::AtLeast(self.bounds.whole(cutoff) - now),
+            _ => Refined::Exact(self.bounds.whole(lower) - now),
+        }
     }
 }

@@ -6,7 +6,7 @@
 
 use super::Objective;
 use super::assignment::Assignment;
-use super::astar::Space;
+use super::astar::{Refined, Space};
 use super::baseline;
 use super::bounds::{Bounds, Guide};
 use super::plan::Plan;
@@ -169,8 +169,8 @@ impl Space for StepSpace<'_> {
         }
     }
 
-    fn bound(&self, state: &Pending) -> f64 {
-        match (self.guide, self.objective) {
+    fn bound(&self, state: &Pending, _above: f64) -> Refined {
+        Refined::Exact(match (self.guide, self.objective) {
             (Guide::Ours, Objective::StepMax) => {
                 let agents = self.problem.agents.len();
                 let bound = self
@@ -179,7 +179,7 @@ impl Space for StepSpace<'_> {
                 self.bounds.whole(bound)
             }
             _ => self.quick_bound(state),
-        }
+        })
     }
 
     fn quick_bound(&self, state: &Pending) -> f64 {

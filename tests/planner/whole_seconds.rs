@@ -45,7 +45,10 @@ fn start_bounds(instance: &Instance) -> (f64, f64) {
     let table = Bounds::new(&problem);
     let time = TimeSpace::new(&problem, &table, Guide::Ours);
     let steps = StepSpace::new(&problem, &table, Objective::StepMax, Guide::Ours);
-    (time.bound(&time.start()), steps.quick_bound(&steps.start()))
+    (
+        time.bound(&time.start(), f64::INFINITY).value(),
+        steps.quick_bound(&steps.start()),
+    )
 }
 
 fn optimum(instance: &Instance, objective: Objective) -> Option<f64> {

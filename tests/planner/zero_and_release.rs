@@ -126,7 +126,7 @@ fn the_capacity_bound_gives_an_idle_agent_released_late_no_busy_time() {
         );
         let table = Bounds::new(&problem);
         let space = TimeSpace::new(&problem, &table, Guide::Ours);
-        let bound = space.bound(&space.start());
+        let bound = space.bound(&space.start(), f64::INFINITY).value();
         assert!(
             bound <= optimum,
             "bound {bound} above the optimum {optimum}"
