@@ -269,23 +269,26 @@ impl Bounds {
 }
 
 impl Bounds {
-    /// `makespan`: the earliest the root can be finished and the least work still to do,
-    /// given when each agent is `free` (never before now) and the subassemblies available
-    /// or running until a time (`seeds`), relaxing agent conflicts: an action waits for
-    /// its inputs and for all the work below them poured into the agents' free time.
+    /// `makespan`: the earliest the root can be finished, given when each agent is `free`
+    /// (never before now) and the subassemblies available or running until a time
+    /// (`seeds`), relaxing agent conflicts: an action waits for its inputs and for all the
+    /// work below them poured into the agents' free time. When tree-like, also no sooner
+    /// than the agents' capacity holds the least work still to do: an agent free only
+    /// after the end adds no capacity (and no cost: it may stay idle), so this is
+    /// water-filling, not (work + sum of free times) / K.
     ///
     /// Ways whose relaxed finish is certainly past `cutoff` are dropped on the way up (a
     /// subassembly ready at r is no sooner at the root than r + `to_root`), which leaves
     /// most of the graph unvisited when the question is only whether the bound passes the
-    /// cutoff. Then both figures hold over the ways kept, and the real finish is no less
-    /// than the smaller of the cutoff and what the ways kept give (`Cut::Some`).
+    /// cutoff. Then ready times and work hold over the ways kept, and the real finish is
+    /// no less than the smaller of the cutoff and what the ways kept give (`Cut::Some`).
     pub fn earliest_finish(
         &self,
         problem: &Problem,
         free: &[f64],
         seeds: impl Iterator<Item = (usize, f64)>,
         cutoff: f64,
-    ) -> (f64, f64, Cut) {
+    ) -> (f64, Cut) {
         let n = problem.subassemblies.len();
         let agent_free = free;
         let mut free = free.to_vec();
@@ -293,15 +296,6 @@ impl Bounds {
         let now = free.first().copied().unwrap_or(0.0);
         let (mut ready, mut work) = (vec![f64::INFINITY; n], vec![f64::INFINITY; n]);
         let mut cut = Cut::None;
-        for (v, at) in seeds {
-            (ready[v], work[v]) = (at, 0.0);
-        }
-        if !problem.tree_like {
-            // Atomic parts are never used up.
-            for v in (0..n).filter(|&v| problem.is_atomic(v)) {
-                (ready[v], work[v]) = (now, 0.0);
-            }
-        }
         // Subassemblies reached, a bit each by rank, taken lowest first. Producers come
         // before consumers, so an action met at its last input finds every input final,
         // and an output it reaches ranks above and is taken later.
@@ -310,8 +304,16 @@ impl Bounds {
             let r = problem.rank[v];
             reached[r / 64] |= 1 << (r % 64);
         };
-        for v in (0..n).filter(|&v| work[v].is_finite()) {
+        for (v, at) in seeds {
+            (ready[v], work[v]) = (at, 0.0);
             reach(&mut reached, v);
+        }
+        if !problem.tree_like {
+            // Atomic parts are never used up.
+            for v in (0..n).filter(|&v| problem.is_atomic(v)) {
+                (ready[v], work[v]) = (now, 0.0);
+                reach(&mut reached, v);
+            }
         }
         for word in 0..reached.len() {
             while reached[word] != 0 {
@@ -347,7 +349,13 @@ impl Bounds {
                 }
             }
         }
-        (ready[problem.root], work[problem.root], cut)
+        let root = problem.root;
+        let capacity = if problem.tree_like {
+            fill(&free, work[root])
+        } else {
+            0.0
+        };
+        (ready[root].max(capacity), cut)
     }
 
     /// When `action` ends at the earliest in [`Bounds::earliest_finish`]'s relaxation: after

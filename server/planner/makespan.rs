@@ -8,7 +8,7 @@
 use super::assignment::Assignment;
 use super::astar::{Refined, Space};
 use super::baseline;
-use super::bounds::{Bounds, Cut, Guide, fill};
+use super::bounds::{Bounds, Cut, Guide};
 use super::plan::Plan;
 use super::problem::Problem;
 
@@ -371,18 +371,10 @@ impl Space for TimeSpace<'_> {
             .map(|&(end, a)| (self.problem.actions[a as usize].output, t(end)));
         let have = state.have.iter().map(|&v| (v as usize, now));
         let free: Vec<f64> = state.free.iter().map(|&f| t(f)).collect();
-        let (finish, work, cut) =
+        let (finish, cut) =
             self.bounds
                 .earliest_finish(self.problem, &free, running.chain(have), cutoff);
-        let mut lower = finish.max(now + self.quick_bound(state));
-        if self.problem.tree_like {
-            // Agents' remaining capacity up to the end must hold the remaining work. An
-            // agent free only after the end adds no capacity (and no cost: it may stay
-            // idle), so this is water-filling, not (work + sum of free times) / K.
-            let mut free = free;
-            free.sort_by(f64::total_cmp);
-            lower = lower.max(fill(&free, work));
-        }
+        let lower = finish.max(now + self.quick_bound(state));
         // The moment's time is whole when every cost is, so the end's bound may round up.
         match cut {
             Cut::Some if lower >= cutoff => Refined::AtLeast(self.bounds.whole(cutoff) - now),
