@@ -12,27 +12,101 @@ use super::bounds::{Bounds, Cut, Guide};
 use super::plan::Plan;
 use super::problem::Problem;
 
-/// A moment of the schedule. Times are stored as bits so moments can be hashed.
+/// A moment of the schedule, in one allocation (a search keeps every moment it meets):
+/// the header (time, fresh agents, started above, then the lengths), then when each agent
+/// is free, the running actions as (end, action) pairs, what is available, and what is
+/// fresh. Times are stored as bits so moments can be hashed.
+///
+/// - Available: tree-like, subassemblies built and not yet used, atomic ones included;
+///   otherwise every non-atomic subassembly built so far. Sorted.
+/// - Running: (end time, action), sorted.
+/// - Free: when each agent is free, never before the moment's time.
+/// - Fresh (our search only): agents free since exactly this moment (bit per agent; busy
+///   agents' bits are clear), and subassemblies available since exactly this moment,
+///   sorted. A start needs one of its agents or inputs among them; the baseline keeps
+///   both empty.
+/// - Started above: actions started at this moment go in increasing order, so any set of
+///   starts is reached once, not once per order. Starting adds no inputs, so none is
+///   lost; an action of cost 0 adds its output through a wait of length 0, which resets
+///   this.
 #[derive(Debug, Clone, PartialEq, Eq, Hash)]
-pub struct Moment {
+pub struct Moment(Box<[u64]>);
+
+const HEAD: usize = 5;
+
+/// A moment's parts, to build one.
+struct Parts<'a> {
     time: u64,
-    /// Tree-like: subassemblies built and not yet used, atomic ones included.
-    /// Otherwise: every non-atomic subassembly built so far.
-    have: Box<[u32]>,
-    /// (end time, action), sorted.
-    running: Box<[(u64, u32)]>,
-    /// When each agent is free, never before `time`.
-    free: Box<[u64]>,
-    /// Our search only: agents free since exactly this moment (bit per agent; busy
-    /// agents' bits are clear), and subassemblies available since exactly this moment,
-    /// sorted. A start needs one of its agents or inputs among them; the baseline keeps
-    /// both empty.
     fresh_agents: u64,
-    fresh_have: Box<[u32]>,
-    /// Actions started at this moment go in increasing order: any set of starts is
-    /// reached once, not once per order. Starting adds no inputs, so none is lost; an
-    /// action of cost 0 adds its output through a wait of length 0, which resets this.
     started_above: u32,
+    free: &'a [u64],
+    running: &'a [(u64, u32)],
+    have: &'a [u64],
+    fresh_have: &'a [u64],
+}
+
+impl Moment {
+    fn new(p: Parts<'_>) -> Moment {
+        let pair = |a: usize, b: usize| a as u64 | (b as u64) << 32;
+        let size = HEAD + p.free.len() + 2 * p.running.len() + p.have.len() + p.fresh_have.len();
+        let mut words = Vec::with_capacity(size);
+        words.extend([
+            p.time,
+            p.fresh_agents,
+            u64::from(p.started_above),
+            pair(p.free.len(), p.running.len()),
+            pair(p.have.len(), p.fresh_have.len()),
+        ]);
+        words.extend_from_slice(p.free);
+        words.extend(p.running.iter().flat_map(|&(end, a)| [end, u64::from(a)]));
+        words.extend_from_slice(p.have);
+        words.extend_from_slice(p.fresh_have);
+        Moment(words.into_boxed_slice())
+    }
+
+    fn time(&self) -> u64 {
+        self.0[0]
+    }
+
+    fn fresh_agents(&self) -> u64 {
+        self.0[1]
+    }
+
+    fn started_above(&self) -> u32 {
+        self.0[2] as u32
+    }
+
+    /// Where each list starts: free, running, have, fresh have, and the end.
+    fn bounds(&self) -> [usize; 5] {
+        let half = |w: u64, high: bool| (if high { w >> 32 } else { w & 0xffff_ffff }) as usize;
+        let free = HEAD;
+        let running = free + half(self.0[3], false);
+        let have = running + 2 * half(self.0[3], true);
+        let fresh = have + half(self.0[4], false);
+        [free, running, have, fresh, fresh + half(self.0[4], true)]
+    }
+
+    fn free(&self) -> &[u64] {
+        let b = self.bounds();
+        &self.0[b[0]..b[1]]
+    }
+
+    fn running(&self) -> impl Iterator<Item = (u64, u32)> + '_ {
+        let b = self.bounds();
+        self.0[b[1]..b[2]]
+            .chunks_exact(2)
+            .map(|c| (c[0], c[1] as u32))
+    }
+
+    fn have(&self) -> &[u64] {
+        let b = self.bounds();
+        &self.0[b[2]..b[3]]
+    }
+
+    fn fresh_have(&self) -> &[u64] {
+        let b = self.bounds();
+        &self.0[b[3]..b[4]]
+    }
 }
 
 #[derive(Debug, Clone)]
@@ -72,18 +146,17 @@ impl<'a> TimeSpace<'a> {
 
     fn available(&self, state: &Moment, node: usize) -> bool {
         (!self.problem.tree_like && self.problem.is_atomic(node))
-            || state.have.binary_search(&(node as u32)).is_ok()
+            || state.have().binary_search(&(node as u64)).is_ok()
     }
 
     /// Actions that can start now: inputs available, output neither built nor under way.
     fn startable(&self, state: &Moment) -> Vec<usize> {
         let p = self.problem;
         let claimed = |v: usize| {
-            state.have.binary_search(&(v as u32)).is_ok()
+            state.have().binary_search(&(v as u64)).is_ok()
                 || state
-                    .running
-                    .iter()
-                    .any(|&(_, a)| p.actions[a as usize].output == v)
+                    .running()
+                    .any(|(_, a)| p.actions[a as usize].output == v)
         };
         let ready = |a: usize| {
             p.actions[a]
@@ -95,7 +168,7 @@ impl<'a> TimeSpace<'a> {
         if p.tree_like {
             // Each action once: from the first of its inputs.
             let mut list: Vec<usize> = state
-                .have
+                .have()
                 .iter()
                 .flat_map(|&v| {
                     p.consumers[v as usize]
@@ -113,44 +186,44 @@ impl<'a> TimeSpace<'a> {
     }
 
     fn start_action(&self, state: &Moment, a: Assignment) -> Moment {
-        let now = t(state.time);
+        let now = t(state.time());
         let (action, agent) = (a.action as usize, usize::from(a.agent));
-        let mut next = state.clone();
         let Some(effort) = self.problem.effort(action, agent) else {
-            return next;
+            return state.clone();
         };
-        if self.problem.tree_like {
-            let inputs = &self.problem.actions[action].inputs;
-            let unused = |list: &[u32]| -> Box<[u32]> {
-                list.iter()
-                    .copied()
-                    .filter(|&v| !inputs.contains(&(v as usize)))
-                    .collect()
-            };
-            next.have = unused(&state.have);
-            next.fresh_have = unused(&state.fresh_have);
-        }
-        let mut running = state.running.to_vec();
+        let inputs = &self.problem.actions[action].inputs;
+        let unused = |list: &[u64]| -> Vec<u64> {
+            let used = |v: u64| self.problem.tree_like && inputs.contains(&(v as usize));
+            list.iter().copied().filter(|&v| !used(v)).collect()
+        };
+        let mut running: Vec<(u64, u32)> = state.running().collect();
         running.push(((now + effort.duration).to_bits(), a.action));
         running.sort_unstable_by(|x, y| t(x.0).total_cmp(&t(y.0)).then(x.1.cmp(&y.1)));
-        next.running = running.into();
-        next.free[agent] = (now + effort.duration).to_bits();
-        next.started_above = a.action + 1;
+        let mut free = state.free().to_vec();
+        free[agent] = (now + effort.duration).to_bits();
         let mut busy = 1u64 << agent;
         if let (Some(h), Some(len)) = (a.helper, effort.handover) {
-            next.free[usize::from(h)] = (now + len).to_bits();
+            free[usize::from(h)] = (now + len).to_bits();
             busy |= 1 << h;
         }
         // An agent busy for no time (an action or hand-over of cost 0) is free again now.
-        next.fresh_agents &= !busy;
+        let mut fresh_agents = state.fresh_agents() & !busy;
         if self.guide == Guide::Ours {
-            for w in (0..next.free.len()).filter(|&w| busy & (1 << w) != 0) {
-                if t(next.free[w]) <= now {
-                    next.fresh_agents |= 1 << w;
+            for w in (0..free.len()).filter(|&w| busy & (1 << w) != 0) {
+                if t(free[w]) <= now {
+                    fresh_agents |= 1 << w;
                 }
             }
         }
-        next
+        Moment::new(Parts {
+            time: state.time(),
+            fresh_agents,
+            started_above: a.action + 1,
+            free: &free,
+            running: &running,
+            have: &unused(state.have()),
+            fresh_have: &unused(state.fresh_have()),
+        })
     }
 
     /// Whether starting `action` now on `agent` (and `helper`) is as early as it could
@@ -169,40 +242,38 @@ impl<'a> TimeSpace<'a> {
     ) -> bool {
         let agents = 1u64 << agent | helper.map_or(0, |h| 1 << h);
         self.guide == Guide::Paper
-            || state.fresh_agents & agents != 0
+            || state.fresh_agents() & agents != 0
             || self.problem.actions[action]
                 .inputs
                 .iter()
-                .any(|&u| state.fresh_have.binary_search(&(u as u32)).is_ok())
+                .any(|&u| state.fresh_have().binary_search(&(u as u64)).is_ok())
     }
 
     /// Moves to the next moment something finishes or an agent becomes free. An action
     /// that ends now (cost 0) finishes now: a wait of length 0 makes its output available
     /// at this very moment, so nothing waits for a later event to see it.
     fn wait(&self, state: &Moment) -> Option<Moment> {
-        let now = t(state.time);
-        let ends_now = state.running.first().is_some_and(|r| t(r.0) <= now);
+        let now = t(state.time());
+        let ends_now = state.running().next().is_some_and(|r| t(r.0) <= now);
         let soonest = if ends_now {
             now
         } else {
             state
-                .running
-                .iter()
+                .running()
                 .map(|r| t(r.0))
-                .chain(state.free.iter().map(|&f| t(f)))
+                .chain(state.free().iter().map(|&f| t(f)))
                 .filter(|&x| x > now)
                 .fold(f64::INFINITY, f64::min)
         };
         if !soonest.is_finite() {
             return None;
         }
-        let ended: Vec<u32> = state
-            .running
-            .iter()
+        let ended: Vec<u64> = state
+            .running()
             .filter(|r| t(r.0) <= soonest)
-            .map(|r| self.problem.actions[r.1 as usize].output as u32)
+            .map(|r| self.problem.actions[r.1 as usize].output as u64)
             .collect();
-        let mut have = state.have.to_vec();
+        let mut have = state.have().to_vec();
         have.extend(&ended);
         have.sort_unstable();
         // Fresh at the next moment: what ends or becomes free then; after a wait of
@@ -211,35 +282,32 @@ impl<'a> TimeSpace<'a> {
         let (mut fresh_have, mut fresh_agents) = if later {
             (Vec::new(), 0)
         } else {
-            (state.fresh_have.to_vec(), state.fresh_agents)
+            (state.fresh_have().to_vec(), state.fresh_agents())
         };
         if self.guide == Guide::Ours {
             fresh_have.extend(&ended);
             fresh_have.sort_unstable();
-            for (w, &f) in state.free.iter().enumerate() {
+            for (w, &f) in state.free().iter().enumerate() {
                 if later && t(f) == soonest {
                     fresh_agents |= 1 << w;
                 }
             }
         }
-        Some(Moment {
-            started_above: 0,
+        let running: Vec<(u64, u32)> = state.running().filter(|r| t(r.0) > soonest).collect();
+        let free: Vec<u64> = state
+            .free()
+            .iter()
+            .map(|&f| t(f).max(soonest).to_bits())
+            .collect();
+        Some(Moment::new(Parts {
             time: soonest.to_bits(),
-            have: have.into(),
-            fresh_have: fresh_have.into(),
             fresh_agents,
-            running: state
-                .running
-                .iter()
-                .copied()
-                .filter(|r| t(r.0) > soonest)
-                .collect(),
-            free: state
-                .free
-                .iter()
-                .map(|&f| t(f).max(soonest).to_bits())
-                .collect(),
-        })
+            started_above: 0,
+            free: &free,
+            running: &running,
+            have: &have,
+            fresh_have: &fresh_have,
+        }))
     }
 }
 
@@ -249,13 +317,13 @@ impl Space for TimeSpace<'_> {
 
     fn start(&self) -> Moment {
         let p = self.problem;
-        let have = if p.tree_like {
+        let have: Vec<u64> = if p.tree_like {
             (0..p.subassemblies.len())
                 .filter(|&v| p.is_atomic(v))
-                .map(|v| v as u32)
+                .map(|v| v as u64)
                 .collect()
         } else {
-            Box::default()
+            Vec::new()
         };
         // At time 0 every agent free is fresh, and only those can start anything.
         let fresh_agents = match self.guide {
@@ -264,38 +332,39 @@ impl Space for TimeSpace<'_> {
                 .fold(0, |m, w| m | 1 << w),
             Guide::Paper => 0,
         };
-        Moment {
+        let free: Vec<u64> = p.release.iter().map(|r| r.to_bits()).collect();
+        Moment::new(Parts {
             time: 0f64.to_bits(),
-            have,
-            running: Box::default(),
-            free: p.release.iter().map(|r| r.to_bits()).collect(),
             fresh_agents,
-            fresh_have: Box::default(),
             started_above: 0,
-        }
+            free: &free,
+            running: &[],
+            have: &have,
+            fresh_have: &[],
+        })
     }
 
     fn is_goal(&self, state: &Moment) -> bool {
-        state.running.is_empty()
+        state.running().next().is_none()
             && state
-                .have
-                .binary_search(&(self.problem.root as u32))
+                .have()
+                .binary_search(&(self.problem.root as u64))
                 .is_ok()
     }
 
     fn successors(&self, state: &Moment, out: &mut Vec<(Moment, Move, f64)>) {
-        let now = t(state.time);
+        let now = t(state.time());
         if let Some(next) = self.wait(state) {
-            let cost = t(next.time) - now;
+            let cost = t(next.time()) - now;
             out.push((next, Move::Wait, cost));
         }
-        let free: Vec<usize> = (0..state.free.len())
-            .filter(|&w| t(state.free[w]) <= now)
+        let free: Vec<usize> = (0..state.free().len())
+            .filter(|&w| t(state.free()[w]) <= now)
             .collect();
         for action in self
             .startable(state)
             .into_iter()
-            .filter(|&a| a as u32 >= state.started_above)
+            .filter(|&a| a as u32 >= state.started_above())
         {
             for (agent, effort) in self
                 .problem
@@ -333,15 +402,15 @@ impl Space for TimeSpace<'_> {
     }
 
     fn quick_bound(&self, state: &Moment) -> f64 {
-        let now = t(state.time);
-        let last = state.running.iter().map(|r| t(r.0)).fold(now, f64::max);
+        let now = t(state.time());
+        let last = state.running().map(|r| t(r.0)).fold(now, f64::max);
         if self.guide == Guide::Ours && self.problem.tree_like {
             // Every piece within the root is used on the way up (its parts are nowhere
             // else), each action up from it after the one below.
             let up = |v: usize| self.bounds.to_root[v];
             let output = |a: u32| self.problem.actions[a as usize].output;
-            let running = state.running.iter().map(|&(end, a)| t(end) + up(output(a)));
-            let have = state.have.iter().map(|&v| now + up(v as usize));
+            let running = state.running().map(|(end, a)| t(end) + up(output(a)));
+            let have = state.have().iter().map(|&v| now + up(v as usize));
             let latest = running.chain(have).fold(last, f64::max);
             return self.bounds.whole(latest) - now;
         }
@@ -349,7 +418,7 @@ impl Space for TimeSpace<'_> {
             Guide::Paper if self.problem.tree_like => baseline::paper_join_bound(
                 self.problem,
                 self.bounds,
-                state.have.len() + state.running.len(),
+                state.have().len() + state.running().count(),
             ),
             _ => 0.0,
         };
@@ -363,14 +432,13 @@ impl Space for TimeSpace<'_> {
         if self.guide == Guide::Paper {
             return Refined::Exact(self.quick_bound(state));
         }
-        let now = t(state.time);
+        let now = t(state.time());
         let cutoff = now + above + self.bounds.lift();
         let running = state
-            .running
-            .iter()
-            .map(|&(end, a)| (self.problem.actions[a as usize].output, t(end)));
-        let have = state.have.iter().map(|&v| (v as usize, now));
-        let free: Vec<f64> = state.free.iter().map(|&f| t(f)).collect();
+            .running()
+            .map(|(end, a)| (self.problem.actions[a as usize].output, t(end)));
+        let have = state.have().iter().map(|&v| (v as usize, now));
+        let free: Vec<f64> = state.free().iter().map(|&f| t(f)).collect();
         let (finish, cut) =
             self.bounds
                 .earliest_finish(self.problem, &free, running.chain(have), cutoff);
