@@ -8,7 +8,7 @@ mod common;
 mod logged;
 
 use common::{Hmi, TestApp, http_get, spawn_app, tasks};
-use logged::{DAY, Goes, HOUR, level_of, run_and_assess};
+use logged::{DAY, Goes, HOUR, level_of, log_run, run_and_assess};
 use tandem::cell::history;
 use tandem::cell::levels;
 use tandem::core::expertise::Rule;
@@ -147,6 +147,70 @@ async fn a_long_pause_costs_the_expert_a_level_before_the_next_run() {
         .expect("demoted");
     assert_eq!((change.from, change.to), (2, 1));
     assert_eq!(level_of(&app, "Erik Expert").await, 1);
+}
+
+#[tokio::test]
+async fn the_figures_stored_when_a_run_ends_are_those_its_replay_gives() {
+    let app = spawn_app().await;
+    let ways = [
+        Goes::Clean,
+        Goes::SlowOperator,
+        Goes::OperatorFails,
+        Goes::RobotFails,
+        Goes::Aborted,
+    ];
+    let mut records = Vec::new();
+    for (n, goes) in ways.into_iter().enumerate() {
+        let (id, _) = log_run(&app, "Nora Novice", goes, DAY + n as i64 * HOUR).await;
+        let row = app.db.review_run(id).await.expect("read").expect("the run");
+        assert!(row.time_ratio.is_some(), "run {n}: stored when it ended");
+        let stored = history::rule_record(&app.db, row).await.expect("read");
+        let replayed = history::review(&app.db, id)
+            .await
+            .expect("read")
+            .expect("the run")
+            .record();
+        assert_eq!(stored, replayed, "run {n}");
+        records.push(stored.expect("an ended run"));
+    }
+    let figures: Vec<(u32, f64)> = records
+        .iter()
+        .map(|r| (r.operator_failures, (r.time_ratio * 100.0).round() / 100.0))
+        .collect();
+    assert_eq!(
+        figures,
+        [(0, 1.0), (0, 1.3), (1, 1.0), (0, 1.0), (0, 1.0)],
+        "clean, slow, failing, robot failing, aborted after the first task"
+    );
+}
+
+#[tokio::test]
+async fn runs_ended_before_their_figures_were_stored_still_count_towards_a_promotion() {
+    let app = spawn_app().await;
+    let mut runs = Vec::new();
+    for n in 0..4 {
+        runs.push(run_and_assess(&app, "Nora Novice", Goes::Clean, DAY + n * HOUR).await);
+    }
+    // A database from before the figures were stored: its ended runs have none.
+    sqlx::query("UPDATE runs SET operator_failures = NULL, time_ratio = NULL")
+        .execute(app.db.pool())
+        .await
+        .expect("the figures are forgotten");
+    assert_eq!(level_of(&app, "Nora Novice").await, 1);
+    runs.push(run_and_assess(&app, "Nora Novice", Goes::Clean, DAY + 4 * HOUR).await);
+    assert_eq!(level_of(&app, "Nora Novice").await, 2);
+
+    let nora = app.operator_id("Nora Novice").await;
+    let changes = app.db.level_changes(nora).await.expect("changes");
+    let evidence: serde_json::Value = serde_json::from_str(&changes[0].evidence).expect("JSON");
+    assert_eq!(evidence["runs"], serde_json::json!(runs));
+    let ratios: Vec<f64> = (0..5)
+        .map(|i| evidence["figures"][i]["time_ratio"].as_f64().unwrap_or(0.0))
+        .collect();
+    assert_eq!(
+        ratios, [1.0; 5],
+        "the old runs replayed, the new one stored"
+    );
 }
 
 #[tokio::test]

@@ -7,7 +7,8 @@ use std::collections::{BTreeMap, HashMap};
 
 use serde::Serialize;
 
-use crate::core::expertise::{Outcome, RunRecord};
+pub use crate::core::expertise::median;
+use crate::core::expertise::{Attempt, Figures, Outcome, RunRecord};
 use crate::core::fluency::{self, Execution, Fluency};
 use crate::core::job::ActorKind;
 use crate::core::replay::{self, Dispatch};
@@ -56,46 +57,58 @@ impl RunReview {
         executions(&self.tasks)
     }
 
-    /// The run as the expertise rule sees it: `None` while it is open.
+    /// The run as the expertise rule sees it, from its replay: `None` while it is open.
     pub fn record(&self) -> Option<RunRecord> {
-        let outcome = match self.status.as_str() {
-            "finished" => Outcome::Finished,
-            "aborted" => Outcome::Aborted,
-            _ => return None,
-        };
-        let human = |t: &&TaskReview| t.kind == ActorKind::Human;
-        let failures = self
+        let outcome = ended(&self.status)?;
+        let attempts = self
             .tasks
             .iter()
-            .filter(human)
-            .filter(|t| t.outcome == "failed")
-            .count();
-        let mut ratios: Vec<f64> = self
-            .tasks
-            .iter()
-            .filter(human)
-            .filter(|t| t.outcome == "done" && t.nominal > 0.0)
-            .filter_map(|t| t.end.map(|end| (end - t.start) / t.nominal))
-            .collect();
-        Some(RunRecord {
-            run: self.row.id,
-            at: self.row.ended_at.unwrap_or(self.row.started_at) as f64 / 1000.0,
-            level: u32::try_from(self.row.level).unwrap_or(1),
-            outcome,
-            operator_failures: u32::try_from(failures).unwrap_or(u32::MAX),
-            time_ratio: median(&mut ratios).unwrap_or(0.0),
-        })
+            .filter(|t| t.kind == ActorKind::Human)
+            .map(|t| match (t.outcome.as_str(), t.end) {
+                ("failed", _) => Attempt::Failed,
+                ("done", Some(end)) => Attempt::Done {
+                    actual: end - t.start,
+                    nominal: t.nominal,
+                },
+                _ => Attempt::Neither,
+            });
+        Some(run_record(&self.row, outcome, Figures::of(attempts)))
     }
 }
 
-/// The median of some numbers (the mean of the middle two for an even count).
-pub fn median(values: &mut [f64]) -> Option<f64> {
-    values.sort_by(f64::total_cmp);
-    let n = values.len();
-    match n {
-        0 => None,
-        _ if n % 2 == 1 => Some(values[n / 2]),
-        _ => Some((values[n / 2 - 1] + values[n / 2]) / 2.0),
+/// How a run ended, from its stored outcome or review status; `None` while it is open.
+fn ended(outcome: &str) -> Option<Outcome> {
+    match outcome {
+        "finished" => Some(Outcome::Finished),
+        "aborted" => Some(Outcome::Aborted),
+        _ => None,
+    }
+}
+
+fn run_record(row: &ReviewRow, outcome: Outcome, figures: Figures) -> RunRecord {
+    RunRecord {
+        run: row.id,
+        at: row.ended_at.unwrap_or(row.started_at) as f64 / 1000.0,
+        level: u32::try_from(row.level).unwrap_or(1),
+        outcome,
+        operator_failures: figures.operator_failures,
+        time_ratio: figures.time_ratio,
+    }
+}
+
+/// An ended run as the expertise rule sees it: from the figures stored when it ended, or,
+/// for a run ended before they were stored (or stored unreadably), from its replay.
+pub async fn rule_record(db: &Db, row: ReviewRow) -> Result<Option<RunRecord>, sqlx::Error> {
+    let stored = row.operator_failures.and_then(|f| u32::try_from(f).ok());
+    match (ended(&row.outcome), stored, row.time_ratio) {
+        (Some(outcome), Some(operator_failures), Some(time_ratio)) => {
+            let figures = Figures {
+                operator_failures,
+                time_ratio,
+            };
+            Ok(Some(run_record(&row, outcome, figures)))
+        }
+        _ => Ok(review_row(db, row).await?.record()),
     }
 }
 

@@ -74,7 +74,7 @@ async fn reestimate_over(
         .ended_runs(operator, job, since.unwrap_or(i64::MIN), looked_at)
         .await?
     {
-        if let Some(record) = history::review_row(db, row).await?.record() {
+        if let Some(record) = history::rule_record(db, row).await? {
             records.push(record);
         }
     }

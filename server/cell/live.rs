@@ -6,10 +6,11 @@
 use std::collections::{HashMap, HashSet};
 use std::sync::Arc;
 
-use crate::core::job::Job;
+use super::tally::Tally;
+use crate::core::job::{ActorKind, Job};
 use crate::core::recovery::ErrorKind;
 use crate::core::scheduler::{Decision, Event, Run, RunError, Setup, Status};
-use crate::db::runs::{Ended, EventRecord, Started};
+use crate::db::runs::{Ended, EventRecord, RunEnd, Started};
 
 #[derive(Debug, Clone)]
 pub struct LiveRun {
@@ -31,6 +32,8 @@ pub struct LiveRun {
     attempts: HashMap<String, u32>,
     /// Tasks done, in order.
     pub done: Vec<String>,
+    /// The operator's executions, for the rule's figures when the run ends.
+    tally: Tally,
 }
 
 /// A change worked out but not yet logged.
@@ -63,8 +66,9 @@ impl LiveRun {
             ended: HashSet::new(),
             attempts: HashMap::new(),
             done: Vec::new(),
+            tally: Tally::default(),
         };
-        let started = live.dispatched(first);
+        let started = live.dispatched(first, started_at);
         (live, started)
     }
 
@@ -126,13 +130,22 @@ impl LiveRun {
             }
             _ => {}
         }
-        let started = next.dispatched(&decisions);
+        let clock = next.seconds(at);
+        for e in &ended {
+            next.tally.ended(&e.instruction_id, e.outcome, clock);
+        }
+        let started = next.dispatched(&decisions, at);
         next.seq += 1;
-        let outcome = match next.run.status() {
+        let end = match next.run.status() {
             Status::Finished => Some(("finished", None)),
             Status::Aborted(reason) => Some(("aborted", Some(reason.clone()))),
             _ => None,
         };
+        let outcome = end.map(|(outcome, reason)| RunEnd {
+            outcome,
+            reason,
+            figures: next.tally.figures(),
+        });
         let record = EventRecord {
             run: self.id,
             seq: next.seq,
@@ -179,13 +192,28 @@ impl LiveRun {
             .map(|(task, _)| task.as_str())
     }
 
-    fn dispatched(&mut self, decisions: &[Decision]) -> Vec<Started> {
+    /// A time of the run (ms) on the review's clock: seconds from the run's start.
+    fn seconds(&self, at: i64) -> f64 {
+        (at - self.started_at) as f64 / 1000.0
+    }
+
+    /// The tasks `decisions` dispatch at `at` (ms), each under its new instruction id.
+    fn dispatched(&mut self, decisions: &[Decision], at: i64) -> Vec<Started> {
         let mut started = Vec::new();
         for decision in decisions {
             if let Decision::Dispatch { task, actor } = decision {
                 let attempt = self.attempts.entry(task.clone()).or_insert(0);
                 *attempt += 1;
                 let id = LiveRun::instruction_id(self.id, task, *attempt);
+                // An actor the job does not name counts as the operator, as in the review.
+                let human = self
+                    .job
+                    .actor(actor)
+                    .is_none_or(|a| a.kind == ActorKind::Human);
+                if human {
+                    let nominal = self.run.task(task).map_or(0.0, |t| t.task.duration);
+                    self.tally.started(&id, self.seconds(at), nominal);
+                }
                 self.running.insert(task.clone(), id.clone());
                 started.push(Started {
                     instruction_id: id,

@@ -5,7 +5,8 @@
 //! - [`runtime`]: the task itself: asks the core, logs the event, then tells people.
 //! - [`operator`]: starting runs, Done and problem reports, aborts. [`robots`]: robot
 //!   connections and goals.
-//! - [`live`]: a run plus the shell's bookkeeping (instruction ids), planned then committed.
+//! - [`live`]: a run plus the shell's bookkeeping (instruction ids), planned then committed;
+//!   [`tally`]: the operator's executions weighed for the expertise rule as they end.
 //! - [`event`]: the logged form of an event. [`view`]: what the station screen shows.
 //! - [`history`]: a logged run made reviewable (ready times, metrics); [`levels`]: the
 //!   operator's level re-estimated from their runs when a run ends or starts.
@@ -17,6 +18,7 @@ pub mod live;
 pub mod operator;
 pub mod robots;
 pub mod runtime;
+pub mod tally;
 pub mod view;
 
 use std::collections::BTreeMap;

@@ -58,6 +58,60 @@ pub struct RunRecord {
     pub time_ratio: f64,
 }
 
+/// What the rule weighs of a run's executions of the operator's tasks.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Figures {
+    /// Failures reported on the operator's own tasks.
+    pub operator_failures: u32,
+    /// Median over the operator's tasks done of actual / nominal duration; 0 if none.
+    pub time_ratio: f64,
+}
+
+/// One execution of an operator's task, as the rule weighs it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Attempt {
+    Failed,
+    /// Done in `actual` seconds; a task with no nominal time gives no ratio.
+    Done {
+        actual: f64,
+        nominal: f64,
+    },
+    /// Cancelled or still running: not weighed.
+    Neither,
+}
+
+impl Figures {
+    /// The figures of a run from the operator's executions in it.
+    pub fn of(attempts: impl IntoIterator<Item = Attempt>) -> Figures {
+        let mut failures: u32 = 0;
+        let mut ratios = Vec::new();
+        for attempt in attempts {
+            match attempt {
+                Attempt::Failed => failures = failures.saturating_add(1),
+                Attempt::Done { actual, nominal } if nominal > 0.0 => {
+                    ratios.push(actual / nominal);
+                }
+                _ => {}
+            }
+        }
+        Figures {
+            operator_failures: failures,
+            time_ratio: median(&mut ratios).unwrap_or(0.0),
+        }
+    }
+}
+
+/// The median of some numbers (the mean of the middle two for an even count).
+pub fn median(values: &mut [f64]) -> Option<f64> {
+    values.sort_by(f64::total_cmp);
+    let n = values.len();
+    match n {
+        0 => None,
+        _ if n % 2 == 1 => Some(values[n / 2]),
+        _ => Some((values[n / 2 - 1] + values[n / 2]) / 2.0),
+    }
+}
+
 /// A change of level, with its reason and the runs it rests on.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Change {
@@ -154,6 +208,29 @@ mod tests {
             operator_failures: 0,
             time_ratio: 1.1,
         }
+    }
+
+    #[test]
+    fn the_figures_count_failures_and_take_the_median_ratio_of_the_tasks_done() {
+        let figures = Figures::of([
+            Attempt::Done {
+                actual: 12.0,
+                nominal: 10.0,
+            },
+            Attempt::Failed,
+            Attempt::Done {
+                actual: 5.0,
+                nominal: 0.0,
+            },
+            Attempt::Neither,
+            Attempt::Done {
+                actual: 9.0,
+                nominal: 10.0,
+            },
+        ]);
+        assert_eq!(figures.operator_failures, 1);
+        assert!((figures.time_ratio - 1.05).abs() < 1e-12, "{figures:?}");
+        assert_eq!(Figures::of([]).time_ratio, 0.0, "nothing done");
     }
 
     #[test]

@@ -43,6 +43,10 @@ pub struct ReviewRow {
     pub policy: String,
     /// JSON object, see `Timings`.
     pub timings: String,
+    /// The expertise rule's figures, stored when the run ended (none for an open run or
+    /// one that ended before they were stored).
+    pub operator_failures: Option<i64>,
+    pub time_ratio: Option<f64>,
 }
 
 impl ReviewRow {
@@ -54,7 +58,8 @@ impl ReviewRow {
 
 const SELECT: &str = "SELECT r.id, r.cell_id, c.name AS cell, v.job_id, j.name AS job,
         r.job_version_id, v.version, r.operator_id, o.name AS operator, r.level, r.absent,
-        r.started_at, r.ended_at, r.outcome, r.reason, r.policy, r.timings
+        r.started_at, r.ended_at, r.outcome, r.reason, r.policy, r.timings,
+        r.operator_failures, r.time_ratio
     FROM runs r
     JOIN cells c ON c.id = r.cell_id
     JOIN job_versions v ON v.id = r.job_version_id

@@ -6,6 +6,7 @@
 use sqlx::{FromRow, QueryBuilder};
 
 use super::Db;
+use crate::core::expertise::Figures;
 use crate::core::job::Job;
 use crate::core::policy::Policy;
 use crate::core::scheduler::Setup;
@@ -94,8 +95,18 @@ pub struct EventRecord {
     pub event: String,
     pub started: Vec<Started>,
     pub ended: Vec<Ended>,
-    /// The run ended: "finished" or "aborted", with a reason.
-    pub outcome: Option<(&'static str, Option<String>)>,
+    /// The run ended.
+    pub outcome: Option<RunEnd>,
+}
+
+/// How a run ended, written with its last event.
+#[derive(Debug, Clone)]
+pub struct RunEnd {
+    /// "finished" or "aborted".
+    pub outcome: &'static str,
+    pub reason: Option<String>,
+    /// What the expertise rule weighs of the run, so that it need not replay it.
+    pub figures: Figures,
 }
 
 /// What a new run starts with.
@@ -277,14 +288,20 @@ pub(super) async fn write_events(
         rows.build().execute(&mut **tx).await?;
     }
     for record in records {
-        if let Some((outcome, reason)) = &record.outcome {
-            sqlx::query("UPDATE runs SET outcome = ?, reason = ?, ended_at = ? WHERE id = ?")
-                .bind(*outcome)
-                .bind(reason)
-                .bind(record.at)
-                .bind(record.run)
-                .execute(&mut **tx)
-                .await?;
+        if let Some(end) = &record.outcome {
+            sqlx::query(
+                "UPDATE runs SET outcome = ?, reason = ?, ended_at = ?, operator_failures = ?,
+                     time_ratio = ?
+                 WHERE id = ?",
+            )
+            .bind(end.outcome)
+            .bind(&end.reason)
+            .bind(record.at)
+            .bind(i64::from(end.figures.operator_failures))
+            .bind(end.figures.time_ratio)
+            .bind(record.run)
+            .execute(&mut **tx)
+            .await?;
         }
     }
     Ok(())

@@ -32,6 +32,8 @@ pub enum Goes {
     Blocked,
     /// Clean, but the robot takes 15 s per connector (T4..T6) instead of the nominal 6 s.
     SlowRobot,
+    /// Clean, but the operator takes 30% longer than nominal on each of their tasks.
+    SlowOperator,
 }
 
 /// Logs a run of the reference job by `operator` at their level, starting at `at`, on
@@ -62,10 +64,18 @@ pub async fn log_run(app: &TestApp, operator: &str, goes: Goes, at: i64) -> (i64
         Goes::RobotFails => vec![("T4".to_string(), Some(ErrorKind::Restorable))],
         _ => Vec::new(),
     };
-    let timings = if goes == Goes::SlowRobot {
-        Timings::from_samples(&job, ["T4", "T5", "T6"].map(|t| (t, "panda", 15.0)))
-    } else {
-        Timings::nominal()
+    let timings = match goes {
+        Goes::SlowRobot => {
+            Timings::from_samples(&job, ["T4", "T5", "T6"].map(|t| (t, "panda", 15.0)))
+        }
+        Goes::SlowOperator => Timings::from_samples(
+            &job,
+            job.tasks
+                .iter()
+                .filter(|t| t.actor == "operator")
+                .map(|t| (t.id.as_str(), "operator", t.duration * 1.3)),
+        ),
+        _ => Timings::nominal(),
     };
     let scenario = Scenario {
         level,

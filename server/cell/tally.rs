@@ -1,0 +1,43 @@
+//! The operator's executions in a live run, weighed as they end, so that the expertise
+//! rule's figures are at hand when the run ends and are stored with its last event, instead
+//! of being replayed from the log each time the rule looks. It weighs what the review of the
+//! logged run weighs (`history::RunReview::record`), on the same clock: seconds from the
+//! run's start, each execution from the event that dispatched it to the one that ended it.
+
+use std::collections::HashMap;
+
+use crate::core::expertise::{Attempt, Figures};
+
+#[derive(Debug, Clone, Default)]
+pub struct Tally {
+    /// The operator's running instructions: id -> (started, nominal), seconds.
+    running: HashMap<String, (f64, f64)>,
+    ended: Vec<Attempt>,
+}
+
+impl Tally {
+    /// An operator's task dispatched at `at` (s), with its nominal time.
+    pub fn started(&mut self, instruction_id: &str, at: f64, nominal: f64) {
+        self.running
+            .insert(instruction_id.to_string(), (at, nominal));
+    }
+
+    /// An execution ended at `at` (s): done, failed or cancelled. Not the operator's: ignored.
+    pub fn ended(&mut self, instruction_id: &str, outcome: &str, at: f64) {
+        let Some((start, nominal)) = self.running.remove(instruction_id) else {
+            return;
+        };
+        match outcome {
+            "done" => self.ended.push(Attempt::Done {
+                actual: at - start,
+                nominal,
+            }),
+            "failed" => self.ended.push(Attempt::Failed),
+            _ => {}
+        }
+    }
+
+    pub fn figures(&self) -> Figures {
+        Figures::of(self.ended.iter().copied())
+    }
+}
