@@ -233,18 +233,20 @@ impl Cell {
             "run event"
         );
         self.live = Some(planned.next);
+        self.send_goals(&planned.record.started);
+        let running: Vec<&String> = self.live.iter().flat_map(|l| l.running.values()).collect();
+        let keep: std::collections::HashSet<String> = running.into_iter().cloned().collect();
+        self.progress.retain(|goal, _| keep.contains(goal));
         if planned.record.outcome.is_some() {
-            // The run ended: its operator's level for the job is re-estimated before the cell
-            // takes its next command, so the next run starts at the new level.
+            // The run ended: the station hears it at once, then the operator's level for the
+            // job is re-estimated before the cell takes its next command, so the next run
+            // starts at the new level.
+            self.publish();
             let run = planned.record.run;
             if let Err(err) = levels::after_run(&self.db, &Rule::default(), run, now_ms()).await {
                 tracing::error!(%err, run, "the level could not be re-estimated");
             }
         }
-        self.send_goals(&planned.record.started);
-        let running: Vec<&String> = self.live.iter().flat_map(|l| l.running.values()).collect();
-        let keep: std::collections::HashSet<String> = running.into_iter().cloned().collect();
-        self.progress.retain(|goal, _| keep.contains(goal));
         Ok(())
     }
 
@@ -305,7 +307,7 @@ pub(super) async fn thinking<S: Clone + Send + 'static, T: Send + 'static>(
     }
 }
 
-pub(super) fn db_error(err: sqlx::Error) -> String {
+pub(super) fn db_error(err: impl std::fmt::Display) -> String {
     tracing::error!(%err, "database error");
     "the change could not be saved; try again".to_string()
 }
