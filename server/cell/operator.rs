@@ -84,9 +84,10 @@ impl Cell {
             setup,
             at: now_ms(),
         };
+        let dispatched = first.clone();
         let id = self
             .db
-            .create_run(&new, |id| LiveRun::first_started(id, &first))
+            .create_run(&new, move |id| LiveRun::first_started(id, &dispatched))
             .await
             .map_err(db_error)?;
         let (live, started) = LiveRun::new(id, job, job_id, person.name, run, new.at, &first);

@@ -119,35 +119,19 @@ pub struct NewRun {
     pub at: i64,
 }
 
+/// Names the executions a run's start dispatched, given the new run's id.
+pub type Naming = Box<dyn Fn(i64) -> Vec<Started> + Send + Sync>;
+
 impl Db {
-    /// Creates a run and the executions its start dispatched, in one transaction;
+    /// Creates a run and the executions its start dispatched, all or nothing, through the
+    /// group-commit writer (so it never waits on the event log's commits, nor they on it);
     /// `started` gets the new run's id to name the instructions.
     pub async fn create_run(
         &self,
         run: &NewRun,
-        started: impl FnOnce(i64) -> Vec<Started>,
-    ) -> Result<i64, sqlx::Error> {
-        let mut tx = self.pool.begin().await?;
-        let (id,): (i64,) = sqlx::query_as(
-            "INSERT INTO runs (cell_id, job_version_id, operator_id, level, absent, policy, timings,
-                 started_at, outcome)
-             VALUES (?, ?, ?, ?, ?, ?, ?, ?, 'open') RETURNING id",
-        )
-        .bind(run.cell)
-        .bind(run.job_version)
-        .bind(run.operator)
-        .bind(i64::from(run.setup.level))
-        .bind(serde_json::to_string(&run.setup.absent).unwrap_or_else(|_| "[]".into()))
-        .bind(run.setup.policy.name())
-        .bind(serde_json::to_string(&run.setup.timings).unwrap_or_else(|_| "{}".into()))
-        .bind(run.at)
-        .fetch_one(&mut *tx)
-        .await?;
-        for s in started(id) {
-            insert_started(&mut tx, id, run.at, &s).await?;
-        }
-        tx.commit().await?;
-        Ok(id)
+        started: impl Fn(i64) -> Vec<Started> + Send + Sync + 'static,
+    ) -> Result<i64, String> {
+        self.writer.create_run(run.clone(), Box::new(started)).await
     }
 
     /// The newest run of a cell, open or not.
@@ -205,6 +189,33 @@ impl Db {
         .fetch_all(&self.pool)
         .await
     }
+}
+
+/// Writes a new run and the executions its start dispatched inside `tx` (the writer's).
+pub(super) async fn insert_run(
+    tx: &mut sqlx::Transaction<'_, sqlx::Sqlite>,
+    run: &NewRun,
+    started: &Naming,
+) -> Result<i64, sqlx::Error> {
+    let (id,): (i64,) = sqlx::query_as(
+        "INSERT INTO runs (cell_id, job_version_id, operator_id, level, absent, policy, timings,
+             started_at, outcome)
+         VALUES (?, ?, ?, ?, ?, ?, ?, ?, 'open') RETURNING id",
+    )
+    .bind(run.cell)
+    .bind(run.job_version)
+    .bind(run.operator)
+    .bind(i64::from(run.setup.level))
+    .bind(serde_json::to_string(&run.setup.absent).unwrap_or_else(|_| "[]".into()))
+    .bind(run.setup.policy.name())
+    .bind(serde_json::to_string(&run.setup.timings).unwrap_or_else(|_| "{}".into()))
+    .bind(run.at)
+    .fetch_one(&mut **tx)
+    .await?;
+    for s in started(id) {
+        insert_started(tx, id, run.at, &s).await?;
+    }
+    Ok(id)
 }
 
 async fn insert_started(

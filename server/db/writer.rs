@@ -1,23 +1,32 @@
-//! Group commit for the run event log. Every cell waits for its event to be on disk before
-//! it tells anyone; with many cells, one fsync per event would queue them all behind the
-//! disk (and behind SQLite's busy waits). One writer task takes every event waiting, writes
-//! them in one transaction, commits once, then answers each cell. Durability is unchanged: nobody hears of an event before the
-//! commit that holds it.
+//! Group commit for the run event log and the runs it belongs to. Every cell waits for its
+//! event to be on disk before it tells anyone; with many cells, one fsync per event would
+//! queue them all behind the disk. One writer task takes every write waiting (events, and
+//! new runs with their first executions), writes them in one transaction, commits once,
+//! then answers each cell. Being the only writer of these tables, it never sleeps in
+//! SQLite's busy wait behind another writer. Durability is unchanged: nobody hears of an
+//! event or a run before the commit that holds it.
 
 use sqlx::{Acquire, SqlitePool};
 use tokio::sync::{mpsc, oneshot};
 
-use super::runs::{EventRecord, write_events};
+use super::runs::{EventRecord, Naming, NewRun, insert_run, write_events};
 
-/// The most events one commit carries.
+/// The most writes one commit carries.
 const MAX_BATCH: usize = 512;
 
-type Job = (EventRecord, oneshot::Sender<Result<(), String>>);
+type Reply<T> = oneshot::Sender<Result<T, String>>;
+
+enum Job {
+    Event(EventRecord, Reply<()>),
+    Run(NewRun, Naming, Reply<i64>),
+}
 
 #[derive(Debug, Clone)]
 pub struct Writer {
     tx: mpsc::Sender<Job>,
 }
+
+const STOPPED: &str = "the database writer has stopped";
 
 impl Writer {
     pub fn start(pool: SqlitePool) -> Writer {
@@ -29,13 +38,19 @@ impl Writer {
     /// Appends one event; returns once it is committed.
     pub async fn append(&self, record: EventRecord) -> Result<(), String> {
         let (reply, answer) = oneshot::channel();
-        self.tx
-            .send((record, reply))
-            .await
-            .map_err(|_| "the database writer has stopped".to_string())?;
-        answer
-            .await
-            .unwrap_or_else(|_| Err("the database writer has stopped".to_string()))
+        self.send(Job::Event(record, reply)).await?;
+        answer.await.unwrap_or_else(|_| Err(STOPPED.to_string()))
+    }
+
+    /// Creates a run; returns its id once it is committed.
+    pub async fn create_run(&self, run: NewRun, started: Naming) -> Result<i64, String> {
+        let (reply, answer) = oneshot::channel();
+        self.send(Job::Run(run, started, reply)).await?;
+        answer.await.unwrap_or_else(|_| Err(STOPPED.to_string()))
+    }
+
+    async fn send(&self, job: Job) -> Result<(), String> {
+        self.tx.send(job).await.map_err(|_| STOPPED.to_string())
     }
 }
 
@@ -48,44 +63,81 @@ async fn write_all(pool: SqlitePool, mut rx: mpsc::Receiver<Job>) {
                 Err(_) => break,
             }
         }
-        match commit(&pool, &batch).await {
-            Ok(results) => {
-                for ((_, reply), result) in batch.into_iter().zip(results) {
-                    let _ = reply.send(result);
-                }
-            }
+        commit(&pool, batch).await;
+    }
+}
+
+/// Writes a batch in one transaction, rows of a kind in one statement; if that fails, each
+/// write is made in its own transaction so that a bad one fails alone.
+async fn commit(pool: &SqlitePool, batch: Vec<Job>) {
+    let err = match write_batch(pool, &batch).await {
+        Ok(ids) => return answer(batch, ids),
+        Err(err) => err,
+    };
+    if batch.len() == 1 {
+        return answer_error(batch, &err);
+    }
+    tracing::warn!(%err, "a batch failed; making its writes one by one");
+    for job in batch {
+        let one = [job];
+        match write_batch(pool, &one).await {
+            Ok(ids) => answer(one.into(), ids),
             Err(err) => {
-                tracing::error!(%err, events = batch.len(), "the event log commit failed");
-                for (_, reply) in batch {
-                    let _ = reply.send(Err(err.to_string()));
+                if let Job::Event(record, _) = &one[0] {
+                    tracing::error!(run = record.run, seq = record.seq, %err, "an event could not be logged");
+                } else {
+                    tracing::error!(%err, "a run could not be created");
                 }
+                answer_error(one.into(), &err);
             }
         }
     }
 }
 
-/// Writes a batch in one transaction, rows of a kind in one statement; if that fails, each
-/// event is written in its own transaction so that a bad one fails alone.
-async fn commit(pool: &SqlitePool, batch: &[Job]) -> Result<Vec<Result<(), String>>, sqlx::Error> {
-    let records: Vec<&EventRecord> = batch.iter().map(|(r, _)| r).collect();
-    match write_batch(pool, &records).await {
-        Ok(()) => return Ok(vec![Ok(()); batch.len()]),
-        Err(err) if batch.len() == 1 => return Ok(vec![Err(err.to_string())]),
-        Err(err) => tracing::warn!(%err, "a batch failed; writing its events one by one"),
+/// Tells each writer of the batch it is committed; `ids` are the new runs', in order.
+fn answer(batch: Vec<Job>, ids: Vec<i64>) {
+    let mut ids = ids.into_iter();
+    for job in batch {
+        match job {
+            Job::Event(_, reply) => {
+                let _ = reply.send(Ok(()));
+            }
+            Job::Run(_, _, reply) => {
+                let _ = reply.send(ids.next().ok_or_else(|| STOPPED.to_string()));
+            }
+        }
     }
-    let mut results = Vec::with_capacity(batch.len());
-    for record in records {
-        results.push(write_batch(pool, &[record]).await.map_err(|err| {
-            tracing::error!(run = record.run, seq = record.seq, %err, "an event could not be logged");
-            err.to_string()
-        }));
-    }
-    Ok(results)
 }
 
-async fn write_batch(pool: &SqlitePool, records: &[&EventRecord]) -> Result<(), sqlx::Error> {
+fn answer_error(batch: Vec<Job>, err: &sqlx::Error) {
+    for job in batch {
+        match job {
+            Job::Event(_, reply) => {
+                let _ = reply.send(Err(err.to_string()));
+            }
+            Job::Run(_, _, reply) => {
+                let _ = reply.send(Err(err.to_string()));
+            }
+        }
+    }
+}
+
+/// The new runs first (no event of a run can wait in the same batch as its creation: a
+/// cell hears of its run before it logs an event), then the events; returns the runs' ids.
+async fn write_batch(pool: &SqlitePool, batch: &[Job]) -> Result<Vec<i64>, sqlx::Error> {
     let mut conn = pool.acquire().await?;
     let mut tx = conn.begin().await?;
-    write_events(&mut tx, records).await?;
-    tx.commit().await
+    let mut ids = Vec::new();
+    let mut events = Vec::new();
+    for job in batch {
+        match job {
+            Job::Run(run, started, _) => ids.push(insert_run(&mut tx, run, started).await?),
+            Job::Event(record, _) => events.push(record),
+        }
+    }
+    if !events.is_empty() {
+        write_events(&mut tx, &events).await?;
+    }
+    tx.commit().await?;
+    Ok(ids)
 }

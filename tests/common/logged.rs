@@ -104,7 +104,10 @@ pub async fn log_run(app: &TestApp, operator: &str, goes: Goes, at: i64) -> (i64
     };
     let id = app
         .db
-        .create_run(&new, |id| LiveRun::first_started(id, &first))
+        .create_run(&new, {
+            let first = first.clone();
+            move |id| LiveRun::first_started(id, &first)
+        })
         .await
         .expect("the run is logged");
     let (mut live, _) = LiveRun::new(id, job, job_id, "someone".into(), run, at, &first);
