@@ -20,25 +20,61 @@ use tokio_tungstenite::tungstenite::Message;
 fn main() {
     let benching = std::env::args().any(|a| a == "--bench");
     let runtime = tokio::runtime::Runtime::new().expect("a runtime");
-    // (cells, runs each, think time before each answer). Think time 0 is a closed loop at
-    // saturation: every cell answers at once, so latency there is mostly queueing behind
-    // the other 99 cells. With think time the load is paced, like people and robots.
-    let scenarios: &[(usize, usize, u64)] = if benching {
-        &[(1, 30, 0), (100, 3, 0), (100, 3, 100)]
+    // (cells, runs each, think time before each answer, ms: from, to). Think time 0 is a
+    // closed loop at saturation: every cell answers at once, so latency there is mostly
+    // queueing behind the other 99 cells. With think time the load is paced, like people
+    // and robots; a fixed one keeps the 100 cells in step (their reports come in bursts of
+    // 100), a spread one lets them drift apart as cells in a shop do.
+    let scenarios: &[(usize, usize, Think)] = if benching {
+        &[
+            (1, 30, Think(0, 0)),
+            (100, 3, Think(0, 0)),
+            (100, 3, Think(100, 100)),
+            (100, 3, Think(50, 150)),
+        ]
     } else {
-        &[(1, 1, 0)]
+        &[(1, 1, Think(0, 0))]
     };
     for &(cells, runs, think) in scenarios {
-        let think = Duration::from_millis(think);
         let figures = runtime.block_on(measure(cells, runs, think));
         println!(
-            "{cells:>3} cell(s) x {runs} runs, think {think:>5?}: {} reports, p50 {:.2} ms, p99 {:.2} ms, max {:.2} ms, {:.0} events/s",
+            "{cells:>3} cell(s) x {runs} runs, think {think}: {} reports, p50 {:.2} ms, p99 {:.2} ms, max {:.2} ms, {:.0} events/s",
             figures.latencies.len(),
             percentile(&figures.latencies, 0.50),
             percentile(&figures.latencies, 0.99),
             percentile(&figures.latencies, 1.0),
             figures.events as f64 / figures.seconds,
         );
+    }
+}
+
+/// Think time before each answer: from .0 to .1 ms, spread evenly (the same for every run).
+#[derive(Clone, Copy)]
+struct Think(u64, u64);
+
+impl Think {
+    /// The pause before the `n`-th answer of `cell`: a fixed pseudo-random spread.
+    fn pause(self, cell: i64, n: u64) -> Duration {
+        let spread = self.1 - self.0;
+        let hash = (cell as u64 ^ n.wrapping_mul(0x9E37_79B9_7F4A_7C15))
+            .wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        Duration::from_millis(
+            self.0
+                + if spread == 0 {
+                    0
+                } else {
+                    (hash >> 33) % (spread + 1)
+                },
+        )
+    }
+}
+
+impl std::fmt::Display for Think {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Think(from, to) if from == to => write!(f, "{from:>3} ms"),
+            Think(from, to) => write!(f, "{from}-{to} ms"),
+        }
     }
 }
 
@@ -56,7 +92,7 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
     sorted[rank.min(sorted.len() - 1)]
 }
 
-async fn measure(cells: usize, runs: usize, think: Duration) -> Figures {
+async fn measure(cells: usize, runs: usize, think: Think) -> Figures {
     let dir = tempfile::tempdir().expect("a temp dir");
     let database = format!("sqlite://{}", dir.path().join("bench.db").display());
     let db = Db::open(&database).await.expect("the database");
@@ -108,8 +144,8 @@ async fn measure(cells: usize, runs: usize, think: Duration) -> Figures {
 }
 
 /// One cell: an operator pressing Done at once and a robot reporting success at once,
-/// after `think`, for `runs` runs of the reference job; returns the latencies in ms.
-async fn drive(address: std::net::SocketAddr, cell: i64, runs: usize, think: Duration) -> Vec<f64> {
+/// after a think time, for `runs` runs of the reference job; returns the latencies in ms.
+async fn drive(address: std::net::SocketAddr, cell: i64, runs: usize, think: Think) -> Vec<f64> {
     let (robot, _) = tokio_tungstenite::connect_async_with_config(
         format!("ws://{address}/ws/robot/{cell}"),
         Some(client_config()),
@@ -140,6 +176,7 @@ async fn drive(address: std::net::SocketAddr, cell: i64, runs: usize, think: Dur
     let mut last_instruction = String::new();
     let mut last_run = 0;
     let mut sent: Option<Instant> = None;
+    let mut answers = 0;
     let deadline = tokio::time::Instant::now() + Duration::from_secs(300);
     while finished_runs < runs {
         tokio::select! {
@@ -154,7 +191,8 @@ async fn drive(address: std::net::SocketAddr, cell: i64, runs: usize, think: Dur
                         if let Some(at) = sent.take() {
                             latencies.push(at.elapsed().as_secs_f64() * 1000.0);
                         }
-                        tokio::time::sleep(think).await;
+                        answers += 1;
+                        tokio::time::sleep(think.pause(cell, answers)).await;
                         sent = Some(Instant::now());
                         let result = FromRobot::Result {
                             goal_id, status: GoalStatus::Succeeded, error: None, message: None,
@@ -189,7 +227,8 @@ async fn drive(address: std::net::SocketAddr, cell: i64, runs: usize, think: Dur
                 if let Some(at) = sent.take() {
                     latencies.push(at.elapsed().as_secs_f64() * 1000.0);
                 }
-                tokio::time::sleep(think).await;
+                answers += 1;
+                        tokio::time::sleep(think.pause(cell, answers)).await;
                 sent = Some(Instant::now());
                 send(&mut hmi_tx, &FromHmi::Done { instruction_id: instruction.id }).await;
             }
