@@ -13,10 +13,10 @@ use crate::db::Db;
 use crate::db::levels::{NewLevelChange, RULE};
 
 /// How many of the newest runs since the last change the rule looks at. It needs the last
-/// `promote_after` at the level (or `demote_window` of any), and every run looked at is
-/// replayed, at each run's start and end: looking at 100 stalled 100 busy cells for
-/// seconds. The margin covers runs started at another level before a change that ended
-/// after it.
+/// `promote_after` at the level (or `demote_window` of any); the margin covers runs started
+/// at another level before a change that ended after it. Each run's figures are read as
+/// stored when it ended; only a run that ended before they were stored is replayed, which
+/// is slow (looking at 100 that way stalled 100 busy cells for seconds).
 fn runs_looked_at(rule: &Rule) -> i64 {
     let needed = rule.promote_after.max(rule.demote_window) + 10;
     i64::try_from(needed).unwrap_or(i64::MAX)
@@ -37,7 +37,7 @@ pub async fn after_run(
 
 /// Re-estimates an operator's level for a job before a run starts. The runs' evidence was
 /// weighed when each ended; what can be new now is a long pause, which only the newest run
-/// tells, so only it is replayed.
+/// tells, so only it is read.
 pub async fn before_run(
     db: &Db,
     rule: &Rule,
