@@ -245,7 +245,9 @@ pub(super) async fn write_events(
     tx: &mut sqlx::Transaction<'_, sqlx::Sqlite>,
     records: &[&EventRecord],
 ) -> Result<(), sqlx::Error> {
-    // SQLite allows 32766 bound values; a batch stays far below (512 x 4 or x 6).
+    // SQLite allows 32766 bound values; a batch stays far below (512 x 4 or x 6). These
+    // statements differ with the batch's size, so they are not kept in the connection's
+    // statement cache, where they would push out the reads the cells repeat.
     let mut events =
         QueryBuilder::<sqlx::Sqlite>::new("INSERT INTO run_events (run_id, seq, at, event) ");
     events.push_values(records, |mut row, r| {
@@ -254,7 +256,7 @@ pub(super) async fn write_events(
             .push_bind(r.at)
             .push_bind(r.event.clone());
     });
-    events.build().execute(&mut **tx).await?;
+    events.build().persistent(false).execute(&mut **tx).await?;
     let started: Vec<(&EventRecord, &Started)> = records
         .iter()
         .flat_map(|r| r.started.iter().map(move |s| (*r, s)))
@@ -271,7 +273,7 @@ pub(super) async fn write_events(
                 .push_bind(r.at)
                 .push_bind("running");
         });
-        rows.build().execute(&mut **tx).await?;
+        rows.build().persistent(false).execute(&mut **tx).await?;
     }
     let ended: Vec<(&EventRecord, &Ended)> = records
         .iter()
@@ -296,7 +298,7 @@ pub(super) async fn write_events(
                  AND task_executions.instruction_id = v.column2
                  AND task_executions.outcome = 'running'",
         );
-        rows.build().execute(&mut **tx).await?;
+        rows.build().persistent(false).execute(&mut **tx).await?;
     }
     for record in records {
         if let Some(end) = &record.outcome {
