@@ -6,6 +6,7 @@
 use sqlx::{FromRow, QueryBuilder};
 
 use super::Db;
+use crate::core::expertise::Figures;
 use crate::core::job::Job;
 use crate::core::policy::Policy;
 use crate::core::scheduler::Setup;
@@ -94,8 +95,18 @@ pub struct EventRecord {
     pub event: String,
     pub started: Vec<Started>,
     pub ended: Vec<Ended>,
-    /// The run ended: "finished" or "aborted", with a reason.
-    pub outcome: Option<(&'static str, Option<String>)>,
+    /// The run ended.
+    pub outcome: Option<RunEnd>,
+}
+
+/// How a run ended, written with its last event.
+#[derive(Debug, Clone)]
+pub struct RunEnd {
+    /// "finished" or "aborted".
+    pub outcome: &'static str,
+    pub reason: Option<String>,
+    /// What the expertise rule weighs of the run, so that it need not replay it.
+    pub figures: Figures,
 }
 
 /// What a new run starts with.
@@ -108,35 +119,19 @@ pub struct NewRun {
     pub at: i64,
 }
 
+/// Names the executions a run's start dispatched, given the new run's id.
+pub type Naming = Box<dyn Fn(i64) -> Vec<Started> + Send + Sync>;
+
 impl Db {
-    /// Creates a run and the executions its start dispatched, in one transaction;
+    /// Creates a run and the executions its start dispatched, all or nothing, through the
+    /// group-commit writer (so it never waits on the event log's commits, nor they on it);
     /// `started` gets the new run's id to name the instructions.
     pub async fn create_run(
         &self,
         run: &NewRun,
-        started: impl FnOnce(i64) -> Vec<Started>,
-    ) -> Result<i64, sqlx::Error> {
-        let mut tx = self.pool.begin().await?;
-        let (id,): (i64,) = sqlx::query_as(
-            "INSERT INTO runs (cell_id, job_version_id, operator_id, level, absent, policy, timings,
-                 started_at, outcome)
-             VALUES (?, ?, ?, ?, ?, ?, ?, ?, 'open') RETURNING id",
-        )
-        .bind(run.cell)
-        .bind(run.job_version)
-        .bind(run.operator)
-        .bind(i64::from(run.setup.level))
-        .bind(serde_json::to_string(&run.setup.absent).unwrap_or_else(|_| "[]".into()))
-        .bind(run.setup.policy.name())
-        .bind(serde_json::to_string(&run.setup.timings).unwrap_or_else(|_| "{}".into()))
-        .bind(run.at)
-        .fetch_one(&mut *tx)
-        .await?;
-        for s in started(id) {
-            insert_started(&mut tx, id, run.at, &s).await?;
-        }
-        tx.commit().await?;
-        Ok(id)
+        started: impl Fn(i64) -> Vec<Started> + Send + Sync + 'static,
+    ) -> Result<i64, String> {
+        self.writer.create_run(run.clone(), Box::new(started)).await
     }
 
     /// The newest run of a cell, open or not.
@@ -196,6 +191,33 @@ impl Db {
     }
 }
 
+/// Writes a new run and the executions its start dispatched inside `tx` (the writer's).
+pub(super) async fn insert_run(
+    tx: &mut sqlx::Transaction<'_, sqlx::Sqlite>,
+    run: &NewRun,
+    started: &Naming,
+) -> Result<i64, sqlx::Error> {
+    let (id,): (i64,) = sqlx::query_as(
+        "INSERT INTO runs (cell_id, job_version_id, operator_id, level, absent, policy, timings,
+             started_at, outcome)
+         VALUES (?, ?, ?, ?, ?, ?, ?, ?, 'open') RETURNING id",
+    )
+    .bind(run.cell)
+    .bind(run.job_version)
+    .bind(run.operator)
+    .bind(i64::from(run.setup.level))
+    .bind(serde_json::to_string(&run.setup.absent).unwrap_or_else(|_| "[]".into()))
+    .bind(run.setup.policy.name())
+    .bind(serde_json::to_string(&run.setup.timings).unwrap_or_else(|_| "{}".into()))
+    .bind(run.at)
+    .fetch_one(&mut **tx)
+    .await?;
+    for s in started(id) {
+        insert_started(tx, id, run.at, &s).await?;
+    }
+    Ok(id)
+}
+
 async fn insert_started(
     tx: &mut sqlx::Transaction<'_, sqlx::Sqlite>,
     run: i64,
@@ -223,7 +245,9 @@ pub(super) async fn write_events(
     tx: &mut sqlx::Transaction<'_, sqlx::Sqlite>,
     records: &[&EventRecord],
 ) -> Result<(), sqlx::Error> {
-    // SQLite allows 32766 bound values; a batch stays far below (512 x 4 or x 6).
+    // SQLite allows 32766 bound values; a batch stays far below (512 x 4 or x 6). These
+    // statements differ with the batch's size, so they are not kept in the connection's
+    // statement cache, where they would push out the reads the cells repeat.
     let mut events =
         QueryBuilder::<sqlx::Sqlite>::new("INSERT INTO run_events (run_id, seq, at, event) ");
     events.push_values(records, |mut row, r| {
@@ -232,7 +256,7 @@ pub(super) async fn write_events(
             .push_bind(r.at)
             .push_bind(r.event.clone());
     });
-    events.build().execute(&mut **tx).await?;
+    events.build().persistent(false).execute(&mut **tx).await?;
     let started: Vec<(&EventRecord, &Started)> = records
         .iter()
         .flat_map(|r| r.started.iter().map(move |s| (*r, s)))
@@ -249,7 +273,7 @@ pub(super) async fn write_events(
                 .push_bind(r.at)
                 .push_bind("running");
         });
-        rows.build().execute(&mut **tx).await?;
+        rows.build().persistent(false).execute(&mut **tx).await?;
     }
     let ended: Vec<(&EventRecord, &Ended)> = records
         .iter()
@@ -274,17 +298,23 @@ pub(super) async fn write_events(
                  AND task_executions.instruction_id = v.column2
                  AND task_executions.outcome = 'running'",
         );
-        rows.build().execute(&mut **tx).await?;
+        rows.build().persistent(false).execute(&mut **tx).await?;
     }
     for record in records {
-        if let Some((outcome, reason)) = &record.outcome {
-            sqlx::query("UPDATE runs SET outcome = ?, reason = ?, ended_at = ? WHERE id = ?")
-                .bind(*outcome)
-                .bind(reason)
-                .bind(record.at)
-                .bind(record.run)
-                .execute(&mut **tx)
-                .await?;
+        if let Some(end) = &record.outcome {
+            sqlx::query(
+                "UPDATE runs SET outcome = ?, reason = ?, ended_at = ?, operator_failures = ?,
+                     time_ratio = ?
+                 WHERE id = ?",
+            )
+            .bind(end.outcome)
+            .bind(&end.reason)
+            .bind(record.at)
+            .bind(i64::from(end.figures.operator_failures))
+            .bind(end.figures.time_ratio)
+            .bind(record.run)
+            .execute(&mut **tx)
+            .await?;
         }
     }
     Ok(())
