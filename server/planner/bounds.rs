@@ -125,16 +125,16 @@ impl Bounds {
         let mut ranked: Vec<usize> = (0..problem.actions.len())
             .filter(|&a| b.action_duration[a].is_finite())
             .collect();
-        let last_input = |a: usize| {
-            let inputs = problem.actions[a].inputs.iter();
-            inputs
-                .copied()
-                .max_by_key(|&u| problem.rank[u])
-                .unwrap_or(0)
-        };
-        ranked.sort_by_key(|&a| (problem.rank[last_input(a)], a));
+        // Worked out once: strongly connected problems have 3^N actions to sort.
+        let last_input: Vec<usize> = (problem.actions.iter())
+            .map(|action| {
+                let inputs = action.inputs.iter().copied();
+                inputs.max_by_key(|&u| problem.rank[u]).unwrap_or(0)
+            })
+            .collect();
+        ranked.sort_unstable_by_key(|&a| (problem.rank[last_input[a]], a));
         for a in ranked {
-            let run = &mut b.after_input[last_input(a)];
+            let run = &mut b.after_input[last_input[a]];
             if run.0 == run.1 {
                 *run = (b.by_rank.len() as u32, b.by_rank.len() as u32);
             }
