@@ -34,8 +34,8 @@ pub struct Moment(Box<[u64]>);
 
 const HEAD: usize = 5;
 
-/// A moment's parts, to build one.
-struct Parts<'a> {
+/// What a moment holds, to build one.
+struct Contents<'a> {
     time: u64,
     fresh_agents: u64,
     started_above: u32,
@@ -46,7 +46,7 @@ struct Parts<'a> {
 }
 
 impl Moment {
-    fn new(p: Parts<'_>) -> Moment {
+    fn new(p: Contents<'_>) -> Moment {
         let pair = |a: usize, b: usize| a as u64 | (b as u64) << 32;
         let size = HEAD + p.free.len() + 2 * p.running.len() + p.have.len() + p.fresh_have.len();
         let mut words = Vec::with_capacity(size);
@@ -215,7 +215,7 @@ impl<'a> TimeSpace<'a> {
                 }
             }
         }
-        Moment::new(Parts {
+        Moment::new(Contents {
             time: state.time(),
             fresh_agents,
             started_above: a.action + 1,
@@ -299,7 +299,7 @@ impl<'a> TimeSpace<'a> {
             .iter()
             .map(|&f| t(f).max(soonest).to_bits())
             .collect();
-        Some(Moment::new(Parts {
+        Some(Moment::new(Contents {
             time: soonest.to_bits(),
             fresh_agents,
             started_above: 0,
@@ -333,7 +333,7 @@ impl Space for TimeSpace<'_> {
             Guide::Paper => 0,
         };
         let free: Vec<u64> = p.release.iter().map(|r| r.to_bits()).collect();
-        Moment::new(Parts {
+        Moment::new(Contents {
             time: 0f64.to_bits(),
             fresh_agents,
             started_above: 0,
