@@ -163,7 +163,10 @@ async fn the_figures_stored_when_a_run_ends_are_those_its_replay_gives() {
     for (n, goes) in ways.into_iter().enumerate() {
         let (id, _) = log_run(&app, "Nora Novice", goes, DAY + n as i64 * HOUR).await;
         let row = app.db.review_run(id).await.expect("read").expect("the run");
-        assert!(row.time_ratio.is_some(), "run {n}: stored when it ended");
+        assert!(
+            row.operator_failures.is_some(),
+            "run {n}: stored when it ended"
+        );
         let stored = history::rule_record(&app.db, row).await.expect("read");
         let replayed = history::review(&app.db, id)
             .await
@@ -175,7 +178,10 @@ async fn the_figures_stored_when_a_run_ends_are_those_its_replay_gives() {
     }
     let figures: Vec<(u32, f64)> = records
         .iter()
-        .map(|r| (r.operator_failures, (r.time_ratio * 100.0).round() / 100.0))
+        .map(|r| {
+            let ratio = r.time_ratio.expect("the operator did tasks");
+            (r.operator_failures, (ratio * 100.0).round() / 100.0)
+        })
         .collect();
     assert_eq!(
         figures,

@@ -99,12 +99,14 @@ fn run_record(row: &ReviewRow, outcome: Outcome, figures: Figures) -> RunRecord 
 /// An ended run as the expertise rule sees it: from the figures stored when it ended, or,
 /// for a run ended before they were stored (or stored unreadably), from its replay.
 pub async fn rule_record(db: &Db, row: ReviewRow) -> Result<Option<RunRecord>, sqlx::Error> {
+    // Stored figures always have the failures; the ratio is NULL when the operator did
+    // none of their tasks.
     let stored = row.operator_failures.and_then(|f| u32::try_from(f).ok());
-    match (ended(&row.outcome), stored, row.time_ratio) {
-        (Some(outcome), Some(operator_failures), Some(time_ratio)) => {
+    match (ended(&row.outcome), stored) {
+        (Some(outcome), Some(operator_failures)) => {
             let figures = Figures {
                 operator_failures,
-                time_ratio,
+                time_ratio: row.time_ratio,
             };
             Ok(Some(run_record(&row, outcome, figures)))
         }

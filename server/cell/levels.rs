@@ -96,7 +96,7 @@ async fn reestimate_over(
                 "level": r.level,
                 "outcome": r.outcome,
                 "operator_failures": r.operator_failures,
-                "time_ratio": (r.time_ratio * 1000.0).round() / 1000.0,
+                "time_ratio": r.time_ratio.map(|x| (x * 1000.0).round() / 1000.0),
             })
         })
         .collect();

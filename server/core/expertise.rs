@@ -54,8 +54,9 @@ pub struct RunRecord {
     pub outcome: Outcome,
     /// Failures reported on the operator's own tasks.
     pub operator_failures: u32,
-    /// Median over the operator's tasks of actual / nominal duration.
-    pub time_ratio: f64,
+    /// Median over the operator's tasks of actual / nominal duration; `None` when the
+    /// operator did none of their tasks (with a nominal time) in the run.
+    pub time_ratio: Option<f64>,
 }
 
 /// What the rule weighs of a run's executions of the operator's tasks.
@@ -63,8 +64,8 @@ pub struct RunRecord {
 pub struct Figures {
     /// Failures reported on the operator's own tasks.
     pub operator_failures: u32,
-    /// Median over the operator's tasks done of actual / nominal duration; 0 if none.
-    pub time_ratio: f64,
+    /// Median over the operator's tasks done of actual / nominal duration; `None` if none.
+    pub time_ratio: Option<f64>,
 }
 
 /// One execution of an operator's task, as the rule weighs it.
@@ -96,7 +97,7 @@ impl Figures {
         }
         Figures {
             operator_failures: failures,
-            time_ratio: median(&mut ratios).unwrap_or(0.0),
+            time_ratio: median(&mut ratios),
         }
     }
 }
@@ -167,7 +168,15 @@ pub fn assess(
         });
     }
 
-    let at_level: Vec<&RunRecord> = fresh.iter().copied().filter(|r| r.level == level).collect();
+    // A run in which the operator did none of their tasks (the robot did them all, say)
+    // says nothing of their pace: it is left out, unless it had failures of theirs.
+    let weighs = |r: &&RunRecord| r.time_ratio.is_some() || r.operator_failures > 0;
+    let at_level: Vec<&RunRecord> = fresh
+        .iter()
+        .copied()
+        .filter(|r| r.level == level)
+        .filter(weighs)
+        .collect();
     if level >= top_level || at_level.len() < rule.promote_after {
         return None;
     }
@@ -175,12 +184,13 @@ pub fn assess(
     let qualifies = |r: &&RunRecord| {
         r.outcome == Outcome::Finished
             && r.operator_failures == 0
-            && r.time_ratio <= 1.0 + rule.tolerance
+            && r.time_ratio
+                .is_some_and(|ratio| ratio <= 1.0 + rule.tolerance)
     };
     if !last.iter().all(qualifies) {
         return None;
     }
-    let worst = last.iter().map(|r| r.time_ratio).fold(0.0, f64::max);
+    let worst = last.iter().filter_map(|r| r.time_ratio).fold(0.0, f64::max);
     Some(Change {
         from: level,
         to: level + 1,
@@ -206,7 +216,7 @@ mod tests {
             level: 1,
             outcome: Outcome::Finished,
             operator_failures: 0,
-            time_ratio: 1.1,
+            time_ratio: Some(1.1),
         }
     }
 
@@ -229,8 +239,9 @@ mod tests {
             },
         ]);
         assert_eq!(figures.operator_failures, 1);
-        assert!((figures.time_ratio - 1.05).abs() < 1e-12, "{figures:?}");
-        assert_eq!(Figures::of([]).time_ratio, 0.0, "nothing done");
+        let ratio = figures.time_ratio.expect("a ratio");
+        assert!((ratio - 1.05).abs() < 1e-12, "{figures:?}");
+        assert_eq!(Figures::of([]).time_ratio, None, "nothing done");
     }
 
     #[test]
@@ -255,12 +266,34 @@ mod tests {
         runs[2].operator_failures = 1;
         assert_eq!(assess(&rule, 1, 2, &runs, 0.0, 5.0), None);
         runs[2].operator_failures = 0;
-        runs[3].time_ratio = 1.25;
+        runs[3].time_ratio = Some(1.25);
         assert_eq!(assess(&rule, 1, 2, &runs, 0.0, 5.0), None);
-        runs[3].time_ratio = 1.2;
+        runs[3].time_ratio = Some(1.2);
         assert!(
             assess(&rule, 1, 2, &runs, 0.0, 5.0).is_some(),
             "within 20% exactly"
+        );
+    }
+
+    #[test]
+    fn a_run_in_which_the_operator_did_none_of_their_tasks_is_no_evidence_either_way() {
+        let rule = Rule::default();
+        let mut runs: Vec<RunRecord> = (1..=5).map(|i| good(i, i as f64)).collect();
+        runs[2].time_ratio = None; // the robot did every task of that run
+        assert_eq!(
+            assess(&rule, 1, 2, &runs, 0.0, 5.0),
+            None,
+            "four runs say something of the operator, not five"
+        );
+        runs.push(good(6, 6.0));
+        let change = assess(&rule, 1, 2, &runs, 0.0, 6.0).expect("promoted");
+        assert_eq!(change.evidence, [1, 2, 4, 5, 6]);
+        runs[5].time_ratio = None;
+        runs[5].operator_failures = 1;
+        assert_eq!(
+            assess(&rule, 1, 2, &runs, 0.0, 6.0),
+            None,
+            "a failure of theirs still counts"
         );
     }
 
