@@ -6,6 +6,7 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
+use super::expertise::median;
 use super::job::{Job, Task};
 
 /// Seconds by task id, for the tasks that have logged times; the rest take their nominal
@@ -37,7 +38,7 @@ impl Timings {
         Timings(
             times
                 .into_iter()
-                .map(|(task, mut seconds)| (task.to_string(), median(&mut seconds)))
+                .filter_map(|(task, mut seconds)| Some((task.to_string(), median(&mut seconds)?)))
                 .collect(),
         )
     }
@@ -50,17 +51,6 @@ impl Timings {
     /// How many tasks have a logged time.
     pub fn logged(&self) -> usize {
         self.0.len()
-    }
-}
-
-/// The median of a non-empty list (the mean of the middle two for an even count).
-fn median(values: &mut [f64]) -> f64 {
-    values.sort_by(f64::total_cmp);
-    let mid = values.len() / 2;
-    if values.len() % 2 == 1 {
-        values[mid]
-    } else {
-        (values[mid - 1] + values[mid]) / 2.0
     }
 }
 
