@@ -14,10 +14,7 @@ async fn a_novice_runs_the_reference_job_over_both_websockets_to_the_end() {
     let app = spawn_app().await;
     let _panda = app.panda(FAST, &[]);
     let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
-    hmi.wait_for("the panda to connect", |s| {
-        s.robots.iter().any(|r| r.connected)
-    })
-    .await;
+    hmi.wait_for_robot().await;
     hmi.start_run(&app, "Nora Novice", "Connector box").await;
     let shown = hmi.done_to_the_end().await;
     assert_eq!(
@@ -50,10 +47,7 @@ async fn the_expert_gets_the_merged_wiring_task() {
     let app = spawn_app().await;
     let _panda = app.panda(FAST, &[]);
     let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
-    hmi.wait_for("the panda to connect", |s| {
-        s.robots.iter().any(|r| r.connected)
-    })
-    .await;
+    hmi.wait_for_robot().await;
     hmi.start_run(&app, "Erik Expert", "Connector box").await;
     let shown = hmi.done_to_the_end().await;
     assert_eq!(tasks(&shown), ["T1", "T2", "T14", "T15"]);
@@ -70,10 +64,7 @@ async fn a_robot_failure_shows_the_recovery_path_to_the_operator_and_the_run_fin
     ];
     let _panda = app.panda(FAST, &fails);
     let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
-    hmi.wait_for("the panda to connect", |s| {
-        s.robots.iter().any(|r| r.connected)
-    })
-    .await;
+    hmi.wait_for_robot().await;
     hmi.start_run(&app, "Nora Novice", "Connector box").await;
     let mut recovery = Vec::new();
     let mut last_id = String::new();

@@ -34,10 +34,7 @@ async fn fastest_cell() -> TestApp {
 
 async fn station(app: &TestApp) -> Hmi {
     let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
-    hmi.wait_for("the panda to connect", |s| {
-        s.robots.iter().any(|r| r.connected)
-    })
-    .await;
+    hmi.wait_for_robot().await;
     hmi
 }
 

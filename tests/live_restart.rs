@@ -61,10 +61,7 @@ async fn a_run_killed_with_sigkill_continues_after_a_restart_and_logs_each_task_
     }));
     let hmi_url = format!("ws://127.0.0.1:{port}/ws/hmi/1");
     let mut hmi = Hmi::connect_retrying(&hmi_url).await;
-    hmi.wait_for("the panda to connect", |s| {
-        s.robots.iter().any(|r| r.connected)
-    })
-    .await;
+    hmi.wait_for_robot().await;
     // The seed's first operator and first job: Nora Novice, Connector box.
     hmi.send(&FromHmi::StartRun {
         operator: 1,

@@ -196,10 +196,7 @@ async fn a_robot_with_a_token_set_connects_only_when_its_hello_gives_it() {
         })
         .await;
     assert!(matches!(robot.next().await, Some(ToRobot::Welcome { .. })));
-    hmi.wait_for("the panda to connect", |s| {
-        s.robots.iter().any(|r| r.connected)
-    })
-    .await;
+    hmi.wait_for_robot().await;
     robot.close().await;
 
     // The simulated Panda given the token (`tandem panda --token`) runs the robot's part.
@@ -209,10 +206,7 @@ async fn a_robot_with_a_token_set_connects_only_when_its_hello_gives_it() {
         token: Some("s3cret".into()),
         ..PandaSettings::default()
     }));
-    hmi.wait_for("the simulated panda to connect", |s| {
-        s.robots.iter().any(|r| r.connected)
-    })
-    .await;
+    hmi.wait_for_robot().await;
     hmi.start_run(&app, "Nora Novice", "Connector box").await;
     let shown = hmi.done_to_the_end().await;
     assert_eq!(

@@ -516,10 +516,7 @@ async fn five_runs_by_the_novice_through_the_live_server_earn_the_merged_wiring_
     let app = spawn_app().await;
     let _panda = app.panda(0.005, &[]);
     let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
-    hmi.wait_for("the panda to connect", |s| {
-        s.robots.iter().any(|r| r.connected)
-    })
-    .await;
+    hmi.wait_for_robot().await;
     for n in 1..=5 {
         hmi.start_run(&app, "Nora Novice", "Connector box").await;
         let shown = hmi.done_to_the_end().await;

@@ -29,10 +29,11 @@ pub async fn after_run(
     run: i64,
     now: i64,
 ) -> Result<Option<Change>, sqlx::Error> {
-    match db.review_run(run).await? {
-        Some(row) => reestimate(db, rule, row.operator_id, row.job_id, now).await,
-        None => Ok(None),
-    }
+    let Some(row) = db.review_run(run).await? else {
+        return Ok(None);
+    };
+    let looked_at = runs_looked_at(rule);
+    reestimate(db, rule, row.operator_id, row.job_id, now, looked_at).await
 }
 
 /// Re-estimates an operator's level for a job before a run starts. The runs' evidence was
@@ -45,22 +46,12 @@ pub async fn before_run(
     job: i64,
     now: i64,
 ) -> Result<Option<Change>, sqlx::Error> {
-    reestimate_over(db, rule, operator, job, now, 1).await
+    reestimate(db, rule, operator, job, now, 1).await
 }
 
-/// Re-estimates an operator's level for a job at `now` (ms); writes and returns the change.
-pub async fn reestimate(
-    db: &Db,
-    rule: &Rule,
-    operator: i64,
-    job: i64,
-    now: i64,
-) -> Result<Option<Change>, sqlx::Error> {
-    reestimate_over(db, rule, operator, job, now, runs_looked_at(rule)).await
-}
-
-/// The rule over the newest `looked_at` runs ended since the last change.
-async fn reestimate_over(
+/// Re-estimates an operator's level for a job at `now` (ms) over the newest `looked_at`
+/// runs ended since the last change; writes and returns the change.
+async fn reestimate(
     db: &Db,
     rule: &Rule,
     operator: i64,

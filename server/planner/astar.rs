@@ -24,8 +24,7 @@ pub trait Space {
     /// A tighter admissible bound, computed when the state reaches the front at `f` with
     /// `above = f - g` still to pay. Only whether it lifts the state above `above`, and by
     /// how much when that is little, matters then: a space may stop short (see [`Refined`]).
-    fn bound(&self, state: &Self::State, above: f64) -> Refined {
-        let _ = above;
+    fn bound(&self, state: &Self::State, _above: f64) -> Refined {
         Refined::Exact(self.quick_bound(state))
     }
 }

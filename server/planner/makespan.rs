@@ -77,7 +77,7 @@ impl Moment {
     }
 
     /// Where each list starts: free, running, have, fresh have, and the end.
-    fn bounds(&self) -> [usize; 5] {
+    fn offsets(&self) -> [usize; 5] {
         let half = |w: u64, high: bool| (if high { w >> 32 } else { w & 0xffff_ffff }) as usize;
         let free = HEAD;
         let running = free + half(self.0[3], false);
@@ -87,24 +87,24 @@ impl Moment {
     }
 
     fn free(&self) -> &[u64] {
-        let b = self.bounds();
+        let b = self.offsets();
         &self.0[b[0]..b[1]]
     }
 
     fn running(&self) -> impl Iterator<Item = (u64, u32)> + '_ {
-        let b = self.bounds();
+        let b = self.offsets();
         self.0[b[1]..b[2]]
             .chunks_exact(2)
             .map(|c| (c[0], c[1] as u32))
     }
 
     fn have(&self) -> &[u64] {
-        let b = self.bounds();
+        let b = self.offsets();
         &self.0[b[2]..b[3]]
     }
 
     fn fresh_have(&self) -> &[u64] {
-        let b = self.bounds();
+        let b = self.offsets();
         &self.0[b[3]..b[4]]
     }
 }

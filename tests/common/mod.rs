@@ -204,6 +204,14 @@ impl Hmi {
         }
     }
 
+    /// Waits until a robot of the station's cell is connected.
+    pub async fn wait_for_robot(&mut self) -> Snapshot {
+        self.wait_for("the panda to connect", |s| {
+            s.robots.iter().any(|r| r.connected)
+        })
+        .await
+    }
+
     /// Waits for a snapshot that satisfies `pred` (the current one counts).
     pub async fn wait_for(&mut self, what: &str, pred: impl Fn(&Snapshot) -> bool) -> Snapshot {
         if pred(&self.last) {
