@@ -11,6 +11,9 @@ if [ ! -x /usr/bin/chromium ] || [ ! -x /usr/bin/chromedriver ]; then
     apt-get update && apt-get install -y --no-install-recommends chromium chromium-driver
 fi
 
+# Incremental caches only help rebuilds; a clean run would write them for nothing.
+export CARGO_INCREMENTAL=0
+
 cargo fmt --all -- --check
 cargo clippy --all-targets --locked -- -D warnings
 cargo test --all-targets --locked
