@@ -6,6 +6,8 @@
 //!   touches a socket, a clock or a database.
 //! - [`planner`] is the team-level planner: optimal allocation of agents to the actions of
 //!   an AND/OR graph for `step-max`, `makespan` or `total`, with the paper's A* as baseline.
+//! - [`capability`] works out each agent's cost for each action from its skills, reach and
+//!   fatigue (capabilities.md), the table an engineer reviews before the planner allocates.
 //! - [`export`] draws a job's AND/OR graph and a run's timeline as SVG, and writes DOT.
 //! - [`cli`] is the command line around it (`tandem check`, `tandem simulate`, `tandem
 //!   serve`, `tandem panda`, ...).
@@ -17,6 +19,7 @@
 //! - [`web`] is the HTTP side: pages, WebSockets, the `Application` that serves them.
 //! - [`panda`] is the simulated Franka Panda, a WebSocket client like a real robot driver.
 
+pub mod capability;
 pub mod cell;
 pub mod cli;
 pub mod core;

@@ -2,6 +2,7 @@
 //! Exit codes: 0 success, 1 bad input (file or flags); subcommands document their others.
 
 mod check;
+mod costs;
 mod panda;
 mod plan;
 mod serve;

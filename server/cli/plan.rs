@@ -49,6 +49,12 @@ enum PlanCommand {
     ImportFlexhrc { file: PathBuf },
     /// Run our planner and the paper's baseline side by side on seeded instances.
     Bench(BenchArgs),
+    /// Print the capability-aware cost table of a capability file (capabilities.md).
+    Costs {
+        file: PathBuf,
+        #[arg(long, value_enum, default_value = "table")]
+        format: super::costs::Format,
+    },
 }
 
 #[derive(Args)]
@@ -104,6 +110,7 @@ pub fn run(args: PlanArgs) -> ExitCode {
             super::emit(&bench::report(&cases, bench_args.seeds, timeout));
             Ok(())
         }
+        Some(PlanCommand::Costs { file, format }) => return super::costs::run(&file, format),
         None => match (args.file, args.objective) {
             (Some(file), Some(objective)) => {
                 return solve(

@@ -1,0 +1,304 @@
+//! Capability files: the TOML an engineer writes to describe a cell's agents and a job's
+//! actions (docs/capabilities.md). Owns reading one into [`Capabilities`] with every problem
+//! found, each with its line and column. Pure: URDF models other than the built-in ones come
+//! through the caller's `load` (the command line reads them beside the file).
+
+use serde::Deserialize;
+use toml::Spanned;
+
+use super::cost::{Action, Agent, AgentKind, Capabilities, Skill, Weights};
+use super::effort::{Capacity, Endurance};
+use super::math::{Pose, Rot};
+use super::urdf::{self, Model};
+use crate::core::jobfile::line_column;
+use crate::core::validate::Problem;
+
+/// The models shipped with Tandem, by the name a file gives in `model`.
+pub const BUILT_IN: [(&str, &str); 2] = [
+    ("panda", include_str!("models/panda.urdf")),
+    ("human-arm", include_str!("models/human-arm.urdf")),
+];
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawFile {
+    #[serde(default)]
+    agent: Vec<RawAgent>,
+    #[serde(default)]
+    action: Vec<RawAction>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawAgent {
+    id: Spanned<String>,
+    kind: AgentKind,
+    model: Spanned<String>,
+    skills: Vec<Skill>,
+    #[serde(default)]
+    base: [f64; 3],
+    /// Degrees about the vertical.
+    #[serde(default)]
+    yaw: f64,
+    endurance: Option<Spanned<RawCapacity>>,
+    recovery: Option<Spanned<f64>>,
+    torque_threshold: Option<Spanned<f64>>,
+    weights: Option<Spanned<RawWeights>>,
+}
+
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum RawCapacity {
+    All(f64),
+    PerJoint(Vec<f64>),
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawWeights {
+    #[serde(default = "one")]
+    complexity: f64,
+    #[serde(default = "one")]
+    dexterity: f64,
+    #[serde(default = "one")]
+    effort: f64,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawAction {
+    id: Spanned<String>,
+    skill: Skill,
+    position: [f64; 3],
+    from: Option<[f64; 3]>,
+    load: Option<Spanned<f64>>,
+    time: Spanned<f64>,
+}
+
+/// The fatigue constants an agent gets when its file says nothing: the paper's capacities
+/// (100 for the cobot, 50 for the human); a cobot's motors shed fatigue faster than a
+/// person's muscles and tire only under a larger torque.
+pub fn default_endurance(kind: AgentKind) -> Endurance {
+    match kind {
+        AgentKind::Robot => Endurance {
+            capacity: Capacity::All(100.0),
+            recovery: 10.0,
+            threshold: 0.5,
+        },
+        AgentKind::Human => Endurance {
+            capacity: Capacity::All(50.0),
+            recovery: 2.0,
+            threshold: 0.1,
+        },
+    }
+}
+
+/// Reads a capability file. On failure, all problems, in file order.
+pub fn read(
+    text: &str,
+    mut load: impl FnMut(&str) -> Result<String, String>,
+) -> Result<Capabilities, Vec<Problem>> {
+    let raw: RawFile = toml::from_str(text).map_err(|err| {
+        let mut problem = Problem::new(None, None, err.message().trim().to_string());
+        problem.at = err.span().map(|s| line_column(text, s.start));
+        vec![problem]
+    })?;
+    let mut problems = Vec::new();
+    let mut say = |id: &str, field: &'static str, span: std::ops::Range<usize>, message: String| {
+        let mut problem = Problem::new(Some(id), Some(field), message);
+        problem.at = Some(line_column(text, span.start));
+        problems.push(problem);
+    };
+    let mut agents = Vec::new();
+    let mut seen = Vec::new();
+    for raw in raw.agent {
+        let id = raw.id.get_ref().clone();
+        check_id(&id, &mut seen, "agent", raw.id.span(), &mut say);
+        let source = match BUILT_IN
+            .iter()
+            .find(|(name, _)| name == raw.model.get_ref())
+        {
+            Some((_, text)) => Ok(text.to_string()),
+            None => load(raw.model.get_ref()),
+        };
+        let model = source.and_then(|text| {
+            urdf::read(&text).map_err(|err| format!("{}: {err}", raw.model.get_ref()))
+        });
+        let mut model: Model = match model {
+            Ok(model) => model,
+            Err(message) => {
+                say(&id, "model", raw.model.span(), message);
+                continue;
+            }
+        };
+        // Reachability is cached by model name; the file's own name for it is unique per file.
+        model.name = raw.model.get_ref().clone();
+        let mut endurance = default_endurance(raw.kind);
+        if let Some(capacity) = raw.endurance {
+            let span = capacity.span();
+            endurance.capacity = match capacity.into_inner() {
+                RawCapacity::All(c) => Capacity::All(c),
+                RawCapacity::PerJoint(cs) => {
+                    let counts: Vec<usize> = model.chains.iter().map(|c| c.joints.len()).collect();
+                    if counts.iter().any(|&n| n != cs.len()) {
+                        say(
+                            &id,
+                            "endurance",
+                            span.clone(),
+                            format!(
+                                "gives {} values; model {} has {} joints per end link",
+                                cs.len(),
+                                model.name,
+                                counts[0]
+                            ),
+                        );
+                    }
+                    Capacity::PerJoint(cs)
+                }
+            };
+            let values = match &endurance.capacity {
+                Capacity::All(c) => vec![*c],
+                Capacity::PerJoint(cs) => cs.clone(),
+            };
+            if values.iter().any(|c| !(c.is_finite() && *c > 0.0)) {
+                say(&id, "endurance", span, "must be above 0".into());
+            }
+        }
+        if let Some(r) = raw.recovery {
+            if !(r.get_ref().is_finite() && *r.get_ref() >= 0.0) {
+                say(&id, "recovery", r.span(), "must be 0 or more".into());
+            }
+            endurance.recovery = *r.get_ref();
+        }
+        if let Some(t) = raw.torque_threshold {
+            if !(t.get_ref().is_finite() && *t.get_ref() >= 0.0) {
+                say(
+                    &id,
+                    "torque_threshold",
+                    t.span(),
+                    "must be 0 or more newton metres".into(),
+                );
+            }
+            endurance.threshold = *t.get_ref();
+        }
+        let weights = match raw.weights {
+            None => Weights::default(),
+            Some(w) => {
+                let span = w.span();
+                let w = w.into_inner();
+                let weights = Weights {
+                    complexity: w.complexity,
+                    dexterity: w.dexterity,
+                    effort: w.effort,
+                };
+                if [w.complexity, w.dexterity, w.effort]
+                    .iter()
+                    .any(|b| !(b.is_finite() && *b >= 0.0))
+                {
+                    say(&id, "weights", span, "each weight must be 0 or more".into());
+                }
+                weights
+            }
+        };
+        if raw.base.iter().chain([&raw.yaw]).any(|x| !x.is_finite()) {
+            say(
+                &id,
+                "base",
+                raw.id.span(),
+                "base and yaw must be finite numbers".into(),
+            );
+        }
+        agents.push(Agent {
+            id,
+            kind: raw.kind,
+            skills: raw.skills,
+            model,
+            base: Pose::new(raw.base, Rot::from_rpy([0.0, 0.0, raw.yaw.to_radians()])),
+            endurance,
+            weights,
+        });
+    }
+    let mut actions = Vec::new();
+    let mut seen = Vec::new();
+    for raw in raw.action {
+        let id = raw.id.get_ref().clone();
+        check_id(&id, &mut seen, "action", raw.id.span(), &mut say);
+        let load = raw.load.as_ref().map_or(0.0, |l| *l.get_ref());
+        if let Some(span) = raw.load.as_ref().map(Spanned::span) {
+            if !(load.is_finite() && load >= 0.0) {
+                say(&id, "load", span, "must be 0 or more kilograms".into());
+            }
+        }
+        let time = *raw.time.get_ref();
+        if !(time.is_finite() && time > 0.0) {
+            say(
+                &id,
+                "time",
+                raw.time.span(),
+                "must be more than 0 seconds".into(),
+            );
+        }
+        let points = raw.position.iter().chain(raw.from.iter().flatten());
+        if points.clone().any(|x| !x.is_finite()) {
+            say(
+                &id,
+                "position",
+                raw.id.span(),
+                "positions must be finite numbers".into(),
+            );
+        }
+        actions.push(Action {
+            id,
+            skill: raw.skill,
+            position: raw.position,
+            from: raw.from,
+            load,
+            time,
+        });
+    }
+    if agents.is_empty() && problems.is_empty() {
+        problems.push(Problem::new(
+            None,
+            Some("agent"),
+            "the file has no [[agent]]".into(),
+        ));
+    }
+    if actions.is_empty() {
+        problems.push(Problem::new(
+            None,
+            Some("action"),
+            "the file has no [[action]]".into(),
+        ));
+    }
+    if problems.is_empty() {
+        Ok(Capabilities { agents, actions })
+    } else {
+        problems.sort_by_key(|p| p.at.unwrap_or((usize::MAX, 0)));
+        Err(problems)
+    }
+}
+
+fn check_id(
+    id: &str,
+    seen: &mut Vec<String>,
+    what: &str,
+    span: std::ops::Range<usize>,
+    say: &mut impl FnMut(&str, &'static str, std::ops::Range<usize>, String),
+) {
+    let valid = !id.is_empty() && id.chars().all(crate::core::precedence::is_id_char);
+    if !valid {
+        say(
+            id,
+            "id",
+            span.clone(),
+            format!("{what} id {id:?} may hold only letters, digits and - _ . / :"),
+        );
+    } else if seen.iter().any(|s| s == id) {
+        say(id, "id", span, format!("a second {what} has id {id}"));
+    }
+    seen.push(id.to_string());
+}

@@ -1,0 +1,168 @@
+//! Forward kinematics, the geometric Jacobian and inverse kinematics of one chain placed at
+//! a base pose in the cell. Inverse kinematics is damped least squares from a few seeds,
+//! within the joint limits: a numerical solver, so "no solution" means none was found from
+//! those seeds, which for a point near the edge of the workspace can be a miss.
+
+use super::math::{Pose, Rot, Vec3, cross, dot, norm, scale, solve_spd, sub};
+use super::urdf::Chain;
+
+/// Position within a millimetre, orientation within about half a degree.
+const POSITION_TOLERANCE: f64 = 1e-3;
+const ORIENTATION_TOLERANCE: f64 = 1e-2;
+const ITERATIONS: usize = 60;
+/// Iterations without progress after which a descent is abandoned.
+const STALL: usize = 8;
+/// Damping squared: keeps steps small near singular poses.
+const DAMPING: f64 = 2.5e-3;
+
+/// A chain at a base pose: what the inverse kinematics works on.
+pub struct Arm<'a> {
+    pub chain: &'a Chain,
+    pub base: Pose,
+}
+
+/// The world frame of each joint and of the end, at one set of joint angles.
+pub struct Frames {
+    /// Each joint's origin and axis, in the cell frame.
+    pub joints: Vec<(Vec3, Vec3)>,
+    pub end: Pose,
+}
+
+/// What a tool must match: a position, and optionally the whole orientation.
+#[derive(Clone, Copy)]
+pub struct Target {
+    pub position: Vec3,
+    pub rotation: Option<Rot>,
+}
+
+impl Arm<'_> {
+    pub fn frames(&self, q: &[f64]) -> Frames {
+        let mut pose = self.base;
+        let mut joints = Vec::with_capacity(q.len());
+        for (joint, &angle) in self.chain.joints.iter().zip(q) {
+            pose = pose.then(&joint.origin);
+            let axis = pose.rotation.apply(joint.axis);
+            joints.push((pose.translation, axis));
+            pose = pose.then(&Pose::new([0.0; 3], Rot::about(joint.axis, angle)));
+        }
+        Frames {
+            joints,
+            end: pose.then(&self.chain.tip),
+        }
+    }
+
+    /// The middle of each joint's range: the first seed.
+    pub fn middle(&self) -> Vec<f64> {
+        self.chain
+            .joints
+            .iter()
+            .map(|j| (j.lower + j.upper) / 2.0)
+            .collect()
+    }
+
+    /// Joint angles that put the end on `target`, trying each seed in turn.
+    pub fn solve(&self, target: Target, seeds: &[&[f64]]) -> Option<Vec<f64>> {
+        seeds.iter().find_map(|seed| self.descend(target, seed))
+    }
+
+    fn descend(&self, target: Target, seed: &[f64]) -> Option<Vec<f64>> {
+        let mut q = seed.to_vec();
+        let mut best = (f64::INFINITY, 0);
+        for iteration in 0..ITERATIONS {
+            let frames = self.frames(&q);
+            let dp = sub(target.position, frames.end.translation);
+            let dw = target
+                .rotation
+                .map(|r| r.then(&frames.end.rotation.transpose()).log());
+            let settled =
+                norm(dp) < POSITION_TOLERANCE && dw.is_none_or(|w| norm(w) < ORIENTATION_TOLERANCE);
+            if settled {
+                return Some(q);
+            }
+            // A descent that has stopped getting closer is pinned at a limit or a
+            // singularity: give up on this seed rather than spin.
+            let error = norm(dp) + dw.map_or(0.0, |w| norm(w) * 0.1);
+            if error < best.0 * 0.99 {
+                best = (error, iteration);
+            } else if iteration - best.1 >= STALL {
+                return None;
+            }
+            // Long errors are walked in bounded steps, where the linearisation holds.
+            let dp = clamp_length(dp, 0.1);
+            let step = match dw {
+                Some(w) => step::<6>(
+                    &frames,
+                    &q,
+                    |c| [c.0[0], c.0[1], c.0[2], c.1[0], c.1[1], c.1[2]],
+                    {
+                        let w = clamp_length(w, 0.5);
+                        [dp[0], dp[1], dp[2], w[0], w[1], w[2]]
+                    },
+                ),
+                None => step::<3>(&frames, &q, |c| c.0, dp),
+            }?;
+            for ((angle, delta), joint) in q.iter_mut().zip(step).zip(&self.chain.joints) {
+                *angle = (*angle + delta).clamp(joint.lower, joint.upper);
+            }
+        }
+        None
+    }
+}
+
+/// The Jacobian's column of each joint: how the end's position and orientation move per
+/// radian of that joint.
+pub fn columns(frames: &Frames) -> impl Iterator<Item = (Vec3, Vec3)> + '_ {
+    frames
+        .joints
+        .iter()
+        .map(|&(origin, axis)| (cross(axis, sub(frames.end.translation, origin)), axis))
+}
+
+/// One damped least-squares step: dq = J^T (J J^T + damping I)^-1 e, with J's rows taken
+/// from each column by `rows`.
+fn step<const N: usize>(
+    frames: &Frames,
+    q: &[f64],
+    rows: impl Fn(&(Vec3, Vec3)) -> [f64; N],
+    error: [f64; N],
+) -> Option<Vec<f64>> {
+    let jacobian: Vec<[f64; N]> = columns(frames).map(|c| rows(&c)).collect();
+    let mut a = [[0.0; N]; N];
+    for (i, row) in a.iter_mut().enumerate() {
+        for (k, cell) in row.iter_mut().enumerate() {
+            *cell = jacobian.iter().map(|c| c[i] * c[k]).sum();
+        }
+        row[i] += DAMPING;
+    }
+    let mut y = error;
+    solve_spd(a, &mut y).then(|| {
+        debug_assert_eq!(jacobian.len(), q.len());
+        jacobian
+            .iter()
+            .map(|c| c.iter().zip(&y).map(|(a, b)| a * b).sum())
+            .collect()
+    })
+}
+
+fn clamp_length(v: Vec3, most: f64) -> Vec3 {
+    let n = norm(v);
+    if n > most { scale(v, most / n) } else { v }
+}
+
+/// The torque on each joint from a force (newtons, cell frame) at the end: J_v^T f.
+pub fn static_torques(frames: &Frames, force: Vec3) -> Vec<f64> {
+    columns(frames)
+        .map(|(linear, _)| dot(linear, force))
+        .collect()
+}
+
+/// Where the chain's first joint sits in the cell: no point farther from it than the
+/// chain's reach can be reached.
+pub fn shoulder(arm: &Arm) -> Vec3 {
+    let first = arm
+        .chain
+        .joints
+        .first()
+        .map_or([0.0; 3], |j| j.origin.translation);
+    arm.base.apply(first)
+}

@@ -1,0 +1,20 @@
+//! Capability-aware costs (capabilities.md): how suitable each agent of a cell is for each
+//! action of a job, from its skills, its reach and its fatigue, as the table an engineer
+//! reviews before the planner allocates. Pure: models come in as text, positions as numbers.
+//!
+//! - [`file`]: the capability file (agents and actions) with every problem found;
+//!   [`urdf`]: kinematic models, two of them built in (a Panda, a human's arms).
+//! - [`kinematics`]: forward and inverse kinematics of a chain; [`reach`]: the dexterity
+//!   index, cached; [`effort`]: the fatigue-recovery model.
+//! - [`cost`]: the indices, the cost, and the table with its allocation.
+
+pub mod cost;
+pub mod effort;
+pub mod file;
+pub mod kinematics;
+pub mod math;
+pub mod reach;
+pub mod urdf;
+
+pub use cost::{Capabilities, Table, table};
+pub use reach::ReachCache;

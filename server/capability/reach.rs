@@ -1,0 +1,140 @@
+//! The dexterity index D(w, a) (capabilities.md section 2): of 100 tool poses spread evenly
+//! on a 25 mm sphere around the action's position, each pointing at the centre, the share
+//! the agent's inverse kinematics can reach, each pose given six tries rotated 60 degrees
+//! about its axis. A model with several end links (a human's two hands) keeps the best.
+
+use std::collections::HashMap;
+
+use super::kinematics::{Arm, Target, shoulder};
+use super::math::{Pose, Rot, Vec3, add, cross, norm, scale, sub, unit};
+use super::urdf::Model;
+
+pub const POINTS: usize = 100;
+pub const RADIUS: f64 = 0.025;
+const TRIES: usize = 6;
+
+/// How well one agent reaches one position, and with which end link.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Reach {
+    /// D in [0, 1].
+    pub dexterity: f64,
+    /// The end link (chain) that reaches best.
+    pub chain: usize,
+    /// Joint angles putting that end at the position itself, for static torques; None when
+    /// it cannot get there.
+    pub posture: Option<Vec<f64>>,
+}
+
+/// Reachability is a property of the model, its base and the point, and it is expensive:
+/// each is worked out once per cache.
+#[derive(Default)]
+pub struct ReachCache {
+    known: HashMap<(String, Vec<u64>), Reach>,
+}
+
+impl ReachCache {
+    pub fn reach(&mut self, model: &Model, base: &Pose, position: Vec3) -> Reach {
+        let numbers = base
+            .rotation
+            .0
+            .iter()
+            .flatten()
+            .chain(&base.translation)
+            .chain(&position);
+        let key = (model.name.clone(), numbers.map(|x| x.to_bits()).collect());
+        self.known
+            .entry(key)
+            .or_insert_with(|| reach(model, base, position))
+            .clone()
+    }
+}
+
+/// Works out the reach of every end link of `model` at `position` and keeps the best (the
+/// first of equals).
+pub fn reach(model: &Model, base: &Pose, position: Vec3) -> Reach {
+    let arms: Vec<Arm> = model
+        .chains
+        .iter()
+        .map(|chain| Arm { chain, base: *base })
+        .collect();
+    let (chain, dexterity) = arms
+        .iter()
+        .map(|arm| dexterity(arm, position))
+        .enumerate()
+        .fold(
+            (0, 0.0),
+            |best, (i, d)| if d > best.1 { (i, d) } else { best },
+        );
+    let arm = &arms[chain];
+    let posture = (dexterity > 0.0)
+        .then(|| {
+            let middle = arm.middle();
+            arm.solve(
+                Target {
+                    position,
+                    rotation: None,
+                },
+                &[&middle],
+            )
+        })
+        .flatten();
+    Reach {
+        dexterity,
+        chain,
+        posture,
+    }
+}
+
+/// D for one end link.
+pub fn dexterity(arm: &Arm, position: Vec3) -> f64 {
+    if norm(sub(position, shoulder(arm))) > arm.chain.reach() + RADIUS {
+        return 0.0;
+    }
+    let middle = arm.middle();
+    let mut last: Option<Vec<f64>> = None;
+    let mut reached = 0;
+    for k in 0..POINTS {
+        let outward = sphere_point(k);
+        let point = add(position, scale(outward, RADIUS));
+        let facing = frame_with_z(scale(outward, -1.0));
+        for t in 0..TRIES {
+            let turn = Rot::about([0.0, 0.0, 1.0], t as f64 * std::f64::consts::FRAC_PI_3);
+            let target = Target {
+                position: point,
+                rotation: Some(facing.then(&turn)),
+            };
+            let solved = match &last {
+                Some(previous) => arm.solve(target, &[previous, &middle]),
+                None => arm.solve(target, &[&middle]),
+            };
+            if let Some(q) = solved {
+                last = Some(q);
+                reached += 1;
+                break;
+            }
+        }
+    }
+    reached as f64 / POINTS as f64
+}
+
+/// The k-th of [`POINTS`] unit vectors spread evenly over the sphere (a Fibonacci lattice:
+/// equal areas, deterministic).
+pub fn sphere_point(k: usize) -> Vec3 {
+    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+    let z = 1.0 - (2.0 * k as f64 + 1.0) / POINTS as f64;
+    let r = (1.0 - z * z).sqrt();
+    let phi = golden * k as f64;
+    [r * phi.cos(), r * phi.sin(), z]
+}
+
+/// A right-handed frame whose z axis is `z` (unit), x chosen square to it.
+fn frame_with_z(z: Vec3) -> Rot {
+    let helper = if z[0].abs() < 0.9 {
+        [1.0, 0.0, 0.0]
+    } else {
+        [0.0, 1.0, 0.0]
+    };
+    let y = unit(cross(z, helper));
+    let x = cross(y, z);
+    Rot::from_columns(x, y, z)
+}

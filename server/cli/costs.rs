@@ -1,0 +1,91 @@
+//! `tandem plan costs FILE`: the capability-aware cost table of a capability file
+//! (capabilities.md), as text for an engineer or as JSON (`null` = infinite). Exit 0, or
+//! 1 for a bad file, every problem named with its line.
+
+use std::path::Path;
+use std::process::ExitCode;
+
+use crate::capability::{self, ReachCache, Table, file};
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum Format {
+    Table,
+    Json,
+}
+
+pub fn run(path: &Path, format: Format) -> ExitCode {
+    let text = match std::fs::read_to_string(path) {
+        Ok(text) => text,
+        Err(err) => {
+            eprintln!("{}: cannot read the capability file: {err}", path.display());
+            return ExitCode::from(1);
+        }
+    };
+    // A model that is not built in is a URDF file named relative to the capability file.
+    let folder = path.parent().unwrap_or(Path::new("."));
+    let load = |name: &str| {
+        std::fs::read_to_string(folder.join(name)).map_err(|err| {
+            let known: Vec<&str> = file::BUILT_IN.iter().map(|(n, _)| *n).collect();
+            format!(
+                "{name} is not a built-in model ({}) and cannot be read: {err}",
+                known.join(", ")
+            )
+        })
+    };
+    let capabilities = match file::read(&text, load) {
+        Ok(capabilities) => capabilities,
+        Err(problems) => {
+            for problem in &problems {
+                eprintln!("{}:{problem}", path.display());
+            }
+            return ExitCode::from(1);
+        }
+    };
+    let table = capability::table(&capabilities, &mut ReachCache::default());
+    match format {
+        Format::Json => match serde_json::to_string(&table) {
+            Ok(json) => super::emit(&format!("{json}\n")),
+            Err(err) => eprintln!("error: cannot write the table: {err}"),
+        },
+        Format::Table => super::emit(&render(&table)),
+    }
+    ExitCode::SUCCESS
+}
+
+/// One line per action: each agent's T, D, V and cost, the cheapest marked with `*`.
+fn render(table: &Table) -> String {
+    let mut out = format!("{:<12}", "action");
+    for agent in &table.agents {
+        out += &format!(" | {agent:<27}");
+    }
+    out += " | agent\n";
+    out += &format!("{:<12}", "");
+    for _ in &table.agents {
+        out += &format!(" | {:>4} {:>5} {:>6} {:>8}  ", "T", "D", "V", "cost");
+    }
+    out += " |\n";
+    for row in &table.rows {
+        out += &format!("{:<12}", row.action);
+        for (i, entry) in row.entries.iter().enumerate() {
+            let effort = entry.effort.map_or("-".to_string(), |v| format!("{v:.3}"));
+            let mark = if row.agent == Some(i) { '*' } else { ' ' };
+            out += &format!(
+                " | {:>4} {:>5.2} {effort:>6} {:>8} {mark} ",
+                if entry.complexity == 0.0 { "0" } else { "inf" },
+                entry.dexterity,
+                number(entry.cost)
+            );
+        }
+        let agent = row.agent.map_or("nobody can", |i| table.agents[i].as_str());
+        out += &format!(" | {agent}\n");
+    }
+    out
+}
+
+fn number(x: f64) -> String {
+    if x.is_infinite() {
+        "inf".into()
+    } else {
+        format!("{x:.3}")
+    }
+}
