@@ -1,7 +1,8 @@
 //! The team-level planner, from the outside: on random small instances of every family and
 //! objective its cost equals an exhaustive search written here independently, its plans are
 //! valid and cost what they say; bad instances are refused naming the culprit; and the
-//! `tandem plan` command line behaves as issue 6 describes.
+//! `tandem plan` command line behaves as issue 6 describes, its capability-aware cost table
+//! included (capabilities.md).
 
 #[path = "planner/budget.rs"]
 mod budget;
@@ -9,6 +10,8 @@ mod budget;
 mod cli;
 #[path = "common/cli.rs"]
 mod cli_run;
+#[path = "planner/costs.rs"]
+mod costs;
 #[path = "planner/earliest_starts.rs"]
 mod earliest_starts;
 #[path = "planner/exhaustive.rs"]

@@ -224,3 +224,112 @@ fn entry(agent: &Agent, action: &Action, fatigue: &mut Fatigue, cache: &mut Reac
             + w.effort * (1.0 - effort).ln().abs(),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::capability::file::{BUILT_IN, default_endurance};
+    use crate::capability::urdf;
+
+    fn panda(id: &str, skills: &[Skill]) -> Agent {
+        Agent {
+            id: id.into(),
+            kind: AgentKind::Robot,
+            skills: skills.to_vec(),
+            model: urdf::read(BUILT_IN[0].1).expect("panda"),
+            base: Pose::IDENTITY,
+            endurance: default_endurance(AgentKind::Robot),
+            weights: Weights::default(),
+        }
+    }
+
+    fn hold(id: &str, position: Vec3, load: f64) -> Action {
+        Action {
+            id: id.into(),
+            skill: Skill::Hold,
+            position,
+            from: None,
+            load,
+            time: 60.0,
+        }
+    }
+
+    #[test]
+    fn fatigue_carries_over_so_the_next_heavy_hold_goes_to_the_rested_agent() {
+        let capabilities = Capabilities {
+            agents: vec![panda("a", &[Skill::Hold]), panda("b", &[Skill::Hold])],
+            actions: (1..=3)
+                .map(|i| hold(&format!("h{i}"), [0.5, 0.0, 0.3], 3.0))
+                .collect(),
+        };
+        let table = table(&capabilities, &mut ReachCache::default());
+        let agents: Vec<Option<usize>> = table.rows.iter().map(|r| r.agent).collect();
+        assert_eq!(
+            agents[..2],
+            [Some(0), Some(1)],
+            "the first of equals, then the rested one"
+        );
+        let first = &table.rows[0].entries;
+        assert_eq!(
+            first[0], first[1],
+            "two identical agents cost the same when rested"
+        );
+        let tired = table.rows[1].entries[0].effort.expect("a can hold");
+        assert!(
+            tired > first[0].effort.expect("a can hold"),
+            "a is more tired the second time"
+        );
+        assert!(table.rows[1].entries[0].cost > table.rows[1].entries[1].cost);
+    }
+
+    #[test]
+    fn a_missing_skill_or_an_unreachable_place_costs_infinity() {
+        let capabilities = Capabilities {
+            agents: vec![
+                panda("holder", &[Skill::Hold]),
+                panda("driller", &[Skill::Drill]),
+            ],
+            actions: vec![
+                hold("near", [0.5, 0.0, 0.3], 0.1),
+                hold("far", [2.0, 0.0, 0.3], 0.1),
+            ],
+        };
+        let table = table(&capabilities, &mut ReachCache::default());
+        let near = &table.rows[0];
+        assert_eq!(near.agent, Some(0));
+        assert_eq!(near.entries[1].complexity, f64::INFINITY);
+        assert_eq!(near.entries[1].cost, f64::INFINITY);
+        assert_eq!(near.entries[1].effort, None);
+        assert!(
+            near.entries[1].dexterity > 0.5,
+            "D is shown even without the skill"
+        );
+        let far = &table.rows[1];
+        assert_eq!(far.agent, None, "nobody reaches two metres out");
+        assert_eq!(far.entries[0].dexterity, 0.0);
+        assert_eq!(far.entries[0].cost, f64::INFINITY);
+    }
+
+    #[test]
+    fn the_weights_scale_each_term() {
+        let mut heavy = panda("heavy", &[Skill::Hold]);
+        heavy.weights = Weights {
+            complexity: 1.0,
+            dexterity: 2.0,
+            effort: 3.0,
+        };
+        let capabilities = Capabilities {
+            agents: vec![panda("plain", &[Skill::Hold]), heavy],
+            actions: vec![hold("h", [0.5, 0.0, 0.3], 3.0)],
+        };
+        let table = table(&capabilities, &mut ReachCache::default());
+        let [plain, heavy] = &table.rows[0].entries[..] else {
+            panic!("two entries")
+        };
+        let d = plain.dexterity.ln().abs();
+        let v = (1.0 - plain.effort.expect("holds")).ln().abs();
+        assert!(d > 0.0 && v > 0.0);
+        assert!((plain.cost - (d + v)).abs() < 1e-12);
+        assert!((heavy.cost - (2.0 * d + 3.0 * v)).abs() < 1e-12);
+    }
+}

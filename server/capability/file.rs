@@ -302,3 +302,102 @@ fn check_id(
     }
     seen.push(id.to_string());
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const AGENT: &str =
+        "[[agent]]\nid = \"panda\"\nkind = \"robot\"\nmodel = \"panda\"\nskills = [\"hold\"]\n";
+
+    fn no_files(name: &str) -> Result<String, String> {
+        Err(format!("no file {name}"))
+    }
+
+    fn problems(text: &str) -> Vec<String> {
+        match read(text, no_files) {
+            Ok(_) => panic!("accepted:\n{text}"),
+            Err(problems) => problems.iter().map(ToString::to_string).collect(),
+        }
+    }
+
+    #[test]
+    fn the_reference_file_reads_with_the_defaults_filled_in() {
+        let text = include_str!("../../examples/aluminium-structure.capabilities.toml");
+        let cell = read(text, no_files).expect("valid");
+        assert_eq!(cell.agents.len(), 2);
+        assert_eq!(cell.actions.len(), 8);
+        let operator = &cell.agents[1];
+        assert_eq!(operator.kind, AgentKind::Human);
+        assert_eq!(operator.endurance.capacity, Capacity::All(50.0));
+        assert_eq!(
+            operator.endurance.recovery,
+            default_endurance(AgentKind::Human).recovery
+        );
+        assert_eq!(operator.weights, Weights::default());
+        // Yaw 180: the operator's right shoulder is on the cell's +y side.
+        let right = operator
+            .base
+            .apply(operator.model.chains[0].joints[0].origin.translation);
+        assert!((right[1] - 0.19).abs() < 1e-9 && (right[0] - 0.85).abs() < 1e-9);
+        assert_eq!(cell.actions[0].from, Some([0.05, -0.55, 0.95]));
+        assert_eq!(cell.actions[3].load, 0.0, "no load given is none");
+    }
+
+    #[test]
+    fn every_problem_is_named_with_its_line() {
+        let text = format!(
+            "{AGENT}recovery = -1\n\n[[action]]\nid = \"a\"\nskill = \"hold\"\nposition = [0, 0, 0]\nload = -2\ntime = 0\n\n[[action]]\nid = \"a\"\nskill = \"hold\"\nposition = [0, 0, 0]\ntime = 1\n"
+        );
+        assert_eq!(
+            problems(&text),
+            [
+                "6:12: panda: recovery: must be 0 or more",
+                "12:8: a: load: must be 0 or more kilograms",
+                "13:8: a: time: must be more than 0 seconds",
+                "16:6: a: id: a second action has id a",
+            ]
+        );
+    }
+
+    #[test]
+    fn unknown_skills_keys_and_models_are_refused() {
+        let weld = AGENT.replace("\"hold\"", "\"weld\"");
+        let said = problems(&format!(
+            "{weld}[[action]]\nid = \"a\"\nskill = \"hold\"\nposition = [0, 0, 0]\ntime = 1\n"
+        ));
+        assert!(
+            said[0].starts_with("5:") && said[0].contains("unknown variant `weld`"),
+            "{said:?}"
+        );
+        let typo = format!("{AGENT}[[action]]\nid = \"a\"\nskil = \"hold\"\n");
+        assert!(problems(&typo)[0].contains("unknown field `skil`"));
+        let elsewhere = AGENT.replace("model = \"panda\"", "model = \"ur5.urdf\"");
+        let said = problems(&format!(
+            "{elsewhere}[[action]]\nid = \"a\"\nskill = \"hold\"\nposition = [0, 0, 0]\ntime = 1\n"
+        ));
+        assert_eq!(said[0], "4:9: panda: model: no file ur5.urdf");
+        let joints = format!(
+            "{AGENT}endurance = [100, 100]\n[[action]]\nid = \"a\"\nskill = \"hold\"\nposition = [0, 0, 0]\ntime = 1\n"
+        );
+        assert_eq!(
+            problems(&joints),
+            ["6:13: panda: endurance: gives 2 values; model panda has 7 joints per end link"]
+        );
+        assert_eq!(problems(AGENT), ["action: the file has no [[action]]"]);
+    }
+
+    #[test]
+    fn a_model_beside_the_file_comes_through_the_loader() {
+        let own = AGENT.replace("model = \"panda\"", "model = \"mine.urdf\"");
+        let text = format!(
+            "{own}[[action]]\nid = \"a\"\nskill = \"hold\"\nposition = [0, 0, 0]\ntime = 1\n"
+        );
+        let cell = read(&text, |name| {
+            assert_eq!(name, "mine.urdf");
+            Ok(BUILT_IN[0].1.to_string())
+        })
+        .expect("valid");
+        assert_eq!(cell.agents[0].model.name, "mine.urdf");
+    }
+}

@@ -166,3 +166,101 @@ pub fn shoulder(arm: &Arm) -> Vec3 {
         .map_or([0.0; 3], |j| j.origin.translation);
     arm.base.apply(first)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::capability::file::BUILT_IN;
+    use crate::capability::math::norm;
+    use crate::capability::urdf::{self, Model};
+
+    fn panda() -> Model {
+        urdf::read(BUILT_IN[0].1).expect("panda")
+    }
+
+    #[test]
+    fn the_panda_at_zero_has_its_flange_where_franka_says() {
+        let model = panda();
+        let arm = Arm {
+            chain: &model.chains[0],
+            base: Pose::IDENTITY,
+        };
+        let end = arm.frames(&[0.0; 7]).end;
+        // Flange at (0.088, 0, 0.926), the hand's centre point 0.1034 below, pointing down.
+        assert!(norm(sub(end.translation, [0.088, 0.0, 0.926 - 0.1034])) < 1e-6);
+        assert!(norm(sub(end.rotation.column(2), [0.0, 0.0, -1.0])) < 1e-6);
+    }
+
+    #[test]
+    fn the_jacobian_is_how_the_end_moves() {
+        let model = panda();
+        let arm = Arm {
+            chain: &model.chains[0],
+            base: Pose::new([0.2, -0.1, 0.9], Rot::about([0.0, 0.0, 1.0], 0.7)),
+        };
+        let q = [0.3, -0.5, 0.2, -2.0, 0.4, 1.6, -0.3];
+        let frames = arm.frames(&q);
+        for (i, (linear, _)) in columns(&frames).enumerate() {
+            let mut nudged = q;
+            nudged[i] += 1e-6;
+            let moved = scale(
+                sub(arm.frames(&nudged).end.translation, frames.end.translation),
+                1e6,
+            );
+            assert!(norm(sub(moved, linear)) < 1e-4, "joint {i}");
+        }
+    }
+
+    #[test]
+    fn inverse_kinematics_finds_a_pose_the_arm_can_take() {
+        let model = panda();
+        let arm = Arm {
+            chain: &model.chains[0],
+            base: Pose::IDENTITY,
+        };
+        for q in [
+            [0.3, -0.5, 0.2, -2.0, 0.4, 1.6, -0.3],
+            [-1.0, 0.4, -0.3, -1.2, -0.6, 2.2, 0.8],
+        ] {
+            let goal = arm.frames(&q).end;
+            let target = Target {
+                position: goal.translation,
+                rotation: Some(goal.rotation),
+            };
+            let middle = arm.middle();
+            let found = arm.solve(target, &[&middle]).expect("a solution");
+            let end = arm.frames(&found).end;
+            assert!(norm(sub(end.translation, goal.translation)) < POSITION_TOLERANCE);
+            assert!(
+                norm(goal.rotation.then(&end.rotation.transpose()).log()) < ORIENTATION_TOLERANCE
+            );
+            let joints = &model.chains[0].joints;
+            assert!(
+                found
+                    .iter()
+                    .zip(joints)
+                    .all(|(a, j)| (j.lower..=j.upper).contains(a))
+            );
+        }
+        // Two metres away is out of reach.
+        let far = Target {
+            position: [2.0, 0.0, 0.5],
+            rotation: None,
+        };
+        assert!(arm.solve(far, &[&arm.middle()]).is_none());
+    }
+
+    #[test]
+    fn a_load_held_out_loads_the_shoulder_not_the_vertical_axis() {
+        let model = panda();
+        let arm = Arm {
+            chain: &model.chains[0],
+            base: Pose::IDENTITY,
+        };
+        let frames = arm.frames(&[0.0; 7]);
+        let torques = static_torques(&frames, [0.0, 0.0, -9.81]);
+        assert!(torques[0].abs() < 1e-9, "joint 1 turns about the vertical");
+        // The hand is 0.088 m out from joint 2's axis.
+        assert!((torques[1].abs() - 9.81 * 0.088).abs() < 1e-6);
+    }
+}

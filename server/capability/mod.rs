@@ -6,11 +6,13 @@
 //!   [`urdf`]: kinematic models, two of them built in (a Panda, a human's arms).
 //! - [`kinematics`]: forward and inverse kinematics of a chain; [`reach`]: the dexterity
 //!   index, cached; [`effort`]: the fatigue-recovery model.
-//! - [`cost`]: the indices, the cost, and the table with its allocation.
+//! - [`cost`]: the indices, the cost, and the table with its allocation; [`instance`]: the
+//!   table as a planning instance, for the planner to allocate from.
 
 pub mod cost;
 pub mod effort;
 pub mod file;
+pub mod instance;
 pub mod kinematics;
 pub mod math;
 pub mod reach;

@@ -138,3 +138,79 @@ fn frame_with_z(z: Vec3) -> Rot {
     let x = cross(y, z);
     Rot::from_columns(x, y, z)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::capability::file::BUILT_IN;
+    use crate::capability::math::dot;
+    use crate::capability::urdf;
+
+    #[test]
+    fn the_sphere_points_are_spread_evenly() {
+        let points: Vec<Vec3> = (0..POINTS).map(sphere_point).collect();
+        assert!(points.iter().all(|p| (norm(*p) - 1.0).abs() < 1e-12));
+        let centre = points
+            .iter()
+            .fold([0.0; 3], |s, p| add(s, scale(*p, 1.0 / POINTS as f64)));
+        assert!(norm(centre) < 0.02, "balanced: {centre:?}");
+        let upper = points
+            .iter()
+            .filter(|p| dot(**p, [0.3, -0.5, 0.8]) > 0.0)
+            .count();
+        assert!(
+            (45..=55).contains(&upper),
+            "half on each side of a plane: {upper}"
+        );
+    }
+
+    #[test]
+    fn dexterity_is_high_in_the_middle_of_the_workspace_and_nil_outside_it() {
+        let panda = urdf::read(BUILT_IN[0].1).expect("panda");
+        let base = Pose::IDENTITY;
+        let middle = reach(&panda, &base, [0.5, 0.0, 0.2]);
+        assert!(middle.dexterity > 0.6, "{}", middle.dexterity);
+        assert!(middle.posture.is_some());
+        let edge = reach(&panda, &base, [0.0, 0.0, 1.15]);
+        assert!(
+            edge.dexterity < middle.dexterity,
+            "straight up at the edge: {}",
+            edge.dexterity
+        );
+        let away = reach(&panda, &base, [1.5, 0.0, 0.3]);
+        assert_eq!(away.dexterity, 0.0);
+        assert_eq!(away.posture, None);
+    }
+
+    #[test]
+    fn a_person_reaches_with_the_better_hand() {
+        let human = urdf::read(BUILT_IN[1].1).expect("human-arm");
+        let base = Pose::IDENTITY;
+        // In front of the left shoulder, low: the right hand barely gets there.
+        let left = reach(&human, &base, [0.35, 0.30, 1.05]);
+        assert_eq!(human.chains[left.chain].end, "left_hand");
+        assert!(left.dexterity > 0.0);
+        let right = reach(&human, &base, [0.35, -0.30, 1.05]);
+        assert_eq!(human.chains[right.chain].end, "right_hand");
+        assert!(
+            (left.dexterity - right.dexterity).abs() < 0.1,
+            "a mirror image"
+        );
+    }
+
+    #[test]
+    fn the_cache_answers_a_second_time_without_working_it_out_again() {
+        let panda = urdf::read(BUILT_IN[0].1).expect("panda");
+        let mut cache = ReachCache::default();
+        let first = cache.reach(&panda, &Pose::IDENTITY, [0.4, 0.1, 0.3]);
+        let again = cache.reach(&panda, &Pose::IDENTITY, [0.4, 0.1, 0.3]);
+        assert_eq!(first, again);
+        assert_eq!(cache.known.len(), 1);
+        cache.reach(
+            &panda,
+            &Pose::new([0.1, 0.0, 0.0], Rot::IDENTITY),
+            [0.4, 0.1, 0.3],
+        );
+        assert_eq!(cache.known.len(), 2, "another base is another entry");
+    }
+}

@@ -260,3 +260,66 @@ fn triple(value: Option<&str>, default: Vec3) -> Result<Vec3, String> {
         .collect::<Result<_, _>>()?;
     <[f64; 3]>::try_from(numbers).map_err(|_| format!("{value:?} must be three numbers"))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::capability::file::BUILT_IN;
+
+    fn built_in(name: &str) -> Model {
+        let text = BUILT_IN
+            .iter()
+            .find(|(n, _)| *n == name)
+            .expect("built in")
+            .1;
+        read(text).expect("the shipped model reads")
+    }
+
+    #[test]
+    fn the_shipped_models_have_their_arms() {
+        let panda = built_in("panda");
+        assert_eq!(panda.chains.len(), 1);
+        assert_eq!(panda.chains[0].end, "panda_hand_tcp");
+        assert_eq!(panda.chains[0].joints.len(), 7);
+        let human = built_in("human-arm");
+        let ends: Vec<&str> = human.chains.iter().map(|c| c.end.as_str()).collect();
+        assert_eq!(ends, ["right_hand", "left_hand"]);
+        assert!(human.chains.iter().all(|c| c.joints.len() == 7));
+        // Upper arm, forearm and palm.
+        assert!((human.chains[0].reach() - 0.64).abs() < 1e-9);
+    }
+
+    fn problem(text: &str) -> String {
+        read(text).expect_err("refused").to_string()
+    }
+
+    #[test]
+    fn a_broken_model_is_refused_naming_the_joint_and_line() {
+        let head = "<robot name=\"r\">\n<link name=\"a\"/>\n<link name=\"b\"/>\n";
+        let no_limit = format!(
+            "{head}<joint name=\"j1\" type=\"revolute\">\n<parent link=\"a\"/><child link=\"b\"/></joint>\n</robot>"
+        );
+        assert_eq!(
+            problem(&no_limit),
+            "line 4: joint j1: a revolute joint needs <limit lower=... upper=...>"
+        );
+        let unknown_link = format!(
+            "{head}<joint name=\"j1\" type=\"fixed\">\n<parent link=\"a\"/><child link=\"c\"/></joint>\n</robot>"
+        );
+        assert!(problem(&unknown_link).contains("joint j1: <child link=...> names no link"));
+        let slider = format!(
+            "{head}<joint name=\"j1\" type=\"prismatic\">\n<parent link=\"a\"/><child link=\"b\"/></joint>\n</robot>"
+        );
+        assert!(problem(&slider).contains("joint j1: type \"prismatic\" is not supported"));
+        let bad_axis = format!(
+            "{head}<joint name=\"j1\" type=\"continuous\"><parent link=\"a\"/><child link=\"b\"/>\n<axis xyz=\"0 1\"/></joint>\n</robot>"
+        );
+        assert_eq!(
+            problem(&bad_axis),
+            "line 5: joint j1: axis \"0 1\" must be three numbers"
+        );
+        assert!(problem("<robot>\n<link name=\"a\">\n</robot>").starts_with("line 3"));
+        let rigid = format!("{head}</robot>");
+        assert_eq!(problem(&rigid), "model r has no moving joint");
+    }
+}

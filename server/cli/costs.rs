@@ -1,6 +1,7 @@
 //! `tandem plan costs FILE`: the capability-aware cost table of a capability file
-//! (capabilities.md), as text for an engineer or as JSON (`null` = infinite). Exit 0, or
-//! 1 for a bad file, every problem named with its line.
+//! (capabilities.md), as text for an engineer, as JSON (`null` = infinite), or as a planning
+//! instance for the planner to allocate from. Exit 0, or 1 for a bad file, every problem
+//! named with its line.
 
 use std::path::Path;
 use std::process::ExitCode;
@@ -11,6 +12,8 @@ use crate::capability::{self, ReachCache, Table, file};
 pub enum Format {
     Table,
     Json,
+    /// A planning instance for `tandem plan FILE --objective total`.
+    Instance,
 }
 
 pub fn run(path: &Path, format: Format) -> ExitCode {
@@ -48,6 +51,10 @@ pub fn run(path: &Path, format: Format) -> ExitCode {
             Err(err) => eprintln!("error: cannot write the table: {err}"),
         },
         Format::Table => super::emit(&render(&table)),
+        Format::Instance => super::emit(&format!(
+            "{}\n",
+            capability::instance::instance(&table).to_json()
+        )),
     }
     ExitCode::SUCCESS
 }
