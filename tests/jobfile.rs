@@ -265,6 +265,10 @@ fn every_example_job_is_valid() {
     let dir = format!("{}/examples", env!("CARGO_MANIFEST_DIR"));
     for entry in std::fs::read_dir(dir).expect("examples") {
         let path = entry.expect("entry").path();
+        // Capability files (docs/capabilities.md) sit beside the jobs.
+        if path.to_string_lossy().ends_with(".capabilities.toml") {
+            continue;
+        }
         let text = std::fs::read_to_string(&path).expect("read");
         if let Err(problems) = jobfile::read(&text) {
             panic!("{}: {problems:#?}", path.display());
