@@ -228,7 +228,7 @@ fn entry(agent: &Agent, action: &Action, fatigue: &mut Fatigue, cache: &mut Reac
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::capability::file::{BUILT_IN, default_endurance};
+    use crate::capability::file::{built_in, default_endurance};
     use crate::capability::urdf;
 
     fn panda(id: &str, skills: &[Skill]) -> Agent {
@@ -236,7 +236,7 @@ mod tests {
             id: id.into(),
             kind: AgentKind::Robot,
             skills: skills.to_vec(),
-            model: urdf::read(BUILT_IN[0].1).expect("panda"),
+            model: urdf::read(built_in("panda").expect("built in")).expect("panda"),
             base: Pose::IDENTITY,
             endurance: default_endurance(AgentKind::Robot),
             weights: Weights::default(),

@@ -19,6 +19,14 @@ pub const BUILT_IN: [(&str, &str); 2] = [
     ("human-arm", include_str!("models/human-arm.urdf")),
 ];
 
+/// The text of a built-in model.
+pub fn built_in(name: &str) -> Option<&'static str> {
+    BUILT_IN
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(_, text)| *text)
+}
+
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawFile {
@@ -118,11 +126,8 @@ pub fn read(
     for raw in raw.agent {
         let id = raw.id.get_ref().clone();
         check_id(&id, &mut seen, "agent", raw.id.span(), &mut say);
-        let source = match BUILT_IN
-            .iter()
-            .find(|(name, _)| name == raw.model.get_ref())
-        {
-            Some((_, text)) => Ok(text.to_string()),
+        let source = match built_in(raw.model.get_ref()) {
+            Some(text) => Ok(text.to_string()),
             None => load(raw.model.get_ref()),
         };
         let model = source.and_then(|text| {
@@ -395,7 +400,7 @@ mod tests {
         );
         let cell = read(&text, |name| {
             assert_eq!(name, "mine.urdf");
-            Ok(BUILT_IN[0].1.to_string())
+            Ok(built_in("panda").expect("built in").to_string())
         })
         .expect("valid");
         assert_eq!(cell.agents[0].model.name, "mine.urdf");

@@ -170,12 +170,12 @@ pub fn shoulder(arm: &Arm) -> Vec3 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::capability::file::BUILT_IN;
+    use crate::capability::file::built_in;
     use crate::capability::math::norm;
     use crate::capability::urdf::{self, Model};
 
     fn panda() -> Model {
-        urdf::read(BUILT_IN[0].1).expect("panda")
+        urdf::read(built_in("panda").expect("built in")).expect("panda")
     }
 
     #[test]

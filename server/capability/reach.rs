@@ -142,7 +142,7 @@ fn frame_with_z(z: Vec3) -> Rot {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::capability::file::BUILT_IN;
+    use crate::capability::file::built_in;
     use crate::capability::math::dot;
     use crate::capability::urdf;
 
@@ -166,7 +166,7 @@ mod tests {
 
     #[test]
     fn dexterity_is_high_in_the_middle_of_the_workspace_and_nil_outside_it() {
-        let panda = urdf::read(BUILT_IN[0].1).expect("panda");
+        let panda = urdf::read(built_in("panda").expect("built in")).expect("panda");
         let base = Pose::IDENTITY;
         let middle = reach(&panda, &base, [0.5, 0.0, 0.2]);
         assert!(middle.dexterity > 0.6, "{}", middle.dexterity);
@@ -184,7 +184,7 @@ mod tests {
 
     #[test]
     fn a_person_reaches_with_the_better_hand() {
-        let human = urdf::read(BUILT_IN[1].1).expect("human-arm");
+        let human = urdf::read(built_in("human-arm").expect("built in")).expect("human-arm");
         let base = Pose::IDENTITY;
         // In front of the left shoulder, low: the right hand barely gets there.
         let left = reach(&human, &base, [0.35, 0.30, 1.05]);
@@ -200,7 +200,7 @@ mod tests {
 
     #[test]
     fn the_cache_answers_a_second_time_without_working_it_out_again() {
-        let panda = urdf::read(BUILT_IN[0].1).expect("panda");
+        let panda = urdf::read(built_in("panda").expect("built in")).expect("panda");
         let mut cache = ReachCache::default();
         let first = cache.reach(&panda, &Pose::IDENTITY, [0.4, 0.1, 0.3]);
         let again = cache.reach(&panda, &Pose::IDENTITY, [0.4, 0.1, 0.3]);

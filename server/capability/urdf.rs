@@ -264,24 +264,19 @@ fn triple(value: Option<&str>, default: Vec3) -> Result<Vec3, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::capability::file::BUILT_IN;
+    use crate::capability::file::built_in;
 
-    fn built_in(name: &str) -> Model {
-        let text = BUILT_IN
-            .iter()
-            .find(|(n, _)| *n == name)
-            .expect("built in")
-            .1;
-        read(text).expect("the shipped model reads")
+    fn shipped(name: &str) -> Model {
+        read(built_in(name).expect("built in")).expect("the shipped model reads")
     }
 
     #[test]
     fn the_shipped_models_have_their_arms() {
-        let panda = built_in("panda");
+        let panda = shipped("panda");
         assert_eq!(panda.chains.len(), 1);
         assert_eq!(panda.chains[0].end, "panda_hand_tcp");
         assert_eq!(panda.chains[0].joints.len(), 7);
-        let human = built_in("human-arm");
+        let human = shipped("human-arm");
         let ends: Vec<&str> = human.chains.iter().map(|c| c.end.as_str()).collect();
         assert_eq!(ends, ["right_hand", "left_hand"]);
         assert!(human.chains.iter().all(|c| c.joints.len() == 7));
