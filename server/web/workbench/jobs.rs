@@ -16,7 +16,7 @@ use super::forms::TaskInput;
 use super::forms::TemplateInput;
 use super::page::Extras;
 use super::trial::{self, TrialInput};
-use super::{job_id, to_job_page, working};
+use super::{job_id, problem_lines, to_job_page, working};
 use crate::core::job::{Actor, ActorKind, Job};
 use crate::core::jobfile;
 use crate::db::versions::Saved;
@@ -190,20 +190,7 @@ async fn import(
     }
     let job = match jobfile::read(&source) {
         Ok(job) => job,
-        Err(problems) => {
-            let problems = problems
-                .iter()
-                .map(|p| match p.at {
-                    Some((line, column)) => {
-                        let mut p = p.clone();
-                        p.at = None;
-                        format!("line {line}, column {column}: {p}")
-                    }
-                    None => p.to_string(),
-                })
-                .collect();
-            return refuse_import(&state, problems).await;
-        }
+        Err(problems) => return refuse_import(&state, problem_lines(&problems)).await,
     };
     let existing = state
         .db

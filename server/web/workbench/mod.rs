@@ -99,6 +99,21 @@ pub async fn working(state: &AppState, job_id: i64) -> Result<Working, WebError>
     })
 }
 
+/// A file's problems as an engineer reads them: "line 10, column 1: A: actor: ...".
+pub fn problem_lines(problems: &[Problem]) -> Vec<String> {
+    problems
+        .iter()
+        .map(|p| match p.at {
+            Some((line, column)) => {
+                let mut p = p.clone();
+                p.at = None;
+                format!("line {line}, column {column}: {p}")
+            }
+            None => p.to_string(),
+        })
+        .collect()
+}
+
 /// Problems a draft may have while it is being built: they only stop a release.
 pub fn only_stops_release(problem: &Problem) -> bool {
     problem.task.is_none() && problem.field.is_none()
