@@ -82,6 +82,7 @@ impl Application {
                 cells,
                 heartbeat: settings.heartbeat,
                 closing: closing_rx,
+                reach: Default::default(),
             },
             static_dir: settings.static_dir.clone(),
         })

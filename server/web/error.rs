@@ -12,6 +12,9 @@ pub enum WebError {
     Database(#[from] sqlx::Error),
     #[error("template: {0}")]
     Template(#[from] askama::Error),
+    /// Work handed to a blocking thread that panicked or was cancelled.
+    #[error("blocking task: {0}")]
+    Blocking(#[from] tokio::task::JoinError),
 }
 
 impl IntoResponse for WebError {

@@ -3,7 +3,7 @@
 //!
 //! - [`pages`]: the cell list and the station screen (askama templates).
 //! - [`hmi`]: the station's WebSocket. [`robot`]: the robots' WebSocket.
-//! - [`workbench`]: the engineer's pages: jobs, versions, cells, operators.
+//! - [`workbench`]: the engineer's pages: jobs, versions, cells, operators, cost tables.
 //! - [`error`]: the one error type, a 404 page or a 500 that hides its details.
 //! - [`review`]: the supervisor's review: runs, their exports, operators' history, shifts.
 
@@ -15,11 +15,13 @@ pub mod review;
 pub mod robot;
 pub mod workbench;
 
+use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use axum::Router;
 use tokio::sync::watch;
 
+use crate::capability::ReachCache;
 use crate::cell::Cells;
 use crate::db::Db;
 
@@ -32,6 +34,10 @@ pub struct AppState {
     pub heartbeat: Duration,
     /// Turns true when the server shuts down, so open WebSockets close.
     pub closing: watch::Receiver<bool>,
+    /// Reachability worked out for the cost tables, kept for the server's life: a second
+    /// table of the same cell reuses it (it costs seconds in a debug build). A std mutex,
+    /// held only on a blocking thread while a table is worked out.
+    pub reach: Arc<Mutex<ReachCache>>,
 }
 
 /// Every route of the server.

@@ -1,6 +1,7 @@
-//! The engineer's workbench: author, check, release and version jobs in the browser, and
-//! manage the cells and operators that run them. Server-rendered pages that work without
-//! JavaScript; every form posts, and a good post redirects back (post/redirect/get).
+//! The engineer's workbench: author, check, release and version jobs in the browser,
+//! manage the cells and operators that run them, and review what each agent would cost
+//! for each action. Server-rendered pages that work without JavaScript; every form posts,
+//! and a good post that changes something redirects back (post/redirect/get).
 //!
 //! - [`jobs`]: the job list, a new job, import of a job file.
 //! - [`page`]: the job page (task table, drawing, forms, try-it panel) and its view model.
@@ -11,8 +12,10 @@
 //!   anything is stored. [`release`]: releasing a draft, retiring a version.
 //! - [`versions`]: a version's page (what changed since the previous) and its downloads.
 //! - [`trial`]: the "try it" simulation. [`cells`], [`operators`]: management pages.
+//! - [`capabilities`]: the capability-aware cost table of a pasted capability file.
 
 pub mod apply;
+pub mod capabilities;
 pub mod cells;
 pub mod edits;
 pub mod forms;
@@ -40,6 +43,7 @@ pub fn router() -> Router<AppState> {
         .merge(versions::router())
         .merge(cells::router())
         .merge(operators::router())
+        .merge(capabilities::router())
 }
 
 /// The version a job page edits, read into the job model.
