@@ -1,6 +1,7 @@
 //! The engineer's workbench in a real headless Chromium (Debian's chromium and
 //! chromium-driver) over WebDriver: a job built through the forms alone, released and run
-//! on the station; a new version released while a run goes on; the drawing rendered.
+//! on the station; a new version released while a run goes on; the drawing rendered; the
+//! cost table of a capability file worked out, and a broken file's problem shown.
 
 #[path = "common/browser.rs"]
 mod browser;
@@ -8,7 +9,7 @@ mod common;
 
 use std::time::Duration;
 
-use browser::{browser, click, done_to_the_end, text, wait_text};
+use browser::{browser, click, done_to_the_end, screenshot, text, wait_text};
 use common::{WAIT, settings, spawn_app, start};
 use fantoccini::{Client, Locator};
 use serde_json::json;
@@ -363,4 +364,64 @@ fn base64(bytes: &[u8]) -> String {
         }
     }
     out
+}
+
+#[tokio::test]
+async fn the_cost_table_is_worked_out_in_the_browser_and_a_broken_file_shows_its_problem() {
+    let app = spawn_app().await;
+    let b = browser().await;
+    let client = &b.client;
+    client
+        .goto(&app.url("/jobs"))
+        .await
+        .expect("the workbench opens");
+    client
+        .find(Locator::LinkText("Costs"))
+        .await
+        .expect("the navigation links the cost table")
+        .click()
+        .await
+        .expect("followed");
+    wait_for(client, "capabilities-text").await;
+    click(client, "work-out").await;
+    wait_for(client, "cost-table").await;
+    screenshot(client, "cost-table").await;
+    for (action, agent) in [("place-sp", "panda"), ("align-cj", "operator")] {
+        let row = text(client, &format!("action-{action}")).await;
+        assert!(row.ends_with(agent), "{action} goes to the {agent}: {row}");
+    }
+    let cheapest = client
+        .find(Locator::Css("#action-hold-cj td.cheapest"))
+        .await
+        .expect("the cheapest agent's cost is marked");
+    assert_ne!(cheapest.text().await.expect("its text"), "inf");
+
+    // The first action's skill becomes one that is not in the taxonomy.
+    let reference = include_str!("../examples/aluminium-structure.capabilities.toml");
+    let at = reference.find("skill = \"place\"").expect("a place action");
+    let line = reference[..at].lines().count() + 1;
+    let broken = reference.replacen("skill = \"place\"", "skill = \"weld\"", 1);
+    fill(client, "capabilities-text", &broken).await;
+    click(client, "work-out").await;
+    let problems = wait_text(client, "capability-problems", "the problem", |t| {
+        !t.is_empty()
+    })
+    .await;
+    screenshot(client, "cost-problem").await;
+    assert!(problems.contains("weld"), "{problems}");
+    assert!(problems.contains(&format!("line {line},")), "{problems}");
+    assert_eq!(text(client, "cost-table").await, "", "no table");
+    let kept = client
+        .find(Locator::Id("capabilities-text"))
+        .await
+        .expect("the form")
+        .prop("value")
+        .await
+        .expect("its text");
+    assert_eq!(
+        kept.as_deref(),
+        Some(broken.as_str()),
+        "the text typed stays"
+    );
+    let _ = b.client.clone().close().await;
 }

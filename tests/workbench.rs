@@ -763,3 +763,167 @@ async fn two_first_edits_of_a_released_job_make_one_draft_and_the_second_is_refu
     assert_eq!(statuses, ["draft", "released"]);
     assert!(working_job(&app, job).await.task("T16").is_none());
 }
+
+const CAPABILITIES: &str = include_str!("../examples/aluminium-structure.capabilities.toml");
+
+/// The reference capability file with the first `from` replaced by `to`, and the line the
+/// change is on.
+fn broken_capabilities(from: &str, to: &str) -> (String, usize) {
+    let at = CAPABILITIES.find(from).expect("the text to change");
+    let line = CAPABILITIES[..at].lines().count() + 1;
+    (CAPABILITIES.replacen(from, to, 1), line)
+}
+
+/// One action's row of the cost table: each agent's cost as shown, and the agent named
+/// in the last column.
+fn cost_row(page: &str, action: &str) -> (Vec<String>, String) {
+    let start = page
+        .find(&format!("id=\"action-{action}\""))
+        .unwrap_or_else(|| panic!("a row for {action}: {page}"));
+    let row = &page[start..start + page[start..].find("</tr>").unwrap_or(0)];
+    let costs = row
+        .split("class=\"cost")
+        .skip(1)
+        .filter_map(cell_text)
+        .map(str::to_string)
+        .collect();
+    let agent = row
+        .split("class=\"agent")
+        .nth(1)
+        .and_then(cell_text)
+        .unwrap_or_default();
+    (costs, agent.to_string())
+}
+
+/// The text of a cell whose opening tag `part` starts inside.
+fn cell_text(part: &str) -> Option<&str> {
+    part.split_once('>')
+        .map_or("", |(_, t)| t)
+        .split('<')
+        .next()
+}
+
+#[tokio::test]
+async fn the_cost_table_of_the_reference_cell_gives_the_panda_the_places_and_the_hold_and_the_operator_the_rest()
+ {
+    let app = spawn_app().await;
+    let (status, form) = http_get(app.address, "/capabilities").await;
+    assert_eq!(status, 200);
+    assert!(form.contains("id=\"capabilities-text\""), "{form}");
+    assert!(
+        form.contains("place-sp"),
+        "the example is in the form: {form}"
+    );
+    assert!(form.contains("href=\"/capabilities\""), "in the navigation");
+    assert!(
+        !form.contains("id=\"cost-table\""),
+        "no table before the button"
+    );
+
+    let reply = post(app.address, "/capabilities", &[("text", CAPABILITIES)]).await;
+    assert_eq!(reply.status, 200, "{}", reply.body);
+    let page = &reply.body;
+    assert!(page.contains("id=\"cost-table\""), "{page}");
+    assert!(page.contains("[[agent]]"), "the text stays in the form");
+    for action in ["place-sp", "place-cj", "place-lp", "hold-cj"] {
+        let (costs, agent) = cost_row(page, action);
+        assert_eq!(agent, "panda", "{action}: {costs:?}");
+        assert_ne!(costs[0], "inf", "{action}: {costs:?}");
+    }
+    for action in ["place-sp", "place-cj", "place-lp"] {
+        let (costs, _) = cost_row(page, action);
+        assert_eq!(
+            costs[1], "inf",
+            "the operator cannot reach the desk: {costs:?}"
+        );
+    }
+    for action in ["align-cj", "align-lp", "screw-cj", "screw-lp"] {
+        let (costs, agent) = cost_row(page, action);
+        assert_eq!(agent, "operator", "{action}: {costs:?}");
+        assert_eq!(costs[0], "inf", "the panda lacks the skill: {costs:?}");
+    }
+    assert!(
+        !page.contains("no agent can do this"),
+        "every action has an agent"
+    );
+}
+
+#[tokio::test]
+async fn an_action_no_agent_can_do_is_flagged_in_the_cost_table() {
+    let app = spawn_app().await;
+    // The panda cannot screw, and now neither can the operator.
+    let (text, _) = broken_capabilities("\"tool-action\", ", "");
+    let reply = post(app.address, "/capabilities", &[("text", &text)]).await;
+    assert_eq!(reply.status, 200, "{}", reply.body);
+    let (costs, agent) = cost_row(&reply.body, "screw-cj");
+    assert_eq!(costs, ["inf", "inf"]);
+    assert_eq!(agent, "no agent can do this");
+    assert!(
+        reply.body.contains("class=\"unassigned\""),
+        "{}",
+        reply.body
+    );
+}
+
+#[tokio::test]
+async fn a_bad_capability_file_shows_each_problem_with_its_line_and_no_table() {
+    let app = spawn_app().await;
+    let (text, line) = broken_capabilities("skill = \"tool-action\"", "skill = \"weld\"");
+    let reply = post(app.address, "/capabilities", &[("text", &text)]).await;
+    assert_eq!(reply.status, 422);
+    assert!(reply.body.contains("weld"), "{}", reply.body);
+    assert!(
+        reply.body.contains(&format!("line {line},")),
+        "{}",
+        reply.body
+    );
+    assert!(!reply.body.contains("id=\"cost-table\""), "no table");
+    assert!(
+        reply.body.contains("skill = &#34;weld&#34;"),
+        "the text stays"
+    );
+
+    let (text, load_line) = broken_capabilities("load = 0.392", "load = -0.392");
+    let time_line = load_line + 1;
+    let text = text.replacen("time = 20", "time = 0", 1);
+    let reply = post(app.address, "/capabilities", &[("text", &text)]).await;
+    assert_eq!(reply.status, 422);
+    let body = &reply.body;
+    assert!(
+        body.contains(&format!(
+            "line {load_line}, column 8: place-sp: load: must be 0 or more"
+        )),
+        "{body}"
+    );
+    assert!(
+        body.contains(&format!(
+            "line {time_line}, column 8: place-sp: time: must be more than 0"
+        )),
+        "{body}"
+    );
+    assert!(!body.contains("id=\"cost-table\""), "no table");
+}
+
+#[tokio::test]
+async fn a_model_that_is_not_built_in_is_refused_with_the_built_in_ones_named() {
+    let app = spawn_app().await;
+    let (text, line) = broken_capabilities("model = \"human-arm\"", "model = \"arm.urdf\"");
+    let reply = post(app.address, "/capabilities", &[("text", &text)]).await;
+    assert_eq!(reply.status, 422);
+    let body = &reply.body;
+    assert!(body.contains(&format!("line {line},")), "{body}");
+    assert!(body.contains("arm.urdf is not a built-in model"), "{body}");
+    assert!(body.contains("panda, human-arm"), "{body}");
+    assert!(!body.contains("id=\"cost-table\""), "no table");
+}
+
+#[tokio::test]
+async fn an_over_long_capability_file_is_refused_with_a_message() {
+    let app = spawn_app().await;
+    let padding = "# padding\n".repeat(30_000);
+    let text = format!("{CAPABILITIES}{padding}");
+    let reply = post(app.address, "/capabilities", &[("text", &text)]).await;
+    assert_eq!(reply.status, 413);
+    assert!(reply.body.contains("longer than 256 KiB"), "{}", reply.body);
+    assert!(!reply.body.contains("id=\"cost-table\""), "no table");
+}
