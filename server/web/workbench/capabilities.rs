@@ -55,30 +55,36 @@ pub struct TableView {
 #[derive(Template)]
 #[template(path = "capabilities.html")]
 struct CapabilitiesPage {
+    /// What the form holds: the example, or the text submitted.
     text: String,
     problems: Vec<String>,
     table: Option<TableView>,
 }
 
-fn page(
-    text: String,
-    worked_out: Result<Table, Vec<String>>,
-    status: StatusCode,
-) -> Result<Response, WebError> {
-    let (table, problems) = match worked_out {
-        Ok(table) => (Some(view(&table)), Vec::new()),
-        Err(problems) => (None, problems),
-    };
-    let page = CapabilitiesPage {
-        text,
-        problems,
-        table,
-    };
-    Ok((status, Html(page.render()?)).into_response())
+impl CapabilitiesPage {
+    /// The form holding `text`, nothing worked out yet.
+    fn new(text: String) -> CapabilitiesPage {
+        CapabilitiesPage {
+            text,
+            problems: Vec::new(),
+            table: None,
+        }
+    }
+
+    fn refused(text: String, problems: Vec<String>) -> CapabilitiesPage {
+        CapabilitiesPage {
+            problems,
+            ..CapabilitiesPage::new(text)
+        }
+    }
+
+    fn respond(&self, status: StatusCode) -> Result<Response, WebError> {
+        Ok((status, Html(self.render()?)).into_response())
+    }
 }
 
 async fn show() -> Result<Response, WebError> {
-    page(EXAMPLE.to_string(), Err(Vec::new()), StatusCode::OK)
+    CapabilitiesPage::new(EXAMPLE.to_string()).respond(StatusCode::OK)
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -103,36 +109,35 @@ async fn work_out(
         Ok(Form(input)) => input.text,
         // A body over axum's limit never reaches the form; it is too long all the same.
         Err(rejection) if rejection.status() == StatusCode::PAYLOAD_TOO_LARGE => {
-            return page(
-                String::new(),
-                Err(too_long()),
-                StatusCode::PAYLOAD_TOO_LARGE,
-            );
+            return CapabilitiesPage::refused(String::new(), too_long())
+                .respond(StatusCode::PAYLOAD_TOO_LARGE);
         }
         Err(rejection) => {
             let problem = format!("the form could not be read: {}", rejection.body_text());
-            return page(String::new(), Err(vec![problem]), rejection.status());
+            return CapabilitiesPage::refused(String::new(), vec![problem])
+                .respond(rejection.status());
         }
     };
     if text.len() > MAX_TEXT {
-        return page(text, Err(too_long()), StatusCode::PAYLOAD_TOO_LARGE);
+        return CapabilitiesPage::refused(text, too_long()).respond(StatusCode::PAYLOAD_TOO_LARGE);
     }
     let reach = state.reach.clone();
     let input = text.clone();
     // Reachability is inverse kinematics at hundreds of poses: seconds of CPU that must
     // not stall the runtime's threads, which also serve the stations.
-    let worked_out = tokio::task::spawn_blocking(move || costs(&input, &reach)).await?;
-    match worked_out {
-        Ok(table) => page(text, Ok(table), StatusCode::OK),
-        Err(problems) => page(
-            text,
-            Err(problem_lines(&problems)),
-            StatusCode::UNPROCESSABLE_ENTITY,
-        ),
+    match tokio::task::spawn_blocking(move || costs(&input, &reach)).await? {
+        Ok(table) => CapabilitiesPage {
+            table: Some(view(&table)),
+            ..CapabilitiesPage::new(text)
+        }
+        .respond(StatusCode::OK),
+        Err(problems) => CapabilitiesPage::refused(text, problem_lines(&problems))
+            .respond(StatusCode::UNPROCESSABLE_ENTITY),
     }
 }
 
-/// Reads the file and works out its table with the server's reach cache.
+/// Reads the file and works out its table with the server's reach cache (one table at a
+/// time: they share it).
 fn costs(text: &str, reach: &Mutex<ReachCache>) -> Result<Table, Vec<Problem>> {
     let capabilities = file::read(text, not_built_in)?;
     let mut cache = match reach.lock() {
