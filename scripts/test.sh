@@ -11,6 +11,9 @@ if [ ! -x /usr/bin/chromium ] || [ ! -x /usr/bin/chromedriver ]; then
     apt-get update && apt-get install -y --no-install-recommends chromium chromium-driver
 fi
 
+# A full disk shows up as a linker's bus error; say up front how much room there is.
+echo "disk free for target/: $(df -h . | awk 'NR == 2 {print $4}')"
+
 # Incremental caches only help rebuilds; a clean run would write them for nothing.
 export CARGO_INCREMENTAL=0
 
