@@ -406,3 +406,64 @@ mod tests {
         assert_eq!(cell.agents[0].model.name, "mine.urdf");
     }
 }
+
+#[cfg(test)]
+mod mangled {
+    use proptest::prelude::*;
+
+    use super::read;
+
+    const REFERENCE: &str = include_str!("../../examples/aluminium-structure.capabilities.toml");
+
+    /// The reference file with one stretch replaced: an engineer's typo, a pasted fragment.
+    fn mangled() -> impl Strategy<Value = String> {
+        let pieces = prop_oneof![
+            Just(String::new()),
+            Just("-".to_string()),
+            Just("nan".to_string()),
+            Just("inf".to_string()),
+            Just("1e400".to_string()),
+            Just("[[action]]".to_string()),
+            Just("\"".to_string()),
+            Just("[1, 2]".to_string()),
+            "[ -~]{0,12}",
+        ];
+        (0..REFERENCE.len(), 0usize..12, pieces).prop_map(|(at, cut, piece)| {
+            let start = (0..=at)
+                .rev()
+                .find(|&i| REFERENCE.is_char_boundary(i))
+                .unwrap_or(0);
+            let end = (start + cut).min(REFERENCE.len());
+            let end = (end..=REFERENCE.len())
+                .find(|&i| REFERENCE.is_char_boundary(i))
+                .unwrap_or(REFERENCE.len());
+            format!("{}{piece}{}", &REFERENCE[..start], &REFERENCE[end..])
+        })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 300, ..ProptestConfig::default() })]
+
+        /// Whatever the typo, the file is read or refused with problems that say where,
+        /// never a panic; a file that reads has only finite, sensible numbers in it.
+        #[test]
+        fn a_mangled_file_is_read_or_refused_with_its_place(text in mangled()) {
+            match read(&text, |name| Err(format!("no file {name}"))) {
+                Ok(cell) => {
+                    for action in &cell.actions {
+                        prop_assert!(action.time > 0.0 && action.time.is_finite());
+                        prop_assert!(action.load >= 0.0 && action.load.is_finite());
+                        prop_assert!(action.position.iter().all(|x| x.is_finite()));
+                    }
+                }
+                Err(problems) => {
+                    prop_assert!(!problems.is_empty());
+                    for problem in &problems {
+                        let whole_file = problem.task.is_none() && problem.message.starts_with("the file has no");
+                        prop_assert!(problem.at.is_some() || whole_file, "{problem}");
+                    }
+                }
+            }
+        }
+    }
+}

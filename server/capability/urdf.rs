@@ -140,6 +140,7 @@ pub fn read(text: &str) -> Result<Model, UrdfError> {
                     limit
                         .attribute(key)
                         .and_then(|v| v.trim().parse::<f64>().ok())
+                        .filter(|v| v.is_finite())
                         .ok_or_else(|| {
                             fail(
                                 limit,
@@ -253,9 +254,9 @@ fn triple(value: Option<&str>, default: Vec3) -> Result<Vec3, String> {
     };
     let numbers: Vec<f64> = value
         .split_whitespace()
-        .map(|s| {
-            s.parse::<f64>()
-                .map_err(|_| format!("{s:?} is not a number"))
+        .map(|s| match s.parse::<f64>() {
+            Ok(x) if x.is_finite() => Ok(x),
+            _ => Err(format!("{s:?} is not a finite number")),
         })
         .collect::<Result<_, _>>()?;
     <[f64; 3]>::try_from(numbers).map_err(|_| format!("{value:?} must be three numbers"))
@@ -314,7 +315,49 @@ mod tests {
             "line 5: joint j1: axis \"0 1\" must be three numbers"
         );
         assert!(problem("<robot>\n<link name=\"a\">\n</robot>").starts_with("line 3"));
+        let nan = bad_axis.replace("0 1\"", "0 nan 1\"");
+        assert_eq!(
+            problem(&nan),
+            "line 5: joint j1: axis \"nan\" is not a finite number"
+        );
         let rigid = format!("{head}</robot>");
         assert_eq!(problem(&rigid), "model r has no moving joint");
+    }
+}
+
+#[cfg(test)]
+mod mangled {
+    use proptest::prelude::*;
+
+    use super::read;
+    use crate::capability::file::built_in;
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 300, ..ProptestConfig::default() })]
+
+        /// A URDF with a stretch cut out or replaced reads or is refused with a message;
+        /// a model that reads has unit axes and ordered limits on every moving joint.
+        #[test]
+        fn a_mangled_model_is_read_or_refused(
+            human in any::<bool>(),
+            at in 0usize..6000,
+            cut in 0usize..40,
+            piece in prop_oneof![Just(String::new()), Just("\"".to_string()), Just("<".to_string()), "[ -~]{0,10}"],
+        ) {
+            let text = built_in(if human { "human-arm" } else { "panda" }).expect("built in");
+            let start = at.min(text.len());
+            let end = (start + cut).min(text.len());
+            let mangled = format!("{}{piece}{}", &text[..start], &text[end..]);
+            match read(&mangled) {
+                Ok(model) => {
+                    for joint in model.chains.iter().flat_map(|c| &c.joints) {
+                        let length = joint.axis.iter().map(|x| x * x).sum::<f64>().sqrt();
+                        prop_assert!((length - 1.0).abs() < 1e-9, "{}", joint.name);
+                        prop_assert!(joint.lower <= joint.upper, "{}", joint.name);
+                    }
+                }
+                Err(err) => prop_assert!(!err.message.is_empty()),
+            }
+        }
     }
 }
