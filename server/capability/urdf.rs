@@ -144,7 +144,7 @@ pub fn read(text: &str) -> Result<Model, UrdfError> {
                         .ok_or_else(|| {
                             fail(
                                 limit,
-                                format!("joint {jname}: limit {key} must be a number"),
+                                format!("joint {jname}: limit {key} must be a finite number"),
                             )
                         })
                 };
