@@ -1,12 +1,10 @@
 //! The station screen in a real headless Chromium (Debian's chromium and chromium-driver),
 //! driven over WebDriver: what an operator sees and presses.
 
-#[path = "common/browser.rs"]
-mod browser;
-mod common;
-
-use browser::{browser, click, done_to_the_end, free_port, screenshot, text, wait_text};
-use common::{settings, spawn_app, start};
+use crate::common::browser::{
+    browser, click, done_to_the_end, free_port, screenshot, text, wait_text,
+};
+use crate::common::{settings, spawn_app, start};
 use fantoccini::Locator;
 
 #[tokio::test]

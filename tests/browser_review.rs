@@ -1,18 +1,12 @@
 //! The supervisor's pages in a real headless Chromium: filtering the runs list, the run's
 //! Gantt timeline, and the CSV the list's export link downloads.
 
-#[path = "common/browser.rs"]
-mod browser;
-mod common;
-#[path = "common/logged.rs"]
-mod logged;
-
 use std::time::Duration;
 
-use browser::browser;
-use common::{WAIT, spawn_app};
+use crate::common::browser::browser;
+use crate::common::logged::{DAY, Goes, HOUR, run_and_assess};
+use crate::common::{WAIT, spawn_app};
 use fantoccini::{Client, Locator};
-use logged::{DAY, Goes, HOUR, run_and_assess};
 
 /// The runs the list shows now: (run id, outcome).
 async fn listed(client: &Client) -> Vec<(String, String)> {

@@ -3,14 +3,10 @@
 //! on the station; a new version released while a run goes on; the drawing rendered; the
 //! cost table of a capability file worked out, and a broken file's problem shown.
 
-#[path = "common/browser.rs"]
-mod browser;
-mod common;
-
 use std::time::Duration;
 
-use browser::{browser, click, done_to_the_end, screenshot, text, wait_text};
-use common::{WAIT, settings, spawn_app, start};
+use crate::common::browser::{browser, click, done_to_the_end, screenshot, text, wait_text};
+use crate::common::{WAIT, settings, spawn_app, start};
 use fantoccini::{Client, Locator};
 use serde_json::json;
 use tandem::core::job::Job;

@@ -1,10 +1,7 @@
 //! Job files: every validation rule gives its message with the task and the place in the
 //! file, all problems are reported at once, and `tandem check` / bad flags behave.
 
-#[path = "common/cli.rs"]
-mod cli;
-
-use cli::tandem;
+use crate::common::cli::tandem;
 
 use std::io::Write;
 

@@ -1,9 +1,7 @@
 //! Bad input from peers: malformed and unknown messages, oversized frames, results for
 //! goals never given, a job the cell does not offer, unknown cells.
 
-mod common;
-
-use common::{Hmi, Robot, http_get, spawn_app};
+use crate::common::{Hmi, Robot, http_get, spawn_app};
 use tandem::protocol::{FromHmi, FromRobot, GoalStatus, ToRobot};
 
 #[tokio::test]

@@ -2,9 +2,7 @@
 //! Panda (or a robot driven by hand), against the app on port 0 with a fresh database:
 //! whole runs, the expert's merged task, recovery, Done counted once, aborting.
 
-mod common;
-
-use common::{Hmi, Robot, do_t1_and_t2, spawn_app, tasks};
+use crate::common::{Hmi, Robot, do_t1_and_t2, spawn_app, tasks};
 use tandem::protocol::{FromHmi, RobotError, ToRobot};
 
 const FAST: f64 = 0.005;

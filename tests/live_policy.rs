@@ -3,12 +3,8 @@
 //! operator), each run keeps the policy and the times it planned with, a failed robot task
 //! is still repaired as scheduling.md says, and a restart rebuilds the same run from the log.
 
-mod common;
-#[path = "common/logged.rs"]
-mod logged;
-
-use common::{Hmi, TestApp, http_get, settings, spawn_app, start, tasks};
-use logged::{DAY, Goes, HOUR, log_run};
+use crate::common::logged::{DAY, Goes, HOUR, log_run};
+use crate::common::{Hmi, TestApp, http_get, settings, spawn_app, start, tasks};
 use tandem::core::policy::Policy;
 use tandem::protocol::{FromHmi, RobotError};
 

@@ -2,13 +2,11 @@
 //! the middle of a run and started again on the same database. The run goes on where it
 //! was, the HMI and the Panda reconnect, and each task execution is logged exactly once.
 
-mod common;
-
 use std::collections::HashMap;
 use std::process::{Child, Command, Stdio};
 use std::time::Duration;
 
-use common::{Hmi, tasks};
+use crate::common::{Hmi, tasks};
 use tandem::db::Db;
 use tandem::panda::{self, PandaSettings};
 use tandem::protocol::FromHmi;

@@ -2,11 +2,9 @@
 //! within the grace period, missing heartbeats, a run blocked until the robot connects, and
 //! a robot whose token is set connecting only with it.
 
-mod common;
-
 use std::time::Duration;
 
-use common::{Hmi, Robot, do_t1_and_t2, spawn_app, spawn_app_with_grace, tasks};
+use crate::common::{Hmi, Robot, do_t1_and_t2, spawn_app, spawn_app_with_grace, tasks};
 use tandem::db::workbench_cells::ActorTokenRow;
 use tandem::panda::{self, PandaSettings};
 use tandem::protocol::{FromHmi, FromRobot, GoalStatus, ToRobot};

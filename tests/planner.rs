@@ -4,25 +4,14 @@
 //! `tandem plan` command line behaves as issue 6 describes, its capability-aware cost table
 //! included (capabilities.md).
 
-#[path = "planner/budget.rs"]
 mod budget;
-#[path = "planner/cli.rs"]
 mod cli;
-#[path = "common/cli.rs"]
-mod cli_run;
-#[path = "planner/costs.rs"]
 mod costs;
-#[path = "planner/earliest_starts.rs"]
 mod earliest_starts;
-#[path = "planner/exhaustive.rs"]
 mod exhaustive;
-#[path = "planner/packing.rs"]
 mod packing;
-#[path = "planner/validation.rs"]
 mod validation;
-#[path = "planner/whole_seconds.rs"]
 mod whole_seconds;
-#[path = "planner/zero_and_release.rs"]
 mod zero_and_release;
 
 use exhaustive::{Brute, roughen, shared_instance};

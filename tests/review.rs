@@ -3,12 +3,10 @@
 //! simulator's nominal times), the review pages and exports over HTTP, and end to end five
 //! runs of the reference job by the novice through the live server, then the merged wiring.
 
-mod common;
-#[path = "common/logged.rs"]
-mod logged;
+use crate::common::logged;
 
-use common::{Hmi, TestApp, http_get, spawn_app, tasks};
-use logged::{DAY, Goes, HOUR, level_of, log_run, run_and_assess};
+use crate::common::logged::{DAY, Goes, HOUR, level_of, log_run, run_and_assess};
+use crate::common::{Hmi, TestApp, http_get, spawn_app, tasks};
 use tandem::cell::history;
 use tandem::cell::levels;
 use tandem::core::expertise::Rule;

@@ -2,10 +2,7 @@
 //! through the core (the simulator over the scheduler) and through the `tandem simulate`
 //! command line.
 
-#[path = "common/cli.rs"]
-mod cli;
-
-use cli::tandem;
+use crate::common::cli::tandem;
 
 use tandem::core::job::Job;
 use tandem::core::jobfile;

@@ -2,11 +2,11 @@
 //! database per test: versions and release, the forms' refusals, optimistic concurrency,
 //! import and export, the drawing, and a run that keeps its version.
 
-mod common;
+use crate::common;
 
 use std::net::SocketAddr;
 
-use common::{Hmi, Robot, http_get, spawn_app};
+use crate::common::{Hmi, Robot, http_get, spawn_app};
 use tandem::core::jobfile;
 use tandem::core::policy::Policy;
 use tandem::protocol::{FromRobot, ToRobot};

@@ -1,7 +1,6 @@
 //! A headless Chromium (Debian's chromium and chromium-driver) driven over WebDriver, for
 //! the browser tests, and the station-screen steps several of them take (read a field,
 //! wait for it, press a button, confirm every instruction to the end).
-#![allow(dead_code)]
 
 use std::os::unix::process::CommandExt;
 use std::process::{Child, Command, Stdio};

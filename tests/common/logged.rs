@@ -1,7 +1,6 @@
 //! Runs logged by hand for the review and policy tests: the reference job driven through
 //! the same `LiveRun` the cell uses, on the simulator's times (nominal unless `Goes` says), each event written to the
 //! log as the cell writes it; then the expertise rule looks at the run, as the cell does.
-#![allow(dead_code)]
 
 use tandem::cell::levels;
 use tandem::cell::live::LiveRun;

@@ -1,7 +1,12 @@
 //! What the live tests share: an app on port 0 with a fresh database in a temp dir, an HMI
 //! client that waits for the snapshot a test expects, a hand-driven robot, and the
 //! simulated Panda. Every wait has a timeout so a broken server fails a test, not hangs it.
-#![allow(dead_code)]
+//! [`browser`]: headless Chromium over WebDriver; [`cli`]: the binary run as a user runs it;
+//! [`logged`]: runs logged straight into a database, for the review pages.
+
+pub mod browser;
+pub mod cli;
+pub mod logged;
 
 use std::net::SocketAddr;
 use std::time::Duration;

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use tandem::planner::{Instance, Objective, Options, solve};
 
-use super::cli_run::tandem;
+use crate::common::cli::tandem;
 
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("tandem-planner-{}-{name}", std::process::id()));

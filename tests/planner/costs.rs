@@ -1,7 +1,7 @@
 //! `tandem plan costs`: the capability-aware cost table of the paper's reference case
 //! (capabilities.md section 4), and the planner allocating from it.
 
-use super::cli_run::tandem;
+use crate::common::cli::tandem;
 
 const REFERENCE: &str = "examples/aluminium-structure.capabilities.toml";
 

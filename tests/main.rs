@@ -1,0 +1,20 @@
+//! Every integration test, in one binary: one link instead of one per file, which keeps a
+//! clean test build small (each binary carries the whole server) and quick to link. Each
+//! module is one area, as its own file says; `common` is what they share.
+
+mod common;
+
+mod browser_hmi;
+mod browser_review;
+mod browser_workbench;
+mod jobfile;
+mod live_bad_input;
+mod live_cell;
+mod live_policy;
+mod live_restart;
+mod live_robot;
+mod planner;
+mod properties;
+mod review;
+mod scenarios;
+mod workbench;
