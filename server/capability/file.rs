@@ -3,6 +3,8 @@
 //! found, each with its line and column. Pure: URDF models other than the built-in ones come
 //! through the caller's `load` (the command line reads them beside the file).
 
+use std::ops::Range;
+
 use serde::Deserialize;
 use toml::Spanned;
 
@@ -11,6 +13,7 @@ use super::effort::{Capacity, Endurance};
 use super::math::{Pose, Rot};
 use super::urdf::{self, Model};
 use crate::core::jobfile::line_column;
+use crate::core::precedence::is_id_char;
 use crate::core::validate::Problem;
 
 /// The models shipped with Tandem, by the name a file gives in `model`.
@@ -115,156 +118,23 @@ pub fn read(
         problem.at = err.span().map(|s| line_column(text, s.start));
         vec![problem]
     })?;
-    let mut problems = Vec::new();
-    let mut say = |id: &str, field: &'static str, span: std::ops::Range<usize>, message: String| {
-        let mut problem = Problem::new(Some(id), Some(field), message);
-        problem.at = Some(line_column(text, span.start));
-        problems.push(problem);
+    let mut report = Report {
+        text,
+        problems: Vec::new(),
+        seen: Vec::new(),
     };
-    let mut agents = Vec::new();
-    let mut seen = Vec::new();
-    for raw in raw.agent {
-        let id = raw.id.get_ref().clone();
-        check_id(&id, &mut seen, "agent", raw.id.span(), &mut say);
-        let source = match built_in(raw.model.get_ref()) {
-            Some(text) => Ok(text.to_string()),
-            None => load(raw.model.get_ref()),
-        };
-        let model = source.and_then(|text| {
-            urdf::read(&text).map_err(|err| format!("{}: {err}", raw.model.get_ref()))
-        });
-        let mut model: Model = match model {
-            Ok(model) => model,
-            Err(message) => {
-                say(&id, "model", raw.model.span(), message);
-                continue;
-            }
-        };
-        // Reachability is cached by model name; the file's own name for it is unique per file.
-        model.name = raw.model.get_ref().clone();
-        let mut endurance = default_endurance(raw.kind);
-        if let Some(capacity) = raw.endurance {
-            let span = capacity.span();
-            endurance.capacity = match capacity.into_inner() {
-                RawCapacity::All(c) => Capacity::All(c),
-                RawCapacity::PerJoint(cs) => {
-                    let counts: Vec<usize> = model.chains.iter().map(|c| c.joints.len()).collect();
-                    if counts.iter().any(|&n| n != cs.len()) {
-                        say(
-                            &id,
-                            "endurance",
-                            span.clone(),
-                            format!(
-                                "gives {} values; model {} has {} joints per end link",
-                                cs.len(),
-                                model.name,
-                                counts[0]
-                            ),
-                        );
-                    }
-                    Capacity::PerJoint(cs)
-                }
-            };
-            let values = match &endurance.capacity {
-                Capacity::All(c) => vec![*c],
-                Capacity::PerJoint(cs) => cs.clone(),
-            };
-            if values.iter().any(|c| !(c.is_finite() && *c > 0.0)) {
-                say(&id, "endurance", span, "must be above 0".into());
-            }
-        }
-        if let Some(r) = raw.recovery {
-            if !(r.get_ref().is_finite() && *r.get_ref() >= 0.0) {
-                say(&id, "recovery", r.span(), "must be 0 or more".into());
-            }
-            endurance.recovery = *r.get_ref();
-        }
-        if let Some(t) = raw.torque_threshold {
-            if !(t.get_ref().is_finite() && *t.get_ref() >= 0.0) {
-                say(
-                    &id,
-                    "torque_threshold",
-                    t.span(),
-                    "must be 0 or more newton metres".into(),
-                );
-            }
-            endurance.threshold = *t.get_ref();
-        }
-        let weights = match raw.weights {
-            None => Weights::default(),
-            Some(w) => {
-                let span = w.span();
-                let w = w.into_inner();
-                let weights = Weights {
-                    complexity: w.complexity,
-                    dexterity: w.dexterity,
-                    effort: w.effort,
-                };
-                if [w.complexity, w.dexterity, w.effort]
-                    .iter()
-                    .any(|b| !(b.is_finite() && *b >= 0.0))
-                {
-                    say(&id, "weights", span, "each weight must be 0 or more".into());
-                }
-                weights
-            }
-        };
-        if raw.base.iter().chain([&raw.yaw]).any(|x| !x.is_finite()) {
-            say(
-                &id,
-                "base",
-                raw.id.span(),
-                "base and yaw must be finite numbers".into(),
-            );
-        }
-        agents.push(Agent {
-            id,
-            kind: raw.kind,
-            skills: raw.skills,
-            model,
-            base: Pose::new(raw.base, Rot::from_rpy([0.0, 0.0, raw.yaw.to_radians()])),
-            endurance,
-            weights,
-        });
-    }
-    let mut actions = Vec::new();
-    let mut seen = Vec::new();
-    for raw in raw.action {
-        let id = raw.id.get_ref().clone();
-        check_id(&id, &mut seen, "action", raw.id.span(), &mut say);
-        let load = raw.load.as_ref().map_or(0.0, |l| *l.get_ref());
-        if let Some(span) = raw.load.as_ref().map(Spanned::span) {
-            if !(load.is_finite() && load >= 0.0) {
-                say(&id, "load", span, "must be 0 or more kilograms".into());
-            }
-        }
-        let time = *raw.time.get_ref();
-        if !(time.is_finite() && time > 0.0) {
-            say(
-                &id,
-                "time",
-                raw.time.span(),
-                "must be more than 0 seconds".into(),
-            );
-        }
-        let points = raw.position.iter().chain(raw.from.iter().flatten());
-        if points.clone().any(|x| !x.is_finite()) {
-            say(
-                &id,
-                "position",
-                raw.id.span(),
-                "positions must be finite numbers".into(),
-            );
-        }
-        actions.push(Action {
-            id,
-            skill: raw.skill,
-            position: raw.position,
-            from: raw.from,
-            load,
-            time,
-        });
-    }
+    let agents: Vec<Agent> = raw
+        .agent
+        .into_iter()
+        .filter_map(|raw| agent(raw, &mut load, &mut report))
+        .collect();
+    report.seen.clear();
+    let actions: Vec<Action> = raw
+        .action
+        .into_iter()
+        .map(|raw| action(raw, &mut report))
+        .collect();
+    let mut problems = report.problems;
     if agents.is_empty() && problems.is_empty() {
         problems.push(Problem::new(
             None,
@@ -287,25 +157,189 @@ pub fn read(
     }
 }
 
-fn check_id(
-    id: &str,
-    seen: &mut Vec<String>,
-    what: &str,
-    span: std::ops::Range<usize>,
-    say: &mut impl FnMut(&str, &'static str, std::ops::Range<usize>, String),
-) {
-    let valid = !id.is_empty() && id.chars().all(crate::core::precedence::is_id_char);
-    if !valid {
-        say(
-            id,
-            "id",
-            span.clone(),
-            format!("{what} id {id:?} may hold only letters, digits and - _ . / :"),
-        );
-    } else if seen.iter().any(|s| s == id) {
-        say(id, "id", span, format!("a second {what} has id {id}"));
+/// The problems found so far, and the ids of the current section.
+struct Report<'t> {
+    text: &'t str,
+    problems: Vec<Problem>,
+    seen: Vec<String>,
+}
+
+impl Report<'_> {
+    fn say(&mut self, id: &str, field: &'static str, span: Range<usize>, message: String) {
+        let mut problem = Problem::new(Some(id), Some(field), message);
+        problem.at = Some(line_column(self.text, span.start));
+        self.problems.push(problem);
     }
-    seen.push(id.to_string());
+
+    /// The number given, or `default`; said to be wrong when `good` refuses it.
+    fn number(
+        &mut self,
+        id: &str,
+        field: &'static str,
+        given: Option<Spanned<f64>>,
+        default: f64,
+        good: fn(f64) -> bool,
+        message: &str,
+    ) -> f64 {
+        let Some(given) = given else {
+            return default;
+        };
+        let value = *given.get_ref();
+        if !(value.is_finite() && good(value)) {
+            self.say(id, field, given.span(), message.into());
+        }
+        value
+    }
+
+    fn id(&mut self, id: &Spanned<String>, what: &str) -> String {
+        let (span, id) = (id.span(), id.get_ref().clone());
+        if id.is_empty() || !id.chars().all(is_id_char) {
+            let message = format!("{what} id {id:?} may hold only letters, digits and - _ . / :");
+            self.say(&id, "id", span, message);
+        } else if self.seen.contains(&id) {
+            self.say(&id, "id", span, format!("a second {what} has id {id}"));
+        }
+        self.seen.push(id.clone());
+        id
+    }
+}
+
+/// An agent, or None when its model cannot be had (the problem is reported).
+fn agent(
+    raw: RawAgent,
+    load: &mut impl FnMut(&str) -> Result<String, String>,
+    report: &mut Report,
+) -> Option<Agent> {
+    let id = report.id(&raw.id, "agent");
+    let name = raw.model.get_ref();
+    let source = built_in(name).map_or_else(|| load(name), |text| Ok(text.to_string()));
+    let model = source.and_then(|text| urdf::read(&text).map_err(|err| format!("{name}: {err}")));
+    let mut model: Model = match model {
+        Ok(model) => model,
+        Err(message) => {
+            report.say(&id, "model", raw.model.span(), message);
+            return None;
+        }
+    };
+    // Reachability is cached by model name; the file's own name for it is unique per file.
+    model.name = name.clone();
+    let defaults = default_endurance(raw.kind);
+    let mut endurance = Endurance {
+        capacity: defaults.capacity,
+        recovery: report.number(
+            &id,
+            "recovery",
+            raw.recovery,
+            defaults.recovery,
+            |r| r >= 0.0,
+            "must be 0 or more",
+        ),
+        threshold: report.number(
+            &id,
+            "torque_threshold",
+            raw.torque_threshold,
+            defaults.threshold,
+            |t| t >= 0.0,
+            "must be 0 or more newton metres",
+        ),
+    };
+    if let Some(capacity) = raw.endurance {
+        let span = capacity.span();
+        let values = match capacity.into_inner() {
+            RawCapacity::All(c) => {
+                endurance.capacity = Capacity::All(c);
+                vec![c]
+            }
+            RawCapacity::PerJoint(cs) => {
+                let joints = model.chains.iter().map(|c| c.joints.len());
+                if let Some(n) = joints.clone().find(|&n| n != cs.len()) {
+                    let message = format!(
+                        "gives {} values; model {} has {n} joints per end link",
+                        cs.len(),
+                        model.name
+                    );
+                    report.say(&id, "endurance", span.clone(), message);
+                }
+                endurance.capacity = Capacity::PerJoint(cs.clone());
+                cs
+            }
+        };
+        if values.iter().any(|c| !(c.is_finite() && *c > 0.0)) {
+            report.say(&id, "endurance", span, "must be above 0".into());
+        }
+    }
+    let weights = match raw.weights {
+        None => Weights::default(),
+        Some(w) => {
+            let span = w.span();
+            let w = w.into_inner();
+            if [w.complexity, w.dexterity, w.effort]
+                .iter()
+                .any(|b| !(b.is_finite() && *b >= 0.0))
+            {
+                report.say(&id, "weights", span, "each weight must be 0 or more".into());
+            }
+            Weights {
+                complexity: w.complexity,
+                dexterity: w.dexterity,
+                effort: w.effort,
+            }
+        }
+    };
+    if raw.base.iter().chain([&raw.yaw]).any(|x| !x.is_finite()) {
+        report.say(
+            &id,
+            "base",
+            raw.id.span(),
+            "base and yaw must be finite numbers".into(),
+        );
+    }
+    Some(Agent {
+        id,
+        kind: raw.kind,
+        skills: raw.skills,
+        model,
+        base: Pose::new(raw.base, Rot::from_rpy([0.0, 0.0, raw.yaw.to_radians()])),
+        endurance,
+        weights,
+    })
+}
+
+fn action(raw: RawAction, report: &mut Report) -> Action {
+    let id = report.id(&raw.id, "action");
+    let load = report.number(
+        &id,
+        "load",
+        raw.load,
+        0.0,
+        |l| l >= 0.0,
+        "must be 0 or more kilograms",
+    );
+    let time = report.number(
+        &id,
+        "time",
+        Some(raw.time),
+        0.0,
+        |t| t > 0.0,
+        "must be more than 0 seconds",
+    );
+    let mut points = raw.position.iter().chain(raw.from.iter().flatten());
+    if points.any(|x| !x.is_finite()) {
+        report.say(
+            &id,
+            "position",
+            raw.id.span(),
+            "positions must be finite numbers".into(),
+        );
+    }
+    Action {
+        id,
+        skill: raw.skill,
+        position: raw.position,
+        from: raw.from,
+        load,
+        time,
+    }
 }
 
 #[cfg(test)]
