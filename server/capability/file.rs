@@ -30,6 +30,9 @@ pub fn built_in(name: &str) -> Option<&'static str> {
         .map(|(_, text)| *text)
 }
 
+const MOST_AGENTS: usize = 16;
+const MOST_ACTIONS: usize = 500;
+
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawFile {
@@ -118,6 +121,17 @@ pub fn read(
         problem.at = err.span().map(|s| line_column(text, s.start));
         vec![problem]
     })?;
+    // Each agent and place is hundreds of inverse-kinematics solves: a cell is a few agents
+    // and a job some dozens of actions, and a file far beyond that is a mistake.
+    for (what, count, most) in [
+        ("agent", raw.agent.len(), MOST_AGENTS),
+        ("action", raw.action.len(), MOST_ACTIONS),
+    ] {
+        if count > most {
+            let message = format!("the file has {count} [[{what}]]; at most {most} are worked out");
+            return Err(vec![Problem::new(None, Some(what), message)]);
+        }
+    }
     let mut report = Report {
         text,
         problems: Vec::new(),
@@ -424,6 +438,12 @@ mod tests {
             ["6:13: panda: endurance: gives 2 values; model panda has 7 joints per end link"]
         );
         assert_eq!(problems(AGENT), ["action: the file has no [[action]]"]);
+        let action = "[[action]]\nid = \"a\"\nskill = \"hold\"\nposition = [0, 0, 0]\ntime = 1\n";
+        let crowded = format!("{AGENT}{}", action.repeat(501));
+        assert_eq!(
+            problems(&crowded),
+            ["action: the file has 501 [[action]]; at most 500 are worked out"]
+        );
     }
 
     #[test]
