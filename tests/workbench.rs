@@ -9,6 +9,7 @@ use std::net::SocketAddr;
 use crate::common::{Hmi, Robot, http_get, spawn_app};
 use tandem::core::jobfile;
 use tandem::core::policy::Policy;
+use tandem::planner::{Instance, Objective, Options, solve};
 use tandem::protocol::{FromRobot, ToRobot};
 use tokio::io::{AsyncReadExt, AsyncWriteExt};
 use tokio::net::TcpStream;
@@ -32,6 +33,8 @@ const EXAMPLES: [(&str, &str); 3] = [
 struct Reply {
     status: u16,
     location: String,
+    /// The status line and headers.
+    head: String,
     body: String,
 }
 
@@ -59,6 +62,7 @@ async fn request(address: SocketAddr, path: &str, kind: &str, body: &[u8]) -> Re
     Reply {
         status,
         location,
+        head: head.to_string(),
         body: body.to_string(),
     }
 }
@@ -926,4 +930,54 @@ async fn an_over_long_capability_file_is_refused_with_a_message() {
     assert_eq!(reply.status, 413);
     assert!(reply.body.contains("longer than 256 KiB"), "{}", reply.body);
     assert!(!reply.body.contains("id=\"cost-table\""), "no table");
+}
+
+#[tokio::test]
+async fn the_cost_table_downloads_as_a_planning_instance_the_planner_allocates_from() {
+    let app = spawn_app().await;
+    let form = http_get(app.address, "/capabilities").await.1;
+    assert!(
+        form.contains("formaction=\"/capabilities/instance\""),
+        "{form}"
+    );
+    let reply = post(
+        app.address,
+        "/capabilities/instance",
+        &[("text", CAPABILITIES)],
+    )
+    .await;
+    assert_eq!(reply.status, 200, "{}", reply.body);
+    assert!(
+        reply
+            .head
+            .contains("attachment; filename=\"capability-instance.json\""),
+        "{}",
+        reply.head
+    );
+    let instance = Instance::from_json(&reply.body).expect("a planning instance");
+    let problem = instance.validate().expect("a valid one");
+    let outcome = solve(&problem, Objective::Total, Options::default());
+    assert!(outcome.optimal);
+    let plan = outcome.plan.to_json(&problem);
+    let agent_of = |action: &str| {
+        plan.iter()
+            .find(|e| e.action == action)
+            .map(|e| e.agent.to_string())
+            .unwrap_or_else(|| panic!("{action} is planned"))
+    };
+    assert_eq!(agent_of("place-lp"), "panda");
+    assert_eq!(agent_of("screw-lp"), "operator");
+
+    let (text, line) = broken_capabilities("skill = \"tool-action\"", "skill = \"weld\"");
+    let refused = post(app.address, "/capabilities/instance", &[("text", &text)]).await;
+    assert_eq!(refused.status, 422);
+    assert!(
+        refused.body.contains(&format!("line {line}")),
+        "{}",
+        refused.body
+    );
+    assert!(
+        !refused.head.contains("attachment"),
+        "no file for a bad cell"
+    );
 }

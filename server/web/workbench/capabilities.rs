@@ -12,10 +12,11 @@ use axum::extract::State;
 use axum::extract::rejection::FormRejection;
 use axum::http::StatusCode;
 use axum::response::{Html, IntoResponse, Response};
-use axum::routing::get;
+use axum::routing::{get, post};
 use serde::Deserialize;
 
 use super::problem_lines;
+use super::versions::download;
 use crate::capability::{self, ReachCache, Table, file};
 use crate::core::validate::Problem;
 use crate::web::AppState;
@@ -28,7 +29,9 @@ const EXAMPLE: &str = include_str!("../../../examples/aluminium-structure.capabi
 const MAX_TEXT: usize = 256 * 1024;
 
 pub fn router() -> Router<AppState> {
-    Router::new().route("/capabilities", get(show).post(work_out))
+    Router::new()
+        .route("/capabilities", get(show).post(work_out))
+        .route("/capabilities/instance", post(download_instance))
 }
 
 pub struct EntryView {
@@ -105,34 +108,67 @@ async fn work_out(
     State(state): State<AppState>,
     form: Result<Form<CapabilitiesInput>, FormRejection>,
 ) -> Result<Response, WebError> {
+    match table_of(&state, form).await? {
+        Ok((text, table)) => CapabilitiesPage {
+            table: Some(view(&table)),
+            ..CapabilitiesPage::new(text)
+        }
+        .respond(StatusCode::OK),
+        Err(refused) => Ok(refused),
+    }
+}
+
+/// The table as a planning instance (docs/capabilities.md), for `tandem plan FILE
+/// --objective total`; a bad file gets the page with its problems.
+#[tracing::instrument(skip_all)]
+async fn download_instance(
+    State(state): State<AppState>,
+    form: Result<Form<CapabilitiesInput>, FormRejection>,
+) -> Result<Response, WebError> {
+    match table_of(&state, form).await? {
+        Ok((_, table)) => Ok(download(
+            "application/json",
+            "capability-instance.json".into(),
+            format!("{}\n", capability::instance::instance(&table).to_json()),
+        )),
+        Err(refused) => Ok(refused),
+    }
+}
+
+/// The posted text and its table, or the page that refuses it.
+async fn table_of(
+    state: &AppState,
+    form: Result<Form<CapabilitiesInput>, FormRejection>,
+) -> Result<Result<(String, Table), Response>, WebError> {
     let text = match form {
         Ok(Form(input)) => input.text,
         // A body over axum's limit never reaches the form; it is too long all the same.
         Err(rejection) if rejection.status() == StatusCode::PAYLOAD_TOO_LARGE => {
             return CapabilitiesPage::refused(String::new(), too_long())
-                .respond(StatusCode::PAYLOAD_TOO_LARGE);
+                .respond(StatusCode::PAYLOAD_TOO_LARGE)
+                .map(Err);
         }
         Err(rejection) => {
             let problem = format!("the form could not be read: {}", rejection.body_text());
             return CapabilitiesPage::refused(String::new(), vec![problem])
-                .respond(rejection.status());
+                .respond(rejection.status())
+                .map(Err);
         }
     };
     if text.len() > MAX_TEXT {
-        return CapabilitiesPage::refused(text, too_long()).respond(StatusCode::PAYLOAD_TOO_LARGE);
+        return CapabilitiesPage::refused(text, too_long())
+            .respond(StatusCode::PAYLOAD_TOO_LARGE)
+            .map(Err);
     }
     let reach = state.reach.clone();
     let input = text.clone();
     // Reachability is inverse kinematics at hundreds of poses: seconds of CPU that must
     // not stall the runtime's threads, which also serve the stations.
     match tokio::task::spawn_blocking(move || costs(&input, &reach)).await? {
-        Ok(table) => CapabilitiesPage {
-            table: Some(view(&table)),
-            ..CapabilitiesPage::new(text)
-        }
-        .respond(StatusCode::OK),
+        Ok(table) => Ok(Ok((text, table))),
         Err(problems) => CapabilitiesPage::refused(text, problem_lines(&problems))
-            .respond(StatusCode::UNPROCESSABLE_ENTITY),
+            .respond(StatusCode::UNPROCESSABLE_ENTITY)
+            .map(Err),
     }
 }
 

@@ -108,7 +108,8 @@ async fn show(
     Ok(Html(page.render()?))
 }
 
-fn download(kind: &'static str, name: String, body: String) -> Response {
+/// A file the browser saves rather than shows.
+pub(super) fn download(kind: &'static str, name: String, body: String) -> Response {
     (
         [
             (header::CONTENT_TYPE, kind.to_string()),
