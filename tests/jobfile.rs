@@ -1,10 +1,9 @@
 //! Job files: every validation rule gives its message with the task and the place in the
 //! file, all problems are reported at once, and `tandem check` / bad flags behave.
 
-use crate::common::cli::tandem;
-
 use std::io::Write;
 
+use crate::common::cli::tandem;
 use tandem::core::jobfile;
 use tandem::core::validate::Problem;
 

@@ -4,7 +4,6 @@
 //! runs of the reference job by the novice through the live server, then the merged wiring.
 
 use crate::common::logged;
-
 use crate::common::logged::{DAY, Goes, HOUR, level_of, log_run, run_and_assess};
 use crate::common::{Hmi, TestApp, http_get, spawn_app, tasks};
 use tandem::cell::history;

@@ -3,7 +3,6 @@
 //! command line.
 
 use crate::common::cli::tandem;
-
 use tandem::core::job::Job;
 use tandem::core::jobfile;
 use tandem::core::recovery::{ErrorKind, RecoveryKind};

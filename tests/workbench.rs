@@ -2,10 +2,9 @@
 //! database per test: versions and release, the forms' refusals, optimistic concurrency,
 //! import and export, the drawing, and a run that keeps its version.
 
-use crate::common;
-
 use std::net::SocketAddr;
 
+use crate::common;
 use crate::common::{Hmi, Robot, http_get, spawn_app};
 use tandem::core::jobfile;
 use tandem::core::policy::Policy;
