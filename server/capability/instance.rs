@@ -1,7 +1,8 @@
 //! The cost table as a planning instance (planning.md section 3), so the planner allocates
-//! from it: the actions in their planned order as a chain (each joins what the ones before
-//! built with its own part), each agent's cost its cost in the table, `null` where infinite.
-//! Meant for the `total` objective, the sum of the costs. The effort index in the table was
+//! from it: either the actions in their planned order as a chain (each joins what the ones
+//! before built with its own part), or a given AND/OR graph whose actions carry the table's
+//! ids; each agent's cost its cost in the table, `null` where infinite. Meant for the
+//! `total` objective, the sum of the costs. The effort index in the table was
 //! worked out along the table's own allocation, so the fatigue the planner sees is that of
 //! the cheapest-first order.
 
@@ -55,4 +56,37 @@ pub fn instance(table: &Table) -> Instance {
         actions,
         release: BTreeMap::new(),
     }
+}
+
+/// An instance's AND/OR graph (an assembly's, a FlexHRC import, a stored job's) with its
+/// costs replaced by the table's: each action by the table's action of the same id, each
+/// agent by the file's agent of the same id. Hand-overs and release times are kept.
+pub fn costed(table: &Table, mut instance: Instance) -> Result<Instance, String> {
+    let column = |agent: &str| table.agents.iter().position(|a| a == agent);
+    if let Some(agent) = instance.agents.iter().find(|a| column(a).is_none()) {
+        return Err(format!(
+            "agent {agent} of the instance is not an [[agent]] of the capability file"
+        ));
+    }
+    for action in &mut instance.actions {
+        let row = table
+            .rows
+            .iter()
+            .find(|r| r.action == action.id)
+            .ok_or_else(|| {
+                format!(
+                    "action {} of the instance is not an [[action]] of the capability file",
+                    action.id
+                )
+            })?;
+        action.cost = instance
+            .agents
+            .iter()
+            .filter_map(|agent| {
+                let cost = row.entries[column(agent)?].cost;
+                Some((agent.clone(), Some(cost).filter(|c| c.is_finite())))
+            })
+            .collect();
+    }
+    Ok(instance)
 }

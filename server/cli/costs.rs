@@ -1,12 +1,13 @@
 //! `tandem plan costs FILE`: the capability-aware cost table of a capability file
 //! (capabilities.md), as text for an engineer, as JSON (`null` = infinite), or as a planning
-//! instance for the planner to allocate from. Exit 0, or 1 for a bad file, every problem
-//! named with its line.
+//! instance for the planner to allocate from (a chain of the actions, or `--into` a given
+//! AND/OR graph). Exit 0, or 1 for a bad file, every problem named with its line.
 
 use std::path::Path;
 use std::process::ExitCode;
 
 use crate::capability::{self, ReachCache, Table, file};
+use crate::planner::Instance;
 
 #[derive(Clone, Copy, clap::ValueEnum)]
 pub enum Format {
@@ -16,7 +17,7 @@ pub enum Format {
     Instance,
 }
 
-pub fn run(path: &Path, format: Format) -> ExitCode {
+pub fn run(path: &Path, format: Format, into: Option<&Path>) -> ExitCode {
     let text = match std::fs::read_to_string(path) {
         Ok(text) => text,
         Err(err) => {
@@ -45,6 +46,22 @@ pub fn run(path: &Path, format: Format) -> ExitCode {
         }
     };
     let table = capability::table(&capabilities, &mut ReachCache::default());
+    if let Some(graph) = into {
+        let costed = std::fs::read_to_string(graph)
+            .map_err(|err| format!("cannot read the instance: {err}"))
+            .and_then(|text| Instance::from_json(&text).map_err(|err| err.to_string()))
+            .and_then(|instance| capability::instance::costed(&table, instance));
+        return match costed {
+            Ok(instance) => {
+                super::emit(&format!("{}\n", instance.to_json()));
+                ExitCode::SUCCESS
+            }
+            Err(message) => {
+                eprintln!("{}: {message}", graph.display());
+                ExitCode::from(1)
+            }
+        };
+    }
     match format {
         Format::Json => match serde_json::to_string(&table) {
             Ok(json) => super::emit(&format!("{json}\n")),

@@ -54,6 +54,10 @@ enum PlanCommand {
         file: PathBuf,
         #[arg(long, value_enum, default_value = "table")]
         format: super::costs::Format,
+        /// Write this instance's AND/OR graph with the table's costs (matched by action and
+        /// agent id) instead.
+        #[arg(long, conflicts_with = "format")]
+        into: Option<PathBuf>,
     },
 }
 
@@ -110,7 +114,9 @@ pub fn run(args: PlanArgs) -> ExitCode {
             super::emit(&bench::report(&cases, bench_args.seeds, timeout));
             Ok(())
         }
-        Some(PlanCommand::Costs { file, format }) => return super::costs::run(&file, format),
+        Some(PlanCommand::Costs { file, format, into }) => {
+            return super::costs::run(&file, format, into.as_deref());
+        }
         None => match (args.file, args.objective) {
             (Some(file), Some(objective)) => {
                 return solve(

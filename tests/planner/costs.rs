@@ -153,3 +153,59 @@ fn a_bad_capability_file_is_refused_naming_the_line() {
         "{err}"
     );
 }
+
+#[test]
+fn an_and_or_graph_takes_the_tables_costs_and_the_planner_picks_the_cheaper_way() {
+    let dir = std::env::temp_dir().join(format!("tandem-costs-into-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("scratch folder");
+    // Two ways to the product: the panda's place-sp (0.40) or the operator's align-cj (1.25).
+    let graph = serde_json::json!({
+        "agents": ["panda", "operator"],
+        "nodes": [
+            {"id": "A", "parts": ["A"]}, {"id": "B", "parts": ["B"]},
+            {"id": "AB", "parts": ["A", "B"]}
+        ],
+        "root": "AB",
+        "actions": [
+            {"id": "align-cj", "output": "AB", "inputs": ["A", "B"], "cost": {"panda": 1, "operator": 1}},
+            {"id": "place-sp", "output": "AB", "inputs": ["A", "B"], "cost": {"panda": 9, "operator": 9}}
+        ]
+    });
+    let file = dir.join("graph.json");
+    std::fs::write(&file, graph.to_string()).expect("written");
+    let file = file.to_string_lossy().into_owned();
+    let (code, instance, err) = tandem(&["plan", "costs", REFERENCE, "--into", &file]);
+    assert_eq!(code, 0, "{err}");
+    let costed: serde_json::Value = serde_json::from_str(&instance).expect("JSON");
+    let align = &costed["actions"][0]["cost"];
+    assert!(align["panda"].is_null(), "the panda cannot align: {align}");
+    assert!(align["operator"].as_f64().expect("finite") > 1.0);
+    let costed_file = dir.join("costed.json");
+    std::fs::write(&costed_file, &instance).expect("written");
+    let (code, out, err) = tandem(&[
+        "plan",
+        &costed_file.to_string_lossy(),
+        "--objective",
+        "total",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let answer: serde_json::Value = serde_json::from_str(&out).expect("JSON");
+    assert_eq!(answer["plan"][0]["action"], "place-sp");
+    assert_eq!(answer["plan"][0]["agent"], "panda");
+
+    let unknown = graph.to_string().replace("align-cj", "weld");
+    let file = dir.join("unknown.json");
+    std::fs::write(&file, unknown).expect("written");
+    let (code, _, err) = tandem(&[
+        "plan",
+        "costs",
+        REFERENCE,
+        "--into",
+        &file.to_string_lossy(),
+    ]);
+    assert_eq!(code, 1);
+    assert!(
+        err.contains("action weld of the instance is not an [[action]] of the capability file"),
+        "{err}"
+    );
+}
