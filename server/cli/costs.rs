@@ -45,19 +45,29 @@ pub fn run(path: &Path, format: Format, into: Option<&Path>) -> ExitCode {
             return ExitCode::from(1);
         }
     };
-    let table = capability::table(&capabilities, &mut ReachCache::default());
-    if let Some(graph) = into {
-        let costed = std::fs::read_to_string(graph)
+    // The graph is read before the table is worked out, which takes a while.
+    let graph = into.map(|path| {
+        std::fs::read_to_string(path)
             .map_err(|err| format!("cannot read the instance: {err}"))
             .and_then(|text| Instance::from_json(&text).map_err(|err| err.to_string()))
-            .and_then(|instance| capability::instance::costed(&table, instance));
-        return match costed {
+            .map_err(|message| format!("{}: {message}", path.display()))
+    });
+    let graph = match graph.transpose() {
+        Ok(graph) => graph,
+        Err(message) => {
+            eprintln!("{message}");
+            return ExitCode::from(1);
+        }
+    };
+    let table = capability::table(&capabilities, &mut ReachCache::default());
+    if let (Some(graph), Some(path)) = (graph, into) {
+        return match capability::instance::costed(&table, graph) {
             Ok(instance) => {
                 super::emit(&format!("{}\n", instance.to_json()));
                 ExitCode::SUCCESS
             }
             Err(message) => {
-                eprintln!("{}: {message}", graph.display());
+                eprintln!("{}: {message}", path.display());
                 ExitCode::from(1)
             }
         };
