@@ -209,3 +209,39 @@ fn an_and_or_graph_takes_the_tables_costs_and_the_planner_picks_the_cheaper_way(
         "{err}"
     );
 }
+
+#[test]
+fn a_urdf_beside_the_capability_file_is_the_agents_model() {
+    let dir = std::env::temp_dir().join(format!("tandem-costs-urdf-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("scratch folder");
+    let text = std::fs::read_to_string(REFERENCE).expect("the example");
+    let urdf = std::fs::read_to_string("server/capability/models/panda.urdf").expect("the model");
+    std::fs::write(dir.join("cobot.urdf"), &urdf).expect("written");
+    let file = dir.join("cell.toml");
+    std::fs::write(
+        &file,
+        text.replace("model = \"panda\"", "model = \"cobot.urdf\""),
+    )
+    .expect("written");
+    let (code, out, err) = tandem(&["plan", "costs", &file.to_string_lossy(), "--format", "json"]);
+    assert_eq!(code, 0, "{err}");
+    let (_, built_in, _) = tandem(&["plan", "costs", REFERENCE, "--format", "json"]);
+    assert_eq!(
+        out, built_in,
+        "the same model from a file gives the same table"
+    );
+
+    // A broken model is refused with its line.
+    std::fs::write(
+        dir.join("cobot.urdf"),
+        urdf.replace("<limit lower=\"-1.7628\"", "<limit lower=\"x\""),
+    )
+    .expect("written");
+    let (code, _, err) = tandem(&["plan", "costs", &file.to_string_lossy()]);
+    assert_eq!(code, 1);
+    assert!(err.contains("panda: model: cobot.urdf: line "), "{err}");
+    assert!(
+        err.contains("joint panda_joint2: limit lower must be a finite number"),
+        "{err}"
+    );
+}
