@@ -202,6 +202,8 @@ fn entry(agent: &Agent, action: &Action, fatigue: &mut Fatigue, cache: &mut Reac
         };
     }
     // The load's weight at the tool, in the posture that holds it at the action's position.
+    // Should the solver miss that one point while reaching the poses around it, the torque
+    // is unknown and taken as none (the agent neither tires nor rests the more for it).
     let torques = match &reach.posture {
         Some(q) => {
             let arm = Arm {
@@ -219,9 +221,8 @@ fn entry(agent: &Agent, action: &Action, fatigue: &mut Fatigue, cache: &mut Reac
         complexity,
         dexterity,
         effort: Some(effort),
-        cost: w.complexity * complexity
-            + w.dexterity * dexterity.ln().abs()
-            + w.effort * (1.0 - effort).ln().abs(),
+        // T is 0 here, so bT T adds nothing.
+        cost: w.dexterity * dexterity.ln().abs() + w.effort * (1.0 - effort).ln().abs(),
     }
 }
 
