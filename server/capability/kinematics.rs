@@ -51,6 +51,17 @@ impl Arm<'_> {
         }
     }
 
+    /// Where the chain's first joint sits in the cell: no point farther from it than the
+    /// chain's reach can be reached.
+    pub fn shoulder(&self) -> Vec3 {
+        let first = self
+            .chain
+            .joints
+            .first()
+            .map_or([0.0; 3], |j| j.origin.translation);
+        self.base.apply(first)
+    }
+
     /// The middle of each joint's range: the first seed.
     pub fn middle(&self) -> Vec<f64> {
         self.chain
@@ -80,7 +91,8 @@ impl Arm<'_> {
                 return Some(q);
             }
             // A descent that has stopped getting closer is pinned at a limit or a
-            // singularity: give up on this seed rather than spin.
+            // singularity: give up on this seed rather than spin. (A radian of turn counts
+            // as 10 cm of distance.)
             let error = norm(dp) + dw.map_or(0.0, |w| norm(w) * 0.1);
             if error < best.0 * 0.99 {
                 best = (error, iteration);
@@ -92,14 +104,13 @@ impl Arm<'_> {
             let step = match dw {
                 Some(w) => step::<6>(
                     &frames,
-                    &q,
                     |c| [c.0[0], c.0[1], c.0[2], c.1[0], c.1[1], c.1[2]],
                     {
                         let w = clamp_length(w, 0.5);
                         [dp[0], dp[1], dp[2], w[0], w[1], w[2]]
                     },
                 ),
-                None => step::<3>(&frames, &q, |c| c.0, dp),
+                None => step::<3>(&frames, |c| c.0, dp),
             }?;
             for ((angle, delta), joint) in q.iter_mut().zip(step).zip(&self.chain.joints) {
                 *angle = (*angle + delta).clamp(joint.lower, joint.upper);
@@ -122,7 +133,6 @@ pub fn columns(frames: &Frames) -> impl Iterator<Item = (Vec3, Vec3)> + '_ {
 /// from each column by `rows`.
 fn step<const N: usize>(
     frames: &Frames,
-    q: &[f64],
     rows: impl Fn(&(Vec3, Vec3)) -> [f64; N],
     error: [f64; N],
 ) -> Option<Vec<f64>> {
@@ -136,7 +146,6 @@ fn step<const N: usize>(
     }
     let mut y = error;
     solve_spd(a, &mut y).then(|| {
-        debug_assert_eq!(jacobian.len(), q.len());
         jacobian
             .iter()
             .map(|c| c.iter().zip(&y).map(|(a, b)| a * b).sum())
@@ -154,17 +163,6 @@ pub fn static_torques(frames: &Frames, force: Vec3) -> Vec<f64> {
     columns(frames)
         .map(|(linear, _)| dot(linear, force))
         .collect()
-}
-
-/// Where the chain's first joint sits in the cell: no point farther from it than the
-/// chain's reach can be reached.
-pub fn shoulder(arm: &Arm) -> Vec3 {
-    let first = arm
-        .chain
-        .joints
-        .first()
-        .map_or([0.0; 3], |j| j.origin.translation);
-    arm.base.apply(first)
 }
 
 #[cfg(test)]

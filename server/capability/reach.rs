@@ -5,7 +5,7 @@
 
 use std::collections::HashMap;
 
-use super::kinematics::{Arm, Target, shoulder};
+use super::kinematics::{Arm, Target};
 use super::math::{Pose, Rot, Vec3, add, cross, norm, scale, sub, unit};
 use super::urdf::Model;
 
@@ -87,7 +87,7 @@ pub fn reach(model: &Model, base: &Pose, position: Vec3) -> Reach {
 
 /// D for one end link.
 pub fn dexterity(arm: &Arm, position: Vec3) -> f64 {
-    if norm(sub(position, shoulder(arm))) > arm.chain.reach() + RADIUS {
+    if norm(sub(position, arm.shoulder())) > arm.chain.reach() + RADIUS {
         return 0.0;
     }
     let middle = arm.middle();
