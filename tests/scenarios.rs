@@ -257,6 +257,67 @@ fn a_robot_leaving_mid_task_brings_back_the_operators_alternative_and_the_run_fi
     );
 }
 
+/// A helper's long task runs beside the robot's way; the operator's way was discarded.
+const BESIDE_A_LONG_TASK: &str = r#"
+name = "beside a long task"
+[[actors]]
+id = "operator"
+kind = "human"
+[[actors]]
+id = "helper"
+kind = "human"
+[[actors]]
+id = "panda"
+kind = "robot"
+[[tasks]]
+id = "A"
+description = "Prepare"
+actor = "operator"
+duration = 2.0
+[[tasks]]
+id = "L"
+description = "Long unrelated task"
+actor = "helper"
+duration = 30.0
+[[tasks]]
+id = "X"
+description = "The robot's way"
+actor = "panda"
+precedence = "A"
+duration = 10.0
+robot = { skill = "x" }
+[[tasks]]
+id = "Y"
+description = "The operator's way"
+actor = "operator"
+precedence = "A"
+duration = 10.0
+[[tasks]]
+id = "F"
+description = "Finish"
+actor = "operator"
+precedence = "(X | Y) & L"
+final = true
+duration = 1.0
+"#;
+
+#[test]
+fn the_operators_way_comes_back_when_the_robot_leaves_even_while_other_work_runs() {
+    let job = jobfile::read(BESIDE_A_LONG_TASK).expect("valid");
+    let scenario = Scenario {
+        leaves: vec![("panda".into(), 5.0)],
+        ..level(1)
+    };
+    let outcome = sim::simulate(&job, &scenario).expect("simulated");
+    assert_eq!(outcome.ending, Ending::Finished);
+    let d = dispatches(&outcome);
+    assert!(
+        d.iter()
+            .any(|(t, a, s)| t == "Y" && a == "operator" && *s == 5.0),
+        "the operator takes over when the robot leaves, not when the helper is done: {d:?}"
+    );
+}
+
 #[test]
 fn a_robot_leaving_with_no_alternative_blocks_the_run_until_it_returns() {
     let leaves = vec![("panda".to_string(), 3.0)];

@@ -415,12 +415,15 @@ impl Run {
             let classes = self.classes(true, false);
             let ways = Ways::new(&self.graph, &classes);
             let Some(needed) = ways.needed() else {
-                if self.tasks.iter().any(|t| t.state == TaskState::Running) {
-                    return; // wait: running work may still open a way
-                }
+                // Discarded alternatives that can finish the job with who is here come back
+                // at once, even while other work runs: an operator whose robot left need not
+                // wait for an unrelated task to end before taking over.
                 if let Some(back) = self.reinstate() {
                     out.push(Decision::Reinstate { tasks: back });
                     continue;
+                }
+                if self.tasks.iter().any(|t| t.state == TaskState::Running) {
+                    return; // wait: running work may still open a way
                 }
                 self.block(out);
                 return;
