@@ -233,6 +233,22 @@ fn unknown_recovery_templates_and_robot_commands_on_human_tasks_are_refused() {
 }
 
 #[test]
+fn an_empty_recovery_list_is_refused_at_its_line() {
+    for kind in ["restore", "correct"] {
+        let extra = format!("final = true\non_failure = {{ {kind} = [] }}\n");
+        let text = job(&task("C", "operator", "B", &extra));
+        let p = only(&text);
+        assert_eq!(
+            p.to_string(),
+            format!(
+                "{}:14: C: on_failure: {kind} = [] names no template; leave {kind} out for the default path",
+                place(&text, "on_failure").0
+            )
+        );
+    }
+}
+
+#[test]
 fn every_problem_is_reported_at_once_in_file_order() {
     let text = format!(
         "{HEAD}{}{}{}",

@@ -158,10 +158,18 @@ fn check_references(job: &Job, problems: &mut Vec<Problem>) {
             }
         }
         let named = [
-            ("on_failure", &task.on_failure.restore),
-            ("on_failure", &task.on_failure.correct),
+            ("on_failure", "restore", &task.on_failure.restore),
+            ("on_failure", "correct", &task.on_failure.correct),
         ];
-        for (field, list) in named {
+        for (field, kind, list) in named {
+            // A path of no tasks would leave the failed task neither retried nor passed.
+            if list.as_ref().is_some_and(Vec::is_empty) {
+                problems.push(Problem::new(
+                    Some(&task.id),
+                    Some(field),
+                    format!("{kind} = [] names no template; leave {kind} out for the default path"),
+                ));
+            }
             for template in list.iter().flatten() {
                 if job.template(template).is_none() {
                     problems.push(
