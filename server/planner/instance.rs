@@ -71,6 +71,10 @@ pub enum InstanceError {
     NoInputs(String),
     #[error("action {action:?} gives agent {agent:?} a negative time")]
     NegativeTime { action: String, agent: String },
+    #[error(
+        "action {action:?} gives agent {agent:?} a hand-over of 0 seconds; a hand-over takes time, leave it out if there is none"
+    )]
+    InstantHandover { action: String, agent: String },
     #[error("agent {0:?} has a negative release time")]
     NegativeRelease(String),
     #[error("node {0:?} is part of a cycle")]
@@ -227,6 +231,14 @@ impl ActionSpec {
         };
         let cost = per_agent(self.cost.iter().map(|(w, &c)| (w, c)).collect())?;
         let handover = per_agent(self.handover.iter().map(|(w, &h)| (w, Some(h))).collect())?;
+        // A real hand-over takes time; one of none would free its helper at the moment it
+        // began, which the makespan search's order of starts does not provide for.
+        if let Some((agent, _)) = self.handover.iter().find(|(_, h)| **h == 0.0) {
+            return Err(InstanceError::InstantHandover {
+                action: self.id.clone(),
+                agent: agent.clone(),
+            });
+        }
         Ok(Action {
             id: self.id.clone(),
             output,

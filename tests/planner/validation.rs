@@ -99,6 +99,17 @@ fn an_unknown_agent_is_refused_naming_the_action_and_the_agent() {
 }
 
 #[test]
+fn a_hand_over_of_no_time_is_refused_naming_the_action_and_the_agent() {
+    let message = refusal(|i| {
+        i.actions[0].handover.insert("h".into(), 0.0);
+    });
+    assert_eq!(
+        message,
+        r#"action "a1" gives agent "h" a hand-over of 0 seconds; a hand-over takes time, leave it out if there is none"#
+    );
+}
+
+#[test]
 fn an_unknown_root_duplicates_and_bad_json_are_refused() {
     assert_eq!(
         refusal(|i| i.root = "XY".into()),
