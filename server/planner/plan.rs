@@ -122,16 +122,21 @@ impl Plan {
     /// The plan's cost: `makespan` the last end; `total` the agent-seconds of all entries;
     /// `step-max` the sum over steps (entries sharing a start time) of their longest entry.
     pub fn cost(&self, objective: Objective) -> f64 {
+        // Folds from 0.0: std's sum of no floats is -0.0, which an empty plan would print.
         match objective {
             Objective::Makespan => self.entries.iter().map(|e| e.end).fold(0.0, f64::max),
-            Objective::Total => self.entries.iter().map(|e| e.end - e.start).sum(),
+            Objective::Total => self
+                .entries
+                .iter()
+                .map(|e| e.end - e.start)
+                .fold(0.0, |a, b| a + b),
             Objective::StepMax => {
                 let mut steps: BTreeMap<u64, f64> = BTreeMap::new();
                 for e in &self.entries {
                     let longest = steps.entry(e.start.to_bits()).or_insert(0.0);
                     *longest = longest.max(e.end - e.start);
                 }
-                steps.values().sum()
+                steps.values().fold(0.0, |a, b| a + b)
             }
         }
     }

@@ -139,8 +139,15 @@ impl Space for StepSpace<'_> {
     type Move = Box<[Assignment]>;
 
     fn start(&self) -> Pending {
+        let root = self.problem.root;
+        // A root of one part is there from the start: nothing to build, at no cost.
+        let todo: Box<[u32]> = if self.problem.is_atomic(root) {
+            Box::default()
+        } else {
+            Box::new([root as u32])
+        };
         Pending {
-            todo: Box::new([self.problem.root as u32]),
+            todo,
             built_later: Box::default(),
         }
     }

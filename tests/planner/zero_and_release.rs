@@ -134,3 +134,31 @@ fn the_capacity_bound_gives_an_idle_agent_released_late_no_busy_time() {
         assert_eq!(bound, optimum, "here the bound is exact");
     }
 }
+
+#[test]
+fn a_root_of_one_part_is_built_already_at_no_cost_under_every_objective() {
+    let instance = Instance::from_json(
+        r#"{"agents": ["r", "h"], "nodes": [{"id": "A", "parts": ["A"]}], "root": "A", "actions": []}"#,
+    )
+    .expect("JSON");
+    let problem = instance.validate().expect("valid");
+    for objective in [Objective::StepMax, Objective::Makespan, Objective::Total] {
+        for baseline in [false, true] {
+            let outcome = solve(
+                &problem,
+                objective,
+                Options {
+                    baseline,
+                    ..Options::default()
+                },
+            );
+            assert_eq!(
+                outcome.cost.map(f64::to_bits),
+                Some(0f64.to_bits()),
+                "{objective:?}: {:?}",
+                outcome.cost
+            );
+            assert!(outcome.optimal && outcome.plan.entries.is_empty());
+        }
+    }
+}
