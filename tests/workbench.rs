@@ -9,7 +9,7 @@ use crate::common::{Hmi, Robot, http_get, spawn_app};
 use tandem::core::jobfile;
 use tandem::core::policy::Policy;
 use tandem::planner::{Instance, Objective, Options, solve};
-use tandem::protocol::{FromRobot, ToRobot};
+use tandem::protocol::{FromHmi, FromRobot, ToRobot};
 use tokio::io::{AsyncReadExt, AsyncWriteExt};
 use tokio::net::TcpStream;
 
@@ -978,5 +978,70 @@ async fn the_cost_table_downloads_as_a_planning_instance_the_planner_allocates_f
     assert!(
         !refused.head.contains("attachment"),
         "no file for a bad cell"
+    );
+}
+
+/// A job whose last task needs level 2: a novice's run of it blocks before the end.
+const EXPERT_FINISH: &str = r#"name = "Expert finish"
+[[actors]]
+id = "operator"
+kind = "human"
+[[tasks]]
+id = "A"
+description = "Prepare the part"
+actor = "operator"
+duration = 2.0
+[[tasks]]
+id = "E"
+description = "Seal it as an expert"
+actor = "operator"
+precedence = "A"
+level = 2
+final = true
+duration = 1.0
+"#;
+
+#[tokio::test]
+async fn a_level_raised_by_hand_unblocks_the_operators_run_at_once() {
+    let app = spawn_app().await;
+    let job = jobfile::read(EXPERT_FINISH).expect("valid");
+    let job_id = app.db.save_job(EXPERT_FINISH, &job).await.expect("saved");
+    let mut offered = app.db.offered_job_ids(1).await.expect("offers");
+    offered.push(job_id);
+    app.db.set_offered_jobs(1, &offered).await.expect("offered");
+    let nora = app.operator_id("Nora Novice").await;
+
+    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    hmi.start_run(&app, "Nora Novice", "Expert finish").await;
+    // No way to the end is open to a novice, so the run waits from its start.
+    let blocked = hmi
+        .wait_for("the run blocked for want of level 2", |s| {
+            s.run.as_ref().is_some_and(|r| r.status == "blocked")
+        })
+        .await;
+    let reason = blocked.run.and_then(|r| r.reason).unwrap_or_default();
+    assert_eq!(reason, "E needs level 2; the operator has level 1");
+
+    let fields = [
+        ("job", job_id.to_string()),
+        ("level", "2".into()),
+        ("by", "Sam Supervisor".into()),
+        ("why", "signed off on sealing".into()),
+    ];
+    let fields: Vec<(&str, &str)> = fields.iter().map(|(k, v)| (*k, v.as_str())).collect();
+    let path = format!("/operators/{nora}/levels");
+    assert_eq!(post(app.address, &path, &fields).await.status, 303);
+    let resumed = hmi
+        .wait_for("the run going on, without a new run", |s| {
+            s.run
+                .as_ref()
+                .is_some_and(|r| r.instruction.as_ref().is_some_and(|i| i.task == "A"))
+        })
+        .await;
+    let run = resumed.run.expect("the run");
+    assert_eq!((run.status.as_str(), run.level), ("running", 2));
+    assert_eq!(
+        hmi.done_to_the_end().await,
+        [("A".into(), "step".into()), ("E".into(), "step".into())]
     );
 }

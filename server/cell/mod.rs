@@ -92,6 +92,13 @@ pub enum Command {
         actor: String,
         conn: u64,
     },
+    /// An operator's level for a job was set by hand: their open run of that job, if any,
+    /// takes it at once (scheduling.md: a level change is an event of the run).
+    LevelSet {
+        operator: i64,
+        job: i64,
+        level: u32,
+    },
     /// The grace period of a goal whose robot left is over.
     GraceOver {
         actor: String,
@@ -170,6 +177,19 @@ impl Cells {
     pub async fn reload(&self, id: i64) {
         if let Some(cell) = self.get(id) {
             cell.tell(Command::Reload).await;
+        }
+    }
+
+    /// Tells every cell that an operator's level for a job is now `level`; the cell running
+    /// that operator on that job applies it.
+    pub async fn level_set(&self, operator: i64, job: i64, level: u32) {
+        for cell in self.all() {
+            cell.tell(Command::LevelSet {
+                operator,
+                job,
+                level,
+            })
+            .await;
         }
     }
 

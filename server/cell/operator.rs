@@ -137,6 +137,30 @@ impl Cell {
         self.apply(event, note).await
     }
 
+    /// A level set by hand reaches the open run of that operator on that job: a run blocked
+    /// for want of the level resumes, a lowered level holds back the tasks above it.
+    pub(super) async fn level_set(&mut self, operator: i64, job: i64, level: u32) {
+        let Some(live) = self
+            .live
+            .as_ref()
+            .filter(|l| l.is_open() && l.job_id == job)
+        else {
+            return;
+        };
+        let run = live.id;
+        match self.db.last_run(self.id).await {
+            Ok(Some(row)) if row.id == run && row.operator_id == operator => {}
+            Ok(_) => return,
+            Err(err) => {
+                tracing::error!(cell = self.id, run, %err, "the run's operator cannot be read");
+                return;
+            }
+        }
+        if let Err(err) = self.apply(Event::LevelChanged { level }, None).await {
+            tracing::error!(cell = self.id, run, %err, "the new level could not be applied");
+        }
+    }
+
     pub(super) async fn abort(&mut self, reason: String) -> Result<(), String> {
         let reason = reason.trim().to_string();
         if reason.is_empty() {

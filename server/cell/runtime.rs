@@ -132,6 +132,11 @@ impl Cell {
             Command::Abort { reason, reply } => {
                 let _ = reply.send(self.abort(reason).await);
             }
+            Command::LevelSet {
+                operator,
+                job,
+                level,
+            } => self.level_set(operator, job, level).await,
             Command::RobotHello {
                 actor,
                 token,

@@ -256,6 +256,7 @@ async fn override_level(
             at: now_ms(),
         })
         .await?;
+    state.cells.level_set(operator, job, level).await;
     tracing::info!(
         operator,
         job,

@@ -166,5 +166,6 @@ async fn set_level(
         .db
         .set_level_by_hand(operator, job, level, input.by.trim(), input.why.trim())
         .await?;
+    state.cells.level_set(operator, job, level).await;
     Ok(Redirect::to("/operators").into_response())
 }
