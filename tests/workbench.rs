@@ -9,7 +9,7 @@ use crate::common::{Hmi, Robot, http_get, spawn_app};
 use tandem::core::jobfile;
 use tandem::core::policy::Policy;
 use tandem::planner::{Instance, Objective, Options, solve};
-use tandem::protocol::{FromHmi, FromRobot, ToRobot};
+use tandem::protocol::{FromRobot, ToRobot};
 use tokio::io::{AsyncReadExt, AsyncWriteExt};
 use tokio::net::TcpStream;
 
