@@ -79,8 +79,13 @@ pub enum InstanceError {
     NegativeRelease(String),
     #[error("node {0:?} is part of a cycle")]
     Cycle(String),
-    #[error("there is no way to build the root {0:?} with finite cost")]
-    NoFiniteWay(String),
+    #[error("there is no way to build the root {root:?} with finite cost: {culprit:?} {why}")]
+    NoFiniteWay {
+        root: String,
+        /// The first subassembly, from the root down, that nothing can make.
+        culprit: String,
+        why: &'static str,
+    },
 }
 
 impl Instance {
@@ -146,8 +151,14 @@ impl Instance {
             tree_like,
         };
         problem.rank = topological_rank(&problem)?;
-        if !problem.buildable()[root] {
-            return Err(InstanceError::NoFiniteWay(self.root.clone()));
+        let buildable = problem.buildable();
+        if !buildable[root] {
+            let (culprit, why) = dead_end(&problem, &buildable);
+            return Err(InstanceError::NoFiniteWay {
+                root: self.root.clone(),
+                culprit: problem.subassemblies[culprit].id.clone(),
+                why,
+            });
         }
         Ok(problem)
     }
@@ -247,6 +258,35 @@ impl ActionSpec {
             handover,
         })
     }
+}
+
+/// Where an unbuildable root's trouble starts: walking down from the root through the
+/// inputs that cannot be built, the first subassembly no action with an able agent makes
+/// (there is one: atomic subassemblies are always there, and the graph has no cycle).
+fn dead_end(problem: &Problem, buildable: &[bool]) -> (usize, &'static str) {
+    let mut queue = std::collections::VecDeque::from([problem.root]);
+    let mut seen = vec![false; buildable.len()];
+    while let Some(v) = queue.pop_front() {
+        let able: Vec<usize> = problem.producers[v]
+            .iter()
+            .copied()
+            .filter(|&a| problem.least_duration(a).is_finite())
+            .collect();
+        if problem.producers[v].is_empty() {
+            return (v, "is made by no action");
+        }
+        if able.is_empty() {
+            return (v, "is made only by actions no agent can do");
+        }
+        for a in able {
+            for &u in &problem.actions[a].inputs {
+                if !buildable[u] && !std::mem::replace(&mut seen[u], true) {
+                    queue.push_back(u);
+                }
+            }
+        }
+    }
+    (problem.root, "cannot be built")
 }
 
 fn index_of(

@@ -86,7 +86,26 @@ fn a_root_without_a_finite_way_to_build_it_is_refused() {
     });
     assert_eq!(
         message,
-        r#"there is no way to build the root "AB" with finite cost"#
+        r#"there is no way to build the root "AB" with finite cost: "AB" is made only by actions no agent can do"#
+    );
+}
+
+#[test]
+fn a_root_that_waits_on_a_subassembly_nothing_makes_names_that_subassembly() {
+    let instance = Instance::from_json(
+        r#"{"agents": ["r"],
+            "nodes": [{"id": "A", "parts": ["A"]}, {"id": "B", "parts": ["B"]},
+                      {"id": "C", "parts": ["C"]}, {"id": "AB", "parts": ["A", "B"]},
+                      {"id": "ABC", "parts": ["A", "B", "C"]}],
+            "root": "ABC",
+            "actions": [{"id": "top", "output": "ABC", "inputs": ["AB", "C"], "cost": {"r": 3}}]}"#,
+    )
+    .expect("JSON");
+    assert_eq!(
+        instance.validate().err().map(|e| e.to_string()).as_deref(),
+        Some(
+            r#"there is no way to build the root "ABC" with finite cost: "AB" is made by no action"#
+        )
     );
 }
 
