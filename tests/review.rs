@@ -566,3 +566,48 @@ async fn five_runs_by_the_novice_through_the_live_server_earn_the_merged_wiring_
     assert_eq!(levels[0], (2, "merged"), "the sixth run, newest first");
     assert!(levels[1..].iter().all(|l| *l == (1, "step")), "{levels:?}");
 }
+
+#[tokio::test]
+async fn a_supervisor_aborts_a_run_from_its_page_signed_and_with_a_reason() {
+    let app = spawn_app().await;
+    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    hmi.start_run(&app, "Nora Novice", "Connector box").await;
+    let run = hmi.last.run.clone().expect("a run").id;
+    let (_, page) = http_get(app.address, &format!("/runs/{run}")).await;
+    assert!(
+        page.contains("id=\"abort-run\""),
+        "an open run offers the abort: {page}"
+    );
+
+    let path = format!("/runs/{run}/abort");
+    let (status, _) = http_post_form(&app, &path, "reason=&name=Sam").await;
+    assert_eq!(status, 400, "an abort needs a reason");
+    let (status, _) = http_post_form(&app, &path, "reason=guard+door+broken&name=").await;
+    assert_eq!(status, 400, "an abort is signed");
+    let (status, response) =
+        http_post_form(&app, &path, "reason=guard+door+broken&name=Sam+Supervisor").await;
+    assert_eq!(status, 303, "{response}");
+
+    let aborted = hmi
+        .wait_for("the station told of the abort", |s| {
+            s.run.as_ref().is_some_and(|r| r.status == "aborted")
+        })
+        .await;
+    let reason = aborted.run.and_then(|r| r.reason).unwrap_or_default();
+    assert_eq!(reason, "aborted by Sam Supervisor: guard door broken");
+    let (_, page) = http_get(app.address, &format!("/runs/{run}")).await;
+    assert!(
+        page.contains("aborted: aborted by Sam Supervisor: guard door broken"),
+        "{page}"
+    );
+    assert!(
+        !page.contains("id=\"abort-run\""),
+        "an ended run offers no abort"
+    );
+    let (status, again) = http_post_form(&app, &path, "reason=again&name=Sam").await;
+    assert_eq!(status, 400);
+    assert!(
+        again.contains("only a running or blocked run can be aborted"),
+        "{again}"
+    );
+}

@@ -3,13 +3,15 @@
 //! the task executions and the full event log).
 
 use askama::Template;
-use axum::Router;
 use axum::extract::{Path, Query, State};
-use axum::response::Html;
-use axum::routing::get;
+use axum::response::{Html, IntoResponse, Redirect, Response};
+use axum::routing::{get, post};
+use axum::{Form, Router};
+use serde::Deserialize;
 
 use super::listing::{self, FilterParams, Filters, PAGE_SIZE, RunSummary};
 use super::{ReviewError, dates, percent, seconds};
+use crate::cell::Command;
 use crate::cell::history::{self, RunReview};
 use crate::export;
 use crate::web::AppState;
@@ -18,6 +20,48 @@ pub fn router() -> Router<AppState> {
     Router::new()
         .route("/runs", get(runs))
         .route("/runs/{id}", get(run))
+        .route("/runs/{id}/abort", post(abort))
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(default)]
+struct AbortForm {
+    reason: String,
+    name: String,
+}
+
+/// The supervisor's abort (scheduling.md section 5: a run that needs a reset of the job):
+/// signed, with a reason, logged like the station's abort; the station shows it at once.
+#[tracing::instrument(skip_all)]
+async fn abort(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+    Form(form): Form<AbortForm>,
+) -> Result<Response, ReviewError> {
+    let review = find(&state, &id).await?;
+    let (reason, name) = (form.reason.trim(), form.name.trim());
+    if reason.is_empty() {
+        return Err(ReviewError::BadInput("Say why the run is aborted.".into()));
+    }
+    if name.is_empty() {
+        return Err(ReviewError::BadInput(
+            "Give your name: an abort is signed by the supervisor who makes it.".into(),
+        ));
+    }
+    let run = review.row.id;
+    let open = matches!(review.status.as_str(), "running" | "blocked");
+    let cell = state.cells.get(review.row.cell_id);
+    let (true, Some(cell)) = (open, cell) else {
+        return Err(ReviewError::BadInput(format!(
+            "Run {run} is {}; only a running or blocked run can be aborted.",
+            review.status
+        )));
+    };
+    let reason = format!("aborted by {name}: {reason}");
+    cell.ask(|reply| Command::Abort { reason, reply })
+        .await
+        .map_err(ReviewError::BadInput)?;
+    Ok(Redirect::to(&format!("/runs/{run}")).into_response())
 }
 
 pub struct Choice {
