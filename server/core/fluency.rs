@@ -75,15 +75,9 @@ pub fn metrics(executions: &[Execution]) -> Fluency {
     for (actor, mut list) in by_actor {
         list.sort_by(|a, b| a.start.total_cmp(&b.start));
         let busy = length(&union(list.iter().map(|e| (e.start, e.end)).collect()));
-        let mut free = t0;
-        let mut delay = 0.0;
-        for e in list {
-            // Waiting counts only when the task became ready after its actor was free.
-            if e.ready > free {
-                delay += (e.start - free).max(0.0);
-            }
-            free = free.max(e.end);
-        }
+        let delay = waits(&list, t0)
+            .iter()
+            .fold(0.0, |sum, (from, e)| sum + (e.start - from));
         let figures = ActorFigures {
             busy,
             idle: (makespan - busy).max(0.0),
@@ -103,6 +97,21 @@ pub fn metrics(executions: &[Execution]) -> Fluency {
         tasks: executions.len(),
         failures: executions.iter().filter(|e| e.failed).count(),
     }
+}
+
+/// The stretches one actor waited, ready to work, for another actor's task: before each of
+/// its executions (sorted by start) whose task became ready after the actor was free, from
+/// the moment it was free to the start. F-DEL adds them up; the timeline hatches them.
+pub fn waits<'e>(mine: &[&'e Execution], t0: f64) -> Vec<(f64, &'e Execution)> {
+    let mut free = t0;
+    let mut out = Vec::new();
+    for &e in mine {
+        if e.ready > free && e.start > free {
+            out.push((free, e));
+        }
+        free = free.max(e.end);
+    }
+    out
 }
 
 /// When a precedence formula became true, given when each task ended (`None`: not yet).

@@ -4,7 +4,7 @@
 
 use std::fmt::Write;
 
-use crate::core::fluency::Execution;
+use crate::core::fluency::{self, Execution};
 use crate::core::job::ActorKind;
 
 const LANE_H: f64 = 44.0;
@@ -65,21 +65,17 @@ pub fn gantt(actors: &[(String, ActorKind)], executions: &[Execution], width: f6
         );
         let mut mine: Vec<&Execution> = executions.iter().filter(|e| &e.actor == actor).collect();
         mine.sort_by(|a, b| a.start.total_cmp(&b.start));
-        let mut free = t0;
-        for e in &mine {
-            if e.ready > free && e.start > free {
-                let _ = write!(
-                    svg,
-                    r#"<rect class="waiting" x="{:.1}" y="{:.1}" width="{:.1}" height="{:.1}" fill="url(#waiting)"><title>{actor} waits {:.1} s for {}</title></rect>"#,
-                    x(free),
-                    top + 6.0,
-                    x(e.start) - x(free),
-                    LANE_H - 12.0,
-                    e.start - free,
-                    esc(&e.task)
-                );
-            }
-            free = free.max(e.end);
+        for (free, e) in fluency::waits(&mine, t0) {
+            let _ = write!(
+                svg,
+                r#"<rect class="waiting" x="{:.1}" y="{:.1}" width="{:.1}" height="{:.1}" fill="url(#waiting)"><title>{actor} waits {:.1} s for {}</title></rect>"#,
+                x(free),
+                top + 6.0,
+                x(e.start) - x(free),
+                LANE_H - 12.0,
+                e.start - free,
+                esc(&e.task)
+            );
         }
         for e in &mine {
             let recovery = e.task.contains("/restore-") || e.task.contains("/correct-");
