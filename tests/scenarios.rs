@@ -601,6 +601,23 @@ fn an_abort_ends_the_run_with_its_reason() {
     );
 }
 
+#[test]
+fn a_robot_away_is_not_counted_as_waiting_in_its_functional_delay() {
+    let scenario = Scenario {
+        leaves: vec![("panda".into(), 3.0)],
+        returns: vec![("panda".into(), 60.0)],
+        ..level(1)
+    };
+    let outcome = run("gearbox-cover.toml", scenario);
+    assert_eq!(outcome.ending, Ending::Finished);
+    let m = tandem::core::fluency::metrics(&outcome.executions);
+    let panda = &m.per_actor["panda"];
+    // Away from 3 to 60: had that counted, the delay would be over 57 s.
+    assert!(panda.delay < 57.0, "{panda:?}");
+    // The operator did wait for the robot's work while it was away.
+    assert!(m.per_actor["operator"].delay >= 57.0, "{m:?}");
+}
+
 // ---- the cost-aware policy ----
 
 use tandem::core::fluency;

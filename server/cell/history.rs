@@ -25,6 +25,8 @@ pub struct TaskReview {
     pub actor: String,
     pub kind: ActorKind,
     pub ready: f64,
+    /// Since when its actor was there (it may have left and come back).
+    pub available: f64,
     pub start: f64,
     pub end: Option<f64>,
     pub nominal: f64,
@@ -125,6 +127,7 @@ fn executions(tasks: &[TaskReview]) -> Vec<Execution> {
                 start: t.start,
                 end: t.end?,
                 ready: t.ready,
+                available: t.available,
                 failed: t.outcome == "failed",
             })
         })
@@ -220,6 +223,7 @@ fn join(
                     .copied()
                     .unwrap_or(ActorKind::Human),
                 ready: dispatch.map_or(start, |d| d.ready.min(start)),
+                available: dispatch.map_or(0.0, |d| d.available.min(start)),
                 start,
                 end: r.ended_at.map(&seconds),
                 nominal: dispatch.map_or(0.0, |d| d.nominal),

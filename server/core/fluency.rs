@@ -20,6 +20,9 @@ pub struct Execution {
     pub end: f64,
     /// When its precedence became true (at or before `start`).
     pub ready: f64,
+    /// Since when its actor was there to do it: the run's start, or the moment it came back
+    /// after leaving (at or before `start`). Time away is no waiting.
+    pub available: f64,
     pub failed: bool,
 }
 
@@ -100,12 +103,14 @@ pub fn metrics(executions: &[Execution]) -> Fluency {
 }
 
 /// The stretches one actor waited, ready to work, for another actor's task: before each of
-/// its executions (sorted by start) whose task became ready after the actor was free, from
-/// the moment it was free to the start. F-DEL adds them up; the timeline hatches them.
+/// its executions (sorted by start) whose task became ready after the actor was free (done
+/// with its last task and present), from that moment to the start. F-DEL adds them up; the
+/// timeline hatches them.
 pub fn waits<'e>(mine: &[&'e Execution], t0: f64) -> Vec<(f64, &'e Execution)> {
     let mut free = t0;
     let mut out = Vec::new();
     for &e in mine {
+        free = free.max(e.available);
         if e.ready > free && e.start > free {
             out.push((free, e));
         }
@@ -179,6 +184,7 @@ mod tests {
             start,
             end,
             ready,
+            available: 0.0,
             failed: false,
         }
     }
@@ -220,6 +226,21 @@ mod tests {
         assert_eq!((m.tasks, m.failures), (6, 1));
         assert_eq!(m.per_actor["panda"].busy, 12.0);
         assert_eq!(m.per_actor["panda"].idle, 8.0);
+    }
+
+    #[test]
+    fn time_away_is_no_waiting() {
+        use ActorKind::{Human, Robot};
+        // The robot's task was ready at 2, but the robot was away from 1 until 9.
+        let mut back = run("R1", "panda", Robot, 11.0, 15.0, 2.0);
+        back.available = 9.0;
+        let log = vec![run("H1", "operator", Human, 0.0, 2.0, 0.0), back.clone()];
+        // Back at 9 and free, it started at 11 (its own start-up, not another's task).
+        assert_eq!(metrics(&log).per_actor["panda"].delay, 0.0);
+        // Had it been there all along, it would have waited from 2 to 11.
+        back.available = 0.0;
+        let log = vec![run("H1", "operator", Human, 0.0, 2.0, 0.0), back];
+        assert_eq!(metrics(&log).per_actor["panda"].delay, 11.0);
     }
 
     #[test]

@@ -20,6 +20,8 @@ pub struct Dispatch {
     pub at: f64,
     /// When its precedence became true (never after `at`).
     pub ready: f64,
+    /// Since when its actor was there: 0, or when it last joined the run.
+    pub available: f64,
     /// Nominal seconds of the task (or of the recovery task inserted).
     pub nominal: f64,
     /// An inserted recovery task rather than one of the job's.
@@ -53,29 +55,38 @@ pub fn replay(
 ) -> Result<Replayed, RunError> {
     let (mut run, first) = Run::start_with(job, setup)?;
     let mut ended: HashMap<String, f64> = HashMap::new();
+    let mut joined: HashMap<String, f64> = HashMap::new();
     let mut out = Replayed {
         dispatches: Vec::new(),
         recoveries: 0,
         status: run.status().clone(),
     };
-    stamp(&run, &first, 0.0, &ended, &mut out);
+    stamp(&run, &first, 0.0, (&ended, &joined), &mut out);
     for (at, event) in events {
-        if let Event::Done { task } = &event {
-            ended.insert(task.clone(), at);
+        match &event {
+            Event::Done { task } => {
+                ended.insert(task.clone(), at);
+            }
+            Event::ActorJoined { actor } => {
+                joined.insert(actor.clone(), at);
+            }
+            _ => {}
         }
         run.set_clock(at);
         let decisions = run.handle(event)?;
-        stamp(&run, &decisions, at, &ended, &mut out);
+        stamp(&run, &decisions, at, (&ended, &joined), &mut out);
     }
     out.status = run.status().clone();
     Ok(out)
 }
 
+/// Stamps each dispatch with when its task became ready, given when each task ended, and
+/// since when its actor was there, given when each actor last joined.
 fn stamp(
     run: &Run,
     decisions: &[Decision],
     at: f64,
-    ended: &HashMap<String, f64>,
+    (ended, joined): (&HashMap<String, f64>, &HashMap<String, f64>),
     out: &mut Replayed,
 ) {
     for decision in decisions {
@@ -94,6 +105,7 @@ fn stamp(
                     kind,
                     at,
                     ready: ready.min(at),
+                    available: joined.get(actor).copied().unwrap_or(0.0).min(at),
                     nominal: known.map_or(0.0, |t| t.task.duration),
                     recovery: known.is_some_and(|t| t.recovery_of.is_some()),
                 });
@@ -149,6 +161,40 @@ mod tests {
         assert_eq!(t3.nominal, 4.0);
         assert_eq!(replayed.status, Status::Running);
         assert_eq!(replayed.recoveries, 0);
+    }
+
+    #[test]
+    fn a_robot_that_came_back_is_there_from_its_return() {
+        // The robot leaves before T3 can start and is back at 30.
+        let events = [
+            done(2.0, "T1"),
+            (
+                5.0,
+                Event::ActorLeft {
+                    actor: "panda".into(),
+                },
+            ),
+            (
+                30.0,
+                Event::ActorJoined {
+                    actor: "panda".into(),
+                },
+            ),
+            done(35.0, "T2"),
+        ];
+        let replayed = replay(&reference(), level_1(), events).unwrap();
+        let first = |task: &str| replayed.dispatches.iter().find(|d| d.task == task).unwrap();
+        assert_eq!(first("T1").available, 0.0);
+        let after = replayed
+            .dispatches
+            .iter()
+            .filter(|d| d.actor == "panda")
+            .collect::<Vec<_>>();
+        assert!(
+            !after.is_empty() && after.iter().all(|d| d.available == 30.0 && d.at >= 30.0),
+            "{:?}",
+            replayed.dispatches
+        );
     }
 
     #[test]

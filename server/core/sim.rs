@@ -136,6 +136,7 @@ pub fn simulate(job: &Job, scenario: &Scenario) -> Result<Outcome, RunError> {
         failures: HashMap::new(),
         started: HashMap::new(),
         ended: HashMap::new(),
+        returned: HashMap::new(),
         executions: Vec::new(),
     };
     for (task, kind) in &scenario.failures {
@@ -201,6 +202,8 @@ struct Sim {
     /// Start and ready time of each running task; end time of each done task.
     started: HashMap<String, (f64, f64)>,
     ended: HashMap<String, f64>,
+    /// When each actor that left came back.
+    returned: HashMap<String, f64>,
     executions: Vec<Execution>,
 }
 
@@ -226,6 +229,7 @@ impl Sim {
             start,
             end: self.now,
             ready,
+            available: self.returned.get(actor).copied().unwrap_or(0.0).min(start),
             failed,
         });
     }
@@ -283,6 +287,7 @@ impl Sim {
                 self.log(What::Return {
                     actor: actor.clone(),
                 });
+                self.returned.insert(actor.clone(), self.now);
                 let decisions = self.run.handle(Event::ActorJoined { actor })?;
                 self.apply(decisions);
                 Ok(())
