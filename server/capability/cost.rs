@@ -13,7 +13,8 @@ use super::urdf::Model;
 
 const GRAVITY: f64 = 9.81;
 
-/// The taxonomy of assembly skills.
+/// The taxonomy of assembly skills (capabilities.md section 1; an agent has a skill or
+/// lacks it, so the primitives each is made of play no part in the cost).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Skill {
@@ -27,28 +28,6 @@ pub enum Skill {
     ToolAction,
     Drill,
     Hold,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Primitive {
-    Move,
-    Grasp,
-    ApplyForce,
-}
-
-impl Skill {
-    pub fn primitives(self) -> &'static [Primitive] {
-        use Primitive::*;
-        match self {
-            Skill::Align | Skill::Insert | Skill::Retract | Skill::Transport => &[Move],
-            Skill::Pickup => &[Move, Grasp],
-            Skill::Slide | Skill::ToolAction => &[Move, ApplyForce],
-            Skill::Place => &[Grasp, Move],
-            Skill::Drill => &[ApplyForce],
-            Skill::Hold => &[Grasp, ApplyForce],
-        }
-    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
@@ -121,6 +100,33 @@ pub struct Entry {
     pub effort: Option<f64>,
     /// Infinite when the agent cannot do the action.
     pub cost: f64,
+}
+
+/// An entry's figures as the table shows them (the command line's and the page's).
+pub struct Shown {
+    /// "0" or "inf".
+    pub complexity: &'static str,
+    /// To two places.
+    pub dexterity: String,
+    /// To three places; None where V is not defined.
+    pub effort: Option<String>,
+    /// To three places, or "inf".
+    pub cost: String,
+}
+
+impl Entry {
+    pub fn shown(&self) -> Shown {
+        Shown {
+            complexity: if self.complexity == 0.0 { "0" } else { "inf" },
+            dexterity: format!("{:.2}", self.dexterity),
+            effort: self.effort.map(|v| format!("{v:.3}")),
+            cost: if self.cost.is_finite() {
+                format!("{:.3}", self.cost)
+            } else {
+                "inf".into()
+            },
+        }
+    }
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]

@@ -47,10 +47,22 @@ impl Fatigue {
     /// `seconds` of work by chain `chain` under `torques` (one per joint); the agent's other
     /// chains rest meanwhile.
     pub fn work(&mut self, endurance: &Endurance, chain: usize, torques: &[f64], seconds: f64) {
+        self.pass(endurance, Some((chain, torques)), seconds);
+    }
+
+    /// `seconds` idle: every joint recovers.
+    pub fn rest(&mut self, endurance: &Endurance, seconds: f64) {
+        self.pass(endurance, None, seconds);
+    }
+
+    /// `seconds` with at most one chain under load: a joint at or above the threshold tires,
+    /// every other joint recovers.
+    fn pass(&mut self, endurance: &Endurance, working: Option<(usize, &[f64])>, seconds: f64) {
         for (c, joints) in self.chains.iter_mut().enumerate() {
+            let torques = working.filter(|(w, _)| *w == c).map(|(_, t)| t);
             for (i, v) in joints.iter_mut().enumerate() {
                 let capacity = endurance.capacity.of(i);
-                let tau = if c == chain { torques[i].abs() } else { 0.0 };
+                let tau = torques.map_or(0.0, |t| t[i].abs());
                 *v = if tau > 0.0 && tau >= endurance.threshold {
                     1.0 - (1.0 - *v) * (-tau * seconds / capacity).exp()
                 } else {
@@ -58,11 +70,6 @@ impl Fatigue {
                 };
             }
         }
-    }
-
-    /// `seconds` idle: every joint recovers.
-    pub fn rest(&mut self, endurance: &Endurance, seconds: f64) {
-        self.work(endurance, usize::MAX, &[], seconds);
     }
 
     /// V of a chain: the mean over its joints.

@@ -22,6 +22,11 @@ pub const BUILT_IN: [(&str, &str); 2] = [
     ("human-arm", include_str!("models/human-arm.urdf")),
 ];
 
+/// The built-in models' names, for messages: "panda, human-arm".
+pub fn built_in_names() -> String {
+    BUILT_IN.map(|(name, _)| name).join(", ")
+}
+
 /// The text of a built-in model.
 pub fn built_in(name: &str) -> Option<&'static str> {
     BUILT_IN

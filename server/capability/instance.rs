@@ -38,7 +38,7 @@ pub fn instance(table: &Table) -> Instance {
             .agents
             .iter()
             .zip(&row.entries)
-            .map(|(agent, entry)| (agent.clone(), Some(entry.cost).filter(|c| c.is_finite())))
+            .map(|(agent, entry)| (agent.clone(), finite(entry.cost)))
             .collect();
         actions.push(ActionSpec {
             id: row.action.clone(),
@@ -84,9 +84,14 @@ pub fn costed(table: &Table, mut instance: Instance) -> Result<Instance, String>
             .iter()
             .filter_map(|agent| {
                 let cost = row.entries[column(agent)?].cost;
-                Some((agent.clone(), Some(cost).filter(|c| c.is_finite())))
+                Some((agent.clone(), finite(cost)))
             })
             .collect();
     }
     Ok(instance)
+}
+
+/// A table cost as an instance writes it: `None` (`null`) for infinite.
+fn finite(cost: f64) -> Option<f64> {
+    Some(cost).filter(|c| c.is_finite())
 }

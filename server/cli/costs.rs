@@ -29,11 +29,8 @@ pub fn run(path: &Path, format: Format, into: Option<&Path>) -> ExitCode {
     let folder = path.parent().unwrap_or(Path::new("."));
     let load = |name: &str| {
         std::fs::read_to_string(folder.join(name)).map_err(|err| {
-            let known: Vec<&str> = file::BUILT_IN.iter().map(|(n, _)| *n).collect();
-            format!(
-                "{name} is not a built-in model ({}) and cannot be read: {err}",
-                known.join(", ")
-            )
+            let known = file::built_in_names();
+            format!("{name} is not a built-in model ({known}) and cannot be read: {err}")
         })
     };
     let capabilities = match file::read(&text, load) {
@@ -101,25 +98,16 @@ fn render(table: &Table) -> String {
     for row in &table.rows {
         out += &format!("{:<12}", row.action);
         for (i, entry) in row.entries.iter().enumerate() {
-            let effort = entry.effort.map_or("-".to_string(), |v| format!("{v:.3}"));
+            let shown = entry.shown();
+            let effort = shown.effort.unwrap_or_else(|| "-".into());
             let mark = if row.agent == Some(i) { '*' } else { ' ' };
             out += &format!(
-                " | {:>4} {:>5.2} {effort:>6} {:>8} {mark} ",
-                if entry.complexity == 0.0 { "0" } else { "inf" },
-                entry.dexterity,
-                number(entry.cost)
+                " | {:>4} {:>5} {effort:>6} {:>8} {mark} ",
+                shown.complexity, shown.dexterity, shown.cost
             );
         }
         let agent = row.agent.map_or("nobody can", |i| table.agents[i].as_str());
         out += &format!(" | {agent}\n");
     }
     out
-}
-
-fn number(x: f64) -> String {
-    if x.is_infinite() {
-        "inf".into()
-    } else {
-        format!("{x:.3}")
-    }
 }

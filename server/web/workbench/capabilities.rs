@@ -194,10 +194,9 @@ fn costs(text: &str, reach: &Mutex<ReachCache>) -> Result<Table, Vec<Problem>> {
 /// The page's answer for a model that is not built in. The cache is keyed by model name,
 /// which is sound only because every name means the same built-in model.
 fn not_built_in(name: &str) -> Result<String, String> {
-    let known: Vec<&str> = file::BUILT_IN.iter().map(|(n, _)| *n).collect();
     Err(format!(
         "{name} is not a built-in model; this page reads no model files, use one of {}",
-        known.join(", ")
+        file::built_in_names()
     ))
 }
 
@@ -213,16 +212,15 @@ fn view(table: &Table) -> TableView {
                     .entries
                     .iter()
                     .enumerate()
-                    .map(|(i, entry)| EntryView {
-                        complexity: if entry.complexity == 0.0 { "0" } else { "inf" },
-                        dexterity: format!("{:.2}", entry.dexterity),
-                        effort: entry.effort.map_or("–".to_string(), |v| format!("{v:.3}")),
-                        cost: if entry.cost.is_finite() {
-                            format!("{:.3}", entry.cost)
-                        } else {
-                            "inf".to_string()
-                        },
-                        cheapest: row.agent == Some(i),
+                    .map(|(i, entry)| {
+                        let shown = entry.shown();
+                        EntryView {
+                            complexity: shown.complexity,
+                            dexterity: shown.dexterity,
+                            effort: shown.effort.unwrap_or_else(|| "–".into()),
+                            cost: shown.cost,
+                            cheapest: row.agent == Some(i),
+                        }
                     })
                     .collect(),
                 agent: row.agent.and_then(|i| table.agents.get(i).cloned()),
