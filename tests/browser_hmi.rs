@@ -1,10 +1,8 @@
 //! The station screen in a real headless Chromium (Debian's chromium and chromium-driver),
 //! driven over WebDriver: what an operator sees and presses.
 
-use crate::common::browser::{
-    browser, click, done_to_the_end, free_port, screenshot, text, wait_text,
-};
-use crate::common::{settings, spawn_app, start};
+use crate::common::browser::{browser, click, done_to_the_end, screenshot, text, wait_text};
+use crate::common::{free_port, settings, spawn_app, start};
 use fantoccini::Locator;
 
 #[tokio::test]

@@ -3,7 +3,7 @@
 
 use std::time::Duration;
 
-use crate::common::browser::browser;
+use crate::common::browser::{browser, screenshot};
 use crate::common::logged::{DAY, Goes, HOUR, run_and_assess};
 use crate::common::{WAIT, spawn_app};
 use fantoccini::{Client, Locator};
@@ -50,15 +50,6 @@ async fn wait_listed(
             "timed out waiting for {what}; the list shows {now:?}"
         );
         tokio::time::sleep(Duration::from_millis(50)).await;
-    }
-}
-
-/// With TANDEM_SCREENSHOTS=DIR set, saves what the page shows, for a person to look at.
-async fn screenshot(client: &Client, name: &str) {
-    if let Ok(dir) = std::env::var("TANDEM_SCREENSHOTS") {
-        if let Ok(png) = client.screenshot().await {
-            let _ = std::fs::write(format!("{dir}/{name}.png"), png);
-        }
     }
 }
 

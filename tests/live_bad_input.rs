@@ -1,7 +1,8 @@
 //! Bad input from peers: malformed and unknown messages, oversized frames, results for
 //! goals never given, a job the cell does not offer, unknown cells.
 
-use crate::common::{Hmi, Robot, http_get, spawn_app};
+use crate::common::http::Reply;
+use crate::common::{Hmi, Robot, spawn_app};
 use tandem::protocol::{FromHmi, FromRobot, GoalStatus, ToRobot};
 
 #[tokio::test]
@@ -117,12 +118,12 @@ async fn a_message_over_64_kib_is_refused() {
 #[tokio::test]
 async fn an_unknown_cell_is_a_404_page() {
     let app = spawn_app().await;
-    let (status, body) = http_get(app.address, "/cells/42/hmi").await;
+    let Reply { status, body, .. } = app.http.get("/cells/42/hmi").await;
     assert_eq!(status, 404);
     assert!(body.contains("There is no cell"), "{body}");
-    let (status, _) = http_get(app.address, "/cells/abc/hmi").await;
+    let status = app.http.get("/cells/abc/hmi").await.status;
     assert_eq!(status, 404);
-    let (status, body) = http_get(app.address, "/").await;
+    let Reply { status, body, .. } = app.http.get("/").await;
     assert_eq!(status, 200);
     assert!(body.contains("Cell 1"));
 }

@@ -4,7 +4,7 @@
 //! is still repaired as scheduling.md says, and a restart rebuilds the same run from the log.
 
 use crate::common::logged::{DAY, Goes, HOUR, log_run};
-use crate::common::{Hmi, TestApp, http_get, settings, spawn_app, start, tasks};
+use crate::common::{Hmi, TestApp, settings, spawn_app, start, tasks};
 use tandem::core::policy::Policy;
 use tandem::protocol::{FromHmi, RobotError};
 
@@ -68,7 +68,7 @@ async fn a_fastest_cell_with_a_slow_robot_in_its_logs_gives_the_connectors_to_th
     );
     let executions = app.db.executions(run.id).await.expect("executions");
     assert!(executions.iter().all(|e| e.actor == "operator"));
-    let (_, page) = http_get(app.address, &format!("/runs/{}", run.id)).await;
+    let page = app.http.get(&format!("/runs/{}", run.id)).await.body;
     assert!(
         page.contains(r#"<span id="policy">fastest policy</span>"#),
         "{page}"

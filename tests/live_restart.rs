@@ -6,17 +6,10 @@ use std::collections::HashMap;
 use std::process::{Child, Command, Stdio};
 use std::time::Duration;
 
-use crate::common::{Hmi, tasks};
+use crate::common::{Hmi, free_port, tasks};
 use tandem::db::Db;
 use tandem::panda::{self, PandaSettings};
 use tandem::protocol::FromHmi;
-
-fn free_port() -> u16 {
-    std::net::TcpListener::bind("127.0.0.1:0")
-        .and_then(|l| l.local_addr())
-        .map(|a| a.port())
-        .expect("a free port")
-}
 
 /// The server process; killed when dropped, so a failing test leaves nothing behind.
 struct Server(Child);

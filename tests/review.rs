@@ -3,15 +3,14 @@
 //! simulator's nominal times), the review pages and exports over HTTP, and end to end five
 //! runs of the reference job by the novice through the live server, then the merged wiring.
 
+use crate::common::http::Reply;
 use crate::common::logged;
 use crate::common::logged::{DAY, Goes, HOUR, level_of, log_run, run_and_assess};
-use crate::common::{Hmi, TestApp, http_get, spawn_app, tasks};
+use crate::common::{Hmi, spawn_app, tasks};
 use tandem::cell::history;
 use tandem::cell::levels;
 use tandem::core::expertise::Rule;
 use tandem::db::levels::NewLevelChange;
-use tokio::io::{AsyncReadExt, AsyncWriteExt};
-use tokio::net::TcpStream;
 
 #[tokio::test]
 async fn the_novice_is_promoted_after_the_fifth_qualifying_run_and_the_change_is_audited() {
@@ -266,25 +265,6 @@ async fn a_supervisor_override_is_kept_against_the_runs_it_overrode() {
     assert_eq!(who, ["Sam Supervisor", "rule"]);
 }
 
-/// A form POST: (status, Location header or body).
-async fn http_post_form(app: &TestApp, path: &str, form: &str) -> (u16, String) {
-    let mut stream = TcpStream::connect(app.address).await.expect("connect");
-    let request = format!(
-        "POST {path} HTTP/1.1\r\nHost: {}\r\nContent-Type: application/x-www-form-urlencoded\r\nContent-Length: {}\r\nConnection: close\r\n\r\n{form}",
-        app.address,
-        form.len()
-    );
-    stream.write_all(request.as_bytes()).await.expect("send");
-    let mut response = String::new();
-    stream.read_to_string(&mut response).await.expect("read");
-    let status = response
-        .split_whitespace()
-        .nth(1)
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(0);
-    (status, response)
-}
-
 #[tokio::test]
 async fn the_override_form_sets_the_level_writes_the_audit_row_and_refuses_unsigned_changes() {
     let app = spawn_app().await;
@@ -293,28 +273,35 @@ async fn the_override_form_sets_the_level_writes_the_audit_row_and_refuses_unsig
         app.job_id("Connector box").await,
     );
     let path = format!("/operators/{nora}/override");
-    let (status, _) =
-        http_post_form(&app, &path, &format!("job={job}&level=2&reason=&name=Sam")).await;
-    assert_eq!(status, 400, "a change needs a reason");
-    let (status, _) =
-        http_post_form(&app, &path, &format!("job={job}&level=7&reason=x&name=Sam")).await;
-    assert_eq!(status, 400, "the job has no level 7");
-    let (status, _) = http_post_form(
-        &app,
-        &path,
-        &format!("job={job}&level=2&reason=trained+on+the+wiring&name="),
-    )
-    .await;
-    assert_eq!(status, 400, "a change is signed");
+    let job = job.to_string();
+    let refused = [
+        ("2", "", "Sam", "a change needs a reason"),
+        ("7", "x", "Sam", "the job has no level 7"),
+        ("2", "trained on the wiring", "", "a change is signed"),
+    ];
+    for (level, reason, name, why) in refused {
+        let fields = [
+            ("job", job.as_str()),
+            ("level", level),
+            ("reason", reason),
+            ("name", name),
+        ];
+        assert_eq!(
+            app.http.post_form(&path, &fields).await.status,
+            400,
+            "{why}"
+        );
+    }
     assert_eq!(level_of(&app, "Nora Novice").await, 1);
 
-    let (status, response) = http_post_form(
-        &app,
-        &path,
-        &format!("job={job}&level=2&reason=trained+on+the+wiring&name=Sam+Supervisor"),
-    )
-    .await;
-    assert_eq!(status, 303, "{response}");
+    let fields = [
+        ("job", job.as_str()),
+        ("level", "2"),
+        ("reason", "trained on the wiring"),
+        ("name", "Sam Supervisor"),
+    ];
+    let reply = app.http.post_form(&path, &fields).await;
+    assert_eq!(reply.status, 303, "{}", reply.body);
     assert_eq!(level_of(&app, "Nora Novice").await, 2);
     let changes = app.db.level_changes(nora).await.expect("changes");
     assert_eq!(changes.len(), 1);
@@ -322,7 +309,9 @@ async fn the_override_form_sets_the_level_writes_the_audit_row_and_refuses_unsig
         (changes[0].who.as_str(), changes[0].reason.as_str()),
         ("Sam Supervisor", "trained on the wiring")
     );
-    let (status, page) = http_get(app.address, &format!("/operators/{nora}")).await;
+    let Reply {
+        status, body: page, ..
+    } = app.http.get(&format!("/operators/{nora}")).await;
     assert_eq!(status, 200);
     assert!(page.contains("trained on the wiring") && page.contains("Sam Supervisor"));
     assert!(page.contains(r#"class="level-plot""#));
@@ -335,7 +324,9 @@ async fn the_runs_list_filters_and_exports_the_runs_with_their_metrics() {
     let failing = run_and_assess(&app, "Nora Novice", Goes::RobotFails, DAY + HOUR).await;
     let aborted = run_and_assess(&app, "Erik Expert", Goes::Aborted, DAY + 2 * HOUR).await;
 
-    let (status, page) = http_get(app.address, "/runs").await;
+    let Reply {
+        status, body: page, ..
+    } = app.http.get("/runs").await;
     assert_eq!(status, 200);
     let newest = page
         .find(&format!("data-run=\"{aborted}\""))
@@ -345,11 +336,11 @@ async fn the_runs_list_filters_and_exports_the_runs_with_their_metrics() {
         .expect("the clean run");
     assert!(newest < oldest, "newest first");
 
-    let (_, page) = http_get(app.address, "/runs?outcome=aborted").await;
+    let page = app.http.get("/runs?outcome=aborted").await.body;
     assert_eq!(page.matches("<tr class=\"run\"").count(), 1);
     assert!(page.contains("the fixture broke"));
 
-    let (_, json) = http_get(app.address, "/api/runs?outcome=finished").await;
+    let json = app.http.get("/api/runs?outcome=finished").await.body;
     let json: serde_json::Value = serde_json::from_str(&json).expect("JSON");
     assert_eq!(json["total"], 2);
     let runs = json["runs"].as_array().expect("runs");
@@ -368,7 +359,9 @@ async fn the_runs_list_filters_and_exports_the_runs_with_their_metrics() {
     assert_eq!(runs[1]["c_act"], 0.0);
     assert_eq!(runs[1]["f_del"], 0.5818);
 
-    let (status, csv) = http_get(app.address, "/runs.csv?operator=2").await;
+    let Reply {
+        status, body: csv, ..
+    } = app.http.get("/runs.csv?operator=2").await;
     assert_eq!(status, 200);
     let lines: Vec<&str> = csv.lines().collect();
     assert!(
@@ -379,7 +372,7 @@ async fn the_runs_list_filters_and_exports_the_runs_with_their_metrics() {
     assert_eq!(lines.len(), 2, "Erik's one run: {csv}");
     assert!(lines[1].starts_with(&format!("{aborted},Cell 1,Connector box,1,Erik Expert,")));
 
-    let (_, none) = http_get(app.address, "/runs?from=2026-12-14").await;
+    let none = app.http.get("/runs?from=2026-12-14").await.body;
     assert!(none.contains("No run matches these filters."));
 }
 
@@ -389,26 +382,28 @@ async fn the_runs_list_is_paginated_twenty_five_a_page_with_or_without_a_filter(
     for n in 0..27 {
         logged::log_run(&app, "Nora Novice", Goes::Blocked, DAY + n * HOUR).await;
     }
-    let (_, first) = http_get(app.address, "/runs").await;
+    let first = app.http.get("/runs").await.body;
     assert_eq!(first.matches("<tr class=\"run\"").count(), 25);
     assert!(first.contains("page 1 of 2") && first.contains("id=\"next\""));
-    let (_, second) = http_get(app.address, "/runs?page=2").await;
+    let second = app.http.get("/runs?page=2").await.body;
     assert_eq!(second.matches("<tr class=\"run\"").count(), 2);
     assert!(second.contains("id=\"previous\"") && !second.contains("id=\"next\""));
-    let (_, blocked) = http_get(app.address, "/runs?outcome=blocked&page=2").await;
+    let blocked = app.http.get("/runs?outcome=blocked&page=2").await.body;
     assert_eq!(blocked.matches("<tr class=\"run\"").count(), 2);
     assert!(
         blocked.contains("href=\"/runs?outcome=blocked&amp;page=1\""),
         "{blocked}"
     );
-    let (_, csv) = http_get(app.address, "/runs.csv?outcome=blocked").await;
+    let csv = app.http.get("/runs.csv?outcome=blocked").await.body;
     assert_eq!(csv.lines().count(), 28, "the export holds every page");
 }
 
 #[tokio::test]
 async fn bad_filters_and_unknown_runs_get_a_clear_answer() {
     let app = spawn_app().await;
-    let (status, page) = http_get(app.address, "/runs?outcome=lost").await;
+    let Reply {
+        status, body: page, ..
+    } = app.http.get("/runs?outcome=lost").await;
     assert_eq!(status, 400);
     assert!(
         page.contains(
@@ -416,10 +411,12 @@ async fn bad_filters_and_unknown_runs_get_a_clear_answer() {
         ),
         "{page}"
     );
-    let (status, page) = http_get(app.address, "/runs?from=2026-02-30").await;
+    let Reply {
+        status, body: page, ..
+    } = app.http.get("/runs?from=2026-02-30").await;
     assert_eq!(status, 400);
     assert!(page.contains("YYYY-MM-DD"));
-    let (status, body) = http_get(app.address, "/api/runs?cell=one").await;
+    let Reply { status, body, .. } = app.http.get("/api/runs?cell=one").await;
     assert_eq!(status, 400);
     assert!(body.contains("The cell filter must be a number"), "{body}");
     for path in [
@@ -428,13 +425,13 @@ async fn bad_filters_and_unknown_runs_get_a_clear_answer() {
         "/runs/999/tasks.csv",
         "/operators/999",
     ] {
-        let (status, _) = http_get(app.address, path).await;
+        let status = app.http.get(path).await.status;
         assert_eq!(status, 404, "{path}");
     }
-    let (status, body) = http_get(app.address, "/api/runs/999/tasks").await;
+    let Reply { status, body, .. } = app.http.get("/api/runs/999/tasks").await;
     assert_eq!(status, 404);
     assert!(body.contains("There is no run '999'."), "{body}");
-    let (status, _) = http_get(app.address, "/shifts?date=tomorrow").await;
+    let status = app.http.get("/shifts?date=tomorrow").await.status;
     assert_eq!(status, 400);
 }
 
@@ -443,15 +440,15 @@ async fn an_open_run_left_blocked_is_listed_as_blocked_with_its_reason() {
     let app = spawn_app().await;
     run_and_assess(&app, "Nora Novice", Goes::Clean, DAY).await;
     let (blocked, _) = logged::log_run(&app, "Nora Novice", Goes::Blocked, DAY + HOUR).await;
-    let (_, json) = http_get(app.address, "/api/runs?outcome=blocked").await;
+    let json = app.http.get("/api/runs?outcome=blocked").await.body;
     let json: serde_json::Value = serde_json::from_str(&json).expect("JSON");
     assert_eq!(json["total"], 1);
     assert_eq!(json["runs"][0]["run"], blocked);
     let reason = json["runs"][0]["reason"].as_str().unwrap_or_default();
     assert!(reason.contains("operator"), "{reason}");
-    let (_, json) = http_get(app.address, "/api/runs?outcome=running").await;
+    let json = app.http.get("/api/runs?outcome=running").await.body;
     assert!(json.contains("\"total\":0"), "{json}");
-    let (_, page) = http_get(app.address, "/shifts?date=2026-12-13").await;
+    let page = app.http.get("/shifts?date=2026-12-13").await.body;
     assert!(page.contains(&format!("/runs/{blocked}")) && page.contains("outcome-blocked"));
 }
 
@@ -463,7 +460,9 @@ async fn the_run_page_shows_the_gantt_the_metrics_and_the_event_log() {
         .await
         .expect("read")
         .expect("the run");
-    let (status, page) = http_get(app.address, &format!("/runs/{id}")).await;
+    let Reply {
+        status, body: page, ..
+    } = app.http.get(&format!("/runs/{id}")).await;
     assert_eq!(status, 200);
     assert_eq!(page.matches(r#"<g class="lane""#).count(), 2);
     assert_eq!(page.matches(r#"<g class="bar"#).count(), review.tasks.len());
@@ -473,7 +472,9 @@ async fn the_run_page_shows_the_gantt_the_metrics_and_the_event_log() {
     }
     assert_eq!(page.matches("<code>").count(), review.events.len());
 
-    let (status, csv) = http_get(app.address, &format!("/runs/{id}/tasks.csv")).await;
+    let Reply {
+        status, body: csv, ..
+    } = app.http.get(&format!("/runs/{id}/tasks.csv")).await;
     assert_eq!(status, 200);
     assert_eq!(csv.lines().count(), review.tasks.len() + 1);
     assert!(
@@ -481,7 +482,7 @@ async fn the_run_page_shows_the_gantt_the_metrics_and_the_event_log() {
             .any(|l| l.contains(",T4,panda,robot,false,") && l.contains(",failed,restorable,")),
         "{csv}"
     );
-    let (_, json) = http_get(app.address, &format!("/api/runs/{id}/tasks")).await;
+    let json = app.http.get(&format!("/api/runs/{id}/tasks")).await.body;
     let json: serde_json::Value = serde_json::from_str(&json).expect("JSON");
     let t10 = json["tasks"]
         .as_array()
@@ -499,12 +500,14 @@ async fn the_shift_view_counts_each_cells_runs_and_names_the_aborted_ones() {
     run_and_assess(&app, "Nora Novice", Goes::Clean, DAY).await;
     run_and_assess(&app, "Nora Novice", Goes::Clean, DAY + HOUR).await;
     let aborted = run_and_assess(&app, "Erik Expert", Goes::Aborted, DAY + 2 * HOUR).await;
-    let (status, page) = http_get(app.address, "/shifts?date=2026-12-13").await;
+    let Reply {
+        status, body: page, ..
+    } = app.http.get("/shifts?date=2026-12-13").await;
     assert_eq!(status, 200);
     assert!(page.contains(r#"<td class="finished">2</td>"#), "{page}");
     assert!(page.contains(r#"<td class="cycle">55.0 s</td>"#));
     assert!(page.contains(&format!("/runs/{aborted}")) && page.contains("the fixture broke"));
-    let (_, other) = http_get(app.address, "/shifts?date=2026-12-12").await;
+    let other = app.http.get("/shifts?date=2026-12-12").await.body;
     assert!(other.contains(r#"<td class="finished">0</td>"#));
 }
 
@@ -544,12 +547,16 @@ async fn five_runs_by_the_novice_through_the_live_server_earn_the_merged_wiring_
         ),
         (1, 2, "rule")
     );
-    let (_, page) = http_get(app.address, &format!("/operators/{nora}")).await;
+    let page = app.http.get(&format!("/operators/{nora}")).await.body;
     assert!(
         page.contains("the last 5 runs at level 1 finished"),
         "{page}"
     );
-    let (_, json) = http_get(app.address, &format!("/api/runs?operator={nora}")).await;
+    let json = app
+        .http
+        .get(&format!("/api/runs?operator={nora}"))
+        .await
+        .body;
     let json: serde_json::Value = serde_json::from_str(&json).expect("JSON");
     assert_eq!(json["total"], 6);
     let levels: Vec<(i64, &str)> = json["runs"]
@@ -573,20 +580,27 @@ async fn a_supervisor_aborts_a_run_from_its_page_signed_and_with_a_reason() {
     let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
     hmi.start_run(&app, "Nora Novice", "Connector box").await;
     let run = hmi.last.run.clone().expect("a run").id;
-    let (_, page) = http_get(app.address, &format!("/runs/{run}")).await;
+    let page = app.http.get(&format!("/runs/{run}")).await.body;
     assert!(
         page.contains("id=\"abort-run\""),
         "an open run offers the abort: {page}"
     );
 
     let path = format!("/runs/{run}/abort");
-    let (status, _) = http_post_form(&app, &path, "reason=&name=Sam").await;
-    assert_eq!(status, 400, "an abort needs a reason");
-    let (status, _) = http_post_form(&app, &path, "reason=guard+door+broken&name=").await;
+    let (http, path) = (&app.http, path.as_str());
+    let abort = |reason: &'static str, name: &'static str| async move {
+        http.post_form(path, &[("reason", reason), ("name", name)])
+            .await
+    };
+    assert_eq!(
+        abort("", "Sam").await.status,
+        400,
+        "an abort needs a reason"
+    );
+    let status = abort("guard door broken", "").await.status;
     assert_eq!(status, 400, "an abort is signed");
-    let (status, response) =
-        http_post_form(&app, &path, "reason=guard+door+broken&name=Sam+Supervisor").await;
-    assert_eq!(status, 303, "{response}");
+    let reply = abort("guard door broken", "Sam Supervisor").await;
+    assert_eq!(reply.status, 303, "{}", reply.body);
 
     let aborted = hmi
         .wait_for("the station told of the abort", |s| {
@@ -595,7 +609,7 @@ async fn a_supervisor_aborts_a_run_from_its_page_signed_and_with_a_reason() {
         .await;
     let reason = aborted.run.and_then(|r| r.reason).unwrap_or_default();
     assert_eq!(reason, "aborted by Sam Supervisor: guard door broken");
-    let (_, page) = http_get(app.address, &format!("/runs/{run}")).await;
+    let page = app.http.get(&format!("/runs/{run}")).await.body;
     assert!(
         page.contains("aborted: aborted by Sam Supervisor: guard door broken"),
         "{page}"
@@ -604,10 +618,13 @@ async fn a_supervisor_aborts_a_run_from_its_page_signed_and_with_a_reason() {
         !page.contains("id=\"abort-run\""),
         "an ended run offers no abort"
     );
-    let (status, again) = http_post_form(&app, &path, "reason=again&name=Sam").await;
-    assert_eq!(status, 400);
+    let again = abort("again", "Sam").await;
+    assert_eq!(again.status, 400);
     assert!(
-        again.contains("only a running or blocked run can be aborted"),
-        "{again}"
+        again
+            .body
+            .contains("only a running or blocked run can be aborted"),
+        "{}",
+        again.body
     );
 }

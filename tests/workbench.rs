@@ -2,16 +2,13 @@
 //! database per test: versions and release, the forms' refusals, optimistic concurrency,
 //! import and export, the drawing, and a run that keeps its version.
 
-use std::net::SocketAddr;
-
 use crate::common;
-use crate::common::{Hmi, Robot, http_get, spawn_app};
+use crate::common::http::Reply;
+use crate::common::{Hmi, Robot, spawn_app};
 use tandem::core::jobfile;
 use tandem::core::policy::Policy;
 use tandem::planner::{Instance, Objective, Options, solve};
 use tandem::protocol::{FromRobot, ToRobot};
-use tokio::io::{AsyncReadExt, AsyncWriteExt};
-use tokio::net::TcpStream;
 
 const EXAMPLES: [(&str, &str); 3] = [
     (
@@ -28,80 +25,18 @@ const EXAMPLES: [(&str, &str); 3] = [
     ),
 ];
 
-/// A response: status, the Location header (for redirects), body.
-struct Reply {
-    status: u16,
-    location: String,
-    /// The status line and headers.
-    head: String,
-    body: String,
-}
-
-async fn request(address: SocketAddr, path: &str, kind: &str, body: &[u8]) -> Reply {
-    let mut stream = TcpStream::connect(address).await.expect("connect");
-    let head = format!(
-        "POST {path} HTTP/1.1\r\nHost: {address}\r\nConnection: close\r\nContent-Type: {kind}\r\nContent-Length: {}\r\n\r\n",
-        body.len()
-    );
-    stream.write_all(head.as_bytes()).await.expect("send");
-    stream.write_all(body).await.expect("send");
-    let mut response = String::new();
-    stream.read_to_string(&mut response).await.expect("read");
-    let (head, body) = response.split_once("\r\n\r\n").unwrap_or((&response, ""));
-    let status = head
-        .split_whitespace()
-        .nth(1)
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(0);
-    let location = head
-        .lines()
-        .find_map(|l| l.strip_prefix("location: "))
-        .unwrap_or_default()
-        .to_string();
-    Reply {
-        status,
-        location,
-        head: head.to_string(),
-        body: body.to_string(),
-    }
-}
-
-fn encode(text: &str) -> String {
-    text.bytes()
-        .map(|b| match b {
-            b'A'..=b'Z' | b'a'..=b'z' | b'0'..=b'9' | b'-' | b'_' | b'.' => (b as char).to_string(),
-            _ => format!("%{b:02X}"),
-        })
-        .collect()
-}
-
-async fn post(address: SocketAddr, path: &str, fields: &[(&str, &str)]) -> Reply {
-    let body = fields
-        .iter()
-        .map(|(k, v)| format!("{}={}", encode(k), encode(v)))
-        .collect::<Vec<_>>()
-        .join("&");
-    request(
-        address,
-        path,
-        "application/x-www-form-urlencoded",
-        body.as_bytes(),
-    )
-    .await
-}
-
-async fn upload(address: SocketAddr, text: &str) -> Reply {
-    let boundary = "----tandem-test-boundary";
-    let body = format!(
-        "--{boundary}\r\nContent-Disposition: form-data; name=\"file\"; filename=\"job.toml\"\r\nContent-Type: text/plain\r\n\r\n{text}\r\n--{boundary}--\r\n"
-    );
-    let kind = format!("multipart/form-data; boundary={boundary}");
-    request(address, "/jobs/import", &kind, body.as_bytes()).await
+/// Uploads a job file on the jobs page, as the import form does.
+async fn upload(app: &common::TestApp, text: &str) -> Reply {
+    app.http
+        .post_multipart("/jobs/import", &[("file", "job.toml", text)])
+        .await
 }
 
 /// The revision the job page was opened at, as its forms send it back.
-async fn opened(address: SocketAddr, job: i64) -> String {
-    let (status, page) = http_get(address, &format!("/jobs/{job}")).await;
+async fn opened(app: &common::TestApp, job: i64) -> String {
+    let Reply {
+        status, body: page, ..
+    } = app.http.get(&format!("/jobs/{job}")).await;
     assert_eq!(status, 200, "the job page opens");
     let at = page
         .find("name=\"opened\" value=\"")
@@ -146,14 +81,16 @@ fn set<'a>(fields: &mut Vec<(&'a str, &'a str)>, key: &'a str, value: &'a str) {
 }
 
 async fn add_task(app: &common::TestApp, job: i64, fields: &[(&str, &str)]) -> Reply {
-    let opened = opened(app.address, job).await;
+    let opened = opened(&app, job).await;
     let mut all = vec![("opened", opened.as_str())];
     all.extend_from_slice(fields);
-    post(app.address, &format!("/jobs/{job}/tasks"), &all).await
+    app.http
+        .post_form(&format!("/jobs/{job}/tasks"), &all)
+        .await
 }
 
 async fn new_job(app: &common::TestApp, name: &str) -> i64 {
-    let reply = post(app.address, "/jobs", &[("name", name)]).await;
+    let reply = app.http.post_form("/jobs", &[("name", name)]).await;
     assert_eq!(reply.status, 303, "a new job is created: {}", reply.body);
     job_named(app, name).await
 }
@@ -164,12 +101,21 @@ async fn every_example_job_downloaded_and_imported_again_is_the_same_job() {
     for (name, text) in EXAMPLES {
         let expected = jobfile::read(text).expect("a valid example");
         let job = job_named(&app, name).await;
-        let (status, v1) = http_get(app.address, &format!("/jobs/{job}/versions/1/job.toml")).await;
+        let Reply {
+            status, body: v1, ..
+        } = app
+            .http
+            .get(&format!("/jobs/{job}/versions/1/job.toml"))
+            .await;
         assert_eq!(status, 200);
         assert_eq!(jobfile::read(&v1).expect("the download reads"), expected);
-        let reply = upload(app.address, &v1).await;
+        let reply = upload(&app, &v1).await;
         assert_eq!(reply.status, 303, "{name} imports: {}", reply.body);
-        let (_, v2) = http_get(app.address, &format!("/jobs/{job}/versions/2/job.toml")).await;
+        let v2 = app
+            .http
+            .get(&format!("/jobs/{job}/versions/2/job.toml"))
+            .await
+            .body;
         assert_eq!(
             jobfile::read(&v2).expect("the re-import reads"),
             expected,
@@ -190,10 +136,14 @@ async fn a_job_built_in_the_forms_downloads_as_a_file_that_imports_as_the_same_j
     last.push(("final", "on"));
     last.push(("skill", "move_home"));
     assert_eq!(add_task(&app, job, &last).await.status, 303);
-    let (_, text) = http_get(app.address, &format!("/jobs/{job}/versions/1/job.toml")).await;
+    let text = app
+        .http
+        .get(&format!("/jobs/{job}/versions/1/job.toml"))
+        .await
+        .body;
     let built = jobfile::read(&text).expect("the built job is a valid job file");
     assert_eq!(built, working_job(&app, job).await);
-    assert_eq!(upload(app.address, &text).await.status, 303);
+    assert_eq!(upload(&app, &text).await.status, 303);
     assert_eq!(working_job(&app, job).await, built);
 }
 
@@ -202,7 +152,7 @@ async fn an_invalid_upload_lists_every_problem_with_its_line_and_stores_nothing(
     let app = spawn_app().await;
     let before = app.db.job_names().await.expect("jobs").len();
     let text = "name = \"Broken\"\n\n[[actors]]\nid = \"operator\"\nkind = \"human\"\n\n[[tasks]]\nid = \"A\"\ndescription = \"a\"\nactor = \"nobody\"\nprecedence = \"B &\"\n";
-    let reply = upload(app.address, text).await;
+    let reply = upload(&app, text).await;
     assert_eq!(reply.status, 422);
     assert!(reply.body.contains("Not imported"), "{}", reply.body);
     assert!(
@@ -217,7 +167,7 @@ async fn an_invalid_upload_lists_every_problem_with_its_line_and_stores_nothing(
     );
     assert!(reply.body.contains("no task is final"), "{}", reply.body);
     assert_eq!(app.db.job_names().await.expect("jobs").len(), before);
-    let reply = upload(app.address, "name = [").await;
+    let reply = upload(&app, "name = [").await;
     assert_eq!(reply.status, 422);
     assert!(reply.body.contains("line 1"), "{}", reply.body);
 }
@@ -226,14 +176,14 @@ async fn an_invalid_upload_lists_every_problem_with_its_line_and_stores_nothing(
 async fn a_second_save_of_the_same_revision_is_refused_and_shows_the_first_change() {
     let app = spawn_app().await;
     let job = new_job(&app, "Shared").await;
-    let opened = opened(app.address, job).await;
+    let opened = opened(&app, job).await;
     let path = format!("/jobs/{job}/tasks");
     let mut first = vec![("opened", opened.as_str())];
     first.extend(task("Alice", "operator", ""));
-    assert_eq!(post(app.address, &path, &first).await.status, 303);
+    assert_eq!(app.http.post_form(&path, &first).await.status, 303);
     let mut second = vec![("opened", opened.as_str())];
     second.extend(task("Bob", "operator", ""));
-    let reply = post(app.address, &path, &second).await;
+    let reply = app.http.post_form(&path, &second).await;
     assert_eq!(reply.status, 409);
     assert!(
         reply.body.contains("changed since you opened it"),
@@ -258,9 +208,9 @@ async fn a_second_save_of_the_same_revision_is_refused_and_shows_the_first_chang
 async fn deleting_a_task_others_depend_on_asks_and_then_takes_it_out_of_their_precedence() {
     let app = spawn_app().await;
     let job = job_named(&app, "Connector box").await;
-    let opened = opened(app.address, job).await;
+    let opened = opened(&app, job).await;
     let path = format!("/jobs/{job}/tasks/T9/delete");
-    let reply = post(app.address, &path, &[("opened", &opened)]).await;
+    let reply = app.http.post_form(&path, &[("opened", &opened)]).await;
     assert_eq!(reply.status, 200);
     assert!(
         reply.body.contains("T10, T14 wait for T9"),
@@ -278,12 +228,10 @@ async fn deleting_a_task_others_depend_on_asks_and_then_takes_it_out_of_their_pr
         1,
         "nothing saved yet"
     );
-    let reply = post(
-        app.address,
-        &path,
-        &[("opened", &opened), ("then", "remove")],
-    )
-    .await;
+    let reply = app
+        .http
+        .post_form(&path, &[("opened", &opened), ("then", "remove")])
+        .await;
     assert_eq!(reply.status, 303, "{}", reply.body);
     let draft = working_job(&app, job).await;
     assert!(draft.task("T9").is_none());
@@ -338,7 +286,7 @@ async fn form_mistakes_are_shown_in_words_next_to_the_field_and_nothing_is_store
             .status,
         303
     );
-    let (_, page) = http_get(app.address, &format!("/jobs/{job}")).await;
+    let page = app.http.get(&format!("/jobs/{job}")).await.body;
     assert_eq!(
         page.matches("<g class=\"task").count(),
         2,
@@ -366,18 +314,16 @@ async fn releasing_an_incomplete_draft_lists_its_problems_and_releases_nothing()
         add_task(&app, job, &task("A", "operator", "")).await.status,
         303
     );
-    let opened = opened(app.address, job).await;
-    let reply = post(
-        app.address,
-        &format!("/jobs/{job}/release"),
-        &[("opened", &opened)],
-    )
-    .await;
+    let opened = opened(&app, job).await;
+    let reply = app
+        .http
+        .post_form(&format!("/jobs/{job}/release"), &[("opened", &opened)])
+        .await;
     assert_eq!(reply.status, 422);
     assert!(reply.body.contains("Not released"), "{}", reply.body);
     assert!(reply.body.contains("no task is final"), "{}", reply.body);
     assert_eq!(app.db.versions(job).await.expect("v")[0].status, "draft");
-    let (_, hmi) = http_get(app.address, "/cells/1/hmi").await;
+    let hmi = app.http.get("/cells/1/hmi").await.body;
     assert!(
         !hmi.contains("Unfinished"),
         "a draft is not offered to the station"
@@ -388,7 +334,12 @@ async fn releasing_an_incomplete_draft_lists_its_problems_and_releases_nothing()
 async fn the_reference_job_drawing_has_one_node_per_task_and_shows_the_two_or_choices() {
     let app = spawn_app().await;
     let job = job_named(&app, "Connector box").await;
-    let (status, svg) = http_get(app.address, &format!("/jobs/{job}/versions/1/drawing.svg")).await;
+    let Reply {
+        status, body: svg, ..
+    } = app
+        .http
+        .get(&format!("/jobs/{job}/versions/1/drawing.svg"))
+        .await;
     assert_eq!(status, 200);
     assert_eq!(svg.matches("<g class=\"task").count(), 15);
     assert_eq!(
@@ -397,7 +348,7 @@ async fn the_reference_job_drawing_has_one_node_per_task_and_shows_the_two_or_ch
         "the final task is marked"
     );
     assert_eq!(svg.matches("<g class=\"choice\"").count(), 2);
-    let (_, page) = http_get(app.address, &format!("/jobs/{job}")).await;
+    let page = app.http.get(&format!("/jobs/{job}")).await.body;
     assert_eq!(
         page.matches("<g class=\"task").count(),
         15,
@@ -413,16 +364,14 @@ async fn a_new_version_page_shows_what_changed_since_the_previous_one() {
     edit.push(("original", "T10"));
     set(&mut edit, "duration", "7");
     assert_eq!(add_task(&app, job, &edit).await.status, 303);
-    let opened = opened(app.address, job).await;
-    let reply = post(
-        app.address,
-        &format!("/jobs/{job}/release"),
-        &[("opened", &opened)],
-    )
-    .await;
+    let opened = opened(&app, job).await;
+    let reply = app
+        .http
+        .post_form(&format!("/jobs/{job}/release"), &[("opened", &opened)])
+        .await;
     assert_eq!(reply.status, 303, "{}", reply.body);
-    assert_eq!(reply.location, format!("/jobs/{job}/versions/2"));
-    let (_, page) = http_get(app.address, &reply.location).await;
+    assert_eq!(reply.location(), format!("/jobs/{job}/versions/2"));
+    let page = app.http.get(reply.location()).await.body;
     assert!(page.contains("What changed since version 1"), "{page}");
     assert!(page.contains("T10 duration"), "{page}");
     assert!(page.contains("T10 description"), "{page}");
@@ -433,11 +382,17 @@ async fn the_try_it_panel_shows_a_timeline_and_the_makespan() {
     let app = spawn_app().await;
     let job = job_named(&app, "Connector box").await;
     let path = format!("/jobs/{job}?try=1&level=2&robot=absent&fail=");
-    let (status, page) = http_get(app.address, &path).await;
+    let Reply {
+        status, body: page, ..
+    } = app.http.get(&path).await;
     assert_eq!(status, 200);
     assert!(page.contains("id=\"makespan\""), "{page}");
     assert!(page.contains("class=\"gantt\""), "a timeline");
-    let (_, page) = http_get(app.address, &format!("/jobs/{job}?try=1&fail=T99")).await;
+    let page = app
+        .http
+        .get(&format!("/jobs/{job}?try=1&fail=T99"))
+        .await
+        .body;
     assert!(
         page.contains("there is no task &#39;T99&#39;") || page.contains("there is no task 'T99'")
     );
@@ -458,13 +413,11 @@ async fn a_run_keeps_the_version_it_started_on_when_a_newer_one_is_released() {
     edit.push(("original", "T1"));
     set(&mut edit, "description", "Begin the job");
     assert_eq!(add_task(&app, job, &edit).await.status, 303);
-    let opened = opened(app.address, job).await;
-    let reply = post(
-        app.address,
-        &format!("/jobs/{job}/release"),
-        &[("opened", &opened)],
-    )
-    .await;
+    let opened = opened(&app, job).await;
+    let reply = app
+        .http
+        .post_form(&format!("/jobs/{job}/release"), &[("opened", &opened)])
+        .await;
     assert_eq!(reply.status, 303);
 
     hmi.done_to_the_end().await;
@@ -480,12 +433,19 @@ async fn a_run_keeps_the_version_it_started_on_when_a_newer_one_is_released() {
 async fn a_version_downloads_as_graphviz_dot_and_as_a_planner_instance_the_planner_accepts() {
     let app = spawn_app().await;
     let job = job_named(&app, "Connector box").await;
-    let (status, dot) = http_get(app.address, &format!("/jobs/{job}/versions/1/graph.dot")).await;
+    let Reply {
+        status, body: dot, ..
+    } = app
+        .http
+        .get(&format!("/jobs/{job}/versions/1/graph.dot"))
+        .await;
     assert_eq!(status, 200);
     assert!(dot.starts_with("digraph"), "{dot}");
     assert!(dot.contains("T15"));
     let path = format!("/jobs/{job}/versions/1/planner.json");
-    let (status, json) = http_get(app.address, &path).await;
+    let Reply {
+        status, body: json, ..
+    } = app.http.get(&path).await;
     assert_eq!(status, 200);
     let instance = tandem::planner::instance::Instance::from_json(&json).expect("an instance");
     assert!(instance.validate().is_ok(), "the planner accepts it");
@@ -496,14 +456,12 @@ async fn a_cell_offers_only_the_released_jobs_ticked_for_it_and_stores_a_robot_t
     let app = spawn_app().await;
     let job = job_named(&app, "Gearbox cover").await;
     let job = job.to_string();
-    let reply = post(
-        app.address,
-        "/cells/1",
-        &[("name", "Cell A"), ("job", &job)],
-    )
-    .await;
+    let reply = app
+        .http
+        .post_form("/cells/1", &[("name", "Cell A"), ("job", &job)])
+        .await;
     assert_eq!(reply.status, 303, "{}", reply.body);
-    let (_, hmi) = http_get(app.address, "/cells/1/hmi").await;
+    let hmi = app.http.get("/cells/1/hmi").await.body;
     assert!(hmi.contains("Gearbox cover"));
     assert!(!hmi.contains(">Connector box<"), "no longer offered: {hmi}");
     let fields = [
@@ -513,16 +471,16 @@ async fn a_cell_offers_only_the_released_jobs_ticked_for_it_and_stores_a_robot_t
         ("token", "s3cret"),
     ];
     assert_eq!(
-        post(app.address, "/cells/1/actors", &fields).await.status,
+        app.http.post_form("/cells/1/actors", &fields).await.status,
         303
     );
     let actors = app.db.actors_with_tokens(1).await.expect("actors");
     let ur5 = actors.iter().find(|a| a.actor == "ur5").expect("the robot");
     assert_eq!(ur5.token.as_deref(), Some("s3cret"));
-    let (_, page) = http_get(app.address, "/cells").await;
+    let page = app.http.get("/cells").await.body;
     assert!(page.contains("Cell A") && page.contains("s3cret"));
     let bad = [("actor", "arm two"), ("kind", "robot")];
-    let reply = post(app.address, "/cells/1/actors", &bad).await;
+    let reply = app.http.post_form("/cells/1/actors", &bad).await;
     assert_eq!(reply.status, 422);
     assert!(reply.body.contains("without spaces"));
 }
@@ -530,29 +488,31 @@ async fn a_cell_offers_only_the_released_jobs_ticked_for_it_and_stores_a_robot_t
 #[tokio::test]
 async fn a_cells_policy_is_chosen_on_its_form_and_a_wrong_one_is_refused_without_storing() {
     let app = spawn_app().await;
-    let (_, page) = http_get(app.address, "/cells").await;
+    let page = app.http.get("/cells").await.body;
     assert!(
         page.contains(r#"<option value="paper" selected>"#),
         "{page}"
     );
     let job = job_named(&app, "Connector box").await.to_string();
-    let reply = post(
-        app.address,
-        "/cells/1",
-        &[("name", "Cell 1"), ("policy", "fastest"), ("job", &job)],
-    )
-    .await;
+    let reply = app
+        .http
+        .post_form(
+            "/cells/1",
+            &[("name", "Cell 1"), ("policy", "fastest"), ("job", &job)],
+        )
+        .await;
     assert_eq!(reply.status, 303, "{}", reply.body);
     assert_eq!(app.db.cell_policy(1).await.expect("read"), Policy::Fastest);
-    let (_, page) = http_get(app.address, "/cells").await;
+    let page = app.http.get("/cells").await.body;
     assert!(page.contains(r#"<option value="fastest" selected>"#));
 
-    let reply = post(
-        app.address,
-        "/cells/1",
-        &[("name", "Renamed"), ("policy", "quickest"), ("job", &job)],
-    )
-    .await;
+    let reply = app
+        .http
+        .post_form(
+            "/cells/1",
+            &[("name", "Renamed"), ("policy", "quickest"), ("job", &job)],
+        )
+        .await;
     assert_eq!(reply.status, 422);
     assert!(
         reply
@@ -570,13 +530,18 @@ async fn a_cells_policy_is_chosen_on_its_form_and_a_wrong_one_is_refused_without
 async fn a_cell_added_on_the_form_runs_at_once_with_the_robot_added_to_it() {
     let app = spawn_app().await;
     assert_eq!(
-        post(app.address, "/cells", &[("name", "Cell 2")])
+        app.http
+            .post_form("/cells", &[("name", "Cell 2")])
             .await
             .status,
         303
     );
     let cell = app.db.cells().await.expect("cells")[1].id;
-    let (status, station) = http_get(app.address, &format!("/cells/{cell}/hmi")).await;
+    let Reply {
+        status,
+        body: station,
+        ..
+    } = app.http.get(&format!("/cells/{cell}/hmi")).await;
     assert_eq!(status, 200, "the station is there without a restart");
     assert!(station.contains("Cell 2"));
 
@@ -592,11 +557,11 @@ async fn a_cell_added_on_the_form_runs_at_once_with_the_robot_added_to_it() {
     );
     let fields = [("actor", "panda"), ("kind", "robot"), ("name", "Panda 2")];
     let path = format!("/cells/{cell}/actors");
-    assert_eq!(post(app.address, &path, &fields).await.status, 303);
+    assert_eq!(app.http.post_form(&path, &fields).await.status, 303);
     let job = job_named(&app, "Connector box").await.to_string();
     let fields = [("name", "Cell 2, left"), ("policy", "paper"), ("job", &job)];
     let path = format!("/cells/{cell}");
-    assert_eq!(post(app.address, &path, &fields).await.status, 303);
+    assert_eq!(app.http.post_form(&path, &fields).await.status, 303);
     robot.send(&hello).await;
     assert!(matches!(robot.next().await, Some(ToRobot::Welcome { .. })));
 
@@ -622,7 +587,7 @@ async fn a_level_set_by_hand_is_recorded_with_who_and_why() {
         ("by", "Sam Supervisor"),
         ("why", "passed the wiring course"),
     ];
-    assert_eq!(post(app.address, &path, &fields).await.status, 303);
+    assert_eq!(app.http.post_form(&path, &fields).await.status, 303);
     assert_eq!(
         app.db
             .level(nora, job.parse().unwrap_or(0))
@@ -630,25 +595,24 @@ async fn a_level_set_by_hand_is_recorded_with_who_and_why() {
             .expect("level"),
         2
     );
-    let (_, page) = http_get(app.address, "/operators").await;
+    let page = app.http.get("/operators").await.body;
     assert!(
         page.contains("1 → 2 by Sam Supervisor: passed the wiring course"),
         "{page}"
     );
-    let reply = post(
-        app.address,
-        &path,
-        &[("job", &job), ("level", "0"), ("by", "x"), ("why", "y")],
-    )
-    .await;
+    let reply = app
+        .http
+        .post_form(
+            &path,
+            &[("job", &job), ("level", "0"), ("by", "x"), ("why", "y")],
+        )
+        .await;
     assert_eq!(reply.status, 422);
     assert!(reply.body.contains("1 or more"));
-    let reply = post(
-        app.address,
-        &path,
-        &[("job", &job), ("level", "3"), ("by", "x")],
-    )
-    .await;
+    let reply = app
+        .http
+        .post_form(&path, &[("job", &job), ("level", "3"), ("by", "x")])
+        .await;
     assert!(reply.body.contains("say why"));
 }
 
@@ -656,10 +620,13 @@ async fn a_level_set_by_hand_is_recorded_with_who_and_why() {
 async fn a_retired_job_is_no_longer_offered_on_the_station() {
     let app = spawn_app().await;
     let job = job_named(&app, "Gearbox cover").await;
-    let reply = post(app.address, &format!("/jobs/{job}/versions/1/retire"), &[]).await;
+    let reply = app
+        .http
+        .post_form(&format!("/jobs/{job}/versions/1/retire"), &[])
+        .await;
     assert_eq!(reply.status, 303);
     assert_eq!(app.db.versions(job).await.expect("v")[0].status, "retired");
-    let (_, hmi) = http_get(app.address, "/cells/1/hmi").await;
+    let hmi = app.http.get("/cells/1/hmi").await.body;
     assert!(!hmi.contains("Gearbox cover"), "{hmi}");
     assert!(hmi.contains("Connector box"));
 }
@@ -674,14 +641,15 @@ async fn tasks_move_up_and_down_and_a_duplicate_comes_right_after_its_original()
             303
         );
     }
-    let first = opened(app.address, job).await;
+    let first = opened(&app, job).await;
     let path = format!("/jobs/{job}/tasks/C/move");
     let fields = [("opened", first.as_str()), ("dir", "up")];
-    assert_eq!(post(app.address, &path, &fields).await.status, 303);
-    let second = opened(app.address, job).await;
+    assert_eq!(app.http.post_form(&path, &fields).await.status, 303);
+    let second = opened(&app, job).await;
     let path = format!("/jobs/{job}/tasks/A/duplicate");
     assert_eq!(
-        post(app.address, &path, &[("opened", &second)])
+        app.http
+            .post_form(&path, &[("opened", &second)])
             .await
             .status,
         303
@@ -699,13 +667,16 @@ async fn tasks_move_up_and_down_and_a_duplicate_comes_right_after_its_original()
 async fn removing_an_actor_that_tasks_use_is_refused_with_the_tasks_named() {
     let app = spawn_app().await;
     let job = job_named(&app, "Connector box").await;
-    let opened = opened(app.address, job).await;
+    let opened = opened(&app, job).await;
     let fields = [
         ("opened", opened.as_str()),
         ("description", "Casing, three connectors, four wires"),
         ("actors", "operator human"),
     ];
-    let reply = post(app.address, &format!("/jobs/{job}/job"), &fields).await;
+    let reply = app
+        .http
+        .post_form(&format!("/jobs/{job}/job"), &fields)
+        .await;
     assert_eq!(reply.status, 422);
     assert!(
         reply.body.contains("T3: actor: unknown actor"),
@@ -718,7 +689,10 @@ async fn removing_an_actor_that_tasks_use_is_refused_with_the_tasks_named() {
         "nothing stored"
     );
     let fields = [("opened", opened.as_str()), ("actors", "panda android")];
-    let reply = post(app.address, &format!("/jobs/{job}/job"), &fields).await;
+    let reply = app
+        .http
+        .post_form(&format!("/jobs/{job}/job"), &fields)
+        .await;
     assert!(reply.body.contains("human or robot"), "{}", reply.body);
 }
 
@@ -726,9 +700,9 @@ async fn removing_an_actor_that_tasks_use_is_refused_with_the_tasks_named() {
 async fn a_recovery_template_still_named_by_a_task_cannot_be_deleted() {
     let app = spawn_app().await;
     let job = job_named(&app, "Connector box").await;
-    let opened = opened(app.address, job).await;
+    let opened = opened(&app, job).await;
     let path = format!("/jobs/{job}/templates/by_hand_c1/delete");
-    let reply = post(app.address, &path, &[("opened", &opened)]).await;
+    let reply = app.http.post_form(&path, &[("opened", &opened)]).await;
     assert_eq!(reply.status, 422);
     assert!(
         reply
@@ -751,14 +725,14 @@ async fn a_recovery_template_still_named_by_a_task_cannot_be_deleted() {
 async fn two_first_edits_of_a_released_job_make_one_draft_and_the_second_is_refused() {
     let app = spawn_app().await;
     let job = job_named(&app, "Connector box").await;
-    let opened = opened(app.address, job).await;
+    let opened = opened(&app, job).await;
     let path = format!("/jobs/{job}/tasks");
     let mut first = vec![("opened", opened.as_str()), ("original", "T1")];
     first.extend(task("T1", "operator", ""));
-    assert_eq!(post(app.address, &path, &first).await.status, 303);
+    assert_eq!(app.http.post_form(&path, &first).await.status, 303);
     let mut second = vec![("opened", opened.as_str())];
     second.extend(task("T16", "operator", "T15"));
-    let reply = post(app.address, &path, &second).await;
+    let reply = app.http.post_form(&path, &second).await;
     assert_eq!(reply.status, 409);
     assert!(reply.body.contains("T1 description"), "{}", reply.body);
     let versions = app.db.versions(job).await.expect("versions");
@@ -810,7 +784,9 @@ fn cell_text(part: &str) -> Option<&str> {
 async fn the_cost_table_of_the_reference_cell_gives_the_panda_the_places_and_the_hold_and_the_operator_the_rest()
  {
     let app = spawn_app().await;
-    let (status, form) = http_get(app.address, "/capabilities").await;
+    let Reply {
+        status, body: form, ..
+    } = app.http.get("/capabilities").await;
     assert_eq!(status, 200);
     assert!(form.contains("id=\"capabilities-text\""), "{form}");
     assert!(
@@ -823,7 +799,10 @@ async fn the_cost_table_of_the_reference_cell_gives_the_panda_the_places_and_the
         "no table before the button"
     );
 
-    let reply = post(app.address, "/capabilities", &[("text", CAPABILITIES)]).await;
+    let reply = app
+        .http
+        .post_form("/capabilities", &[("text", CAPABILITIES)])
+        .await;
     assert_eq!(reply.status, 200, "{}", reply.body);
     let page = &reply.body;
     assert!(page.contains("id=\"cost-table\""), "{page}");
@@ -856,7 +835,10 @@ async fn an_action_no_agent_can_do_is_flagged_in_the_cost_table() {
     let app = spawn_app().await;
     // The panda cannot screw, and now neither can the operator.
     let (text, _) = broken_capabilities("\"tool-action\", ", "");
-    let reply = post(app.address, "/capabilities", &[("text", &text)]).await;
+    let reply = app
+        .http
+        .post_form("/capabilities", &[("text", &text)])
+        .await;
     assert_eq!(reply.status, 200, "{}", reply.body);
     let (costs, agent) = cost_row(&reply.body, "screw-cj");
     assert_eq!(costs, ["inf", "inf"]);
@@ -872,7 +854,10 @@ async fn an_action_no_agent_can_do_is_flagged_in_the_cost_table() {
 async fn a_bad_capability_file_shows_each_problem_with_its_line_and_no_table() {
     let app = spawn_app().await;
     let (text, line) = broken_capabilities("skill = \"tool-action\"", "skill = \"weld\"");
-    let reply = post(app.address, "/capabilities", &[("text", &text)]).await;
+    let reply = app
+        .http
+        .post_form("/capabilities", &[("text", &text)])
+        .await;
     assert_eq!(reply.status, 422);
     assert!(reply.body.contains("weld"), "{}", reply.body);
     assert!(
@@ -889,7 +874,10 @@ async fn a_bad_capability_file_shows_each_problem_with_its_line_and_no_table() {
     let (text, load_line) = broken_capabilities("load = 0.392", "load = -0.392");
     let time_line = load_line + 1;
     let text = text.replacen("time = 20", "time = 0", 1);
-    let reply = post(app.address, "/capabilities", &[("text", &text)]).await;
+    let reply = app
+        .http
+        .post_form("/capabilities", &[("text", &text)])
+        .await;
     assert_eq!(reply.status, 422);
     let body = &reply.body;
     assert!(
@@ -911,7 +899,10 @@ async fn a_bad_capability_file_shows_each_problem_with_its_line_and_no_table() {
 async fn a_model_that_is_not_built_in_is_refused_with_the_built_in_ones_named() {
     let app = spawn_app().await;
     let (text, line) = broken_capabilities("model = \"human-arm\"", "model = \"arm.urdf\"");
-    let reply = post(app.address, "/capabilities", &[("text", &text)]).await;
+    let reply = app
+        .http
+        .post_form("/capabilities", &[("text", &text)])
+        .await;
     assert_eq!(reply.status, 422);
     let body = &reply.body;
     assert!(body.contains(&format!("line {line},")), "{body}");
@@ -925,7 +916,10 @@ async fn an_over_long_capability_file_is_refused_with_a_message() {
     let app = spawn_app().await;
     let padding = "# padding\n".repeat(30_000);
     let text = format!("{CAPABILITIES}{padding}");
-    let reply = post(app.address, "/capabilities", &[("text", &text)]).await;
+    let reply = app
+        .http
+        .post_form("/capabilities", &[("text", &text)])
+        .await;
     assert_eq!(reply.status, 413);
     assert!(reply.body.contains("longer than 256 KiB"), "{}", reply.body);
     assert!(!reply.body.contains("id=\"cost-table\""), "no table");
@@ -934,24 +928,22 @@ async fn an_over_long_capability_file_is_refused_with_a_message() {
 #[tokio::test]
 async fn the_cost_table_downloads_as_a_planning_instance_the_planner_allocates_from() {
     let app = spawn_app().await;
-    let form = http_get(app.address, "/capabilities").await.1;
+    let form = app.http.get("/capabilities").await.body;
     assert!(
         form.contains("formaction=\"/capabilities/instance\""),
         "{form}"
     );
-    let reply = post(
-        app.address,
-        "/capabilities/instance",
-        &[("text", CAPABILITIES)],
-    )
-    .await;
+    let reply = app
+        .http
+        .post_form("/capabilities/instance", &[("text", CAPABILITIES)])
+        .await;
     assert_eq!(reply.status, 200, "{}", reply.body);
     assert!(
         reply
-            .head
+            .header("content-disposition")
             .contains("attachment; filename=\"capability-instance.json\""),
-        "{}",
-        reply.head
+        "{:?}",
+        reply.headers
     );
     let instance = Instance::from_json(&reply.body).expect("a planning instance");
     let problem = instance.validate().expect("a valid one");
@@ -968,7 +960,10 @@ async fn the_cost_table_downloads_as_a_planning_instance_the_planner_allocates_f
     assert_eq!(agent_of("screw-lp"), "operator");
 
     let (text, line) = broken_capabilities("skill = \"tool-action\"", "skill = \"weld\"");
-    let refused = post(app.address, "/capabilities/instance", &[("text", &text)]).await;
+    let refused = app
+        .http
+        .post_form("/capabilities/instance", &[("text", &text)])
+        .await;
     assert_eq!(refused.status, 422);
     assert!(
         refused.body.contains(&format!("line {line}")),
@@ -976,7 +971,7 @@ async fn the_cost_table_downloads_as_a_planning_instance_the_planner_allocates_f
         refused.body
     );
     assert!(
-        !refused.head.contains("attachment"),
+        !refused.header("content-disposition").contains("attachment"),
         "no file for a bad cell"
     );
 }
@@ -1030,7 +1025,7 @@ async fn a_level_raised_by_hand_unblocks_the_operators_run_at_once() {
     ];
     let fields: Vec<(&str, &str)> = fields.iter().map(|(k, v)| (*k, v.as_str())).collect();
     let path = format!("/operators/{nora}/levels");
-    assert_eq!(post(app.address, &path, &fields).await.status, 303);
+    assert_eq!(app.http.post_form(&path, &fields).await.status, 303);
     let resumed = hmi
         .wait_for("the run going on, without a new run", |s| {
             s.run

@@ -10,17 +10,10 @@ use fantoccini::{Client, ClientBuilder, Locator};
 use hyper_util::client::legacy::connect::HttpConnector;
 use serde_json::json;
 
-use crate::common::WAIT;
+use crate::common::{WAIT, free_port};
 
 pub const CHROMIUM: &str = "/usr/bin/chromium";
 pub const CHROMEDRIVER: &str = "/usr/bin/chromedriver";
-
-pub fn free_port() -> u16 {
-    std::net::TcpListener::bind("127.0.0.1:0")
-        .and_then(|l| l.local_addr())
-        .map(|a| a.port())
-        .expect("a free port")
-}
 
 /// A browser session. When dropped, the driver's whole process group is killed: Chromium
 /// too, which would outlive a driver killed alone (a failing test must leave nothing).
@@ -137,7 +130,7 @@ pub async fn instruction_id(client: &Client) -> String {
         .unwrap_or_default()
 }
 
-/// With TANDEM_SCREENSHOTS=DIR set, saves what the screen shows, for a person to look at.
+/// With TANDEM_SCREENSHOTS=DIR set, saves what the page shows, for a person to look at.
 pub async fn screenshot(client: &Client, name: &str) {
     if let Ok(dir) = std::env::var("TANDEM_SCREENSHOTS") {
         if let Ok(png) = client.screenshot().await {

@@ -1,11 +1,13 @@
 //! What the live tests share: an app on port 0 with a fresh database in a temp dir, an HMI
 //! client that waits for the snapshot a test expects, a hand-driven robot, and the
 //! simulated Panda. Every wait has a timeout so a broken server fails a test, not hangs it.
-//! [`browser`]: headless Chromium over WebDriver; [`cli`]: the binary run as a user runs it;
-//! [`logged`]: runs logged straight into a database, for the review pages.
+//! [`http`]: the one HTTP client; [`browser`]: headless Chromium over WebDriver; [`cli`]:
+//! the binary run as a user runs it; [`logged`]: runs logged straight into a database, for
+//! the review pages.
 
 pub mod browser;
 pub mod cli;
+pub mod http;
 pub mod logged;
 
 use std::net::SocketAddr;
@@ -18,17 +20,28 @@ use tandem::panda::{self, PandaSettings};
 use tandem::protocol::{self, FromHmi, FromRobot, RobotError, Snapshot, ToHmi, ToRobot};
 use tandem::web::app::{Application, Settings};
 use tempfile::TempDir;
-use tokio::io::{AsyncReadExt, AsyncWriteExt};
 use tokio::net::TcpStream;
 use tokio::sync::oneshot;
 use tokio::task::JoinHandle;
 use tokio_tungstenite::tungstenite::Message;
 use tokio_tungstenite::{MaybeTlsStream, WebSocketStream};
 
+use self::http::Http;
+
 pub const WAIT: Duration = Duration::from_secs(30);
+
+/// A port free now on 127.0.0.1, for a server that must come back on the same address.
+pub fn free_port() -> u16 {
+    std::net::TcpListener::bind("127.0.0.1:0")
+        .and_then(|l| l.local_addr())
+        .map(|a| a.port())
+        .expect("a free port")
+}
 
 pub struct TestApp {
     pub address: SocketAddr,
+    /// A client of the app, for the pages and forms.
+    pub http: Http,
     pub db: Db,
     pub dir: TempDir,
     stop: Option<oneshot::Sender<()>>,
@@ -74,6 +87,7 @@ pub async fn start(dir: TempDir, settings: &Settings) -> TestApp {
     });
     TestApp {
         address,
+        http: Http::new(address),
         db,
         dir,
         stop: Some(stop),
@@ -384,20 +398,4 @@ impl Robot {
     pub async fn close(mut self) {
         let _ = self.socket.close(None).await;
     }
-}
-
-/// A plain HTTP GET: (status, body).
-pub async fn http_get(address: SocketAddr, path: &str) -> (u16, String) {
-    let mut stream = TcpStream::connect(address).await.expect("connect");
-    let request = format!("GET {path} HTTP/1.1\r\nHost: {address}\r\nConnection: close\r\n\r\n");
-    stream.write_all(request.as_bytes()).await.expect("send");
-    let mut response = String::new();
-    stream.read_to_string(&mut response).await.expect("read");
-    let status = response
-        .split_whitespace()
-        .nth(1)
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(0);
-    let body = response.split_once("\r\n\r\n").map_or("", |(_, b)| b);
-    (status, body.to_string())
 }

@@ -1,0 +1,96 @@
+//! The tests' one HTTP client: a person's browser without the JavaScript. It follows no
+//! redirect (a test checks the 303 and where it points) and keeps one connection pool per
+//! client, so a test that acts as two people makes two clients. Each answer is read whole:
+//! status, headers, body.
+
+use std::net::SocketAddr;
+
+use reqwest::header::HeaderMap;
+use reqwest::multipart;
+use reqwest::redirect::Policy;
+
+use super::WAIT;
+
+/// One person's client of the app at `address`.
+#[derive(Debug, Clone)]
+pub struct Http {
+    client: reqwest::Client,
+    base: String,
+}
+
+/// An answer, read whole.
+#[derive(Debug)]
+pub struct Reply {
+    pub status: u16,
+    pub headers: HeaderMap,
+    pub body: String,
+}
+
+impl Reply {
+    /// A header's value as text ("" when absent).
+    pub fn header(&self, name: &str) -> &str {
+        self.headers
+            .get(name)
+            .and_then(|v| v.to_str().ok())
+            .unwrap_or_default()
+    }
+
+    /// Where a redirect points ("" when it is none).
+    pub fn location(&self) -> &str {
+        self.header("location")
+    }
+}
+
+impl Http {
+    pub fn new(address: SocketAddr) -> Http {
+        let client = reqwest::Client::builder()
+            .redirect(Policy::none())
+            .timeout(WAIT)
+            .build()
+            .expect("an HTTP client");
+        Http {
+            client,
+            base: format!("http://{address}"),
+        }
+    }
+
+    pub async fn get(&self, path: &str) -> Reply {
+        self.send(self.client.get(self.url(path))).await
+    }
+
+    /// A form posted as a browser posts it (`application/x-www-form-urlencoded`).
+    pub async fn post_form(&self, path: &str, fields: &[(&str, &str)]) -> Reply {
+        self.send(self.client.post(self.url(path)).form(fields))
+            .await
+    }
+
+    /// A form with files (`multipart/form-data`): each part is (field, file name, text).
+    pub async fn post_multipart(&self, path: &str, parts: &[(&str, &str, &str)]) -> Reply {
+        let mut form = multipart::Form::new();
+        for (field, file, text) in parts {
+            let part = multipart::Part::text(text.to_string())
+                .file_name(file.to_string())
+                .mime_str("text/plain")
+                .expect("a mime type");
+            form = form.part(field.to_string(), part);
+        }
+        self.send(self.client.post(self.url(path)).multipart(form))
+            .await
+    }
+
+    fn url(&self, path: &str) -> String {
+        format!("{}{path}", self.base)
+    }
+
+    async fn send(&self, request: reqwest::RequestBuilder) -> Reply {
+        let response = request.send().await.expect("the server answers");
+        let status = response.status().as_u16();
+        let headers = response.headers().clone();
+        let body = response.text().await.expect("the answer is read");
+        Reply {
+            status,
+            headers,
+            body,
+        }
+    }
+}
