@@ -17,4 +17,5 @@ mod planner;
 mod properties;
 mod review;
 mod scenarios;
+mod web_errors;
 mod workbench;

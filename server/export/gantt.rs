@@ -4,6 +4,7 @@
 
 use std::fmt::Write;
 
+use super::escape;
 use crate::core::fluency::{self, Execution};
 use crate::core::job::ActorKind;
 
@@ -46,12 +47,12 @@ pub fn gantt(actors: &[(String, ActorKind)], executions: &[Execution], width: f6
     }
     for (lane, (actor, kind)) in actors.iter().enumerate() {
         let top = MARGIN + AXIS_H + LANE_H * lane as f64;
-        let _ = write!(svg, r#"<g class="lane" data-actor="{}">"#, esc(actor));
+        let _ = write!(svg, r#"<g class="lane" data-actor="{}">"#, escape(actor));
         let _ = write!(
             svg,
             r##"<text x="{MARGIN}" y="{:.1}" font-weight="bold">{}</text><text x="{MARGIN}" y="{:.1}" fill="#777">{}</text>"##,
             top + 18.0,
-            esc(actor),
+            escape(actor),
             top + 32.0,
             kind.as_str()
         );
@@ -74,7 +75,7 @@ pub fn gantt(actors: &[(String, ActorKind)], executions: &[Execution], width: f6
                 x(e.start) - x(free),
                 LANE_H - 12.0,
                 e.start - free,
-                esc(&e.task)
+                escape(&e.task)
             );
         }
         for e in &mine {
@@ -89,10 +90,10 @@ pub fn gantt(actors: &[(String, ActorKind)], executions: &[Execution], width: f6
             let _ = write!(
                 svg,
                 r##"<g class="{class}" data-task="{}"><rect x="{bx:.1}" y="{:.1}" width="{bw:.1}" height="{:.1}" rx="3" fill="{fill}" stroke="#333"/><title>{} {:.1}-{:.1} s{}</title>"##,
-                esc(&e.task),
+                escape(&e.task),
                 top + 8.0,
                 LANE_H - 16.0,
-                esc(&e.task),
+                escape(&e.task),
                 e.start - t0,
                 e.end - t0,
                 if e.failed { ", failed" } else { "" }
@@ -104,7 +105,7 @@ pub fn gantt(actors: &[(String, ActorKind)], executions: &[Execution], width: f6
                     bx + 4.0,
                     top + LANE_H / 2.0 + 4.0,
                     if e.failed { "✗ " } else { "" },
-                    esc(&e.task)
+                    escape(&e.task)
                 );
             }
             svg += "</g>";
@@ -117,13 +118,6 @@ pub fn gantt(actors: &[(String, ActorKind)], executions: &[Execution], width: f6
         height - MARGIN + 4.0
     );
     svg + "</svg>"
-}
-
-fn esc(text: &str) -> String {
-    text.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
 }
 
 #[cfg(test)]

@@ -10,3 +10,11 @@ mod svg;
 pub use dot::dot;
 pub use gantt::gantt;
 pub use svg::draw;
+
+/// Text made safe to put in SVG (or HTML) made by hand: every drawing escapes through here.
+pub fn escape(text: &str) -> String {
+    text.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}

@@ -6,6 +6,7 @@
 
 use std::fmt::Write;
 
+use super::escape;
 use super::layout::{Layout, layout};
 use crate::core::analysis;
 use crate::core::graph::Graph;
@@ -59,15 +60,15 @@ pub fn draw(job: &Job) -> String {
             svg,
             r#"<g class="task{}" data-id="{}" data-actor="{}">"#,
             if task.is_final { " final" } else { "" },
-            esc(&task.id),
-            esc(&task.actor)
+            escape(&task.id),
+            escape(&task.actor)
         );
         let _ = write!(
             svg,
             r#"<title>{}: {} ({}, {} s)</title>"#,
-            esc(&task.id),
-            esc(&task.description),
-            esc(&task.actor),
+            escape(&task.id),
+            escape(&task.description),
+            escape(&task.actor),
             task.duration
         );
         if task.is_final {
@@ -89,14 +90,14 @@ pub fn draw(job: &Job) -> String {
             r##"<text x="{:.1}" y="{:.1}" fill="#fff" font-weight="bold">{}</text>"##,
             x + 8.0,
             y + 18.0,
-            esc(&task.id)
+            escape(&task.id)
         );
         let _ = write!(
             svg,
             r##"<text x="{:.1}" y="{:.1}" fill="#fff">{}</text>"##,
             x + 8.0,
             y + 36.0,
-            esc(&short(&task.description, 22))
+            escape(&short(&task.description, 22))
         );
         if task.level > 1
             && job
@@ -220,7 +221,7 @@ fn groups(svg: &mut String, job: &Job, l: &Layout) {
         let _ = write!(
             svg,
             r##"<g class="choice" data-tasks="{}"><rect x="{x0:.1}" y="{y0:.1}" width="{:.1}" height="{:.1}" rx="10" fill="#fff8e0" stroke="#c9a227" stroke-dasharray="6 4"/><text x="{:.1}" y="{:.1}" fill="#9a7a10" font-size="10">choice {}</text></g>"##,
-            esc(&ids.join(" ")),
+            escape(&ids.join(" ")),
             x1 - x0,
             y1 - y0,
             x0 + 4.0,
@@ -240,7 +241,7 @@ fn legend(svg: &mut String, job: &Job, top: f64) {
             y - 11.0,
             colour(job, &actor.id),
             x + 18.0,
-            esc(&actor.id),
+            escape(&actor.id),
             actor.kind.as_str()
         );
         x += 30.0 + 8.0 * (actor.id.len() + actor.kind.as_str().len()) as f64;
@@ -273,14 +274,6 @@ fn short(text: &str, max: usize) -> String {
     } else {
         text.chars().take(max - 1).collect::<String>() + "…"
     }
-}
-
-/// Escapes text for SVG.
-fn esc(text: &str) -> String {
-    text.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
 }
 
 #[cfg(test)]

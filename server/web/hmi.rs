@@ -3,15 +3,15 @@
 //! back and the connection stays open.
 
 use axum::Router;
+use axum::extract::State;
 use axum::extract::ws::{Message, WebSocket, WebSocketUpgrade};
-use axum::extract::{Path, State};
 use axum::response::Response;
 use axum::routing::get;
 use futures_util::{SinkExt, StreamExt};
 use tokio::time::interval;
 
 use super::AppState;
-use super::error::WebError;
+use super::paths::KnownCell;
 use crate::cell::{CellHandle, Command};
 use crate::protocol::{self, FromHmi, MAX_MESSAGE_BYTES, READ_BUFFER_BYTES, ToHmi};
 
@@ -19,27 +19,17 @@ pub fn router() -> Router<AppState> {
     Router::new().route("/ws/hmi/{cell}", get(upgrade))
 }
 
-/// The cell a path names, or a 404.
-pub fn find_cell(state: &AppState, id: &str) -> Result<CellHandle, WebError> {
-    id.parse::<i64>()
-        .ok()
-        .and_then(|id| state.cells.get(id))
-        .ok_or_else(|| WebError::NotFound(format!("There is no cell '{id}'.")))
-}
-
 #[tracing::instrument(skip_all)]
 async fn upgrade(
     State(state): State<AppState>,
-    Path(cell): Path<String>,
+    KnownCell(cell): KnownCell,
     ws: WebSocketUpgrade,
-) -> Result<Response, WebError> {
-    let handle = find_cell(&state, &cell)?;
-    Ok(ws
-        .max_message_size(MAX_MESSAGE_BYTES)
+) -> Response {
+    ws.max_message_size(MAX_MESSAGE_BYTES)
         .max_frame_size(MAX_MESSAGE_BYTES)
         // tungstenite zeroes its whole read buffer on reads: keep it small.
         .read_buffer_size(READ_BUFFER_BYTES)
-        .on_upgrade(move |socket| serve(socket, handle, state)))
+        .on_upgrade(move |socket| serve(socket, cell, state))
 }
 
 async fn serve(socket: WebSocket, cell: CellHandle, state: AppState) {

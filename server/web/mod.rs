@@ -4,13 +4,15 @@
 //! - [`pages`]: the cell list and the station screen (askama templates).
 //! - [`hmi`]: the station's WebSocket. [`robot`]: the robots' WebSocket.
 //! - [`workbench`]: the engineer's pages: jobs, versions, cells, operators, cost tables.
-//! - [`error`]: the one error type, a 404 page or a 500 that hides its details.
 //! - [`review`]: the supervisor's review: runs, their exports, operators' history, shifts.
+//! - [`error`]: the one error type, a page or JSON for each status, 5xx details logged.
+//! - [`paths`]: what a path names (a job, a run, a cell, ...), as extractors.
 
 pub mod app;
 pub mod error;
 pub mod hmi;
 pub mod pages;
+pub mod paths;
 pub mod review;
 pub mod robot;
 pub mod workbench;
@@ -19,6 +21,7 @@ use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use axum::Router;
+use axum::middleware;
 use tokio::sync::watch;
 
 use crate::capability::ReachCache;
@@ -49,5 +52,6 @@ pub fn router(state: AppState) -> Router {
         .merge(review::router())
         .merge(workbench::router())
         .fallback(pages::not_found)
+        .layer(middleware::from_fn(error::faces))
         .with_state(state)
 }

@@ -1,20 +1,20 @@
-//! The pages: `/` lists the cells, `/cells/{id}/hmi` is the station screen (its live part
-//! comes from static/hmi.js over the HMI WebSocket), and the 404 page.
+//! The pages: `/` lists the cells, `/cells/{cell}/hmi` is the station screen (its live part
+//! comes from static/hmi.js over the HMI WebSocket), and the 404 of a path no route has.
 
 use askama::Template;
 use axum::Router;
-use axum::extract::{Path, State};
-use axum::response::{Html, IntoResponse};
+use axum::extract::State;
+use axum::response::Html;
 use axum::routing::get;
 
 use super::AppState;
 use super::error::WebError;
-use super::hmi::find_cell;
+use super::paths::KnownCell;
 
 pub fn router() -> Router<AppState> {
     Router::new()
         .route("/", get(index))
-        .route("/cells/{id}/hmi", get(hmi))
+        .route("/cells/{cell}/hmi", get(hmi))
 }
 
 pub struct CellItem {
@@ -68,9 +68,8 @@ struct HmiPage {
 #[tracing::instrument(skip_all)]
 async fn hmi(
     State(state): State<AppState>,
-    Path(id): Path<String>,
+    KnownCell(cell): KnownCell,
 ) -> Result<Html<String>, WebError> {
-    let cell = find_cell(&state, &id)?;
     let operators = state
         .db
         .operators()
@@ -100,19 +99,6 @@ async fn hmi(
     Ok(Html(page.render()?))
 }
 
-#[derive(Template)]
-#[template(path = "not_found.html")]
-struct NotFoundPage<'a> {
-    what: &'a str,
-}
-
-/// The 404 page's HTML; a plain line should its template ever fail.
-pub fn not_found_page(what: &str) -> String {
-    NotFoundPage { what }
-        .render()
-        .unwrap_or_else(|_| format!("Not found: {what}"))
-}
-
-pub async fn not_found() -> impl IntoResponse {
+pub async fn not_found() -> WebError {
     WebError::NotFound("There is no such page.".to_string())
 }

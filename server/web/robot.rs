@@ -6,8 +6,8 @@
 use std::sync::atomic::{AtomicU64, Ordering};
 
 use axum::Router;
+use axum::extract::State;
 use axum::extract::ws::{Message, WebSocket, WebSocketUpgrade};
-use axum::extract::{Path, State};
 use axum::response::Response;
 use axum::routing::get;
 use futures_util::{SinkExt, StreamExt};
@@ -15,7 +15,7 @@ use tokio::sync::mpsc;
 use tokio::time::{Instant, interval};
 
 use super::AppState;
-use super::error::WebError;
+use super::paths::KnownCell;
 use crate::cell::{CellHandle, Command};
 use crate::protocol::{self, FromRobot, MAX_MESSAGE_BYTES, READ_BUFFER_BYTES, ToRobot};
 
@@ -28,16 +28,14 @@ static CONNECTIONS: AtomicU64 = AtomicU64::new(1);
 #[tracing::instrument(skip_all)]
 async fn upgrade(
     State(state): State<AppState>,
-    Path(cell): Path<String>,
+    KnownCell(cell): KnownCell,
     ws: WebSocketUpgrade,
-) -> Result<Response, WebError> {
-    let handle = super::hmi::find_cell(&state, &cell)?;
-    Ok(ws
-        .max_message_size(MAX_MESSAGE_BYTES)
+) -> Response {
+    ws.max_message_size(MAX_MESSAGE_BYTES)
         .max_frame_size(MAX_MESSAGE_BYTES)
         // tungstenite zeroes its whole read buffer on reads: keep it small.
         .read_buffer_size(READ_BUFFER_BYTES)
-        .on_upgrade(move |socket| serve(socket, handle, state)))
+        .on_upgrade(move |socket| serve(socket, cell, state))
 }
 
 async fn serve(socket: WebSocket, cell: CellHandle, state: AppState) {

@@ -4,26 +4,27 @@
 
 use axum::Json;
 use axum::Router;
-use axum::extract::{Path, Query, State};
-use axum::http::{StatusCode, header};
+use axum::extract::{Query, State};
+use axum::http::header;
 use axum::response::{IntoResponse, Response};
 use axum::routing::get;
 use serde::Serialize;
 use serde_json::json;
 
 use super::listing::{self, FilterParams, Filters, RunSummary};
-use super::{ReviewError, runs};
+use super::runs;
 use crate::cell::history::RunReview;
 use crate::core::job::ActorKind;
 use crate::web::AppState;
 use crate::web::error::WebError;
+use crate::web::paths::RunId;
 
 pub fn router() -> Router<AppState> {
     Router::new()
         .route("/runs.csv", get(runs_csv))
-        .route("/runs/{id}/tasks.csv", get(tasks_csv))
+        .route("/runs/{run}/tasks.csv", get(tasks_csv))
         .route("/api/runs", get(runs_json))
-        .route("/api/runs/{id}/tasks", get(tasks_json))
+        .route("/api/runs/{run}/tasks", get(tasks_json))
 }
 
 /// One task execution in the exports; times in seconds from the run's start.
@@ -151,36 +152,7 @@ fn csv_response(name: &str, body: String) -> Response {
         .into_response()
 }
 
-/// The API's face of an error: JSON with a message; 5xx details stay in the log.
-pub struct ApiError(ReviewError);
-
-impl From<ReviewError> for ApiError {
-    fn from(err: ReviewError) -> Self {
-        ApiError(err)
-    }
-}
-
-impl IntoResponse for ApiError {
-    fn into_response(self) -> Response {
-        let (status, message) = match self.0 {
-            ReviewError::BadInput(message) => (StatusCode::BAD_REQUEST, message),
-            ReviewError::Web(WebError::NotFound(message)) => (StatusCode::NOT_FOUND, message),
-            ReviewError::Web(other) => {
-                tracing::error!(error = %other, "request failed");
-                (
-                    StatusCode::INTERNAL_SERVER_ERROR,
-                    "something went wrong; it was logged".to_string(),
-                )
-            }
-        };
-        (status, Json(json!({ "error": message }))).into_response()
-    }
-}
-
-async fn summaries(
-    state: &AppState,
-    params: &FilterParams,
-) -> Result<Vec<RunSummary>, ReviewError> {
+async fn summaries(state: &AppState, params: &FilterParams) -> Result<Vec<RunSummary>, WebError> {
     let filters = Filters::parse(params)?;
     let listing = listing::list(&state.db, &filters, true).await?;
     Ok(listing.runs.iter().map(RunSummary::of).collect())
@@ -190,7 +162,7 @@ async fn summaries(
 async fn runs_csv(
     State(state): State<AppState>,
     Query(params): Query<FilterParams>,
-) -> Result<Response, ReviewError> {
+) -> Result<Response, WebError> {
     let rows = summaries(&state, &params).await?;
     Ok(csv_response("runs.csv", csv(&RUN_COLUMNS, &rows)))
 }
@@ -199,26 +171,20 @@ async fn runs_csv(
 async fn runs_json(
     State(state): State<AppState>,
     Query(params): Query<FilterParams>,
-) -> Result<Response, ApiError> {
+) -> Result<Response, WebError> {
     let rows = summaries(&state, &params).await?;
     Ok(Json(json!({ "total": rows.len(), "runs": rows })).into_response())
 }
 
 #[tracing::instrument(skip_all)]
-async fn tasks_csv(
-    State(state): State<AppState>,
-    Path(id): Path<String>,
-) -> Result<Response, ReviewError> {
+async fn tasks_csv(State(state): State<AppState>, id: RunId) -> Result<Response, WebError> {
     let review = runs::find(&state, &id).await?;
     let name = format!("run-{}-tasks.csv", review.row.id);
     Ok(csv_response(&name, csv(&TASK_COLUMNS, &tasks_of(&review))))
 }
 
 #[tracing::instrument(skip_all)]
-async fn tasks_json(
-    State(state): State<AppState>,
-    Path(id): Path<String>,
-) -> Result<Response, ApiError> {
+async fn tasks_json(State(state): State<AppState>, id: RunId) -> Result<Response, WebError> {
     let review = runs::find(&state, &id).await?;
     let tasks = tasks_of(&review);
     Ok(Json(json!({ "run": review.row.id, "tasks": tasks })).into_response())

@@ -4,11 +4,11 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::ReviewError;
 use super::dates;
 use crate::cell::history::{self, RunReview};
 use crate::db::Db;
 use crate::db::review::RunQuery;
+use crate::web::error::WebError;
 
 pub const PAGE_SIZE: i64 = 25;
 
@@ -51,21 +51,21 @@ fn given(value: &Option<String>) -> Option<&str> {
     value.as_deref().map(str::trim).filter(|v| !v.is_empty())
 }
 
-fn id(field: &str, value: &Option<String>) -> Result<Option<i64>, ReviewError> {
+fn id(field: &str, value: &Option<String>) -> Result<Option<i64>, WebError> {
     given(value)
         .map(|v| {
             v.parse::<i64>().map_err(|_| {
-                ReviewError::BadInput(format!("The {field} filter must be a number, not '{v}'."))
+                WebError::BadRequest(format!("The {field} filter must be a number, not '{v}'."))
             })
         })
         .transpose()
 }
 
-fn date(field: &str, value: &Option<String>) -> Result<Option<i64>, ReviewError> {
+fn date(field: &str, value: &Option<String>) -> Result<Option<i64>, WebError> {
     given(value)
         .map(|v| {
             dates::parse_day(v).ok_or_else(|| {
-                ReviewError::BadInput(format!(
+                WebError::BadRequest(format!(
                     "The '{field}' date must be a day written YYYY-MM-DD, not '{v}'."
                 ))
             })
@@ -74,11 +74,11 @@ fn date(field: &str, value: &Option<String>) -> Result<Option<i64>, ReviewError>
 }
 
 impl Filters {
-    pub fn parse(p: &FilterParams) -> Result<Filters, ReviewError> {
+    pub fn parse(p: &FilterParams) -> Result<Filters, WebError> {
         let status = match given(&p.outcome) {
             None => None,
             Some(v) => Some(STATUSES.into_iter().find(|s| *s == v).ok_or_else(|| {
-                ReviewError::BadInput(format!(
+                WebError::BadRequest(format!(
                     "The outcome filter must be one of finished, blocked, aborted or running, not '{v}'."
                 ))
             })?),
@@ -88,7 +88,7 @@ impl Filters {
         let until = date("to", &p.to)?.map(|ms| ms + dates::day_ms());
         if let (Some(from), Some(until)) = (from, until) {
             if until <= from {
-                return Err(ReviewError::BadInput(
+                return Err(WebError::BadRequest(
                     "The 'to' date is before the 'from' date.".to_string(),
                 ));
             }
@@ -96,7 +96,7 @@ impl Filters {
         let page = match given(&p.page) {
             None => 1,
             Some(v) => v.parse::<i64>().ok().filter(|n| *n >= 1).ok_or_else(|| {
-                ReviewError::BadInput(format!("The page must be a number from 1, not '{v}'."))
+                WebError::BadRequest(format!("The page must be a number from 1, not '{v}'."))
             })?,
         };
         let stored = status.map(|s| match s {
@@ -220,7 +220,7 @@ pub struct Listing {
 }
 
 /// The runs `filters` select, newest first: one page, or all when `all`.
-pub async fn list(db: &Db, filters: &Filters, all: bool) -> Result<Listing, ReviewError> {
+pub async fn list(db: &Db, filters: &Filters, all: bool) -> Result<Listing, WebError> {
     let offset = (filters.page - 1).saturating_mul(PAGE_SIZE);
     match filters.status {
         // Blocked or running is the open runs a replay says so of: few, one per cell at most.

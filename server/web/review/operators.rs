@@ -1,28 +1,31 @@
-//! `/operators/{id}`: an operator's history per job (runs, median cycle time, failures,
+//! `/operators/{operator}`: an operator's history per job (runs, median cycle time, failures,
 //! functional delay), their level over time as a small server-made SVG plot with the reason
-//! of every change, and the supervisor's override form (`POST /operators/{id}/override`),
+//! of every change, and the supervisor's override form (`POST /operators/{operator}/override`),
 //! which writes its audit row like the rule does. The operator list and the engineer's level
 //! form are the workbench's, not this module's.
 
 use askama::Template;
 use axum::Router;
-use axum::extract::{Form, Path, State};
+use axum::extract::{Form, State};
 use axum::response::{Html, IntoResponse, Redirect, Response};
 use axum::routing::{get, post};
 use serde::Deserialize;
 
-use super::{ReviewError, dates, escape, percent, seconds};
+use super::{dates, percent, seconds};
 use crate::cell::history::{self, median};
 use crate::cell::levels::top_level;
 use crate::db::levels::{LevelChangeRow, NewLevelChange, RULE};
 use crate::db::now_ms;
 use crate::db::review::RunQuery;
+use crate::export::escape;
 use crate::web::AppState;
+use crate::web::error::WebError;
+use crate::web::paths::OperatorId;
 
 pub fn router() -> Router<AppState> {
     Router::new()
-        .route("/operators/{id}", get(operator))
-        .route("/operators/{id}/override", post(override_level))
+        .route("/operators/{operator}", get(operator))
+        .route("/operators/{operator}/override", post(override_level))
 }
 
 pub struct ChangeLine {
@@ -57,13 +60,13 @@ struct OperatorPage {
     jobs: Vec<JobHistory>,
 }
 
-async fn operator(
-    State(state): State<AppState>,
-    Path(id): Path<String>,
-) -> Result<Html<String>, ReviewError> {
-    let missing = || ReviewError::not_found(format!("There is no operator '{id}'."));
-    let number = id.parse::<i64>().map_err(|_| missing())?;
-    let person = state.db.operator(number).await?.ok_or_else(missing)?;
+async fn operator(State(state): State<AppState>, id: OperatorId) -> Result<Html<String>, WebError> {
+    let number = id.0;
+    let person = state
+        .db
+        .operator(number)
+        .await?
+        .ok_or_else(|| id.missing())?;
     let changes = state.db.level_changes(number).await?;
     let mut jobs = Vec::new();
     for job in state.db.jobs().await? {
@@ -204,19 +207,22 @@ pub struct OverrideForm {
 
 async fn override_level(
     State(state): State<AppState>,
-    Path(id): Path<String>,
+    id: OperatorId,
     Form(form): Form<OverrideForm>,
-) -> Result<Response, ReviewError> {
-    let missing = || ReviewError::not_found(format!("There is no operator '{id}'."));
-    let operator = id.parse::<i64>().map_err(|_| missing())?;
-    state.db.operator(operator).await?.ok_or_else(missing)?;
+) -> Result<Response, WebError> {
+    let operator = id.0;
+    state
+        .db
+        .operator(operator)
+        .await?
+        .ok_or_else(|| id.missing())?;
     let job = form
         .job
         .trim()
         .parse::<i64>()
-        .map_err(|_| ReviewError::BadInput(format!("There is no job '{}'.", form.job)))?;
+        .map_err(|_| WebError::BadRequest(format!("There is no job '{}'.", form.job)))?;
     if !state.db.jobs().await?.iter().any(|j| j.id == job) {
-        return Err(ReviewError::BadInput(format!("There is no job '{job}'.")));
+        return Err(WebError::BadRequest(format!("There is no job '{job}'.")));
     }
     let top = top_level(&state.db, job).await?;
     let level = form
@@ -226,19 +232,19 @@ async fn override_level(
         .ok()
         .filter(|l| (1..=top).contains(l))
         .ok_or_else(|| {
-            ReviewError::BadInput(format!(
+            WebError::BadRequest(format!(
                 "The level must be a number from 1 to {top}, not '{}'.",
                 form.level
             ))
         })?;
     let (reason, name) = (form.reason.trim(), form.name.trim());
     if reason.is_empty() {
-        return Err(ReviewError::BadInput(
+        return Err(WebError::BadRequest(
             "Say why the level is changed.".to_string(),
         ));
     }
     if name.is_empty() || name.eq_ignore_ascii_case(RULE) {
-        return Err(ReviewError::BadInput(
+        return Err(WebError::BadRequest(
             "Give your name: an override is signed by the supervisor who makes it.".to_string(),
         ));
     }

@@ -3,24 +3,26 @@
 //! the task executions and the full event log).
 
 use askama::Template;
-use axum::extract::{Path, Query, State};
+use axum::extract::{Query, State};
 use axum::response::{Html, IntoResponse, Redirect, Response};
 use axum::routing::{get, post};
 use axum::{Form, Router};
 use serde::Deserialize;
 
 use super::listing::{self, FilterParams, Filters, PAGE_SIZE, RunSummary};
-use super::{ReviewError, dates, percent, seconds};
+use super::{dates, percent, seconds};
 use crate::cell::Command;
 use crate::cell::history::{self, RunReview};
 use crate::export;
 use crate::web::AppState;
+use crate::web::error::WebError;
+use crate::web::paths::RunId;
 
 pub fn router() -> Router<AppState> {
     Router::new()
         .route("/runs", get(runs))
-        .route("/runs/{id}", get(run))
-        .route("/runs/{id}/abort", post(abort))
+        .route("/runs/{run}", get(run))
+        .route("/runs/{run}/abort", post(abort))
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -35,16 +37,16 @@ struct AbortForm {
 #[tracing::instrument(skip_all)]
 async fn abort(
     State(state): State<AppState>,
-    Path(id): Path<String>,
+    id: RunId,
     Form(form): Form<AbortForm>,
-) -> Result<Response, ReviewError> {
+) -> Result<Response, WebError> {
     let review = find(&state, &id).await?;
     let (reason, name) = (form.reason.trim(), form.name.trim());
     if reason.is_empty() {
-        return Err(ReviewError::BadInput("Say why the run is aborted.".into()));
+        return Err(WebError::BadRequest("Say why the run is aborted.".into()));
     }
     if name.is_empty() {
-        return Err(ReviewError::BadInput(
+        return Err(WebError::BadRequest(
             "Give your name: an abort is signed by the supervisor who makes it.".into(),
         ));
     }
@@ -52,7 +54,7 @@ async fn abort(
     let open = matches!(review.status.as_str(), "running" | "blocked");
     let cell = state.cells.get(review.row.cell_id);
     let (true, Some(cell)) = (open, cell) else {
-        return Err(ReviewError::BadInput(format!(
+        return Err(WebError::BadRequest(format!(
             "Run {run} is {}; only a running or blocked run can be aborted.",
             review.status
         )));
@@ -60,7 +62,7 @@ async fn abort(
     let reason = format!("aborted by {name}: {reason}");
     cell.ask(|reply| Command::Abort { reason, reply })
         .await
-        .map_err(ReviewError::BadInput)?;
+        .map_err(WebError::BadRequest)?;
     Ok(Redirect::to(&format!("/runs/{run}")).into_response())
 }
 
@@ -112,7 +114,7 @@ struct RunsPage {
 async fn runs(
     State(state): State<AppState>,
     Query(params): Query<FilterParams>,
-) -> Result<Html<String>, ReviewError> {
+) -> Result<Html<String>, WebError> {
     let filters = Filters::parse(&params)?;
     let listing = listing::list(&state.db, &filters, false).await?;
     let choice = |value: i64, label: String| Choice {
@@ -191,19 +193,14 @@ struct RunPage {
 }
 
 /// The run `id` names, or a 404 naming it.
-pub async fn find(state: &AppState, id: &str) -> Result<RunReview, ReviewError> {
-    let missing = || ReviewError::not_found(format!("There is no run '{id}'."));
-    let number = id.parse::<i64>().map_err(|_| missing())?;
-    history::review(&state.db, number)
+pub async fn find(state: &AppState, id: &RunId) -> Result<RunReview, WebError> {
+    history::review(&state.db, id.0)
         .await?
-        .ok_or_else(missing)
+        .ok_or_else(|| id.missing())
 }
 
 #[tracing::instrument(skip_all)]
-async fn run(
-    State(state): State<AppState>,
-    Path(id): Path<String>,
-) -> Result<Html<String>, ReviewError> {
+async fn run(State(state): State<AppState>, id: RunId) -> Result<Html<String>, WebError> {
     let review = find(&state, &id).await?;
     let m = &review.fluency;
     let metrics = vec![

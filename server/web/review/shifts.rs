@@ -9,11 +9,12 @@ use axum::response::Html;
 use axum::routing::get;
 use serde::Deserialize;
 
-use super::{ReviewError, dates, seconds};
+use super::{dates, seconds};
 use crate::cell::history::{self, median};
 use crate::db::now_ms;
 use crate::db::review::RunQuery;
 use crate::web::AppState;
+use crate::web::error::WebError;
 
 pub fn router() -> Router<AppState> {
     Router::new().route("/shifts", get(shift))
@@ -54,7 +55,7 @@ struct ShiftPage {
 async fn shift(
     State(state): State<AppState>,
     Query(params): Query<ShiftParams>,
-) -> Result<Html<String>, ReviewError> {
+) -> Result<Html<String>, WebError> {
     let day = match params
         .date
         .as_deref()
@@ -63,7 +64,7 @@ async fn shift(
     {
         None => dates::parse_day(&dates::day(now_ms())).unwrap_or(0),
         Some(text) => dates::parse_day(text).ok_or_else(|| {
-            ReviewError::BadInput(format!(
+            WebError::BadRequest(format!(
                 "The date must be a day written YYYY-MM-DD, not '{text}'."
             ))
         })?,

@@ -8,7 +8,7 @@ use std::collections::HashSet;
 use askama::Template;
 use axum::Form;
 use axum::Router;
-use axum::extract::{Path, State};
+use axum::extract::State;
 use axum::http::StatusCode;
 use axum::response::{Html, IntoResponse, Redirect, Response};
 use axum::routing::{get, post};
@@ -18,13 +18,14 @@ use crate::core::policy::Policy;
 use crate::db::workbench_cells::ActorTokenRow;
 use crate::web::AppState;
 use crate::web::error::WebError;
+use crate::web::paths::{ActorId, KnownCell};
 
 pub fn router() -> Router<AppState> {
     Router::new()
         .route("/cells", get(list).post(create))
-        .route("/cells/{id}", post(save))
-        .route("/cells/{id}/actors", post(put_actor))
-        .route("/cells/{id}/actors/{actor}/delete", post(remove_actor))
+        .route("/cells/{cell}", post(save))
+        .route("/cells/{cell}/actors", post(put_actor))
+        .route("/cells/{cell}/actors/{actor}/delete", post(remove_actor))
 }
 
 pub struct Offer {
@@ -80,11 +81,6 @@ async fn list(State(state): State<AppState>) -> Result<Response, WebError> {
     page(&state, String::new(), StatusCode::OK).await
 }
 
-fn cell_id(text: &str) -> Result<i64, WebError> {
-    text.parse()
-        .map_err(|_| WebError::NotFound(format!("There is no cell '{text}'.")))
-}
-
 fn back() -> Response {
     Redirect::to("/cells").into_response()
 }
@@ -116,10 +112,10 @@ async fn create(
 /// The cell form: `name`, `policy`, and `job` once for each job offered.
 async fn save(
     State(state): State<AppState>,
-    Path(id): Path<String>,
+    KnownCell(cell): KnownCell,
     Form(fields): Form<Vec<(String, String)>>,
 ) -> Result<Response, WebError> {
-    let cell = cell_id(&id)?;
+    let cell = cell.id;
     let field = |name: &str| {
         fields
             .iter()
@@ -167,10 +163,10 @@ struct ActorInput {
 
 async fn put_actor(
     State(state): State<AppState>,
-    Path(id): Path<String>,
+    KnownCell(cell): KnownCell,
     Form(input): Form<ActorInput>,
 ) -> Result<Response, WebError> {
-    let cell = cell_id(&id)?;
+    let cell = cell.id;
     let actor = input.actor.trim().to_string();
     let error = if actor.is_empty() || actor.contains(char::is_whitespace) {
         "actor: give the actor an id without spaces, as the jobs name it (e.g. panda)"
@@ -200,9 +196,10 @@ async fn put_actor(
 
 async fn remove_actor(
     State(state): State<AppState>,
-    Path((id, actor)): Path<(String, String)>,
+    KnownCell(cell): KnownCell,
+    ActorId(actor): ActorId,
 ) -> Result<Response, WebError> {
-    let cell = cell_id(&id)?;
+    let cell = cell.id;
     state.db.remove_cell_actor(cell, &actor).await?;
     state.cells.reload(cell).await;
     Ok(back())

@@ -5,7 +5,7 @@
 
 use axum::Form;
 use axum::Router;
-use axum::extract::{Path, State};
+use axum::extract::State;
 use axum::http::StatusCode;
 use axum::response::Response;
 use axum::routing::post;
@@ -14,33 +14,33 @@ use serde::Deserialize;
 use super::apply::{apply, page};
 use super::forms::{self, FieldError, JobInput, TaskInput, TemplateInput, field_error};
 use super::page::Extras;
-use super::{job_id, working};
+use super::working;
 use crate::core::job::Job;
 use crate::core::precedence::Formula;
 use crate::web::AppState;
 use crate::web::error::WebError;
+use crate::web::paths::{JobId, TaskId, TemplateId};
 
 pub fn router() -> Router<AppState> {
     Router::new()
-        .route("/jobs/{id}/tasks", post(save_task))
-        .route("/jobs/{id}/tasks/{task}/move", post(move_task))
-        .route("/jobs/{id}/tasks/{task}/duplicate", post(duplicate_task))
-        .route("/jobs/{id}/tasks/{task}/delete", post(delete_task))
-        .route("/jobs/{id}/templates", post(save_template))
+        .route("/jobs/{job}/tasks", post(save_task))
+        .route("/jobs/{job}/tasks/{task}/move", post(move_task))
+        .route("/jobs/{job}/tasks/{task}/duplicate", post(duplicate_task))
+        .route("/jobs/{job}/tasks/{task}/delete", post(delete_task))
+        .route("/jobs/{job}/templates", post(save_template))
         .route(
-            "/jobs/{id}/templates/{template}/delete",
+            "/jobs/{job}/templates/{template}/delete",
             post(delete_template),
         )
-        .route("/jobs/{id}/job", post(save_job_fields))
-        .route("/jobs/{id}/release", post(super::release::release))
+        .route("/jobs/{job}/job", post(save_job_fields))
+        .route("/jobs/{job}/release", post(super::release::release))
 }
 
 async fn save_task(
     State(state): State<AppState>,
-    Path(id): Path<String>,
+    JobId(job): JobId,
     Form(input): Form<TaskInput>,
 ) -> Result<Response, WebError> {
-    let job = job_id(&id)?;
     let opened = input.opened.clone();
     let subject = input.id.trim().to_string();
     let original = input.original.trim().to_string();
@@ -97,10 +97,10 @@ struct MoveInput {
 
 async fn move_task(
     State(state): State<AppState>,
-    Path((id, task)): Path<(String, String)>,
+    JobId(job): JobId,
+    TaskId(task): TaskId,
     Form(input): Form<MoveInput>,
 ) -> Result<Response, WebError> {
-    let job = job_id(&id)?;
     apply(&state, job, &input.opened, None, Extras::default(), |job| {
         let at = position(job, &task)?;
         let to = match input.dir.as_str() {
@@ -126,10 +126,10 @@ pub struct OpenedInput {
 
 async fn duplicate_task(
     State(state): State<AppState>,
-    Path((id, task)): Path<(String, String)>,
+    JobId(job): JobId,
+    TaskId(task): TaskId,
     Form(input): Form<OpenedInput>,
 ) -> Result<Response, WebError> {
-    let job = job_id(&id)?;
     apply(&state, job, &input.opened, None, Extras::default(), |job| {
         let at = position(job, &task)?;
         let mut copy = job.tasks[at].clone();
@@ -145,11 +145,11 @@ async fn duplicate_task(
 
 async fn delete_task(
     State(state): State<AppState>,
-    Path((id, task)): Path<(String, String)>,
+    JobId(job): JobId,
+    TaskId(task): TaskId,
     Form(input): Form<OpenedInput>,
 ) -> Result<Response, WebError> {
-    let job_id = job_id(&id)?;
-    let w = working(&state, job_id).await?;
+    let w = working(&state, job).await?;
     let dependents: Vec<String> = w
         .job
         .tasks
@@ -179,7 +179,7 @@ async fn delete_task(
     }
     apply(
         &state,
-        job_id,
+        job,
         &input.opened,
         Some(&task),
         Extras::default(),
@@ -231,10 +231,9 @@ fn position(job: &Job, task: &str) -> Result<usize, Vec<FieldError>> {
 
 async fn save_template(
     State(state): State<AppState>,
-    Path(id): Path<String>,
+    JobId(job): JobId,
     Form(input): Form<TemplateInput>,
 ) -> Result<Response, WebError> {
-    let job = job_id(&id)?;
     let opened = input.opened.clone();
     let subject = input.id.trim().to_string();
     let original = input.original.trim().to_string();
@@ -267,10 +266,10 @@ async fn save_template(
 
 async fn delete_template(
     State(state): State<AppState>,
-    Path((id, template)): Path<(String, String)>,
+    JobId(job): JobId,
+    TemplateId(template): TemplateId,
     Form(input): Form<OpenedInput>,
 ) -> Result<Response, WebError> {
-    let job = job_id(&id)?;
     apply(&state, job, &input.opened, None, Extras::default(), |job| {
         job.recovery_tasks.retain(|t| t.id != template);
         Ok(())
@@ -280,10 +279,9 @@ async fn delete_template(
 
 async fn save_job_fields(
     State(state): State<AppState>,
-    Path(id): Path<String>,
+    JobId(job): JobId,
     Form(input): Form<JobInput>,
 ) -> Result<Response, WebError> {
-    let job = job_id(&id)?;
     let opened = input.opened.clone();
     let description = input.description.trim().to_string();
     let actors = forms::actors(&input.actors);

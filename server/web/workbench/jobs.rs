@@ -1,11 +1,11 @@
 //! `/jobs`: every job with its versions and status, the cells that offer it and its last
 //! run; a form for a new job and an upload of a job file (an invalid file shows every
-//! problem with its line and stores nothing). `GET /jobs/{id}` shows the job page.
+//! problem with its line and stores nothing). `GET /jobs/{job}` shows the job page.
 
 use askama::Template;
 use axum::Form;
 use axum::Router;
-use axum::extract::{Multipart, Path, Query, State};
+use axum::extract::{Multipart, Query, State};
 use axum::http::StatusCode;
 use axum::response::{Html, IntoResponse, Response};
 use axum::routing::{get, post};
@@ -16,18 +16,19 @@ use super::forms::TaskInput;
 use super::forms::TemplateInput;
 use super::page::Extras;
 use super::trial::{self, TrialInput};
-use super::{job_id, problem_lines, to_job_page, working};
+use super::{problem_lines, to_job_page, working};
 use crate::core::job::{Actor, ActorKind, Job};
 use crate::core::jobfile;
 use crate::db::versions::Saved;
 use crate::web::AppState;
 use crate::web::error::WebError;
+use crate::web::paths::JobId;
 
 pub fn router() -> Router<AppState> {
     Router::new()
         .route("/jobs", get(list).post(create))
         .route("/jobs/import", post(import))
-        .route("/jobs/{id}", get(show))
+        .route("/jobs/{job}", get(show))
 }
 
 pub struct JobItem {
@@ -254,10 +255,10 @@ struct ShowQuery {
 
 async fn show(
     State(state): State<AppState>,
-    Path(id): Path<String>,
+    JobId(job): JobId,
     Query(query): Query<ShowQuery>,
 ) -> Result<Response, WebError> {
-    let w = working(&state, job_id(&id)?).await?;
+    let w = working(&state, job).await?;
     let mut extras = Extras::default();
     if let Some(task) = query.edit.as_deref().and_then(|t| w.job.task(t)) {
         extras.task_form = Some(TaskInput::of(task));

@@ -68,11 +68,6 @@ pub fn parse_opened(text: &str) -> Option<(i64, i64)> {
     Some((version.trim().parse().ok()?, revision.trim().parse().ok()?))
 }
 
-pub fn job_id(text: &str) -> Result<i64, WebError> {
-    text.parse::<i64>()
-        .map_err(|_| WebError::NotFound(format!("There is no job '{text}'.")))
-}
-
 /// A stored version's job. Stored text was checked when saved, so failing here is a bug.
 pub fn read_version(row: &VersionRow) -> Result<(Job, Vec<Problem>), WebError> {
     jobfile::read_draft(&row.source).map_err(|problems| {

@@ -1,11 +1,11 @@
 //! `/operators`: managing operators: add one, and set an operator's level for a job by hand
-//! (`/operators/{id}/levels`), each change recorded with who made it and why. The
-//! operator's history page (`/operators/{id}`) belongs to the supervisor pages.
+//! (`/operators/{operator}/levels`), each change recorded with who made it and why. The
+//! operator's history page (`/operators/{operator}`) belongs to the supervisor pages.
 
 use askama::Template;
 use axum::Form;
 use axum::Router;
-use axum::extract::{Path, State};
+use axum::extract::State;
 use axum::http::StatusCode;
 use axum::response::{Html, IntoResponse, Redirect, Response};
 use axum::routing::{get, post};
@@ -13,11 +13,12 @@ use serde::Deserialize;
 
 use crate::web::AppState;
 use crate::web::error::WebError;
+use crate::web::paths::OperatorId;
 
 pub fn router() -> Router<AppState> {
     Router::new()
         .route("/operators", get(list).post(create))
-        .route("/operators/{id}/levels", post(set_level))
+        .route("/operators/{operator}/levels", post(set_level))
 }
 
 pub struct OperatorView {
@@ -134,17 +135,12 @@ struct LevelInput {
 
 async fn set_level(
     State(state): State<AppState>,
-    Path(id): Path<String>,
+    id: OperatorId,
     Form(input): Form<LevelInput>,
 ) -> Result<Response, WebError> {
-    let operator = id
-        .parse::<i64>()
-        .ok()
-        .ok_or_else(|| WebError::NotFound(format!("There is no operator '{id}'.")))?;
+    let operator = id.0;
     if state.db.operator(operator).await?.is_none() {
-        return Err(WebError::NotFound(format!(
-            "There is no operator {operator}."
-        )));
+        return Err(id.missing());
     }
     let job = input.job.parse::<i64>().ok();
     let known = match job {

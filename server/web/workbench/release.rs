@@ -2,25 +2,26 @@
 //! problem) and retiring a released version (cells no longer start it; runs on it keep it).
 
 use axum::Form;
-use axum::extract::{Path, State};
+use axum::extract::State;
 use axum::http::StatusCode;
 use axum::response::{IntoResponse, Redirect, Response};
 
 use super::apply::{conflict, page};
 use super::edits::OpenedInput;
 use super::page::Extras;
-use super::{job_id, parse_opened, working};
+use super::versions::find;
+use super::{parse_opened, working};
 use crate::core::jobfile;
 use crate::core::validate;
 use crate::web::AppState;
 use crate::web::error::WebError;
+use crate::web::paths::{JobId, VersionNo};
 
 pub async fn release(
     State(state): State<AppState>,
-    Path(id): Path<String>,
+    JobId(job_id): JobId,
     Form(input): Form<OpenedInput>,
 ) -> Result<Response, WebError> {
-    let job_id = job_id(&id)?;
     let w = working(&state, job_id).await?;
     if parse_opened(&input.opened) != Some((w.row.id, w.row.revision)) {
         return conflict(&state, &w, &input.opened, Extras::default()).await;
@@ -53,19 +54,14 @@ pub async fn release(
     Ok(Redirect::to(&format!("/jobs/{job_id}/versions/{}", w.row.version)).into_response())
 }
 
-/// `POST /jobs/{id}/versions/{n}/retire`: a released version no longer offered to cells.
+/// `POST /jobs/{job}/versions/{version}/retire`: a released version no longer offered to
+/// cells.
 pub async fn retire(
     State(state): State<AppState>,
-    Path((id, version)): Path<(String, String)>,
+    job: JobId,
+    version: VersionNo,
 ) -> Result<Response, WebError> {
-    let job = job_id(&id)?;
-    let row = state
-        .db
-        .versions(job)
-        .await?
-        .into_iter()
-        .find(|v| v.version.to_string() == version)
-        .ok_or_else(|| WebError::NotFound(format!("Job {job} has no version '{version}'.")))?;
+    let (_, row) = find(&state, &job, &version).await?;
     state.db.retire(row.id).await?;
-    Ok(Redirect::to(&format!("/jobs/{job}/versions/{}", row.version)).into_response())
+    Ok(Redirect::to(&format!("/jobs/{}/versions/{}", job.0, row.version)).into_response())
 }

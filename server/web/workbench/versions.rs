@@ -4,29 +4,30 @@
 
 use askama::Template;
 use axum::Router;
-use axum::extract::{Path, State};
+use axum::extract::State;
 use axum::http::header;
 use axum::response::{Html, IntoResponse, Response};
 use axum::routing::{get, post};
 
 use super::page::diff_lines;
-use super::{job_id, read_version};
+use super::read_version;
 use crate::core::diff::diff;
 use crate::core::planning;
 use crate::db::versions::VersionRow;
 use crate::export;
 use crate::web::AppState;
 use crate::web::error::WebError;
+use crate::web::paths::{JobId, VersionNo};
 
 pub fn router() -> Router<AppState> {
     Router::new()
-        .route("/jobs/{id}/versions/{version}", get(show))
-        .route("/jobs/{id}/versions/{version}/job.toml", get(toml))
-        .route("/jobs/{id}/versions/{version}/graph.dot", get(dot))
-        .route("/jobs/{id}/versions/{version}/drawing.svg", get(svg))
-        .route("/jobs/{id}/versions/{version}/planner.json", get(planner))
+        .route("/jobs/{job}/versions/{version}", get(show))
+        .route("/jobs/{job}/versions/{version}/job.toml", get(toml))
+        .route("/jobs/{job}/versions/{version}/graph.dot", get(dot))
+        .route("/jobs/{job}/versions/{version}/drawing.svg", get(svg))
+        .route("/jobs/{job}/versions/{version}/planner.json", get(planner))
         .route(
-            "/jobs/{id}/versions/{version}/retire",
+            "/jobs/{job}/versions/{version}/retire",
             post(super::release::retire),
         )
 }
@@ -45,29 +46,28 @@ struct VersionPage {
 }
 
 /// The versions of the job and the one the path names.
-async fn find(
+pub(super) async fn find(
     state: &AppState,
-    id: &str,
-    version: &str,
+    job: &JobId,
+    version: &VersionNo,
 ) -> Result<(Vec<VersionRow>, VersionRow), WebError> {
-    let job = job_id(id)?;
-    let versions = state.db.versions(job).await?;
-    let n: i64 = version
-        .parse()
-        .map_err(|_| WebError::NotFound(format!("There is no version '{version}'.")))?;
+    let versions = state.db.versions(job.0).await?;
     let row = versions
         .iter()
-        .find(|v| v.version == n)
+        .find(|v| v.version == version.0)
         .cloned()
-        .ok_or_else(|| WebError::NotFound(format!("Job {job} has no version {n}.")))?;
+        .ok_or_else(|| {
+            WebError::NotFound(format!("Job {} has no version {}.", job.0, version.0))
+        })?;
     Ok((versions, row))
 }
 
 async fn show(
     State(state): State<AppState>,
-    Path((id, version)): Path<(String, String)>,
+    job: JobId,
+    version: VersionNo,
 ) -> Result<Html<String>, WebError> {
-    let (versions, row) = find(&state, &id, &version).await?;
+    let (versions, row) = find(&state, &job, &version).await?;
     let (job, _) = read_version(&row)?;
     let previous = versions
         .iter()
@@ -139,9 +139,10 @@ fn file_name(row: &VersionRow, name: &str, ext: &str) -> String {
 
 async fn toml(
     State(state): State<AppState>,
-    Path((id, version)): Path<(String, String)>,
+    job: JobId,
+    version: VersionNo,
 ) -> Result<Response, WebError> {
-    let (_, row) = find(&state, &id, &version).await?;
+    let (_, row) = find(&state, &job, &version).await?;
     let (job, _) = read_version(&row)?;
     let name = file_name(&row, &job.name, "toml");
     Ok(download(
@@ -153,9 +154,10 @@ async fn toml(
 
 async fn dot(
     State(state): State<AppState>,
-    Path((id, version)): Path<(String, String)>,
+    job: JobId,
+    version: VersionNo,
 ) -> Result<Response, WebError> {
-    let (_, row) = find(&state, &id, &version).await?;
+    let (_, row) = find(&state, &job, &version).await?;
     let (job, _) = read_version(&row)?;
     let name = file_name(&row, &job.name, "dot");
     Ok(download(
@@ -167,9 +169,10 @@ async fn dot(
 
 async fn svg(
     State(state): State<AppState>,
-    Path((id, version)): Path<(String, String)>,
+    job: JobId,
+    version: VersionNo,
 ) -> Result<Response, WebError> {
-    let (_, row) = find(&state, &id, &version).await?;
+    let (_, row) = find(&state, &job, &version).await?;
     let (job, _) = read_version(&row)?;
     Ok((
         [(header::CONTENT_TYPE, "image/svg+xml")],
@@ -180,9 +183,10 @@ async fn svg(
 
 async fn planner(
     State(state): State<AppState>,
-    Path((id, version)): Path<(String, String)>,
+    job: JobId,
+    version: VersionNo,
 ) -> Result<Response, WebError> {
-    let (_, row) = find(&state, &id, &version).await?;
+    let (_, row) = find(&state, &job, &version).await?;
     let (job, _) = read_version(&row)?;
     let name = file_name(&row, &job.name, "json");
     let instance = planning::instance(&job).to_json();

@@ -1,0 +1,105 @@
+//! What a path names, as extractors: a handler takes a [`JobId`], [`RunId`],
+//! [`OperatorId`], [`VersionNo`], a task's or actor's id, or the [`KnownCell`] itself,
+//! never a string it parses. An id that is not a number is a 404 page from here, in one
+//! wording ("There is no job 'x'."), and so is a cell the server does not run, on a GET
+//! and a POST alike. Each route names its parameter after what it is: `/jobs/{job}`,
+//! `/runs/{run}`, `/operators/{operator}`, `/cells/{cell}`, `.../versions/{version}`,
+//! `.../tasks/{task}`, `.../templates/{template}`, `.../actors/{actor}`.
+
+use std::str::FromStr;
+
+use axum::extract::{FromRequestParts, RawPathParams};
+use axum::http::request::Parts;
+
+use super::AppState;
+use super::error::WebError;
+use crate::cell::CellHandle;
+
+/// The parameter `name` of the path, read as a `T`; a 404 naming `what` when it is not one.
+async fn segment<S: Send + Sync, T: FromStr>(
+    parts: &mut Parts,
+    state: &S,
+    name: &str,
+    what: &str,
+) -> Result<T, WebError> {
+    let no_page = || WebError::NotFound("There is no such page.".to_string());
+    let params = RawPathParams::from_request_parts(parts, state)
+        .await
+        .map_err(|_| no_page())?;
+    let Some((_, text)) = params.iter().find(|(key, _)| *key == name) else {
+        // A route without the parameter its handler asks for: a bug the tests catch.
+        tracing::error!(path = %parts.uri.path(), param = name, "no such path parameter");
+        return Err(no_page());
+    };
+    text.parse()
+        .map_err(|_| WebError::NotFound(format!("There is no {what} '{text}'.")))
+}
+
+macro_rules! path_id {
+    ($(#[$doc:meta])* $name:ident($type:ty), $param:literal, $what:literal) => {
+        $(#[$doc])*
+        #[derive(Debug, Clone, PartialEq, Eq)]
+        pub struct $name(pub $type);
+
+        impl $name {
+            /// The 404 for an id that reads well but names nothing.
+            pub fn missing(&self) -> WebError {
+                WebError::NotFound(format!(concat!("There is no ", $what, " '{}'."), self.0))
+            }
+        }
+
+        impl<S: Send + Sync> FromRequestParts<S> for $name {
+            type Rejection = WebError;
+
+            async fn from_request_parts(parts: &mut Parts, state: &S) -> Result<Self, WebError> {
+                segment(parts, state, $param, $what).await.map($name)
+            }
+        }
+    };
+}
+
+path_id!(
+    /// `{job}`: a job's id.
+    JobId(i64), "job", "job"
+);
+path_id!(
+    /// `{version}`: a version's number within its job (1, 2, ...).
+    VersionNo(i64), "version", "version"
+);
+path_id!(
+    /// `{run}`: a run's id.
+    RunId(i64), "run", "run"
+);
+path_id!(
+    /// `{operator}`: an operator's id.
+    OperatorId(i64), "operator", "operator"
+);
+path_id!(
+    /// `{task}`: a task's id within its job.
+    TaskId(String), "task", "task"
+);
+path_id!(
+    /// `{template}`: a recovery template's id within its job.
+    TemplateId(String), "template", "recovery template"
+);
+path_id!(
+    /// `{actor}`: an actor's id within its cell.
+    ActorId(String), "actor", "actor"
+);
+
+/// `{cell}`: a cell the server runs, as the handle of its task.
+#[derive(Debug, Clone)]
+pub struct KnownCell(pub CellHandle);
+
+impl FromRequestParts<AppState> for KnownCell {
+    type Rejection = WebError;
+
+    async fn from_request_parts(parts: &mut Parts, state: &AppState) -> Result<Self, WebError> {
+        let id: i64 = segment(parts, state, "cell", "cell").await?;
+        state
+            .cells
+            .get(id)
+            .map(KnownCell)
+            .ok_or_else(|| WebError::NotFound(format!("There is no cell '{id}'.")))
+    }
+}
