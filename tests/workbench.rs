@@ -81,7 +81,7 @@ fn set<'a>(fields: &mut Vec<(&'a str, &'a str)>, key: &'a str, value: &'a str) {
 }
 
 async fn add_task(app: &common::TestApp, job: i64, fields: &[(&str, &str)]) -> Reply {
-    let opened = opened(&app, job).await;
+    let opened = opened(app, job).await;
     let mut all = vec![("opened", opened.as_str())];
     all.extend_from_slice(fields);
     app.http
