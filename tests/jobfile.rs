@@ -126,6 +126,7 @@ fn a_cycle_names_its_tasks() {
         .expect("a cycle problem");
     assert_eq!(cycle.message, "precedence cycle through B, C, D");
     assert_eq!(cycle.task.as_deref(), Some("B"));
+    assert_eq!(cycle.involves, ["C", "D"], "the other members, as data");
     let never = all
         .iter()
         .find(|p| p.message.contains("never become ready"))
@@ -153,6 +154,7 @@ fn a_final_task_that_can_never_become_ready_is_refused() {
         .find(|p| p.task.as_deref() == Some("C"))
         .expect("C");
     assert!(never.message.contains("can never become ready"), "{never}");
+    assert_eq!(never.involves, ["A"], "the task it waits for in vain");
     assert_eq!(never.at.map(|(l, _)| l), Some(place(&text, "\"A | B\"").0));
 }
 

@@ -307,6 +307,33 @@ async fn form_mistakes_are_shown_in_words_next_to_the_field_and_nothing_is_store
 }
 
 #[tokio::test]
+async fn a_cycle_closed_by_editing_a_later_task_is_shown_next_to_that_tasks_precedence() {
+    let app = spawn_app().await;
+    let job = new_job(&app, "Circular").await;
+    for id in ["A", "B"] {
+        let status = add_task(&app, job, &task(id, "operator", "")).await.status;
+        assert_eq!(status, 303);
+    }
+    let mut a_waits = task("A", "operator", "B");
+    a_waits.push(("original", "A"));
+    assert_eq!(add_task(&app, job, &a_waits).await.status, 303);
+    // B is edited, but the cycle is reported at A, the first of its members.
+    let mut b_waits = task("B", "operator", "A");
+    b_waits.push(("original", "B"));
+    let reply = add_task(&app, job, &b_waits).await;
+    assert_eq!(reply.status, 422);
+    let field = reply
+        .body
+        .split("id=\"error-task-precedence\">")
+        .nth(1)
+        .and_then(|rest| rest.split("</span>").next())
+        .unwrap_or_else(|| panic!("a mistake next to B's precedence: {}", reply.body));
+    assert_eq!(field, "precedence cycle through A, B");
+    let stored = working_job(&app, job).await;
+    assert_eq!(stored.task("B").expect("B").precedence.to_string(), "");
+}
+
+#[tokio::test]
 async fn releasing_an_incomplete_draft_lists_its_problems_and_releases_nothing() {
     let app = spawn_app().await;
     let job = new_job(&app, "Unfinished").await;

@@ -20,6 +20,9 @@ pub struct Problem {
     pub field: Option<&'static str>,
     /// The id inside the field that is wrong, when there is one (an unknown task in a formula).
     pub subject: Option<String>,
+    /// The other tasks the problem is about (the rest of a cycle, the task a final task
+    /// waits for in vain), so that a form editing any of them can show it.
+    pub involves: Vec<String>,
     pub message: String,
     /// Line and column in the job file, 1-based, when the job came from a file.
     pub at: Option<(usize, usize)>,
@@ -31,6 +34,7 @@ impl Problem {
             task: task.map(str::to_string),
             field,
             subject: None,
+            involves: Vec::new(),
             message,
             at: None,
         }
@@ -38,6 +42,11 @@ impl Problem {
 
     fn about(mut self, subject: &str) -> Problem {
         self.subject = Some(subject.to_string());
+        self
+    }
+
+    fn involving<'a>(mut self, tasks: impl IntoIterator<Item = &'a str>) -> Problem {
+        self.involves = tasks.into_iter().map(str::to_string).collect();
         self
     }
 }
@@ -250,11 +259,14 @@ fn check_graph(job: &Job, problems: &mut Vec<Problem>) {
     for cycle in &cycles {
         cycle.iter().for_each(|&i| in_cycle[i] = true);
         let names: Vec<&str> = cycle.iter().map(|&i| job.tasks[i].id.as_str()).collect();
-        problems.push(Problem::new(
-            Some(&job.tasks[cycle[0]].id),
-            Some("precedence"),
-            format!("precedence cycle through {}", names.join(", ")),
-        ));
+        problems.push(
+            Problem::new(
+                Some(names[0]),
+                Some("precedence"),
+                format!("precedence cycle through {}", names.join(", ")),
+            )
+            .involving(names[1..].iter().copied()),
+        );
     }
 
     // A task can become ready when its formula can hold over tasks that can be done; a
@@ -288,12 +300,15 @@ fn check_graph(job: &Job, problems: &mut Vec<Problem>) {
             .into_iter()
             .find(|id| index.get(id).is_some_and(|&p| !doable[p]))
             .unwrap_or(task.id.as_str());
-        problems.push(Problem::new(
-            Some(&task.id),
-            Some("precedence"),
-            format!(
-                "final task can never become ready: it waits for {blocker}, which can never be done"
-            ),
-        ));
+        problems.push(
+            Problem::new(
+                Some(&task.id),
+                Some("precedence"),
+                format!(
+                    "final task can never become ready: it waits for {blocker}, which can never be done"
+                ),
+            )
+            .involving([blocker].into_iter().filter(|b| *b != task.id)),
+        );
     }
 }

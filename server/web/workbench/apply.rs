@@ -43,9 +43,9 @@ pub async fn apply(
         .collect();
     if !problems.is_empty() {
         for p in problems {
-            let about_subject = subject.is_some_and(|s| {
-                p.task.as_deref() == Some(s) || p.message.split([' ', ',']).any(|w| w == s)
-            });
+            // The problem's own task, or one it involves (a cycle's other members).
+            let about_subject = subject
+                .is_some_and(|s| p.task.as_deref() == Some(s) || p.involves.iter().any(|t| t == s));
             match (extras.errors_in, p.field) {
                 ("job", _) => extras.errors.push(field_error("actors", p.to_string())),
                 (_, Some(field)) if about_subject => {
