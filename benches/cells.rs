@@ -14,7 +14,8 @@ use futures_util::{SinkExt, StreamExt};
 use tandem::db::Db;
 use tandem::panda::client_config;
 use tandem::protocol::{self, FromHmi, FromRobot, GoalStatus, ToHmi, ToRobot};
-use tandem::web::app::{Application, Settings};
+use tandem::settings::Settings;
+use tandem::web::app::Application;
 use tokio_tungstenite::tungstenite::Message;
 
 fn main() {

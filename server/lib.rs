@@ -17,6 +17,8 @@
 //! - [`cell`] is the cell runtime: one task per cell owns its run, logs each event, then
 //!   tells the screen and the robots.
 //! - [`web`] is the HTTP side: pages, WebSockets, the `Application` that serves them.
+//! - [`settings`] is what the server runs with: every setting's default, read over by
+//!   `tandem.toml`, the environment and the flags.
 //! - [`panda`] is the simulated Franka Panda, a WebSocket client like a real robot driver.
 
 pub mod capability;
@@ -28,4 +30,5 @@ pub mod export;
 pub mod panda;
 pub mod planner;
 pub mod protocol;
+pub mod settings;
 pub mod web;

@@ -6,6 +6,9 @@
   "use strict";
   const root = document.getElementById("hmi");
   const cell = root.dataset.cell;
+  // The server's timings (its heartbeat setting), written on the page.
+  const heartbeatMs = Number(root.dataset.heartbeatMs);
+  const silenceMs = Number(root.dataset.silenceMs);
   const $ = (id) => document.getElementById(id);
   let socket = null;
   let backoff = 250;
@@ -49,17 +52,18 @@
     };
   }
 
-  // Heartbeats both ways: ours every 5 s; a connection that went quiet (no heartbeat from
-  // the server for 15 s) is closed so that a new one is made.
+  // Heartbeats both ways: ours as often as the server's; a connection that went quiet (no
+  // heartbeat from the server for the silence the server allows) is closed so that a new
+  // one is made.
   setInterval(function () {
     if (socket && socket.readyState === WebSocket.OPEN) {
-      if (Date.now() - heard > 15000) {
+      if (Date.now() - heard > silenceMs) {
         socket.close();
-      } else if (Date.now() - (send.last || 0) > 5000) {
+      } else if (Date.now() - (send.last || 0) > heartbeatMs) {
         send({ type: "heartbeat" });
       }
     }
-  }, 1000);
+  }, Math.min(1000, heartbeatMs));
 
   function setOnline(online) {
     const badge = $("connection");

@@ -17,5 +17,6 @@ mod planner;
 mod properties;
 mod review;
 mod scenarios;
+mod settings;
 mod web_errors;
 mod workbench;

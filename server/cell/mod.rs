@@ -27,23 +27,18 @@ use std::time::Duration;
 
 use tokio::sync::{mpsc, oneshot, watch};
 
+use crate::core::expertise::Rule;
 use crate::db::Db;
 use crate::protocol::{FromRobot, Snapshot, ToRobot};
 
-/// How a cell behaves.
+/// How a cell behaves; the defaults are the server's settings' (`crate::settings`).
 #[derive(Debug, Clone)]
 pub struct CellSettings {
     /// How long a robot that left may take to come back and report a running goal before
     /// the goal counts as a restorable failure.
     pub robot_grace: Duration,
-}
-
-impl Default for CellSettings {
-    fn default() -> Self {
-        CellSettings {
-            robot_grace: Duration::from_secs(10),
-        }
-    }
+    /// The expertise rule's numbers, used when a run starts and when it ends.
+    pub rule: Rule,
 }
 
 /// The answer to a command: `Err` carries a message for the person or robot that sent it.

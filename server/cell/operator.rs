@@ -5,7 +5,6 @@
 use super::levels;
 use super::live::LiveRun;
 use super::runtime::{Cell, db_error, thinking};
-use crate::core::expertise::Rule;
 use crate::core::job::ActorKind;
 use crate::core::policy::Policy;
 use crate::core::recovery::ErrorKind;
@@ -43,7 +42,7 @@ impl Cell {
             .ok_or_else(|| format!("job {job_id} cannot be read"))?;
         // A long pause may have cost a level (docs/expertise.md).
         if let Err(err) =
-            levels::before_run(&self.db, &Rule::default(), operator, job_id, now_ms()).await
+            levels::before_run(&self.db, &self.settings.rule, operator, job_id, now_ms()).await
         {
             tracing::error!(%err, operator, job = job_id, "the level could not be re-estimated");
         }

@@ -10,7 +10,6 @@ use tokio::sync::{mpsc, watch};
 use super::levels;
 use super::live::LiveRun;
 use super::{CellHandle, CellSettings, Command, view};
-use crate::core::expertise::Rule;
 use crate::core::job::ActorKind;
 use crate::core::policy::Policy;
 use crate::core::scheduler::Event;
@@ -248,7 +247,8 @@ impl Cell {
             // starts at the new level.
             self.publish();
             let run = planned.record.run;
-            if let Err(err) = levels::after_run(&self.db, &Rule::default(), run, now_ms()).await {
+            if let Err(err) = levels::after_run(&self.db, &self.settings.rule, run, now_ms()).await
+            {
                 tracing::error!(%err, run, "the level could not be re-estimated");
             }
         }

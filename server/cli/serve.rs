@@ -1,57 +1,108 @@
 //! `tandem serve` (also `tandem` alone): the server, with the simulated Panda in-process
-//! when `--with-panda` is given. Logs go to stderr. Exit codes: 0 after a clean shutdown
-//! (Ctrl-C or SIGTERM), 2 when the server cannot start.
+//! when `--with-panda` is given. Its flags are settings (docs/settings.md): they override
+//! `tandem.toml` and the environment; none has a default of its own. Logs go to stderr.
+//! Exit codes: 0 after a clean shutdown (Ctrl-C or SIGTERM), 1 for bad settings, 2 when the
+//! server cannot start.
 
+use std::path::PathBuf;
 use std::process::ExitCode;
-use std::time::Duration;
 
 use clap::Args;
 
-use crate::cell::CellSettings;
 use crate::panda::{self, PandaSettings};
-use crate::web::app::{Application, Settings};
+use crate::settings::{self, Flag, Settings, Sources};
+use crate::web::app::Application;
 
-#[derive(Args, Debug, Clone)]
+#[derive(Args, Debug, Clone, Default)]
 pub struct ServeArgs {
-    /// Address to listen on.
-    #[arg(long, env = "TANDEM_BIND", default_value = "127.0.0.1:8080")]
-    bind: String,
-    /// The SQLite database (created if missing).
-    #[arg(long, env = "DATABASE_URL", default_value = "sqlite://tandem.db")]
-    database: String,
-    /// Also run the simulated Panda against this server.
+    /// The settings file (default: ./tandem.toml when there is one). Also TANDEM_CONFIG.
+    #[arg(long, value_name = "FILE")]
+    config: Option<PathBuf>,
+    /// Address to listen on (setting `bind`).
+    #[arg(long, value_name = "ADDRESS")]
+    bind: Option<String>,
+    /// The SQLite database, created if missing (setting `database`).
+    #[arg(long, value_name = "URL")]
+    database: Option<String>,
+    /// Serve static/ from this folder instead of the files built in (setting `static_dir`).
+    #[arg(long, value_name = "DIR")]
+    static_dir: Option<String>,
+    /// Also run the simulated Panda against this server (setting `with_panda`).
     #[arg(long)]
     with_panda: bool,
-    /// Speed factor of the in-process Panda (1.0 = nominal durations).
-    #[arg(long, default_value_t = 1.0)]
-    panda_speed: f64,
-    /// Seconds a robot that left may take to come back before its running goal fails.
-    #[arg(long, default_value_t = 10.0)]
-    robot_grace: f64,
+    /// Speed factor of the in-process Panda, 1.0 = nominal durations (setting `panda_speed`).
+    #[arg(long, value_name = "FACTOR")]
+    panda_speed: Option<String>,
+    /// Seconds a robot that left may take to come back before its running goal fails
+    /// (setting `cell.robot_grace_s`).
+    #[arg(long, value_name = "SECONDS")]
+    robot_grace: Option<String>,
+    /// Any setting, as KEY=VALUE (repeatable), e.g. --set expertise.promote_after=3.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
 }
 
-impl Default for ServeArgs {
-    fn default() -> Self {
-        ServeArgs {
-            bind: std::env::var("TANDEM_BIND").unwrap_or_else(|_| "127.0.0.1:8080".into()),
-            database: std::env::var("DATABASE_URL").unwrap_or_else(|_| "sqlite://tandem.db".into()),
-            with_panda: false,
-            panda_speed: 1.0,
-            robot_grace: 10.0,
+impl ServeArgs {
+    /// The flags given, as settings, in a fixed order (the named flags, then each `--set`).
+    fn flags(&self) -> Result<Vec<Flag>, String> {
+        let named = [
+            ("--bind", "bind", self.bind.clone()),
+            ("--database", "database", self.database.clone()),
+            ("--static-dir", "static_dir", self.static_dir.clone()),
+            (
+                "--with-panda",
+                "with_panda",
+                self.with_panda.then(|| "true".to_string()),
+            ),
+            ("--panda-speed", "panda_speed", self.panda_speed.clone()),
+            (
+                "--robot-grace",
+                "cell.robot_grace_s",
+                self.robot_grace.clone(),
+            ),
+        ];
+        let mut flags: Vec<Flag> = named
+            .into_iter()
+            .filter_map(|(written, key, value)| {
+                value.map(|value| Flag {
+                    written: written.to_string(),
+                    key: key.to_string(),
+                    value,
+                })
+            })
+            .collect();
+        for item in &self.set {
+            let (key, value) = item
+                .split_once('=')
+                .ok_or_else(|| format!("--set {item}: write it as KEY=VALUE"))?;
+            flags.push(Flag {
+                written: format!("--set {}", key.trim()),
+                key: key.trim().to_string(),
+                value: value.to_string(),
+            });
         }
+        Ok(flags)
     }
 }
 
 pub fn run(args: &ServeArgs) -> ExitCode {
     super::init_logging();
-    if !(args.robot_grace.is_finite() && args.robot_grace >= 0.0) {
-        eprintln!("--robot-grace must be a number of seconds >= 0");
-        return ExitCode::from(1);
-    }
-    if !(args.panda_speed.is_finite() && args.panda_speed >= 0.0) {
-        eprintln!("--panda-speed must be a number >= 0");
-        return ExitCode::from(1);
-    }
+    let loaded = args.flags().and_then(|flags| {
+        let env = |name: &str| std::env::var(name).ok();
+        settings::load(&Sources {
+            config: args.config.clone(),
+            env: &env,
+            flags,
+        })
+        .map_err(|err| err.to_string())
+    });
+    let settings = match loaded {
+        Ok(settings) => settings,
+        Err(err) => {
+            eprintln!("tandem: {err}");
+            return ExitCode::from(1);
+        }
+    };
     let runtime = match tokio::runtime::Runtime::new() {
         Ok(runtime) => runtime,
         Err(err) => {
@@ -59,19 +110,11 @@ pub fn run(args: &ServeArgs) -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    runtime.block_on(serve(args))
+    runtime.block_on(serve(&settings))
 }
 
-async fn serve(args: &ServeArgs) -> ExitCode {
-    let settings = Settings {
-        bind: args.bind.clone(),
-        database: args.database.clone(),
-        cell: CellSettings {
-            robot_grace: Duration::from_secs_f64(args.robot_grace),
-        },
-        ..Settings::default()
-    };
-    let app = match Application::build(&settings).await {
+async fn serve(settings: &Settings) -> ExitCode {
+    let app = match Application::build(settings).await {
         Ok(app) => app,
         Err(err) => {
             eprintln!("tandem: {err}");
@@ -80,7 +123,7 @@ async fn serve(args: &ServeArgs) -> ExitCode {
     };
     let address = app.address();
     eprintln!("Tandem is serving: open http://{address}/");
-    if args.with_panda {
+    if settings.with_panda {
         let defaults = PandaSettings::default();
         // The demo's Panda is cell 1's: it gives the token set for it on /cells, if any.
         let token = match app.db().actors_with_tokens(defaults.cell).await {
@@ -92,7 +135,8 @@ async fn serve(args: &ServeArgs) -> ExitCode {
         };
         let panda = PandaSettings {
             url: format!("ws://{address}"),
-            speed: args.panda_speed,
+            speed: settings.panda_speed,
+            heartbeat: settings.heartbeat,
             token,
             ..defaults
         };

@@ -3,43 +3,17 @@
 
 use std::future::Future;
 use std::net::SocketAddr;
-use std::path::PathBuf;
-use std::time::Duration;
 
 use axum::serve::ListenerExt;
 use tokio::net::TcpListener;
 use tokio::sync::watch;
-use tower_http::services::ServeDir;
 use tower_http::trace::{DefaultMakeSpan, DefaultOnResponse, TraceLayer};
 use tracing::Level;
 
 use super::{AppState, router};
-use crate::cell::{CellSettings, Cells};
+use crate::cell::Cells;
 use crate::db::{Db, OpenError};
-
-#[derive(Debug, Clone)]
-pub struct Settings {
-    /// Address to listen on, e.g. 127.0.0.1:8080 (port 0: any free port).
-    pub bind: String,
-    /// sqlx SQLite URL, e.g. sqlite://tandem.db.
-    pub database: String,
-    pub cell: CellSettings,
-    pub heartbeat: Duration,
-    /// Where static/ is.
-    pub static_dir: PathBuf,
-}
-
-impl Default for Settings {
-    fn default() -> Self {
-        Settings {
-            bind: "127.0.0.1:8080".to_string(),
-            database: "sqlite://tandem.db".to_string(),
-            cell: CellSettings::default(),
-            heartbeat: Duration::from_secs(5),
-            static_dir: PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/static")),
-        }
-    }
-}
+use crate::settings::Settings;
 
 #[derive(Debug, thiserror::Error)]
 pub enum BuildError {
@@ -55,7 +29,6 @@ pub struct Application {
     listener: TcpListener,
     address: SocketAddr,
     state: AppState,
-    static_dir: PathBuf,
     closing: watch::Sender<bool>,
 }
 
@@ -81,10 +54,11 @@ impl Application {
                 db,
                 cells,
                 heartbeat: settings.heartbeat,
+                silence: settings.silence(),
+                static_dir: settings.static_dir.clone(),
                 closing: closing_rx,
                 reach: Default::default(),
             },
-            static_dir: settings.static_dir.clone(),
         })
     }
 
@@ -101,13 +75,11 @@ impl Application {
         self,
         shutdown: impl Future<Output = ()> + Send + 'static,
     ) -> std::io::Result<()> {
-        let app = router(self.state)
-            .nest_service("/static", ServeDir::new(self.static_dir))
-            .layer(
-                TraceLayer::new_for_http()
-                    .make_span_with(DefaultMakeSpan::new().level(Level::INFO))
-                    .on_response(DefaultOnResponse::new().level(Level::INFO)),
-            );
+        let app = router(self.state).layer(
+            TraceLayer::new_for_http()
+                .make_span_with(DefaultMakeSpan::new().level(Level::INFO))
+                .on_response(DefaultOnResponse::new().level(Level::INFO)),
+        );
         tracing::info!(address = %self.address, "serving");
         let closing = self.closing;
         // WebSockets never end by themselves: they are told to close, or graceful shutdown

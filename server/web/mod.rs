@@ -1,7 +1,8 @@
 //! The HTTP side: one router per feature merged here, the state they share, and the
 //! [`app::Application`] that binds a listener and serves them.
 //!
-//! - [`pages`]: the cell list and the station screen (askama templates).
+//! - [`pages`]: the cell list and the station screen (askama templates); [`assets`]: the
+//!   static files, built in.
 //! - [`hmi`]: the station's WebSocket. [`robot`]: the robots' WebSocket.
 //! - [`workbench`]: the engineer's pages: jobs, versions, cells, operators, cost tables.
 //! - [`review`]: the supervisor's review: runs, their exports, operators' history, shifts.
@@ -9,6 +10,7 @@
 //! - [`paths`]: what a path names (a job, a run, a cell, ...), as extractors.
 
 pub mod app;
+pub mod assets;
 pub mod error;
 pub mod hmi;
 pub mod pages;
@@ -17,6 +19,7 @@ pub mod review;
 pub mod robot;
 pub mod workbench;
 
+use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
@@ -33,8 +36,12 @@ use crate::db::Db;
 pub struct AppState {
     pub db: Db,
     pub cells: Cells,
-    /// How often heartbeats go out; a robot silent for three of them has left.
+    /// How often heartbeats go out to stations and robots.
     pub heartbeat: Duration,
+    /// How long a robot or station may be silent before its connection counts as gone.
+    pub silence: Duration,
+    /// Where `/static/` is served from; `None`: the files built into the binary.
+    pub static_dir: Option<PathBuf>,
     /// Turns true when the server shuts down, so open WebSockets close.
     pub closing: watch::Receiver<bool>,
     /// Reachability worked out for the cost tables, kept for the server's life: a second
@@ -47,6 +54,7 @@ pub struct AppState {
 pub fn router(state: AppState) -> Router {
     Router::new()
         .merge(pages::router())
+        .merge(assets::router(state.static_dir.as_deref()))
         .merge(hmi::router())
         .merge(robot::router())
         .merge(review::router())

@@ -61,6 +61,10 @@ pub struct Choice {
 struct HmiPage {
     cell: i64,
     name: String,
+    /// The station's timings, the server's: how often it sends a heartbeat, and how long a
+    /// silent connection lasts before it makes a new one.
+    heartbeat_ms: u128,
+    silence_ms: u128,
     operators: Vec<Choice>,
     jobs: Vec<Choice>,
 }
@@ -93,6 +97,8 @@ async fn hmi(
     let page = HmiPage {
         cell: cell.id,
         name: cell.name(),
+        heartbeat_ms: state.heartbeat.as_millis(),
+        silence_ms: state.silence.as_millis(),
         operators,
         jobs,
     };

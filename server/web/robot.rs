@@ -71,7 +71,7 @@ async fn serve(socket: WebSocket, cell: CellHandle, state: AppState) {
                 None => break, // another connection took over this robot
             },
             _ = beat.tick() => {
-                if heard.elapsed() > state.heartbeat * 3 {
+                if heard.elapsed() > state.silence {
                     tracing::warn!(conn, ?actor, "robot missed its heartbeats");
                     break;
                 }

@@ -55,7 +55,16 @@ impl Http {
     }
 
     pub async fn get(&self, path: &str) -> Reply {
-        self.send(self.client.get(self.url(path))).await
+        self.get_with(path, &[]).await
+    }
+
+    /// A GET with request headers, e.g. `If-None-Match`.
+    pub async fn get_with(&self, path: &str, headers: &[(&str, &str)]) -> Reply {
+        let mut request = self.client.get(self.url(path));
+        for (name, value) in headers {
+            request = request.header(*name, *value);
+        }
+        self.send(request).await
     }
 
     /// A form posted as a browser posts it (`application/x-www-form-urlencoded`).

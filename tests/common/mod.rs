@@ -14,11 +14,11 @@ use std::net::SocketAddr;
 use std::time::Duration;
 
 use futures_util::{SinkExt, StreamExt};
-use tandem::cell::CellSettings;
 use tandem::db::Db;
 use tandem::panda::{self, PandaSettings};
 use tandem::protocol::{self, FromHmi, FromRobot, RobotError, Snapshot, ToHmi, ToRobot};
-use tandem::web::app::{Application, Settings};
+use tandem::settings::Settings;
+use tandem::web::app::Application;
 use tempfile::TempDir;
 use tokio::net::TcpStream;
 use tokio::sync::oneshot;
@@ -49,15 +49,14 @@ pub struct TestApp {
 }
 
 pub fn settings(dir: &TempDir, bind: &str) -> Settings {
-    Settings {
+    let mut settings = Settings {
         bind: bind.to_string(),
         database: format!("sqlite://{}", dir.path().join("tandem.db").display()),
-        cell: CellSettings {
-            robot_grace: Duration::from_millis(300),
-        },
         heartbeat: Duration::from_secs(1),
         ..Settings::default()
-    }
+    };
+    settings.cell.robot_grace = Duration::from_millis(300);
+    settings
 }
 
 pub async fn spawn_app() -> TestApp {

@@ -1,0 +1,58 @@
+//! `/static/...`: the station's script, the pages' style sheets and any task images. They
+//! are built into the binary from static/ (one file to deploy), each served with its content
+//! type and an ETag made from its hash; a browser asks again each time (`Cache-Control:
+//! no-cache`) and gets a 304 while the file is unchanged, so an upgraded server's files are
+//! never stale. With the `static_dir` setting a folder is served instead, to edit the files
+//! without a rebuild.
+
+use std::fmt::Write;
+use std::path::Path;
+
+use axum::Router;
+use axum::extract::Path as UrlPath;
+use axum::http::header::{CACHE_CONTROL, CONTENT_TYPE, ETAG, IF_NONE_MATCH};
+use axum::http::{HeaderMap, StatusCode};
+use axum::response::{IntoResponse, Response};
+use axum::routing::get;
+use tower_http::services::ServeDir;
+
+use super::AppState;
+use super::error::WebError;
+
+#[derive(rust_embed::Embed)]
+#[folder = "static/"]
+struct BuiltIn;
+
+/// The static files: from `folder` when one is set, else the built-in ones.
+pub fn router(folder: Option<&Path>) -> Router<AppState> {
+    match folder {
+        Some(folder) => Router::new().nest_service("/static", ServeDir::new(folder)),
+        None => Router::new().route("/static/{*file}", get(built_in)),
+    }
+}
+
+async fn built_in(
+    UrlPath(name): UrlPath<String>,
+    headers: HeaderMap,
+) -> Result<Response, WebError> {
+    let file = BuiltIn::get(&name)
+        .ok_or_else(|| WebError::NotFound(format!("There is no file '{name}'.")))?;
+    let etag =
+        file.metadata.sha256_hash()[..12]
+            .iter()
+            .fold(String::from("\""), |mut tag, byte| {
+                let _ = write!(tag, "{byte:02x}");
+                tag
+            })
+            + "\"";
+    let unchanged = headers
+        .get(IF_NONE_MATCH)
+        .and_then(|v| v.to_str().ok())
+        .is_some_and(|tags| tags.split(',').any(|t| t.trim() == etag));
+    let caching = [(ETAG, etag), (CACHE_CONTROL, "no-cache".to_string())];
+    if unchanged {
+        return Ok((StatusCode::NOT_MODIFIED, caching).into_response());
+    }
+    let kind = [(CONTENT_TYPE, file.metadata.mimetype().to_string())];
+    Ok((caching, kind, file.data.into_owned()).into_response())
+}
