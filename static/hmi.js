@@ -1,7 +1,9 @@
 // The station screen: shows the snapshot the server sends over /ws/hmi/{cell} and sends
 // the operator's actions back. Reconnects by itself with backoff and shows when it is
 // offline; an action pressed while offline is sent once the connection is back (the
-// server counts each instruction once, so a resend is harmless).
+// server counts each instruction once, so a resend is harmless). A Done or problem report
+// is sent once per instruction, unless the server refused it or the connection it went
+// out on closed: then pressing again sends it again.
 (function () {
   "use strict";
   const root = document.getElementById("hmi");
@@ -24,6 +26,8 @@
       backoff = 250;
       heard = Date.now();
       setOnline(true);
+      // An answer to what went out on the old connection may have been lost with it.
+      sentFor = null;
       if (pending) {
         socket.send(JSON.stringify(pending));
         pending = null;
@@ -41,6 +45,9 @@
         snapshot = message;
         render(message);
       } else if (message.type === "error") {
+        // Refused (e.g. "the change could not be saved; try again"): what was sent did not
+        // count, so the same instruction's Done may be pressed again.
+        sentFor = null;
         showMessage(message.message);
       }
     };

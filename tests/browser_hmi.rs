@@ -187,3 +187,48 @@ async fn a_blocked_run_shows_why_and_goes_on_when_the_robot_connects() {
     assert_eq!(text(&b.client, "phase").await, "Your turn");
     let _ = b.client.clone().close().await;
 }
+
+#[tokio::test]
+async fn a_done_the_server_could_not_save_can_be_pressed_again_and_counts_once() {
+    let app = spawn_app().await;
+    let b = browser().await;
+    b.client
+        .goto(&app.url("/cells/1/hmi"))
+        .await
+        .expect("the page opens");
+    wait_text(&b.client, "connection", "online", |t| t == "Online").await;
+    click(&b.client, "start-run").await;
+    wait_text(&b.client, "title", "the first task", |t| {
+        t == "Start the job"
+    })
+    .await;
+
+    // Another program holds the database's write lock: the cell cannot log the Done, and
+    // says so once SQLite stops waiting.
+    let lock = app.lock_writes().await;
+    click(&b.client, "done").await;
+    wait_text(&b.client, "message", "the refusal", |t| {
+        t.contains("could not be saved")
+    })
+    .await;
+    assert_eq!(text(&b.client, "title").await, "Start the job");
+    lock.release().await;
+
+    click(&b.client, "done").await;
+    wait_text(
+        &b.client,
+        "title",
+        "the next task after the second Done",
+        |t| t == "Pick and place casing",
+    )
+    .await;
+    let run = app.db.last_run(1).await.expect("a run").expect("the run");
+    let executions = app.db.executions(run.id).await.expect("executions");
+    let t1: Vec<&str> = executions
+        .iter()
+        .filter(|e| e.task == "T1")
+        .map(|e| e.outcome.as_str())
+        .collect();
+    assert_eq!(t1, ["done"]);
+    let _ = b.client.clone().close().await;
+}

@@ -1,9 +1,10 @@
 //! The live cell driven over both WebSockets: an HMI client written here and the simulated
 //! Panda (or a robot driven by hand), against the app on port 0 with a fresh database:
-//! whole runs, the expert's merged task, recovery, Done counted once, aborting.
+//! whole runs, the expert's merged task, recovery, Done counted once, aborting, a Done the
+//! database would not take.
 
 use crate::common::{Hmi, Robot, do_t1_and_t2, spawn_app, tasks};
-use tandem::protocol::{FromHmi, RobotError, ToRobot};
+use tandem::protocol::{FromHmi, RobotError, ToHmi, ToRobot};
 
 const FAST: f64 = 0.005;
 
@@ -173,4 +174,35 @@ async fn an_aborted_run_is_logged_with_its_reason_and_cancels_the_robot_goal() {
     let row = app.db.last_run(1).await.expect("a run").expect("the run");
     assert_eq!(row.outcome, "aborted");
     assert_eq!(row.reason.as_deref(), Some("safety stop"));
+}
+
+#[tokio::test]
+async fn the_station_hears_heartbeats_while_the_cell_waits_on_the_database_then_the_refusal() {
+    let app = spawn_app().await;
+    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    hmi.start_run(&app, "Nora Novice", "Connector box").await;
+    let instruction = hmi.last.run.clone().and_then(|r| r.instruction);
+    let instruction_id = instruction.expect("T1 shown").id;
+    let lock = app.lock_writes().await;
+    hmi.send(&FromHmi::Done {
+        instruction_id: instruction_id.clone(),
+    })
+    .await;
+    // The app's heartbeat is 1 s, SQLite waits 5 s: beats must come before the answer.
+    let mut beats = 0;
+    let refusal = loop {
+        match hmi.next().await.expect("the connection stays open") {
+            ToHmi::Heartbeat => beats += 1,
+            ToHmi::Error { message } => break message,
+            ToHmi::Snapshot(_) => {}
+        }
+    };
+    assert_eq!(refusal, "the change could not be saved; try again");
+    assert!(beats >= 3, "{beats} heartbeats while the cell waited");
+    lock.release().await;
+    hmi.send(&FromHmi::Done { instruction_id }).await;
+    hmi.wait_for("T1 done after the Done sent again", |s| {
+        s.run.as_ref().is_some_and(|r| r.done == ["T1"])
+    })
+    .await;
 }

@@ -1,12 +1,15 @@
 //! `/ws/hmi/{cell}`: the station screen's connection. A full snapshot goes down on connect
-//! and after every change; the operator's actions come up. A bad message gets an `error`
-//! back and the connection stays open.
+//! and after every change; the operator's actions come up, one at a time. A bad message
+//! gets an `error` back and the connection stays open. While the cell answers an action
+//! (a slow disk may keep it seconds) heartbeats and snapshots still go down, or the screen
+//! would take the quiet connection for a dead one and lose the answer with it.
 
 use axum::Router;
 use axum::extract::State;
 use axum::extract::ws::{Message, WebSocket, WebSocketUpgrade};
 use axum::response::Response;
 use axum::routing::get;
+use futures_util::future::BoxFuture;
 use futures_util::{SinkExt, StreamExt};
 use tokio::time::interval;
 
@@ -44,11 +47,15 @@ async fn serve(socket: WebSocket, cell: CellHandle, state: AppState) {
     }
     let mut beat = interval(state.heartbeat);
     let mut closing = state.closing.clone();
+    // The action the cell is answering; the next is read once it has.
+    let mut answering: Option<BoxFuture<'static, Option<String>>> = None;
     loop {
         let mut reply = None;
         tokio::select! {
-            incoming = stream.next() => match incoming {
-                Some(Ok(Message::Text(text))) => reply = handle(&cell, &text).await,
+            incoming = stream.next(), if answering.is_none() => match incoming {
+                Some(Ok(Message::Text(text))) => {
+                    answering = Some(Box::pin(handle(cell.clone(), text.to_string())));
+                }
                 Some(Ok(Message::Binary(_))) => {
                     reply = Some("send JSON text frames, not binary ones".to_string());
                 }
@@ -59,6 +66,10 @@ async fn serve(socket: WebSocket, cell: CellHandle, state: AppState) {
                     break;
                 }
             },
+            answer = answer(&mut answering) => {
+                answering = None;
+                reply = answer;
+            }
             changed = snapshots.changed() => {
                 if changed.is_err() { break; }
                 let now = snapshots.borrow_and_update().clone();
@@ -77,9 +88,17 @@ async fn serve(socket: WebSocket, cell: CellHandle, state: AppState) {
     }
 }
 
+/// The answer to the action being answered; never, when there is none.
+async fn answer(answering: &mut Option<BoxFuture<'static, Option<String>>>) -> Option<String> {
+    match answering {
+        Some(answer) => answer.await,
+        None => std::future::pending().await,
+    }
+}
+
 /// Handles one text frame; returns the error to send back, if any.
-async fn handle(cell: &CellHandle, text: &str) -> Option<String> {
-    let message = match protocol::parse::<FromHmi>(text) {
+async fn handle(cell: CellHandle, text: String) -> Option<String> {
+    let message = match protocol::parse::<FromHmi>(&text) {
         Ok(message) => message,
         Err(err) => return Some(err),
     };

@@ -14,6 +14,7 @@ use std::net::SocketAddr;
 use std::time::Duration;
 
 use futures_util::{SinkExt, StreamExt};
+use sqlx::{Connection, SqliteConnection};
 use tandem::db::Db;
 use tandem::panda::{self, PandaSettings};
 use tandem::protocol::{self, FromHmi, FromRobot, RobotError, Snapshot, ToHmi, ToRobot};
@@ -136,6 +137,33 @@ impl TestApp {
             .find(|o| o.name == name)
             .expect("the operator")
             .id
+    }
+}
+
+/// Another program holding the database's write lock (a backup, someone in the sqlite3
+/// shell): the server's writes wait SQLite's busy timeout (5 s), then fail.
+pub struct WriteLock(SqliteConnection);
+
+impl TestApp {
+    pub async fn lock_writes(&self) -> WriteLock {
+        let url = format!("sqlite://{}", self.dir.path().join("tandem.db").display());
+        let mut other = SqliteConnection::connect(&url)
+            .await
+            .expect("a second connection");
+        sqlx::query("BEGIN IMMEDIATE")
+            .execute(&mut other)
+            .await
+            .expect("the write lock");
+        WriteLock(other)
+    }
+}
+
+impl WriteLock {
+    pub async fn release(mut self) {
+        sqlx::query("ROLLBACK")
+            .execute(&mut self.0)
+            .await
+            .expect("the lock released");
     }
 }
 
