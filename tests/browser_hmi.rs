@@ -1,20 +1,38 @@
 //! The station screen in a real headless Chromium (Debian's chromium and chromium-driver),
 //! driven over WebDriver: what an operator sees and presses.
 
+use crate::common::browser::Browser;
 use crate::common::browser::{browser, click, done_to_the_end, screenshot, text, wait_text};
-use crate::common::{free_port, settings, spawn_app, start};
+use crate::common::{TestApp, free_port, settings, spawn_app, start};
 use fantoccini::Locator;
 
-#[tokio::test]
-async fn an_operator_presses_done_through_the_reference_job_while_the_panda_works() {
-    let app = spawn_app().await;
-    let _panda = app.panda(0.005, &[]);
+/// A browser on cell 1's station screen, once it is online.
+async fn station(app: &TestApp) -> Browser {
     let b = browser().await;
     b.client
         .goto(&app.url("/cells/1/hmi"))
         .await
         .expect("the page opens");
     wait_text(&b.client, "connection", "online", |t| t == "Online").await;
+    b
+}
+
+/// How each execution of `task` in cell 1's last run ended.
+async fn outcomes(app: &TestApp, task: &str) -> Vec<String> {
+    let run = app.db.last_run(1).await.expect("a run").expect("the run");
+    let executions = app.db.executions(run.id).await.expect("executions");
+    executions
+        .into_iter()
+        .filter(|e| e.task == task)
+        .map(|e| e.outcome)
+        .collect()
+}
+
+#[tokio::test]
+async fn an_operator_presses_done_through_the_reference_job_while_the_panda_works() {
+    let app = spawn_app().await;
+    let _panda = app.panda(0.005, &[]);
+    let b = station(&app).await;
     wait_text(&b.client, "robot-status", "the panda", |t| {
         t.contains("panda: idle")
     })
@@ -46,12 +64,7 @@ async fn an_operator_presses_done_through_the_reference_job_while_the_panda_work
 #[tokio::test]
 async fn reporting_a_problem_asks_whether_it_can_be_retried_and_shows_the_recovery_path() {
     let app = spawn_app().await;
-    let b = browser().await;
-    b.client
-        .goto(&app.url("/cells/1/hmi"))
-        .await
-        .expect("the page opens");
-    wait_text(&b.client, "connection", "online", |t| t == "Online").await;
+    let b = station(&app).await;
     click(&b.client, "start-run").await;
     wait_text(&b.client, "title", "the first task", |t| {
         t == "Start the job"
@@ -115,12 +128,7 @@ async fn the_page_recovers_from_a_server_restart_and_sends_a_done_pressed_while_
     let s = settings(&dir, &bind);
     let mut app = start(dir, &s).await;
 
-    let b = browser().await;
-    b.client
-        .goto(&app.url("/cells/1/hmi"))
-        .await
-        .expect("the page opens");
-    wait_text(&b.client, "connection", "online", |t| t == "Online").await;
+    let b = station(&app).await;
     click(&b.client, "start-run").await;
     wait_text(&b.client, "title", "the first task", |t| {
         t == "Start the job"
@@ -149,26 +157,14 @@ async fn the_page_recovers_from_a_server_restart_and_sends_a_done_pressed_while_
         |t| t == "Operator picks and places connector 1",
     )
     .await;
-    let run = app.db.last_run(1).await.expect("a run").expect("the run");
-    let executions = app.db.executions(run.id).await.expect("executions");
-    let t2: Vec<&str> = executions
-        .iter()
-        .filter(|e| e.task == "T2")
-        .map(|e| e.outcome.as_str())
-        .collect();
-    assert_eq!(t2, ["done"]);
+    assert_eq!(outcomes(&app, "T2").await, ["done"]);
     let _ = b.client.clone().close().await;
 }
 
 #[tokio::test]
 async fn a_blocked_run_shows_why_and_goes_on_when_the_robot_connects() {
     let app = spawn_app().await;
-    let b = browser().await;
-    b.client
-        .goto(&app.url("/cells/1/hmi"))
-        .await
-        .expect("the page opens");
-    wait_text(&b.client, "connection", "online", |t| t == "Online").await;
+    let b = station(&app).await;
     let operator = b.client.find(Locator::Id("operator")).await.expect("who");
     operator.select_by_label("Erik Expert").await.expect("Erik");
     let job = b.client.find(Locator::Id("job")).await.expect("which job");
@@ -191,12 +187,7 @@ async fn a_blocked_run_shows_why_and_goes_on_when_the_robot_connects() {
 #[tokio::test]
 async fn a_done_the_server_could_not_save_can_be_pressed_again_and_counts_once() {
     let app = spawn_app().await;
-    let b = browser().await;
-    b.client
-        .goto(&app.url("/cells/1/hmi"))
-        .await
-        .expect("the page opens");
-    wait_text(&b.client, "connection", "online", |t| t == "Online").await;
+    let b = station(&app).await;
     click(&b.client, "start-run").await;
     wait_text(&b.client, "title", "the first task", |t| {
         t == "Start the job"
@@ -222,13 +213,6 @@ async fn a_done_the_server_could_not_save_can_be_pressed_again_and_counts_once()
         |t| t == "Pick and place casing",
     )
     .await;
-    let run = app.db.last_run(1).await.expect("a run").expect("the run");
-    let executions = app.db.executions(run.id).await.expect("executions");
-    let t1: Vec<&str> = executions
-        .iter()
-        .filter(|e| e.task == "T1")
-        .map(|e| e.outcome.as_str())
-        .collect();
-    assert_eq!(t1, ["done"]);
+    assert_eq!(outcomes(&app, "T1").await, ["done"]);
     let _ = b.client.clone().close().await;
 }

@@ -68,13 +68,13 @@ async fn an_api_error_is_json_with_the_message_and_a_page_is_not() {
         "{:?}",
         reply.headers
     );
-    let json: serde_json::Value = serde_json::from_str(&reply.body).expect("JSON");
+    let json = reply.json();
     assert_eq!(json["error"], "There is no run '999'.");
     assert_eq!(json["status"], 404);
 
     let reply = app.http.get("/api/runs?outcome=lost").await;
     assert_eq!(reply.status, 400);
-    let json: serde_json::Value = serde_json::from_str(&reply.body).expect("JSON");
+    let json = reply.json();
     assert!(
         json["error"]
             .as_str()
@@ -84,7 +84,7 @@ async fn an_api_error_is_json_with_the_message_and_a_page_is_not() {
 
     let reply = app.http.get("/api/no-such-export").await;
     assert_eq!(reply.status, 404);
-    let json: serde_json::Value = serde_json::from_str(&reply.body).expect("JSON");
+    let json = reply.json();
     assert_eq!(json["error"], "There is no such page.");
 
     let reply = app.http.get("/no-such-page").await;

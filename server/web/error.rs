@@ -146,7 +146,8 @@ impl Failure {
 }
 
 /// The layer that gives an error the face its request wants: JSON under `/api/`, the page
-/// everywhere else.
+/// everywhere else. Knowing the request, it is also where a page's 401 can become a
+/// redirect to a sign-in page that comes back to the same path.
 pub async fn faces(request: Request, next: Next) -> Response {
     let api = request.uri().path().starts_with("/api/");
     let response = next.run(request).await;

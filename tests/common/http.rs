@@ -35,6 +35,11 @@ impl Reply {
             .unwrap_or_default()
     }
 
+    /// The body read as JSON.
+    pub fn json(&self) -> serde_json::Value {
+        serde_json::from_str(&self.body).unwrap_or_else(|err| panic!("JSON ({err}): {}", self.body))
+    }
+
     /// Where a redirect points ("" when it is none).
     pub fn location(&self) -> &str {
         self.header("location")
