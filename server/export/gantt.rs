@@ -2,9 +2,7 @@
 //! execution labelled with its task id, failed executions and inserted recovery tasks
 //! marked, and the functional delay (an actor ready and waiting for another's task) shaded.
 
-use std::fmt::Write;
-
-use super::escape;
+use super::markup::{D1, Markup, Svg};
 use crate::core::fluency::{self, Execution};
 use crate::core::job::ActorKind;
 
@@ -14,7 +12,7 @@ const MARGIN: f64 = 20.0;
 const AXIS_H: f64 = 28.0;
 
 /// The timeline of `executions`, with a lane for each of `actors` (in that order).
-pub fn gantt(actors: &[(String, ActorKind)], executions: &[Execution], width: f64) -> String {
+pub fn gantt(actors: &[(String, ActorKind)], executions: &[Execution], width: f64) -> Markup {
     let t0 = executions
         .iter()
         .map(|e| e.start)
@@ -24,10 +22,36 @@ pub fn gantt(actors: &[(String, ActorKind)], executions: &[Execution], width: f6
     let plot = (width - LABEL_W - 2.0 * MARGIN).max(100.0);
     let x = |t: f64| MARGIN + LABEL_W + (t - t0) / end * plot;
     let height = 2.0 * MARGIN + AXIS_H + LANE_H * actors.len().max(1) as f64 + 24.0;
-    let mut svg = format!(
-        r#"<svg xmlns="http://www.w3.org/2000/svg" class="gantt" viewBox="0 0 {width:.0} {height:.0}" width="{width:.0}" height="{height:.0}" font-family="sans-serif" font-size="11">"#
+    let mut svg = Svg::new(
+        width,
+        height,
+        &[
+            ("class", &"gantt"),
+            ("font-family", &"sans-serif"),
+            ("font-size", &11),
+        ],
     );
-    svg += r##"<defs><pattern id="waiting" width="6" height="6" patternUnits="userSpaceOnUse" patternTransform="rotate(45)"><rect width="3" height="6" fill="#d9d9d9"/></pattern></defs><rect width="100%" height="100%" fill="#fff"/>"##;
+    svg.open("defs", &[])
+        .open(
+            "pattern",
+            &[
+                ("id", &"waiting"),
+                ("width", &6),
+                ("height", &6),
+                ("patternUnits", &"userSpaceOnUse"),
+                ("patternTransform", &"rotate(45)"),
+            ],
+        )
+        .leaf(
+            "rect",
+            &[("width", &3), ("height", &6), ("fill", &"#d9d9d9")],
+        )
+        .close()
+        .close();
+    svg.leaf(
+        "rect",
+        &[("width", &"100%"), ("height", &"100%"), ("fill", &"#fff")],
+    );
     // Time axis: a tick about every tenth of the run, on a round number of seconds.
     let step = [1.0, 2.0, 5.0, 10.0, 20.0, 30.0, 60.0, 120.0, 300.0, 600.0]
         .into_iter()
@@ -35,48 +59,76 @@ pub fn gantt(actors: &[(String, ActorKind)], executions: &[Execution], width: f6
         .unwrap_or(1800.0);
     let mut tick = 0.0;
     while tick <= end + 1e-9 {
-        let tx = x(t0 + tick);
-        let _ = write!(
-            svg,
-            r##"<line x1="{tx:.1}" y1="{:.1}" x2="{tx:.1}" y2="{:.1}" stroke="#eee"/><text x="{tx:.1}" y="{:.1}" text-anchor="middle" fill="#666">{tick} s</text>"##,
-            MARGIN + AXIS_H - 6.0,
-            height - MARGIN - 24.0,
-            MARGIN + 12.0
+        let tx = D1(x(t0 + tick));
+        svg.leaf(
+            "line",
+            &[
+                ("x1", &tx),
+                ("y1", &D1(MARGIN + AXIS_H - 6.0)),
+                ("x2", &tx),
+                ("y2", &D1(height - MARGIN - 24.0)),
+                ("stroke", &"#eee"),
+            ],
+        );
+        svg.element(
+            "text",
+            &[
+                ("x", &tx),
+                ("y", &D1(MARGIN + 12.0)),
+                ("text-anchor", &"middle"),
+                ("fill", &"#666"),
+            ],
+            format_args!("{tick} s"),
         );
         tick += step;
     }
     for (lane, (actor, kind)) in actors.iter().enumerate() {
         let top = MARGIN + AXIS_H + LANE_H * lane as f64;
-        let _ = write!(svg, r#"<g class="lane" data-actor="{}">"#, escape(actor));
-        let _ = write!(
-            svg,
-            r##"<text x="{MARGIN}" y="{:.1}" font-weight="bold">{}</text><text x="{MARGIN}" y="{:.1}" fill="#777">{}</text>"##,
-            top + 18.0,
-            escape(actor),
-            top + 32.0,
-            kind.as_str()
+        svg.open("g", &[("class", &"lane"), ("data-actor", actor)]);
+        svg.element(
+            "text",
+            &[
+                ("x", &MARGIN),
+                ("y", &D1(top + 18.0)),
+                ("font-weight", &"bold"),
+            ],
+            actor,
         );
-        let _ = write!(
-            svg,
-            r##"<line x1="{:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="#ccc"/>"##,
-            MARGIN + LABEL_W,
-            top + LANE_H,
-            width - MARGIN,
-            top + LANE_H
+        svg.element(
+            "text",
+            &[("x", &MARGIN), ("y", &D1(top + 32.0)), ("fill", &"#777")],
+            kind.as_str(),
+        );
+        svg.leaf(
+            "line",
+            &[
+                ("x1", &D1(MARGIN + LABEL_W)),
+                ("y1", &D1(top + LANE_H)),
+                ("x2", &D1(width - MARGIN)),
+                ("y2", &D1(top + LANE_H)),
+                ("stroke", &"#ccc"),
+            ],
         );
         let mut mine: Vec<&Execution> = executions.iter().filter(|e| &e.actor == actor).collect();
         mine.sort_by(|a, b| a.start.total_cmp(&b.start));
         for (free, e) in fluency::waits(&mine, t0) {
-            let _ = write!(
-                svg,
-                r#"<rect class="waiting" x="{:.1}" y="{:.1}" width="{:.1}" height="{:.1}" fill="url(#waiting)"><title>{actor} waits {:.1} s for {}</title></rect>"#,
-                x(free),
-                top + 6.0,
-                x(e.start) - x(free),
-                LANE_H - 12.0,
-                e.start - free,
-                escape(&e.task)
+            svg.open(
+                "rect",
+                &[
+                    ("class", &"waiting"),
+                    ("x", &D1(x(free))),
+                    ("y", &D1(top + 6.0)),
+                    ("width", &D1(x(e.start) - x(free))),
+                    ("height", &D1(LANE_H - 12.0)),
+                    ("fill", &"url(#waiting)"),
+                ],
             );
+            svg.element(
+                "title",
+                &[],
+                format_args!("{actor} waits {:.1} s for {}", e.start - free, e.task),
+            );
+            svg.close();
         }
         for e in &mine {
             let recovery = e.task.contains("/restore-") || e.task.contains("/correct-");
@@ -87,37 +139,55 @@ pub fn gantt(actors: &[(String, ActorKind)], executions: &[Execution], width: f6
                 (false, false, ActorKind::Robot) => ("bar", "#f28e2b"),
             };
             let (bx, bw) = (x(e.start), (x(e.end) - x(e.start)).max(1.0));
-            let _ = write!(
-                svg,
-                r##"<g class="{class}" data-task="{}"><rect x="{bx:.1}" y="{:.1}" width="{bw:.1}" height="{:.1}" rx="3" fill="{fill}" stroke="#333"/><title>{} {:.1}-{:.1} s{}</title>"##,
-                escape(&e.task),
-                top + 8.0,
-                LANE_H - 16.0,
-                escape(&e.task),
-                e.start - t0,
-                e.end - t0,
-                if e.failed { ", failed" } else { "" }
+            svg.open("g", &[("class", &class), ("data-task", &e.task)]);
+            svg.leaf(
+                "rect",
+                &[
+                    ("x", &D1(bx)),
+                    ("y", &D1(top + 8.0)),
+                    ("width", &D1(bw)),
+                    ("height", &D1(LANE_H - 16.0)),
+                    ("rx", &3),
+                    ("fill", &fill),
+                    ("stroke", &"#333"),
+                ],
             );
-            if bw > 7.0 * e.task.len() as f64 * 0.8 {
-                let _ = write!(
-                    svg,
-                    r##"<text x="{:.1}" y="{:.1}" fill="#fff">{}{}</text>"##,
-                    bx + 4.0,
-                    top + LANE_H / 2.0 + 4.0,
-                    if e.failed { "✗ " } else { "" },
-                    escape(&e.task)
+            svg.element(
+                "title",
+                &[],
+                format_args!(
+                    "{} {:.1}-{:.1} s{}",
+                    e.task,
+                    e.start - t0,
+                    e.end - t0,
+                    if e.failed { ", failed" } else { "" }
+                ),
+            );
+            if bw > 7.0 * e.task.chars().count() as f64 * 0.8 {
+                svg.element(
+                    "text",
+                    &[
+                        ("x", &D1(bx + 4.0)),
+                        ("y", &D1(top + LANE_H / 2.0 + 4.0)),
+                        ("fill", &"#fff"),
+                    ],
+                    format_args!("{}{}", if e.failed { "✗ " } else { "" }, e.task),
                 );
             }
-            svg += "</g>";
+            svg.close();
         }
-        svg += "</g>";
+        svg.close();
     }
-    let _ = write!(
-        svg,
-        r##"<text x="{MARGIN}" y="{:.1}" fill="#444">Bars: tasks (red: failed, purple: inserted recovery); hatched: waiting, ready, for another actor's task.</text>"##,
-        height - MARGIN + 4.0
+    svg.element(
+        "text",
+        &[
+            ("x", &MARGIN),
+            ("y", &D1(height - MARGIN + 4.0)),
+            ("fill", &"#444"),
+        ],
+        "Bars: tasks (red: failed, purple: inserted recovery); hatched: waiting, ready, for another actor's task.",
     );
-    svg + "</svg>"
+    svg.finish()
 }
 
 #[cfg(test)]
@@ -138,6 +208,7 @@ mod tests {
         let actors: Vec<(String, ActorKind)> =
             job.actors.iter().map(|a| (a.id.clone(), a.kind)).collect();
         let svg = gantt(&actors, &outcome.executions, 900.0);
+        let svg = svg.as_str();
         assert_eq!(svg.matches(r#"<g class="lane""#).count(), 2);
         assert_eq!(
             svg.matches(r#"<g class="bar"#).count(),

@@ -1,20 +1,17 @@
 //! Views of a job and of a run for people and other tools: the server-made SVG drawing of
 //! a job's AND/OR graph (with its layered layout), Graphviz DOT, and a run's Gantt
-//! timeline. The job file itself is written by `core::jobfile::write`.
+//! timeline, and CSV for spreadsheets. Every drawing is written through [`markup::Svg`], which
+//! escapes all text it is given. The job file itself is written by `core::jobfile::write`.
 
+mod csv;
 mod dot;
 mod gantt;
 mod layout;
+pub mod markup;
 mod svg;
 
+pub use csv::csv;
 pub use dot::dot;
 pub use gantt::gantt;
+pub use markup::Markup;
 pub use svg::draw;
-
-/// Text made safe to put in SVG (or HTML) made by hand: every drawing escapes through here.
-pub fn escape(text: &str) -> String {
-    text.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
-}

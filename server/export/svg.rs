@@ -4,10 +4,8 @@
 //! several alternatives is marked OR; final tasks have a double border; the first tasks of
 //! competing alternatives (the equivalent tasks) share a dashed outline of their group.
 
-use std::fmt::Write;
-
-use super::escape;
 use super::layout::{Layout, layout};
+use super::markup::{D1, Markup, Svg};
 use crate::core::analysis;
 use crate::core::graph::Graph;
 use crate::core::job::{ActorKind, Job};
@@ -23,32 +21,61 @@ const HUMAN_COLOURS: [&str; 4] = ["#4e79a7", "#59a14f", "#76b7b2", "#b07aa1"];
 const ROBOT_COLOURS: [&str; 4] = ["#f28e2b", "#e15759", "#edc948", "#9c755f"];
 
 /// The drawing of a job, a standalone SVG document.
-pub fn draw(job: &Job) -> String {
+pub fn draw(job: &Job) -> Markup {
     let l = layout(job);
     let width = MARGIN * 2.0 + COL_W * l.columns.max(1) as f64 - (COL_W - NODE_W);
     let height = MARGIN * 2.0 + HEADER + ROW_H * l.rows.max(1) as f64 + LEGEND;
-    let mut svg = String::new();
-    let _ = write!(
-        svg,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" class="job-graph" viewBox="0 0 {width:.0} {height:.0}" width="{width:.0}" height="{height:.0}" font-family="sans-serif" font-size="12">"#
+    let mut svg = Svg::new(
+        width,
+        height,
+        &[
+            ("class", &"job-graph"),
+            ("font-family", &"sans-serif"),
+            ("font-size", &12),
+        ],
     );
-    svg += r##"<defs><marker id="arrow" viewBox="0 0 10 10" refX="10" refY="5" markerWidth="7" markerHeight="7" orient="auto"><path d="M0,0 L10,5 L0,10 z" fill="#555"/></marker></defs>"##;
-    svg += r##"<rect width="100%" height="100%" fill="#ffffff"/>"##;
+    svg.open("defs", &[])
+        .open(
+            "marker",
+            &[
+                ("id", &"arrow"),
+                ("viewBox", &"0 0 10 10"),
+                ("refX", &10),
+                ("refY", &5),
+                ("markerWidth", &7),
+                ("markerHeight", &7),
+                ("orient", &"auto"),
+            ],
+        )
+        .leaf("path", &[("d", &"M0,0 L10,5 L0,10 z"), ("fill", &"#555")])
+        .close()
+        .close();
+    svg.leaf(
+        "rect",
+        &[("width", &"100%"), ("height", &"100%"), ("fill", &"#ffffff")],
+    );
     for c in 0..l.columns {
         let x = MARGIN + COL_W * c as f64 - 16.0;
         if c % 2 == 1 {
-            let _ = write!(
-                svg,
-                r##"<rect x="{x:.1}" y="{MARGIN}" width="{COL_W}" height="{:.1}" fill="#f4f6f8"/>"##,
-                height - 2.0 * MARGIN - LEGEND
+            svg.leaf(
+                "rect",
+                &[
+                    ("x", &D1(x)),
+                    ("y", &MARGIN),
+                    ("width", &COL_W),
+                    ("height", &D1(height - 2.0 * MARGIN - LEGEND)),
+                    ("fill", &"#f4f6f8"),
+                ],
             );
         }
-        let _ = write!(
-            svg,
-            r##"<text x="{:.1}" y="{:.1}" fill="#777">step {}</text>"##,
-            x + 16.0,
-            MARGIN + 16.0,
-            c + 1
+        svg.element(
+            "text",
+            &[
+                ("x", &D1(x + 16.0)),
+                ("y", &D1(MARGIN + 16.0)),
+                ("fill", &"#777"),
+            ],
+            format_args!("step {}", c + 1),
         );
     }
     groups(&mut svg, job, &l);
@@ -56,67 +83,86 @@ pub fn draw(job: &Job) -> String {
     for (t, task) in job.tasks.iter().enumerate() {
         let (x, y) = corner(&l, t);
         let colour = colour(job, &task.actor);
-        let _ = write!(
-            svg,
-            r#"<g class="task{}" data-id="{}" data-actor="{}">"#,
-            if task.is_final { " final" } else { "" },
-            escape(&task.id),
-            escape(&task.actor)
+        let class = if task.is_final { "task final" } else { "task" };
+        svg.open(
+            "g",
+            &[
+                ("class", &class),
+                ("data-id", &task.id),
+                ("data-actor", &task.actor),
+            ],
         );
-        let _ = write!(
-            svg,
-            r#"<title>{}: {} ({}, {} s)</title>"#,
-            escape(&task.id),
-            escape(&task.description),
-            escape(&task.actor),
-            task.duration
+        svg.element(
+            "title",
+            &[],
+            format_args!(
+                "{}: {} ({}, {} s)",
+                task.id, task.description, task.actor, task.duration
+            ),
         );
         if task.is_final {
-            let _ = write!(
-                svg,
-                r##"<rect x="{:.1}" y="{:.1}" width="{:.1}" height="{:.1}" rx="9" fill="none" stroke="#222" stroke-width="2"/>"##,
-                x - 4.0,
-                y - 4.0,
-                NODE_W + 8.0,
-                NODE_H + 8.0
+            svg.leaf(
+                "rect",
+                &[
+                    ("x", &D1(x - 4.0)),
+                    ("y", &D1(y - 4.0)),
+                    ("width", &D1(NODE_W + 8.0)),
+                    ("height", &D1(NODE_H + 8.0)),
+                    ("rx", &9),
+                    ("fill", &"none"),
+                    ("stroke", &"#222"),
+                    ("stroke-width", &2),
+                ],
             );
         }
-        let _ = write!(
-            svg,
-            r##"<rect x="{x:.1}" y="{y:.1}" width="{NODE_W}" height="{NODE_H}" rx="6" fill="{colour}" stroke="#333"/>"##
+        svg.leaf(
+            "rect",
+            &[
+                ("x", &D1(x)),
+                ("y", &D1(y)),
+                ("width", &NODE_W),
+                ("height", &NODE_H),
+                ("rx", &6),
+                ("fill", &colour),
+                ("stroke", &"#333"),
+            ],
         );
-        let _ = write!(
-            svg,
-            r##"<text x="{:.1}" y="{:.1}" fill="#fff" font-weight="bold">{}</text>"##,
-            x + 8.0,
-            y + 18.0,
-            escape(&task.id)
+        svg.element(
+            "text",
+            &[
+                ("x", &D1(x + 8.0)),
+                ("y", &D1(y + 18.0)),
+                ("fill", &"#fff"),
+                ("font-weight", &"bold"),
+            ],
+            &task.id,
         );
-        let _ = write!(
-            svg,
-            r##"<text x="{:.1}" y="{:.1}" fill="#fff">{}</text>"##,
-            x + 8.0,
-            y + 36.0,
-            escape(&short(&task.description, 22))
+        svg.element(
+            "text",
+            &[("x", &D1(x + 8.0)), ("y", &D1(y + 36.0)), ("fill", &"#fff")],
+            short(&task.description, 22),
         );
         if task.level > 1
             && job
                 .actor(&task.actor)
                 .is_some_and(|a| a.kind == ActorKind::Human)
         {
-            let _ = write!(
-                svg,
-                r##"<text class="level" x="{:.1}" y="{:.1}" fill="#fff" text-anchor="end">L{}</text>"##,
-                x + NODE_W - 8.0,
-                y + 18.0,
-                task.level
+            svg.element(
+                "text",
+                &[
+                    ("class", &"level"),
+                    ("x", &D1(x + NODE_W - 8.0)),
+                    ("y", &D1(y + 18.0)),
+                    ("fill", &"#fff"),
+                    ("text-anchor", &"end"),
+                ],
+                format_args!("L{}", task.level),
             );
         }
-        svg += "</g>";
+        svg.close();
     }
     legend(&mut svg, job, height - LEGEND);
-    svg += "</svg>";
-    svg
+    svg.finish()
 }
 
 fn corner(l: &Layout, t: usize) -> (f64, f64) {
@@ -127,23 +173,19 @@ fn corner(l: &Layout, t: usize) -> (f64, f64) {
 }
 
 /// Edges: from each task an alternative waits for to the alternative's own entry point.
-fn edges(svg: &mut String, l: &Layout) {
+fn edges(svg: &mut Svg, l: &Layout) {
     for (t, alternatives) in l.alternatives.iter().enumerate() {
         let (tx, ty) = corner(l, t);
         let k = alternatives.len();
         let is_or = k > 1;
         if is_or {
-            let _ = write!(svg, r#"<g class="or" data-task="{t}">"#);
+            svg.open("g", &[("class", &"or"), ("data-task", &t)]);
         }
         for (i, members) in alternatives.iter().enumerate() {
             let ey = ty + NODE_H * (i + 1) as f64 / (k + 1) as f64;
             let junction = (tx - 26.0, ey);
-            let dash = if is_or && i % 2 == 1 {
-                r#" stroke-dasharray="5 3""#
-            } else {
-                ""
-            };
-            let _ = write!(svg, r#"<g class="alternative">"#);
+            let dash = if is_or && i % 2 == 1 { "5 3" } else { "none" };
+            svg.open("g", &[("class", &"alternative")]);
             let mut angles = Vec::new();
             for &p in members {
                 let (px, py) = corner(l, p);
@@ -159,17 +201,29 @@ fn edges(svg: &mut String, l: &Layout) {
                     .iter()
                     .map(|(x, y)| format!("{x:.1},{y:.1}"))
                     .collect();
-                let _ = write!(
-                    svg,
-                    r##"<polyline class="edge" points="{}" fill="none" stroke="#555"{dash}/>"##,
-                    d.join(" ")
+                svg.leaf(
+                    "polyline",
+                    &[
+                        ("class", &"edge"),
+                        ("points", &d.join(" ")),
+                        ("fill", &"none"),
+                        ("stroke", &"#555"),
+                        ("stroke-dasharray", &dash),
+                    ],
                 );
                 angles.push((last.1 - junction.1).atan2(last.0 - junction.0));
             }
-            let _ = write!(
-                svg,
-                r##"<line x1="{:.1}" y1="{:.1}" x2="{tx:.1}" y2="{ey:.1}" stroke="#555" marker-end="url(#arrow)"{dash}/>"##,
-                junction.0, junction.1
+            svg.leaf(
+                "line",
+                &[
+                    ("x1", &D1(junction.0)),
+                    ("y1", &D1(junction.1)),
+                    ("x2", &D1(tx)),
+                    ("y2", &D1(ey)),
+                    ("stroke", &"#555"),
+                    ("marker-end", &"url(#arrow)"),
+                    ("stroke-dasharray", &dash),
+                ],
             );
             if members.len() > 1 {
                 // The AND arc across the joined edges, on the side they come from.
@@ -187,27 +241,39 @@ fn edges(svg: &mut String, l: &Layout) {
                 let r = 14.0;
                 let (x1, y1) = (junction.0 + r * lo.cos(), junction.1 + r * lo.sin());
                 let (x2, y2) = (junction.0 + r * hi.cos(), junction.1 + r * hi.sin());
-                let _ = write!(
-                    svg,
-                    r##"<path class="and" d="M{x1:.1},{y1:.1} A{r},{r} 0 0 1 {x2:.1},{y2:.1}" fill="none" stroke="#222" stroke-width="2"/>"##
+                let d = format!("M{x1:.1},{y1:.1} A{r},{r} 0 0 1 {x2:.1},{y2:.1}");
+                svg.leaf(
+                    "path",
+                    &[
+                        ("class", &"and"),
+                        ("d", &d),
+                        ("fill", &"none"),
+                        ("stroke", &"#222"),
+                        ("stroke-width", &2),
+                    ],
                 );
             }
-            svg.push_str("</g>");
+            svg.close();
         }
         if is_or {
-            let _ = write!(
-                svg,
-                r##"<text x="{:.1}" y="{:.1}" fill="#222" font-size="10" font-weight="bold">OR</text>"##,
-                tx - 24.0,
-                ty - 3.0
+            svg.element(
+                "text",
+                &[
+                    ("x", &D1(tx - 24.0)),
+                    ("y", &D1(ty - 3.0)),
+                    ("fill", &"#222"),
+                    ("font-size", &10),
+                    ("font-weight", &"bold"),
+                ],
+                "OR",
             );
-            svg.push_str("</g>");
+            svg.close();
         }
     }
 }
 
 /// A dashed outline around each group of equivalent tasks.
-fn groups(svg: &mut String, job: &Job, l: &Layout) {
+fn groups(svg: &mut Svg, job: &Job, l: &Layout) {
     let graph = Graph::of_job(job);
     let points = analysis::or_points(&graph);
     for (g, group) in analysis::equivalent_groups(&points).iter().enumerate() {
@@ -218,38 +284,60 @@ fn groups(svg: &mut String, job: &Job, l: &Layout) {
         let x1 = corners.iter().map(|c| c.0).fold(f64::MIN, f64::max) + NODE_W + 8.0;
         let y1 = corners.iter().map(|c| c.1).fold(f64::MIN, f64::max) + NODE_H + 8.0;
         let ids: Vec<&str> = members.iter().map(|&t| job.tasks[t].id.as_str()).collect();
-        let _ = write!(
-            svg,
-            r##"<g class="choice" data-tasks="{}"><rect x="{x0:.1}" y="{y0:.1}" width="{:.1}" height="{:.1}" rx="10" fill="#fff8e0" stroke="#c9a227" stroke-dasharray="6 4"/><text x="{:.1}" y="{:.1}" fill="#9a7a10" font-size="10">choice {}</text></g>"##,
-            escape(&ids.join(" ")),
-            x1 - x0,
-            y1 - y0,
-            x0 + 4.0,
-            y1 + 11.0,
-            g + 1
+        svg.open("g", &[("class", &"choice"), ("data-tasks", &ids.join(" "))]);
+        svg.leaf(
+            "rect",
+            &[
+                ("x", &D1(x0)),
+                ("y", &D1(y0)),
+                ("width", &D1(x1 - x0)),
+                ("height", &D1(y1 - y0)),
+                ("rx", &10),
+                ("fill", &"#fff8e0"),
+                ("stroke", &"#c9a227"),
+                ("stroke-dasharray", &"6 4"),
+            ],
         );
+        svg.element(
+            "text",
+            &[
+                ("x", &D1(x0 + 4.0)),
+                ("y", &D1(y1 + 11.0)),
+                ("fill", &"#9a7a10"),
+                ("font-size", &10),
+            ],
+            format_args!("choice {}", g + 1),
+        );
+        svg.close();
     }
 }
 
-fn legend(svg: &mut String, job: &Job, top: f64) {
+fn legend(svg: &mut Svg, job: &Job, top: f64) {
     let mut x = MARGIN;
     let y = top + 24.0;
     for actor in &job.actors {
-        let _ = write!(
-            svg,
-            r##"<rect x="{x:.1}" y="{:.1}" width="14" height="14" rx="3" fill="{}"/><text x="{:.1}" y="{y:.1}">{} ({})</text>"##,
-            y - 11.0,
-            colour(job, &actor.id),
-            x + 18.0,
-            escape(&actor.id),
-            actor.kind.as_str()
+        svg.leaf(
+            "rect",
+            &[
+                ("x", &D1(x)),
+                ("y", &D1(y - 11.0)),
+                ("width", &14),
+                ("height", &14),
+                ("rx", &3),
+                ("fill", &colour(job, &actor.id)),
+            ],
         );
-        x += 30.0 + 8.0 * (actor.id.len() + actor.kind.as_str().len()) as f64;
+        svg.element(
+            "text",
+            &[("x", &D1(x + 18.0)), ("y", &D1(y))],
+            format_args!("{} ({})", actor.id, actor.kind.as_str()),
+        );
+        x += 30.0 + 8.0 * (actor.id.chars().count() + actor.kind.as_str().len()) as f64;
     }
-    let _ = write!(
-        svg,
-        r##"<text x="{MARGIN}" y="{:.1}" fill="#444">An arc joins the edges of an AND; OR marks a task with alternatives; a double border marks a final task; a dashed box groups the first tasks of competing alternatives.</text>"##,
-        y + 22.0
+    svg.element(
+        "text",
+        &[("x", &MARGIN), ("y", &D1(y + 22.0)), ("fill", &"#444")],
+        "An arc joins the edges of an AND; OR marks a task with alternatives; a double border marks a final task; a dashed box groups the first tasks of competing alternatives.",
     );
 }
 
@@ -285,6 +373,7 @@ mod tests {
     fn the_reference_job_has_one_box_per_task_two_choices_and_its_or_and_and_marks() {
         let job = jobfile::read(include_str!("../../examples/connector-box.toml")).unwrap();
         let svg = draw(&job);
+        let svg = svg.as_str();
         assert_eq!(svg.matches(r#"<g class="task"#).count(), job.tasks.len());
         assert_eq!(svg.matches(r#"class="task final""#).count(), 1);
         assert_eq!(
@@ -308,6 +397,7 @@ mod tests {
     fn an_and_of_two_tasks_is_joined_by_an_arc() {
         let job = jobfile::read(include_str!("../../examples/connector-box-x2.toml")).unwrap();
         let svg = draw(&job);
+        let svg = svg.as_str();
         // B4 waits for B2 & A6, F for A15 & B15.
         assert_eq!(svg.matches(r#"<path class="and""#).count(), 2);
     }

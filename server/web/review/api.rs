@@ -15,6 +15,7 @@ use super::listing::{self, FilterParams, Filters, RunSummary};
 use super::runs;
 use crate::cell::history::RunReview;
 use crate::core::job::ActorKind;
+use crate::export::csv;
 use crate::web::AppState;
 use crate::web::error::WebError;
 use crate::web::paths::RunId;
@@ -109,33 +110,6 @@ fn tasks_of(review: &RunReview) -> Vec<TaskExport> {
             note: t.note.clone(),
         })
         .collect()
-}
-
-/// Rows as CSV (RFC 4180): a header of `columns`, then each row's fields by those names.
-pub fn csv<T: Serialize>(columns: &[&str], rows: &[T]) -> String {
-    let mut out = columns.join(",") + "\r\n";
-    for row in rows {
-        let value = serde_json::to_value(row).unwrap_or_default();
-        let fields: Vec<String> = columns
-            .iter()
-            .map(|c| match value.get(c) {
-                None | Some(serde_json::Value::Null) => String::new(),
-                Some(serde_json::Value::String(s)) => quote(s),
-                Some(other) => quote(&other.to_string()),
-            })
-            .collect();
-        out += &fields.join(",");
-        out += "\r\n";
-    }
-    out
-}
-
-fn quote(field: &str) -> String {
-    if field.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", field.replace('"', "\"\""))
-    } else {
-        field.to_string()
-    }
 }
 
 fn csv_response(name: &str, body: String) -> Response {

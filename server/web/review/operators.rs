@@ -17,7 +17,8 @@ use crate::cell::levels::top_level;
 use crate::db::levels::{LevelChangeRow, NewLevelChange, RULE};
 use crate::db::now_ms;
 use crate::db::review::RunQuery;
-use crate::export::escape;
+use crate::export::Markup;
+use crate::export::markup::{D1, Svg};
 use crate::web::AppState;
 use crate::web::error::WebError;
 use crate::web::paths::OperatorId;
@@ -48,7 +49,7 @@ pub struct JobHistory {
     pub failures: usize,
     pub operator_failures: u32,
     pub median_f_del: String,
-    pub plot: String,
+    pub plot: Markup,
     pub changes: Vec<ChangeLine>,
 }
 
@@ -139,7 +140,7 @@ pub fn level_plot(
     top: u32,
     first_run: Option<i64>,
     now: i64,
-) -> String {
+) -> Markup {
     let (w, h, left, pad) = (420.0, 110.0, 34.0, 14.0);
     let start = changes
         .first()
@@ -153,48 +154,97 @@ pub fn level_plot(
     let x = |t: i64| left + (t - start) as f64 / span * (w - left - pad);
     let y = |l: f64| pad + (top - l) / (top - 1.0).max(1.0) * (h - 2.0 * pad - 12.0);
     let initial = changes.first().map_or(i64::from(level), |c| c.old_level) as f64;
+    let mut svg = Svg::new(
+        w,
+        h,
+        &[
+            ("class", &"level-plot"),
+            ("font-family", &"sans-serif"),
+            ("font-size", &11),
+        ],
+    );
+    for l in 1..=top as u32 {
+        let ly = D1(y(f64::from(l)));
+        svg.element(
+            "text",
+            &[("x", &4), ("y", &D1(y(f64::from(l)) + 4.0)), ("fill", &"#666")],
+            format_args!("L{l}"),
+        );
+        svg.leaf(
+            "line",
+            &[
+                ("x1", &left),
+                ("x2", &D1(w - pad)),
+                ("y1", &ly),
+                ("y2", &ly),
+                ("stroke", &"#eee"),
+            ],
+        );
+    }
     let mut points = vec![(x(start), y(initial))];
-    let mut dots = String::new();
     let mut current = initial;
     for c in changes {
         let (cx, to) = (x(c.at), c.new_level as f64);
         points.push((cx, y(current)));
         points.push((cx, y(to)));
         current = to;
-        dots += &format!(
-            r##"<circle class="change" cx="{cx:.1}" cy="{:.1}" r="4" fill="{}"><title>{}: {} → {} by {}: {}</title></circle>"##,
-            y(to),
-            if c.who == RULE { "#0a6" } else { "#c60" },
-            dates::moment(c.at),
-            c.old_level,
-            c.new_level,
-            escape(&c.who),
-            escape(&c.reason)
-        );
     }
     points.push((x(now), y(current)));
     let line: Vec<String> = points
         .iter()
         .map(|(px, py)| format!("{px:.1},{py:.1}"))
         .collect();
-    let mut axis = String::new();
-    for l in 1..=top as u32 {
-        axis += &format!(
-            r##"<text x="4" y="{:.1}" fill="#666">L{l}</text><line x1="{left}" x2="{:.1}" y1="{:.1}" y2="{:.1}" stroke="#eee"/>"##,
-            y(f64::from(l)) + 4.0,
-            w - pad,
-            y(f64::from(l)),
-            y(f64::from(l))
+    svg.leaf(
+        "polyline",
+        &[
+            ("fill", &"none"),
+            ("stroke", &"#333"),
+            ("stroke-width", &2),
+            ("points", &line.join(" ")),
+        ],
+    );
+    for c in changes {
+        let colour = if c.who == RULE { "#0a6" } else { "#c60" };
+        svg.open(
+            "circle",
+            &[
+                ("class", &"change"),
+                ("cx", &D1(x(c.at))),
+                ("cy", &D1(y(c.new_level as f64))),
+                ("r", &4),
+                ("fill", &colour),
+            ],
         );
+        svg.element(
+            "title",
+            &[],
+            format_args!(
+                "{}: {} → {} by {}: {}",
+                dates::moment(c.at),
+                c.old_level,
+                c.new_level,
+                c.who,
+                c.reason
+            ),
+        );
+        svg.close();
     }
-    format!(
-        r##"<svg xmlns="http://www.w3.org/2000/svg" class="level-plot" viewBox="0 0 {w} {h}" width="{w}" height="{h}" font-family="sans-serif" font-size="11">{axis}<polyline fill="none" stroke="#333" stroke-width="2" points="{}"/>{dots}<text x="{left}" y="{:.1}" fill="#666">{}</text><text x="{:.1}" y="{:.1}" fill="#666" text-anchor="end">now</text></svg>"##,
-        line.join(" "),
-        h - 4.0,
+    svg.element(
+        "text",
+        &[("x", &left), ("y", &D1(h - 4.0)), ("fill", &"#666")],
         dates::day(start),
-        w - pad,
-        h - 4.0
-    )
+    );
+    svg.element(
+        "text",
+        &[
+            ("x", &D1(w - pad)),
+            ("y", &D1(h - 4.0)),
+            ("fill", &"#666"),
+            ("text-anchor", &"end"),
+        ],
+        "now",
+    );
+    svg.finish()
 }
 
 #[derive(Debug, Deserialize)]

@@ -13,7 +13,7 @@ use super::listing::{self, FilterParams, Filters, PAGE_SIZE, RunSummary};
 use super::{dates, percent, seconds};
 use crate::cell::Command;
 use crate::cell::history::{self, RunReview};
-use crate::export;
+use crate::export::{self, Markup};
 use crate::web::AppState;
 use crate::web::error::WebError;
 use crate::web::paths::RunId;
@@ -185,7 +185,7 @@ pub struct EventLine {
 #[template(path = "run.html")]
 struct RunPage {
     line: RunLine,
-    gantt: String,
+    gantt: Markup,
     metrics: Vec<Metric>,
     actors: Vec<ActorLine>,
     tasks: Vec<TaskLine>,

@@ -12,7 +12,7 @@ use super::trial::{TrialInput, TrialView};
 use crate::core::diff::Diff;
 use crate::core::job::Job;
 use crate::db::versions::VersionRow;
-use crate::export;
+use crate::export::{self, Markup};
 use crate::web::error::WebError;
 
 /// What the page shows besides the job: forms being filled, refusals, the trial.
@@ -76,7 +76,7 @@ pub struct JobPage {
     pub templates: Vec<TemplateRow>,
     pub actor_ids: Vec<String>,
     pub actors_text: String,
-    pub drawing: String,
+    pub drawing: Markup,
     pub task_form: TaskInput,
     pub template_form: TemplateInput,
     pub editing_task: bool,
@@ -146,7 +146,7 @@ pub fn render(
         actor_ids: job.actors.iter().map(|a| a.id.clone()).collect(),
         actors_text: job_form.map_or_else(|| actors_text(&job.actors), |f| f.actors),
         drawing: if job.tasks.is_empty() {
-            String::new()
+            Markup::default()
         } else {
             export::draw(job)
         },

@@ -8,7 +8,7 @@ use crate::core::fluency;
 use crate::core::job::{ActorKind, Job};
 use crate::core::recovery::ErrorKind;
 use crate::core::sim::{self, Ending, Scenario};
-use crate::export;
+use crate::export::{self, Markup};
 
 /// The panel's form (a GET on the job page, so a trial can be linked).
 #[derive(Debug, Clone, Default, Deserialize)]
@@ -39,7 +39,7 @@ impl TrialInput {
 }
 
 pub struct TrialView {
-    pub timeline: String,
+    pub timeline: Markup,
     pub makespan: String,
     pub ending: String,
     pub error: String,
@@ -54,7 +54,7 @@ pub fn run(job: &Job, input: &TrialInput) -> TrialView {
 /// A trial that could not run, and why.
 pub fn refused(error: String) -> TrialView {
     TrialView {
-        timeline: String::new(),
+        timeline: Markup::default(),
         makespan: String::new(),
         ending: String::new(),
         error,
