@@ -2,7 +2,8 @@
 //! The shell (command line, later the server) stamps time, persists and sends.
 //!
 //! - [`job`], [`precedence`], [`jobfile`], [`validate`]: what a job is, how it is written,
-//!   and the rules a valid one obeys; [`diff`]: what changed between two versions.
+//!   and the rules a valid one obeys; [`intake`]: what a job must also meet to be saved
+//!   (the id character set, the size limits); [`diff`]: what changed between two versions.
 //! - [`graph`], [`analysis`], [`ways`]: the AND/OR graph, its alternatives and equivalent
 //!   tasks, and which tasks a way of finishing still needs.
 //! - [`scheduler`], [`recovery`], [`policy`]: the online scheduler, event in, decisions
@@ -18,6 +19,7 @@ pub mod expertise;
 pub mod fluency;
 pub mod generate;
 pub mod graph;
+pub mod intake;
 pub mod job;
 pub mod jobfile;
 pub mod planning;

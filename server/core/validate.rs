@@ -76,6 +76,15 @@ pub fn check(job: &Job) -> Vec<Problem> {
     problems
 }
 
+/// Why `id` is not an id of a task, a recovery template or an actor (docs/job-files.md:
+/// letters, digits and `_ - . :`; `/` is kept for the recovery tasks the scheduler inserts).
+pub fn id_problem(id: &str) -> Option<String> {
+    if id.is_empty() || !id.chars().all(|c| is_id_char(c) && c != '/') {
+        return Some("may only use letters, digits and _ - . :".to_string());
+    }
+    None
+}
+
 fn check_ids(job: &Job, problems: &mut Vec<Problem>) {
     let mut seen: HashSet<&str> = HashSet::new();
     for actor in &job.actors {
@@ -94,11 +103,11 @@ fn check_ids(job: &Job, problems: &mut Vec<Problem>) {
             .map(|t| (&t.id, "recovery template")),
     );
     for (id, what) in ids {
-        if id.is_empty() || !id.chars().all(|c| is_id_char(c) && c != '/') {
+        if let Some(message) = id_problem(id) {
             problems.push(Problem::new(
                 Some(id),
                 Some("id"),
-                format!("{what} id '{id}' may only use letters, digits and _ - . :"),
+                format!("{what} id '{id}' {message}"),
             ));
         }
         if !seen.insert(id) {

@@ -92,7 +92,7 @@ impl Db {
             .await?;
         // A stored source was valid when saved and the reader does not change under it;
         // should it ever fail, the version is treated as missing and logged by the caller.
-        Ok(row.and_then(|(source,)| jobfile::read(&source).ok()))
+        Ok(row.and_then(|(source,)| jobfile::read_stored(&source).ok()))
     }
 }
 

@@ -13,11 +13,31 @@ use toml::Spanned;
 use toml::de::{DeTable, DeValue};
 
 use crate::core::job::{Actor, ActorKind, Job, OnFailure, RecoveryTemplate, RobotCommand, Task};
+use crate::core::intake::{self, MAX_FILE_BYTES};
 use crate::core::precedence::{Formula, is_id_char};
 use crate::core::validate::{self, Problem};
 
-/// Reads a job file. On failure, all problems, in file order.
+/// Reads a job file brought in (uploaded, checked, seeded): it must obey the job's rules
+/// and what a new job must meet ([`intake`]: the id character set, the size limits). On
+/// failure, all problems, in file order.
 pub fn read(text: &str) -> Result<Job, Vec<Problem>> {
+    if text.len() > MAX_FILE_BYTES {
+        let message = format!(
+            "the file has {} bytes, more than {MAX_FILE_BYTES} (1 MiB): split the job",
+            text.len()
+        );
+        return Err(vec![Problem::new(None, None, message)]);
+    }
+    read_checked(text, true)
+}
+
+/// Reads a stored version: the job's rules only, not [`intake`]'s, so a version saved
+/// before a limit existed still opens and runs.
+pub fn read_stored(text: &str) -> Result<Job, Vec<Problem>> {
+    read_checked(text, false)
+}
+
+fn read_checked(text: &str, taking_in: bool) -> Result<Job, Vec<Problem>> {
     let root = match DeTable::parse(text) {
         Ok(root) => root,
         Err(err) => {
@@ -32,7 +52,11 @@ pub fn read(text: &str) -> Result<Job, Vec<Problem>> {
         spans: HashMap::new(),
     };
     let job = reader.job(root.get_ref(), root.span());
-    for mut problem in validate::check(&job) {
+    let mut problems = validate::check(&job);
+    if taking_in {
+        problems.extend(intake::check(&job));
+    }
+    for mut problem in problems {
         problem.at = reader.spans_locate(&problem);
         reader.problems.push(problem);
     }
@@ -370,12 +394,11 @@ impl<'t> Reader<'t> {
         }
     }
 
+    /// Where a field's value is, to place the problems found later; the job's own fields
+    /// (its name, its description) are filed under no owner ("").
     fn note_span(&mut self, f: &Fields<'_, '_>, field: &'static str, value: Value<'_, '_>) {
-        if let Some(owner) = &f.owner {
-            self.spans
-                .entry((owner.clone(), field))
-                .or_insert(value.span());
-        }
+        let owner = f.owner.clone().unwrap_or_default();
+        self.spans.entry((owner, field)).or_insert(value.span());
     }
 
     fn typed<T>(

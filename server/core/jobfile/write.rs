@@ -127,13 +127,13 @@ mod tests {
 
     #[test]
     fn strings_with_quotes_and_odd_parameters_survive() {
-        let text = r#"name = "Say \"hi\"\nand go"
+        let text = r#"name = "Say \"hi\" and go"
 [[actors]]
 id = "r"
 kind = "robot"
 [[tasks]]
 id = "A"
-description = "Tab\there"
+description = "Tab\there\nand a new line"
 actor = "r"
 final = true
 duration = 2.5

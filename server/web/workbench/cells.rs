@@ -14,6 +14,7 @@ use axum::response::{Html, IntoResponse, Redirect, Response};
 use axum::routing::{get, post};
 use serde::Deserialize;
 
+use crate::core::intake::{actor_id_problem, name_problem};
 use crate::core::policy::Policy;
 use crate::db::workbench_cells::ActorTokenRow;
 use crate::web::AppState;
@@ -96,13 +97,14 @@ async fn create(
     Form(input): Form<NewCell>,
 ) -> Result<Response, WebError> {
     let name = input.name.trim();
-    if name.is_empty() {
-        return page(
-            &state,
-            "name: give the cell a name".into(),
-            StatusCode::UNPROCESSABLE_ENTITY,
-        )
-        .await;
+    let error = match name_problem(name) {
+        _ if name.is_empty() => "give the cell a name".to_string(),
+        Some(problem) => problem,
+        None => String::new(),
+    };
+    if !error.is_empty() {
+        let error = format!("name: {error}");
+        return page(&state, error, StatusCode::UNPROCESSABLE_ENTITY).await;
     }
     let id = state.db.add_cell(name).await?;
     state.cells.open(id).await?;
@@ -126,6 +128,9 @@ async fn save(
     let refuse = |error: String| page(&state, error, StatusCode::UNPROCESSABLE_ENTITY);
     if name.is_empty() {
         return refuse("name: a cell needs a name".into()).await;
+    }
+    if let Some(problem) = name_problem(&name) {
+        return refuse(format!("name: {problem}")).await;
     }
     // A form without the field (an older page) keeps the cell's policy.
     let policy = match field("policy") {
@@ -168,15 +173,21 @@ async fn put_actor(
 ) -> Result<Response, WebError> {
     let cell = cell.id;
     let actor = input.actor.trim().to_string();
-    let error = if actor.is_empty() || actor.contains(char::is_whitespace) {
-        "actor: give the actor an id without spaces, as the jobs name it (e.g. panda)"
+    let error = if actor.is_empty() {
+        "actor: give the actor an id, as the jobs name it (e.g. panda)".to_string()
+    } else if let Some(problem) = actor_id_problem(&actor) {
+        format!("actor: the id '{actor}' {problem}")
     } else if input.kind != "human" && input.kind != "robot" {
-        "kind: an actor is human or robot"
+        "kind: an actor is human or robot".to_string()
+    } else if let Some(problem) = name_problem(&input.name) {
+        format!("name: {problem}")
+    } else if let Some(problem) = name_problem(&input.token) {
+        format!("token: {problem}")
     } else {
-        ""
+        String::new()
     };
     if !error.is_empty() {
-        return page(&state, error.into(), StatusCode::UNPROCESSABLE_ENTITY).await;
+        return page(&state, error, StatusCode::UNPROCESSABLE_ENTITY).await;
     }
     let token = input.token.trim();
     let row = ActorTokenRow {

@@ -11,6 +11,7 @@ use axum::response::{Html, IntoResponse, Redirect, Response};
 use axum::routing::{get, post};
 use serde::Deserialize;
 
+use crate::core::intake::name_problem;
 use crate::web::AppState;
 use crate::web::error::WebError;
 use crate::web::paths::OperatorId;
@@ -111,14 +112,16 @@ async fn create(
     let name = input.name.trim();
     let taken = state.db.operators().await?.iter().any(|o| o.name == name);
     let error = if name.is_empty() {
-        "name: give the operator's name"
+        "name: give the operator's name".to_string()
+    } else if let Some(problem) = name_problem(name) {
+        format!("name: {problem}")
     } else if taken {
-        "name: there is already an operator with this name"
+        "name: there is already an operator with this name".to_string()
     } else {
-        ""
+        String::new()
     };
     if !error.is_empty() {
-        return page(&state, error.into(), StatusCode::UNPROCESSABLE_ENTITY).await;
+        return page(&state, error, StatusCode::UNPROCESSABLE_ENTITY).await;
     }
     state.db.add_operator(name).await?;
     Ok(Redirect::to("/operators").into_response())

@@ -14,7 +14,7 @@ use super::read_version;
 use crate::core::diff::diff;
 use crate::core::planning;
 use crate::db::versions::VersionRow;
-use crate::export;
+use crate::export::{self, Markup};
 use crate::web::AppState;
 use crate::web::error::WebError;
 use crate::web::paths::{JobId, VersionNo};
@@ -42,7 +42,7 @@ struct VersionPage {
     previous: i64,
     changes: Vec<String>,
     tasks: Vec<(String, String, String, String)>,
-    drawing: String,
+    drawing: Markup,
 }
 
 /// The versions of the job and the one the path names.
@@ -68,11 +68,17 @@ async fn show(
     version: VersionNo,
 ) -> Result<Html<String>, WebError> {
     let (versions, row) = find(&state, &job, &version).await?;
-    let (job, _) = read_version(&row)?;
     let previous = versions
-        .iter()
+        .into_iter()
         .filter(|v| v.version < row.version)
         .max_by_key(|v| v.version);
+    let page = state.heavy.run(move || version_page(&row, previous.as_ref()));
+    Ok(Html(page.await??))
+}
+
+/// The version page: read both versions, what changed, the drawing (heavy work).
+fn version_page(row: &VersionRow, previous: Option<&VersionRow>) -> Result<String, WebError> {
+    let (job, _) = read_version(row)?;
     let changes = match previous {
         Some(p) => {
             let (before, _) = read_version(p)?;
@@ -100,12 +106,12 @@ async fn show(
             })
             .collect(),
         drawing: if job.tasks.is_empty() {
-            String::new()
+            Markup::default()
         } else {
             export::draw(&job)
         },
     };
-    Ok(Html(page.render()?))
+    Ok(page.render()?)
 }
 
 /// A file the browser saves rather than shows.
@@ -143,13 +149,14 @@ async fn toml(
     version: VersionNo,
 ) -> Result<Response, WebError> {
     let (_, row) = find(&state, &job, &version).await?;
-    let (job, _) = read_version(&row)?;
-    let name = file_name(&row, &job.name, "toml");
-    Ok(download(
-        "application/toml; charset=utf-8",
-        name,
-        row.source,
-    ))
+    let (name, source) = state
+        .heavy
+        .run(move || {
+            let (job, _) = read_version(&row)?;
+            Ok::<_, WebError>((file_name(&row, &job.name, "toml"), row.source))
+        })
+        .await??;
+    Ok(download("application/toml; charset=utf-8", name, source))
 }
 
 async fn dot(
@@ -158,13 +165,14 @@ async fn dot(
     version: VersionNo,
 ) -> Result<Response, WebError> {
     let (_, row) = find(&state, &job, &version).await?;
-    let (job, _) = read_version(&row)?;
-    let name = file_name(&row, &job.name, "dot");
-    Ok(download(
-        "text/vnd.graphviz; charset=utf-8",
-        name,
-        export::dot(&job),
-    ))
+    let (name, dot) = state
+        .heavy
+        .run(move || {
+            let (job, _) = read_version(&row)?;
+            Ok::<_, WebError>((file_name(&row, &job.name, "dot"), export::dot(&job)))
+        })
+        .await??;
+    Ok(download("text/vnd.graphviz; charset=utf-8", name, dot))
 }
 
 async fn svg(
@@ -173,12 +181,12 @@ async fn svg(
     version: VersionNo,
 ) -> Result<Response, WebError> {
     let (_, row) = find(&state, &job, &version).await?;
-    let (job, _) = read_version(&row)?;
-    Ok((
-        [(header::CONTENT_TYPE, "image/svg+xml")],
-        export::draw(&job),
-    )
-        .into_response())
+    let drawing = state
+        .heavy
+        .run(move || Ok::<_, WebError>(export::draw(&read_version(&row)?.0)))
+        .await??;
+    let svg = [(header::CONTENT_TYPE, "image/svg+xml")];
+    Ok((svg, drawing.into_string()).into_response())
 }
 
 async fn planner(
@@ -187,8 +195,13 @@ async fn planner(
     version: VersionNo,
 ) -> Result<Response, WebError> {
     let (_, row) = find(&state, &job, &version).await?;
-    let (job, _) = read_version(&row)?;
-    let name = file_name(&row, &job.name, "json");
-    let instance = planning::instance(&job).to_json();
+    let (name, instance) = state
+        .heavy
+        .run(move || {
+            let (job, _) = read_version(&row)?;
+            let instance = planning::instance(&job).to_json();
+            Ok::<_, WebError>((file_name(&row, &job.name, "json"), instance))
+        })
+        .await??;
     Ok(download("application/json", name, instance))
 }
