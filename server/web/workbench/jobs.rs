@@ -5,7 +5,8 @@
 use askama::Template;
 use axum::Form;
 use axum::Router;
-use axum::extract::{Multipart, Query, State};
+use axum::extract::multipart::MultipartError;
+use axum::extract::{DefaultBodyLimit, Multipart, Query, State};
 use axum::http::StatusCode;
 use axum::response::{Html, IntoResponse, Response};
 use axum::routing::{get, post};
@@ -18,6 +19,7 @@ use super::page::Extras;
 use super::trial::{self, TrialInput};
 use super::{problem_lines, to_job_page, working};
 use crate::core::job::{Actor, ActorKind, Job};
+use crate::core::intake::{self, name_problem};
 use crate::core::jobfile;
 use crate::db::versions::Saved;
 use crate::web::AppState;
@@ -27,7 +29,12 @@ use crate::web::paths::JobId;
 pub fn router() -> Router<AppState> {
     Router::new()
         .route("/jobs", get(list).post(create))
-        .route("/jobs/import", post(import))
+        // Room for a job file at its limit and the form around it; past this the upload is
+        // refused as too large, by name.
+        .route(
+            "/jobs/import",
+            post(import).layer(DefaultBodyLimit::max(intake::MAX_FILE_BYTES + 64 * 1024)),
+        )
         .route("/jobs/{job}", get(show))
 }
 
@@ -115,8 +122,12 @@ async fn create(
     Form(input): Form<NewJob>,
 ) -> Result<Response, WebError> {
     let name = input.name.trim().to_string();
-    if name.is_empty() {
-        let error = "name: give the job a name".to_string();
+    let problem = match name_problem(&name) {
+        _ if name.is_empty() => Some("give the job a name".to_string()),
+        problem => problem,
+    };
+    if let Some(problem) = problem {
+        let error = format!("name: {problem}");
         return list_page(
             &state,
             name,
@@ -160,38 +171,28 @@ async fn create(
 
 /// An uploaded job file (field `file`) or pasted text (field `source`). A valid file
 /// becomes a new job's first draft, or the next draft of the job with its name.
-async fn import(
-    State(state): State<AppState>,
-    mut multipart: Multipart,
-) -> Result<Response, WebError> {
-    let mut source = String::new();
-    loop {
-        let field = match multipart.next_field().await {
-            Ok(Some(field)) => field,
-            Ok(None) => break,
-            Err(err) => {
-                let problem = format!("the upload could not be read: {err}");
-                return refuse_import(&state, vec![problem]).await;
-            }
-        };
-        let name = field.name().unwrap_or_default().to_string();
-        let text = match field.text().await {
-            Ok(text) => text,
-            Err(err) => {
-                let problem = format!("the file is not text (UTF-8): {err}");
-                return refuse_import(&state, vec![problem]).await;
-            }
-        };
-        if (name == "file" || name == "source") && !text.trim().is_empty() {
-            source = text;
-        }
-    }
+async fn import(State(state): State<AppState>, multipart: Multipart) -> Result<Response, WebError> {
+    let source = match upload(multipart).await {
+        Ok(source) => source,
+        Err((status, problem)) => return refuse_import(&state, vec![problem], status).await,
+    };
     if source.trim().is_empty() {
-        return refuse_import(&state, vec!["choose a job file to upload".to_string()]).await;
+        let problem = "choose a job file to upload".to_string();
+        return refuse_import(&state, vec![problem], StatusCode::UNPROCESSABLE_ENTITY).await;
     }
-    let job = match jobfile::read(&source) {
+    let (source, read) = state
+        .heavy
+        .run(move || {
+            let read = jobfile::read(&source);
+            (source, read)
+        })
+        .await?;
+    let job = match read {
         Ok(job) => job,
-        Err(problems) => return refuse_import(&state, problem_lines(&problems)).await,
+        Err(problems) => {
+            let problems = problem_lines(&problems);
+            return refuse_import(&state, problems, StatusCode::UNPROCESSABLE_ENTITY).await;
+        }
     };
     let existing = state
         .db
@@ -203,11 +204,8 @@ async fn import(
         None => match state.db.create_job(&source, &job).await? {
             Some(id) => id,
             None => {
-                return refuse_import(
-                    &state,
-                    vec!["the job was just created by someone else; upload again".into()],
-                )
-                .await;
+                let problem = "the job was just created by someone else; upload again";
+                return refuse_import(&state, vec![problem.into()], StatusCode::CONFLICT).await;
             }
         },
         Some(existing) => {
@@ -219,11 +217,9 @@ async fn import(
             {
                 Saved::Saved { .. } => existing.id,
                 Saved::Conflict => {
-                    return refuse_import(
-                        &state,
-                        vec!["the job changed while uploading; upload again".into()],
-                    )
-                    .await;
+                    let problem = "the job changed while uploading; upload again";
+                    return refuse_import(&state, vec![problem.into()], StatusCode::CONFLICT)
+                        .await;
                 }
             }
         }
@@ -231,15 +227,47 @@ async fn import(
     Ok(to_job_page(id))
 }
 
-async fn refuse_import(state: &AppState, problems: Vec<String>) -> Result<Response, WebError> {
-    list_page(
-        state,
-        String::new(),
-        String::new(),
-        problems,
-        StatusCode::UNPROCESSABLE_ENTITY,
-    )
-    .await
+/// The job file's text from the upload's `file` or `source` field (the last that is not
+/// blank), or the status and the problem to show: an upload over the limit, a field that
+/// is not UTF-8 (it is refused, not stored with replacement characters).
+async fn upload(mut multipart: Multipart) -> Result<String, (StatusCode, String)> {
+    let mut source = String::new();
+    let unreadable = |err: MultipartError| {
+        if err.status() == StatusCode::PAYLOAD_TOO_LARGE {
+            let problem = format!(
+                "the upload is too large: a job file may have at most {} bytes (1 MiB)",
+                intake::MAX_FILE_BYTES
+            );
+            (StatusCode::PAYLOAD_TOO_LARGE, problem)
+        } else {
+            let problem = format!("the upload could not be read: {}", err.body_text());
+            (StatusCode::BAD_REQUEST, problem)
+        }
+    };
+    while let Some(field) = multipart.next_field().await.map_err(unreadable)? {
+        let name = field.name().unwrap_or_default().to_string();
+        let bytes = field.bytes().await.map_err(unreadable)?;
+        if name != "file" && name != "source" {
+            continue;
+        }
+        let text = String::from_utf8(bytes.to_vec()).map_err(|err| {
+            let at = err.utf8_error().valid_up_to();
+            let problem = format!("{name}: the file is not text (UTF-8): byte {at} is not");
+            (StatusCode::UNPROCESSABLE_ENTITY, problem)
+        })?;
+        if !text.trim().is_empty() {
+            source = text;
+        }
+    }
+    Ok(source)
+}
+
+async fn refuse_import(
+    state: &AppState,
+    problems: Vec<String>,
+    status: StatusCode,
+) -> Result<Response, WebError> {
+    list_page(state, String::new(), String::new(), problems, status).await
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -268,7 +296,10 @@ async fn show(
     }
     if query.trial.tried.is_some() {
         extras.trial = Some(match w.problems.first() {
-            None => trial::run(&w.job, &query.trial),
+            None => {
+                let (job, input) = (w.job.clone(), query.trial.clone());
+                state.heavy.run(move || trial::run(&job, &input)).await?
+            }
             Some(problem) => trial::refused(format!("the job cannot run yet: {problem}")),
         });
     }
