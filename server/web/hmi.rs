@@ -15,6 +15,7 @@ use tokio::time::interval;
 
 use super::AppState;
 use super::paths::KnownCell;
+use super::socket::close_for;
 use crate::cell::{CellHandle, Command};
 use crate::protocol::{self, FromHmi, MAX_MESSAGE_BYTES, READ_BUFFER_BYTES, ToHmi};
 
@@ -63,6 +64,9 @@ async fn serve(socket: WebSocket, cell: CellHandle, state: AppState) {
                 Some(Ok(_)) => {}
                 Some(Err(err)) => {
                     tracing::debug!(%err, "station connection failed");
+                    if let Some(frame) = close_for(err) {
+                        let _ = sink.send(Message::Close(Some(frame))).await;
+                    }
                     break;
                 }
             },

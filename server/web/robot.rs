@@ -16,6 +16,7 @@ use tokio::time::{Instant, interval};
 
 use super::AppState;
 use super::paths::KnownCell;
+use super::socket::close_for;
 use crate::cell::{CellHandle, Command};
 use crate::protocol::{self, FromRobot, MAX_MESSAGE_BYTES, READ_BUFFER_BYTES, ToRobot};
 
@@ -61,6 +62,9 @@ async fn serve(socket: WebSocket, cell: CellHandle, state: AppState) {
                 Some(Ok(_)) => heard = Instant::now(),
                 Some(Err(err)) => {
                     tracing::warn!(conn, %err, "robot connection failed");
+                    if let Some(frame) = close_for(err) {
+                        let _ = sink.send(Message::Close(Some(frame))).await;
+                    }
                     break;
                 }
             },
