@@ -31,6 +31,16 @@ pub struct Settings {
     /// Factor on the in-process Panda's nominal durations.
     pub panda_speed: f64,
     pub cell: CellSettings,
+    pub heavy_work: HeavyWork,
+}
+
+/// How the pages' heavy work (a drawing's layout, a trial, a diff, a run's replay, a cost
+/// table) shares the machine: it runs off the threads that serve the sockets, this many
+/// pages at once; a page that waits longer than `wait` for its turn is answered "busy".
+#[derive(Debug, Clone, PartialEq)]
+pub struct HeavyWork {
+    pub at_once: usize,
+    pub wait: Duration,
 }
 
 impl Default for Settings {
@@ -46,6 +56,10 @@ impl Default for Settings {
                 robot_grace: Duration::from_secs(10),
                 // The rule's numbers are the core's, where docs/expertise.md explains them.
                 rule: Rule::default(),
+            },
+            heavy_work: HeavyWork {
+                at_once: 2,
+                wait: Duration::from_secs(10),
             },
         }
     }
@@ -136,6 +150,22 @@ pub const KEYS: &[Key] = &[
         env: "TANDEM_ROBOT_GRACE_S",
         set: |s, v| {
             s.cell.robot_grace = seconds(v, 0.0)?;
+            Ok(())
+        },
+    },
+    Key {
+        name: "heavy_work.at_once",
+        env: "TANDEM_HEAVY_WORK_AT_ONCE",
+        set: |s, v| {
+            s.heavy_work.at_once = count(v)?;
+            Ok(())
+        },
+    },
+    Key {
+        name: "heavy_work.wait_s",
+        env: "TANDEM_HEAVY_WORK_WAIT_S",
+        set: |s, v| {
+            s.heavy_work.wait = seconds(v, 0.0)?;
             Ok(())
         },
     },

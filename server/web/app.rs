@@ -10,6 +10,7 @@ use tokio::sync::watch;
 use tower_http::trace::{DefaultMakeSpan, DefaultOnResponse, TraceLayer};
 use tracing::Level;
 
+use super::heavy::Heavy;
 use super::{AppState, router};
 use crate::cell::Cells;
 use crate::db::{Db, OpenError};
@@ -58,6 +59,7 @@ impl Application {
                 static_dir: settings.static_dir.clone(),
                 closing: closing_rx,
                 reach: Default::default(),
+                heavy: Heavy::new(&settings.heavy_work),
             },
         })
     }

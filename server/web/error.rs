@@ -8,7 +8,7 @@
 use askama::Template;
 use axum::Json;
 use axum::extract::Request;
-use axum::http::StatusCode;
+use axum::http::{StatusCode, header};
 use axum::middleware::Next;
 use axum::response::{Html, IntoResponse, Response};
 use serde_json::json;
@@ -37,6 +37,9 @@ pub enum WebError {
     Database(#[from] sqlx::Error),
     #[error("template: {0}")]
     Template(#[from] askama::Error),
+    /// 503: the server is busy with other heavy pages; the message says to try again.
+    #[error("{0}")]
+    Busy(String),
     /// Work handed to a blocking thread that panicked or was cancelled.
     #[error("blocking task: {0}")]
     Blocking(#[from] tokio::task::JoinError),
@@ -51,6 +54,7 @@ impl WebError {
             WebError::NotFound(_) => StatusCode::NOT_FOUND,
             WebError::Conflict(_) => StatusCode::CONFLICT,
             WebError::Unprocessable(_) => StatusCode::UNPROCESSABLE_ENTITY,
+            WebError::Busy(_) => StatusCode::SERVICE_UNAVAILABLE,
             WebError::Database(_) | WebError::Template(_) | WebError::Blocking(_) => {
                 StatusCode::INTERNAL_SERVER_ERROR
             }
@@ -61,7 +65,7 @@ impl WebError {
     /// went wrong (its details are for the log).
     fn failure(&self) -> Failure {
         let status = self.status();
-        let message = if status.is_server_error() {
+        let message = if status.is_server_error() && !matches!(self, WebError::Busy(_)) {
             "The error was logged. Try again, or ask the supervisor.".to_string()
         } else {
             self.to_string()
@@ -80,11 +84,17 @@ impl WebError {
 
 impl IntoResponse for WebError {
     fn into_response(self) -> Response {
-        if self.status().is_server_error() {
+        if let WebError::Busy(_) = self {
+            tracing::warn!(error = %self, "request refused, busy");
+        } else if self.status().is_server_error() {
             tracing::error!(error = %self, "request failed");
         }
         let failure = self.failure();
         let mut response = failure.page();
+        if let WebError::Busy(_) = self {
+            let again = axum::http::HeaderValue::from_static("5");
+            response.headers_mut().insert(header::RETRY_AFTER, again);
+        }
         // For the faces layer: the same failure as JSON, should the request want that.
         response.extensions_mut().insert(failure);
         response
@@ -115,6 +125,7 @@ impl Failure {
             StatusCode::NOT_FOUND => "Not found",
             StatusCode::CONFLICT => "Changed meanwhile",
             StatusCode::UNPROCESSABLE_ENTITY => "Not accepted",
+            StatusCode::SERVICE_UNAVAILABLE => "Busy",
             _ => "Something went wrong",
         }
     }
@@ -180,6 +191,7 @@ mod tests {
             (WebError::NotFound("There is no run 9.".into()), 404),
             (WebError::Conflict("Someone saved first.".into()), 409),
             (WebError::Unprocessable("The job has no task.".into()), 422),
+            (WebError::Busy("Busy with other pages; try again.".into()), 503),
         ];
         for (error, status) in errors {
             let message = error.to_string();

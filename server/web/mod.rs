@@ -3,20 +3,26 @@
 //!
 //! - [`pages`]: the cell list and the station screen (askama templates); [`assets`]: the
 //!   static files, built in.
-//! - [`hmi`]: the station's WebSocket. [`robot`]: the robots' WebSocket.
+//! - [`hmi`]: the station's WebSocket. [`robot`]: the robots' WebSocket. [`socket`]: the
+//!   close codes both send a peer that breaks the socket's rules.
 //! - [`workbench`]: the engineer's pages: jobs, versions, cells, operators, cost tables.
 //! - [`review`]: the supervisor's review: runs, their exports, operators' history, shifts.
 //! - [`error`]: the one error type, a page or JSON for each status, 5xx details logged.
+//!   [`headers`]: the security headers on every response. [`heavy`]: the pages' heavy work,
+//!   off the sockets' threads and bounded.
 //! - [`paths`]: what a path names (a job, a run, a cell, ...), as extractors.
 
 pub mod app;
 pub mod assets;
 pub mod error;
+pub mod headers;
+pub mod heavy;
 pub mod hmi;
 pub mod pages;
 pub mod paths;
 pub mod review;
 pub mod robot;
+pub mod socket;
 pub mod workbench;
 
 use std::path::PathBuf;
@@ -30,6 +36,7 @@ use tokio::sync::watch;
 use crate::capability::ReachCache;
 use crate::cell::Cells;
 use crate::db::Db;
+use heavy::Heavy;
 
 /// What every handler can reach.
 #[derive(Clone)]
@@ -48,18 +55,23 @@ pub struct AppState {
     /// table of the same cell reuses it (it costs seconds in a debug build). A std mutex,
     /// held only on a blocking thread while a table is worked out.
     pub reach: Arc<Mutex<ReachCache>>,
+    /// The bound on the pages' heavy work, shared by every page.
+    pub heavy: Heavy,
 }
 
 /// Every route of the server.
 pub fn router(state: AppState) -> Router {
-    Router::new()
+    let router = Router::new()
         .merge(pages::router())
         .merge(assets::router(state.static_dir.as_deref()))
         .merge(hmi::router())
         .merge(robot::router())
-        .merge(review::router())
+        .merge(review::router().route_layer(middleware::from_fn_with_state(
+            state.clone(),
+            heavy::whole_pages,
+        )))
         .merge(workbench::router())
         .fallback(pages::not_found)
-        .layer(middleware::from_fn(error::faces))
-        .with_state(state)
+        .layer(middleware::from_fn(error::faces));
+    headers::secured(router).with_state(state)
 }

@@ -12,6 +12,7 @@ use super::page::{Extras, diff_lines, render};
 use super::{Working, only_stops_release, parse_opened, to_job_page, working};
 use crate::core::diff::diff;
 use crate::core::job::Job;
+use crate::core::intake;
 use crate::core::jobfile;
 use crate::core::validate;
 use crate::db::versions::Saved;
@@ -37,16 +38,29 @@ pub async fn apply(
         extras.errors = errors;
         return page(state, &w, extras, StatusCode::UNPROCESSABLE_ENTITY).await;
     }
-    let problems: Vec<_> = validate::check(&job)
-        .into_iter()
-        .filter(|p| !only_stops_release(p))
-        .collect();
+    // A new save meets what a job taken in must (the id set, the size limits), even when
+    // the version it edits was stored before those existed.
+    let (job, problems, source) = state
+        .heavy
+        .run(move || {
+            let problems: Vec<_> = validate::check(&job)
+                .into_iter()
+                .chain(intake::check(&job))
+                .filter(|p| !only_stops_release(p))
+                .collect();
+            let source = jobfile::write(&job);
+            (job, problems, source)
+        })
+        .await?;
     if !problems.is_empty() {
         for p in problems {
             // The problem's own task, or one it involves (a cycle's other members).
             let about_subject = subject
                 .is_some_and(|s| p.task.as_deref() == Some(s) || p.involves.iter().any(|t| t == s));
             match (extras.errors_in, p.field) {
+                ("job", Some("description")) => {
+                    extras.errors.push(field_error("description", p.message.clone()))
+                }
                 ("job", _) => extras.errors.push(field_error("actors", p.to_string())),
                 (_, Some(field)) if about_subject => {
                     let field = match field {
@@ -61,7 +75,6 @@ pub async fn apply(
         }
         return page(state, &w, extras, StatusCode::UNPROCESSABLE_ENTITY).await;
     }
-    let source = jobfile::write(&job);
     match state
         .db
         .save_draft(job_id, (w.row.id, w.row.revision), &source, &job)
@@ -86,9 +99,14 @@ pub async fn conflict(
     let mut lines = Vec::new();
     if let Some((version, revision)) = parse_opened(opened) {
         if let Some(source) = state.db.source_at(version, revision).await? {
-            if let Ok((before, _)) = jobfile::read_draft(&source) {
-                lines = diff_lines(&diff(&before, &w.job));
-            }
+            let after = w.job.clone();
+            lines = state
+                .heavy
+                .run(move || match jobfile::read_draft(&source) {
+                    Ok((before, _)) => diff_lines(&diff(&before, &after)),
+                    Err(_) => Vec::new(),
+                })
+                .await?;
         }
     }
     if lines.is_empty() {
@@ -105,5 +123,9 @@ pub async fn page(
     status: StatusCode,
 ) -> Result<Response, WebError> {
     let versions = state.db.versions(w.job_id).await?;
-    render(w, &versions, extras, status)
+    let w = w.clone();
+    state
+        .heavy
+        .run(move || render(&w, &versions, extras, status))
+        .await?
 }

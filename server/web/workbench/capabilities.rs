@@ -164,7 +164,7 @@ async fn table_of(
     let input = text.clone();
     // Reachability is inverse kinematics at hundreds of poses: seconds of CPU that must
     // not stall the runtime's threads, which also serve the stations.
-    match tokio::task::spawn_blocking(move || costs(&input, &reach)).await? {
+    match state.heavy.run(move || costs(&input, &reach)).await? {
         Ok(table) => Ok(Ok((text, table))),
         Err(problems) => CapabilitiesPage::refused(text, problem_lines(&problems))
             .respond(StatusCode::UNPROCESSABLE_ENTITY)

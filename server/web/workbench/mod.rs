@@ -47,6 +47,7 @@ pub fn router() -> Router<AppState> {
 }
 
 /// The version a job page edits, read into the job model.
+#[derive(Clone)]
 pub struct Working {
     pub job_id: i64,
     pub row: VersionRow,
@@ -83,19 +84,25 @@ pub fn read_version(row: &VersionRow) -> Result<(Job, Vec<Problem>), WebError> {
     })
 }
 
+/// The job's working version, read (and checked) as heavy work.
 pub async fn working(state: &AppState, job_id: i64) -> Result<Working, WebError> {
     let row = state
         .db
         .working_version(job_id)
         .await?
         .ok_or_else(|| WebError::NotFound(format!("There is no job {job_id}.")))?;
-    let (job, problems) = read_version(&row)?;
-    Ok(Working {
-        job_id,
-        row,
-        job,
-        problems,
-    })
+    state
+        .heavy
+        .run(move || {
+            let (job, problems) = read_version(&row)?;
+            Ok(Working {
+                job_id,
+                row,
+                job,
+                problems,
+            })
+        })
+        .await?
 }
 
 /// A file's problems as an engineer reads them: "line 10, column 1: A: actor: ...".

@@ -33,13 +33,18 @@ pub async fn release(
         };
         return page(&state, &w, extras, StatusCode::UNPROCESSABLE_ENTITY).await;
     }
-    let problems: Vec<String> = match jobfile::read(&w.row.source) {
-        Ok(job) => validate::check(&job)
-            .iter()
-            .map(ToString::to_string)
-            .collect(),
-        Err(problems) => problems.iter().map(ToString::to_string).collect(),
-    };
+    // The draft as stored: one saved before a rule of intake existed may still be released.
+    let source = w.row.source.clone();
+    let problems: Vec<String> = state
+        .heavy
+        .run(move || match jobfile::read_stored(&source) {
+            Ok(job) => validate::check(&job)
+                .iter()
+                .map(ToString::to_string)
+                .collect(),
+            Err(problems) => problems.iter().map(ToString::to_string).collect(),
+        })
+        .await?;
     if !problems.is_empty() {
         let extras = Extras {
             release_problems: problems,
