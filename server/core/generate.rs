@@ -1,6 +1,7 @@
 //! Generated jobs of any size, for benchmarks: an assembly line of stations in a row, each
 //! built like the reference job (a part placed by the robot or by the operator, wiring one
-//! by one or at once), so the scheduler meets real OR choices all the way along.
+//! by one or at once), so the scheduler meets real OR choices all the way along; and the
+//! densest job the intake takes, the worst case for the pages that draw and analyse a job.
 
 use super::job::{Actor, ActorKind, Job, Task};
 use super::precedence::Formula;
@@ -84,6 +85,60 @@ pub fn assembly_line(stations: usize) -> Job {
     }
 }
 
+/// A job of `tasks` tasks whose precedence is as dense as `ids` task ids per formula make
+/// it: each task waits for one of two ANDs over earlier tasks, the task just before it and
+/// others near and far back (drawn by a fixed pseudo-random sequence), so the graph is one
+/// long chain of columns crossed by long edges, with OR points everywhere. Half the tasks
+/// are the robot's. At `intake::MAX_TASKS` and 8 ids it is the worst job the intake takes.
+pub fn dense(tasks: usize, ids: usize) -> Job {
+    let mut seed: u64 = 0x9e37_79b9_7f4a_7c15;
+    let mut draw = |below: usize| {
+        // Knuth's MMIX LCG: deterministic, no crate needed.
+        seed = seed
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        ((seed >> 33) as usize) % below.max(1)
+    };
+    let id = |i: usize| format!("T{i}");
+    let mut all = Vec::with_capacity(tasks);
+    for i in 0..tasks {
+        let actor = if i % 2 == 0 { "operator" } else { "panda" };
+        let mut task = Task::new(&id(i), &format!("Step {i}"), actor);
+        if i > 0 {
+            let mut picked = vec![i - 1];
+            while picked.len() < ids.min(i) {
+                let near = draw(4) > 0;
+                let back = if near {
+                    1 + draw(8.min(i))
+                } else {
+                    1 + draw(i)
+                };
+                let p = i - back.min(i);
+                if !picked.contains(&p) {
+                    picked.push(p);
+                }
+            }
+            let and =
+                |part: &[usize]| Formula::And(part.iter().map(|&p| Formula::Task(id(p))).collect());
+            let half = picked.len().div_ceil(2);
+            task.precedence = if picked.len() > 1 {
+                Formula::Or(vec![and(&picked[..half]), and(&picked[half..])])
+            } else {
+                Formula::Task(id(picked[0]))
+            };
+        }
+        task.duration = 1.0 + (i % 7) as f64;
+        all.push(task);
+    }
+    if let Some(last) = all.last_mut() {
+        last.is_final = true;
+    }
+    let mut job = assembly_line(0);
+    job.name = format!("Dense job of {tasks} tasks");
+    job.tasks = all;
+    job
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -103,6 +158,23 @@ mod tests {
             },
         )
         .unwrap();
+        assert_eq!(outcome.ending, Ending::Finished);
+    }
+
+    #[test]
+    fn a_dense_job_at_the_limits_is_taken_in_and_runs_to_the_end() {
+        use crate::core::intake::{self, MAX_PRECEDENCE_IDS, MAX_TASKS};
+        let job = dense(MAX_TASKS, MAX_PRECEDENCE_IDS / MAX_TASKS);
+        assert!(validate::check(&job).is_empty());
+        assert!(intake::check(&job).is_empty());
+        let named: usize = job
+            .tasks
+            .iter()
+            .map(|t| t.precedence.task_ids().len())
+            .sum();
+        assert!(named > MAX_PRECEDENCE_IDS * 9 / 10, "{named}");
+        let small = dense(60, 8);
+        let outcome = sim::simulate(&small, &Scenario::default()).unwrap();
         assert_eq!(outcome.ending, Ending::Finished);
     }
 }

@@ -6,7 +6,7 @@
 mod csv;
 mod dot;
 mod gantt;
-mod layout;
+pub mod layout;
 pub mod markup;
 mod svg;
 

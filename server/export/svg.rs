@@ -52,7 +52,11 @@ pub fn draw(job: &Job) -> Markup {
         .close();
     svg.leaf(
         "rect",
-        &[("width", &"100%"), ("height", &"100%"), ("fill", &"#ffffff")],
+        &[
+            ("width", &"100%"),
+            ("height", &"100%"),
+            ("fill", &"#ffffff"),
+        ],
     );
     for c in 0..l.columns {
         let x = MARGIN + COL_W * c as f64 - 16.0;
