@@ -1,8 +1,15 @@
-//! Bad input from peers: malformed and unknown messages, oversized frames, results for
-//! goals never given, a job the cell does not offer, unknown cells.
+//! Bad input from peers: malformed and unknown messages, oversized frames, frames that are
+//! not UTF-8 or break the WebSocket protocol (each closed with its code), results for goals
+//! never given, a job the cell does not offer, unknown cells.
+
+use futures_util::{SinkExt, StreamExt};
+use tokio_tungstenite::tungstenite::Message;
+use tokio_tungstenite::tungstenite::protocol::CloseFrame;
+use tokio_tungstenite::tungstenite::protocol::frame::Frame;
+use tokio_tungstenite::tungstenite::protocol::frame::coding::{CloseCode, Data, OpCode};
 
 use crate::common::http::Reply;
-use crate::common::{Hmi, Robot, spawn_app};
+use crate::common::{Hmi, Robot, TestApp, WAIT, spawn_app};
 use tandem::protocol::{FromHmi, FromRobot, GoalStatus, ToRobot};
 
 #[tokio::test]
@@ -126,4 +133,55 @@ async fn an_unknown_cell_is_a_404_page() {
     let Reply { status, body, .. } = app.http.get("/").await;
     assert_eq!(status, 200);
     assert!(body.contains("Cell 1"));
+}
+
+/// The close frame the server answers `message` with on a new connection to `path`.
+async fn closed_with(app: &TestApp, path: &str, message: Message) -> CloseFrame {
+    let (mut socket, _) = tokio_tungstenite::connect_async(app.ws(path))
+        .await
+        .expect("the client connects");
+    socket.send(message).await.expect("the frame is sent");
+    loop {
+        match tokio::time::timeout(WAIT, socket.next()).await {
+            Ok(Some(Ok(Message::Close(Some(frame))))) => return frame,
+            Ok(Some(Ok(Message::Close(None)))) | Ok(None) => {
+                panic!("{path}: closed without a close code")
+            }
+            Ok(Some(Ok(_))) => {}
+            Ok(Some(Err(err))) => panic!("{path}: the connection failed: {err}"),
+            Err(_) => panic!("{path}: no close in time"),
+        }
+    }
+}
+
+#[tokio::test]
+async fn a_frame_too_big_not_utf8_or_against_the_protocol_is_closed_with_its_code_and_a_reason() {
+    let app = spawn_app().await;
+    for path in ["/ws/hmi/1", "/ws/robot/1"] {
+        let huge = Message::Text("x".repeat(70 * 1024).into());
+        let frame = closed_with(&app, path, huge).await;
+        assert_eq!(frame.code, CloseCode::Size, "{path}");
+        assert!(
+            frame.reason.contains("65536 bytes"),
+            "{path}: {}",
+            frame.reason
+        );
+
+        let not_utf8 = Frame::message(vec![b'{', 0xff, 0xfe], OpCode::Data(Data::Text), true);
+        let frame = closed_with(&app, path, Message::Frame(not_utf8)).await;
+        assert_eq!(frame.code, CloseCode::Invalid, "{path}");
+        assert!(frame.reason.contains("UTF-8"), "{path}: {}", frame.reason);
+
+        // A continuation with nothing to continue.
+        let stray = Frame::message(b"x".to_vec(), OpCode::Data(Data::Continue), true);
+        let frame = closed_with(&app, path, Message::Frame(stray)).await;
+        assert_eq!(frame.code, CloseCode::Protocol, "{path}");
+        assert!(
+            frame.reason.contains("protocol"),
+            "{path}: {}",
+            frame.reason
+        );
+    }
+    let mut robot = Robot::connect(&app).await;
+    robot.hello().await;
 }

@@ -4,9 +4,12 @@
 
 mod common;
 
+mod big_jobs;
 mod browser_hmi;
 mod browser_review;
 mod browser_workbench;
+mod escaping;
+mod fuzz;
 mod jobfile;
 mod live_bad_input;
 mod live_cell;
@@ -19,4 +22,5 @@ mod review;
 mod scenarios;
 mod settings;
 mod web_errors;
+mod web_hardening;
 mod workbench;

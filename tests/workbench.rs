@@ -510,7 +510,9 @@ async fn a_cell_offers_only_the_released_jobs_ticked_for_it_and_stores_a_robot_t
     let reply = app.http.post_form("/cells/1/actors", &bad).await;
     assert_eq!(reply.status, 422);
     assert!(
-        reply.body.contains("the id &#39;arm two&#39; may only use letters, digits"),
+        reply
+            .body
+            .contains("the id &#39;arm two&#39; may only use letters, digits"),
         "{}",
         reply.body
     );

@@ -42,7 +42,12 @@ pub fn check(job: &Job) -> Vec<Problem> {
             let message = format!("task id '{}' {message}", task.id);
             problems.push(Problem::new(Some(&task.id), Some("id"), message));
         }
-        texts(&task.id, &task.description, task.instruction.as_deref(), &mut problems);
+        texts(
+            &task.id,
+            &task.description,
+            task.instruction.as_deref(),
+            &mut problems,
+        );
         let ids = task.precedence.task_ids().len();
         if ids > MAX_FORMULA_IDS {
             problems.push(Problem::new(
@@ -71,7 +76,12 @@ pub fn check(job: &Job) -> Vec<Problem> {
             problems.push(Problem::new(Some(&template.id), Some("id"), message));
         }
         let instruction = template.instruction.as_deref();
-        texts(&template.id, &template.description, instruction, &mut problems);
+        texts(
+            &template.id,
+            &template.description,
+            instruction,
+            &mut problems,
+        );
     }
     problems
 }
@@ -106,7 +116,10 @@ fn long_id(id: &str) -> Option<String> {
 }
 
 fn texts(owner: &str, description: &str, instruction: Option<&str>, problems: &mut Vec<Problem>) {
-    let fields = [("description", Some(description)), ("instruction", instruction)];
+    let fields = [
+        ("description", Some(description)),
+        ("instruction", instruction),
+    ];
     for (field, text) in fields {
         if let Some(message) = text.and_then(text_problem) {
             problems.push(Problem::new(Some(owner), Some(field), message));
@@ -124,7 +137,11 @@ fn counts(job: &Job, problems: &mut Vec<Problem>) {
         problems.push(Problem::new(Some(&task.id), Some("id"), message));
     }
     if let Some(t) = job.recovery_tasks.get(MAX_TEMPLATES) {
-        let message = over("recovery templates", job.recovery_tasks.len(), MAX_TEMPLATES);
+        let message = over(
+            "recovery templates",
+            job.recovery_tasks.len(),
+            MAX_TEMPLATES,
+        );
         problems.push(Problem::new(Some(&t.id), Some("id"), message));
     }
     if let Some(actor) = job.actors.get(MAX_ACTORS) {
@@ -162,10 +179,15 @@ mod tests {
     fn an_actor_id_with_markup_is_refused_by_name() {
         let problems = check(&job("<img src=x onerror=alert(1)>", 1));
         assert_eq!(problems.len(), 1, "{problems:?}");
-        assert_eq!(problems[0].task.as_deref(), Some("<img src=x onerror=alert(1)>"));
+        assert_eq!(
+            problems[0].task.as_deref(),
+            Some("<img src=x onerror=alert(1)>")
+        );
         assert_eq!(problems[0].field, Some("id"));
         assert!(
-            problems[0].message.contains("may only use letters, digits and _ - . :"),
+            problems[0]
+                .message
+                .contains("may only use letters, digits and _ - . :"),
             "{}",
             problems[0].message
         );

@@ -78,7 +78,10 @@ mod tests {
         );
         for start in ["+1", "-1", "@a", "\tx", "\rx"] {
             let got = line(start, None, 0.0);
-            assert!(got.starts_with("'") || got.starts_with("\"'"), "{start:?}: {got}");
+            assert!(
+                got.starts_with("'") || got.starts_with("\"'"),
+                "{start:?}: {got}"
+            );
         }
         assert_eq!(line("Nora", Some("@SUM(1)"), 0.5), "Nora,'@SUM(1),0.5");
     }
@@ -86,7 +89,10 @@ mod tests {
     #[test]
     fn numbers_and_plain_text_are_written_as_they_are_and_separators_quoted() {
         assert_eq!(line("Nora Novice", None, -2.5), "Nora Novice,,-2.5");
-        assert_eq!(line("a, b", Some("say \"hi\""), 0.0), "\"a, b\",\"say \"\"hi\"\"\",0.0");
+        assert_eq!(
+            line("a, b", Some("say \"hi\""), 0.0),
+            "\"a, b\",\"say \"\"hi\"\"\",0.0"
+        );
         assert_eq!(line("two\nlines", None, 1.0), "\"two\nlines\",,1.0");
     }
 }

@@ -191,7 +191,10 @@ mod tests {
             (WebError::NotFound("There is no run 9.".into()), 404),
             (WebError::Conflict("Someone saved first.".into()), 409),
             (WebError::Unprocessable("The job has no task.".into()), 422),
-            (WebError::Busy("Busy with other pages; try again.".into()), 503),
+            (
+                WebError::Busy("Busy with other pages; try again.".into()),
+                503,
+            ),
         ];
         for (error, status) in errors {
             let message = error.to_string();

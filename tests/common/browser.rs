@@ -1,11 +1,14 @@
 //! A headless Chromium (Debian's chromium and chromium-driver) driven over WebDriver, for
 //! the browser tests, and the station-screen steps several of them take (read a field,
-//! wait for it, press a button, confirm every instruction to the end).
+//! wait for it, press a button, confirm every instruction to the end), and a watch for the
+//! content security policy's violations.
 
 use std::os::unix::process::CommandExt;
 use std::process::{Child, Command, Stdio};
 use std::time::Duration;
 
+use axum::http::Method;
+use fantoccini::wd::WebDriverCompatibleCommand;
 use fantoccini::{Client, ClientBuilder, Locator};
 use hyper_util::client::legacy::connect::HttpConnector;
 use serde_json::json;
@@ -171,4 +174,52 @@ pub async fn done_to_the_end(client: &Client) -> Vec<String> {
             click(client, "done").await;
         }
     }
+}
+
+/// A Chrome DevTools command sent through chromedriver.
+#[derive(Debug)]
+struct DevTools {
+    command: &'static str,
+    params: serde_json::Value,
+}
+
+impl WebDriverCompatibleCommand for DevTools {
+    fn endpoint(
+        &self,
+        base: &url::Url,
+        session: Option<&str>,
+    ) -> Result<url::Url, url::ParseError> {
+        base.join(&format!(
+            "session/{}/goog/cdp/execute",
+            session.unwrap_or_default()
+        ))
+    }
+
+    fn method_and_body(&self, _: &url::Url) -> (Method, Option<String>) {
+        let body = json!({ "cmd": self.command, "params": self.params });
+        (Method::POST, Some(body.to_string()))
+    }
+}
+
+/// From now on every page the browser opens records the content security policy's
+/// violations from its first line on (read them with [`csp_violations`]).
+pub async fn watch_csp(client: &Client) {
+    let source = "window.cspViolations = []; document.addEventListener('securitypolicyviolation', \
+        (e) => window.cspViolations.push(e.violatedDirective + ' ' + e.blockedURI));";
+    client
+        .issue_cmd(DevTools {
+            command: "Page.addScriptToEvaluateOnNewDocument",
+            params: json!({ "source": source }),
+        })
+        .await
+        .expect("the browser takes the watch");
+}
+
+/// The violations of the page open now ("not watched" when [`watch_csp`] was not called).
+pub async fn csp_violations(client: &Client) -> Vec<String> {
+    let found = client
+        .execute("return window.cspViolations || ['not watched'];", vec![])
+        .await
+        .expect("the page answers");
+    serde_json::from_value(found).unwrap_or_default()
 }

@@ -92,6 +92,24 @@ impl Http {
             .await
     }
 
+    /// A body of any bytes, as `content_type` says it is.
+    pub async fn post_raw(&self, path: &str, content_type: &str, body: Vec<u8>) -> Reply {
+        let request = self.client.post(self.url(path));
+        self.send(request.header("content-type", content_type).body(body))
+            .await
+    }
+
+    /// A file of any bytes in field `field` of a multipart form.
+    pub async fn post_file(&self, path: &str, field: &str, bytes: Vec<u8>) -> Reply {
+        let part = multipart::Part::bytes(bytes)
+            .file_name("upload.toml")
+            .mime_str("application/octet-stream")
+            .expect("a mime type");
+        let form = multipart::Form::new().part(field.to_string(), part);
+        self.send(self.client.post(self.url(path)).multipart(form))
+            .await
+    }
+
     fn url(&self, path: &str) -> String {
         format!("{}{path}", self.base)
     }

@@ -12,8 +12,8 @@ pub use write::write;
 use toml::Spanned;
 use toml::de::{DeTable, DeValue};
 
-use crate::core::job::{Actor, ActorKind, Job, OnFailure, RecoveryTemplate, RobotCommand, Task};
 use crate::core::intake::{self, MAX_FILE_BYTES};
+use crate::core::job::{Actor, ActorKind, Job, OnFailure, RecoveryTemplate, RobotCommand, Task};
 use crate::core::precedence::{Formula, is_id_char};
 use crate::core::validate::{self, Problem};
 

@@ -167,7 +167,11 @@ pub fn level_plot(
         let ly = D1(y(f64::from(l)));
         svg.element(
             "text",
-            &[("x", &4), ("y", &D1(y(f64::from(l)) + 4.0)), ("fill", &"#666")],
+            &[
+                ("x", &4),
+                ("y", &D1(y(f64::from(l)) + 4.0)),
+                ("fill", &"#666"),
+            ],
             format_args!("L{l}"),
         );
         svg.leaf(

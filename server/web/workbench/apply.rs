@@ -11,8 +11,8 @@ use super::forms::{FieldError, field_error};
 use super::page::{Extras, diff_lines, render};
 use super::{Working, only_stops_release, parse_opened, to_job_page, working};
 use crate::core::diff::diff;
-use crate::core::job::Job;
 use crate::core::intake;
+use crate::core::job::Job;
 use crate::core::jobfile;
 use crate::core::validate;
 use crate::db::versions::Saved;
@@ -58,9 +58,9 @@ pub async fn apply(
             let about_subject = subject
                 .is_some_and(|s| p.task.as_deref() == Some(s) || p.involves.iter().any(|t| t == s));
             match (extras.errors_in, p.field) {
-                ("job", Some("description")) => {
-                    extras.errors.push(field_error("description", p.message.clone()))
-                }
+                ("job", Some("description")) => extras
+                    .errors
+                    .push(field_error("description", p.message.clone())),
                 ("job", _) => extras.errors.push(field_error("actors", p.to_string())),
                 (_, Some(field)) if about_subject => {
                     let field = match field {

@@ -5,9 +5,9 @@
 use askama::Template;
 use axum::Form;
 use axum::Router;
-use axum::extract::multipart::MultipartError;
+use axum::extract::multipart::{MultipartError, MultipartRejection};
 use axum::extract::{DefaultBodyLimit, Multipart, Query, State};
-use axum::http::StatusCode;
+use axum::http::{HeaderValue, StatusCode, header};
 use axum::response::{Html, IntoResponse, Response};
 use axum::routing::{get, post};
 use serde::Deserialize;
@@ -18,8 +18,8 @@ use super::forms::TemplateInput;
 use super::page::Extras;
 use super::trial::{self, TrialInput};
 use super::{problem_lines, to_job_page, working};
-use crate::core::job::{Actor, ActorKind, Job};
 use crate::core::intake::{self, name_problem};
+use crate::core::job::{Actor, ActorKind, Job};
 use crate::core::jobfile;
 use crate::db::versions::Saved;
 use crate::web::AppState;
@@ -171,10 +171,27 @@ async fn create(
 
 /// An uploaded job file (field `file`) or pasted text (field `source`). A valid file
 /// becomes a new job's first draft, or the next draft of the job with its name.
-async fn import(State(state): State<AppState>, multipart: Multipart) -> Result<Response, WebError> {
-    let source = match upload(multipart).await {
+async fn import(
+    State(state): State<AppState>,
+    multipart: Result<Multipart, MultipartRejection>,
+) -> Result<Response, WebError> {
+    let read = match multipart {
+        Ok(multipart) => upload(multipart).await,
+        Err(rejection) => Err((
+            rejection.status(),
+            format!("the upload could not be read: {}", rejection.body_text()),
+        )),
+    };
+    let source = match read {
         Ok(source) => source,
-        Err((status, problem)) => return refuse_import(&state, vec![problem], status).await,
+        Err((status, problem)) => {
+            let mut refused = refuse_import(&state, vec![problem], status).await?;
+            // The rest of the body may be unread, so the server closes the connection: say
+            // so, or a client that sends its next request on it finds it gone.
+            let close = HeaderValue::from_static("close");
+            refused.headers_mut().insert(header::CONNECTION, close);
+            return Ok(refused);
+        }
     };
     if source.trim().is_empty() {
         let problem = "choose a job file to upload".to_string();
@@ -218,8 +235,7 @@ async fn import(State(state): State<AppState>, multipart: Multipart) -> Result<R
                 Saved::Saved { .. } => existing.id,
                 Saved::Conflict => {
                     let problem = "the job changed while uploading; upload again";
-                    return refuse_import(&state, vec![problem.into()], StatusCode::CONFLICT)
-                        .await;
+                    return refuse_import(&state, vec![problem.into()], StatusCode::CONFLICT).await;
                 }
             }
         }

@@ -72,7 +72,9 @@ async fn show(
         .into_iter()
         .filter(|v| v.version < row.version)
         .max_by_key(|v| v.version);
-    let page = state.heavy.run(move || version_page(&row, previous.as_ref()));
+    let page = state
+        .heavy
+        .run(move || version_page(&row, previous.as_ref()));
     Ok(Html(page.await??))
 }
 
