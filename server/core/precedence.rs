@@ -152,6 +152,36 @@ impl Formula {
             }
         }
     }
+
+    /// The formula with task `id` taken out (the task was deleted): from an AND it is
+    /// dropped, from an OR its alternative goes. Nothing left is no precedence (`True`).
+    pub fn without_task(&self, id: &str) -> Formula {
+        self.without(id).unwrap_or(Formula::True)
+    }
+
+    /// `None` when nothing is left, so that an OR loses the alternative.
+    fn without(&self, id: &str) -> Option<Formula> {
+        match self {
+            Formula::Task(t) if t == id => None,
+            Formula::True | Formula::Task(_) => Some(self.clone()),
+            Formula::And(parts) => {
+                let mut kept: Vec<Formula> = parts.iter().filter_map(|p| p.without(id)).collect();
+                Some(match kept.len() {
+                    0 => Formula::True,
+                    1 => kept.remove(0),
+                    _ => Formula::And(kept),
+                })
+            }
+            Formula::Or(parts) => {
+                let mut kept: Vec<Formula> = parts.iter().filter_map(|p| p.without(id)).collect();
+                match kept.len() {
+                    0 => None,
+                    1 => Some(kept.remove(0)),
+                    _ => Some(Formula::Or(kept)),
+                }
+            }
+        }
+    }
 }
 
 impl fmt::Display for Formula {
@@ -281,6 +311,24 @@ mod tests {
 
     fn t(id: &str) -> Formula {
         Formula::Task(id.to_string())
+    }
+
+    fn minus(text: &str, id: &str) -> String {
+        let formula = Formula::parse(text).expect("a formula");
+        match formula.without_task(id) {
+            Formula::True => "(nothing)".to_string(),
+            left => left.to_string(),
+        }
+    }
+
+    #[test]
+    fn a_deleted_task_leaves_an_and_as_a_part_and_an_or_as_an_alternative() {
+        assert_eq!(minus("(T3 & T4) | T5", "T3"), "T4 | T5");
+        assert_eq!(minus("(T3 & T4) | T5", "T5"), "T3 & T4");
+        assert_eq!(minus("T6 | T9", "T9"), "T6");
+        assert_eq!(minus("T9", "T9"), "(nothing)");
+        assert_eq!(minus("T1 & T9", "T9"), "T1");
+        assert_eq!(minus("T1 & (T8 | T9)", "T2"), "T1 & (T8 | T9)");
     }
 
     #[test]

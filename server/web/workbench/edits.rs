@@ -163,7 +163,7 @@ async fn delete_task(
             .iter()
             .filter_map(|d| w.job.task(d))
             .map(|t| {
-                let after = without(&t.precedence, &task).unwrap_or(Formula::True);
+                let after = t.precedence.without_task(&task);
                 let after = match after.to_string() {
                     text if text.is_empty() => "no precedence: it could start at once".to_string(),
                     text => format!("'{text}'"),
@@ -187,37 +187,12 @@ async fn delete_task(
             let at = position(job, &task)?;
             job.tasks.remove(at);
             for other in &mut job.tasks {
-                other.precedence = without(&other.precedence, &task).unwrap_or(Formula::True);
+                other.precedence = other.precedence.without_task(&task);
             }
             Ok(())
         },
     )
     .await
-}
-
-/// The formula with a task taken out: from an AND it is dropped, from an OR its
-/// alternative goes. `None` when nothing is left.
-pub fn without(formula: &Formula, id: &str) -> Option<Formula> {
-    match formula {
-        Formula::Task(t) if t == id => None,
-        Formula::True | Formula::Task(_) => Some(formula.clone()),
-        Formula::And(parts) => {
-            let kept: Vec<Formula> = parts.iter().filter_map(|p| without(p, id)).collect();
-            Some(match kept.len() {
-                0 => Formula::True,
-                1 => kept.into_iter().next().unwrap_or(Formula::True),
-                _ => Formula::And(kept),
-            })
-        }
-        Formula::Or(parts) => {
-            let kept: Vec<Formula> = parts.iter().filter_map(|p| without(p, id)).collect();
-            match kept.len() {
-                0 => None,
-                1 => kept.into_iter().next(),
-                _ => Some(Formula::Or(kept)),
-            }
-        }
-    }
 }
 
 fn position(job: &Job, task: &str) -> Result<usize, Vec<FieldError>> {
@@ -298,25 +273,4 @@ async fn save_job_fields(
         Ok(())
     })
     .await
-}
-
-#[cfg(test)]
-mod tests {
-    use super::without;
-    use crate::core::precedence::Formula;
-
-    fn minus(text: &str, id: &str) -> String {
-        let formula = Formula::parse(text).expect("a formula");
-        without(&formula, id).map_or("(nothing)".to_string(), |f| f.to_string())
-    }
-
-    #[test]
-    fn a_deleted_task_leaves_an_and_as_a_part_and_an_or_as_an_alternative() {
-        assert_eq!(minus("(T3 & T4) | T5", "T3"), "T4 | T5");
-        assert_eq!(minus("(T3 & T4) | T5", "T5"), "T3 & T4");
-        assert_eq!(minus("T6 | T9", "T9"), "T6");
-        assert_eq!(minus("T9", "T9"), "(nothing)");
-        assert_eq!(minus("T1 & T9", "T9"), "T1");
-        assert_eq!(minus("T1 & (T8 | T9)", "T2"), "T1 & (T8 | T9)");
-    }
 }
