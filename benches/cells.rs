@@ -11,6 +11,8 @@
 use std::time::{Duration, Instant};
 
 use futures_util::{SinkExt, StreamExt};
+use tandem::core::job::ActorKind;
+use tandem::core::status::RunStatus;
 use tandem::db::Db;
 use tandem::panda::client_config;
 use tandem::protocol::{self, FromHmi, FromRobot, GoalStatus, ToHmi, ToRobot};
@@ -99,10 +101,10 @@ async fn measure(cells: usize, runs: usize, think: Think) -> Figures {
     db.seed_demo_if_empty().await.expect("the demo");
     for n in 2..=cells {
         let cell = db.add_cell(&format!("Cell {n}")).await.expect("a cell");
-        db.add_cell_actor(cell, "operator", "human", "Operator station")
+        db.add_cell_actor(cell, "operator", ActorKind::Human, "Operator station")
             .await
             .expect("an operator slot");
-        db.add_cell_actor(cell, "panda", "robot", "Franka Panda")
+        db.add_cell_actor(cell, "panda", ActorKind::Robot, "Franka Panda")
             .await
             .expect("a panda");
         db.set_offered_jobs(cell, &[1])
@@ -208,7 +210,7 @@ async fn drive(address: std::net::SocketAddr, cell: i64, runs: usize, think: Thi
                     continue;
                 };
                 let Some(run) = snapshot.run else { continue };
-                if run.status == "finished" && run.id != last_run {
+                if run.status == RunStatus::Finished && run.id != last_run {
                     last_run = run.id;
                     if let Some(at) = sent.take() {
                         latencies.push(at.elapsed().as_secs_f64() * 1000.0);

@@ -6,6 +6,9 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::core::recovery::RecoveryKind;
+use crate::core::status::{InstructionKind, RunStatus};
+
 /// The largest text frame either side accepts; larger ones close the connection.
 pub const MAX_MESSAGE_BYTES: usize = 64 * 1024;
 
@@ -165,13 +168,10 @@ pub struct RunView {
     pub job: String,
     pub operator: String,
     pub level: u32,
-    /// running, blocked, finished or aborted.
-    pub status: String,
+    pub status: RunStatus,
     /// Why the run is blocked or was aborted.
     pub reason: Option<String>,
-    /// Whose move it is: operator, robot, recovery (a recovery task is running), waiting,
-    /// blocked, finished or aborted.
-    pub phase: String,
+    pub phase: Phase,
     /// The operator's current instruction, if they have one.
     pub instruction: Option<Instruction>,
     /// Step n of the path chosen: tasks done so far + 1, and the tasks of the path.
@@ -189,11 +189,26 @@ pub struct Instruction {
     pub title: String,
     pub text: String,
     pub image: Option<String>,
-    /// "merged" when it stands for several step-by-step tasks, else "step".
-    pub kind: String,
-    /// For a recovery task: the failed task and "restore" or "correct".
+    /// Merged when it stands for several step-by-step tasks.
+    pub kind: InstructionKind,
+    /// For a recovery task: the failed task and the kind of path.
     pub recovery_of: Option<String>,
-    pub recovery_kind: Option<String>,
+    pub recovery_kind: Option<RecoveryKind>,
+}
+
+/// Whose move it is: the operator's, the robot's (the operator waits), a recovery task's,
+/// nobody's yet (waiting), or the run's status when it is not running.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Phase {
+    Operator,
+    Robot,
+    Recovery,
+    #[default]
+    Waiting,
+    Blocked,
+    Finished,
+    Aborted,
 }
 
 /// Parses one text frame, or says what is wrong with it.
@@ -223,6 +238,41 @@ mod tests {
                 error: Some(RobotError::Restorable),
                 message: Some("gripper slipped".into()),
             }
+        );
+    }
+
+    #[test]
+    fn a_snapshot_writes_its_states_in_the_documented_words() {
+        let run = RunView {
+            status: RunStatus::Running,
+            phase: Phase::Recovery,
+            instruction: Some(Instruction {
+                kind: InstructionKind::Merged,
+                recovery_of: Some("T4".into()),
+                recovery_kind: Some(RecoveryKind::Restore),
+                ..Instruction::default()
+            }),
+            ..RunView::default()
+        };
+        let text = encode(&ToHmi::Snapshot(Box::new(Snapshot {
+            run: Some(run.clone()),
+            ..Snapshot::default()
+        })));
+        for words in [
+            r#""status":"running""#,
+            r#""phase":"recovery""#,
+            r#""kind":"merged""#,
+            r#""recovery_kind":"restore""#,
+        ] {
+            assert!(text.contains(words), "{words} in {text}");
+        }
+        let back: ToHmi = parse(&text).unwrap();
+        assert_eq!(
+            back,
+            ToHmi::Snapshot(Box::new(Snapshot {
+                run: Some(run),
+                ..Snapshot::default()
+            }))
         );
     }
 

@@ -6,6 +6,7 @@ use crate::common::browser::{
 };
 use crate::common::{settings, spawn_app, start};
 use fantoccini::Locator;
+use tandem::db::states::{ExecutionOutcome, FailureKind};
 
 #[tokio::test]
 async fn an_operator_presses_done_through_the_reference_job_while_the_panda_works() {
@@ -100,8 +101,8 @@ async fn reporting_a_problem_asks_whether_it_can_be_retried_and_shows_the_recove
     let executions = app.db.executions(run.id).await.expect("executions");
     let failed: Vec<(&str, Option<&str>)> = executions
         .iter()
-        .filter(|e| e.outcome == "failed")
-        .map(|e| (e.task.as_str(), e.error.as_deref()))
+        .filter(|e| e.outcome == ExecutionOutcome::Failed)
+        .map(|e| (e.task.as_str(), e.error.map(FailureKind::as_str)))
         .collect();
     assert_eq!(
         failed,

@@ -9,10 +9,11 @@ use crate::common::browser::{browser, click, done_to_the_end, screenshot, text, 
 use crate::common::{WAIT, settings, spawn_app, start};
 use fantoccini::{Client, Locator};
 use serde_json::json;
-use tandem::core::job::Job;
+use tandem::core::job::{ActorKind, Job};
 use tandem::core::jobfile;
 use tandem::core::policy::Policy;
 use tandem::db::Db;
+use tandem::db::states::{RunOutcome, VersionStatus};
 
 /// Types `value` into the field with this id, replacing what it held.
 async fn fill(client: &Client, id: &str, value: &str) {
@@ -136,10 +137,10 @@ async fn empty_database(dir: &tempfile::TempDir) {
     let url = format!("sqlite://{}", dir.path().join("tandem.db").display());
     let db = Db::open(&url).await.expect("the database opens");
     let cell = db.add_cell("Cell 1").await.expect("a cell");
-    db.add_cell_actor(cell, "operator", "human", "Operator station")
+    db.add_cell_actor(cell, "operator", ActorKind::Human, "Operator station")
         .await
         .expect("a slot");
-    db.add_cell_actor(cell, "panda", "robot", "Franka Panda")
+    db.add_cell_actor(cell, "panda", ActorKind::Robot, "Franka Panda")
         .await
         .expect("a robot");
     db.add_operator("Nora Novice").await.expect("an operator");
@@ -179,7 +180,7 @@ async fn an_engineer_builds_the_reference_job_in_the_forms_releases_it_and_runs_
         .await
         .expect("db")
         .expect("a draft");
-    assert_eq!(row.status, "draft");
+    assert_eq!(row.status, VersionStatus::Draft);
     assert_eq!(
         jobfile::read(&row.source).expect("a complete job"),
         reference
@@ -235,7 +236,7 @@ async fn an_engineer_builds_the_reference_job_in_the_forms_releases_it_and_runs_
         Some("Confirm completion")
     );
     let run = app.db.last_run(1).await.expect("db").expect("a run");
-    assert_eq!(run.outcome, "finished");
+    assert_eq!(run.outcome, RunOutcome::Finished);
     assert_eq!(run.setup().policy, Policy::Fastest);
     let _ = b.client.clone().close().await;
 }

@@ -3,6 +3,8 @@
 //! whole runs, the expert's merged task, recovery, Done counted once, aborting.
 
 use crate::common::{Hmi, Robot, do_t1_and_t2, spawn_app, tasks};
+use tandem::core::status::RunStatus;
+use tandem::db::states::{ExecutionOutcome, RunOutcome};
 use tandem::protocol::{FromHmi, RobotError, ToRobot};
 
 const FAST: f64 = 0.005;
@@ -21,7 +23,7 @@ async fn a_novice_runs_the_reference_job_over_both_websockets_to_the_end() {
     );
     assert!(shown.iter().all(|(_, kind)| kind == "step"));
     let run = hmi.last.run.clone().expect("a run");
-    assert_eq!(run.status, "finished");
+    assert_eq!(run.status, RunStatus::Finished);
 
     let executions = app.db.executions(run.id).await.expect("executions");
     let done: Vec<&str> = executions.iter().map(|e| e.task.as_str()).collect();
@@ -31,7 +33,11 @@ async fn a_novice_runs_the_reference_job_over_both_websockets_to_the_end() {
             "T1", "T2", "T3", "T4", "T5", "T6", "T10", "T11", "T12", "T13", "T15"
         ]
     );
-    assert!(executions.iter().all(|e| e.outcome == "done"));
+    assert!(
+        executions
+            .iter()
+            .all(|e| e.outcome == ExecutionOutcome::Done)
+    );
     let robot: Vec<&str> = executions
         .iter()
         .filter(|e| e.actor == "panda")
@@ -70,17 +76,23 @@ async fn a_robot_failure_shows_the_recovery_path_to_the_operator_and_the_run_fin
         let s = hmi
             .wait_for("a new instruction or the end", |s| {
                 s.run.as_ref().is_some_and(|r| {
-                    r.status == "finished"
+                    r.status == RunStatus::Finished
                         || r.instruction.as_ref().is_some_and(|i| i.id != last_id)
                 })
             })
             .await;
         let run = s.run.expect("a run");
-        let Some(instruction) = run.instruction.filter(|_| run.status != "finished") else {
+        let Some(instruction) = run
+            .instruction
+            .filter(|_| run.status != RunStatus::Finished)
+        else {
             break;
         };
         if let Some(of) = &instruction.recovery_of {
-            let kind = instruction.recovery_kind.clone().unwrap_or_default();
+            let kind = instruction
+                .recovery_kind
+                .map(|k| k.as_str().to_string())
+                .unwrap_or_default();
             recovery.push((instruction.task.clone(), of.clone(), kind));
         }
         last_id = instruction.id.clone();
@@ -102,18 +114,18 @@ async fn a_robot_failure_shows_the_recovery_path_to_the_operator_and_the_run_fin
         ]
     );
     let run = hmi.last.run.clone().expect("a run");
-    assert_eq!(run.status, "finished");
+    assert_eq!(run.status, RunStatus::Finished);
     let executions = app.db.executions(run.id).await.expect("executions");
     let failed: Vec<&str> = executions
         .iter()
-        .filter(|e| e.outcome == "failed")
+        .filter(|e| e.outcome == ExecutionOutcome::Failed)
         .map(|e| e.task.as_str())
         .collect();
     assert_eq!(failed, ["T4", "T4"]);
     assert!(
         executions
             .iter()
-            .any(|e| e.task == "T5" && e.outcome == "done")
+            .any(|e| e.task == "T5" && e.outcome == ExecutionOutcome::Done)
     );
 }
 
@@ -165,12 +177,14 @@ async fn an_aborted_run_is_logged_with_its_reason_and_cancels_the_robot_goal() {
     .await;
     let s = hmi
         .wait_for("the run to be aborted", |s| {
-            s.run.as_ref().is_some_and(|r| r.status == "aborted")
+            s.run
+                .as_ref()
+                .is_some_and(|r| r.status == RunStatus::Aborted)
         })
         .await;
     assert_eq!(s.run.and_then(|r| r.reason).as_deref(), Some("safety stop"));
     assert_eq!(robot.next().await, Some(ToRobot::Cancel { goal_id: goal }));
     let row = app.db.last_run(1).await.expect("a run").expect("the run");
-    assert_eq!(row.outcome, "aborted");
+    assert_eq!(row.outcome, RunOutcome::Aborted);
     assert_eq!(row.reason.as_deref(), Some("safety stop"));
 }

@@ -6,6 +6,7 @@
 use crate::common::logged::{DAY, Goes, HOUR, log_run};
 use crate::common::{Hmi, TestApp, http_get, settings, spawn_app, start, tasks};
 use tandem::core::policy::Policy;
+use tandem::db::states::{ExecutionOutcome, RunOutcome};
 use tandem::protocol::{FromHmi, RobotError};
 
 const FAST: f64 = 0.005;
@@ -51,7 +52,7 @@ async fn a_fastest_cell_with_a_slow_robot_in_its_logs_gives_the_connectors_to_th
         ]
     );
     let run = app.db.last_run(1).await.expect("read").expect("a run");
-    assert_eq!(run.outcome, "finished");
+    assert_eq!(run.outcome, RunOutcome::Finished);
     let setup = run.setup();
     assert_eq!(setup.policy, Policy::Fastest);
     let job = app
@@ -200,8 +201,8 @@ async fn a_fastest_cell_still_repairs_a_failed_robot_task_by_restoring_then_corr
         ]
     );
     let run = app.db.last_run(1).await.expect("read").expect("a run");
-    assert_eq!(run.outcome, "finished");
-    let robot: Vec<(String, String)> = app
+    assert_eq!(run.outcome, RunOutcome::Finished);
+    let robot: Vec<(String, ExecutionOutcome)> = app
         .db
         .executions(run.id)
         .await

@@ -7,7 +7,9 @@ use std::process::{Child, Command, Stdio};
 use std::time::Duration;
 
 use crate::common::{Hmi, tasks};
+use tandem::core::status::RunStatus;
 use tandem::db::Db;
+use tandem::db::states::ExecutionOutcome;
 use tandem::panda::{self, PandaSettings};
 use tandem::protocol::FromHmi;
 
@@ -96,20 +98,26 @@ async fn a_run_killed_with_sigkill_continues_after_a_restart_and_logs_each_task_
         .wait_for("the run to be back", |s| s.run.is_some())
         .await;
     let run = s.run.expect("the run");
-    assert_eq!(run.status, "running");
+    assert_eq!(run.status, RunStatus::Running);
     assert_eq!(run.done[..2], ["T1", "T2"]);
     let rest = hmi.done_to_the_end().await;
     shown.extend(tasks(&rest).iter().map(|t| t.to_string()));
     assert_eq!(shown, ["T1", "T2", "T10", "T11", "T12", "T13", "T15"]);
     let run = hmi.last.run.clone().expect("the run");
-    assert_eq!(run.status, "finished");
+    assert_eq!(run.status, RunStatus::Finished);
 
     let db = Db::open(&database).await.expect("the database opens");
     let executions = db.executions(run.id).await.expect("executions");
     let mut count: HashMap<&str, usize> = HashMap::new();
     for e in &executions {
         *count.entry(e.task.as_str()).or_default() += 1;
-        assert_eq!(e.outcome, "done", "{} ended {}", e.task, e.outcome);
+        assert_eq!(
+            e.outcome,
+            ExecutionOutcome::Done,
+            "{} ended {}",
+            e.task,
+            e.outcome
+        );
     }
     let mut logged: Vec<&str> = count.keys().copied().collect();
     logged.sort_by_key(|t| t[1..].parse::<u32>().unwrap_or(0));

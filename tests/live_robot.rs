@@ -5,6 +5,8 @@
 use std::time::Duration;
 
 use crate::common::{Hmi, Robot, do_t1_and_t2, spawn_app, spawn_app_with_grace, tasks};
+use tandem::core::job::ActorKind;
+use tandem::core::status::RunStatus;
 use tandem::db::workbench_cells::ActorTokenRow;
 use tandem::panda::{self, PandaSettings};
 use tandem::protocol::{FromHmi, FromRobot, GoalStatus, ToRobot};
@@ -133,7 +135,9 @@ async fn a_run_that_needs_the_absent_robot_is_blocked_and_resumes_when_it_connec
     hmi.start_run(&app, "Erik Expert", "Connector box x2").await;
     let s = hmi
         .wait_for("the run to be blocked", |s| {
-            s.run.as_ref().is_some_and(|r| r.status == "blocked")
+            s.run
+                .as_ref()
+                .is_some_and(|r| r.status == RunStatus::Blocked)
         })
         .await;
     let run = s.run.expect("a run");
@@ -148,7 +152,7 @@ async fn a_run_that_needs_the_absent_robot_is_blocked_and_resumes_when_it_connec
     hmi.wait_for("the run to resume with an instruction", |s| {
         s.run
             .as_ref()
-            .is_some_and(|r| r.status == "running" && r.instruction.is_some())
+            .is_some_and(|r| r.status == RunStatus::Running && r.instruction.is_some())
     })
     .await;
 }
@@ -158,7 +162,7 @@ async fn a_robot_with_a_token_set_connects_only_when_its_hello_gives_it() {
     let app = spawn_app().await;
     let panda = ActorTokenRow {
         actor: "panda".into(),
-        kind: "robot".into(),
+        kind: ActorKind::Robot,
         name: "Franka Panda".into(),
         token: Some("s3cret".into()),
     };

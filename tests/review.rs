@@ -9,6 +9,7 @@ use crate::common::{Hmi, TestApp, http_get, spawn_app, tasks};
 use tandem::cell::history;
 use tandem::cell::levels;
 use tandem::core::expertise::Rule;
+use tandem::core::status::RunStatus;
 use tandem::db::levels::NewLevelChange;
 use tokio::io::{AsyncReadExt, AsyncWriteExt};
 use tokio::net::TcpStream;
@@ -590,7 +591,9 @@ async fn a_supervisor_aborts_a_run_from_its_page_signed_and_with_a_reason() {
 
     let aborted = hmi
         .wait_for("the station told of the abort", |s| {
-            s.run.as_ref().is_some_and(|r| r.status == "aborted")
+            s.run
+                .as_ref()
+                .is_some_and(|r| r.status == RunStatus::Aborted)
         })
         .await;
     let reason = aborted.run.and_then(|r| r.reason).unwrap_or_default();

@@ -8,6 +8,8 @@ use crate::common;
 use crate::common::{Hmi, Robot, http_get, spawn_app};
 use tandem::core::jobfile;
 use tandem::core::policy::Policy;
+use tandem::core::status::RunStatus;
+use tandem::db::states::{RunOutcome, VersionStatus};
 use tandem::planner::{Instance, Objective, Options, solve};
 use tandem::protocol::{FromRobot, ToRobot};
 use tokio::io::{AsyncReadExt, AsyncWriteExt};
@@ -295,7 +297,7 @@ async fn deleting_a_task_others_depend_on_asks_and_then_takes_it_out_of_their_pr
         2,
         "the released version stays, a draft is added"
     );
-    assert_eq!(versions[1].status, "released");
+    assert_eq!(versions[1].status, VersionStatus::Released);
     assert!(
         jobfile::read(&versions[1].source)
             .expect("v1")
@@ -376,7 +378,10 @@ async fn releasing_an_incomplete_draft_lists_its_problems_and_releases_nothing()
     assert_eq!(reply.status, 422);
     assert!(reply.body.contains("Not released"), "{}", reply.body);
     assert!(reply.body.contains("no task is final"), "{}", reply.body);
-    assert_eq!(app.db.versions(job).await.expect("v")[0].status, "draft");
+    assert_eq!(
+        app.db.versions(job).await.expect("v")[0].status,
+        VersionStatus::Draft
+    );
     let (_, hmi) = http_get(app.address, "/cells/1/hmi").await;
     assert!(
         !hmi.contains("Unfinished"),
@@ -469,7 +474,7 @@ async fn a_run_keeps_the_version_it_started_on_when_a_newer_one_is_released() {
 
     hmi.done_to_the_end().await;
     let run = app.db.last_run(1).await.expect("db").expect("a run");
-    assert_eq!(run.outcome, "finished");
+    assert_eq!(run.outcome, RunOutcome::Finished);
     assert_eq!(run.job_version_id, v1, "the run finished on version 1");
     let newest = app.db.jobs().await.expect("jobs");
     let newest = newest.iter().find(|j| j.id == job).expect("the job");
@@ -658,7 +663,10 @@ async fn a_retired_job_is_no_longer_offered_on_the_station() {
     let job = job_named(&app, "Gearbox cover").await;
     let reply = post(app.address, &format!("/jobs/{job}/versions/1/retire"), &[]).await;
     assert_eq!(reply.status, 303);
-    assert_eq!(app.db.versions(job).await.expect("v")[0].status, "retired");
+    assert_eq!(
+        app.db.versions(job).await.expect("v")[0].status,
+        VersionStatus::Retired
+    );
     let (_, hmi) = http_get(app.address, "/cells/1/hmi").await;
     assert!(!hmi.contains("Gearbox cover"), "{hmi}");
     assert!(hmi.contains("Connector box"));
@@ -1016,7 +1024,9 @@ async fn a_level_raised_by_hand_unblocks_the_operators_run_at_once() {
     // No way to the end is open to a novice, so the run waits from its start.
     let blocked = hmi
         .wait_for("the run blocked for want of level 2", |s| {
-            s.run.as_ref().is_some_and(|r| r.status == "blocked")
+            s.run
+                .as_ref()
+                .is_some_and(|r| r.status == RunStatus::Blocked)
         })
         .await;
     let reason = blocked.run.and_then(|r| r.reason).unwrap_or_default();

@@ -13,9 +13,11 @@ use crate::core::fluency::{self, Execution, Fluency};
 use crate::core::job::ActorKind;
 use crate::core::replay::{self, Dispatch};
 use crate::core::scheduler::Status;
+use crate::core::status::{InstructionKind, RunStatus};
 use crate::db::Db;
 use crate::db::review::ReviewRow;
 use crate::db::runs::{EventRow, ExecutionRow};
+use crate::db::states::{ExecutionOutcome, FailureKind, RunOutcome};
 
 /// One task execution as the review shows it; times in seconds from the run's start.
 #[derive(Debug, Clone, Serialize)]
@@ -30,9 +32,9 @@ pub struct TaskReview {
     pub start: f64,
     pub end: Option<f64>,
     pub nominal: f64,
-    pub outcome: String,
+    pub outcome: ExecutionOutcome,
     pub recovery: bool,
-    pub error: Option<String>,
+    pub error: Option<FailureKind>,
     pub note: Option<String>,
 }
 
@@ -40,8 +42,7 @@ pub struct TaskReview {
 #[derive(Debug, Clone)]
 pub struct RunReview {
     pub row: ReviewRow,
-    /// "running", "blocked", "finished" or "aborted".
-    pub status: String,
+    pub status: RunStatus,
     /// Why it was blocked or aborted.
     pub reason: Option<String>,
     pub tasks: Vec<TaskReview>,
@@ -49,8 +50,8 @@ pub struct RunReview {
     pub recoveries: usize,
     pub actors: Vec<(String, ActorKind)>,
     pub events: Vec<EventRow>,
-    /// Whether the operator got the merged instruction (a task above level 1) or steps.
-    pub merged: bool,
+    /// Merged when the operator got a merged instruction in the run, else step.
+    pub instructions: InstructionKind,
 }
 
 impl RunReview {
@@ -61,14 +62,14 @@ impl RunReview {
 
     /// The run as the expertise rule sees it, from its replay: `None` while it is open.
     pub fn record(&self) -> Option<RunRecord> {
-        let outcome = ended(&self.status)?;
+        let outcome = ended(self.status.into())?;
         let attempts = self
             .tasks
             .iter()
             .filter(|t| t.kind == ActorKind::Human)
-            .map(|t| match (t.outcome.as_str(), t.end) {
-                ("failed", _) => Attempt::Failed,
-                ("done", Some(end)) => Attempt::Done {
+            .map(|t| match (t.outcome, t.end) {
+                (ExecutionOutcome::Failed, _) => Attempt::Failed,
+                (ExecutionOutcome::Done, Some(end)) => Attempt::Done {
                     actual: end - t.start,
                     nominal: t.nominal,
                 },
@@ -78,12 +79,12 @@ impl RunReview {
     }
 }
 
-/// How a run ended, from its stored outcome or review status; `None` while it is open.
-fn ended(outcome: &str) -> Option<Outcome> {
+/// How a run ended, from its stored outcome; `None` while it is open.
+fn ended(outcome: RunOutcome) -> Option<Outcome> {
     match outcome {
-        "finished" => Some(Outcome::Finished),
-        "aborted" => Some(Outcome::Aborted),
-        _ => None,
+        RunOutcome::Finished => Some(Outcome::Finished),
+        RunOutcome::Aborted => Some(Outcome::Aborted),
+        RunOutcome::Open => None,
     }
 }
 
@@ -104,7 +105,7 @@ pub async fn rule_record(db: &Db, row: ReviewRow) -> Result<Option<RunRecord>, s
     // Stored figures always have the failures; the ratio is NULL when the operator did
     // none of their tasks.
     let stored = row.operator_failures.and_then(|f| u32::try_from(f).ok());
-    match (ended(&row.outcome), stored) {
+    match (ended(row.outcome), stored) {
         (Some(outcome), Some(operator_failures)) => {
             let figures = Figures {
                 operator_failures,
@@ -128,7 +129,7 @@ fn executions(tasks: &[TaskReview]) -> Vec<Execution> {
                 end: t.end?,
                 ready: t.ready,
                 available: t.available,
-                failed: t.outcome == "failed",
+                failed: t.outcome == ExecutionOutcome::Failed,
             })
         })
         .collect()
@@ -172,28 +173,30 @@ pub async fn review_row(db: &Db, row: ReviewRow) -> Result<RunReview, sqlx::Erro
         .unwrap_or_default();
     let dispatches = replayed.as_ref().map_or(&[][..], |r| &r.dispatches[..]);
     let tasks = join(&rows, dispatches, &actors, seconds);
-    let (status, reason) = match replayed.as_ref().map(|r| &r.status) {
-        _ if row.outcome == "finished" => ("finished", None),
-        _ if row.outcome == "aborted" => ("aborted", row.reason.clone()),
-        Some(Status::Blocked(why)) => ("blocked", Some(why.clone())),
-        _ => ("running", None),
+    // The stored outcome says whether the run ended; only the replay tells an open run
+    // blocked from one running.
+    let (status, reason) = match (row.outcome, replayed.as_ref().map(|r| &r.status)) {
+        (RunOutcome::Finished, _) => (RunStatus::Finished, None),
+        (RunOutcome::Aborted, _) => (RunStatus::Aborted, row.reason.clone()),
+        (RunOutcome::Open, Some(Status::Blocked(why))) => (RunStatus::Blocked, Some(why.clone())),
+        (RunOutcome::Open, _) => (RunStatus::Running, None),
     };
-    let merged = tasks.iter().any(|t| {
-        t.kind == ActorKind::Human
-            && job
-                .as_ref()
-                .and_then(|j| j.task(&t.task))
-                .is_some_and(|task| task.level > 1)
-    });
+    let merged = dispatches
+        .iter()
+        .any(|d| d.instruction == InstructionKind::Merged);
     Ok(RunReview {
-        status: status.to_string(),
+        status,
         reason,
         fluency: fluency::metrics(&executions(&tasks)),
         recoveries: replayed.as_ref().map_or(0, |r| r.recoveries),
         tasks,
         actors,
         events,
-        merged,
+        instructions: if merged {
+            InstructionKind::Merged
+        } else {
+            InstructionKind::Step
+        },
         row,
     })
 }
@@ -227,9 +230,9 @@ fn join(
                 start,
                 end: r.ended_at.map(&seconds),
                 nominal: dispatch.map_or(0.0, |d| d.nominal),
-                outcome: r.outcome.clone(),
+                outcome: r.outcome,
                 recovery: dispatch.is_some_and(|d| d.recovery),
-                error: r.error.clone(),
+                error: r.error,
                 note: r.note.clone(),
             }
         })

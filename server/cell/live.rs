@@ -8,9 +8,9 @@ use std::sync::Arc;
 
 use super::tally::Tally;
 use crate::core::job::{ActorKind, Job};
-use crate::core::recovery::ErrorKind;
-use crate::core::scheduler::{Decision, Event, Run, RunError, Setup, Status};
+use crate::core::scheduler::{Decision, Event, Run, RunError, Setup};
 use crate::db::runs::{Ended, EventRecord, RunEnd, Started};
+use crate::db::states::{ExecutionOutcome, FailureKind};
 
 #[derive(Debug, Clone)]
 pub struct LiveRun {
@@ -102,17 +102,19 @@ impl LiveRun {
             Event::Done { task } | Event::Failed { task, .. } => {
                 if let Some(id) = next.running.remove(task) {
                     let (outcome, error) = match &event {
-                        Event::Failed { error, .. } => ("failed", Some(error_name(*error))),
-                        _ => ("done", None),
+                        Event::Failed { error, .. } => {
+                            (ExecutionOutcome::Failed, Some(FailureKind::from(*error)))
+                        }
+                        _ => {
+                            next.done.push(task.clone());
+                            (ExecutionOutcome::Done, None)
+                        }
                     };
-                    if outcome == "done" {
-                        next.done.push(task.clone());
-                    }
                     next.ended.insert(id.clone());
                     ended.push(Ended {
                         instruction_id: id,
                         outcome,
-                        error: error.map(str::to_string),
+                        error,
                         note,
                     });
                 }
@@ -122,7 +124,7 @@ impl LiveRun {
                     next.ended.insert(id.clone());
                     ended.push(Ended {
                         instruction_id: id,
-                        outcome: "cancelled",
+                        outcome: ExecutionOutcome::Cancelled,
                         error: None,
                         note: note.clone(),
                     });
@@ -136,14 +138,10 @@ impl LiveRun {
         }
         let started = next.dispatched(&decisions, at);
         next.seq += 1;
-        let end = match next.run.status() {
-            Status::Finished => Some(("finished", None)),
-            Status::Aborted(reason) => Some(("aborted", Some(reason.clone()))),
-            _ => None,
-        };
-        let outcome = end.map(|(outcome, reason)| RunEnd {
-            outcome,
-            reason,
+        let status = next.run.status();
+        let outcome = (!status.kind().is_open()).then(|| RunEnd {
+            outcome: status.kind().into(),
+            reason: status.reason().map(str::to_string),
             figures: next.tally.figures(),
         });
         let record = EventRecord {
@@ -181,7 +179,7 @@ impl LiveRun {
     }
 
     pub fn is_open(&self) -> bool {
-        matches!(self.run.status(), Status::Running | Status::Blocked(_))
+        self.run.status().kind().is_open()
     }
 
     /// The task an instruction id names, if it is running now.
@@ -226,18 +224,11 @@ impl LiveRun {
     }
 }
 
-fn error_name(error: Option<ErrorKind>) -> &'static str {
-    match error {
-        Some(ErrorKind::Restorable) => "restorable",
-        Some(ErrorKind::NonRestorable) => "non-restorable",
-        None => "unspecified",
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::core::jobfile;
+    use crate::core::recovery::ErrorKind;
 
     fn reference_job() -> Job {
         jobfile::read(include_str!("../../examples/connector-box.toml")).expect("a valid job")

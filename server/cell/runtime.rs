@@ -87,7 +87,7 @@ impl Cell {
             .cell_actors(self.id)
             .await?
             .into_iter()
-            .filter(|a| a.kind == ActorKind::Robot.as_str())
+            .filter(|a| a.kind == ActorKind::Robot)
             .map(|a| a.actor)
             .collect();
         Ok(())

@@ -7,6 +7,7 @@
 use std::collections::HashMap;
 
 use crate::core::expertise::{Attempt, Figures};
+use crate::db::states::ExecutionOutcome;
 
 #[derive(Debug, Clone, Default)]
 pub struct Tally {
@@ -23,17 +24,17 @@ impl Tally {
     }
 
     /// An execution ended at `at` (s): done, failed or cancelled. Not the operator's: ignored.
-    pub fn ended(&mut self, instruction_id: &str, outcome: &str, at: f64) {
+    pub fn ended(&mut self, instruction_id: &str, outcome: ExecutionOutcome, at: f64) {
         let Some((start, nominal)) = self.running.remove(instruction_id) else {
             return;
         };
         match outcome {
-            "done" => self.ended.push(Attempt::Done {
+            ExecutionOutcome::Done => self.ended.push(Attempt::Done {
                 actual: at - start,
                 nominal,
             }),
-            "failed" => self.ended.push(Attempt::Failed),
-            _ => {}
+            ExecutionOutcome::Failed => self.ended.push(Attempt::Failed),
+            ExecutionOutcome::Running | ExecutionOutcome::Cancelled => {}
         }
     }
 

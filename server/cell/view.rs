@@ -5,18 +5,14 @@ use std::collections::HashMap;
 
 use super::live::LiveRun;
 use crate::core::job::ActorKind;
-use crate::core::scheduler::{RunTask, Status, TaskState};
-use crate::protocol::{Instruction, RobotView, RobotWork, RunView};
+use crate::core::scheduler::{RunTask, TaskState};
+use crate::core::status::{InstructionKind, RunStatus};
+use crate::protocol::{Instruction, Phase, RobotView, RobotWork, RunView};
 
 /// The run as the screen shows it.
 pub fn run_view(live: &LiveRun) -> RunView {
     let run = &live.run;
-    let (status, reason) = match run.status() {
-        Status::Running => ("running", None),
-        Status::Blocked(why) => ("blocked", Some(why.clone())),
-        Status::Finished => ("finished", None),
-        Status::Aborted(why) => ("aborted", Some(why.clone())),
-    };
+    let status = run.status().kind();
     let steps = run
         .tasks()
         .iter()
@@ -29,20 +25,15 @@ pub fn run_view(live: &LiveRun) -> RunView {
         .find(|t| is_human(live, &t.task.actor))
         .and_then(|t| {
             let id = live.running.get(&t.task.id)?;
-            let merged = run.equivalents_of(&t.task.id).iter().any(|e| {
-                run.task(e).is_some_and(|other| {
-                    is_human(live, &other.task.actor) && other.task.level < t.task.level
-                })
-            });
             Some(Instruction {
                 id: id.clone(),
                 task: t.task.id.clone(),
                 title: t.task.description.clone(),
                 text: t.task.instruction_text().to_string(),
                 image: t.task.image.clone(),
-                kind: if merged { "merged" } else { "step" }.to_string(),
+                kind: InstructionKind::of(run, &t.task.id),
                 recovery_of: t.recovery_of.as_ref().map(|(of, _)| of.clone()),
-                recovery_kind: t.recovery_of.as_ref().map(|(_, k)| k.as_str().to_string()),
+                recovery_kind: t.recovery_of.as_ref().map(|(_, k)| *k),
             })
         });
     let running: Vec<&RunTask> = run
@@ -51,21 +42,25 @@ pub fn run_view(live: &LiveRun) -> RunView {
         .filter(|t| t.state == TaskState::Running)
         .collect();
     let phase = match (status, &instruction) {
-        ("running", Some(i)) if i.recovery_of.is_some() => "recovery",
-        ("running", Some(_)) => "operator",
-        ("running", None) if running.iter().any(|t| t.recovery_of.is_some()) => "recovery",
-        ("running", None) if !running.is_empty() => "robot",
-        ("running", None) => "waiting",
-        (other, _) => other,
+        (RunStatus::Running, Some(i)) if i.recovery_of.is_some() => Phase::Recovery,
+        (RunStatus::Running, Some(_)) => Phase::Operator,
+        (RunStatus::Running, None) if running.iter().any(|t| t.recovery_of.is_some()) => {
+            Phase::Recovery
+        }
+        (RunStatus::Running, None) if !running.is_empty() => Phase::Robot,
+        (RunStatus::Running, None) => Phase::Waiting,
+        (RunStatus::Blocked, _) => Phase::Blocked,
+        (RunStatus::Finished, _) => Phase::Finished,
+        (RunStatus::Aborted, _) => Phase::Aborted,
     };
     RunView {
-        phase: phase.to_string(),
+        phase,
         id: live.id,
         job: live.job.name.clone(),
         operator: live.operator.clone(),
         level: run.level(),
-        status: status.to_string(),
-        reason,
+        status,
+        reason: run.status().reason().map(str::to_string),
         instruction,
         step: (live.done.len() + 1).min(steps.max(1)),
         steps,

@@ -37,6 +37,19 @@ impl ActorKind {
             ActorKind::Robot => "robot",
         }
     }
+
+    /// The kind a word names ("human" or "robot"); `None` for anything else.
+    pub fn named(name: &str) -> Option<ActorKind> {
+        [ActorKind::Human, ActorKind::Robot]
+            .into_iter()
+            .find(|k| k.as_str() == name)
+    }
+}
+
+impl std::fmt::Display for ActorKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
 }
 
 #[derive(Debug, Clone, PartialEq)]

@@ -6,7 +6,8 @@
 //! - [`graph`], [`analysis`], [`ways`]: the AND/OR graph, its alternatives and equivalent
 //!   tasks, and which tasks a way of finishing still needs.
 //! - [`scheduler`], [`recovery`], [`policy`]: the online scheduler, event in, decisions
-//!   out; which ready task goes first.
+//!   out; which ready task goes first. [`status`]: a run's status and an instruction's
+//!   kind as the screen and the review name them.
 //! - [`sim`]: a discrete-event run on nominal durations; [`replay`]: a logged run replayed
 //!   for review (when each task became ready); [`generate`]: jobs of any size.
 //! - [`fluency`]: the fluency metrics of a run; [`expertise`]: the rule that moves an
@@ -27,6 +28,7 @@ pub mod recovery;
 pub mod replay;
 pub mod scheduler;
 pub mod sim;
+pub mod status;
 pub mod timings;
 pub mod validate;
 pub mod ways;

@@ -11,7 +11,8 @@ use super::planning::{self, Progress};
 use super::scheduler::TaskState;
 use crate::planner::{self, Objective, Options, Plan, Problem};
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Policy {
     #[default]
     Paper,
@@ -32,6 +33,12 @@ impl Policy {
     /// The policy a name names; `None` for anything else.
     pub fn named(name: &str) -> Option<Policy> {
         Policy::ALL.into_iter().find(|p| p.name() == name)
+    }
+}
+
+impl std::fmt::Display for Policy {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
     }
 }
 

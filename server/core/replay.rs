@@ -9,6 +9,7 @@ use std::collections::HashMap;
 use super::fluency::ready_time;
 use super::job::{ActorKind, Job};
 use super::scheduler::{Decision, Event, Run, RunError, Setup, Status};
+use super::status::InstructionKind;
 
 /// One task handed to an actor, in the order of the log.
 #[derive(Debug, Clone, PartialEq)]
@@ -26,6 +27,8 @@ pub struct Dispatch {
     pub nominal: f64,
     /// An inserted recovery task rather than one of the job's.
     pub recovery: bool,
+    /// Whether the operator got it as the merged instruction.
+    pub instruction: InstructionKind,
 }
 
 /// What the replay found.
@@ -108,6 +111,7 @@ fn stamp(
                     available: joined.get(actor).copied().unwrap_or(0.0).min(at),
                     nominal: known.map_or(0.0, |t| t.task.duration),
                     recovery: known.is_some_and(|t| t.recovery_of.is_some()),
+                    instruction: InstructionKind::of(run, task),
                 });
             }
             Decision::Recovery { .. } => out.recoveries += 1,

@@ -3,19 +3,20 @@
 use sqlx::FromRow;
 
 use super::Db;
+use crate::core::job::ActorKind;
+use crate::core::policy::Policy;
 
 #[derive(Debug, Clone, FromRow)]
 pub struct CellRow {
     pub id: i64,
     pub name: String,
-    /// 'paper' or 'fastest' (`Policy::name`).
-    pub policy: String,
+    pub policy: Policy,
 }
 
 #[derive(Debug, Clone, FromRow)]
 pub struct CellActorRow {
     pub actor: String,
-    pub kind: String,
+    pub kind: ActorKind,
     pub name: String,
 }
 
@@ -44,7 +45,7 @@ impl Db {
         &self,
         cell: i64,
         actor: &str,
-        kind: &str,
+        kind: ActorKind,
         name: &str,
     ) -> Result<(), sqlx::Error> {
         sqlx::query("INSERT INTO cell_actors (cell_id, actor, kind, name) VALUES (?, ?, ?, ?)")

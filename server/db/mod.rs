@@ -4,7 +4,8 @@
 //! task executions derived from it), [`seed`] (the demo on an empty database), [`writer`]
 //! (group commit of the event log), [`review`] (runs as a supervisor reads them),
 //! [`levels`] (changes of level and their audit rows), [`versions`] (drafts, releases,
-//! revisions) and [`workbench_cells`] (what cells offer, robot tokens, levels set by hand).
+//! revisions) and [`workbench_cells`] (what cells offer, robot tokens, levels set by hand);
+//! [`states`]: the states stored as text, as types.
 
 pub mod cells;
 pub mod jobs;
@@ -12,6 +13,7 @@ pub mod levels;
 pub mod review;
 pub mod runs;
 pub mod seed;
+pub mod states;
 pub mod versions;
 pub mod workbench_cells;
 pub mod writer;

@@ -5,16 +5,18 @@
 use sqlx::{FromRow, QueryBuilder, Sqlite};
 
 use super::Db;
+use super::states::RunOutcome;
+use crate::core::policy::Policy;
 use crate::core::scheduler::Setup;
 
-/// Which runs a list shows. `outcome` is a stored outcome ('open', 'finished', 'aborted'):
-/// a blocked run is an open one whose log leaves it blocked, which only a replay can tell.
+/// Which runs a list shows. `outcome` is a stored outcome: a blocked run is an open one
+/// whose log leaves it blocked, which only a replay can tell.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct RunQuery {
     pub cell: Option<i64>,
     pub job: Option<i64>,
     pub operator: Option<i64>,
-    pub outcome: Option<&'static str>,
+    pub outcome: Option<RunOutcome>,
     /// Started at or after, ms.
     pub from: Option<i64>,
     /// Started before, ms.
@@ -38,9 +40,9 @@ pub struct ReviewRow {
     pub absent: String,
     pub started_at: i64,
     pub ended_at: Option<i64>,
-    pub outcome: String,
+    pub outcome: RunOutcome,
     pub reason: Option<String>,
-    pub policy: String,
+    pub policy: Policy,
     /// JSON object, see `Timings`.
     pub timings: String,
     /// The expertise rule's figures, stored when the run ended (none for an open run or
@@ -52,7 +54,7 @@ pub struct ReviewRow {
 impl ReviewRow {
     /// How the run was started, to replay it.
     pub fn setup(&self) -> Setup {
-        super::runs::setup(self.level, &self.absent, &self.policy, &self.timings)
+        super::runs::setup(self.level, &self.absent, self.policy, &self.timings)
     }
 }
 

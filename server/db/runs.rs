@@ -6,6 +6,7 @@
 use sqlx::{FromRow, QueryBuilder};
 
 use super::Db;
+use super::states::{ExecutionOutcome, FailureKind, RunOutcome};
 use crate::core::expertise::Figures;
 use crate::core::job::Job;
 use crate::core::policy::Policy;
@@ -21,9 +22,9 @@ pub struct RunRow {
     pub level: i64,
     /// JSON array of actor ids.
     pub absent: String,
-    pub outcome: String,
+    pub outcome: RunOutcome,
     pub reason: Option<String>,
-    pub policy: String,
+    pub policy: Policy,
     /// JSON object, see `Timings`.
     pub timings: String,
     /// ms.
@@ -33,17 +34,17 @@ pub struct RunRow {
 impl RunRow {
     /// How the run was started, to replay it.
     pub fn setup(&self) -> Setup {
-        setup(self.level, &self.absent, &self.policy, &self.timings)
+        setup(self.level, &self.absent, self.policy, &self.timings)
     }
 }
 
 /// A run's start as its row stores it. A row written by hand that does not parse falls back
-/// to what rows had before policies existed: level 1, nobody absent, paper, nominal.
-pub fn setup(level: i64, absent: &str, policy: &str, timings: &str) -> Setup {
+/// to what rows had before policies existed: level 1, nobody absent, nominal.
+pub fn setup(level: i64, absent: &str, policy: Policy, timings: &str) -> Setup {
     Setup {
         level: u32::try_from(level).unwrap_or(1),
         absent: serde_json::from_str(absent).unwrap_or_default(),
-        policy: Policy::named(policy).unwrap_or_default(),
+        policy,
         timings: serde_json::from_str(timings).unwrap_or_default(),
     }
 }
@@ -63,8 +64,8 @@ pub struct ExecutionRow {
     pub actor: String,
     pub started_at: i64,
     pub ended_at: Option<i64>,
-    pub outcome: String,
-    pub error: Option<String>,
+    pub outcome: ExecutionOutcome,
+    pub error: Option<FailureKind>,
     /// The operator's note with a problem report.
     pub note: Option<String>,
 }
@@ -81,8 +82,9 @@ pub struct Started {
 #[derive(Debug, Clone)]
 pub struct Ended {
     pub instruction_id: String,
-    pub outcome: &'static str,
-    pub error: Option<String>,
+    pub outcome: ExecutionOutcome,
+    /// For a failure: the kind reported.
+    pub error: Option<FailureKind>,
     pub note: Option<String>,
 }
 
@@ -102,8 +104,8 @@ pub struct EventRecord {
 /// How a run ended, written with its last event.
 #[derive(Debug, Clone)]
 pub struct RunEnd {
-    /// "finished" or "aborted".
-    pub outcome: &'static str,
+    /// Finished or aborted.
+    pub outcome: RunOutcome,
     pub reason: Option<String>,
     /// What the expertise rule weighs of the run, so that it need not replay it.
     pub figures: Figures,
@@ -207,7 +209,7 @@ pub(super) async fn insert_run(
     .bind(run.operator)
     .bind(i64::from(run.setup.level))
     .bind(serde_json::to_string(&run.setup.absent).unwrap_or_else(|_| "[]".into()))
-    .bind(run.setup.policy.name())
+    .bind(run.setup.policy)
     .bind(serde_json::to_string(&run.setup.timings).unwrap_or_else(|_| "{}".into()))
     .bind(run.at)
     .fetch_one(&mut **tx)
@@ -271,7 +273,7 @@ pub(super) async fn write_events(
                 .push_bind(s.task.clone())
                 .push_bind(s.actor.clone())
                 .push_bind(r.at)
-                .push_bind("running");
+                .push_bind(ExecutionOutcome::Running);
         });
         rows.build().persistent(false).execute(&mut **tx).await?;
     }
@@ -290,7 +292,7 @@ pub(super) async fn write_events(
                 .push_bind(e.instruction_id.clone())
                 .push_bind(r.at)
                 .push_bind(e.outcome)
-                .push_bind(e.error.clone())
+                .push_bind(e.error)
                 .push_bind(e.note.clone());
         });
         rows.push(

@@ -2,6 +2,7 @@
 //! with an operator slot and a Panda, a novice (level 1) and an expert (level 2).
 
 use super::Db;
+use crate::core::job::ActorKind;
 use crate::core::jobfile;
 
 const EXAMPLES: [(&str, &str); 4] = [
@@ -40,9 +41,9 @@ impl Db {
             }
         }
         let cell = self.add_cell("Cell 1").await?;
-        self.add_cell_actor(cell, "operator", "human", "Operator station")
+        self.add_cell_actor(cell, "operator", ActorKind::Human, "Operator station")
             .await?;
-        self.add_cell_actor(cell, "panda", "robot", "Franka Panda")
+        self.add_cell_actor(cell, "panda", ActorKind::Robot, "Franka Panda")
             .await?;
         let offered: Vec<i64> = self.jobs().await?.iter().map(|j| j.id).collect();
         self.set_offered_jobs(cell, &offered).await?;

@@ -6,6 +6,7 @@
 use sqlx::FromRow;
 
 use super::jobs::insert_rows;
+use super::states::VersionStatus;
 use super::{Db, now_ms};
 use crate::core::job::Job;
 
@@ -20,8 +21,7 @@ pub struct VersionRow {
     pub id: i64,
     pub job_id: i64,
     pub version: i64,
-    /// draft, released or retired.
-    pub status: String,
+    pub status: VersionStatus,
     pub revision: i64,
     pub source: String,
     pub created_at: i64,
@@ -30,7 +30,7 @@ pub struct VersionRow {
 
 impl VersionRow {
     pub fn is_draft(&self) -> bool {
-        self.status == "draft"
+        self.status == VersionStatus::Draft
     }
 }
 

@@ -5,13 +5,15 @@
 use sqlx::FromRow;
 
 use super::levels::NewLevelChange;
+use super::states::RunOutcome;
 use super::{Db, now_ms};
+use crate::core::job::ActorKind;
 use crate::core::policy::Policy;
 
 #[derive(Debug, Clone, FromRow)]
 pub struct ActorTokenRow {
     pub actor: String,
-    pub kind: String,
+    pub kind: ActorKind,
     pub name: String,
     pub token: Option<String>,
 }
@@ -28,7 +30,7 @@ pub struct LastRunRow {
     pub version: i64,
     pub cell: String,
     pub started_at: i64,
-    pub outcome: String,
+    pub outcome: RunOutcome,
 }
 
 impl Db {
@@ -81,18 +83,16 @@ impl Db {
 
     /// How the cell picks among ready tasks; paper for a cell that is not there.
     pub async fn cell_policy(&self, cell: i64) -> Result<Policy, sqlx::Error> {
-        let row: Option<(String,)> = sqlx::query_as("SELECT policy FROM cells WHERE id = ?")
+        let row: Option<(Policy,)> = sqlx::query_as("SELECT policy FROM cells WHERE id = ?")
             .bind(cell)
             .fetch_optional(&self.pool)
             .await?;
-        Ok(row
-            .and_then(|(name,)| Policy::named(&name))
-            .unwrap_or_default())
+        Ok(row.map(|(policy,)| policy).unwrap_or_default())
     }
 
     pub async fn set_cell_policy(&self, cell: i64, policy: Policy) -> Result<(), sqlx::Error> {
         sqlx::query("UPDATE cells SET policy = ? WHERE id = ?")
-            .bind(policy.name())
+            .bind(policy)
             .bind(cell)
             .execute(&self.pool)
             .await?;
@@ -121,7 +121,7 @@ impl Db {
         )
         .bind(cell)
         .bind(&actor.actor)
-        .bind(&actor.kind)
+        .bind(actor.kind)
         .bind(&actor.name)
         .bind(&actor.token)
         .execute(&self.pool)

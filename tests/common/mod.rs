@@ -13,6 +13,7 @@ use std::time::Duration;
 
 use futures_util::{SinkExt, StreamExt};
 use tandem::cell::CellSettings;
+use tandem::core::status::RunStatus;
 use tandem::db::Db;
 use tandem::panda::{self, PandaSettings};
 use tandem::protocol::{self, FromHmi, FromRobot, RobotError, Snapshot, ToHmi, ToRobot};
@@ -255,7 +256,7 @@ impl Hmi {
         self.wait_for("the run to start", |s| {
             s.run
                 .as_ref()
-                .is_some_and(|r| r.status == "running" || r.status == "blocked")
+                .is_some_and(|r| r.status == RunStatus::Running || r.status == RunStatus::Blocked)
         })
         .await;
     }
@@ -269,17 +270,20 @@ impl Hmi {
             let s = self
                 .wait_for("a new instruction or the end", |s| {
                     s.run.as_ref().is_some_and(|r| {
-                        r.status == "finished"
-                            || r.status == "aborted"
+                        r.status == RunStatus::Finished
+                            || r.status == RunStatus::Aborted
                             || r.instruction.as_ref().is_some_and(|i| i.id != last_id)
                     })
                 })
                 .await;
             let run = s.run.expect("a run");
-            let Some(instruction) = run.instruction.filter(|_| run.status != "finished") else {
+            let Some(instruction) = run
+                .instruction
+                .filter(|_| run.status != RunStatus::Finished)
+            else {
                 return shown;
             };
-            shown.push((instruction.task.clone(), instruction.kind.clone()));
+            shown.push((instruction.task.clone(), instruction.kind.to_string()));
             last_id = instruction.id.clone();
             self.send(&FromHmi::Done {
                 instruction_id: instruction.id,

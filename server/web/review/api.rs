@@ -15,6 +15,7 @@ use super::listing::{self, FilterParams, Filters, RunSummary};
 use super::{ReviewError, runs};
 use crate::cell::history::RunReview;
 use crate::core::job::ActorKind;
+use crate::db::states::{ExecutionOutcome, FailureKind};
 use crate::web::AppState;
 use crate::web::error::WebError;
 
@@ -40,8 +41,8 @@ pub struct TaskExport {
     pub end_s: Option<f64>,
     pub duration_s: Option<f64>,
     pub nominal_s: f64,
-    pub outcome: String,
-    pub error: Option<String>,
+    pub outcome: ExecutionOutcome,
+    pub error: Option<FailureKind>,
     pub note: Option<String>,
 }
 
@@ -103,8 +104,8 @@ fn tasks_of(review: &RunReview) -> Vec<TaskExport> {
             end_s: t.end.map(round),
             duration_s: t.end.map(|e| round(e - t.start)),
             nominal_s: t.nominal,
-            outcome: t.outcome.clone(),
-            error: t.error.clone(),
+            outcome: t.outcome,
+            error: t.error,
             note: t.note.clone(),
         })
         .collect()

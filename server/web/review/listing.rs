@@ -7,6 +7,8 @@ use serde::{Deserialize, Serialize};
 use super::ReviewError;
 use super::dates;
 use crate::cell::history::{self, RunReview};
+use crate::core::policy::Policy;
+use crate::core::status::{InstructionKind, RunStatus};
 use crate::db::Db;
 use crate::db::review::RunQuery;
 
@@ -28,8 +30,7 @@ pub struct FilterParams {
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Filters {
     pub query: RunQuery,
-    /// "finished", "blocked", "aborted" or "running".
-    pub status: Option<&'static str>,
+    pub status: Option<RunStatus>,
     pub page: i64,
     /// As typed, to fill the form again.
     pub params: Echo,
@@ -44,8 +45,6 @@ pub struct Echo {
     pub from: String,
     pub to: String,
 }
-
-const STATUSES: [&str; 4] = ["finished", "blocked", "aborted", "running"];
 
 fn given(value: &Option<String>) -> Option<&str> {
     value.as_deref().map(str::trim).filter(|v| !v.is_empty())
@@ -77,7 +76,7 @@ impl Filters {
     pub fn parse(p: &FilterParams) -> Result<Filters, ReviewError> {
         let status = match given(&p.outcome) {
             None => None,
-            Some(v) => Some(STATUSES.into_iter().find(|s| *s == v).ok_or_else(|| {
+            Some(v) => Some(RunStatus::named(v).ok_or_else(|| {
                 ReviewError::BadInput(format!(
                     "The outcome filter must be one of finished, blocked, aborted or running, not '{v}'."
                 ))
@@ -99,17 +98,13 @@ impl Filters {
                 ReviewError::BadInput(format!("The page must be a number from 1, not '{v}'."))
             })?,
         };
-        let stored = status.map(|s| match s {
-            "blocked" | "running" => "open",
-            other => other,
-        });
         let echo = |v: &Option<String>| given(v).unwrap_or_default().to_string();
         Ok(Filters {
             query: RunQuery {
                 cell: id("cell", &p.cell)?,
                 job: id("job", &p.job)?,
                 operator: id("operator", &p.operator)?,
-                outcome: stored,
+                outcome: status.map(Into::into),
                 from,
                 until,
             },
@@ -165,11 +160,11 @@ pub struct RunSummary {
     pub operator: String,
     pub operator_id: i64,
     pub level: i64,
-    /// "merged" when the operator got an instruction above level 1, else "step".
-    pub instructions: &'static str,
-    /// How ready tasks were picked: "paper" or "fastest".
-    pub policy: &'static str,
-    pub outcome: String,
+    /// Merged when the operator got a merged instruction, else step.
+    pub instructions: InstructionKind,
+    /// How ready tasks were picked.
+    pub policy: Policy,
+    pub outcome: RunStatus,
     pub reason: Option<String>,
     pub started_at: String,
     pub ended_at: Option<String>,
@@ -195,9 +190,9 @@ impl RunSummary {
             operator: row.operator.clone(),
             operator_id: row.operator_id,
             level: row.level,
-            instructions: if review.merged { "merged" } else { "step" },
-            policy: row.setup().policy.name(),
-            outcome: review.status.clone(),
+            instructions: review.instructions,
+            policy: row.policy,
+            outcome: review.status,
             reason: review.reason.clone(),
             started_at: dates::moment(row.started_at),
             ended_at: row.ended_at.map(dates::moment),
@@ -224,7 +219,7 @@ pub async fn list(db: &Db, filters: &Filters, all: bool) -> Result<Listing, Revi
     let offset = (filters.page - 1).saturating_mul(PAGE_SIZE);
     match filters.status {
         // Blocked or running is the open runs a replay says so of: few, one per cell at most.
-        Some(status @ ("blocked" | "running")) => {
+        Some(status) if status.is_open() => {
             let mut runs = Vec::new();
             for row in db.review_runs(&filters.query, None).await? {
                 let review = history::review_row(db, row).await?;

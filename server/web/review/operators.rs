@@ -14,6 +14,7 @@ use serde::Deserialize;
 use super::{ReviewError, dates, escape, percent, seconds};
 use crate::cell::history::{self, median};
 use crate::cell::levels::top_level;
+use crate::core::status::RunStatus;
 use crate::db::levels::{LevelChangeRow, NewLevelChange, RULE};
 use crate::db::now_ms;
 use crate::db::review::RunQuery;
@@ -79,7 +80,10 @@ async fn operator(
         let mine: Vec<&LevelChangeRow> = changes.iter().filter(|c| c.job_id == job.id).collect();
         let level = state.db.level(number, job.id).await?;
         let top = top_level(&state.db, job.id).await?;
-        let finished: Vec<_> = reviews.iter().filter(|r| r.status == "finished").collect();
+        let finished: Vec<_> = reviews
+            .iter()
+            .filter(|r| r.status == RunStatus::Finished)
+            .collect();
         let mut cycles: Vec<f64> = finished.iter().map(|r| r.fluency.makespan).collect();
         let mut delays: Vec<f64> = finished.iter().map(|r| r.fluency.f_del).collect();
         let first = reviews.iter().map(|r| r.row.started_at).min();

@@ -13,6 +13,8 @@ use super::listing::{self, FilterParams, Filters, PAGE_SIZE, RunSummary};
 use super::{ReviewError, dates, percent, seconds};
 use crate::cell::Command;
 use crate::cell::history::{self, RunReview};
+use crate::core::status::RunStatus;
+use crate::db::states::ExecutionOutcome;
 use crate::export;
 use crate::web::AppState;
 
@@ -49,7 +51,7 @@ async fn abort(
         ));
     }
     let run = review.row.id;
-    let open = matches!(review.status.as_str(), "running" | "blocked");
+    let open = review.status.is_open();
     let cell = state.cells.get(review.row.cell_id);
     let (true, Some(cell)) = (open, cell) else {
         return Err(ReviewError::BadInput(format!(
@@ -134,7 +136,7 @@ async fn runs(
             .into_iter()
             .map(|o| choice(o.id, o.name))
             .collect(),
-        outcomes: ["finished", "blocked", "aborted", "running"]
+        outcomes: RunStatus::ALL
             .into_iter()
             .map(|o| Choice {
                 value: o.to_string(),
@@ -168,7 +170,7 @@ pub struct TaskLine {
     pub start: String,
     pub end: String,
     pub nominal: String,
-    pub outcome: String,
+    pub outcome: ExecutionOutcome,
     pub recovery: bool,
     pub detail: String,
 }
@@ -270,9 +272,9 @@ async fn run(
             start: format!("{:.1}", t.start),
             end: t.end.map_or_else(|| "—".to_string(), |e| format!("{e:.1}")),
             nominal: format!("{:.1}", t.nominal),
-            outcome: t.outcome.clone(),
+            outcome: t.outcome,
             recovery: t.recovery,
-            detail: [t.error.as_deref(), t.note.as_deref()]
+            detail: [t.error.map(|e| e.to_string()), t.note.clone()]
                 .into_iter()
                 .flatten()
                 .collect::<Vec<_>>()

@@ -11,6 +11,7 @@ use serde::Deserialize;
 
 use super::{ReviewError, dates, seconds};
 use crate::cell::history::{self, median};
+use crate::core::status::RunStatus;
 use crate::db::now_ms;
 use crate::db::review::RunQuery;
 use crate::web::AppState;
@@ -26,7 +27,7 @@ pub struct ShiftParams {
 
 pub struct Stopped {
     pub run: i64,
-    pub status: String,
+    pub status: RunStatus,
     pub reason: String,
     pub operator: String,
     pub job: String,
@@ -80,7 +81,10 @@ async fn shift(
         for row in state.db.review_runs(&query, None).await? {
             reviews.push(history::review_row(&state.db, row).await?);
         }
-        let finished: Vec<_> = reviews.iter().filter(|r| r.status == "finished").collect();
+        let finished: Vec<_> = reviews
+            .iter()
+            .filter(|r| r.status == RunStatus::Finished)
+            .collect();
         let mut cycles: Vec<f64> = finished.iter().map(|r| r.fluency.makespan).collect();
         cells.push(CellShift {
             id: cell.id,
@@ -91,10 +95,10 @@ async fn shift(
             failures: reviews.iter().map(|r| r.fluency.failures).sum(),
             stopped: reviews
                 .iter()
-                .filter(|r| r.status == "blocked" || r.status == "aborted")
+                .filter(|r| matches!(r.status, RunStatus::Blocked | RunStatus::Aborted))
                 .map(|r| Stopped {
                     run: r.row.id,
-                    status: r.status.clone(),
+                    status: r.status,
                     reason: r
                         .reason
                         .clone()

@@ -14,6 +14,7 @@ use axum::response::{Html, IntoResponse, Redirect, Response};
 use axum::routing::{get, post};
 use serde::Deserialize;
 
+use crate::core::job::ActorKind;
 use crate::core::policy::Policy;
 use crate::db::workbench_cells::ActorTokenRow;
 use crate::web::AppState;
@@ -36,7 +37,7 @@ pub struct Offer {
 pub struct CellView {
     pub id: i64,
     pub name: String,
-    pub policy: String,
+    pub policy: Policy,
     pub offers: Vec<Offer>,
     pub actors: Vec<ActorTokenRow>,
 }
@@ -172,16 +173,14 @@ async fn put_actor(
 ) -> Result<Response, WebError> {
     let cell = cell_id(&id)?;
     let actor = input.actor.trim().to_string();
-    let error = if actor.is_empty() || actor.contains(char::is_whitespace) {
-        "actor: give the actor an id without spaces, as the jobs name it (e.g. panda)"
-    } else if input.kind != "human" && input.kind != "robot" {
-        "kind: an actor is human or robot"
-    } else {
-        ""
-    };
-    if !error.is_empty() {
+    if actor.is_empty() || actor.contains(char::is_whitespace) {
+        let error = "actor: give the actor an id without spaces, as the jobs name it (e.g. panda)";
         return page(&state, error.into(), StatusCode::UNPROCESSABLE_ENTITY).await;
     }
+    let Some(kind) = ActorKind::named(&input.kind) else {
+        let error = "kind: an actor is human or robot";
+        return page(&state, error.into(), StatusCode::UNPROCESSABLE_ENTITY).await;
+    };
     let token = input.token.trim();
     let row = ActorTokenRow {
         name: if input.name.trim().is_empty() {
@@ -190,8 +189,8 @@ async fn put_actor(
             input.name.trim().to_string()
         },
         actor,
-        token: (input.kind == "robot" && !token.is_empty()).then(|| token.to_string()),
-        kind: input.kind,
+        token: (kind == ActorKind::Robot && !token.is_empty()).then(|| token.to_string()),
+        kind,
     };
     state.db.put_cell_actor(cell, &row).await?;
     state.cells.reload(cell).await;

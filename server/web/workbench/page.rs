@@ -11,6 +11,7 @@ use super::forms::{FieldError, JobInput, TaskInput, TemplateInput, actors_text};
 use super::trial::{TrialInput, TrialView};
 use crate::core::diff::Diff;
 use crate::core::job::Job;
+use crate::db::states::VersionStatus;
 use crate::db::versions::VersionRow;
 use crate::export;
 use crate::web::error::WebError;
@@ -58,7 +59,7 @@ pub struct TemplateRow {
 
 pub struct VersionItem {
     pub version: i64,
-    pub status: String,
+    pub status: VersionStatus,
     pub current: bool,
 }
 
@@ -69,7 +70,7 @@ pub struct JobPage {
     pub name: String,
     pub description: String,
     pub version: i64,
-    pub status: String,
+    pub status: VersionStatus,
     pub opened: String,
     pub versions: Vec<VersionItem>,
     pub tasks: Vec<TaskRow>,
@@ -100,7 +101,7 @@ impl JobPage {
     }
 
     pub fn is_draft(&self) -> bool {
-        self.status == "draft"
+        self.status == VersionStatus::Draft
     }
 }
 
@@ -122,13 +123,13 @@ pub fn render(
             |f| f.description.clone(),
         ),
         version: working.row.version,
-        status: working.row.status.clone(),
+        status: working.row.status,
         opened: working.opened(),
         versions: versions
             .iter()
             .map(|v| VersionItem {
                 version: v.version,
-                status: v.status.clone(),
+                status: v.status,
                 current: v.id == working.row.id,
             })
             .collect(),

@@ -13,6 +13,7 @@ use super::page::diff_lines;
 use super::{job_id, read_version};
 use crate::core::diff::diff;
 use crate::core::planning;
+use crate::db::states::VersionStatus;
 use crate::db::versions::VersionRow;
 use crate::export;
 use crate::web::AppState;
@@ -37,7 +38,7 @@ struct VersionPage {
     job_id: i64,
     name: String,
     version: i64,
-    status: String,
+    status: VersionStatus,
     previous: i64,
     changes: Vec<String>,
     tasks: Vec<(String, String, String, String)>,
@@ -84,7 +85,7 @@ async fn show(
         job_id: row.job_id,
         name: job.name.clone(),
         version: row.version,
-        status: row.status.clone(),
+        status: row.status,
         previous: previous.map_or(0, |p| p.version),
         changes,
         tasks: job
