@@ -165,6 +165,35 @@ mod tests {
         assert_eq!(t3.nominal, 4.0);
         assert_eq!(replayed.status, Status::Running);
         assert_eq!(replayed.recoveries, 0);
+        assert!(
+            replayed
+                .dispatches
+                .iter()
+                .all(|d| d.instruction == InstructionKind::Step)
+        );
+    }
+
+    #[test]
+    fn the_experts_wiring_is_stamped_as_the_merged_instruction() {
+        let expert = Setup {
+            level: 2,
+            ..Setup::default()
+        };
+        let events = [
+            done(2.0, "T1"),
+            done(10.0, "T2"),
+            done(14.0, "T3"),
+            done(20.0, "T4"),
+            done(26.0, "T5"),
+            done(32.0, "T6"),
+        ];
+        let replayed = replay(&reference(), expert, events).unwrap();
+        let t14 = replayed
+            .dispatches
+            .iter()
+            .find(|d| d.task == "T14")
+            .unwrap();
+        assert_eq!(t14.instruction, InstructionKind::Merged);
     }
 
     #[test]
