@@ -8,9 +8,11 @@
 //! - [`live`]: a run plus the shell's bookkeeping (instruction ids), planned then committed;
 //!   [`tally`]: the operator's executions weighed for the expertise rule as they end.
 //! - [`event`]: the logged form of an event. [`view`]: what the station screen shows.
+//!   [`error`]: what a command can fail with.
 //! - [`history`]: a logged run made reviewable (ready times, metrics); [`levels`]: the
 //!   operator's level re-estimated from their runs when a run ends or starts.
 
+pub mod error;
 pub mod event;
 pub mod history;
 pub mod levels;
@@ -27,6 +29,7 @@ use std::time::Duration;
 
 use tokio::sync::{mpsc, oneshot, watch};
 
+pub use self::error::CellError;
 use crate::db::Db;
 use crate::protocol::{FromRobot, Snapshot, ToRobot};
 
@@ -46,8 +49,8 @@ impl Default for CellSettings {
     }
 }
 
-/// The answer to a command: `Err` carries a message for the person or robot that sent it.
-pub type Reply = oneshot::Sender<Result<(), String>>;
+/// The answer to a command: `Err` says the person or robot that sent it why it failed.
+pub type Reply = oneshot::Sender<Result<(), CellError>>;
 
 /// What the web side asks of a cell.
 #[derive(Debug)]
@@ -117,15 +120,13 @@ pub struct CellHandle {
 
 impl CellHandle {
     /// Sends a command and waits for its answer.
-    pub async fn ask(&self, command: impl FnOnce(Reply) -> Command) -> Result<(), String> {
+    pub async fn ask(&self, command: impl FnOnce(Reply) -> Command) -> Result<(), CellError> {
         let (reply, answer) = oneshot::channel();
         self.tx
             .send(command(reply))
             .await
-            .map_err(|_| "the cell is shutting down".to_string())?;
-        answer
-            .await
-            .unwrap_or_else(|_| Err("the cell is shutting down".to_string()))
+            .map_err(|_| CellError::ShuttingDown)?;
+        answer.await.unwrap_or(Err(CellError::ShuttingDown))
     }
 
     /// Sends a command that has no answer.

@@ -2,9 +2,10 @@
 //! robots present), the operator's Done and problem reports (counted once per instruction)
 //! and aborting a run.
 
+use super::CellError;
 use super::levels;
 use super::live::LiveRun;
-use super::runtime::{Cell, db_error, thinking};
+use super::runtime::{Cell, thinking};
 use crate::core::expertise::Rule;
 use crate::core::job::ActorKind;
 use crate::core::policy::Policy;
@@ -16,53 +17,47 @@ use crate::db::runs::NewRun;
 use crate::protocol::ToRobot;
 
 impl Cell {
-    pub(super) async fn start_run(&mut self, operator: i64, job_id: i64) -> Result<(), String> {
+    pub(super) async fn start_run(&mut self, operator: i64, job_id: i64) -> Result<(), CellError> {
         if self.live.as_ref().is_some_and(LiveRun::is_open) {
-            return Err("a run is already in progress in this cell".to_string());
+            return Err(CellError::AlreadyRunning);
         }
-        let jobs = self.db.jobs().await.map_err(db_error)?;
+        let jobs = self.db.jobs().await?;
         let row = jobs
             .into_iter()
             .find(|j| j.id == job_id)
-            .ok_or_else(|| format!("there is no job {job_id}"))?;
-        let offered = self.db.offered_job_ids(self.id).await.map_err(db_error)?;
+            .ok_or(CellError::NoJob(job_id))?;
+        let offered = self.db.offered_job_ids(self.id).await?;
         if !offered.contains(&job_id) {
-            return Err(format!("{} is not offered in this cell", row.name));
+            return Err(CellError::NotOffered(row.name));
         }
         let person = self
             .db
             .operator(operator)
-            .await
-            .map_err(db_error)?
-            .ok_or_else(|| format!("there is no operator {operator}"))?;
+            .await?
+            .ok_or(CellError::NoOperator(operator))?;
         let job = self
             .db
             .job_version(row.version_id)
-            .await
-            .map_err(db_error)?
-            .ok_or_else(|| format!("job {job_id} cannot be read"))?;
+            .await?
+            .ok_or(CellError::UnreadableJob(job_id))?;
         // A long pause may have cost a level (docs/expertise.md).
         if let Err(err) =
             levels::before_run(&self.db, &Rule::default(), operator, job_id, now_ms()).await
         {
             tracing::error!(%err, operator, job = job_id, "the level could not be re-estimated");
         }
-        let level = self.db.level(operator, job_id).await.map_err(db_error)?;
+        let level = self.db.level(operator, job_id).await?;
         let absent: Vec<String> = job
             .actors
             .iter()
             .filter(|a| a.kind == ActorKind::Robot && !self.links.contains_key(&a.id))
             .map(|a| a.id.clone())
             .collect();
-        let policy = self.db.cell_policy(self.id).await.map_err(db_error)?;
+        let policy = self.db.cell_policy(self.id).await?;
         // Only the cost-aware policy plans with times; the paper's needs none.
         let timings = match policy {
             Policy::Paper => Timings::nominal(),
-            Policy::Fastest => self
-                .db
-                .logged_timings(self.id, job_id, &job)
-                .await
-                .map_err(db_error)?,
+            Policy::Fastest => self.db.logged_timings(self.id, job_id, &job).await?,
         };
         let setup = Setup {
             level,
@@ -74,8 +69,7 @@ impl Cell {
         let (run, first) = thinking(policy, &start, |(job, setup)| {
             Run::start_with(job, setup.clone())
         })
-        .await
-        .map_err(|e| e.to_string())?;
+        .await?;
         let (job, setup) = start;
         let new = NewRun {
             cell: self.id,
@@ -88,8 +82,7 @@ impl Cell {
         let id = self
             .db
             .create_run(&new, move |id| LiveRun::first_started(id, &dispatched))
-            .await
-            .map_err(db_error)?;
+            .await?;
         let (live, started) = LiveRun::new(id, job, job_id, person.name, run, new.at, &first);
         tracing::info!(
             cell = self.id,
@@ -111,8 +104,8 @@ impl Cell {
         instruction_id: &str,
         error: Option<ErrorKind>,
         note: Option<String>,
-    ) -> Result<(), String> {
-        let live = self.live.as_ref().ok_or("there is no run in this cell")?;
+    ) -> Result<(), CellError> {
+        let live = self.live.as_ref().ok_or(CellError::NoRun)?;
         if live.ended.contains(instruction_id) {
             return Ok(()); // already counted: a double press or a resend after reconnect
         }
@@ -125,7 +118,7 @@ impl Cell {
                         .is_some_and(|a| a.kind == ActorKind::Human)
                 })
             })
-            .ok_or_else(|| format!("instruction '{instruction_id}' is not the current one"))?
+            .ok_or_else(|| CellError::NotCurrent(instruction_id.to_string()))?
             .to_string();
         let event = match error {
             None => Event::Done { task },
@@ -161,10 +154,10 @@ impl Cell {
         }
     }
 
-    pub(super) async fn abort(&mut self, reason: String) -> Result<(), String> {
+    pub(super) async fn abort(&mut self, reason: String) -> Result<(), CellError> {
         let reason = reason.trim().to_string();
         if reason.is_empty() {
-            return Err("say why the run is aborted".to_string());
+            return Err(CellError::NoReason);
         }
         let goals = self.robot_goals();
         self.apply(Event::Abort { reason }, None).await?;

@@ -6,8 +6,8 @@
 
 use tokio::sync::mpsc;
 
-use super::Command;
 use super::runtime::{Cell, Link};
+use super::{CellError, Command};
 use crate::core::recovery::ErrorKind;
 use crate::core::scheduler::Event;
 use crate::db::runs::Started;
@@ -20,29 +20,28 @@ impl Cell {
         token: Option<String>,
         conn: u64,
         tx: mpsc::UnboundedSender<ToRobot>,
-    ) -> Result<(), String> {
+    ) -> Result<(), CellError> {
         if !self.robots.contains(&actor) {
-            return Err(format!(
-                "'{actor}' is not a robot of cell {}; its robots are: {}",
-                self.id,
-                self.robots.join(", ")
-            ));
+            return Err(CellError::NotARobot {
+                actor,
+                cell: self.id,
+                robots: self.robots.clone(),
+            });
         }
         // Read at each hello, so a token set on /cells holds from the next connection on.
         let expected = self
             .db
             .actors_with_tokens(self.id)
-            .await
-            .map_err(super::runtime::db_error)?
+            .await?
             .into_iter()
             .find(|a| a.actor == actor)
             .and_then(|a| a.token);
         if let Some(expected) = expected {
             match token {
-                None => return Err(format!("robot '{actor}' needs its token in hello")),
+                None => return Err(CellError::TokenMissing(actor)),
                 Some(given) if given != expected => {
                     tracing::warn!(cell = self.id, %actor, "a robot gave a wrong token");
-                    return Err(format!("wrong token for robot '{actor}'"));
+                    return Err(CellError::WrongToken(actor));
                 }
                 Some(_) => {}
             }
@@ -170,19 +169,19 @@ impl Cell {
         actor: &str,
         conn: u64,
         message: FromRobot,
-    ) -> Result<(), String> {
+    ) -> Result<(), CellError> {
         if self.links.get(actor).is_none_or(|l| l.conn != conn) {
-            return Err("this connection no longer speaks for the robot".to_string());
+            return Err(CellError::Replaced);
         }
         let goal_id = match &message {
-            FromRobot::Hello { .. } => return Err("this robot has already said hello".into()),
+            FromRobot::Hello { .. } => return Err(CellError::AlreadyHello),
             FromRobot::Heartbeat => return Ok(()),
             FromRobot::Accepted { goal_id }
             | FromRobot::Rejected { goal_id, .. }
             | FromRobot::Feedback { goal_id, .. }
             | FromRobot::Result { goal_id, .. } => goal_id.clone(),
         };
-        let live = self.live.as_ref().ok_or("there is no run in this cell")?;
+        let live = self.live.as_ref().ok_or(CellError::NoRun)?;
         if live.ended.contains(&goal_id) {
             return Ok(()); // already counted: a repeated or late report
         }
@@ -192,9 +191,10 @@ impl Cell {
             .map(str::to_string);
         let Some(task) = task else {
             tracing::warn!(cell = self.id, %actor, %goal_id, "refused a report for a goal not given");
-            return Err(format!(
-                "goal '{goal_id}' was not given to {actor}; report refused"
-            ));
+            return Err(CellError::GoalNotGiven {
+                goal: goal_id,
+                actor: actor.to_string(),
+            });
         };
         match message {
             FromRobot::Accepted { .. } => Ok(()),

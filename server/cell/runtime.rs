@@ -9,7 +9,7 @@ use tokio::sync::{mpsc, watch};
 
 use super::levels;
 use super::live::LiveRun;
-use super::{CellHandle, CellSettings, Command, view};
+use super::{CellError, CellHandle, CellSettings, Command, view};
 use crate::core::expertise::Rule;
 use crate::core::job::ActorKind;
 use crate::core::policy::Policy;
@@ -217,18 +217,18 @@ impl Cell {
     }
 
     /// Logs an event, then makes it the state, then sends the robots their new goals.
-    pub(super) async fn apply(&mut self, event: Event, note: Option<String>) -> Result<(), String> {
-        let live = self.live.as_ref().ok_or("there is no run in this cell")?;
+    pub(super) async fn apply(
+        &mut self,
+        event: Event,
+        note: Option<String>,
+    ) -> Result<(), CellError> {
+        let live = self.live.as_ref().ok_or(CellError::NoRun)?;
         let at = now_ms();
         let planned = thinking(live.run.policy(), live, move |live| {
             live.plan(event, note, at)
         })
-        .await
-        .map_err(|e| e.to_string())?;
-        self.db.append_event(&planned.record).await.map_err(|err| {
-            tracing::error!(%err, "the event could not be logged");
-            "the change could not be saved; try again".to_string()
-        })?;
+        .await?;
+        self.db.append_event(&planned.record).await?;
         tracing::info!(
             cell = self.id,
             run = planned.record.run,
@@ -310,9 +310,4 @@ pub(super) async fn thinking<S: Clone + Send + 'static, T: Send + 'static>(
             }
         }
     }
-}
-
-pub(super) fn db_error(err: impl std::fmt::Display) -> String {
-    tracing::error!(%err, "database error");
-    "the change could not be saved; try again".to_string()
 }

@@ -63,7 +63,7 @@ impl Db {
     }
 
     /// Appends one run event with all it changes; returns once it is committed.
-    pub async fn append_event(&self, record: &runs::EventRecord) -> Result<(), String> {
+    pub async fn append_event(&self, record: &runs::EventRecord) -> Result<(), writer::WriteError> {
         self.writer.append(record.clone()).await
     }
 }

@@ -132,7 +132,7 @@ impl Db {
         &self,
         run: &NewRun,
         started: impl Fn(i64) -> Vec<Started> + Send + Sync + 'static,
-    ) -> Result<i64, String> {
+    ) -> Result<i64, super::writer::WriteError> {
         self.writer.create_run(run.clone(), Box::new(started)).await
     }
 

@@ -6,6 +6,8 @@
 //! SQLite's busy wait behind another writer. Durability is unchanged: nobody hears of an
 //! event or a run before the commit that holds it.
 
+use std::sync::Arc;
+
 use sqlx::{Acquire, SqlitePool};
 use tokio::sync::{mpsc, oneshot};
 
@@ -14,7 +16,17 @@ use super::runs::{EventRecord, Naming, NewRun, insert_run, write_events};
 /// The most writes one commit carries.
 const MAX_BATCH: usize = 512;
 
-type Reply<T> = oneshot::Sender<Result<T, String>>;
+/// What a write can fail with. One database error answers every write of a failed batch
+/// made alone, hence shared.
+#[derive(Debug, Clone, thiserror::Error)]
+pub enum WriteError {
+    #[error("the database writer has stopped")]
+    Stopped,
+    #[error(transparent)]
+    Database(Arc<sqlx::Error>),
+}
+
+type Reply<T> = oneshot::Sender<Result<T, WriteError>>;
 
 enum Job {
     Event(EventRecord, Reply<()>),
@@ -26,8 +38,6 @@ pub struct Writer {
     tx: mpsc::Sender<Job>,
 }
 
-const STOPPED: &str = "the database writer has stopped";
-
 impl Writer {
     pub fn start(pool: SqlitePool) -> Writer {
         let (tx, rx) = mpsc::channel(4096);
@@ -36,21 +46,21 @@ impl Writer {
     }
 
     /// Appends one event; returns once it is committed.
-    pub async fn append(&self, record: EventRecord) -> Result<(), String> {
+    pub async fn append(&self, record: EventRecord) -> Result<(), WriteError> {
         let (reply, answer) = oneshot::channel();
         self.send(Job::Event(record, reply)).await?;
-        answer.await.unwrap_or_else(|_| Err(STOPPED.to_string()))
+        answer.await.unwrap_or(Err(WriteError::Stopped))
     }
 
     /// Creates a run; returns its id once it is committed.
-    pub async fn create_run(&self, run: NewRun, started: Naming) -> Result<i64, String> {
+    pub async fn create_run(&self, run: NewRun, started: Naming) -> Result<i64, WriteError> {
         let (reply, answer) = oneshot::channel();
         self.send(Job::Run(run, started, reply)).await?;
-        answer.await.unwrap_or_else(|_| Err(STOPPED.to_string()))
+        answer.await.unwrap_or(Err(WriteError::Stopped))
     }
 
-    async fn send(&self, job: Job) -> Result<(), String> {
-        self.tx.send(job).await.map_err(|_| STOPPED.to_string())
+    async fn send(&self, job: Job) -> Result<(), WriteError> {
+        self.tx.send(job).await.map_err(|_| WriteError::Stopped)
     }
 }
 
@@ -75,7 +85,7 @@ async fn commit(pool: &SqlitePool, batch: Vec<Job>) {
         Err(err) => err,
     };
     if batch.len() == 1 {
-        return answer_error(batch, &err);
+        return answer_error(batch, err);
     }
     tracing::warn!(%err, "a batch failed; making its writes one by one");
     for job in batch {
@@ -88,7 +98,7 @@ async fn commit(pool: &SqlitePool, batch: Vec<Job>) {
                 } else {
                     tracing::error!(%err, "a run could not be created");
                 }
-                answer_error(one.into(), &err);
+                answer_error(one.into(), err);
             }
         }
     }
@@ -103,20 +113,21 @@ fn answer(batch: Vec<Job>, ids: Vec<i64>) {
                 let _ = reply.send(Ok(()));
             }
             Job::Run(_, _, reply) => {
-                let _ = reply.send(ids.next().ok_or_else(|| STOPPED.to_string()));
+                let _ = reply.send(ids.next().ok_or(WriteError::Stopped));
             }
         }
     }
 }
 
-fn answer_error(batch: Vec<Job>, err: &sqlx::Error) {
+fn answer_error(batch: Vec<Job>, err: sqlx::Error) {
+    let err = WriteError::Database(Arc::new(err));
     for job in batch {
         match job {
             Job::Event(_, reply) => {
-                let _ = reply.send(Err(err.to_string()));
+                let _ = reply.send(Err(err.clone()));
             }
             Job::Run(_, _, reply) => {
-                let _ = reply.send(Err(err.to_string()));
+                let _ = reply.send(Err(err.clone()));
             }
         }
     }

@@ -126,7 +126,7 @@ async fn handle(cell: &CellHandle, text: &str) -> Option<String> {
         }
         FromHmi::Abort { reason } => cell.ask(|reply| Command::Abort { reason, reply }).await,
     };
-    answer.err()
+    answer.err().map(|err| err.to_string())
 }
 
 async fn send<S>(sink: &mut S, message: &ToHmi) -> Result<(), S::Error>

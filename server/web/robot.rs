@@ -123,7 +123,7 @@ async fn handle(
                     *outbox = Some(rx);
                     None
                 }
-                Err(err) => Some(err),
+                Err(err) => Some(err.to_string()),
             }
         }
         (_, None) => Some("say hello with your actor id first".to_string()),
@@ -135,7 +135,8 @@ async fn handle(
                 reply,
             })
             .await
-            .err(),
+            .err()
+            .map(|err| err.to_string()),
     }
 }
 

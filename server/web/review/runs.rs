@@ -62,7 +62,7 @@ async fn abort(
     let reason = format!("aborted by {name}: {reason}");
     cell.ask(|reply| Command::Abort { reason, reply })
         .await
-        .map_err(ReviewError::BadInput)?;
+        .map_err(|err| ReviewError::BadInput(err.to_string()))?;
     Ok(Redirect::to(&format!("/runs/{run}")).into_response())
 }
 

@@ -1,0 +1,97 @@
+//! What a cell command can fail with. Each message is what the station or the robot that
+//! sent the command reads in its `error` message (docs/protocol.md quotes several), so the
+//! texts are kept as they are; the WebSocket handlers send `to_string()` of it.
+
+use thiserror::Error;
+
+use crate::core::scheduler::RunError;
+use crate::db::writer::WriteError;
+
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum CellError {
+    #[error("the cell is shutting down")]
+    ShuttingDown,
+    #[error("there is no run in this cell")]
+    NoRun,
+    #[error("a run is already in progress in this cell")]
+    AlreadyRunning,
+    #[error("there is no job {0}")]
+    NoJob(i64),
+    /// The job, by name, is not one the cell offers.
+    #[error("{0} is not offered in this cell")]
+    NotOffered(String),
+    #[error("there is no operator {0}")]
+    NoOperator(i64),
+    #[error("job {0} cannot be read")]
+    UnreadableJob(i64),
+    #[error("instruction '{0}' is not the current one")]
+    NotCurrent(String),
+    #[error("say why the run is aborted")]
+    NoReason,
+    /// The database refused or failed the write (or a read it needed); the details are in
+    /// the log, the sender may try again.
+    #[error("the change could not be saved; try again")]
+    NotSaved,
+    /// The core refused the event (a task that is not running, a run that has ended).
+    #[error(transparent)]
+    Refused(#[from] RunError),
+    #[error("'{actor}' is not a robot of cell {cell}; its robots are: {}", .robots.join(", "))]
+    NotARobot {
+        actor: String,
+        cell: i64,
+        robots: Vec<String>,
+    },
+    #[error("robot '{0}' needs its token in hello")]
+    TokenMissing(String),
+    #[error("wrong token for robot '{0}'")]
+    WrongToken(String),
+    /// A newer connection said hello as the same robot.
+    #[error("this connection no longer speaks for the robot")]
+    Replaced,
+    #[error("this robot has already said hello")]
+    AlreadyHello,
+    #[error("goal '{goal}' was not given to {actor}; report refused")]
+    GoalNotGiven { goal: String, actor: String },
+}
+
+/// A database error becomes the message the sender can act on; what went wrong is logged
+/// here, where it is dropped.
+impl From<sqlx::Error> for CellError {
+    fn from(err: sqlx::Error) -> CellError {
+        tracing::error!(%err, "database error");
+        CellError::NotSaved
+    }
+}
+
+impl From<WriteError> for CellError {
+    fn from(err: WriteError) -> CellError {
+        tracing::error!(%err, "the change could not be written");
+        CellError::NotSaved
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_messages_are_the_ones_the_peers_read() {
+        let not_a_robot = CellError::NotARobot {
+            actor: "kuka".into(),
+            cell: 1,
+            robots: vec!["panda".into(), "ur5".into()],
+        };
+        assert_eq!(
+            not_a_robot.to_string(),
+            "'kuka' is not a robot of cell 1; its robots are: panda, ur5"
+        );
+        assert_eq!(
+            CellError::TokenMissing("panda".into()).to_string(),
+            "robot 'panda' needs its token in hello"
+        );
+        assert_eq!(
+            CellError::Refused(RunError::NotRunning("T4".into())).to_string(),
+            "task 'T4' is not running"
+        );
+    }
+}
