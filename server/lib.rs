@@ -16,6 +16,8 @@
 //! - [`db`] is the task database (SQLite): the only place with SQL.
 //! - [`cell`] is the cell runtime: one task per cell owns its run, logs each event, then
 //!   tells the screen and the robots.
+//! - [`review`] is what the log tells afterwards: a logged run made reviewable, and the
+//!   operator's level re-estimated from their runs.
 //! - [`web`] is the HTTP side: pages, WebSockets, the `Application` that serves them.
 //! - [`panda`] is the simulated Franka Panda, a WebSocket client like a real robot driver.
 
@@ -28,4 +30,5 @@ pub mod export;
 pub mod panda;
 pub mod planner;
 pub mod protocol;
+pub mod review;
 pub mod web;

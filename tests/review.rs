@@ -6,11 +6,11 @@
 use crate::common::logged;
 use crate::common::logged::{DAY, Goes, HOUR, level_of, log_run, run_and_assess};
 use crate::common::{Hmi, TestApp, http_get, spawn_app, tasks};
-use tandem::cell::history;
-use tandem::cell::levels;
 use tandem::core::expertise::Rule;
 use tandem::core::status::RunStatus;
 use tandem::db::levels::NewLevelChange;
+use tandem::review::history;
+use tandem::review::levels;
 use tokio::io::{AsyncReadExt, AsyncWriteExt};
 use tokio::net::TcpStream;
 

@@ -9,6 +9,7 @@ use std::sync::Arc;
 use super::tally::Tally;
 use crate::core::job::{ActorKind, Job};
 use crate::core::scheduler::{Decision, Event, Run, RunError, Setup};
+use crate::db::events;
 use crate::db::runs::{Ended, EventRecord, RunEnd, Started};
 use crate::db::states::{ExecutionOutcome, FailureKind};
 
@@ -148,7 +149,7 @@ impl LiveRun {
             run: self.id,
             seq: next.seq,
             at,
-            event: super::event::encode(&event),
+            event: events::encode(&event),
             started,
             ended,
             outcome,
@@ -269,7 +270,7 @@ mod tests {
             setup,
             0,
             log.iter()
-                .map(|e| (0, super::super::event::decode(e).expect("an event"))),
+                .map(|e| (0, events::decode(e).expect("an event"))),
         )
         .expect("a replay");
         assert_eq!(replayed.seq, live.seq);

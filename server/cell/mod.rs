@@ -7,15 +7,11 @@
 //!   connections and goals.
 //! - [`live`]: a run plus the shell's bookkeeping (instruction ids), planned then committed;
 //!   [`tally`]: the operator's executions weighed for the expertise rule as they end.
-//! - [`event`]: the logged form of an event. [`view`]: what the station screen shows.
-//!   [`error`]: what a command can fail with.
-//! - [`history`]: a logged run made reviewable (ready times, metrics); [`levels`]: the
-//!   operator's level re-estimated from their runs when a run ends or starts.
+//! - [`view`]: what the station screen shows. [`error`]: what a command can fail with.
+//!
+//! The operator's level is re-estimated when a run ends or starts by `review::levels`.
 
 pub mod error;
-pub mod event;
-pub mod history;
-pub mod levels;
 pub mod live;
 pub mod operator;
 pub mod robots;

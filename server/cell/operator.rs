@@ -3,7 +3,6 @@
 //! and aborting a run.
 
 use super::CellError;
-use super::levels;
 use super::live::LiveRun;
 use super::runtime::{Cell, thinking};
 use crate::core::expertise::Rule;
@@ -15,6 +14,7 @@ use crate::core::timings::Timings;
 use crate::db::now_ms;
 use crate::db::runs::NewRun;
 use crate::protocol::ToRobot;
+use crate::review::levels;
 
 impl Cell {
     pub(super) async fn start_run(&mut self, operator: i64, job_id: i64) -> Result<(), CellError> {

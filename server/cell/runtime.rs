@@ -7,15 +7,15 @@ use std::collections::HashMap;
 
 use tokio::sync::{mpsc, watch};
 
-use super::levels;
 use super::live::LiveRun;
 use super::{CellError, CellHandle, CellSettings, Command, view};
 use crate::core::expertise::Rule;
 use crate::core::job::ActorKind;
 use crate::core::policy::Policy;
 use crate::core::scheduler::Event;
-use crate::db::{Db, now_ms};
+use crate::db::{Db, events, now_ms};
 use crate::protocol::{Snapshot, ToRobot};
+use crate::review::levels;
 
 /// A connected robot.
 pub(super) struct Link {
@@ -177,7 +177,7 @@ impl Cell {
         let operator = self.operator_name(row.operator_id).await?;
         let mut events = Vec::new();
         for e in self.db.run_events(row.id).await? {
-            match super::event::decode(&e.event) {
+            match events::decode(&e.event) {
                 Ok(event) => events.push((e.at, event)),
                 Err(err) => {
                     tracing::error!(run = row.id, seq = e.seq, %err, "a logged event cannot be read");

@@ -1,7 +1,7 @@
 //! The operator's executions in a live run, weighed as they end, so that the expertise
 //! rule's figures are at hand when the run ends and are stored with its last event, instead
 //! of being replayed from the log each time the rule looks. It weighs what the review of the
-//! logged run weighs (`history::RunReview::record`), on the same clock: seconds from the
+//! logged run weighs (`review::history::RunReview::record`), on the same clock: seconds from the
 //! run's start, each execution from the event that dispatched it to the one that ended it.
 
 use std::collections::HashMap;

@@ -8,6 +8,7 @@
 //! [`states`]: the states stored as text, as types.
 
 pub mod cells;
+pub mod events;
 pub mod jobs;
 pub mod levels;
 pub mod review;

@@ -2,7 +2,6 @@
 //! the same `LiveRun` the cell uses, on the simulator's times (nominal unless `Goes` says), each event written to the
 //! log as the cell writes it; then the expertise rule looks at the run, as the cell does.
 
-use tandem::cell::levels;
 use tandem::cell::live::LiveRun;
 use tandem::core::expertise::Rule;
 use tandem::core::recovery::ErrorKind;
@@ -10,6 +9,7 @@ use tandem::core::scheduler::{Event, Run, Setup};
 use tandem::core::sim::{self, Scenario, What};
 use tandem::core::timings::Timings;
 use tandem::db::runs::NewRun;
+use tandem::review::levels;
 
 use crate::common::TestApp;
 

@@ -13,9 +13,9 @@ use serde_json::json;
 
 use super::listing::{self, FilterParams, Filters, RunSummary};
 use super::{ReviewError, runs};
-use crate::cell::history::RunReview;
 use crate::core::job::ActorKind;
 use crate::db::states::{ExecutionOutcome, FailureKind};
+use crate::review::history::RunReview;
 use crate::web::AppState;
 use crate::web::error::WebError;
 

@@ -6,11 +6,11 @@ use serde::{Deserialize, Serialize};
 
 use super::ReviewError;
 use super::dates;
-use crate::cell::history::{self, RunReview};
 use crate::core::policy::Policy;
 use crate::core::status::{InstructionKind, RunStatus};
 use crate::db::Db;
 use crate::db::review::RunQuery;
+use crate::review::history::{self, RunReview};
 
 pub const PAGE_SIZE: i64 = 25;
 

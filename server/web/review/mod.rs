@@ -1,7 +1,7 @@
 //! The supervisor's review: completion logs (`/runs`, `/runs/{id}`), their CSV and JSON
 //! exports, an operator's history (`/operators/{id}`) and the shift view (`/shifts`).
 //! This module owns the filters the lists share and the error a bad filter gets; the
-//! figures come from `cell::history`, the SQL from `db::review` and `db::levels`.
+//! figures come from `review::history`, the SQL from `db::review` and `db::levels`.
 //!
 //! - [`listing`]: the filters and a page of run summaries. [`runs`]: the pages of runs.
 //! - [`api`]: the same data as CSV and JSON. [`operators`]: history, level plot, override.

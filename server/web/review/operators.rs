@@ -12,12 +12,12 @@ use axum::routing::{get, post};
 use serde::Deserialize;
 
 use super::{ReviewError, dates, escape, percent, seconds};
-use crate::cell::history::{self, median};
-use crate::cell::levels::top_level;
 use crate::core::status::RunStatus;
 use crate::db::levels::{LevelChangeRow, NewLevelChange, RULE};
 use crate::db::now_ms;
 use crate::db::review::RunQuery;
+use crate::review::history::{self, median};
+use crate::review::levels::top_level;
 use crate::web::AppState;
 
 pub fn router() -> Router<AppState> {

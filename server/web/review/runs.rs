@@ -12,10 +12,10 @@ use serde::Deserialize;
 use super::listing::{self, FilterParams, Filters, PAGE_SIZE, RunSummary};
 use super::{ReviewError, dates, percent, seconds};
 use crate::cell::Command;
-use crate::cell::history::{self, RunReview};
 use crate::core::status::RunStatus;
 use crate::db::states::ExecutionOutcome;
 use crate::export;
+use crate::review::history::{self, RunReview};
 use crate::web::AppState;
 
 pub fn router() -> Router<AppState> {

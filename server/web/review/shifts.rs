@@ -10,10 +10,10 @@ use axum::routing::get;
 use serde::Deserialize;
 
 use super::{ReviewError, dates, seconds};
-use crate::cell::history::{self, median};
 use crate::core::status::RunStatus;
 use crate::db::now_ms;
 use crate::db::review::RunQuery;
+use crate::review::history::{self, median};
 use crate::web::AppState;
 
 pub fn router() -> Router<AppState> {

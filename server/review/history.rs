@@ -14,10 +14,10 @@ use crate::core::job::ActorKind;
 use crate::core::replay::{self, Dispatch};
 use crate::core::scheduler::Status;
 use crate::core::status::{InstructionKind, RunStatus};
-use crate::db::Db;
 use crate::db::review::ReviewRow;
 use crate::db::runs::{EventRow, ExecutionRow};
 use crate::db::states::{ExecutionOutcome, FailureKind, RunOutcome};
+use crate::db::{Db, events};
 
 /// One task execution as the review shows it; times in seconds from the run's start.
 #[derive(Debug, Clone, Serialize)]
@@ -151,7 +151,7 @@ pub async fn review_row(db: &Db, row: ReviewRow) -> Result<RunReview, sqlx::Erro
     let seconds = |ms: i64| (ms - row.started_at) as f64 / 1000.0;
     let decoded: Result<Vec<_>, _> = events
         .iter()
-        .map(|e| super::event::decode(&e.event).map(|ev| (seconds(e.at), ev)))
+        .map(|e| events::decode(&e.event).map(|ev| (seconds(e.at), ev)))
         .collect();
     // A log that cannot be replayed still shows its executions, without ready times.
     let replayed = match (&job, decoded) {
