@@ -7,6 +7,7 @@ use std::time::Duration;
 use crate::common::{Hmi, Robot, do_t1_and_t2, spawn_app, spawn_app_with_grace, tasks};
 use tandem::core::job::ActorKind;
 use tandem::core::status::RunStatus;
+use tandem::db::states::{ExecutionOutcome, FailureKind};
 use tandem::db::workbench_cells::ActorTokenRow;
 use tandem::panda::{self, PandaSettings};
 use tandem::protocol::{FromHmi, FromRobot, GoalStatus, ToRobot};
@@ -55,6 +56,18 @@ async fn the_robot_disconnecting_mid_run_sends_its_work_to_the_operator() {
     })
     .await;
     assert!(hmi.last.robots.iter().all(|r| !r.connected));
+    // The goal the robot took away failed when its grace ended, logged with why.
+    let run = hmi.last.run.as_ref().map_or(0, |r| r.id);
+    let executions = app.db.executions(run).await.expect("executions");
+    let t3 = executions.iter().find(|e| e.task == "T3").expect("T3 ran");
+    assert_eq!(
+        (t3.outcome, t3.error, t3.note.as_deref()),
+        (
+            ExecutionOutcome::Failed,
+            Some(FailureKind::Restorable),
+            Some("panda left and did not come back in time")
+        )
+    );
     let shown = hmi.done_to_the_end().await;
     assert_eq!(
         tasks(&shown),

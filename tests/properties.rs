@@ -115,6 +115,7 @@ fn random_case(seed: u64, size: usize) -> (Job, Scenario) {
         } else {
             Policy::Paper
         },
+        grace: [0.0, 3.0, 10.0][rng.below(3)],
         ..Scenario::default()
     };
     for _ in 0..rng.below(3) {

@@ -257,6 +257,68 @@ fn a_robot_leaving_mid_task_brings_back_the_operators_alternative_and_the_run_fi
     );
 }
 
+/// The robot on T4 (14 s to 20 s) leaves at 16 with the server's grace of 10 s.
+fn robot_away_from(returns: Vec<(String, f64)>) -> Outcome {
+    let scenario = Scenario {
+        leaves: vec![("panda".into(), 16.0)],
+        returns,
+        grace: 10.0,
+        ..level(1)
+    };
+    run("connector-box.toml", scenario)
+}
+
+fn failures(outcome: &Outcome) -> Vec<(String, f64)> {
+    outcome
+        .trace
+        .iter()
+        .filter_map(|e| match &e.what {
+            What::Failed { task, .. } => Some((task.clone(), e.t)),
+            _ => None,
+        })
+        .collect()
+}
+
+#[test]
+fn a_robot_away_longer_than_its_grace_loses_its_task_when_the_grace_ends() {
+    let outcome = robot_away_from(Vec::new());
+    assert_eq!(outcome.ending, Ending::Finished);
+    assert_eq!(failures(&outcome), [("T4".to_string(), 26.0)]);
+    let d = dispatches(&outcome);
+    // The operator waits out the grace, then takes over the connectors.
+    assert!(
+        d.iter()
+            .any(|(t, a, s)| t == "T7" && a == "operator" && *s == 26.0),
+        "{d:?}"
+    );
+    assert!(!d.iter().any(|(t, _, s)| t == "T7" && *s < 26.0), "{d:?}");
+}
+
+#[test]
+fn a_robot_back_within_its_grace_reports_its_task_and_nothing_fails() {
+    let outcome = robot_away_from(vec![("panda".into(), 18.0)]);
+    assert_eq!(outcome.ending, Ending::Finished);
+    assert!(failures(&outcome).is_empty(), "{:?}", outcome.trace);
+    let done_t4 = outcome.trace.iter().find_map(|e| match &e.what {
+        What::Done { task, .. } if task == "T4" => Some(e.t),
+        _ => None,
+    });
+    assert_eq!(done_t4, Some(20.0), "T4 ends when it was due");
+    assert!(!dispatches(&outcome).iter().any(|(t, _, _)| t == "T7"));
+}
+
+#[test]
+fn a_result_the_robot_had_while_away_comes_when_it_is_back() {
+    // T4 ends at 20 while the robot is away; it reports as it reconnects at 24.
+    let outcome = robot_away_from(vec![("panda".into(), 24.0)]);
+    assert!(failures(&outcome).is_empty(), "{:?}", outcome.trace);
+    let done_t4 = outcome.trace.iter().find_map(|e| match &e.what {
+        What::Done { task, .. } if task == "T4" => Some(e.t),
+        _ => None,
+    });
+    assert_eq!(done_t4, Some(24.0));
+}
+
 /// A helper's long task runs beside the robot's way; the operator's way was discarded.
 const BESIDE_A_LONG_TASK: &str = r#"
 name = "beside a long task"
@@ -500,6 +562,39 @@ fn a_blocked_run_exits_3_with_its_reason_and_leave_and_return_lines() {
     ]);
     assert_eq!(code, 0);
     assert_eq!(events(&json_lines(&stdout), "return")[0]["t"], 100.0);
+}
+
+#[test]
+fn the_simulator_gives_a_robot_that_leaves_mid_task_the_servers_grace() {
+    let failed_at = |extra: &[&str]| {
+        let mut args = vec![
+            "simulate",
+            "examples/connector-box.toml",
+            "--leave",
+            "panda@16",
+        ];
+        args.extend(extra);
+        let (code, stdout, stderr) = tandem(&args);
+        assert_eq!(code, 0, "{stderr}");
+        let lines = json_lines(&stdout);
+        let failed = events(&lines, "failed");
+        assert_eq!(failed[0]["task"], "T4");
+        assert_eq!(failed[0]["error"], "restorable");
+        failed[0]["t"].as_f64().expect("a time")
+    };
+    assert_eq!(failed_at(&[]), 26.0, "10 s, as `tandem serve` waits");
+    assert_eq!(failed_at(&["--robot-grace", "3"]), 19.0);
+    assert_eq!(failed_at(&["--robot-grace", "0"]), 16.0);
+    let (code, _, stderr) = tandem(&[
+        "simulate",
+        "examples/connector-box.toml",
+        "--robot-grace=-1",
+    ]);
+    assert_eq!(code, 1, "{stderr}");
+    assert!(
+        stderr.contains("'-1' is not a number of seconds >= 0"),
+        "{stderr}"
+    );
 }
 
 #[test]

@@ -191,9 +191,15 @@ impl LiveRun {
             .map(|(task, _)| task.as_str())
     }
 
-    /// A time of the run (ms) on the review's clock: seconds from the run's start.
-    fn seconds(&self, at: i64) -> f64 {
+    /// A time of the run (ms) on the run's clock, which the review and the grace periods
+    /// use too: seconds from the run's start.
+    pub fn seconds(&self, at: i64) -> f64 {
         (at - self.started_at) as f64 / 1000.0
+    }
+
+    /// A moment on the run's clock as a time (ms), not before it.
+    pub fn moment(&self, seconds: f64) -> i64 {
+        self.started_at + (seconds * 1000.0).ceil() as i64
     }
 
     /// The tasks `decisions` dispatch at `at` (ms), each under its new instruction id.

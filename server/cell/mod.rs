@@ -92,17 +92,11 @@ pub enum Command {
         conn: u64,
     },
     /// An operator's level for a job was set by hand: their open run of that job, if any,
-    /// takes it at once (scheduling.md: a level change is an event of the run).
+    /// takes it at once (docs/scheduling.md: a level change is an event of the run).
     LevelSet {
         operator: i64,
         job: i64,
         level: u32,
-    },
-    /// The grace period of a goal whose robot left is over.
-    GraceOver {
-        actor: String,
-        goal_id: String,
-        generation: u64,
     },
 }
 

@@ -8,6 +8,7 @@ use super::runtime::{Cell, thinking};
 use crate::core::expertise::Rule;
 use crate::core::job::ActorKind;
 use crate::core::policy::Policy;
+use crate::core::presence::Presence;
 use crate::core::recovery::ErrorKind;
 use crate::core::scheduler::{Event, Run, Setup};
 use crate::core::timings::Timings;
@@ -94,6 +95,7 @@ impl Cell {
             "run started"
         );
         self.live = Some(live);
+        self.presence = Presence::new(self.settings.robot_grace.as_secs_f64());
         self.progress.clear();
         self.send_goals(&started);
         Ok(())

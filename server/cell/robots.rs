@@ -1,15 +1,17 @@
 //! The robot side of a cell: connections coming and going (an actor joining or leaving the
 //! run), goals sent and sent again after a reconnect, and the goal messages coming back.
-//! A goal whose robot left becomes a restorable failure after the grace period, unless the
-//! robot returns and reports first. Reports are matched by goal id, so a result that comes
-//! twice counts once, and a result for a goal never given is refused.
+//! A goal whose robot left becomes a restorable failure when the grace period the core's
+//! `Presence` keeps ends (the cell's timer, in `runtime`), unless the robot returns and
+//! reports first. Reports are matched by goal id, so a result that comes twice counts once,
+//! and a result for a goal never given is refused.
 
 use tokio::sync::mpsc;
 
+use super::CellError;
 use super::runtime::{Cell, Link};
-use super::{CellError, Command};
 use crate::core::recovery::ErrorKind;
 use crate::core::scheduler::Event;
+use crate::db::now_ms;
 use crate::db::runs::Started;
 use crate::protocol::{FromRobot, GoalStatus, RobotError, ToRobot};
 
@@ -57,7 +59,6 @@ impl Cell {
         {
             tracing::warn!(cell = self.id, %actor, "a second connection took over the robot");
         }
-        *self.generation.entry(actor.clone()).or_default() += 1;
         tracing::info!(cell = self.id, %actor, "robot connected");
         let away = self.live.as_ref().is_some_and(|l| {
             l.is_open()
@@ -106,13 +107,9 @@ impl Cell {
         self.robot_left(actor).await;
     }
 
-    /// The robot is away: the run learns it left, and its goals get the grace period.
+    /// The robot is away: the run learns it left, and its running goal gets the grace
+    /// period (again, from now, if the run knew it was away: after a restart).
     pub(super) async fn robot_left(&mut self, actor: &str) {
-        let generation = {
-            let g = self.generation.entry(actor.to_string()).or_default();
-            *g += 1;
-            *g
-        };
         let present = self.live.as_ref().is_some_and(|l| {
             l.is_open()
                 && l.run
@@ -127,40 +124,8 @@ impl Cell {
             if let Err(err) = self.apply(left, None).await {
                 tracing::error!(cell = self.id, %actor, %err, "the robot's leaving was not logged");
             }
-        }
-        for (_, goal_id) in self.robot_goals().into_iter().filter(|(a, _)| a == actor) {
-            let me = self.me.clone();
-            let grace = self.settings.robot_grace;
-            let actor = actor.to_string();
-            tokio::spawn(async move {
-                tokio::time::sleep(grace).await;
-                if let Some(tx) = me.upgrade() {
-                    let _ = tx
-                        .send(Command::GraceOver {
-                            actor,
-                            goal_id,
-                            generation,
-                        })
-                        .await;
-                }
-            });
-        }
-    }
-
-    pub(super) async fn grace_over(&mut self, actor: &str, goal_id: &str, generation: u64) {
-        if self.generation.get(actor) != Some(&generation) || self.links.contains_key(actor) {
-            return; // the robot came back in time
-        }
-        let Some(task) = self.live.as_ref().and_then(|l| l.running_task(goal_id)) else {
-            return;
-        };
-        let event = Event::Failed {
-            task: task.to_string(),
-            error: Some(ErrorKind::Restorable),
-        };
-        let note = Some(format!("{actor} left and did not come back in time"));
-        if let Err(err) = self.apply(event, note).await {
-            tracing::error!(cell = self.id, %actor, %err, "the lost goal was not logged");
+        } else if let Some(live) = &self.live {
+            self.presence.left(&live.run, actor, live.seconds(now_ms()));
         }
     }
 

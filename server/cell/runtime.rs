@@ -1,17 +1,22 @@
 //! The task that owns one cell: it handles the cell's commands one at a time, asks the core
 //! what an event means, commits the event to the log, and only then tells the screen and the
 //! robots. At start it rebuilds the cell's last run by replaying its log. Robot connections
-//! are handled in [`super::robots`], the operator side in [`super::operator`].
+//! are handled in [`super::robots`], the operator side in [`super::operator`]. Besides its
+//! commands it keeps one timer: the next end of a robot's grace period, which the core's
+//! [`Presence`] asks for.
 
 use std::collections::HashMap;
+use std::time::Duration;
 
 use tokio::sync::{mpsc, watch};
+use tokio::time::Instant;
 
 use super::live::LiveRun;
 use super::{CellError, CellHandle, CellSettings, Command, view};
 use crate::core::expertise::Rule;
 use crate::core::job::ActorKind;
 use crate::core::policy::Policy;
+use crate::core::presence::Presence;
 use crate::core::scheduler::Event;
 use crate::db::{Db, events, now_ms};
 use crate::protocol::{Snapshot, ToRobot};
@@ -31,19 +36,19 @@ pub(super) struct Cell {
     /// The robot actors of the cell.
     pub robots: Vec<String>,
     pub links: HashMap<String, Link>,
-    /// Bumped on every connect or disconnect of a robot, to tell stale timers.
-    pub generation: HashMap<String, u64>,
     pub live: Option<LiveRun>,
+    /// The grace periods of the robots away with a goal of the live run running.
+    pub presence: Presence,
     /// Goal id -> last feedback.
     pub progress: HashMap<String, f64>,
     pub snapshot: watch::Sender<Snapshot>,
-    pub me: mpsc::WeakSender<Command>,
 }
 
 /// Loads a cell, rebuilds its last run and starts its task.
 pub async fn spawn(db: Db, settings: CellSettings, id: i64) -> Result<CellHandle, sqlx::Error> {
     let (tx, rx) = mpsc::channel(256);
     let (snapshot, watcher) = watch::channel(Snapshot::default());
+    let presence = Presence::new(settings.robot_grace.as_secs_f64());
     let mut cell = Cell {
         id,
         name: String::new(),
@@ -51,11 +56,10 @@ pub async fn spawn(db: Db, settings: CellSettings, id: i64) -> Result<CellHandle
         settings,
         robots: Vec::new(),
         links: HashMap::new(),
-        generation: HashMap::new(),
         live: None,
+        presence,
         progress: HashMap::new(),
         snapshot,
-        me: tx.downgrade(),
     };
     cell.reload().await?;
     cell.restore().await?;
@@ -70,9 +74,40 @@ pub async fn spawn(db: Db, settings: CellSettings, id: i64) -> Result<CellHandle
 
 impl Cell {
     async fn serve(mut self, mut rx: mpsc::Receiver<Command>) {
-        while let Some(command) = rx.recv().await {
-            self.handle(command).await;
+        loop {
+            let deadline = self.grace_deadline();
+            tokio::select! {
+                command = rx.recv() => match command {
+                    Some(command) => self.handle(command).await,
+                    None => break,
+                },
+                () = sleep_until(deadline) => self.grace_over().await,
+            }
             self.publish();
+        }
+    }
+
+    /// When the next grace period ends, on the tokio clock.
+    fn grace_deadline(&self) -> Option<Instant> {
+        let live = self.live.as_ref()?;
+        let at = live.moment(self.presence.poll_timeout()?);
+        let wait = u64::try_from(at - now_ms()).unwrap_or(0);
+        Some(Instant::now() + Duration::from_millis(wait))
+    }
+
+    /// The robots whose grace has ended lose their goal: a restorable failure, logged with
+    /// a note saying why.
+    async fn grace_over(&mut self) {
+        let Some(live) = &self.live else { return };
+        let now = live.seconds(now_ms());
+        for lapse in self.presence.handle_timeout(&live.run, now) {
+            let note = Some(format!(
+                "{} left and did not come back in time",
+                lapse.actor
+            ));
+            if let Err(err) = self.apply(lapse.event(), note).await {
+                tracing::error!(cell = self.id, actor = %lapse.actor, %err, "the lost goal was not logged");
+            }
         }
     }
 
@@ -155,11 +190,6 @@ impl Cell {
                 let _ = reply.send(self.robot_message(&actor, conn, message).await);
             }
             Command::RobotGone { actor, conn } => self.robot_gone(&actor, conn).await,
-            Command::GraceOver {
-                actor,
-                goal_id,
-                generation,
-            } => self.grace_over(&actor, &goal_id, generation).await,
         }
     }
 
@@ -224,6 +254,7 @@ impl Cell {
     ) -> Result<(), CellError> {
         let live = self.live.as_ref().ok_or(CellError::NoRun)?;
         let at = now_ms();
+        let taken = event.clone();
         let planned = thinking(live.run.policy(), live, move |live| {
             live.plan(event, note, at)
         })
@@ -237,6 +268,8 @@ impl Cell {
             decisions = ?planned.decisions,
             "run event"
         );
+        self.presence
+            .observe(&planned.next.run, &taken, planned.next.seconds(at));
         self.live = Some(planned.next);
         self.send_goals(&planned.record.started);
         let running: Vec<&String> = self.live.iter().flat_map(|l| l.running.values()).collect();
@@ -288,6 +321,14 @@ impl Cell {
             }
             changed
         });
+    }
+}
+
+/// Waits until `deadline`; forever without one.
+async fn sleep_until(deadline: Option<Instant>) {
+    match deadline {
+        Some(deadline) => tokio::time::sleep_until(deadline).await,
+        None => std::future::pending().await,
     }
 }
 

@@ -34,6 +34,10 @@ pub struct SimulateArgs {
     /// An actor comes back at a time in seconds (repeatable).
     #[arg(long = "return", value_name = "ACTOR@SECONDS", value_parser = parse_at)]
     returns: Vec<(String, f64)>,
+    /// Seconds an actor that left mid-task may take to come back before the task fails
+    /// (restorable), as `tandem serve --robot-grace` gives a robot; 0 fails it at once.
+    #[arg(long, value_name = "SECONDS", default_value_t = 10.0, value_parser = parse_grace)]
+    robot_grace: f64,
     #[arg(long, value_enum, default_value_t = Format::Json)]
     format: Format,
     /// Which ready task goes first: definition order (paper), or the quickest plan to the
@@ -71,6 +75,13 @@ fn parse_failure(text: &str) -> Result<(String, Option<ErrorKind>), String> {
     Ok((task.to_string(), kind))
 }
 
+fn parse_grace(text: &str) -> Result<f64, String> {
+    text.parse::<f64>()
+        .ok()
+        .filter(|s| s.is_finite() && *s >= 0.0)
+        .ok_or_else(|| format!("'{text}' is not a number of seconds >= 0"))
+}
+
 fn parse_at(text: &str) -> Result<(String, f64), String> {
     let (actor, at) = text
         .split_once('@')
@@ -101,6 +112,7 @@ pub fn run(args: &SimulateArgs) -> ExitCode {
         failures: args.fail.clone(),
         leaves: args.leave.clone(),
         returns: args.returns.clone(),
+        grace: args.robot_grace,
         policy: match args.policy {
             PolicyArg::Paper => Policy::Paper,
             PolicyArg::Fastest => Policy::Fastest,

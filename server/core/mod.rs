@@ -7,7 +7,8 @@
 //!   tasks, and which tasks a way of finishing still needs.
 //! - [`scheduler`], [`recovery`], [`policy`]: the online scheduler, event in, decisions
 //!   out; which ready task goes first. [`status`]: a run's status and an instruction's
-//!   kind as the screen and the review name them.
+//!   kind as the screen and the review name them. [`presence`]: the grace period of an
+//!   actor that leaves while its task runs, a timer the shell is asked to keep.
 //! - [`sim`]: a discrete-event run on nominal durations; [`replay`]: a logged run replayed
 //!   for review (when each task became ready); [`generate`]: jobs of any size.
 //! - [`fluency`]: the fluency metrics of a run; [`expertise`]: the rule that moves an
@@ -24,6 +25,7 @@ pub mod jobfile;
 pub mod planning;
 pub mod policy;
 pub mod precedence;
+pub mod presence;
 pub mod recovery;
 pub mod replay;
 pub mod scheduler;

@@ -1,7 +1,9 @@
 //! The run simulator: a discrete-event simulation of a run through the same scheduler the
 //! server uses. A task's result arrives at its dispatch time plus its expected duration
-//! (nominal, or the scenario's logged timings); injected failures, leaves and returns come from the scenario. Pure: it returns
-//! the trace, the caller prints it.
+//! (nominal, or the scenario's logged timings); injected failures, leaves and returns come
+//! from the scenario. An actor that leaves mid-task keeps working, as a robot driver does,
+//! and has the server's grace period ([`Presence`]) to come back and report before the task
+//! fails. Pure: it returns the trace, the caller prints it.
 
 use std::collections::{BTreeMap, HashMap, VecDeque};
 
@@ -10,6 +12,7 @@ use serde::Serialize;
 use super::fluency::Execution;
 use super::job::{ActorKind, Job};
 use super::policy::Policy;
+use super::presence::Presence;
 use super::recovery::{ErrorKind, RecoveryKind};
 use super::replay::ready_at;
 use super::scheduler::{Decision, Event, Run, RunError, Setup, Status};
@@ -28,6 +31,9 @@ pub struct Scenario {
     pub failures: Vec<(String, Option<ErrorKind>)>,
     pub leaves: Vec<(String, f64)>,
     pub returns: Vec<(String, f64)>,
+    /// Seconds an actor that left mid-task may take to come back before the task fails
+    /// (restorable); 0 fails it as the actor leaves.
+    pub grace: f64,
 }
 
 impl Scenario {
@@ -138,6 +144,8 @@ pub fn simulate(job: &Job, scenario: &Scenario) -> Result<Outcome, RunError> {
         ended: HashMap::new(),
         returned: HashMap::new(),
         executions: Vec::new(),
+        presence: Presence::new(scenario.grace),
+        held: HashMap::new(),
     };
     for (task, kind) in &scenario.failures {
         sim.failures
@@ -153,14 +161,26 @@ pub fn simulate(job: &Job, scenario: &Scenario) -> Result<Outcome, RunError> {
     }
     sim.apply(first);
     let mut handled = 0;
-    while let Some(((at, _, _), pending)) = sim.queue.pop_first() {
+    loop {
+        let next = sim.queue.first_key_value().map(|((at, _, _), _)| at.0);
+        // A grace that ends goes before what else happens at that moment, so a grace of 0
+        // fails the task as its actor leaves.
+        let lapse = sim
+            .presence
+            .poll_timeout()
+            .filter(|due| next.is_none_or(|next| *due <= next));
+        let Some(at) = lapse.or(next) else { break };
         handled += 1;
         if handled > MAX_EVENTS || matches!(sim.run.status(), Status::Finished) {
             break;
         }
-        sim.now = at.0;
-        sim.run.set_clock(at.0);
-        sim.step(pending)?;
+        sim.now = at;
+        sim.run.set_clock(at);
+        if lapse.is_some() {
+            sim.lapse()?;
+        } else if let Some((_, pending)) = sim.queue.pop_first() {
+            sim.step(pending)?;
+        }
     }
     let ending = match sim.run.status() {
         Status::Finished => Ending::Finished,
@@ -205,6 +225,10 @@ struct Sim {
     /// When each actor that left came back.
     returned: HashMap<String, f64>,
     executions: Vec<Execution>,
+    /// The grace of actors away with a task running.
+    presence: Presence,
+    /// A result an actor away could not report yet, by actor: it reports when it is back.
+    held: HashMap<String, Pending>,
 }
 
 impl Sim {
@@ -248,6 +272,13 @@ impl Sim {
         self.trace.push(TraceEvent { t: self.now, what });
     }
 
+    /// The run handles an event, and the grace periods follow it.
+    fn handle(&mut self, event: Event) -> Result<Vec<Decision>, RunError> {
+        let decisions = self.run.handle(event.clone())?;
+        self.presence.observe(&self.run, &event, self.now);
+        Ok(decisions)
+    }
+
     fn step(&mut self, pending: Pending) -> Result<(), RunError> {
         match pending {
             Pending::Result {
@@ -257,7 +288,22 @@ impl Sim {
                 fails,
             } => {
                 if self.attempts.get(&task) != Some(&attempt) {
-                    return Ok(()); // interrupted when its actor left
+                    return Ok(()); // its actor left and did not come back in time
+                }
+                let away = self
+                    .run
+                    .actors()
+                    .iter()
+                    .any(|a| a.actor.id == actor && !a.available);
+                if away {
+                    let result = Pending::Result {
+                        attempt,
+                        task,
+                        actor: actor.clone(),
+                        fails,
+                    };
+                    self.held.insert(actor, result);
+                    return Ok(());
                 }
                 self.attempts.remove(&task);
                 self.result(task, actor, fails)
@@ -266,21 +312,8 @@ impl Sim {
                 self.log(What::Leave {
                     actor: actor.clone(),
                 });
-                let decisions = self.run.handle(Event::ActorLeft {
-                    actor: actor.clone(),
-                })?;
+                let decisions = self.handle(Event::ActorLeft { actor })?;
                 self.apply(decisions);
-                // A task its actor walks away from is a restorable failure.
-                let interrupted = self
-                    .run
-                    .actors()
-                    .iter()
-                    .find(|a| a.actor.id == actor)
-                    .and_then(|a| a.busy.clone());
-                if let Some(task) = interrupted {
-                    self.attempts.remove(&task);
-                    self.result(task, actor, Some(Some(ErrorKind::Restorable)))?;
-                }
                 Ok(())
             }
             Pending::Return(actor) => {
@@ -288,11 +321,27 @@ impl Sim {
                     actor: actor.clone(),
                 });
                 self.returned.insert(actor.clone(), self.now);
-                let decisions = self.run.handle(Event::ActorJoined { actor })?;
+                let decisions = self.handle(Event::ActorJoined {
+                    actor: actor.clone(),
+                })?;
                 self.apply(decisions);
-                Ok(())
+                // Back in time: the result it kept comes now.
+                match self.held.remove(&actor) {
+                    Some(result) => self.step(result),
+                    None => Ok(()),
+                }
             }
         }
+    }
+
+    /// The actors whose grace has ended lose their task: a restorable failure.
+    fn lapse(&mut self) -> Result<(), RunError> {
+        for lapse in self.presence.handle_timeout(&self.run, self.now) {
+            self.attempts.remove(&lapse.task);
+            self.held.remove(&lapse.actor);
+            self.result(lapse.task, lapse.actor, Some(Some(ErrorKind::Restorable)))?;
+        }
+        Ok(())
     }
 
     fn result(
@@ -308,11 +357,11 @@ impl Sim {
                     task: task.clone(),
                     actor,
                 });
-                self.run.handle(Event::Done { task })?
+                self.handle(Event::Done { task })?
             }
             Some(error) => {
                 self.executed(&task, &actor, true);
-                let decisions = self.run.handle(Event::Failed {
+                let decisions = self.handle(Event::Failed {
                     task: task.clone(),
                     error,
                 })?;
