@@ -139,7 +139,10 @@ async fn a_long_pause_costs_the_expert_a_level_before_the_next_run() {
         app.job_id("Connector box").await,
     );
     let later = DAY + 91 * 24 * HOUR;
-    let change = levels::before_run(&app.db, &Rule::default(), erik, job, later)
+    let standing = levels::Standing::read(&app.db, erik, job)
+        .await
+        .expect("read");
+    let change = levels::before_run(&app.db, &Rule::default(), standing, later)
         .await
         .expect("the rule runs")
         .expect("demoted");

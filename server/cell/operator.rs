@@ -12,23 +12,23 @@ use crate::core::presence::Presence;
 use crate::core::recovery::ErrorKind;
 use crate::core::scheduler::{Event, Run, Setup};
 use crate::core::timings::Timings;
+use crate::db::jobs::CellJobRow;
 use crate::db::now_ms;
 use crate::db::runs::NewRun;
 use crate::protocol::ToRobot;
-use crate::review::levels;
+use crate::review::levels::{self, Standing};
 
 impl Cell {
     pub(super) async fn start_run(&mut self, operator: i64, job_id: i64) -> Result<(), CellError> {
         if self.live.as_ref().is_some_and(LiveRun::is_open) {
             return Err(CellError::AlreadyRunning);
         }
-        let jobs = self.db.jobs().await?;
-        let row = jobs
-            .into_iter()
-            .find(|j| j.id == job_id)
+        let CellJobRow { job: row, offered } = self
+            .db
+            .cell_job(self.id, job_id)
+            .await?
             .ok_or(CellError::NoJob(job_id))?;
-        let offered = self.db.offered_job_ids(self.id).await?;
-        if !offered.contains(&job_id) {
+        if !offered {
             return Err(CellError::NotOffered(row.name));
         }
         let person = self
@@ -41,13 +41,21 @@ impl Cell {
             .job_version(row.version_id)
             .await?
             .ok_or(CellError::UnreadableJob(job_id))?;
-        // A long pause may have cost a level (docs/expertise.md).
-        if let Err(err) =
-            levels::before_run(&self.db, &Rule::default(), operator, job_id, now_ms()).await
-        {
-            tracing::error!(%err, operator, job = job_id, "the level could not be re-estimated");
-        }
-        let level = self.db.level(operator, job_id).await?;
+        // A long pause may have cost a level (docs/expertise.md). The job read is the newest
+        // released version, whose top level the rule needs.
+        let standing = Standing {
+            operator,
+            job: job_id,
+            level: self.db.level(operator, job_id).await?,
+            top: job.top_level(),
+        };
+        let level = match levels::before_run(&self.db, &Rule::default(), standing, now_ms()).await {
+            Ok(change) => change.map_or(standing.level, |c| c.to),
+            Err(err) => {
+                tracing::error!(%err, operator, job = job_id, "the level could not be re-estimated");
+                standing.level
+            }
+        };
         let absent: Vec<String> = job
             .actors
             .iter()

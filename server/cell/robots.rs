@@ -31,14 +31,7 @@ impl Cell {
             });
         }
         // Read at each hello, so a token set on /cells holds from the next connection on.
-        let expected = self
-            .db
-            .actors_with_tokens(self.id)
-            .await?
-            .into_iter()
-            .find(|a| a.actor == actor)
-            .and_then(|a| a.token);
-        if let Some(expected) = expected {
+        if let Some(expected) = self.db.robot_token(self.id, &actor).await? {
             match token {
                 None => return Err(CellError::TokenMissing(actor)),
                 Some(given) if given != expected => {

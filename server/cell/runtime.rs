@@ -114,7 +114,7 @@ impl Cell {
     /// Reads the cell's name and robots (changed on `/cells`). A robot taken out stays
     /// connected until it goes; it gets no new goals once no job of the cell names it.
     async fn reload(&mut self) -> Result<(), sqlx::Error> {
-        if let Some(row) = self.db.cells().await?.into_iter().find(|c| c.id == self.id) {
+        if let Some(row) = self.db.cell(self.id).await? {
             self.name = row.name;
         }
         self.robots = self

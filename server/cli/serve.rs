@@ -83,13 +83,11 @@ async fn serve(args: &ServeArgs) -> ExitCode {
     if args.with_panda {
         let defaults = PandaSettings::default();
         // The demo's Panda is cell 1's: it gives the token set for it on /cells, if any.
-        let token = match app.db().actors_with_tokens(defaults.cell).await {
-            Ok(actors) => actors
-                .into_iter()
-                .find(|a| a.actor == defaults.actor)
-                .and_then(|a| a.token),
-            Err(_) => None,
-        };
+        let token = app
+            .db()
+            .robot_token(defaults.cell, &defaults.actor)
+            .await
+            .unwrap_or_default();
         let panda = PandaSettings {
             url: format!("ws://{address}"),
             speed: args.panda_speed,

@@ -141,4 +141,17 @@ impl Job {
     pub fn first_human(&self) -> Option<&Actor> {
         self.actors.iter().find(|a| a.kind == ActorKind::Human)
     }
+
+    /// The highest level the job asks of an operator: of its human tasks (1 if none).
+    pub fn top_level(&self) -> u32 {
+        self.tasks
+            .iter()
+            .filter(|t| {
+                self.actor(&t.actor)
+                    .is_some_and(|a| a.kind == ActorKind::Human)
+            })
+            .map(|t| t.level)
+            .max()
+            .unwrap_or(1)
+    }
 }

@@ -33,6 +33,13 @@ impl Db {
             .await
     }
 
+    pub async fn cell(&self, id: i64) -> Result<Option<CellRow>, sqlx::Error> {
+        sqlx::query_as("SELECT id, name, policy FROM cells WHERE id = ?")
+            .bind(id)
+            .fetch_optional(&self.pool)
+            .await
+    }
+
     pub async fn add_cell(&self, name: &str) -> Result<i64, sqlx::Error> {
         let (id,): (i64,) = sqlx::query_as("INSERT INTO cells (name) VALUES (?) RETURNING id")
             .bind(name)
@@ -74,6 +81,13 @@ impl Db {
     pub async fn operator(&self, id: i64) -> Result<Option<OperatorRow>, sqlx::Error> {
         sqlx::query_as("SELECT id, name FROM operators WHERE id = ?")
             .bind(id)
+            .fetch_optional(&self.pool)
+            .await
+    }
+
+    pub async fn operator_named(&self, name: &str) -> Result<Option<OperatorRow>, sqlx::Error> {
+        sqlx::query_as("SELECT id, name FROM operators WHERE name = ?")
+            .bind(name)
             .fetch_optional(&self.pool)
             .await
     }

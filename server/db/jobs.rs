@@ -1,8 +1,7 @@
-//! Jobs and their versions: every saved version is kept, with its tasks and recovery
-//! templates spread into rows for queries. The job file text of a version is the source
-//! the core reads the job from again.
+//! Jobs and their versions: every saved version is kept. The job file text of a version
+//! is the source the core reads the job from again, and the one copy of it.
 
-use sqlx::{FromRow, SqliteConnection};
+use sqlx::FromRow;
 
 use super::{Db, now_ms};
 use crate::core::job::Job;
@@ -15,6 +14,28 @@ pub struct JobRow {
     /// The id of the newest version.
     pub version_id: i64,
     pub version: i64,
+}
+
+/// A released job as a cell about to start it sees it.
+#[derive(Debug, Clone, FromRow)]
+pub struct CellJobRow {
+    #[sqlx(flatten)]
+    pub job: JobRow,
+    /// Whether the cell offers it.
+    pub offered: bool,
+}
+
+/// The query of the jobs with their newest released version, with the rest appended.
+macro_rules! released_sql {
+    ($rest:literal) => {
+        concat!(
+            "SELECT j.id, j.name, v.id AS version_id, v.version
+             FROM jobs j JOIN job_versions v ON v.job_id = j.id
+             WHERE v.version = (SELECT MAX(version) FROM job_versions
+                                WHERE job_id = j.id AND status = 'released') ",
+            $rest
+        )
+    };
 }
 
 impl Db {
@@ -41,7 +62,6 @@ impl Db {
         .bind(now_ms())
         .fetch_one(&mut *tx)
         .await?;
-        insert_rows(&mut tx, version_id, job).await?;
         tx.commit().await?;
         Ok(version_id)
     }
@@ -49,14 +69,33 @@ impl Db {
     /// Every job with its newest released version, by name: what cells can run. A job
     /// that only has a draft is not listed.
     pub async fn jobs(&self) -> Result<Vec<JobRow>, sqlx::Error> {
+        sqlx::query_as(released_sql!("ORDER BY j.name"))
+            .fetch_all(&self.pool)
+            .await
+    }
+
+    /// A job with its newest released version; `None` when it has none (or no such job).
+    pub async fn job(&self, id: i64) -> Result<Option<JobRow>, sqlx::Error> {
+        sqlx::query_as(released_sql!("AND j.id = ?"))
+            .bind(id)
+            .fetch_optional(&self.pool)
+            .await
+    }
+
+    /// A released job and whether `cell` offers it: what starting a run of it checks, in
+    /// one read.
+    pub async fn cell_job(&self, cell: i64, id: i64) -> Result<Option<CellJobRow>, sqlx::Error> {
         sqlx::query_as(
-            "SELECT j.id, j.name, v.id AS version_id, v.version
+            "SELECT j.id, j.name, v.id AS version_id, v.version,
+                 EXISTS (SELECT 1 FROM cell_jobs c WHERE c.cell_id = ? AND c.job_id = j.id)
+                     AS offered
              FROM jobs j JOIN job_versions v ON v.job_id = j.id
-             WHERE v.version = (SELECT MAX(version) FROM job_versions
-                                WHERE job_id = j.id AND status = 'released')
-             ORDER BY j.name",
+             WHERE j.id = ? AND v.version = (SELECT MAX(version) FROM job_versions
+                                             WHERE job_id = j.id AND status = 'released')",
         )
-        .fetch_all(&self.pool)
+        .bind(cell)
+        .bind(id)
+        .fetch_optional(&self.pool)
         .await
     }
 
@@ -94,67 +133,4 @@ impl Db {
         // should it ever fail, the version is treated as missing and logged by the caller.
         Ok(row.and_then(|(source,)| jobfile::read(&source).ok()))
     }
-}
-
-/// Spreads a version's tasks and recovery templates into rows, replacing any it had.
-pub(super) async fn insert_rows(
-    conn: &mut SqliteConnection,
-    version_id: i64,
-    job: &Job,
-) -> Result<(), sqlx::Error> {
-    sqlx::query("DELETE FROM tasks WHERE job_version_id = ?")
-        .bind(version_id)
-        .execute(&mut *conn)
-        .await?;
-    sqlx::query("DELETE FROM recovery_templates WHERE job_version_id = ?")
-        .bind(version_id)
-        .execute(&mut *conn)
-        .await?;
-    for (position, task) in job.tasks.iter().enumerate() {
-        sqlx::query(
-            "INSERT INTO tasks (job_version_id, position, task, description, instruction,
-                 image, actor, precedence, level, duration, is_final, robot)
-             VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
-        )
-        .bind(version_id)
-        .bind(position as i64)
-        .bind(&task.id)
-        .bind(&task.description)
-        .bind(&task.instruction)
-        .bind(&task.image)
-        .bind(&task.actor)
-        .bind(task.precedence.to_string())
-        .bind(i64::from(task.level))
-        .bind(task.duration)
-        .bind(task.is_final)
-        .bind(
-            task.robot
-                .as_ref()
-                .map(|r| serde_json::to_string(r).unwrap_or_default()),
-        )
-        .execute(&mut *conn)
-        .await?;
-    }
-    for template in &job.recovery_tasks {
-        sqlx::query(
-            "INSERT INTO recovery_templates (job_version_id, template, description,
-                 instruction, actor, duration, robot)
-             VALUES (?, ?, ?, ?, ?, ?, ?)",
-        )
-        .bind(version_id)
-        .bind(&template.id)
-        .bind(&template.description)
-        .bind(&template.instruction)
-        .bind(&template.actor)
-        .bind(template.duration)
-        .bind(
-            template
-                .robot
-                .as_ref()
-                .map(|r| serde_json::to_string(r).unwrap_or_default()),
-        )
-        .execute(&mut *conn)
-        .await?;
-    }
-    Ok(())
 }

@@ -5,7 +5,6 @@
 
 use sqlx::FromRow;
 
-use super::jobs::insert_rows;
 use super::states::VersionStatus;
 use super::{Db, now_ms};
 use crate::core::job::Job;
@@ -62,6 +61,13 @@ impl Db {
             .await
     }
 
+    pub async fn job_named(&self, name: &str) -> Result<Option<JobName>, sqlx::Error> {
+        sqlx::query_as("SELECT id, name FROM jobs WHERE name = ?")
+            .bind(name)
+            .fetch_optional(&self.pool)
+            .await
+    }
+
     pub async fn job_name(&self, job: i64) -> Result<Option<JobName>, sqlx::Error> {
         sqlx::query_as("SELECT id, name FROM jobs WHERE id = ?")
             .bind(job)
@@ -84,12 +90,22 @@ impl Db {
             .await
     }
 
+    /// Version number `version` of a job.
+    pub async fn numbered_version(
+        &self,
+        job: i64,
+        version: i64,
+    ) -> Result<Option<VersionRow>, sqlx::Error> {
+        sqlx::query_as(version_sql!("WHERE job_id = ? AND version = ?"))
+            .bind(job)
+            .bind(version)
+            .fetch_optional(&self.pool)
+            .await
+    }
+
     /// The version the job page edits: its draft if it has one, else its newest version.
     pub async fn working_version(&self, job: i64) -> Result<Option<VersionRow>, sqlx::Error> {
-        Ok(self.versions(job).await?.into_iter().min_by_key(|v| {
-            // Drafts first, then newest.
-            (!v.is_draft(), -v.version)
-        }))
+        working(&self.pool, job).await
     }
 
     /// The job file text of a version as it was at a revision (0: as created or released).
@@ -133,7 +149,6 @@ impl Db {
         .fetch_one(&mut *tx)
         .await?;
         keep_revision(&mut tx, version_id, 1, source).await?;
-        insert_rows(&mut tx, version_id, job).await?;
         tx.commit().await?;
         Ok(Some(job_id))
     }
@@ -145,15 +160,9 @@ impl Db {
         job_id: i64,
         opened: (i64, i64),
         source: &str,
-        job: &Job,
     ) -> Result<Saved, sqlx::Error> {
         let mut tx = self.pool.begin().await?;
-        let versions: Vec<VersionRow> =
-            sqlx::query_as(version_sql!("WHERE job_id = ? ORDER BY version DESC"))
-                .bind(job_id)
-                .fetch_all(&mut *tx)
-                .await?;
-        let working = versions.iter().min_by_key(|v| (!v.is_draft(), -v.version));
+        let working = working(&mut *tx, job_id).await?;
         let Some(working) = working.filter(|w| (w.id, w.revision) == opened) else {
             return Ok(Saved::Conflict);
         };
@@ -192,7 +201,6 @@ impl Db {
             }
         };
         keep_revision(&mut tx, version_id, revision, source).await?;
-        insert_rows(&mut tx, version_id, job).await?;
         tx.commit().await?;
         Ok(Saved::Saved {
             version_id,
@@ -227,6 +235,19 @@ impl Db {
         .await?;
         Ok(done.rows_affected() == 1)
     }
+}
+
+/// The version a job page edits: its draft if it has one, else its newest version.
+async fn working<'e>(
+    executor: impl sqlx::SqliteExecutor<'e>,
+    job: i64,
+) -> Result<Option<VersionRow>, sqlx::Error> {
+    sqlx::query_as(version_sql!(
+        "WHERE job_id = ? ORDER BY status = 'draft' DESC, version DESC LIMIT 1"
+    ))
+    .bind(job)
+    .fetch_optional(executor)
+    .await
 }
 
 async fn keep_revision(

@@ -108,6 +108,17 @@ impl Db {
         .await
     }
 
+    /// The token set for a cell's actor, if any.
+    pub async fn robot_token(&self, cell: i64, actor: &str) -> Result<Option<String>, sqlx::Error> {
+        let row: Option<(Option<String>,)> =
+            sqlx::query_as("SELECT token FROM cell_actors WHERE cell_id = ? AND actor = ?")
+                .bind(cell)
+                .bind(actor)
+                .fetch_optional(&self.pool)
+                .await?;
+        Ok(row.and_then(|(token,)| token))
+    }
+
     /// Adds or replaces a cell's actor (the token only matters for robots).
     pub async fn put_cell_actor(
         &self,

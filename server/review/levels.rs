@@ -8,7 +8,6 @@ use serde_json::json;
 
 use super::history;
 use crate::core::expertise::{Change, Rule, assess};
-use crate::core::job::ActorKind;
 use crate::db::Db;
 use crate::db::levels::{NewLevelChange, RULE};
 
@@ -22,6 +21,29 @@ fn runs_looked_at(rule: &Rule) -> i64 {
     i64::try_from(needed).unwrap_or(i64::MAX)
 }
 
+/// An operator's level for a job as it stands, with the highest level the job asks: what
+/// the rule starts from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Standing {
+    pub operator: i64,
+    pub job: i64,
+    pub level: u32,
+    /// Nobody is promoted past it.
+    pub top: u32,
+}
+
+impl Standing {
+    /// Reads the operator's level and the job's newest version.
+    pub async fn read(db: &Db, operator: i64, job: i64) -> Result<Standing, sqlx::Error> {
+        Ok(Standing {
+            operator,
+            job,
+            level: db.level(operator, job).await?,
+            top: top_level(db, job).await?,
+        })
+    }
+}
+
 /// Re-estimates the level of the operator of run `run` for its job, after the run ended.
 pub async fn after_run(
     db: &Db,
@@ -32,21 +54,21 @@ pub async fn after_run(
     let Some(row) = db.review_run(run).await? else {
         return Ok(None);
     };
-    let looked_at = runs_looked_at(rule);
-    reestimate(db, rule, row.operator_id, row.job_id, now, looked_at).await
+    let standing = Standing::read(db, row.operator_id, row.job_id).await?;
+    reestimate(db, rule, standing, now, runs_looked_at(rule)).await
 }
 
-/// Re-estimates an operator's level for a job before a run starts. The runs' evidence was
-/// weighed when each ended; what can be new now is a long pause, which only the newest run
-/// tells, so only it is read.
+/// Re-estimates an operator's level for a job before a run starts, from where it stands
+/// (the caller has the level and the job at hand). The runs' evidence was weighed when each
+/// ended; what can be new now is a long pause, which only the newest run tells, so only it
+/// is read.
 pub async fn before_run(
     db: &Db,
     rule: &Rule,
-    operator: i64,
-    job: i64,
+    standing: Standing,
     now: i64,
 ) -> Result<Option<Change>, sqlx::Error> {
-    reestimate(db, rule, operator, job, now, 1).await
+    reestimate(db, rule, standing, now, 1).await
 }
 
 /// Re-estimates an operator's level for a job at `now` (ms) over the newest `looked_at`
@@ -54,11 +76,16 @@ pub async fn before_run(
 async fn reestimate(
     db: &Db,
     rule: &Rule,
-    operator: i64,
-    job: i64,
+    standing: Standing,
     now: i64,
     looked_at: i64,
 ) -> Result<Option<Change>, sqlx::Error> {
+    let Standing {
+        operator,
+        job,
+        level,
+        top,
+    } = standing;
     let since = db.last_level_change(operator, job).await?;
     let mut records = Vec::new();
     for row in db
@@ -72,8 +99,6 @@ async fn reestimate(
     if since.is_none() && records.is_empty() {
         return Ok(None); // a level set by hand at first and never run: nothing to go on
     }
-    let level = db.level(operator, job).await?;
-    let top = top_level(db, job).await?;
     let since_s = since.map_or(f64::NEG_INFINITY, |ms| ms as f64 / 1000.0);
     let Some(change) = assess(rule, level, top, &records, since_s, now as f64 / 1000.0) else {
         return Ok(None);
@@ -107,22 +132,14 @@ async fn reestimate(
     Ok(Some(change))
 }
 
-/// The highest level the newest version of the job asks of an operator (1 if unknown).
+/// The highest level the newest released version of the job asks of an operator (1 if
+/// unknown).
 pub async fn top_level(db: &Db, job: i64) -> Result<u32, sqlx::Error> {
-    let Some(row) = db.jobs().await?.into_iter().find(|j| j.id == job) else {
+    let Some(row) = db.job(job).await? else {
         return Ok(1);
     };
-    let Some(job) = db.job_version(row.version_id).await? else {
-        return Ok(1);
-    };
-    Ok(job
-        .tasks
-        .iter()
-        .filter(|t| {
-            job.actor(&t.actor)
-                .is_some_and(|a| a.kind == ActorKind::Human)
-        })
-        .map(|t| t.level)
-        .max()
-        .unwrap_or(1))
+    Ok(db
+        .job_version(row.version_id)
+        .await?
+        .map_or(1, |job| job.top_level()))
 }

@@ -44,11 +44,9 @@ pub async fn log_run(app: &TestApp, operator: &str, goes: Goes, at: i64) -> (i64
     );
     let version = app
         .db
-        .jobs()
+        .job(job_id)
         .await
-        .expect("jobs")
-        .into_iter()
-        .find(|j| j.id == job_id)
+        .expect("read")
         .expect("the job")
         .version_id;
     let job = app

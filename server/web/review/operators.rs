@@ -219,7 +219,7 @@ async fn override_level(
         .trim()
         .parse::<i64>()
         .map_err(|_| ReviewError::BadInput(format!("There is no job '{}'.", form.job)))?;
-    if !state.db.jobs().await?.iter().any(|j| j.id == job) {
+    if state.db.job(job).await?.is_none() {
         return Err(ReviewError::BadInput(format!("There is no job '{job}'.")));
     }
     let top = top_level(&state.db, job).await?;

@@ -64,7 +64,7 @@ pub async fn apply(
     let source = jobfile::write(&job);
     match state
         .db
-        .save_draft(job_id, (w.row.id, w.row.revision), &source, &job)
+        .save_draft(job_id, (w.row.id, w.row.revision), &source)
         .await?
     {
         Saved::Saved { .. } => Ok(to_job_page(job_id)),

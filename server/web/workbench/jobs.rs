@@ -192,12 +192,7 @@ async fn import(
         Ok(job) => job,
         Err(problems) => return refuse_import(&state, problem_lines(&problems)).await,
     };
-    let existing = state
-        .db
-        .job_names()
-        .await?
-        .into_iter()
-        .find(|j| j.name == job.name);
+    let existing = state.db.job_named(&job.name).await?;
     let id = match existing {
         None => match state.db.create_job(&source, &job).await? {
             Some(id) => id,
@@ -213,7 +208,7 @@ async fn import(
             let w = working(&state, existing.id).await?;
             match state
                 .db
-                .save_draft(existing.id, (w.row.id, w.row.revision), &source, &job)
+                .save_draft(existing.id, (w.row.id, w.row.revision), &source)
                 .await?
             {
                 Saved::Saved { .. } => existing.id,

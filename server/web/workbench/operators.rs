@@ -108,7 +108,7 @@ async fn create(
     Form(input): Form<NewOperator>,
 ) -> Result<Response, WebError> {
     let name = input.name.trim();
-    let taken = state.db.operators().await?.iter().any(|o| o.name == name);
+    let taken = state.db.operator_named(name).await?.is_some();
     let error = if name.is_empty() {
         "name: give the operator's name"
     } else if taken {

@@ -59,13 +59,13 @@ pub async fn retire(
     Path((id, version)): Path<(String, String)>,
 ) -> Result<Response, WebError> {
     let job = job_id(&id)?;
+    let missing = || WebError::NotFound(format!("Job {job} has no version '{version}'."));
+    let number = version.parse::<i64>().map_err(|_| missing())?;
     let row = state
         .db
-        .versions(job)
+        .numbered_version(job, number)
         .await?
-        .into_iter()
-        .find(|v| v.version.to_string() == version)
-        .ok_or_else(|| WebError::NotFound(format!("Job {job} has no version '{version}'.")))?;
+        .ok_or_else(missing)?;
     state.db.retire(row.id).await?;
     Ok(Redirect::to(&format!("/jobs/{job}/versions/{}", row.version)).into_response())
 }
