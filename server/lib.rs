@@ -19,6 +19,8 @@
 //! - [`review`] is what the log tells afterwards: a logged run made reviewable, and the
 //!   operator's level re-estimated from their runs.
 //! - [`web`] is the HTTP side: pages, WebSockets, the `Application` that serves them.
+//! - [`settings`] is what the server runs with: every setting's default, read over by
+//!   `tandem.toml`, the environment and the flags.
 //! - [`panda`] is the simulated Franka Panda, a WebSocket client like a real robot driver.
 
 pub mod capability;
@@ -31,4 +33,5 @@ pub mod panda;
 pub mod planner;
 pub mod protocol;
 pub mod review;
+pub mod settings;
 pub mod web;

@@ -5,7 +5,6 @@
 use super::CellError;
 use super::live::LiveRun;
 use super::runtime::{Cell, thinking};
-use crate::core::expertise::Rule;
 use crate::core::job::ActorKind;
 use crate::core::policy::Policy;
 use crate::core::presence::Presence;
@@ -49,7 +48,9 @@ impl Cell {
             level: self.db.level(operator, job_id).await?,
             top: job.top_level(),
         };
-        let level = match levels::before_run(&self.db, &Rule::default(), standing, now_ms()).await {
+        let level = match levels::before_run(&self.db, &self.settings.rule, standing, now_ms())
+            .await
+        {
             Ok(change) => change.map_or(standing.level, |c| c.to),
             Err(err) => {
                 tracing::error!(%err, operator, job = job_id, "the level could not be re-estimated");

@@ -13,7 +13,6 @@ use tokio::time::Instant;
 
 use super::live::LiveRun;
 use super::{CellError, CellHandle, CellSettings, Command, view};
-use crate::core::expertise::Rule;
 use crate::core::job::ActorKind;
 use crate::core::policy::Policy;
 use crate::core::presence::Presence;
@@ -281,7 +280,8 @@ impl Cell {
             // starts at the new level.
             self.publish();
             let run = planned.record.run;
-            if let Err(err) = levels::after_run(&self.db, &Rule::default(), run, now_ms()).await {
+            if let Err(err) = levels::after_run(&self.db, &self.settings.rule, run, now_ms()).await
+            {
                 tracing::error!(%err, run, "the level could not be re-estimated");
             }
         }

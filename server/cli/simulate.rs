@@ -13,6 +13,7 @@ use crate::core::policy::Policy;
 use crate::core::recovery::ErrorKind;
 use crate::core::sim::{self, Ending, Outcome, Scenario, TraceEvent, What};
 use crate::core::timings::Timings;
+use crate::settings::Settings;
 
 #[derive(Args)]
 pub struct SimulateArgs {
@@ -35,8 +36,10 @@ pub struct SimulateArgs {
     #[arg(long = "return", value_name = "ACTOR@SECONDS", value_parser = parse_at)]
     returns: Vec<(String, f64)>,
     /// Seconds an actor that left mid-task may take to come back before the task fails
-    /// (restorable), as `tandem serve --robot-grace` gives a robot; 0 fails it at once.
-    #[arg(long, value_name = "SECONDS", default_value_t = 10.0, value_parser = parse_grace)]
+    /// (restorable), as the server gives a robot (`cell.robot_grace_s`, whose default this
+    /// is); 0 fails it at once.
+    #[arg(long, value_name = "SECONDS", value_parser = parse_grace,
+          default_value_t = Settings::default().cell.robot_grace.as_secs_f64())]
     robot_grace: f64,
     #[arg(long, value_enum, default_value_t = Format::Json)]
     format: Format,

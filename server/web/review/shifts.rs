@@ -9,12 +9,13 @@ use axum::response::Html;
 use axum::routing::get;
 use serde::Deserialize;
 
-use super::{ReviewError, dates, seconds};
+use super::{dates, seconds};
 use crate::core::status::RunStatus;
 use crate::db::now_ms;
 use crate::db::review::RunQuery;
 use crate::review::history::{self, median};
 use crate::web::AppState;
+use crate::web::error::WebError;
 
 pub fn router() -> Router<AppState> {
     Router::new().route("/shifts", get(shift))
@@ -55,7 +56,7 @@ struct ShiftPage {
 async fn shift(
     State(state): State<AppState>,
     Query(params): Query<ShiftParams>,
-) -> Result<Html<String>, ReviewError> {
+) -> Result<Html<String>, WebError> {
     let day = match params
         .date
         .as_deref()
@@ -64,7 +65,7 @@ async fn shift(
     {
         None => dates::parse_day(&dates::day(now_ms())).unwrap_or(0),
         Some(text) => dates::parse_day(text).ok_or_else(|| {
-            ReviewError::BadInput(format!(
+            WebError::BadRequest(format!(
                 "The date must be a day written YYYY-MM-DD, not '{text}'."
             ))
         })?,
