@@ -77,8 +77,10 @@ impl Filters {
         let status = match given(&p.outcome) {
             None => None,
             Some(v) => Some(RunStatus::named(v).ok_or_else(|| {
+                let [first @ .., last] = RunStatus::ALL.map(RunStatus::as_str);
                 WebError::BadRequest(format!(
-                    "The outcome filter must be one of finished, blocked, aborted or running, not '{v}'."
+                    "The outcome filter must be one of {} or {last}, not '{v}'.",
+                    first.join(", ")
                 ))
             })?),
         };
