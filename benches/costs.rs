@@ -1,5 +1,5 @@
-//! `cargo bench --bench costs`: the cost table of the reference case (capabilities.md
-//! section 4) worked out with a cold reachability cache, as a first look does, and with a
+//! `cargo bench --bench costs`: the cost table of the reference case (docs/capabilities.md)
+//! worked out with a cold reachability cache, as a first look does, and with a
 //! warm one, as the server's next look at the same cell does; medians side by side and the
 //! ratio. Reachability dominates, which is why it is cached.
 

@@ -1,4 +1,4 @@
-//! The two policies side by side (scheduling.md section 7): definition order ("paper") and
+//! The two policies side by side (docs/scheduling.md, the policy): definition order ("paper") and
 //! the planner's quickest plan to the end ("fastest"), on the example jobs and on generated
 //! assembly lines, robot present and absent, on nominal durations and on logged ones (a cell
 //! whose robot took 15 s per connector). Prints makespan, functional delay and idle time per

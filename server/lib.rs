@@ -7,7 +7,7 @@
 //! - [`planner`] is the team-level planner: optimal allocation of agents to the actions of
 //!   an AND/OR graph for `step-max`, `makespan` or `total`, with the paper's A* as baseline.
 //! - [`capability`] works out each agent's cost for each action from its skills, reach and
-//!   fatigue (capabilities.md), the table an engineer reviews before the planner allocates.
+//!   fatigue (docs/capabilities.md), the table an engineer reviews before the planner allocates.
 //! - [`export`] draws a job's AND/OR graph and a run's timeline as SVG, and writes DOT.
 //! - [`cli`] is the command line around it (`tandem check`, `tandem simulate`, `tandem
 //!   serve`, `tandem panda`, ...).

@@ -1,7 +1,7 @@
 //! The cell's policy over real WebSockets: a cell set to "fastest" plans with the median
 //! times of its own logged runs (a robot slow in the logs loses the connectors to the
 //! operator), each run keeps the policy and the times it planned with, a failed robot task
-//! is still repaired as scheduling.md says, and a restart rebuilds the same run from the log.
+//! is still repaired as docs/scheduling.md says, and a restart rebuilds the same run from the log.
 
 use crate::common::logged::{DAY, Goes, HOUR, log_run};
 use crate::common::{Hmi, TestApp, settings, spawn_app, start, tasks};

@@ -2,7 +2,7 @@
 //! objective its cost equals an exhaustive search written here independently, its plans are
 //! valid and cost what they say; bad instances are refused naming the culprit; and the
 //! `tandem plan` command line behaves as issue 6 describes, its capability-aware cost table
-//! included (capabilities.md).
+//! included (docs/capabilities.md).
 
 mod budget;
 mod cli;

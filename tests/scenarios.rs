@@ -1,6 +1,6 @@
-//! The acceptance scenarios of scheduling.md section 6, and actors leaving mid-run, driven
-//! through the core (the simulator over the scheduler) and through the `tandem simulate`
-//! command line.
+//! The acceptance scenarios of docs/scheduling.md (the reference job and its scenarios),
+//! and actors leaving mid-run, driven through the core (the simulator over the scheduler)
+//! and through the `tandem simulate` command line.
 
 use crate::common::cli::tandem;
 use tandem::core::job::Job;

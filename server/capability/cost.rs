@@ -1,4 +1,4 @@
-//! The cost of each agent for each action (capabilities.md section 3) and the table an
+//! The cost of each agent for each action (docs/capabilities.md, the indices) and the table an
 //! engineer reviews: c(w, a) = bT T + bD |ln D| + bV |ln(1 - V)|, worked out along the
 //! actions in their planned order, each going to its cheapest agent, whose fatigue carries
 //! into its next action while the others rest for that action's time.
@@ -13,8 +13,8 @@ use super::urdf::Model;
 
 const GRAVITY: f64 = 9.81;
 
-/// The taxonomy of assembly skills (capabilities.md section 1; an agent has a skill or
-/// lacks it, so the primitives each is made of play no part in the cost).
+/// The taxonomy of assembly skills (docs/capabilities.md, the capability file; an agent has
+/// a skill or lacks it, so the primitives each is made of play no part in the cost).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Skill {

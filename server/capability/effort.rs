@@ -1,4 +1,4 @@
-//! The effort index V(w, a) (capabilities.md section 2): each joint tires while its static
+//! The effort index V(w, a) (docs/capabilities.md, the indices): each joint tires while its static
 //! torque is at or above the agent's threshold and recovers below it, by the closed forms of
 //! the first-order fatigue-recovery model. An agent's fatigue carries over from action to
 //! action and recovers while it is idle.

@@ -1,10 +1,10 @@
-//! The cost table as a planning instance (planning.md section 3), so the planner allocates
-//! from it: either the actions in their planned order as a chain (each joins what the ones
-//! before built with its own part), or a given AND/OR graph whose actions carry the table's
-//! ids; each agent's cost its cost in the table, `null` where infinite. Meant for the
-//! `total` objective, the sum of the costs. The effort index in the table was
-//! worked out along the table's own allocation, so the fatigue the planner sees is that of
-//! the cheapest-first order.
+//! The cost table as a planning instance (docs/planner.md, the instance file), so the
+//! planner allocates from it: either the actions in their planned order as a chain (each
+//! joins what the ones before built with its own part), or a given AND/OR graph whose
+//! actions carry the table's ids; each agent's cost its cost in the table, `null` where
+//! infinite. Meant for the `total` objective, the sum of the costs. The effort index in the
+//! table was worked out along the table's own allocation, so the fatigue the planner sees
+//! is that of the cheapest-first order.
 
 use std::collections::BTreeMap;
 

@@ -1,4 +1,4 @@
-//! Capability-aware costs (capabilities.md): how suitable each agent of a cell is for each
+//! Capability-aware costs (docs/capabilities.md): how suitable each agent of a cell is for each
 //! action of a job, from its skills, its reach and its fatigue, as the table an engineer
 //! reviews before the planner allocates. Pure: models come in as text, positions as numbers.
 //!

@@ -1,4 +1,4 @@
-//! The dexterity index D(w, a) (capabilities.md section 2): of 100 tool poses spread evenly
+//! The dexterity index D(w, a) (docs/capabilities.md, the indices): of 100 tool poses spread evenly
 //! on a 25 mm sphere around the action's position, each pointing at the centre, the share
 //! the agent's inverse kinematics can reach, each pose given six tries rotated 60 degrees
 //! about its axis. A model with several end links (a human's two hands) keeps the best.

@@ -1,5 +1,5 @@
 //! `tandem plan costs FILE`: the capability-aware cost table of a capability file
-//! (capabilities.md), as text for an engineer, as JSON (`null` = infinite), or as a planning
+//! (docs/capabilities.md), as text for an engineer, as JSON (`null` = infinite), or as a planning
 //! instance for the planner to allocate from (a chain of the actions, or `--into` a given
 //! AND/OR graph). Exit 0, or 1 for a bad file, every problem named with its line.
 

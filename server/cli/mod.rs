@@ -34,7 +34,7 @@ enum Command {
     Check(check::CheckArgs),
     /// Simulate a run of a job on nominal durations.
     Simulate(simulate::SimulateArgs),
-    /// Find the optimal allocation of agents over an AND/OR graph (planning.md).
+    /// Find the optimal allocation of agents over an AND/OR graph (docs/planner.md).
     Plan(plan::PlanArgs),
     /// Serve the operator HMI and the robot WebSocket (the default).
     Serve(serve::ServeArgs),

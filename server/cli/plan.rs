@@ -18,7 +18,7 @@ use crate::planner::{self, Instance, Objective, Options, bench, flexhrc};
 pub struct PlanArgs {
     #[command(subcommand)]
     command: Option<PlanCommand>,
-    /// The instance file (JSON, planning.md section 3).
+    /// The instance file (JSON, docs/planner.md).
     #[arg(required = true)]
     file: Option<PathBuf>,
     /// The cost to minimise.
@@ -34,7 +34,7 @@ pub struct PlanArgs {
 
 #[derive(Subcommand)]
 enum PlanCommand {
-    /// Write a benchmark instance (planning.md section 4) to stdout.
+    /// Write a benchmark instance (docs/planner.md, the benchmark families) to stdout.
     Generate {
         #[arg(long)]
         family: Family,
@@ -49,7 +49,7 @@ enum PlanCommand {
     ImportFlexhrc { file: PathBuf },
     /// Run our planner and the paper's baseline side by side on seeded instances.
     Bench(BenchArgs),
-    /// Print the capability-aware cost table of a capability file (capabilities.md).
+    /// Print the capability-aware cost table of a capability file (docs/capabilities.md).
     Costs {
         file: PathBuf,
         #[arg(long, value_enum, default_value = "table")]

@@ -1,6 +1,6 @@
 //! The AND/OR structure of a job: its OR points, the tasks that belong to each alternative
 //! alone, and the equivalent tasks (the first tasks of competing alternatives, which the
-//! level rule of scheduling.md section 4 compares).
+//! level rule of docs/scheduling.md compares).
 //!
 //! An alternative of an OR owns a task when every route from the OR down to the task goes
 //! through that alternative: the alternative dominates the task in the graph read from the

@@ -1,5 +1,5 @@
-//! The objective fluency metrics of a run (the shared spec's fluency.md, after Hoffman
-//! 2019), computed from its task executions. Pure arithmetic on intervals: the caller
+//! The objective fluency metrics of a run (docs/review.md, the fluency metrics, after
+//! Hoffman 2019), computed from its task executions. Pure arithmetic on intervals: the caller
 //! gives each execution's actor, kind of actor, start, end and the moment its precedence
 //! became true.
 

@@ -106,7 +106,7 @@ pub struct RobotCommand {
     pub params: serde_json::Map<String, serde_json::Value>,
 }
 
-/// Recovery templates a task names; `None` takes the defaults of scheduling.md section 5.
+/// Recovery templates a task names; `None` takes the defaults of docs/scheduling.md, recovery.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct OnFailure {
     pub restore: Option<Vec<String>>,

@@ -1,8 +1,9 @@
-//! A job as a planning instance (planning.md section 3), so the team-level planner serves
-//! the cell: each task a node, each alternative of its precedence an action producing it,
-//! done by the task's actor in the task's duration. Also the rest of a running job
-//! (planning.md section 6): done tasks exist from the start, running tasks are ready when
-//! their actor is free again, absent actors and tasks above the level cannot be planned.
+//! A job as a planning instance (docs/planner.md, the instance file), so the team-level
+//! planner serves the cell: each task a node, each alternative of its precedence an action
+//! producing it, done by the task's actor in the task's duration. Also the rest of a
+//! running job (docs/scheduling.md, the policy): done tasks exist from the start, running
+//! tasks are ready when their actor is free again, absent actors and tasks above the level
+//! cannot be planned.
 
 use std::collections::BTreeMap;
 

@@ -1,8 +1,8 @@
-//! Which ready task goes first (scheduling.md section 7). `Paper`: definition order, the
-//! paper's rule. `Fastest`: ask the planner (planning.md section 6) for the quickest way
+//! Which ready task goes first (docs/scheduling.md, the policy). `Paper`: definition order, the
+//! paper's rule. `Fastest`: ask the planner (docs/planner.md) for the quickest way
 //! to finish the rest of the run from now, and start only what that plan starts now; it
 //! may leave an actor waiting when waiting is quicker. Either way the scheduler still checks
-//! every rule of scheduling.md (needed, compatible, ready, the level rule) before a task
+//! every rule of docs/scheduling.md (needed, compatible, ready, the level rule) before a task
 //! starts.
 
 use super::graph::TaskIx;

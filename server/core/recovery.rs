@@ -1,4 +1,4 @@
-//! Recovery by local adaptation of the graph (scheduling.md section 5): the restoring path
+//! Recovery by local adaptation of the graph (docs/scheduling.md, recovery): the restoring path
 //! that runs before a retry, and the corrective path that goes around a task that cannot be
 //! completed. Owns the paths' tasks, ids and wiring; the scheduler decides when.
 

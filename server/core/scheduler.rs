@@ -1,6 +1,6 @@
-//! The online scheduler (scheduling.md sections 3 and 4): a run's state, and what it decides
-//! on each event. Deterministic: the same job, start and events give the same decisions, so
-//! a run can be rebuilt by replaying its log.
+//! The online scheduler (docs/scheduling.md: the loop, the level rule): a run's state, and
+//! what it decides on each event. Deterministic: the same job, start and events give the
+//! same decisions, so a run can be rebuilt by replaying its log.
 
 use std::collections::HashMap;
 
@@ -246,7 +246,7 @@ impl Run {
         self.index.get(id).map(|&t| &self.tasks[t])
     }
 
-    /// The equivalent tasks of a task (scheduling.md section 4).
+    /// The equivalent tasks of a task (docs/scheduling.md, the job and its actors).
     pub fn equivalents_of(&self, id: &str) -> Vec<&str> {
         self.index.get(id).map_or_else(Vec::new, |&t| {
             self.equivalents[t]

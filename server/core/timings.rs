@@ -1,6 +1,7 @@
-//! How long each task is expected to take (planning.md section 6): the median of the logged
-//! times of its actor on it once a cell has logged runs of the job, else the task's nominal
-//! duration. The cost-aware policy plans with these; the simulator runs on them.
+//! How long each task is expected to take (docs/scheduling.md, the policy's durations): the
+//! median of the logged times of its actor on it once a cell has logged runs of the job,
+//! else the task's nominal duration. The cost-aware policy plans with these; the simulator
+//! runs on them.
 
 use std::collections::BTreeMap;
 

@@ -1,6 +1,6 @@
-//! The rules a valid job obeys (scheduling.md section 1, and the checks that keep a job file
-//! honest). Every rule reports all its problems, each naming the task and the field, so the
-//! job file reader and the web forms can point at the place.
+//! The rules a valid job obeys (docs/job-files.md, what makes a job invalid: the checks
+//! that keep a job file honest). Every rule reports all its problems, each naming the task
+//! and the field, so the job file reader and the web forms can point at the place.
 
 use std::collections::{HashMap, HashSet};
 use std::fmt;

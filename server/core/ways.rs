@@ -1,4 +1,4 @@
-//! Which tasks some way of finishing the job still needs (scheduling.md section 3).
+//! Which tasks some way of finishing the job still needs (docs/scheduling.md).
 //!
 //! A *way of finishing* is a derivation in the AND/OR graph: a final task, and for every
 //! task in it one alternative at each OR of its precedence, whose tasks are in it too; done

@@ -1,4 +1,4 @@
-//! The benchmark families of planning.md section 4 (strongly connected, binary, chain),
+//! The benchmark families of docs/planner.md (strongly connected, binary, chain),
 //! generated from a seed with our own SplitMix64 so an instance never changes with a
 //! crate version. It owns instance generation only; costs are integers 1..=20.
 

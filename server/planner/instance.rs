@@ -1,4 +1,5 @@
-//! The instance file (planning.md section 3): its JSON model and its validation into a
+//! The instance file (docs/planner.md, the instance file): its JSON model and its
+//! validation into a
 //! [`Problem`]. Every refusal names the culprit: the node, action or agent at fault.
 //! It owns no search.
 

@@ -1,4 +1,4 @@
-//! The team-level planner (planning.md): given an AND/OR graph of an assembly, a team of
+//! The team-level planner (docs/planner.md): given an AND/OR graph of an assembly, a team of
 //! agents and their costs, it finds the allocation and order that is optimal for an
 //! objective, and proves it. Pure and synchronous: no I/O and no clock except the optional
 //! search deadline.
@@ -33,7 +33,7 @@ pub use instance::{Instance, InstanceError};
 pub use plan::{Entry, Plan, PlanError};
 pub use problem::Problem;
 
-/// The cost function a plan is optimal for (planning.md section 2).
+/// The cost function a plan is optimal for (docs/planner.md, the model: the objectives).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Objective {
     /// Steps of simultaneous actions by distinct agents; a step costs its longest action.

@@ -1,5 +1,5 @@
 //! `tandem plan costs`: the capability-aware cost table of the paper's reference case
-//! (capabilities.md section 4), and the planner allocating from it.
+//! (docs/capabilities.md, the reference case), and the planner allocating from it.
 
 use crate::common::cli::tandem;
 

@@ -1,7 +1,7 @@
 //! Actions of cost 0 and release times under `makespan`, as the cell makes them: a running
 //! task is an action of cost 0 whose agent is released when the task ends, and a
 //! "finish" action of cost 0 joins the final tasks. The makespan is the time the root is
-//! finished (planning.md section 2): the release of an agent that does nothing is no cost.
+//! finished (docs/planner.md, the model): the release of an agent that does nothing is no cost.
 
 use tandem::planner::astar::Space;
 use tandem::planner::bounds::{Bounds, Guide};

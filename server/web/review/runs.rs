@@ -34,7 +34,7 @@ struct AbortForm {
     name: String,
 }
 
-/// The supervisor's abort (scheduling.md section 5: a run that needs a reset of the job):
+/// The supervisor's abort (docs/scheduling.md, aborting: a run that needs the job reset):
 /// signed, with a reason, logged like the station's abort; the station shows it at once.
 #[tracing::instrument(skip_all)]
 async fn abort(

@@ -1,4 +1,4 @@
-//! `/capabilities`: the capability-aware cost table (capabilities.md) for a capability file
+//! `/capabilities`: the capability-aware cost table (docs/capabilities.md) for a capability file
 //! pasted into a form, prefilled with the reference cell. Each action's T, D, V and cost per
 //! agent, its cheapest agent, or every problem of the file with its line. Models must be
 //! built in: the page reads no files from the server's disk.

@@ -1,6 +1,6 @@
 //! A version's page (its status, its tasks, its drawing and what changed since the previous
 //! version) and its downloads: the job file as stored (which reads back as the same job),
-//! the graph as Graphviz DOT and as SVG, and the planner's JSON instance (planning.md).
+//! the graph as Graphviz DOT and as SVG, and the planner's JSON instance (docs/planner.md).
 
 use askama::Template;
 use axum::Router;
