@@ -22,13 +22,17 @@
 //! - [`settings`] is what the server runs with: every setting's default, read over by
 //!   `tandem.toml`, the environment and the flags.
 //! - [`panda`] is the simulated Franka Panda, a WebSocket client like a real robot driver.
+//!
+//! The public surface is what the binary, the integration tests and the benches use; the
+//! rest is `pub(crate)`, and `unreachable_pub` (Cargo.toml) warns of a `pub` that no one
+//! outside can reach.
 
 pub mod capability;
 pub mod cell;
 pub mod cli;
 pub mod core;
 pub mod db;
-pub mod export;
+pub(crate) mod export;
 pub mod panda;
 pub mod planner;
 pub mod protocol;

@@ -10,10 +10,10 @@ use crate::core::recovery::RecoveryKind;
 use crate::core::status::{InstructionKind, RunStatus};
 
 /// The largest text frame either side accepts; larger ones close the connection.
-pub const MAX_MESSAGE_BYTES: usize = 64 * 1024;
+pub(crate) const MAX_MESSAGE_BYTES: usize = 64 * 1024;
 
 /// The WebSocket read buffer: messages are small, and a large buffer costs on every read.
-pub const READ_BUFFER_BYTES: usize = 8 * 1024;
+pub(crate) const READ_BUFFER_BYTES: usize = 8 * 1024;
 
 /// Server -> robot.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -2,6 +2,9 @@
 //! clean test build small (each binary carries the whole server) and quick to link. Each
 //! module is one area, as its own file says; `common` is what they share.
 
+// A test binary has no public surface: its modules' `pub` says "for the other tests".
+#![allow(unreachable_pub)]
+
 mod common;
 
 mod browser_hmi;

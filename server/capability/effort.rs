@@ -32,13 +32,13 @@ impl Capacity {
 
 /// The fatigue V of each joint of each of an agent's chains, in [0, 1).
 #[derive(Clone, Debug, PartialEq)]
-pub struct Fatigue {
+pub(crate) struct Fatigue {
     chains: Vec<Vec<f64>>,
 }
 
 impl Fatigue {
     /// A rested agent with chains of these joint counts.
-    pub fn rested(joints: impl IntoIterator<Item = usize>) -> Fatigue {
+    pub(crate) fn rested(joints: impl IntoIterator<Item = usize>) -> Fatigue {
         Fatigue {
             chains: joints.into_iter().map(|n| vec![0.0; n]).collect(),
         }
@@ -46,12 +46,18 @@ impl Fatigue {
 
     /// `seconds` of work by chain `chain` under `torques` (one per joint); the agent's other
     /// chains rest meanwhile.
-    pub fn work(&mut self, endurance: &Endurance, chain: usize, torques: &[f64], seconds: f64) {
+    pub(crate) fn work(
+        &mut self,
+        endurance: &Endurance,
+        chain: usize,
+        torques: &[f64],
+        seconds: f64,
+    ) {
         self.pass(endurance, Some((chain, torques)), seconds);
     }
 
     /// `seconds` idle: every joint recovers.
-    pub fn rest(&mut self, endurance: &Endurance, seconds: f64) {
+    pub(crate) fn rest(&mut self, endurance: &Endurance, seconds: f64) {
         self.pass(endurance, None, seconds);
     }
 
@@ -73,7 +79,7 @@ impl Fatigue {
     }
 
     /// V of a chain: the mean over its joints.
-    pub fn index(&self, chain: usize) -> f64 {
+    pub(crate) fn index(&self, chain: usize) -> f64 {
         let joints = &self.chains[chain];
         joints.iter().sum::<f64>() / joints.len().max(1) as f64
     }

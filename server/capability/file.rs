@@ -17,13 +17,13 @@ use crate::core::precedence::is_id_char;
 use crate::core::validate::Problem;
 
 /// The models shipped with Tandem, by the name a file gives in `model`.
-pub const BUILT_IN: [(&str, &str); 2] = [
+pub(crate) const BUILT_IN: [(&str, &str); 2] = [
     ("panda", include_str!("models/panda.urdf")),
     ("human-arm", include_str!("models/human-arm.urdf")),
 ];
 
 /// The built-in models' names, for messages: "panda, human-arm".
-pub fn built_in_names() -> String {
+pub(crate) fn built_in_names() -> String {
     BUILT_IN.map(|(name, _)| name).join(", ")
 }
 
@@ -101,7 +101,7 @@ struct RawAction {
 /// The fatigue constants an agent gets when its file says nothing: the paper's capacities
 /// (100 for the cobot, 50 for the human); a cobot's motors shed fatigue faster than a
 /// person's muscles and tire only under a larger torque.
-pub fn default_endurance(kind: AgentKind) -> Endurance {
+pub(crate) fn default_endurance(kind: AgentKind) -> Endurance {
     match kind {
         AgentKind::Robot => Endurance {
             capacity: Capacity::All(100.0),

@@ -14,7 +14,7 @@ use crate::planner::instance::{ActionSpec, Instance, NodeSpec};
 /// The part every chain starts from: the fixture, or the first piece on it.
 const BASE: &str = "base";
 
-pub fn instance(table: &Table) -> Instance {
+pub(crate) fn instance(table: &Table) -> Instance {
     let mut nodes = vec![NodeSpec {
         id: BASE.into(),
         parts: vec![BASE.into()],
@@ -61,7 +61,7 @@ pub fn instance(table: &Table) -> Instance {
 /// An instance's AND/OR graph (an assembly's, a FlexHRC import, a stored job's) with its
 /// costs replaced by the table's: each action by the table's action of the same id, each
 /// agent by the file's agent of the same id. Hand-overs and release times are kept.
-pub fn costed(table: &Table, mut instance: Instance) -> Result<Instance, String> {
+pub(crate) fn costed(table: &Table, mut instance: Instance) -> Result<Instance, String> {
     let column = |agent: &str| table.agents.iter().position(|a| a == agent);
     if let Some(agent) = instance.agents.iter().find(|a| column(a).is_none()) {
         return Err(format!(

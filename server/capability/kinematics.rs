@@ -16,13 +16,13 @@ const STALL: usize = 8;
 const DAMPING: f64 = 2.5e-3;
 
 /// A chain at a base pose: what the inverse kinematics works on.
-pub struct Arm<'a> {
+pub(crate) struct Arm<'a> {
     pub chain: &'a Chain,
     pub base: Pose,
 }
 
 /// The world frame of each joint and of the end, at one set of joint angles.
-pub struct Frames {
+pub(crate) struct Frames {
     /// Each joint's origin and axis, in the cell frame.
     pub joints: Vec<(Vec3, Vec3)>,
     pub end: Pose,
@@ -30,13 +30,13 @@ pub struct Frames {
 
 /// What a tool must match: a position, and optionally the whole orientation.
 #[derive(Clone, Copy)]
-pub struct Target {
+pub(crate) struct Target {
     pub position: Vec3,
     pub rotation: Option<Rot>,
 }
 
 impl Arm<'_> {
-    pub fn frames(&self, q: &[f64]) -> Frames {
+    pub(crate) fn frames(&self, q: &[f64]) -> Frames {
         let mut pose = self.base;
         let mut joints = Vec::with_capacity(q.len());
         for (joint, &angle) in self.chain.joints.iter().zip(q) {
@@ -53,7 +53,7 @@ impl Arm<'_> {
 
     /// Where the chain's first joint sits in the cell: no point farther from it than the
     /// chain's reach can be reached.
-    pub fn shoulder(&self) -> Vec3 {
+    pub(crate) fn shoulder(&self) -> Vec3 {
         let first = self
             .chain
             .joints
@@ -63,7 +63,7 @@ impl Arm<'_> {
     }
 
     /// The middle of each joint's range: the first seed.
-    pub fn middle(&self) -> Vec<f64> {
+    pub(crate) fn middle(&self) -> Vec<f64> {
         self.chain
             .joints
             .iter()
@@ -72,7 +72,7 @@ impl Arm<'_> {
     }
 
     /// Joint angles that put the end on `target`, trying each seed in turn.
-    pub fn solve(&self, target: Target, seeds: &[&[f64]]) -> Option<Vec<f64>> {
+    pub(crate) fn solve(&self, target: Target, seeds: &[&[f64]]) -> Option<Vec<f64>> {
         seeds.iter().find_map(|seed| self.descend(target, seed))
     }
 
@@ -122,7 +122,7 @@ impl Arm<'_> {
 
 /// The Jacobian's column of each joint: how the end's position and orientation move per
 /// radian of that joint.
-pub fn columns(frames: &Frames) -> impl Iterator<Item = (Vec3, Vec3)> + '_ {
+pub(crate) fn columns(frames: &Frames) -> impl Iterator<Item = (Vec3, Vec3)> + '_ {
     frames
         .joints
         .iter()
@@ -159,7 +159,7 @@ fn clamp_length(v: Vec3, most: f64) -> Vec3 {
 }
 
 /// The torque on each joint from a force (newtons, cell frame) at the end: J_v^T f.
-pub fn static_torques(frames: &Frames, force: Vec3) -> Vec<f64> {
+pub(crate) fn static_torques(frames: &Frames, force: Vec3) -> Vec<f64> {
     columns(frames)
         .map(|(linear, _)| dot(linear, force))
         .collect()

@@ -1,25 +1,25 @@
 //! The little linear algebra the kinematics needs: 3-vectors, rotations, rigid poses, and a
 //! small dense solve. Plain arrays, so the hot loops of inverse kinematics allocate nothing.
 
-pub type Vec3 = [f64; 3];
+pub(crate) type Vec3 = [f64; 3];
 
-pub fn add(a: Vec3, b: Vec3) -> Vec3 {
+pub(crate) fn add(a: Vec3, b: Vec3) -> Vec3 {
     [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
 }
 
-pub fn sub(a: Vec3, b: Vec3) -> Vec3 {
+pub(crate) fn sub(a: Vec3, b: Vec3) -> Vec3 {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
 
-pub fn scale(a: Vec3, k: f64) -> Vec3 {
+pub(crate) fn scale(a: Vec3, k: f64) -> Vec3 {
     [a[0] * k, a[1] * k, a[2] * k]
 }
 
-pub fn dot(a: Vec3, b: Vec3) -> f64 {
+pub(crate) fn dot(a: Vec3, b: Vec3) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
-pub fn cross(a: Vec3, b: Vec3) -> Vec3 {
+pub(crate) fn cross(a: Vec3, b: Vec3) -> Vec3 {
     [
         a[1] * b[2] - a[2] * b[1],
         a[2] * b[0] - a[0] * b[2],
@@ -27,11 +27,11 @@ pub fn cross(a: Vec3, b: Vec3) -> Vec3 {
     ]
 }
 
-pub fn norm(a: Vec3) -> f64 {
+pub(crate) fn norm(a: Vec3) -> f64 {
     dot(a, a).sqrt()
 }
 
-pub fn unit(a: Vec3) -> Vec3 {
+pub(crate) fn unit(a: Vec3) -> Vec3 {
     scale(a, 1.0 / norm(a))
 }
 
@@ -168,7 +168,7 @@ impl Pose {
 
 /// Solves `a x = b` for a small symmetric positive definite `a` (Cholesky), in place of `b`.
 /// Returns false when `a` is not positive definite.
-pub fn solve_spd<const N: usize>(mut a: [[f64; N]; N], b: &mut [f64; N]) -> bool {
+pub(crate) fn solve_spd<const N: usize>(mut a: [[f64; N]; N], b: &mut [f64; N]) -> bool {
     for j in 0..N {
         let d = a[j][j] - a[j][..j].iter().map(|x| x * x).sum::<f64>();
         if d <= 0.0 {

@@ -9,14 +9,14 @@
 //! - [`cost`]: the indices, the cost, and the table with its allocation; [`instance`]: the
 //!   table as a planning instance, for the planner to allocate from.
 
-pub mod cost;
-pub mod effort;
+pub(crate) mod cost;
+pub(crate) mod effort;
 pub mod file;
-pub mod instance;
-pub mod kinematics;
-pub mod math;
-pub mod reach;
-pub mod urdf;
+pub(crate) mod instance;
+pub(crate) mod kinematics;
+pub(crate) mod math;
+pub(crate) mod reach;
+pub(crate) mod urdf;
 
-pub use cost::{Capabilities, Table, table};
+pub use cost::{Table, table};
 pub use reach::ReachCache;

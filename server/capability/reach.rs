@@ -9,8 +9,8 @@ use super::kinematics::{Arm, Target};
 use super::math::{Pose, Rot, Vec3, add, cross, norm, scale, sub, unit};
 use super::urdf::Model;
 
-pub const POINTS: usize = 100;
-pub const RADIUS: f64 = 0.025;
+pub(crate) const POINTS: usize = 100;
+pub(crate) const RADIUS: f64 = 0.025;
 const TRIES: usize = 6;
 
 /// How well one agent reaches one position, and with which end link.
@@ -51,7 +51,7 @@ impl ReachCache {
 
 /// Works out the reach of every end link of `model` at `position` and keeps the best (the
 /// first of equals).
-pub fn reach(model: &Model, base: &Pose, position: Vec3) -> Reach {
+pub(crate) fn reach(model: &Model, base: &Pose, position: Vec3) -> Reach {
     let arms: Vec<Arm> = model
         .chains
         .iter()
@@ -86,7 +86,7 @@ pub fn reach(model: &Model, base: &Pose, position: Vec3) -> Reach {
 }
 
 /// D for one end link.
-pub fn dexterity(arm: &Arm, position: Vec3) -> f64 {
+pub(crate) fn dexterity(arm: &Arm, position: Vec3) -> f64 {
     if norm(sub(position, arm.shoulder())) > arm.chain.reach() + RADIUS {
         return 0.0;
     }
@@ -119,7 +119,7 @@ pub fn dexterity(arm: &Arm, position: Vec3) -> f64 {
 
 /// The k-th of [`POINTS`] unit vectors spread evenly over the sphere (a Fibonacci lattice:
 /// equal areas, deterministic).
-pub fn sphere_point(k: usize) -> Vec3 {
+pub(crate) fn sphere_point(k: usize) -> Vec3 {
     let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
     let z = 1.0 - (2.0 * k as f64 + 1.0) / POINTS as f64;
     let r = (1.0 - z * z).sqrt();

@@ -50,7 +50,7 @@ impl Chain {
 /// A URDF that cannot be used, with the line it is on when there is one.
 #[derive(Debug, thiserror::Error)]
 #[error("{}{message}", line.map(|l| format!("line {l}: ")).unwrap_or_default())]
-pub struct UrdfError {
+pub(crate) struct UrdfError {
     pub line: Option<u32>,
     pub message: String,
 }
@@ -66,7 +66,7 @@ struct RawJoint {
 }
 
 /// Reads a URDF's kinematics.
-pub fn read(text: &str) -> Result<Model, UrdfError> {
+pub(crate) fn read(text: &str) -> Result<Model, UrdfError> {
     let doc = roxmltree::Document::parse(text).map_err(|err| UrdfError {
         line: Some(err.pos().row),
         message: err.to_string(),

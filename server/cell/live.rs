@@ -179,12 +179,12 @@ impl LiveRun {
         Ok(live)
     }
 
-    pub fn is_open(&self) -> bool {
+    pub(crate) fn is_open(&self) -> bool {
         self.run.status().kind().is_open()
     }
 
     /// The task an instruction id names, if it is running now.
-    pub fn running_task(&self, instruction_id: &str) -> Option<&str> {
+    pub(crate) fn running_task(&self, instruction_id: &str) -> Option<&str> {
         self.running
             .iter()
             .find(|(_, id)| id.as_str() == instruction_id)

@@ -11,13 +11,13 @@
 //!
 //! The operator's level is re-estimated when a run ends or starts by `review::levels`.
 
-pub mod error;
+pub(crate) mod error;
 pub mod live;
-pub mod operator;
-pub mod robots;
-pub mod runtime;
-pub mod tally;
-pub mod view;
+pub(crate) mod operator;
+pub(crate) mod robots;
+pub(crate) mod runtime;
+pub(crate) mod tally;
+pub(crate) mod view;
 
 use std::collections::BTreeMap;
 use std::sync::{Arc, RwLock, RwLockReadGuard, RwLockWriteGuard};
@@ -25,7 +25,7 @@ use std::time::Duration;
 
 use tokio::sync::{mpsc, oneshot, watch};
 
-pub use self::error::CellError;
+pub(crate) use self::error::CellError;
 use crate::core::expertise::Rule;
 use crate::db::Db;
 use crate::protocol::{FromRobot, Snapshot, ToRobot};
@@ -97,7 +97,7 @@ pub enum Command {
 
 /// The way to one cell's task.
 #[derive(Debug, Clone)]
-pub struct CellHandle {
+pub(crate) struct CellHandle {
     pub id: i64,
     tx: mpsc::Sender<Command>,
     snapshot: watch::Receiver<Snapshot>,
@@ -105,7 +105,10 @@ pub struct CellHandle {
 
 impl CellHandle {
     /// Sends a command and waits for its answer.
-    pub async fn ask(&self, command: impl FnOnce(Reply) -> Command) -> Result<(), CellError> {
+    pub(crate) async fn ask(
+        &self,
+        command: impl FnOnce(Reply) -> Command,
+    ) -> Result<(), CellError> {
         let (reply, answer) = oneshot::channel();
         self.tx
             .send(command(reply))
@@ -115,24 +118,24 @@ impl CellHandle {
     }
 
     /// Sends a command that has no answer.
-    pub async fn tell(&self, command: Command) {
+    pub(crate) async fn tell(&self, command: Command) {
         let _ = self.tx.send(command).await;
     }
 
     /// The station's state now and from now on.
-    pub fn watch(&self) -> watch::Receiver<Snapshot> {
+    pub(crate) fn watch(&self) -> watch::Receiver<Snapshot> {
         self.snapshot.clone()
     }
 
     /// The cell's name as its task knows it.
-    pub fn name(&self) -> String {
+    pub(crate) fn name(&self) -> String {
         self.snapshot.borrow().cell_name.clone()
     }
 }
 
 /// Every cell of the server, by id; cells added on `/cells` join while it runs.
 #[derive(Debug, Clone)]
-pub struct Cells {
+pub(crate) struct Cells {
     cells: Arc<RwLock<BTreeMap<i64, CellHandle>>>,
     db: Db,
     settings: CellSettings,
@@ -140,7 +143,7 @@ pub struct Cells {
 
 impl Cells {
     /// Starts one task per cell in the database; each rebuilds its open run from the log.
-    pub async fn start(db: &Db, settings: &CellSettings) -> Result<Cells, sqlx::Error> {
+    pub(crate) async fn start(db: &Db, settings: &CellSettings) -> Result<Cells, sqlx::Error> {
         let cells = Cells {
             cells: Arc::default(),
             db: db.clone(),
@@ -153,14 +156,14 @@ impl Cells {
     }
 
     /// Starts the task of a cell just added to the database.
-    pub async fn open(&self, id: i64) -> Result<(), sqlx::Error> {
+    pub(crate) async fn open(&self, id: i64) -> Result<(), sqlx::Error> {
         let handle = runtime::spawn(self.db.clone(), self.settings.clone(), id).await?;
         self.write().insert(id, handle);
         Ok(())
     }
 
     /// Tells a cell its name or actors changed on `/cells`.
-    pub async fn reload(&self, id: i64) {
+    pub(crate) async fn reload(&self, id: i64) {
         if let Some(cell) = self.get(id) {
             cell.tell(Command::Reload).await;
         }
@@ -168,7 +171,7 @@ impl Cells {
 
     /// Tells every cell that an operator's level for a job is now `level`; the cell running
     /// that operator on that job applies it.
-    pub async fn level_set(&self, operator: i64, job: i64, level: u32) {
+    pub(crate) async fn level_set(&self, operator: i64, job: i64, level: u32) {
         for cell in self.all() {
             cell.tell(Command::LevelSet {
                 operator,
@@ -179,11 +182,11 @@ impl Cells {
         }
     }
 
-    pub fn get(&self, id: i64) -> Option<CellHandle> {
+    pub(crate) fn get(&self, id: i64) -> Option<CellHandle> {
         self.read().get(&id).cloned()
     }
 
-    pub fn all(&self) -> Vec<CellHandle> {
+    pub(crate) fn all(&self) -> Vec<CellHandle> {
         self.read().values().cloned().collect()
     }
 

@@ -44,7 +44,11 @@ pub(super) struct Cell {
 }
 
 /// Loads a cell, rebuilds its last run and starts its task.
-pub async fn spawn(db: Db, settings: CellSettings, id: i64) -> Result<CellHandle, sqlx::Error> {
+pub(crate) async fn spawn(
+    db: Db,
+    settings: CellSettings,
+    id: i64,
+) -> Result<CellHandle, sqlx::Error> {
     let (tx, rx) = mpsc::channel(256);
     let (snapshot, watcher) = watch::channel(Snapshot::default());
     let presence = Presence::new(settings.robot_grace.as_secs_f64());

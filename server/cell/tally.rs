@@ -10,7 +10,7 @@ use crate::core::expertise::{Attempt, Figures};
 use crate::db::states::ExecutionOutcome;
 
 #[derive(Debug, Clone, Default)]
-pub struct Tally {
+pub(crate) struct Tally {
     /// The operator's running instructions: id -> (started, nominal), seconds.
     running: HashMap<String, (f64, f64)>,
     ended: Vec<Attempt>,
@@ -18,13 +18,13 @@ pub struct Tally {
 
 impl Tally {
     /// An operator's task dispatched at `at` (s), with its nominal time.
-    pub fn started(&mut self, instruction_id: &str, at: f64, nominal: f64) {
+    pub(crate) fn started(&mut self, instruction_id: &str, at: f64, nominal: f64) {
         self.running
             .insert(instruction_id.to_string(), (at, nominal));
     }
 
     /// An execution ended at `at` (s): done, failed or cancelled. Not the operator's: ignored.
-    pub fn ended(&mut self, instruction_id: &str, outcome: ExecutionOutcome, at: f64) {
+    pub(crate) fn ended(&mut self, instruction_id: &str, outcome: ExecutionOutcome, at: f64) {
         let Some((start, nominal)) = self.running.remove(instruction_id) else {
             return;
         };
@@ -38,7 +38,7 @@ impl Tally {
         }
     }
 
-    pub fn figures(&self) -> Figures {
+    pub(crate) fn figures(&self) -> Figures {
         Figures::of(self.ended.iter().copied())
     }
 }

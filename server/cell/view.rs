@@ -10,7 +10,7 @@ use crate::core::status::{InstructionKind, RunStatus};
 use crate::protocol::{Instruction, Phase, RobotView, RobotWork, RunView};
 
 /// The run as the screen shows it.
-pub fn run_view(live: &LiveRun) -> RunView {
+pub(crate) fn run_view(live: &LiveRun) -> RunView {
     let run = &live.run;
     let status = run.status().kind();
     let steps = run
@@ -69,7 +69,7 @@ pub fn run_view(live: &LiveRun) -> RunView {
 }
 
 /// A robot of the cell as the screen shows it.
-pub fn robot_view(
+pub(crate) fn robot_view(
     live: Option<&LiveRun>,
     actor: &str,
     connected: bool,

@@ -11,12 +11,12 @@ use crate::core::graph::{Graph, Node};
 use crate::core::job::Job;
 
 #[derive(Args)]
-pub struct CheckArgs {
+pub(super) struct CheckArgs {
     /// The job file (TOML).
     file: PathBuf,
 }
 
-pub fn run(args: &CheckArgs) -> ExitCode {
+pub(super) fn run(args: &CheckArgs) -> ExitCode {
     match super::load_job(&args.file) {
         Ok(job) => {
             super::emit(&summary(&job));
@@ -27,7 +27,7 @@ pub fn run(args: &CheckArgs) -> ExitCode {
 }
 
 /// The summary of a valid job, as `tandem check` prints it.
-pub fn summary(job: &Job) -> String {
+pub(super) fn summary(job: &Job) -> String {
     let mut out = format!(
         "\"{}\": valid, {} tasks, {} actors\n",
         job.name,

@@ -10,14 +10,14 @@ use crate::capability::{self, ReachCache, Table, file};
 use crate::planner::Instance;
 
 #[derive(Clone, Copy, clap::ValueEnum)]
-pub enum Format {
+pub(super) enum Format {
     Table,
     Json,
     /// A planning instance for `tandem plan FILE --objective total`.
     Instance,
 }
 
-pub fn run(path: &Path, format: Format, into: Option<&Path>) -> ExitCode {
+pub(super) fn run(path: &Path, format: Format, into: Option<&Path>) -> ExitCode {
     let text = match std::fs::read_to_string(path) {
         Ok(text) => text,
         Err(err) => {

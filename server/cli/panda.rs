@@ -10,7 +10,7 @@ use crate::panda::{self, PandaSettings};
 use crate::protocol::RobotError;
 
 #[derive(Args, Debug)]
-pub struct PandaArgs {
+pub(super) struct PandaArgs {
     /// The server's WebSocket address.
     #[arg(long, default_value = "ws://127.0.0.1:8080")]
     url: String,
@@ -54,7 +54,7 @@ fn parse_failure(text: &str) -> Result<(String, RobotError), String> {
     Ok((task.to_string(), kind))
 }
 
-pub fn run(args: &PandaArgs) -> ExitCode {
+pub(super) fn run(args: &PandaArgs) -> ExitCode {
     super::init_logging();
     if !(args.speed.is_finite() && args.speed >= 0.0) {
         eprintln!("--speed must be a number >= 0");

@@ -15,7 +15,7 @@ use crate::planner::{self, Instance, Objective, Options, bench, flexhrc};
 
 #[derive(Args)]
 #[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
-pub struct PlanArgs {
+pub(super) struct PlanArgs {
     #[command(subcommand)]
     command: Option<PlanCommand>,
     /// The instance file (JSON, docs/planner.md).
@@ -92,7 +92,7 @@ struct Answer<'a> {
     plan: Vec<EntryJson<'a>>,
 }
 
-pub fn run(args: PlanArgs) -> ExitCode {
+pub(super) fn run(args: PlanArgs) -> ExitCode {
     let result = match args.command {
         Some(PlanCommand::Generate {
             family,

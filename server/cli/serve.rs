@@ -14,7 +14,7 @@ use crate::settings::{self, Flag, Settings, Sources};
 use crate::web::app::Application;
 
 #[derive(Args, Debug, Clone, Default)]
-pub struct ServeArgs {
+pub(super) struct ServeArgs {
     /// The settings file (default: ./tandem.toml when there is one). Also TANDEM_CONFIG.
     #[arg(long, value_name = "FILE")]
     config: Option<PathBuf>,
@@ -85,7 +85,7 @@ impl ServeArgs {
     }
 }
 
-pub fn run(args: &ServeArgs) -> ExitCode {
+pub(super) fn run(args: &ServeArgs) -> ExitCode {
     super::init_logging();
     let loaded = args.flags().and_then(|flags| {
         let env = |name: &str| std::env::var(name).ok();

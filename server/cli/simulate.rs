@@ -16,7 +16,7 @@ use crate::core::timings::Timings;
 use crate::settings::Settings;
 
 #[derive(Args)]
-pub struct SimulateArgs {
+pub(super) struct SimulateArgs {
     /// The job file (TOML).
     file: PathBuf,
     /// The operator's expertise level.
@@ -100,7 +100,7 @@ fn parse_at(text: &str) -> Result<(String, f64), String> {
     Ok((actor.to_string(), seconds))
 }
 
-pub fn run(args: &SimulateArgs) -> ExitCode {
+pub(super) fn run(args: &SimulateArgs) -> ExitCode {
     let job = match super::load_job(&args.file) {
         Ok(job) => job,
         Err(code) => return code,

@@ -13,7 +13,7 @@ use super::graph::{Graph, Node, NodeIx, Owner, TaskIx};
 
 /// One OR in the job: where it is, and its alternatives.
 #[derive(Debug, Clone)]
-pub struct OrPoint {
+pub(crate) struct OrPoint {
     pub node: NodeIx,
     /// The task whose precedence holds the OR, or `None` for the choice between finals.
     pub task: Option<TaskIx>,
@@ -21,8 +21,7 @@ pub struct OrPoint {
 }
 
 #[derive(Debug, Clone)]
-pub struct Alternative {
-    pub node: NodeIx,
+pub(crate) struct Alternative {
     /// The tasks only this alternative needs, in definition order.
     pub tasks: Vec<TaskIx>,
     /// Its first tasks: those of `tasks` that wait for none of `tasks`.
@@ -31,7 +30,7 @@ pub struct Alternative {
 
 impl OrPoint {
     /// True when at least two alternatives own work of their own: a real choice of paths.
-    pub fn is_choice(&self) -> bool {
+    pub(crate) fn is_choice(&self) -> bool {
         self.alternatives
             .iter()
             .filter(|a| !a.first.is_empty())
@@ -41,7 +40,7 @@ impl OrPoint {
 }
 
 /// Every OR of the graph (the end node included when there are several finals).
-pub fn or_points(graph: &Graph) -> Vec<OrPoint> {
+pub(crate) fn or_points(graph: &Graph) -> Vec<OrPoint> {
     let task_count = graph.roots.len();
     // Nodes 0..n are formula nodes, n.. are tasks.
     let mut down =
@@ -77,8 +76,7 @@ pub fn or_points(graph: &Graph) -> Vec<OrPoint> {
         // For each task below the OR, the dominator just under the OR tells its alternative.
         let mut alternatives: Vec<Alternative> = children
             .iter()
-            .map(|&c| Alternative {
-                node: c,
+            .map(|_| Alternative {
                 tasks: Vec::new(),
                 first: Vec::new(),
             })
@@ -120,7 +118,7 @@ pub fn or_points(graph: &Graph) -> Vec<OrPoint> {
 
 /// Per task, its equivalent tasks: the first tasks of the alternatives competing with one
 /// it is a first task of.
-pub fn equivalents(points: &[OrPoint], task_count: usize) -> Vec<Vec<TaskIx>> {
+pub(crate) fn equivalents(points: &[OrPoint], task_count: usize) -> Vec<Vec<TaskIx>> {
     let mut out = vec![Vec::new(); task_count];
     for point in points.iter().filter(|p| p.is_choice()) {
         for (i, alt) in point.alternatives.iter().enumerate() {
@@ -141,7 +139,7 @@ pub fn equivalents(points: &[OrPoint], task_count: usize) -> Vec<Vec<TaskIx>> {
 }
 
 /// The distinct groups of equivalent tasks, each a list of alternatives' first tasks.
-pub fn equivalent_groups(points: &[OrPoint]) -> Vec<Vec<Vec<TaskIx>>> {
+pub(crate) fn equivalent_groups(points: &[OrPoint]) -> Vec<Vec<Vec<TaskIx>>> {
     let mut groups: Vec<Vec<Vec<TaskIx>>> = Vec::new();
     for point in points.iter().filter(|p| p.is_choice()) {
         let group: Vec<Vec<TaskIx>> = point

@@ -7,7 +7,7 @@ use serde::Serialize;
 use super::job::{Job, RecoveryTemplate, RobotCommand, Task};
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Diff {
+pub(crate) struct Diff {
     /// Changes to the job itself (name, description, actors, task order).
     pub job: Vec<FieldChange>,
     pub added: Vec<String>,
@@ -16,20 +16,21 @@ pub struct Diff {
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct TaskChange {
+pub(crate) struct TaskChange {
     pub id: String,
     pub fields: Vec<FieldChange>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct FieldChange {
+pub(crate) struct FieldChange {
     pub field: String,
     pub before: String,
     pub after: String,
 }
 
 impl Diff {
-    pub fn is_empty(&self) -> bool {
+    #[cfg(test)]
+    fn is_empty(&self) -> bool {
         self.job.is_empty()
             && self.added.is_empty()
             && self.removed.is_empty()
@@ -37,7 +38,7 @@ impl Diff {
     }
 }
 
-pub fn diff(before: &Job, after: &Job) -> Diff {
+pub(crate) fn diff(before: &Job, after: &Job) -> Diff {
     let mut job = Vec::new();
     push(&mut job, "name", before.name.clone(), after.name.clone());
     push(

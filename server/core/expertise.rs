@@ -125,7 +125,7 @@ pub struct Change {
 /// What the rule says about an operator at `level` for a job whose highest task level is
 /// `top_level`, given their runs of it (oldest first), the time of the last change of
 /// level and now. `None`: the level stays.
-pub fn assess(
+pub(crate) fn assess(
     rule: &Rule,
     level: u32,
     top_level: u32,

@@ -120,7 +120,7 @@ pub fn waits<'e>(mine: &[&'e Execution], t0: f64) -> Vec<(f64, &'e Execution)> {
 }
 
 /// When a precedence formula became true, given when each task ended (`None`: not yet).
-pub fn ready_time(formula: &Formula, ended: &impl Fn(&str) -> Option<f64>) -> Option<f64> {
+pub(crate) fn ready_time(formula: &Formula, ended: &impl Fn(&str) -> Option<f64>) -> Option<f64> {
     match formula {
         Formula::True => Some(0.0),
         Formula::Task(id) => ended(id),

@@ -9,9 +9,9 @@ use super::job::Job;
 use super::precedence::Formula;
 
 /// Index of a task in definition order.
-pub type TaskIx = usize;
+pub(crate) type TaskIx = usize;
 /// Index of a formula node.
-pub type NodeIx = usize;
+pub(crate) type NodeIx = usize;
 
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Node {

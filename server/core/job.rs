@@ -138,12 +138,12 @@ impl Job {
     }
 
     /// The first human actor: who gets the default recovery instructions.
-    pub fn first_human(&self) -> Option<&Actor> {
+    pub(crate) fn first_human(&self) -> Option<&Actor> {
         self.actors.iter().find(|a| a.kind == ActorKind::Human)
     }
 
     /// The highest level the job asks of an operator: of its human tasks (1 if none).
-    pub fn top_level(&self) -> u32 {
+    pub(crate) fn top_level(&self) -> u32 {
         self.tasks
             .iter()
             .filter(|t| {

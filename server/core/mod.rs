@@ -14,24 +14,24 @@
 //! - [`fluency`]: the fluency metrics of a run; [`expertise`]: the rule that moves an
 //!   operator's level from their logged runs.
 
-pub mod analysis;
-pub mod diff;
+pub(crate) mod analysis;
+pub(crate) mod diff;
 pub mod expertise;
 pub mod fluency;
 pub mod generate;
-pub mod graph;
+pub(crate) mod graph;
 pub mod job;
 pub mod jobfile;
-pub mod planning;
+pub(crate) mod planning;
 pub mod policy;
 pub mod precedence;
-pub mod presence;
+pub(crate) mod presence;
 pub mod recovery;
-pub mod replay;
+pub(crate) mod replay;
 pub mod scheduler;
 pub mod sim;
 pub mod status;
 pub mod timings;
 pub mod validate;
-pub mod ways;
+pub(crate) mod ways;
 mod ways_exact;

@@ -20,7 +20,7 @@ const FINISHED: &str = "finished";
 
 /// How far a run has come, for planning the rest of it.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Progress {
+pub(crate) enum Progress {
     /// Not started (or not needed any more): planned from scratch.
     Open,
     Done,
@@ -32,10 +32,10 @@ pub enum Progress {
 
 /// Who can do what now: `None` when the task cannot be planned now (actor absent, or above
 /// the operator's level); otherwise its duration for its actor.
-pub type Durations<'a> = &'a dyn Fn(&Task) -> Option<f64>;
+pub(crate) type Durations<'a> = &'a dyn Fn(&Task) -> Option<f64>;
 
 /// The whole job, from scratch, with nominal durations.
-pub fn instance(job: &Job) -> Instance {
+pub(crate) fn instance(job: &Job) -> Instance {
     let open = vec![Progress::Open; job.tasks.len()];
     let agents: Vec<String> = job.actors.iter().map(|a| a.id.clone()).collect();
     remaining(&agents, &job.tasks, &open, &|t: &Task| Some(t.duration))
@@ -43,7 +43,7 @@ pub fn instance(job: &Job) -> Instance {
 
 /// The rest of a run: `tasks` (the job's, with inserted recovery tasks) in `progress`, for
 /// the team of `agents` (the job's actors).
-pub fn remaining(
+pub(crate) fn remaining(
     agents: &[String],
     tasks: &[Task],
     progress: &[Progress],
@@ -141,7 +141,7 @@ pub fn remaining(
 }
 
 /// The task an action of an instance made here does (`None` for the finishing actions).
-pub fn task_of(action: &str) -> Option<&str> {
+pub(crate) fn task_of(action: &str) -> Option<&str> {
     if action.starts_with(FINISHED) && action.contains('#') {
         return None;
     }

@@ -49,7 +49,7 @@ impl std::fmt::Display for Policy {
 const THINKING: u64 = 50_000;
 
 /// What the planner sees of a run.
-pub struct Situation<'a> {
+pub(crate) struct Situation<'a> {
     pub agents: &'a [String],
     pub tasks: &'a [Task],
     pub states: &'a [TaskState],
@@ -61,7 +61,7 @@ pub struct Situation<'a> {
 
 /// The tasks the quickest plan starts now, in its order; `None` when the planner finds
 /// no plan (the caller then keeps to definition order).
-pub fn start_now(situation: &Situation<'_>) -> Option<Vec<TaskIx>> {
+pub(crate) fn start_now(situation: &Situation<'_>) -> Option<Vec<TaskIx>> {
     let progress: Vec<Progress> = situation
         .states
         .iter()

@@ -21,7 +21,7 @@ pub struct ParseError {
 }
 
 /// The characters a task id may contain; recovery tasks add `/` and `-` (`T4/restore-1/1`).
-pub fn is_id_char(c: char) -> bool {
+pub(crate) fn is_id_char(c: char) -> bool {
     c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.' | '/' | ':')
 }
 
@@ -43,7 +43,7 @@ impl Formula {
     }
 
     /// Every task id the formula names, in order of appearance (with repeats).
-    pub fn task_ids(&self) -> Vec<&str> {
+    pub(crate) fn task_ids(&self) -> Vec<&str> {
         let mut ids = Vec::new();
         self.collect_ids(&mut ids);
         ids
@@ -143,7 +143,7 @@ impl Formula {
     }
 
     /// Replaces every occurrence of task `id` with `by`.
-    pub fn replace_task(&mut self, id: &str, by: &Formula) {
+    pub(crate) fn replace_task(&mut self, id: &str, by: &Formula) {
         match self {
             Formula::Task(t) if t == id => *self = by.clone(),
             Formula::True | Formula::Task(_) => {}
@@ -155,7 +155,7 @@ impl Formula {
 
     /// The formula with task `id` taken out (the task was deleted): from an AND it is
     /// dropped, from an OR its alternative goes. Nothing left is no precedence (`True`).
-    pub fn without_task(&self, id: &str) -> Formula {
+    pub(crate) fn without_task(&self, id: &str) -> Formula {
         self.without(id).unwrap_or(Formula::True)
     }
 

@@ -14,7 +14,7 @@ use super::scheduler::{Event, Run};
 
 /// An actor that was away for its whole grace period while its task ran.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Lapse {
+pub(crate) struct Lapse {
     pub actor: String,
     pub task: String,
 }
@@ -22,7 +22,7 @@ pub struct Lapse {
 impl Lapse {
     /// The event that ends the task: a restorable failure, so its restoring path runs and
     /// the task is tried again (by the actor, once it is back, or by an alternative).
-    pub fn event(&self) -> Event {
+    pub(crate) fn event(&self) -> Event {
         Event::Failed {
             task: self.task.clone(),
             error: Some(ErrorKind::Restorable),
@@ -31,7 +31,7 @@ impl Lapse {
 }
 
 #[derive(Debug, Clone, Default, PartialEq)]
-pub struct Presence {
+pub(crate) struct Presence {
     /// Seconds an actor may be away before its running task fails.
     grace: f64,
     /// Each actor away with a task running, and when its grace ends.
@@ -41,7 +41,7 @@ pub struct Presence {
 impl Presence {
     /// `grace` is the shell's setting (the server's `--robot-grace`); 0 fails a task the
     /// moment its actor leaves.
-    pub fn new(grace: f64) -> Presence {
+    pub(crate) fn new(grace: f64) -> Presence {
         Presence {
             grace: grace.max(0.0),
             away: BTreeMap::new(),
@@ -50,7 +50,7 @@ impl Presence {
 
     /// Follows an event the run has just handled at `now`: an actor that left with a task
     /// running starts its grace; one that came back, or whose task ended, is done with it.
-    pub fn observe(&mut self, run: &Run, event: &Event, now: f64) {
+    pub(crate) fn observe(&mut self, run: &Run, event: &Event, now: f64) {
         if let Event::ActorLeft { actor } = event {
             self.left(run, actor, now);
         }
@@ -61,20 +61,20 @@ impl Presence {
     /// (Re)starts the grace of `actor`, away with a task running, from `now`: when it left,
     /// or when the server restarted and its connection is gone (it gets the whole period to
     /// come back). Nothing for an actor that is here or idle.
-    pub fn left(&mut self, run: &Run, actor: &str, now: f64) {
+    pub(crate) fn left(&mut self, run: &Run, actor: &str, now: f64) {
         if running_task(run, actor).is_some() {
             self.away.insert(actor.to_string(), now + self.grace);
         }
     }
 
     /// When the next grace ends, if any actor is away with a task running.
-    pub fn poll_timeout(&self) -> Option<f64> {
+    pub(crate) fn poll_timeout(&self) -> Option<f64> {
         self.away.values().copied().reduce(f64::min)
     }
 
     /// The graces that have ended by `now`, in the order of the actors' ids: each its
     /// actor's running task, to fail. They are forgotten here, so they are named once.
-    pub fn handle_timeout(&mut self, run: &Run, now: f64) -> Vec<Lapse> {
+    pub(crate) fn handle_timeout(&mut self, run: &Run, now: f64) -> Vec<Lapse> {
         let ended: Vec<String> = self
             .away
             .iter()

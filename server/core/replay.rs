@@ -13,7 +13,7 @@ use super::status::InstructionKind;
 
 /// One task handed to an actor, in the order of the log.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Dispatch {
+pub(crate) struct Dispatch {
     pub task: String,
     pub actor: String,
     pub kind: ActorKind,
@@ -33,7 +33,7 @@ pub struct Dispatch {
 
 /// What the replay found.
 #[derive(Debug, Clone)]
-pub struct Replayed {
+pub(crate) struct Replayed {
     pub dispatches: Vec<Dispatch>,
     /// Recovery paths inserted (one per failure handled).
     pub recoveries: usize,
@@ -43,7 +43,12 @@ pub struct Replayed {
 
 /// When `task` of `run` became ready, given when tasks ended; `now` if its precedence is
 /// not true by that record (or the task is unknown). The simulator stamps with it too.
-pub fn ready_at(run: &Run, task: &str, ended: &impl Fn(&str) -> Option<f64>, now: f64) -> f64 {
+pub(crate) fn ready_at(
+    run: &Run,
+    task: &str,
+    ended: &impl Fn(&str) -> Option<f64>,
+    now: f64,
+) -> f64 {
     run.task(task)
         .and_then(|t| ready_time(&t.task.precedence, ended))
         .unwrap_or(now)
@@ -51,7 +56,7 @@ pub fn ready_at(run: &Run, task: &str, ended: &impl Fn(&str) -> Option<f64>, now
 
 /// Replays a run of `job` started as `setup` says, through `events` (each with its time in
 /// seconds from the start, which is also the clock the policy was told).
-pub fn replay(
+pub(crate) fn replay(
     job: &Job,
     setup: Setup,
     events: impl IntoIterator<Item = (f64, Event)>,

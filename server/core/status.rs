@@ -45,7 +45,7 @@ impl RunStatus {
     }
 
     /// Running or blocked: the run has not ended.
-    pub fn is_open(self) -> bool {
+    pub(crate) fn is_open(self) -> bool {
         matches!(self, RunStatus::Running | RunStatus::Blocked)
     }
 }

@@ -23,7 +23,7 @@ use super::ways_exact::Search;
 
 /// What a task is to the search.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Class {
+pub(crate) enum Class {
     /// Done: needs nothing, counts as holding.
     Done,
     /// Running: every way must use it.
@@ -43,7 +43,7 @@ const BUDGET: usize = 200_000;
 /// A set of subsets of the running tasks (bit `s` set: subset `s` can be reached).
 type Family = u64;
 
-pub struct Ways<'g> {
+pub(crate) struct Ways<'g> {
     graph: &'g Graph,
     class: &'g [Class],
     feasible: Vec<bool>,
@@ -57,7 +57,7 @@ pub struct Ways<'g> {
 }
 
 impl<'g> Ways<'g> {
-    pub fn new(graph: &'g Graph, class: &'g [Class]) -> Ways<'g> {
+    pub(crate) fn new(graph: &'g Graph, class: &'g [Class]) -> Ways<'g> {
         let running: Vec<TaskIx> = (0..class.len())
             .filter(|&t| class[t] == Class::Running)
             .take(MAX_RUNNING)
@@ -88,7 +88,7 @@ impl<'g> Ways<'g> {
 
     /// The open tasks some way of finishing needs, or `None` when no way uses every
     /// running task (or no way is left at all).
-    pub fn needed(&self) -> Option<&[bool]> {
+    pub(crate) fn needed(&self) -> Option<&[bool]> {
         self.needed.as_deref()
     }
 
@@ -182,7 +182,7 @@ impl<'g> Ways<'g> {
     }
 
     /// Whether one consistent way of finishing uses every running task and also `t`.
-    pub fn compatible(&self, t: TaskIx) -> bool {
+    pub(crate) fn compatible(&self, t: TaskIx) -> bool {
         if !self.needed.as_ref().is_some_and(|n| n[t]) {
             return false;
         }

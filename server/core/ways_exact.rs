@@ -20,7 +20,7 @@ enum Undo {
     Expanded(TaskIx),
 }
 
-pub struct Search<'a> {
+pub(super) struct Search<'a> {
     graph: &'a Graph,
     class: &'a [Class],
     /// Per node: which wanted tasks lie below it on a route that can lead to the end.
@@ -38,7 +38,7 @@ pub struct Search<'a> {
 
 impl<'a> Search<'a> {
     /// `None` when there are too many targets, or one cannot reach the end at all.
-    pub fn new(
+    pub(super) fn new(
         graph: &'a Graph,
         class: &'a [Class],
         feasible: &[bool],
@@ -96,7 +96,7 @@ impl<'a> Search<'a> {
     }
 
     /// True when a way reaches every target; false when none does or the budget ran out.
-    pub fn run(&mut self, budget: usize) -> bool {
+    pub(super) fn run(&mut self, budget: usize) -> bool {
         self.solve(budget)
     }
 

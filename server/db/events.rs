@@ -58,12 +58,12 @@ impl From<LoggedEvent> for Event {
 }
 
 /// The event as a line of the log.
-pub fn encode(event: &Event) -> String {
+pub(crate) fn encode(event: &Event) -> String {
     serde_json::to_string(&LoggedEvent::from(event)).unwrap_or_default()
 }
 
 /// A line of the log as an event.
-pub fn decode(text: &str) -> Result<Event, serde_json::Error> {
+pub(crate) fn decode(text: &str) -> Result<Event, serde_json::Error> {
     serde_json::from_str::<LoggedEvent>(text).map(Event::from)
 }
 

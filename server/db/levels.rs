@@ -7,7 +7,7 @@ use sqlx::FromRow;
 use super::Db;
 
 /// Who changes a level: the expertise rule's audit rows say `RULE`.
-pub const RULE: &str = "rule";
+pub(crate) const RULE: &str = "rule";
 
 /// A change about to be made.
 #[derive(Debug, Clone, PartialEq)]
@@ -86,7 +86,7 @@ impl Db {
     }
 
     /// When the operator's level for the job last changed (ms), by anyone.
-    pub async fn last_level_change(
+    pub(crate) async fn last_level_change(
         &self,
         operator: i64,
         job: i64,

@@ -7,25 +7,23 @@
 //! revisions) and [`workbench_cells`] (what cells offer, robot tokens, levels set by hand);
 //! [`states`]: the states stored as text, as types.
 
-pub mod cells;
-pub mod events;
-pub mod jobs;
+pub(crate) mod cells;
+pub(crate) mod events;
+pub(crate) mod jobs;
 pub mod levels;
-pub mod review;
+pub(crate) mod review;
 pub mod runs;
-pub mod seed;
+pub(crate) mod seed;
 pub mod states;
-pub mod versions;
+pub(crate) mod versions;
 pub mod workbench_cells;
-pub mod writer;
+pub(crate) mod writer;
 
 use std::str::FromStr;
 use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
 use sqlx::SqlitePool;
 use sqlx::sqlite::{SqliteConnectOptions, SqliteJournalMode, SqlitePoolOptions, SqliteSynchronous};
-
-pub use sqlx::Error;
 
 /// A handle on the database, cheap to clone.
 #[derive(Clone, Debug)]
@@ -80,7 +78,7 @@ pub enum OpenError {
 }
 
 /// Milliseconds since the Unix epoch: how times are stored.
-pub fn now_ms() -> i64 {
+pub(crate) fn now_ms() -> i64 {
     SystemTime::now()
         .duration_since(UNIX_EPOCH)
         .map_or(0, |d| i64::try_from(d.as_millis()).unwrap_or(i64::MAX))

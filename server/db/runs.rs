@@ -122,7 +122,7 @@ pub struct NewRun {
 }
 
 /// Names the executions a run's start dispatched, given the new run's id.
-pub type Naming = Box<dyn Fn(i64) -> Vec<Started> + Send + Sync>;
+pub(crate) type Naming = Box<dyn Fn(i64) -> Vec<Started> + Send + Sync>;
 
 impl Db {
     /// Creates a run and the executions its start dispatched, all or nothing, through the
@@ -150,7 +150,7 @@ impl Db {
 
     /// What the cell has logged of `job` (any version): the median time of each task's
     /// actor on it, over the executions done in the cell's ended runs.
-    pub async fn logged_timings(
+    pub(crate) async fn logged_timings(
         &self,
         cell: i64,
         job_id: i64,

@@ -25,11 +25,10 @@ pub struct LevelRow {
 }
 
 #[derive(Debug, Clone, FromRow)]
-pub struct LastRunRow {
+pub(crate) struct LastRunRow {
     pub job_id: i64,
     pub version: i64,
     pub cell: String,
-    pub started_at: i64,
     pub outcome: RunOutcome,
 }
 
@@ -61,7 +60,7 @@ impl Db {
     }
 
     /// The names of the cells that offer a job.
-    pub async fn cells_offering(&self, job: i64) -> Result<Vec<String>, sqlx::Error> {
+    pub(crate) async fn cells_offering(&self, job: i64) -> Result<Vec<String>, sqlx::Error> {
         let rows: Vec<(String,)> = sqlx::query_as(
             "SELECT c.name FROM cells c JOIN cell_jobs o ON o.cell_id = c.id
              WHERE o.job_id = ? ORDER BY c.id",
@@ -72,7 +71,7 @@ impl Db {
         Ok(rows.into_iter().map(|(name,)| name).collect())
     }
 
-    pub async fn rename_cell(&self, cell: i64, name: &str) -> Result<(), sqlx::Error> {
+    pub(crate) async fn rename_cell(&self, cell: i64, name: &str) -> Result<(), sqlx::Error> {
         sqlx::query("UPDATE cells SET name = ? WHERE id = ?")
             .bind(name)
             .bind(cell)
@@ -109,7 +108,11 @@ impl Db {
     }
 
     /// The token set for a cell's actor, if any.
-    pub async fn robot_token(&self, cell: i64, actor: &str) -> Result<Option<String>, sqlx::Error> {
+    pub(crate) async fn robot_token(
+        &self,
+        cell: i64,
+        actor: &str,
+    ) -> Result<Option<String>, sqlx::Error> {
         let row: Option<(Option<String>,)> =
             sqlx::query_as("SELECT token FROM cell_actors WHERE cell_id = ? AND actor = ?")
                 .bind(cell)
@@ -140,7 +143,11 @@ impl Db {
         Ok(())
     }
 
-    pub async fn remove_cell_actor(&self, cell: i64, actor: &str) -> Result<(), sqlx::Error> {
+    pub(crate) async fn remove_cell_actor(
+        &self,
+        cell: i64,
+        actor: &str,
+    ) -> Result<(), sqlx::Error> {
         sqlx::query("DELETE FROM cell_actors WHERE cell_id = ? AND actor = ?")
             .bind(cell)
             .bind(actor)
@@ -158,7 +165,7 @@ impl Db {
 
     /// Sets an operator's level for a job by hand, recording who and why in the same audit
     /// trail as the expertise rule (so the rule treats it as an override).
-    pub async fn set_level_by_hand(
+    pub(crate) async fn set_level_by_hand(
         &self,
         operator: i64,
         job: i64,
@@ -180,10 +187,10 @@ impl Db {
         self.change_level(&change).await.map(|_| ())
     }
 
-    /// The newest run of each job: which version, where, when, how it ended.
-    pub async fn last_runs(&self) -> Result<Vec<LastRunRow>, sqlx::Error> {
+    /// The newest run of each job: which version, where, how it ended.
+    pub(crate) async fn last_runs(&self) -> Result<Vec<LastRunRow>, sqlx::Error> {
         sqlx::query_as(
-            "SELECT v.job_id, v.version, c.name AS cell, r.started_at, r.outcome
+            "SELECT v.job_id, v.version, c.name AS cell, r.outcome
              FROM runs r JOIN job_versions v ON v.id = r.job_version_id
              JOIN cells c ON c.id = r.cell_id
              WHERE r.id = (SELECT MAX(r2.id) FROM runs r2

@@ -34,26 +34,26 @@ enum Job {
 }
 
 #[derive(Debug, Clone)]
-pub struct Writer {
+pub(crate) struct Writer {
     tx: mpsc::Sender<Job>,
 }
 
 impl Writer {
-    pub fn start(pool: SqlitePool) -> Writer {
+    pub(crate) fn start(pool: SqlitePool) -> Writer {
         let (tx, rx) = mpsc::channel(4096);
         tokio::spawn(write_all(pool, rx));
         Writer { tx }
     }
 
     /// Appends one event; returns once it is committed.
-    pub async fn append(&self, record: EventRecord) -> Result<(), WriteError> {
+    pub(crate) async fn append(&self, record: EventRecord) -> Result<(), WriteError> {
         let (reply, answer) = oneshot::channel();
         self.send(Job::Event(record, reply)).await?;
         answer.await.unwrap_or(Err(WriteError::Stopped))
     }
 
     /// Creates a run; returns its id once it is committed.
-    pub async fn create_run(&self, run: NewRun, started: Naming) -> Result<i64, WriteError> {
+    pub(crate) async fn create_run(&self, run: NewRun, started: Naming) -> Result<i64, WriteError> {
         let (reply, answer) = oneshot::channel();
         self.send(Job::Run(run, started, reply)).await?;
         answer.await.unwrap_or(Err(WriteError::Stopped))

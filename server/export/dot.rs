@@ -9,7 +9,7 @@ use crate::core::job::{ActorKind, Job};
 /// More alternatives than this and a task's precedence is drawn as its single AND of all.
 const MAX_ALTERNATIVES: usize = 16;
 
-pub fn dot(job: &Job) -> String {
+pub(crate) fn dot(job: &Job) -> String {
     let mut out = format!(
         "digraph {} {{\n  rankdir=LR;\n  node [shape=box, style=\"rounded,filled\", fontname=\"sans-serif\"];\n",
         quote(&job.name)

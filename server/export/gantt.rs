@@ -14,7 +14,11 @@ const MARGIN: f64 = 20.0;
 const AXIS_H: f64 = 28.0;
 
 /// The timeline of `executions`, with a lane for each of `actors` (in that order).
-pub fn gantt(actors: &[(String, ActorKind)], executions: &[Execution], width: f64) -> String {
+pub(crate) fn gantt(
+    actors: &[(String, ActorKind)],
+    executions: &[Execution],
+    width: f64,
+) -> String {
     let t0 = executions
         .iter()
         .map(|e| e.start)

@@ -10,7 +10,7 @@ use crate::core::job::Job;
 /// the bends of long edges: an edge that skips columns passes through a bend in each, so it
 /// is ordered like a task and never runs through a box.
 #[derive(Debug, Clone)]
-pub struct Layout {
+pub(super) struct Layout {
     pub column: Vec<usize>,
     pub row: Vec<usize>,
     /// Per (from, to) task pair, the bends the edge passes through, in order.
@@ -24,7 +24,7 @@ pub struct Layout {
 /// More alternatives than this and a task's precedence is drawn as its single AND of all.
 const MAX_ALTERNATIVES: usize = 16;
 
-pub fn layout(job: &Job) -> Layout {
+pub(super) fn layout(job: &Job) -> Layout {
     let index: HashMap<&str, usize> = job
         .tasks
         .iter()

@@ -7,12 +7,12 @@ mod gantt;
 mod layout;
 mod svg;
 
-pub use dot::dot;
-pub use gantt::gantt;
-pub use svg::draw;
+pub(crate) use dot::dot;
+pub(crate) use gantt::gantt;
+pub(crate) use svg::draw;
 
 /// Text made safe to put in SVG (or HTML) made by hand: every drawing escapes through here.
-pub fn escape(text: &str) -> String {
+pub(crate) fn escape(text: &str) -> String {
     text.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")

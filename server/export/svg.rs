@@ -23,7 +23,7 @@ const HUMAN_COLOURS: [&str; 4] = ["#4e79a7", "#59a14f", "#76b7b2", "#b07aa1"];
 const ROBOT_COLOURS: [&str; 4] = ["#f28e2b", "#e15759", "#edc948", "#9c755f"];
 
 /// The drawing of a job, a standalone SVG document.
-pub fn draw(job: &Job) -> String {
+pub(crate) fn draw(job: &Job) -> String {
     let l = layout(job);
     let width = MARGIN * 2.0 + COL_W * l.columns.max(1) as f64 - (COL_W - NODE_W);
     let height = MARGIN * 2.0 + HEADER + ROW_H * l.rows.max(1) as f64 + LEGEND;

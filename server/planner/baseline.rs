@@ -9,7 +9,7 @@ use super::problem::Problem;
 
 /// Least number of levels of actions needed to build `size` parts when an action joins at
 /// most `arity` inputs: ceil(log_arity(size)), the paper's ceil(log2) for binary actions.
-pub fn least_levels(size: usize, arity: usize) -> f64 {
+pub(crate) fn least_levels(size: usize, arity: usize) -> f64 {
     let mut levels = 0;
     let mut reach = 1;
     while reach < size {
@@ -21,7 +21,12 @@ pub fn least_levels(size: usize, arity: usize) -> f64 {
 
 /// The paper's bound for a backward step state still to build `todo`; `per_action` is the
 /// least cost of an action below each subassembly under the objective.
-pub fn paper_bound(problem: &Problem, bounds: &Bounds, todo: &[u32], per_action: &[f64]) -> f64 {
+pub(crate) fn paper_bound(
+    problem: &Problem,
+    bounds: &Bounds,
+    todo: &[u32],
+    per_action: &[f64],
+) -> f64 {
     // On the paper's model (parts join into their union) ceil(log2(size)) never exceeds
     // the fewest levels of actions; on other graphs (a part may come from nowhere) the
     // fewest levels keep the bound admissible.
@@ -41,7 +46,7 @@ pub fn paper_bound(problem: &Problem, bounds: &Bounds, todo: &[u32], per_action:
 
 /// The paper's bound for a forward state holding `blocks` separate subassemblies that
 /// must still be joined into the root: ceil(log2(blocks)) levels of the least duration.
-pub fn paper_join_bound(problem: &Problem, bounds: &Bounds, blocks: usize) -> f64 {
+pub(crate) fn paper_join_bound(problem: &Problem, bounds: &Bounds, blocks: usize) -> f64 {
     let least = bounds.least_duration_below[problem.root];
     if blocks <= 1 {
         0.0

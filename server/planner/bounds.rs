@@ -25,7 +25,7 @@ pub struct RankedAction {
 
 /// Whether [`Bounds::earliest_finish`] dropped ways past its cutoff.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Cut {
+pub(crate) enum Cut {
     None,
     Some,
 }
@@ -227,7 +227,7 @@ impl Bounds {
 
     /// `step-max`, still to build `todo`: no less than its longest chain, and no less than
     /// its work spread over all agents (each step holds at most `agents` agent-slots).
-    pub fn step_max_quick(&self, todo: &[u32], agents: usize, tree_like: bool) -> f64 {
+    pub(crate) fn step_max_quick(&self, todo: &[u32], agents: usize, tree_like: bool) -> f64 {
         let chain = todo
             .iter()
             .map(|&v| self.critical[v as usize])
@@ -244,7 +244,7 @@ impl Bounds {
     /// [`Bounds::step_max_quick`], and no less than the per-agent packing of the actions
     /// certainly still needed: each pending subassembly's own, and when tree-like all
     /// those below one with a single way to be built.
-    pub fn step_max(&self, todo: &[u32], agents: usize, tree_like: bool) -> f64 {
+    pub(crate) fn step_max(&self, todo: &[u32], agents: usize, tree_like: bool) -> f64 {
         let mut items: Vec<u32> = Vec::new();
         for &v in todo {
             // Unless tree-like, the actions below two pending subassemblies may be shared.
@@ -282,7 +282,7 @@ impl Bounds {
     /// most of the graph unvisited when the question is only whether the bound passes the
     /// cutoff. Then ready times and work hold over the ways kept, and the real finish is
     /// no less than the smaller of the cutoff and what the ways kept give (`Cut::Some`).
-    pub fn earliest_finish(
+    pub(crate) fn earliest_finish(
         &self,
         problem: &Problem,
         free: &[f64],
@@ -390,7 +390,7 @@ impl Bounds {
     /// How far past what is asked a refined `makespan` bound is worth computing exactly:
     /// the next whole second when every time is whole (no cost lies between), otherwise
     /// the least action's duration.
-    pub fn lift(&self) -> f64 {
+    pub(crate) fn lift(&self) -> f64 {
         if self.whole_seconds {
             return 1.0;
         }

@@ -15,17 +15,17 @@ use super::instance::{ActionSpec, Instance, NodeSpec};
 
 #[derive(Debug, Error, PartialEq)]
 #[error("{file}:{line}: {message}")]
-pub struct FlexError {
+pub(crate) struct FlexError {
     pub file: String,
     pub line: usize,
     pub message: String,
 }
 
 /// The only agent of an imported graph: FlexHRC costs belong to the team.
-pub const AGENT: &str = "team";
+pub(crate) const AGENT: &str = "team";
 
 /// Imports graph `file`; `read` returns the text of a file named in the same folder.
-pub fn import(
+pub(crate) fn import(
     file: &str,
     read: &dyn Fn(&str) -> Result<String, String>,
 ) -> Result<Instance, FlexError> {

@@ -11,26 +11,26 @@
 //! through time (`makespan`); [`astar`] is the engine both
 //! run on; [`baseline`] is the paper's textbook A*, kept for the benchmark [`bench`].
 
-pub mod assignment;
+pub(crate) mod assignment;
 pub mod astar;
-pub mod baseline;
+pub(crate) mod baseline;
 pub mod bench;
 pub mod bounds;
-pub mod flexhrc;
+pub(crate) mod flexhrc;
 pub mod generate;
 pub mod instance;
 pub mod makespan;
-pub mod packing;
-pub mod plan;
-pub mod problem;
+pub(crate) mod packing;
+pub(crate) mod plan;
+pub(crate) mod problem;
 pub mod steps;
 
 use std::fmt;
 use std::str::FromStr;
 use std::time::{Duration, Instant};
 
-pub use instance::{Instance, InstanceError};
-pub use plan::{Entry, Plan, PlanError};
+pub use instance::Instance;
+pub use plan::Plan;
 pub use problem::Problem;
 
 /// The cost function a plan is optimal for (docs/planner.md, the model: the objectives).

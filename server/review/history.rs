@@ -7,7 +7,7 @@ use std::collections::{BTreeMap, HashMap};
 
 use serde::Serialize;
 
-pub use crate::core::expertise::median;
+pub(crate) use crate::core::expertise::median;
 use crate::core::expertise::{Attempt, Figures, Outcome, RunRecord};
 use crate::core::fluency::{self, Execution, Fluency};
 use crate::core::job::ActorKind;
@@ -144,7 +144,7 @@ pub async fn review(db: &Db, id: i64) -> Result<Option<RunReview>, sqlx::Error> 
 }
 
 /// The review of a run already read.
-pub async fn review_row(db: &Db, row: ReviewRow) -> Result<RunReview, sqlx::Error> {
+pub(crate) async fn review_row(db: &Db, row: ReviewRow) -> Result<RunReview, sqlx::Error> {
     let events = db.run_events(row.id).await?;
     let rows = db.executions(row.id).await?;
     let job = db.job_version(row.job_version_id).await?;

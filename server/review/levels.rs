@@ -134,7 +134,7 @@ async fn reestimate(
 
 /// The highest level the newest released version of the job asks of an operator (1 if
 /// unknown).
-pub async fn top_level(db: &Db, job: i64) -> Result<u32, sqlx::Error> {
+pub(crate) async fn top_level(db: &Db, job: i64) -> Result<u32, sqlx::Error> {
     let Some(row) = db.job(job).await? else {
         return Ok(1);
     };

@@ -10,10 +10,10 @@ use std::path::{Path, PathBuf};
 use super::{KEYS, Settings, key};
 
 /// The environment variable that names the settings file.
-pub const CONFIG_ENV: &str = "TANDEM_CONFIG";
+pub(super) const CONFIG_ENV: &str = "TANDEM_CONFIG";
 
 /// The settings file read when none is named, if it exists.
-pub const DEFAULT_FILE: &str = "tandem.toml";
+pub(super) const DEFAULT_FILE: &str = "tandem.toml";
 
 /// A setting given on the command line.
 #[derive(Debug, Clone, PartialEq)]

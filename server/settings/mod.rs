@@ -82,7 +82,7 @@ pub fn key(name: &str) -> Option<&'static Key> {
 }
 
 /// Every setting.
-pub const KEYS: &[Key] = &[
+pub(crate) const KEYS: &[Key] = &[
     Key {
         name: "bind",
         env: "TANDEM_BIND",

@@ -24,7 +24,7 @@ use super::error::WebError;
 struct BuiltIn;
 
 /// The static files: from `folder` when one is set, else the built-in ones.
-pub fn router(folder: Option<&Path>) -> Router<AppState> {
+pub(crate) fn router(folder: Option<&Path>) -> Router<AppState> {
     match folder {
         Some(folder) => Router::new().nest_service("/static", ServeDir::new(folder)),
         None => Router::new().route("/static/{*file}", get(built_in)),

@@ -14,7 +14,15 @@ use axum::response::{Html, IntoResponse, Response};
 use serde_json::json;
 
 #[derive(Debug, thiserror::Error)]
-pub enum WebError {
+#[cfg_attr(
+    not(test),
+    expect(
+        dead_code,
+        reason = "401 and 403 wait for sign-in (the identity extractors); 409 and 422 are \
+                  answered as the workbench's own pages so far"
+    )
+)]
+pub(crate) enum WebError {
     /// 400: a request that cannot be answered as asked (a bad filter, a refused command).
     #[error("{0}")]
     BadRequest(String),
@@ -43,7 +51,7 @@ pub enum WebError {
 }
 
 impl WebError {
-    pub fn status(&self) -> StatusCode {
+    pub(crate) fn status(&self) -> StatusCode {
         match self {
             WebError::BadRequest(_) => StatusCode::BAD_REQUEST,
             WebError::SignInFirst => StatusCode::UNAUTHORIZED,
@@ -148,7 +156,7 @@ impl Failure {
 /// The layer that gives an error the face its request wants: JSON under `/api/`, the page
 /// everywhere else. Knowing the request, it is also where a page's 401 can become a
 /// redirect to a sign-in page that comes back to the same path.
-pub async fn faces(request: Request, next: Next) -> Response {
+pub(crate) async fn faces(request: Request, next: Next) -> Response {
     let api = request.uri().path().starts_with("/api/");
     let response = next.run(request).await;
     match response.extensions().get::<Failure>() {

@@ -18,7 +18,7 @@ use super::paths::KnownCell;
 use crate::cell::{CellHandle, Command};
 use crate::protocol::{self, FromHmi, MAX_MESSAGE_BYTES, READ_BUFFER_BYTES, ToHmi};
 
-pub fn router() -> Router<AppState> {
+pub(crate) fn router() -> Router<AppState> {
     Router::new().route("/ws/hmi/{cell}", get(upgrade))
 }
 

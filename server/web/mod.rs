@@ -10,14 +10,14 @@
 //! - [`paths`]: what a path names (a job, a run, a cell, ...), as extractors.
 
 pub mod app;
-pub mod assets;
-pub mod error;
-pub mod hmi;
-pub mod pages;
-pub mod paths;
-pub mod review;
-pub mod robot;
-pub mod workbench;
+pub(crate) mod assets;
+pub(crate) mod error;
+pub(crate) mod hmi;
+pub(crate) mod pages;
+pub(crate) mod paths;
+pub(crate) mod review;
+pub(crate) mod robot;
+pub(crate) mod workbench;
 
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
@@ -33,7 +33,7 @@ use crate::db::Db;
 
 /// What every handler can reach.
 #[derive(Clone)]
-pub struct AppState {
+pub(crate) struct AppState {
     pub db: Db,
     pub cells: Cells,
     /// How often heartbeats go out to stations and robots.
@@ -51,7 +51,7 @@ pub struct AppState {
 }
 
 /// Every route of the server.
-pub fn router(state: AppState) -> Router {
+pub(crate) fn router(state: AppState) -> Router {
     Router::new()
         .merge(pages::router())
         .merge(assets::router(state.static_dir.as_deref()))

@@ -11,13 +11,13 @@ use super::AppState;
 use super::error::WebError;
 use super::paths::KnownCell;
 
-pub fn router() -> Router<AppState> {
+pub(crate) fn router() -> Router<AppState> {
     Router::new()
         .route("/", get(index))
         .route("/cells/{cell}/hmi", get(hmi))
 }
 
-pub struct CellItem {
+pub(crate) struct CellItem {
     pub id: i64,
     pub name: String,
     pub status: String,
@@ -51,7 +51,7 @@ async fn index(State(state): State<AppState>) -> Result<Html<String>, WebError> 
     Ok(Html(IndexPage { cells }.render()?))
 }
 
-pub struct Choice {
+pub(crate) struct Choice {
     pub id: i64,
     pub name: String,
 }
@@ -105,6 +105,6 @@ async fn hmi(
     Ok(Html(page.render()?))
 }
 
-pub async fn not_found() -> WebError {
+pub(crate) async fn not_found() -> WebError {
     WebError::NotFound("There is no such page.".to_string())
 }

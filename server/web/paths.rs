@@ -31,22 +31,19 @@ async fn segment<S: Send + Sync, T: FromStr>(
         tracing::error!(path = %parts.uri.path(), param = name, "no such path parameter");
         return Err(no_page());
     };
-    text.parse()
-        .map_err(|_| WebError::NotFound(format!("There is no {what} '{text}'.")))
+    text.parse().map_err(|_| no_such(what, &text))
+}
+
+/// The 404 for a path id: one that does not read, or one that reads well but names nothing.
+fn no_such(what: &str, id: &dyn std::fmt::Display) -> WebError {
+    WebError::NotFound(format!("There is no {what} '{id}'."))
 }
 
 macro_rules! path_id {
     ($(#[$doc:meta])* $name:ident($type:ty), $param:literal, $what:literal) => {
         $(#[$doc])*
         #[derive(Debug, Clone, PartialEq, Eq)]
-        pub struct $name(pub $type);
-
-        impl $name {
-            /// The 404 for an id that reads well but names nothing.
-            pub fn missing(&self) -> WebError {
-                WebError::NotFound(format!(concat!("There is no ", $what, " '{}'."), self.0))
-            }
-        }
+        pub(crate) struct $name(pub(crate) $type);
 
         impl<S: Send + Sync> FromRequestParts<S> for $name {
             type Rejection = WebError;
@@ -87,9 +84,23 @@ path_id!(
     ActorId(String), "actor", "actor"
 );
 
+impl RunId {
+    /// The 404 for a run id that names no run.
+    pub(crate) fn missing(&self) -> WebError {
+        no_such("run", &self.0)
+    }
+}
+
+impl OperatorId {
+    /// The 404 for an operator id that names no operator.
+    pub(crate) fn missing(&self) -> WebError {
+        no_such("operator", &self.0)
+    }
+}
+
 /// `{cell}`: a cell the server runs, as the handle of its task.
 #[derive(Debug, Clone)]
-pub struct KnownCell(pub CellHandle);
+pub(crate) struct KnownCell(pub CellHandle);
 
 impl FromRequestParts<AppState> for KnownCell {
     type Rejection = WebError;

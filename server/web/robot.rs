@@ -19,7 +19,7 @@ use super::paths::KnownCell;
 use crate::cell::{CellHandle, Command};
 use crate::protocol::{self, FromRobot, MAX_MESSAGE_BYTES, READ_BUFFER_BYTES, ToRobot};
 
-pub fn router() -> Router<AppState> {
+pub(crate) fn router() -> Router<AppState> {
     Router::new().route("/ws/robot/{cell}", get(upgrade))
 }
 

@@ -20,7 +20,7 @@ use crate::web::AppState;
 use crate::web::error::WebError;
 use crate::web::paths::RunId;
 
-pub fn router() -> Router<AppState> {
+pub(crate) fn router() -> Router<AppState> {
     Router::new()
         .route("/runs.csv", get(runs_csv))
         .route("/runs/{run}/tasks.csv", get(tasks_csv))
@@ -30,7 +30,7 @@ pub fn router() -> Router<AppState> {
 
 /// One task execution in the exports; times in seconds from the run's start.
 #[derive(Debug, Clone, Serialize, PartialEq)]
-pub struct TaskExport {
+pub(crate) struct TaskExport {
     pub run: i64,
     pub instruction_id: String,
     pub task: String,
@@ -47,7 +47,7 @@ pub struct TaskExport {
     pub note: Option<String>,
 }
 
-pub const RUN_COLUMNS: [&str; 21] = [
+pub(crate) const RUN_COLUMNS: [&str; 21] = [
     "run",
     "cell",
     "job",
@@ -71,7 +71,7 @@ pub const RUN_COLUMNS: [&str; 21] = [
     "f_del",
 ];
 
-pub const TASK_COLUMNS: [&str; 14] = [
+pub(crate) const TASK_COLUMNS: [&str; 14] = [
     "run",
     "instruction_id",
     "task",
@@ -113,7 +113,7 @@ fn tasks_of(review: &RunReview) -> Vec<TaskExport> {
 }
 
 /// Rows as CSV (RFC 4180): a header of `columns`, then each row's fields by those names.
-pub fn csv<T: Serialize>(columns: &[&str], rows: &[T]) -> String {
+pub(crate) fn csv<T: Serialize>(columns: &[&str], rows: &[T]) -> String {
     let mut out = columns.join(",") + "\r\n";
     for row in rows {
         let value = serde_json::to_value(row).unwrap_or_default();

@@ -5,7 +5,7 @@
 const DAY_MS: i64 = 86_400_000;
 
 /// The first ms of a `YYYY-MM-DD` day (UTC); `None` if it is not a real date.
-pub fn parse_day(text: &str) -> Option<i64> {
+pub(crate) fn parse_day(text: &str) -> Option<i64> {
     let mut parts = text.trim().splitn(3, '-');
     let year: i64 = parts.next()?.parse().ok()?;
     let month: u32 = parts.next()?.parse().ok()?;
@@ -20,13 +20,13 @@ pub fn parse_day(text: &str) -> Option<i64> {
 }
 
 /// The `YYYY-MM-DD` of a moment.
-pub fn day(ms: i64) -> String {
+pub(crate) fn day(ms: i64) -> String {
     let (y, m, d) = civil_from_days(ms.div_euclid(DAY_MS));
     format!("{y:04}-{m:02}-{d:02}")
 }
 
 /// The `YYYY-MM-DD HH:MM:SS` of a moment.
-pub fn moment(ms: i64) -> String {
+pub(crate) fn moment(ms: i64) -> String {
     let secs = ms.rem_euclid(DAY_MS) / 1000;
     format!(
         "{} {:02}:{:02}:{:02}",
@@ -37,7 +37,7 @@ pub fn moment(ms: i64) -> String {
     )
 }
 
-pub const fn day_ms() -> i64 {
+pub(crate) const fn day_ms() -> i64 {
     DAY_MS
 }
 

@@ -12,11 +12,11 @@ use crate::db::review::RunQuery;
 use crate::review::history::{self, RunReview};
 use crate::web::error::WebError;
 
-pub const PAGE_SIZE: i64 = 25;
+pub(crate) const PAGE_SIZE: i64 = 25;
 
 /// The query string as typed; every field optional and checked by [`Filters::parse`].
 #[derive(Debug, Clone, Default, Deserialize)]
-pub struct FilterParams {
+pub(crate) struct FilterParams {
     pub cell: Option<String>,
     pub job: Option<String>,
     pub operator: Option<String>,
@@ -28,7 +28,7 @@ pub struct FilterParams {
 
 /// The filters, checked.
 #[derive(Debug, Clone, Default, PartialEq)]
-pub struct Filters {
+pub(crate) struct Filters {
     pub query: RunQuery,
     pub status: Option<RunStatus>,
     pub page: i64,
@@ -37,7 +37,7 @@ pub struct Filters {
 }
 
 #[derive(Debug, Clone, Default, PartialEq)]
-pub struct Echo {
+pub(crate) struct Echo {
     pub cell: String,
     pub job: String,
     pub operator: String,
@@ -73,7 +73,7 @@ fn date(field: &str, value: &Option<String>) -> Result<Option<i64>, WebError> {
 }
 
 impl Filters {
-    pub fn parse(p: &FilterParams) -> Result<Filters, WebError> {
+    pub(crate) fn parse(p: &FilterParams) -> Result<Filters, WebError> {
         let status = match given(&p.outcome) {
             None => None,
             Some(v) => Some(RunStatus::named(v).ok_or_else(|| {
@@ -124,7 +124,7 @@ impl Filters {
     }
 
     /// The filters as a query string (without the page), for links and exports.
-    pub fn query_string(&self) -> String {
+    pub(crate) fn query_string(&self) -> String {
         let e = &self.params;
         [
             ("cell", &e.cell),
@@ -154,7 +154,7 @@ fn encode(value: &str) -> String {
 
 /// One run in a list, in the words of the exports (docs/review.md names each field).
 #[derive(Debug, Clone, Serialize, PartialEq)]
-pub struct RunSummary {
+pub(crate) struct RunSummary {
     pub run: i64,
     pub cell: String,
     pub job: String,
@@ -181,7 +181,7 @@ pub struct RunSummary {
 }
 
 impl RunSummary {
-    pub fn of(review: &RunReview) -> RunSummary {
+    pub(crate) fn of(review: &RunReview) -> RunSummary {
         let (row, m) = (&review.row, &review.fluency);
         let round = |x: f64| (x * 10_000.0).round() / 10_000.0;
         RunSummary {
@@ -211,13 +211,13 @@ impl RunSummary {
 }
 
 /// A page of runs (or all of them, for the exports).
-pub struct Listing {
+pub(crate) struct Listing {
     pub runs: Vec<RunReview>,
     pub total: i64,
 }
 
 /// The runs `filters` select, newest first: one page, or all when `all`.
-pub async fn list(db: &Db, filters: &Filters, all: bool) -> Result<Listing, WebError> {
+pub(crate) async fn list(db: &Db, filters: &Filters, all: bool) -> Result<Listing, WebError> {
     let offset = (filters.page - 1).saturating_mul(PAGE_SIZE);
     match filters.status {
         // Blocked or running is the open runs a replay says so of: few, one per cell at most.

@@ -8,18 +8,18 @@
 //! - [`api`]: the same data as CSV and JSON. [`operators`]: history, level plot, override.
 //! - [`shifts`]: a day per cell. [`dates`]: UTC days and moments.
 
-pub mod api;
-pub mod dates;
-pub mod listing;
-pub mod operators;
-pub mod runs;
-pub mod shifts;
+pub(crate) mod api;
+pub(crate) mod dates;
+pub(crate) mod listing;
+pub(crate) mod operators;
+pub(crate) mod runs;
+pub(crate) mod shifts;
 
 use axum::Router;
 
 use super::AppState;
 
-pub fn router() -> Router<AppState> {
+pub(crate) fn router() -> Router<AppState> {
     Router::new()
         .merge(runs::router())
         .merge(api::router())
@@ -28,11 +28,11 @@ pub fn router() -> Router<AppState> {
 }
 
 /// A share as a percentage with one decimal.
-pub fn percent(share: f64) -> String {
+pub(crate) fn percent(share: f64) -> String {
     format!("{:.1}%", share * 100.0)
 }
 
 /// Seconds with one decimal.
-pub fn seconds(s: f64) -> String {
+pub(crate) fn seconds(s: f64) -> String {
     format!("{s:.1} s")
 }

@@ -23,13 +23,13 @@ use crate::web::AppState;
 use crate::web::error::WebError;
 use crate::web::paths::OperatorId;
 
-pub fn router() -> Router<AppState> {
+pub(crate) fn router() -> Router<AppState> {
     Router::new()
         .route("/operators/{operator}", get(operator))
         .route("/operators/{operator}/override", post(override_level))
 }
 
-pub struct ChangeLine {
+pub(crate) struct ChangeLine {
     pub at: String,
     pub from: i64,
     pub to: i64,
@@ -38,7 +38,7 @@ pub struct ChangeLine {
     pub runs: Vec<i64>,
 }
 
-pub struct JobHistory {
+pub(crate) struct JobHistory {
     pub job_id: i64,
     pub job: String,
     pub level: u32,
@@ -137,7 +137,7 @@ fn evidence_runs(evidence: &str) -> Vec<i64> {
 
 /// The level over time as a step line: from the first run (or change) to now, a dot at
 /// each change with its reason as a tooltip.
-pub fn level_plot(
+pub(crate) fn level_plot(
     changes: &[&LevelChangeRow],
     level: u32,
     top: u32,
@@ -202,7 +202,7 @@ pub fn level_plot(
 }
 
 #[derive(Debug, Deserialize)]
-pub struct OverrideForm {
+pub(crate) struct OverrideForm {
     pub job: String,
     pub level: String,
     pub reason: String,

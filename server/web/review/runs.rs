@@ -20,7 +20,7 @@ use crate::web::AppState;
 use crate::web::error::WebError;
 use crate::web::paths::RunId;
 
-pub fn router() -> Router<AppState> {
+pub(crate) fn router() -> Router<AppState> {
     Router::new()
         .route("/runs", get(runs))
         .route("/runs/{run}", get(run))
@@ -68,13 +68,13 @@ async fn abort(
     Ok(Redirect::to(&format!("/runs/{run}")).into_response())
 }
 
-pub struct Choice {
+pub(crate) struct Choice {
     pub value: String,
     pub label: String,
 }
 
 /// A run's line in the list, written out.
-pub struct RunLine {
+pub(crate) struct RunLine {
     pub s: RunSummary,
     pub makespan: String,
     pub h_idle: String,
@@ -150,13 +150,13 @@ async fn runs(
     Ok(Html(page.render()?))
 }
 
-pub struct Metric {
+pub(crate) struct Metric {
     pub name: &'static str,
     pub value: String,
     pub meaning: &'static str,
 }
 
-pub struct ActorLine {
+pub(crate) struct ActorLine {
     pub actor: String,
     pub busy: String,
     pub idle: String,
@@ -164,7 +164,7 @@ pub struct ActorLine {
     pub f_del: String,
 }
 
-pub struct TaskLine {
+pub(crate) struct TaskLine {
     pub instruction_id: String,
     pub task: String,
     pub actor: String,
@@ -177,7 +177,7 @@ pub struct TaskLine {
     pub detail: String,
 }
 
-pub struct EventLine {
+pub(crate) struct EventLine {
     pub seq: i64,
     pub at: String,
     pub event: String,
@@ -195,7 +195,7 @@ struct RunPage {
 }
 
 /// The run `id` names, or a 404 naming it.
-pub async fn find(state: &AppState, id: &RunId) -> Result<RunReview, WebError> {
+pub(crate) async fn find(state: &AppState, id: &RunId) -> Result<RunReview, WebError> {
     history::review(&state.db, id.0)
         .await?
         .ok_or_else(|| id.missing())

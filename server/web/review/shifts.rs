@@ -17,16 +17,16 @@ use crate::review::history::{self, median};
 use crate::web::AppState;
 use crate::web::error::WebError;
 
-pub fn router() -> Router<AppState> {
+pub(crate) fn router() -> Router<AppState> {
     Router::new().route("/shifts", get(shift))
 }
 
 #[derive(Debug, Deserialize)]
-pub struct ShiftParams {
+pub(crate) struct ShiftParams {
     pub date: Option<String>,
 }
 
-pub struct Stopped {
+pub(crate) struct Stopped {
     pub run: i64,
     pub status: RunStatus,
     pub reason: String,
@@ -34,7 +34,7 @@ pub struct Stopped {
     pub job: String,
 }
 
-pub struct CellShift {
+pub(crate) struct CellShift {
     pub id: i64,
     pub name: String,
     pub runs: usize,

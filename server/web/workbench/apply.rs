@@ -20,7 +20,7 @@ use crate::web::error::WebError;
 
 /// Checks and stores one edit of the job's working version (see the module comment).
 /// `subject` is the task or template the form is about, to place its problems.
-pub async fn apply(
+pub(crate) async fn apply(
     state: &AppState,
     job_id: i64,
     opened: &str,
@@ -77,7 +77,7 @@ pub async fn apply(
 
 /// The refusal of a save over someone else's: what they changed since `opened`, with the
 /// refused form filled in again to resubmit on the new revision.
-pub async fn conflict(
+pub(crate) async fn conflict(
     state: &AppState,
     w: &Working,
     opened: &str,
@@ -98,7 +98,7 @@ pub async fn conflict(
     page(state, w, extras, StatusCode::CONFLICT).await
 }
 
-pub async fn page(
+pub(crate) async fn page(
     state: &AppState,
     w: &Working,
     extras: Extras,

@@ -28,13 +28,13 @@ const EXAMPLE: &str = include_str!("../../../examples/aluminium-structure.capabi
 /// The longest text worked out; the reference file is under 3 KiB.
 const MAX_TEXT: usize = 256 * 1024;
 
-pub fn router() -> Router<AppState> {
+pub(crate) fn router() -> Router<AppState> {
     Router::new()
         .route("/capabilities", get(show).post(work_out))
         .route("/capabilities/instance", post(download_instance))
 }
 
-pub struct EntryView {
+pub(crate) struct EntryView {
     pub complexity: &'static str,
     pub dexterity: String,
     /// "–" where V is not defined (the agent cannot do the action).
@@ -43,14 +43,14 @@ pub struct EntryView {
     pub cheapest: bool,
 }
 
-pub struct RowView {
+pub(crate) struct RowView {
     pub action: String,
     pub entries: Vec<EntryView>,
     /// The cheapest agent's id; None when no agent can do the action.
     pub agent: Option<String>,
 }
 
-pub struct TableView {
+pub(crate) struct TableView {
     pub agents: Vec<String>,
     pub rows: Vec<RowView>,
 }

@@ -21,7 +21,7 @@ use crate::web::AppState;
 use crate::web::error::WebError;
 use crate::web::paths::{ActorId, KnownCell};
 
-pub fn router() -> Router<AppState> {
+pub(crate) fn router() -> Router<AppState> {
     Router::new()
         .route("/cells", get(list).post(create))
         .route("/cells/{cell}", post(save))
@@ -29,13 +29,13 @@ pub fn router() -> Router<AppState> {
         .route("/cells/{cell}/actors/{actor}/delete", post(remove_actor))
 }
 
-pub struct Offer {
+pub(crate) struct Offer {
     pub id: i64,
     pub name: String,
     pub offered: bool,
 }
 
-pub struct CellView {
+pub(crate) struct CellView {
     pub id: i64,
     pub name: String,
     pub policy: Policy,

@@ -21,7 +21,7 @@ use crate::web::AppState;
 use crate::web::error::WebError;
 use crate::web::paths::{JobId, TaskId, TemplateId};
 
-pub fn router() -> Router<AppState> {
+pub(crate) fn router() -> Router<AppState> {
     Router::new()
         .route("/jobs/{job}/tasks", post(save_task))
         .route("/jobs/{job}/tasks/{task}/move", post(move_task))
@@ -118,7 +118,7 @@ async fn move_task(
 /// A form that only says which revision it was opened at.
 #[derive(Debug, Default, Deserialize)]
 #[serde(default)]
-pub struct OpenedInput {
+pub(crate) struct OpenedInput {
     pub opened: String,
     /// For a delete that others depend on: "remove" takes it out of their precedence.
     pub then: String,

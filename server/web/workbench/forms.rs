@@ -9,12 +9,12 @@ use crate::core::precedence::Formula;
 
 /// A mistake in one field of a form.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub struct FieldError {
+pub(crate) struct FieldError {
     pub field: String,
     pub message: String,
 }
 
-pub fn field_error(field: &str, message: String) -> FieldError {
+pub(crate) fn field_error(field: &str, message: String) -> FieldError {
     FieldError {
         field: field.to_string(),
         message,
@@ -24,7 +24,7 @@ pub fn field_error(field: &str, message: String) -> FieldError {
 /// The task form as posted (and as shown again after a mistake).
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(default)]
-pub struct TaskInput {
+pub(crate) struct TaskInput {
     pub opened: String,
     /// The id of the task being edited; empty when adding one.
     pub original: String,
@@ -47,7 +47,7 @@ pub struct TaskInput {
 
 impl TaskInput {
     /// The form filled in with a stored task.
-    pub fn of(task: &Task) -> TaskInput {
+    pub(crate) fn of(task: &Task) -> TaskInput {
         let (skill, params) = robot_text(task.robot.as_ref());
         TaskInput {
             opened: String::new(),
@@ -69,12 +69,12 @@ impl TaskInput {
         }
     }
 
-    pub fn checked(&self) -> bool {
+    pub(crate) fn checked(&self) -> bool {
         self.is_final.is_some()
     }
 
     /// The task the form describes, or every mistake in it.
-    pub fn task(&self) -> Result<Task, Vec<FieldError>> {
+    pub(crate) fn task(&self) -> Result<Task, Vec<FieldError>> {
         let mut errors = Vec::new();
         let id = self.id.trim();
         if id.is_empty() {
@@ -130,7 +130,7 @@ impl TaskInput {
 /// The recovery template form.
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(default)]
-pub struct TemplateInput {
+pub(crate) struct TemplateInput {
     pub opened: String,
     pub original: String,
     pub id: String,
@@ -143,7 +143,7 @@ pub struct TemplateInput {
 }
 
 impl TemplateInput {
-    pub fn of(template: &RecoveryTemplate) -> TemplateInput {
+    pub(crate) fn of(template: &RecoveryTemplate) -> TemplateInput {
         let (skill, params) = robot_text(template.robot.as_ref());
         TemplateInput {
             opened: String::new(),
@@ -158,7 +158,7 @@ impl TemplateInput {
         }
     }
 
-    pub fn template(&self) -> Result<RecoveryTemplate, Vec<FieldError>> {
+    pub(crate) fn template(&self) -> Result<RecoveryTemplate, Vec<FieldError>> {
         let mut errors = Vec::new();
         let id = self.id.trim().to_string();
         if id.is_empty() {
@@ -196,13 +196,13 @@ impl TemplateInput {
 /// The job's own form: its description and its actors, one `id kind` a line.
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(default)]
-pub struct JobInput {
+pub(crate) struct JobInput {
     pub opened: String,
     pub description: String,
     pub actors: String,
 }
 
-pub fn actors_text(actors: &[Actor]) -> String {
+pub(crate) fn actors_text(actors: &[Actor]) -> String {
     actors
         .iter()
         .map(|a| format!("{} {}", a.id, a.kind.as_str()))
@@ -210,7 +210,7 @@ pub fn actors_text(actors: &[Actor]) -> String {
         .join("\n")
 }
 
-pub fn actors(text: &str) -> Result<Vec<Actor>, Vec<FieldError>> {
+pub(crate) fn actors(text: &str) -> Result<Vec<Actor>, Vec<FieldError>> {
     let mut actors = Vec::new();
     let mut errors = Vec::new();
     for (n, line) in text.lines().enumerate() {
@@ -244,7 +244,7 @@ pub fn actors(text: &str) -> Result<Vec<Actor>, Vec<FieldError>> {
 }
 
 /// A precedence formula, or where and why it does not parse, in words.
-pub fn precedence(text: &str) -> Result<Formula, String> {
+pub(crate) fn precedence(text: &str) -> Result<Formula, String> {
     Formula::parse(text).map_err(|err| {
         let at = err.offset.min(text.len());
         let at = (0..=at)

@@ -24,14 +24,14 @@ use crate::web::AppState;
 use crate::web::error::WebError;
 use crate::web::paths::JobId;
 
-pub fn router() -> Router<AppState> {
+pub(crate) fn router() -> Router<AppState> {
     Router::new()
         .route("/jobs", get(list).post(create))
         .route("/jobs/import", post(import))
         .route("/jobs/{job}", get(show))
 }
 
-pub struct JobItem {
+pub(crate) struct JobItem {
     pub id: i64,
     pub name: String,
     pub versions: String,

@@ -14,17 +14,17 @@
 //! - [`trial`]: the "try it" simulation. [`cells`], [`operators`]: management pages.
 //! - [`capabilities`]: the capability-aware cost table of a pasted capability file.
 
-pub mod apply;
-pub mod capabilities;
-pub mod cells;
-pub mod edits;
-pub mod forms;
-pub mod jobs;
-pub mod operators;
-pub mod page;
-pub mod release;
-pub mod trial;
-pub mod versions;
+pub(crate) mod apply;
+pub(crate) mod capabilities;
+pub(crate) mod cells;
+pub(crate) mod edits;
+pub(crate) mod forms;
+pub(crate) mod jobs;
+pub(crate) mod operators;
+pub(crate) mod page;
+pub(crate) mod release;
+pub(crate) mod trial;
+pub(crate) mod versions;
 
 use axum::Router;
 use axum::response::{IntoResponse, Redirect, Response};
@@ -36,7 +36,7 @@ use crate::core::jobfile;
 use crate::core::validate::Problem;
 use crate::db::versions::VersionRow;
 
-pub fn router() -> Router<AppState> {
+pub(crate) fn router() -> Router<AppState> {
     Router::new()
         .merge(jobs::router())
         .merge(edits::router())
@@ -47,7 +47,7 @@ pub fn router() -> Router<AppState> {
 }
 
 /// The version a job page edits, read into the job model.
-pub struct Working {
+pub(crate) struct Working {
     pub job_id: i64,
     pub row: VersionRow,
     pub job: Job,
@@ -57,19 +57,19 @@ pub struct Working {
 
 impl Working {
     /// The revision the page was opened at, sent back with every form.
-    pub fn opened(&self) -> String {
+    pub(crate) fn opened(&self) -> String {
         format!("{}:{}", self.row.id, self.row.revision)
     }
 }
 
 /// Parses the `opened` field of a form: "version id:revision".
-pub fn parse_opened(text: &str) -> Option<(i64, i64)> {
+pub(crate) fn parse_opened(text: &str) -> Option<(i64, i64)> {
     let (version, revision) = text.split_once(':')?;
     Some((version.trim().parse().ok()?, revision.trim().parse().ok()?))
 }
 
 /// A stored version's job. Stored text was checked when saved, so failing here is a bug.
-pub fn read_version(row: &VersionRow) -> Result<(Job, Vec<Problem>), WebError> {
+pub(crate) fn read_version(row: &VersionRow) -> Result<(Job, Vec<Problem>), WebError> {
     jobfile::read_draft(&row.source).map_err(|problems| {
         tracing::error!(
             version = row.id,
@@ -83,7 +83,7 @@ pub fn read_version(row: &VersionRow) -> Result<(Job, Vec<Problem>), WebError> {
     })
 }
 
-pub async fn working(state: &AppState, job_id: i64) -> Result<Working, WebError> {
+pub(crate) async fn working(state: &AppState, job_id: i64) -> Result<Working, WebError> {
     let row = state
         .db
         .working_version(job_id)
@@ -99,7 +99,7 @@ pub async fn working(state: &AppState, job_id: i64) -> Result<Working, WebError>
 }
 
 /// A file's problems as an engineer reads them: "line 10, column 1: A: actor: ...".
-pub fn problem_lines(problems: &[Problem]) -> Vec<String> {
+pub(crate) fn problem_lines(problems: &[Problem]) -> Vec<String> {
     problems
         .iter()
         .map(|p| match p.at {
@@ -114,10 +114,10 @@ pub fn problem_lines(problems: &[Problem]) -> Vec<String> {
 }
 
 /// Problems a draft may have while it is being built: they only stop a release.
-pub fn only_stops_release(problem: &Problem) -> bool {
+pub(crate) fn only_stops_release(problem: &Problem) -> bool {
     problem.task.is_none() && problem.field.is_none()
 }
 
-pub fn to_job_page(job_id: i64) -> Response {
+pub(crate) fn to_job_page(job_id: i64) -> Response {
     Redirect::to(&format!("/jobs/{job_id}")).into_response()
 }

@@ -15,13 +15,13 @@ use crate::web::AppState;
 use crate::web::error::WebError;
 use crate::web::paths::OperatorId;
 
-pub fn router() -> Router<AppState> {
+pub(crate) fn router() -> Router<AppState> {
     Router::new()
         .route("/operators", get(list).post(create))
         .route("/operators/{operator}/levels", post(set_level))
 }
 
-pub struct OperatorView {
+pub(crate) struct OperatorView {
     pub id: i64,
     pub name: String,
     /// (job, level) for every job.

@@ -18,7 +18,7 @@ use crate::web::error::WebError;
 
 /// What the page shows besides the job: forms being filled, refusals, the trial.
 #[derive(Default)]
-pub struct Extras {
+pub(crate) struct Extras {
     pub task_form: Option<TaskInput>,
     pub template_form: Option<TemplateInput>,
     pub job_form: Option<JobInput>,
@@ -37,7 +37,7 @@ pub struct Extras {
     pub trial_input: TrialInput,
 }
 
-pub struct TaskRow {
+pub(crate) struct TaskRow {
     pub id: String,
     pub description: String,
     pub actor: String,
@@ -50,14 +50,14 @@ pub struct TaskRow {
     pub last: bool,
 }
 
-pub struct TemplateRow {
+pub(crate) struct TemplateRow {
     pub id: String,
     pub description: String,
     pub actor: String,
     pub duration: f64,
 }
 
-pub struct VersionItem {
+pub(crate) struct VersionItem {
     pub version: i64,
     pub status: VersionStatus,
     pub current: bool,
@@ -65,7 +65,7 @@ pub struct VersionItem {
 
 #[derive(Template)]
 #[template(path = "job.html")]
-pub struct JobPage {
+pub(crate) struct JobPage {
     pub job_id: i64,
     pub name: String,
     pub description: String,
@@ -88,7 +88,7 @@ pub struct JobPage {
 
 impl JobPage {
     /// The mistakes shown next to one field of one form.
-    pub fn errors_for(&self, form: &str, field: &str) -> Vec<String> {
+    pub(crate) fn errors_for(&self, form: &str, field: &str) -> Vec<String> {
         if self.extras.errors_in != form {
             return Vec::new();
         }
@@ -100,12 +100,12 @@ impl JobPage {
             .collect()
     }
 
-    pub fn is_draft(&self) -> bool {
+    pub(crate) fn is_draft(&self) -> bool {
         self.status == VersionStatus::Draft
     }
 }
 
-pub fn render(
+pub(crate) fn render(
     working: &Working,
     versions: &[VersionRow],
     mut extras: Extras,
@@ -191,7 +191,7 @@ fn task_rows(job: &Job) -> Vec<TaskRow> {
 }
 
 /// A diff in lines a person reads: added, removed, and each changed field.
-pub fn diff_lines(diff: &Diff) -> Vec<String> {
+pub(crate) fn diff_lines(diff: &Diff) -> Vec<String> {
     let mut lines = Vec::new();
     for c in &diff.job {
         lines.push(format!("job {}: '{}' → '{}'", c.field, c.before, c.after));

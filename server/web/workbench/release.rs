@@ -16,7 +16,7 @@ use crate::web::AppState;
 use crate::web::error::WebError;
 use crate::web::paths::{JobId, VersionNo};
 
-pub async fn release(
+pub(crate) async fn release(
     State(state): State<AppState>,
     JobId(job_id): JobId,
     Form(input): Form<OpenedInput>,
@@ -55,7 +55,7 @@ pub async fn release(
 
 /// `POST /jobs/{job}/versions/{version}/retire`: a released version no longer offered to
 /// cells.
-pub async fn retire(
+pub(crate) async fn retire(
     State(state): State<AppState>,
     job: JobId,
     version: VersionNo,

@@ -13,7 +13,7 @@ use crate::export;
 /// The panel's form (a GET on the job page, so a trial can be linked).
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(default)]
-pub struct TrialInput {
+pub(crate) struct TrialInput {
     /// Present when the panel was submitted.
     #[serde(rename = "try")]
     pub tried: Option<String>,
@@ -25,11 +25,11 @@ pub struct TrialInput {
 }
 
 impl TrialInput {
-    pub fn robot_absent(&self) -> bool {
+    pub(crate) fn robot_absent(&self) -> bool {
         self.robot == "absent"
     }
 
-    pub fn level_or_1(&self) -> String {
+    pub(crate) fn level_or_1(&self) -> String {
         if self.level.trim().is_empty() {
             "1".to_string()
         } else {
@@ -38,21 +38,21 @@ impl TrialInput {
     }
 }
 
-pub struct TrialView {
+pub(crate) struct TrialView {
     pub timeline: String,
     pub makespan: String,
     pub ending: String,
     pub error: String,
 }
 
-pub fn run(job: &Job, input: &TrialInput) -> TrialView {
+pub(crate) fn run(job: &Job, input: &TrialInput) -> TrialView {
     scenario(job, input)
         .and_then(|s| simulate(job, &s))
         .unwrap_or_else(refused)
 }
 
 /// A trial that could not run, and why.
-pub fn refused(error: String) -> TrialView {
+pub(crate) fn refused(error: String) -> TrialView {
     TrialView {
         timeline: String::new(),
         makespan: String::new(),

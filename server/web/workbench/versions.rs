@@ -20,7 +20,7 @@ use crate::web::AppState;
 use crate::web::error::WebError;
 use crate::web::paths::{JobId, VersionNo};
 
-pub fn router() -> Router<AppState> {
+pub(crate) fn router() -> Router<AppState> {
     Router::new()
         .route("/jobs/{job}/versions/{version}", get(show))
         .route("/jobs/{job}/versions/{version}/job.toml", get(toml))
