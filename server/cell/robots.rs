@@ -1,11 +1,14 @@
 //! The robot side of a cell: connections coming and going (an actor joining or leaving the
 //! run), goals sent and sent again after a reconnect, and the goal messages coming back.
 //! A goal whose robot left becomes a restorable failure when the grace period the core's
-//! `Presence` keeps ends (the cell's timer, in `runtime`), unless the robot returns and
-//! reports first. Reports are matched by goal id, so a result that comes twice counts once,
-//! and a result for a goal never given is refused.
+//! `Presence` keeps ends (the one timer the cell's task sleeps on, worked out here),
+//! unless the robot returns and reports first. Reports are matched by goal id, so a result
+//! that comes twice counts once, and a result for a goal never given is refused.
+
+use std::time::Duration;
 
 use tokio::sync::mpsc;
+use tokio::time::Instant;
 
 use super::CellError;
 use super::runtime::{Cell, Link};
@@ -122,6 +125,30 @@ impl Cell {
         }
     }
 
+    /// When the next grace period ends, on the tokio clock.
+    pub(super) fn grace_deadline(&self) -> Option<Instant> {
+        let live = self.live.as_ref()?;
+        let at = live.moment(self.presence.poll_timeout()?);
+        let wait = u64::try_from(at - now_ms()).unwrap_or(0);
+        Some(Instant::now() + Duration::from_millis(wait))
+    }
+
+    /// The robots whose grace has ended lose their goal: a restorable failure, logged with
+    /// a note saying why.
+    pub(super) async fn grace_over(&mut self) {
+        let Some(live) = &self.live else { return };
+        let now = live.seconds(now_ms());
+        for lapse in self.presence.handle_timeout(&live.run, now) {
+            let note = Some(format!(
+                "{} left and did not come back in time",
+                lapse.actor
+            ));
+            if let Err(err) = self.apply(lapse.event(), note).await {
+                tracing::error!(cell = self.id, actor = %lapse.actor, %err, "the lost goal was not logged");
+            }
+        }
+    }
+
     pub(super) async fn robot_message(
         &mut self,
         actor: &str,
@@ -205,5 +232,13 @@ impl Cell {
                 nominal_duration: Some(rt.task.duration),
             });
         }
+    }
+}
+
+/// Waits until `deadline`; forever without one.
+pub(super) async fn sleep_until(deadline: Option<Instant>) {
+    match deadline {
+        Some(deadline) => tokio::time::sleep_until(deadline).await,
+        None => std::future::pending().await,
     }
 }

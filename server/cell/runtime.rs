@@ -3,13 +3,11 @@
 //! robots. At start it rebuilds the cell's last run by replaying its log. Robot connections
 //! are handled in [`super::robots`], the operator side in [`super::operator`]. Besides its
 //! commands it keeps one timer: the next end of a robot's grace period, which the core's
-//! [`Presence`] asks for.
+//! [`Presence`] asks for (`robots` works the timer out and handles its end).
 
 use std::collections::HashMap;
-use std::time::Duration;
 
 use tokio::sync::{mpsc, watch};
-use tokio::time::Instant;
 
 use super::live::LiveRun;
 use super::{CellError, CellHandle, CellSettings, Command, view};
@@ -84,33 +82,9 @@ impl Cell {
                     Some(command) => self.handle(command).await,
                     None => break,
                 },
-                () = sleep_until(deadline) => self.grace_over().await,
+                () = super::robots::sleep_until(deadline) => self.grace_over().await,
             }
             self.publish();
-        }
-    }
-
-    /// When the next grace period ends, on the tokio clock.
-    fn grace_deadline(&self) -> Option<Instant> {
-        let live = self.live.as_ref()?;
-        let at = live.moment(self.presence.poll_timeout()?);
-        let wait = u64::try_from(at - now_ms()).unwrap_or(0);
-        Some(Instant::now() + Duration::from_millis(wait))
-    }
-
-    /// The robots whose grace has ended lose their goal: a restorable failure, logged with
-    /// a note saying why.
-    async fn grace_over(&mut self) {
-        let Some(live) = &self.live else { return };
-        let now = live.seconds(now_ms());
-        for lapse in self.presence.handle_timeout(&live.run, now) {
-            let note = Some(format!(
-                "{} left and did not come back in time",
-                lapse.actor
-            ));
-            if let Err(err) = self.apply(lapse.event(), note).await {
-                tracing::error!(cell = self.id, actor = %lapse.actor, %err, "the lost goal was not logged");
-            }
         }
     }
 
@@ -325,14 +299,6 @@ impl Cell {
             }
             changed
         });
-    }
-}
-
-/// Waits until `deadline`; forever without one.
-async fn sleep_until(deadline: Option<Instant>) {
-    match deadline {
-        Some(deadline) => tokio::time::sleep_until(deadline).await,
-        None => std::future::pending().await,
     }
 }
 
