@@ -179,8 +179,7 @@ mod tests {
         let abort = Event::Abort {
             reason: "safety".into(),
         };
-        run.handle(abort.clone()).expect("aborted");
-        presence.observe(&run, &abort, 13.0);
+        handle(&mut run, &mut presence, abort, 13.0);
         // The run has ended: nothing is left to fail.
         assert_eq!(presence.poll_timeout(), None);
         assert!(presence.handle_timeout(&run, 30.0).is_empty());

@@ -145,17 +145,21 @@ mod tests {
         (at, Event::Done { task: task.into() })
     }
 
-    #[test]
-    fn each_dispatch_is_stamped_with_its_event_time_and_when_it_became_ready() {
-        let events = [
+    /// The start of the job, the casing and the robot's three connectors, each done.
+    fn robot_connectors() -> [(f64, Event); 6] {
+        [
             done(2.0, "T1"),
             done(10.0, "T2"),
             done(14.0, "T3"),
             done(20.0, "T4"),
             done(26.0, "T5"),
             done(32.0, "T6"),
-        ];
-        let replayed = replay(&reference(), level_1(), events).unwrap();
+        ]
+    }
+
+    #[test]
+    fn each_dispatch_is_stamped_with_its_event_time_and_when_it_became_ready() {
+        let replayed = replay(&reference(), level_1(), robot_connectors()).unwrap();
         let t10 = replayed
             .dispatches
             .iter()
@@ -184,15 +188,7 @@ mod tests {
             level: 2,
             ..Setup::default()
         };
-        let events = [
-            done(2.0, "T1"),
-            done(10.0, "T2"),
-            done(14.0, "T3"),
-            done(20.0, "T4"),
-            done(26.0, "T5"),
-            done(32.0, "T6"),
-        ];
-        let replayed = replay(&reference(), expert, events).unwrap();
+        let replayed = replay(&reference(), expert, robot_connectors()).unwrap();
         let t14 = replayed
             .dispatches
             .iter()
