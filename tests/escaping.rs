@@ -6,7 +6,8 @@
 
 use fantoccini::Client;
 use tandem::core::jobfile;
-use tandem::protocol::FromHmi;
+use tandem::core::status::RunStatus;
+use tandem::protocol::{FromHmi, Phase};
 
 use crate::common::browser::{browser, csp_violations, watch_csp};
 use crate::common::{Hmi, TestApp, spawn_app};
@@ -377,7 +378,7 @@ async fn a_formula_in_an_operators_name_or_a_note_is_written_to_the_csv_as_text(
     })
     .await;
     hmi.wait_for("the recovery", |s| {
-        s.run.as_ref().is_some_and(|r| r.phase == "recovery")
+        s.run.as_ref().is_some_and(|r| r.phase == Phase::Recovery)
     })
     .await;
     hmi.send(&FromHmi::Abort {
@@ -385,7 +386,9 @@ async fn a_formula_in_an_operators_name_or_a_note_is_written_to_the_csv_as_text(
     })
     .await;
     hmi.wait_for("the abort", |s| {
-        s.run.as_ref().is_some_and(|r| r.status == "aborted")
+        s.run
+            .as_ref()
+            .is_some_and(|r| r.status == RunStatus::Aborted)
     })
     .await;
 

@@ -1,5 +1,5 @@
 //! `tandem plan costs FILE`: the capability-aware cost table of a capability file
-//! (capabilities.md), as text for an engineer, as JSON (`null` = infinite), or as a planning
+//! (docs/capabilities.md), as text for an engineer, as JSON (`null` = infinite), or as a planning
 //! instance for the planner to allocate from (a chain of the actions, or `--into` a given
 //! AND/OR graph). Exit 0, or 1 for a bad file, every problem named with its line.
 
@@ -10,14 +10,14 @@ use crate::capability::{self, ReachCache, Table, file};
 use crate::planner::Instance;
 
 #[derive(Clone, Copy, clap::ValueEnum)]
-pub enum Format {
+pub(super) enum Format {
     Table,
     Json,
     /// A planning instance for `tandem plan FILE --objective total`.
     Instance,
 }
 
-pub fn run(path: &Path, format: Format, into: Option<&Path>) -> ExitCode {
+pub(super) fn run(path: &Path, format: Format, into: Option<&Path>) -> ExitCode {
     let text = match std::fs::read_to_string(path) {
         Ok(text) => text,
         Err(err) => {

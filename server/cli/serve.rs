@@ -14,7 +14,7 @@ use crate::settings::{self, Flag, Settings, Sources};
 use crate::web::app::Application;
 
 #[derive(Args, Debug, Clone, Default)]
-pub struct ServeArgs {
+pub(super) struct ServeArgs {
     /// The settings file (default: ./tandem.toml when there is one). Also TANDEM_CONFIG.
     #[arg(long, value_name = "FILE")]
     config: Option<PathBuf>,
@@ -85,7 +85,7 @@ impl ServeArgs {
     }
 }
 
-pub fn run(args: &ServeArgs) -> ExitCode {
+pub(super) fn run(args: &ServeArgs) -> ExitCode {
     super::init_logging();
     let loaded = args.flags().and_then(|flags| {
         let env = |name: &str| std::env::var(name).ok();
@@ -126,13 +126,11 @@ async fn serve(settings: &Settings) -> ExitCode {
     if settings.with_panda {
         let defaults = PandaSettings::default();
         // The demo's Panda is cell 1's: it gives the token set for it on /cells, if any.
-        let token = match app.db().actors_with_tokens(defaults.cell).await {
-            Ok(actors) => actors
-                .into_iter()
-                .find(|a| a.actor == defaults.actor)
-                .and_then(|a| a.token),
-            Err(_) => None,
-        };
+        let token = app
+            .db()
+            .robot_token(defaults.cell, &defaults.actor)
+            .await
+            .unwrap_or_default();
         let panda = PandaSettings {
             url: format!("ws://{address}"),
             speed: settings.panda_speed,

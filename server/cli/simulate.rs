@@ -13,9 +13,10 @@ use crate::core::policy::Policy;
 use crate::core::recovery::ErrorKind;
 use crate::core::sim::{self, Ending, Outcome, Scenario, TraceEvent, What};
 use crate::core::timings::Timings;
+use crate::settings::Settings;
 
 #[derive(Args)]
-pub struct SimulateArgs {
+pub(super) struct SimulateArgs {
     /// The job file (TOML).
     file: PathBuf,
     /// The operator's expertise level.
@@ -34,6 +35,12 @@ pub struct SimulateArgs {
     /// An actor comes back at a time in seconds (repeatable).
     #[arg(long = "return", value_name = "ACTOR@SECONDS", value_parser = parse_at)]
     returns: Vec<(String, f64)>,
+    /// Seconds an actor that left mid-task may take to come back before the task fails
+    /// (restorable), as the server gives a robot (`cell.robot_grace_s`, whose default this
+    /// is); 0 fails it at once.
+    #[arg(long, value_name = "SECONDS", value_parser = parse_grace,
+          default_value_t = Settings::default().cell.robot_grace.as_secs_f64())]
+    robot_grace: f64,
     #[arg(long, value_enum, default_value_t = Format::Json)]
     format: Format,
     /// Which ready task goes first: definition order (paper), or the quickest plan to the
@@ -71,6 +78,13 @@ fn parse_failure(text: &str) -> Result<(String, Option<ErrorKind>), String> {
     Ok((task.to_string(), kind))
 }
 
+fn parse_grace(text: &str) -> Result<f64, String> {
+    text.parse::<f64>()
+        .ok()
+        .filter(|s| s.is_finite() && *s >= 0.0)
+        .ok_or_else(|| format!("'{text}' is not a number of seconds >= 0"))
+}
+
 fn parse_at(text: &str) -> Result<(String, f64), String> {
     let (actor, at) = text
         .split_once('@')
@@ -86,7 +100,7 @@ fn parse_at(text: &str) -> Result<(String, f64), String> {
     Ok((actor.to_string(), seconds))
 }
 
-pub fn run(args: &SimulateArgs) -> ExitCode {
+pub(super) fn run(args: &SimulateArgs) -> ExitCode {
     let job = match super::load_job(&args.file) {
         Ok(job) => job,
         Err(code) => return code,
@@ -101,6 +115,7 @@ pub fn run(args: &SimulateArgs) -> ExitCode {
         failures: args.fail.clone(),
         leaves: args.leave.clone(),
         returns: args.returns.clone(),
+        grace: args.robot_grace,
         policy: match args.policy {
             PolicyArg::Paper => Policy::Paper,
             PolicyArg::Fastest => Policy::Fastest,

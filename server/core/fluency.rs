@@ -1,5 +1,5 @@
-//! The objective fluency metrics of a run (the shared spec's fluency.md, after Hoffman
-//! 2019), computed from its task executions. Pure arithmetic on intervals: the caller
+//! The objective fluency metrics of a run (docs/review.md, the fluency metrics, after
+//! Hoffman 2019), computed from its task executions. Pure arithmetic on intervals: the caller
 //! gives each execution's actor, kind of actor, start, end and the moment its precedence
 //! became true.
 
@@ -120,7 +120,7 @@ pub fn waits<'e>(mine: &[&'e Execution], t0: f64) -> Vec<(f64, &'e Execution)> {
 }
 
 /// When a precedence formula became true, given when each task ended (`None`: not yet).
-pub fn ready_time(formula: &Formula, ended: &impl Fn(&str) -> Option<f64>) -> Option<f64> {
+pub(crate) fn ready_time(formula: &Formula, ended: &impl Fn(&str) -> Option<f64>) -> Option<f64> {
     match formula {
         Formula::True => Some(0.0),
         Formula::Task(id) => ended(id),

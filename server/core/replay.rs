@@ -9,10 +9,11 @@ use std::collections::HashMap;
 use super::fluency::ready_time;
 use super::job::{ActorKind, Job};
 use super::scheduler::{Decision, Event, Run, RunError, Setup, Status};
+use super::status::InstructionKind;
 
 /// One task handed to an actor, in the order of the log.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Dispatch {
+pub(crate) struct Dispatch {
     pub task: String,
     pub actor: String,
     pub kind: ActorKind,
@@ -26,11 +27,13 @@ pub struct Dispatch {
     pub nominal: f64,
     /// An inserted recovery task rather than one of the job's.
     pub recovery: bool,
+    /// Whether the operator got it as the merged instruction.
+    pub instruction: InstructionKind,
 }
 
 /// What the replay found.
 #[derive(Debug, Clone)]
-pub struct Replayed {
+pub(crate) struct Replayed {
     pub dispatches: Vec<Dispatch>,
     /// Recovery paths inserted (one per failure handled).
     pub recoveries: usize,
@@ -40,7 +43,12 @@ pub struct Replayed {
 
 /// When `task` of `run` became ready, given when tasks ended; `now` if its precedence is
 /// not true by that record (or the task is unknown). The simulator stamps with it too.
-pub fn ready_at(run: &Run, task: &str, ended: &impl Fn(&str) -> Option<f64>, now: f64) -> f64 {
+pub(crate) fn ready_at(
+    run: &Run,
+    task: &str,
+    ended: &impl Fn(&str) -> Option<f64>,
+    now: f64,
+) -> f64 {
     run.task(task)
         .and_then(|t| ready_time(&t.task.precedence, ended))
         .unwrap_or(now)
@@ -48,7 +56,7 @@ pub fn ready_at(run: &Run, task: &str, ended: &impl Fn(&str) -> Option<f64>, now
 
 /// Replays a run of `job` started as `setup` says, through `events` (each with its time in
 /// seconds from the start, which is also the clock the policy was told).
-pub fn replay(
+pub(crate) fn replay(
     job: &Job,
     setup: Setup,
     events: impl IntoIterator<Item = (f64, Event)>,
@@ -108,6 +116,7 @@ fn stamp(
                     available: joined.get(actor).copied().unwrap_or(0.0).min(at),
                     nominal: known.map_or(0.0, |t| t.task.duration),
                     recovery: known.is_some_and(|t| t.recovery_of.is_some()),
+                    instruction: InstructionKind::of(run, task),
                 });
             }
             Decision::Recovery { .. } => out.recoveries += 1,
@@ -136,17 +145,21 @@ mod tests {
         (at, Event::Done { task: task.into() })
     }
 
-    #[test]
-    fn each_dispatch_is_stamped_with_its_event_time_and_when_it_became_ready() {
-        let events = [
+    /// The start of the job, the casing and the robot's three connectors, each done.
+    fn robot_connectors() -> [(f64, Event); 6] {
+        [
             done(2.0, "T1"),
             done(10.0, "T2"),
             done(14.0, "T3"),
             done(20.0, "T4"),
             done(26.0, "T5"),
             done(32.0, "T6"),
-        ];
-        let replayed = replay(&reference(), level_1(), events).unwrap();
+        ]
+    }
+
+    #[test]
+    fn each_dispatch_is_stamped_with_its_event_time_and_when_it_became_ready() {
+        let replayed = replay(&reference(), level_1(), robot_connectors()).unwrap();
         let t10 = replayed
             .dispatches
             .iter()
@@ -161,6 +174,27 @@ mod tests {
         assert_eq!(t3.nominal, 4.0);
         assert_eq!(replayed.status, Status::Running);
         assert_eq!(replayed.recoveries, 0);
+        assert!(
+            replayed
+                .dispatches
+                .iter()
+                .all(|d| d.instruction == InstructionKind::Step)
+        );
+    }
+
+    #[test]
+    fn the_experts_wiring_is_stamped_as_the_merged_instruction() {
+        let expert = Setup {
+            level: 2,
+            ..Setup::default()
+        };
+        let replayed = replay(&reference(), expert, robot_connectors()).unwrap();
+        let t14 = replayed
+            .dispatches
+            .iter()
+            .find(|d| d.task == "T14")
+            .unwrap();
+        assert_eq!(t14.instruction, InstructionKind::Merged);
     }
 
     #[test]

@@ -4,25 +4,26 @@
 //! task executions derived from it), [`seed`] (the demo on an empty database), [`writer`]
 //! (group commit of the event log), [`review`] (runs as a supervisor reads them),
 //! [`levels`] (changes of level and their audit rows), [`versions`] (drafts, releases,
-//! revisions) and [`workbench_cells`] (what cells offer, robot tokens, levels set by hand).
+//! revisions) and [`workbench_cells`] (what cells offer, robot tokens, levels set by hand);
+//! [`states`]: the states stored as text, as types.
 
-pub mod cells;
-pub mod jobs;
+pub(crate) mod cells;
+pub(crate) mod events;
+pub(crate) mod jobs;
 pub mod levels;
-pub mod review;
+pub(crate) mod review;
 pub mod runs;
-pub mod seed;
-pub mod versions;
+pub(crate) mod seed;
+pub mod states;
+pub(crate) mod versions;
 pub mod workbench_cells;
-pub mod writer;
+pub(crate) mod writer;
 
 use std::str::FromStr;
 use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
 use sqlx::SqlitePool;
 use sqlx::sqlite::{SqliteConnectOptions, SqliteJournalMode, SqlitePoolOptions, SqliteSynchronous};
-
-pub use sqlx::Error;
 
 /// A handle on the database, cheap to clone.
 #[derive(Clone, Debug)]
@@ -61,7 +62,7 @@ impl Db {
     }
 
     /// Appends one run event with all it changes; returns once it is committed.
-    pub async fn append_event(&self, record: &runs::EventRecord) -> Result<(), String> {
+    pub async fn append_event(&self, record: &runs::EventRecord) -> Result<(), writer::WriteError> {
         self.writer.append(record.clone()).await
     }
 }
@@ -77,7 +78,7 @@ pub enum OpenError {
 }
 
 /// Milliseconds since the Unix epoch: how times are stored.
-pub fn now_ms() -> i64 {
+pub(crate) fn now_ms() -> i64 {
     SystemTime::now()
         .duration_since(UNIX_EPOCH)
         .map_or(0, |d| i64::try_from(d.as_millis()).unwrap_or(i64::MAX))

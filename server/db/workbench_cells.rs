@@ -5,13 +5,15 @@
 use sqlx::FromRow;
 
 use super::levels::NewLevelChange;
+use super::states::RunOutcome;
 use super::{Db, now_ms};
+use crate::core::job::ActorKind;
 use crate::core::policy::Policy;
 
 #[derive(Debug, Clone, FromRow)]
 pub struct ActorTokenRow {
     pub actor: String,
-    pub kind: String,
+    pub kind: ActorKind,
     pub name: String,
     pub token: Option<String>,
 }
@@ -23,12 +25,11 @@ pub struct LevelRow {
 }
 
 #[derive(Debug, Clone, FromRow)]
-pub struct LastRunRow {
+pub(crate) struct LastRunRow {
     pub job_id: i64,
     pub version: i64,
     pub cell: String,
-    pub started_at: i64,
-    pub outcome: String,
+    pub outcome: RunOutcome,
 }
 
 impl Db {
@@ -59,7 +60,7 @@ impl Db {
     }
 
     /// The names of the cells that offer a job.
-    pub async fn cells_offering(&self, job: i64) -> Result<Vec<String>, sqlx::Error> {
+    pub(crate) async fn cells_offering(&self, job: i64) -> Result<Vec<String>, sqlx::Error> {
         let rows: Vec<(String,)> = sqlx::query_as(
             "SELECT c.name FROM cells c JOIN cell_jobs o ON o.cell_id = c.id
              WHERE o.job_id = ? ORDER BY c.id",
@@ -70,7 +71,7 @@ impl Db {
         Ok(rows.into_iter().map(|(name,)| name).collect())
     }
 
-    pub async fn rename_cell(&self, cell: i64, name: &str) -> Result<(), sqlx::Error> {
+    pub(crate) async fn rename_cell(&self, cell: i64, name: &str) -> Result<(), sqlx::Error> {
         sqlx::query("UPDATE cells SET name = ? WHERE id = ?")
             .bind(name)
             .bind(cell)
@@ -81,18 +82,16 @@ impl Db {
 
     /// How the cell picks among ready tasks; paper for a cell that is not there.
     pub async fn cell_policy(&self, cell: i64) -> Result<Policy, sqlx::Error> {
-        let row: Option<(String,)> = sqlx::query_as("SELECT policy FROM cells WHERE id = ?")
+        let row: Option<(Policy,)> = sqlx::query_as("SELECT policy FROM cells WHERE id = ?")
             .bind(cell)
             .fetch_optional(&self.pool)
             .await?;
-        Ok(row
-            .and_then(|(name,)| Policy::named(&name))
-            .unwrap_or_default())
+        Ok(row.map(|(policy,)| policy).unwrap_or_default())
     }
 
     pub async fn set_cell_policy(&self, cell: i64, policy: Policy) -> Result<(), sqlx::Error> {
         sqlx::query("UPDATE cells SET policy = ? WHERE id = ?")
-            .bind(policy.name())
+            .bind(policy)
             .bind(cell)
             .execute(&self.pool)
             .await?;
@@ -108,6 +107,21 @@ impl Db {
         .await
     }
 
+    /// The token set for a cell's actor, if any.
+    pub(crate) async fn robot_token(
+        &self,
+        cell: i64,
+        actor: &str,
+    ) -> Result<Option<String>, sqlx::Error> {
+        let row: Option<(Option<String>,)> =
+            sqlx::query_as("SELECT token FROM cell_actors WHERE cell_id = ? AND actor = ?")
+                .bind(cell)
+                .bind(actor)
+                .fetch_optional(&self.pool)
+                .await?;
+        Ok(row.and_then(|(token,)| token))
+    }
+
     /// Adds or replaces a cell's actor (the token only matters for robots).
     pub async fn put_cell_actor(
         &self,
@@ -121,7 +135,7 @@ impl Db {
         )
         .bind(cell)
         .bind(&actor.actor)
-        .bind(&actor.kind)
+        .bind(actor.kind)
         .bind(&actor.name)
         .bind(&actor.token)
         .execute(&self.pool)
@@ -129,7 +143,11 @@ impl Db {
         Ok(())
     }
 
-    pub async fn remove_cell_actor(&self, cell: i64, actor: &str) -> Result<(), sqlx::Error> {
+    pub(crate) async fn remove_cell_actor(
+        &self,
+        cell: i64,
+        actor: &str,
+    ) -> Result<(), sqlx::Error> {
         sqlx::query("DELETE FROM cell_actors WHERE cell_id = ? AND actor = ?")
             .bind(cell)
             .bind(actor)
@@ -147,7 +165,7 @@ impl Db {
 
     /// Sets an operator's level for a job by hand, recording who and why in the same audit
     /// trail as the expertise rule (so the rule treats it as an override).
-    pub async fn set_level_by_hand(
+    pub(crate) async fn set_level_by_hand(
         &self,
         operator: i64,
         job: i64,
@@ -169,10 +187,10 @@ impl Db {
         self.change_level(&change).await.map(|_| ())
     }
 
-    /// The newest run of each job: which version, where, when, how it ended.
-    pub async fn last_runs(&self) -> Result<Vec<LastRunRow>, sqlx::Error> {
+    /// The newest run of each job: which version, where, how it ended.
+    pub(crate) async fn last_runs(&self) -> Result<Vec<LastRunRow>, sqlx::Error> {
         sqlx::query_as(
-            "SELECT v.job_id, v.version, c.name AS cell, r.started_at, r.outcome
+            "SELECT v.job_id, v.version, c.name AS cell, r.outcome
              FROM runs r JOIN job_versions v ON v.id = r.job_version_id
              JOIN cells c ON c.id = r.cell_id
              WHERE r.id = (SELECT MAX(r2.id) FROM runs r2

@@ -10,7 +10,7 @@ use serde_json::Value;
 
 /// Rows as CSV: a header of `columns`, then each row's fields by those names (the row's
 /// serde field names); a missing or null field is empty.
-pub fn csv<T: Serialize>(columns: &[&str], rows: &[T]) -> String {
+pub(crate) fn csv<T: Serialize>(columns: &[&str], rows: &[T]) -> String {
     let header: Vec<String> = columns.iter().map(|c| text(c)).collect();
     let mut out = header.join(",") + "\r\n";
     for row in rows {

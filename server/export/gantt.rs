@@ -12,7 +12,11 @@ const MARGIN: f64 = 20.0;
 const AXIS_H: f64 = 28.0;
 
 /// The timeline of `executions`, with a lane for each of `actors` (in that order).
-pub fn gantt(actors: &[(String, ActorKind)], executions: &[Execution], width: f64) -> Markup {
+pub(crate) fn gantt(
+    actors: &[(String, ActorKind)],
+    executions: &[Execution],
+    width: f64,
+) -> Markup {
     let t0 = executions
         .iter()
         .map(|e| e.start)
@@ -208,7 +212,7 @@ mod tests {
         let actors: Vec<(String, ActorKind)> =
             job.actors.iter().map(|a| (a.id.clone(), a.kind)).collect();
         let svg = gantt(&actors, &outcome.executions, 900.0);
-        let svg = svg.as_str();
+        let svg = svg.into_string();
         assert_eq!(svg.matches(r#"<g class="lane""#).count(), 2);
         assert_eq!(
             svg.matches(r#"<g class="bar"#).count(),

@@ -8,18 +8,14 @@ use std::fmt::{self, Display, Write};
 
 /// Escaped SVG (or HTML) made by [`Svg`]: askama writes it as it is, with no `|safe`.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
-pub struct Markup(String);
+pub(crate) struct Markup(String);
 
 impl Markup {
-    pub fn as_str(&self) -> &str {
-        &self.0
-    }
-
-    pub fn is_empty(&self) -> bool {
+    pub(crate) fn is_empty(&self) -> bool {
         self.0.is_empty()
     }
 
-    pub fn into_string(self) -> String {
+    pub(crate) fn into_string(self) -> String {
         self.0
     }
 }
@@ -34,10 +30,10 @@ impl Display for Markup {
 impl askama::filters::HtmlSafe for Markup {}
 
 /// An attribute: its name and its value (anything displayed; escaped when written).
-pub type Attr<'a> = (&'static str, &'a dyn Display);
+pub(crate) type Attr<'a> = (&'static str, &'a dyn Display);
 
 /// A number with one decimal, the drawings' coordinates.
-pub struct D1(pub f64);
+pub(crate) struct D1(pub(crate) f64);
 
 impl Display for D1 {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -46,14 +42,14 @@ impl Display for D1 {
 }
 
 /// An SVG document being written; [`Svg::finish`] closes what is open.
-pub struct Svg {
+pub(crate) struct Svg {
     out: String,
     open: Vec<&'static str>,
 }
 
 impl Svg {
     /// A standalone `<svg>` of `width` x `height` with `attrs` besides its size.
-    pub fn new(width: f64, height: f64, attrs: &[Attr<'_>]) -> Svg {
+    pub(crate) fn new(width: f64, height: f64, attrs: &[Attr<'_>]) -> Svg {
         let mut svg = Svg {
             out: String::new(),
             open: Vec::new(),
@@ -72,7 +68,7 @@ impl Svg {
     }
 
     /// `<name attrs>`: the next elements and text go inside it until [`Svg::close`].
-    pub fn open(&mut self, name: &'static str, attrs: &[Attr<'_>]) -> &mut Svg {
+    pub(crate) fn open(&mut self, name: &'static str, attrs: &[Attr<'_>]) -> &mut Svg {
         self.start(name, attrs);
         self.out.push('>');
         self.open.push(name);
@@ -80,7 +76,7 @@ impl Svg {
     }
 
     /// Closes the element opened last.
-    pub fn close(&mut self) -> &mut Svg {
+    pub(crate) fn close(&mut self) -> &mut Svg {
         if let Some(name) = self.open.pop() {
             let _ = write!(self.out, "</{name}>");
         }
@@ -88,14 +84,14 @@ impl Svg {
     }
 
     /// `<name attrs/>`, an element with nothing inside.
-    pub fn leaf(&mut self, name: &'static str, attrs: &[Attr<'_>]) -> &mut Svg {
+    pub(crate) fn leaf(&mut self, name: &'static str, attrs: &[Attr<'_>]) -> &mut Svg {
         self.start(name, attrs);
         self.out.push_str("/>");
         self
     }
 
     /// `<name attrs>text</name>`.
-    pub fn element(
+    pub(crate) fn element(
         &mut self,
         name: &'static str,
         attrs: &[Attr<'_>],
@@ -105,12 +101,12 @@ impl Svg {
     }
 
     /// Text inside the element that is open, escaped.
-    pub fn text(&mut self, text: impl Display) -> &mut Svg {
+    pub(crate) fn text(&mut self, text: impl Display) -> &mut Svg {
         let _ = write!(Escaping(&mut self.out), "{text}");
         self
     }
 
-    pub fn finish(mut self) -> Markup {
+    pub(crate) fn finish(mut self) -> Markup {
         while !self.open.is_empty() {
             self.close();
         }
@@ -165,7 +161,7 @@ mod tests {
         let out = svg.finish();
         let escaped = "&lt;script&gt;alert(1)&lt;/script&gt;&quot;&gt;&lt;img src=x onerror=alert(2)&gt;]]&gt;&amp;&#39;\u{FFFD}";
         assert_eq!(
-            out.as_str(),
+            out.into_string(),
             format!(
                 r##"<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 10 20" width="10" height="20" class="{escaped}"><g data-id="{escaped}"><title>{escaped} waits</title><rect x="1.3" fill="#fff"/></g></svg>"##
             )

@@ -7,11 +7,11 @@ mod csv;
 mod dot;
 mod gantt;
 pub mod layout;
-pub mod markup;
+pub(crate) mod markup;
 mod svg;
 
-pub use csv::csv;
-pub use dot::dot;
-pub use gantt::gantt;
-pub use markup::Markup;
-pub use svg::draw;
+pub(crate) use csv::csv;
+pub(crate) use dot::dot;
+pub(crate) use gantt::gantt;
+pub(crate) use markup::Markup;
+pub(crate) use svg::draw;

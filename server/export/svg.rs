@@ -21,7 +21,7 @@ const HUMAN_COLOURS: [&str; 4] = ["#4e79a7", "#59a14f", "#76b7b2", "#b07aa1"];
 const ROBOT_COLOURS: [&str; 4] = ["#f28e2b", "#e15759", "#edc948", "#9c755f"];
 
 /// The drawing of a job, a standalone SVG document.
-pub fn draw(job: &Job) -> Markup {
+pub(crate) fn draw(job: &Job) -> Markup {
     let l = layout(job);
     let width = MARGIN * 2.0 + COL_W * l.columns.max(1) as f64 - (COL_W - NODE_W);
     let height = MARGIN * 2.0 + HEADER + ROW_H * l.rows.max(1) as f64 + LEGEND;
@@ -377,7 +377,7 @@ mod tests {
     fn the_reference_job_has_one_box_per_task_two_choices_and_its_or_and_and_marks() {
         let job = jobfile::read(include_str!("../../examples/connector-box.toml")).unwrap();
         let svg = draw(&job);
-        let svg = svg.as_str();
+        let svg = svg.into_string();
         assert_eq!(svg.matches(r#"<g class="task"#).count(), job.tasks.len());
         assert_eq!(svg.matches(r#"class="task final""#).count(), 1);
         assert_eq!(
@@ -401,7 +401,7 @@ mod tests {
     fn an_and_of_two_tasks_is_joined_by_an_arc() {
         let job = jobfile::read(include_str!("../../examples/connector-box-x2.toml")).unwrap();
         let svg = draw(&job);
-        let svg = svg.as_str();
+        let svg = svg.into_string();
         // B4 waits for B2 & A6, F for A15 & B15.
         assert_eq!(svg.matches(r#"<path class="and""#).count(), 2);
     }

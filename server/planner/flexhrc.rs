@@ -22,7 +22,7 @@ pub struct FlexError {
 }
 
 /// The only agent of an imported graph: FlexHRC costs belong to the team.
-pub const AGENT: &str = "team";
+pub(crate) const AGENT: &str = "team";
 
 /// Imports graph `file`; `read` returns the text of a file named in the same folder.
 pub fn import(

@@ -22,13 +22,13 @@ use crate::settings::HeavyWork;
 
 /// The server's one bound on heavy work (cheap to clone: every clone shares it).
 #[derive(Clone)]
-pub struct Heavy {
+pub(crate) struct Heavy {
     permits: Arc<Semaphore>,
     wait: Duration,
 }
 
 impl Heavy {
-    pub fn new(settings: &HeavyWork) -> Heavy {
+    pub(crate) fn new(settings: &HeavyWork) -> Heavy {
         Heavy {
             permits: Arc::new(Semaphore::new(settings.at_once.max(1))),
             wait: settings.wait,
@@ -38,7 +38,7 @@ impl Heavy {
     /// Runs `work` on a blocking thread once it has its turn, and returns what it made.
     /// Busy when the turn does not come within the wait; a panic in `work` is a 500 for
     /// this page only.
-    pub async fn run<T, F>(&self, work: F) -> Result<T, WebError>
+    pub(crate) async fn run<T, F>(&self, work: F) -> Result<T, WebError>
     where
         F: FnOnce() -> T + Send + 'static,
         T: Send + 'static,
@@ -62,7 +62,7 @@ impl Heavy {
     /// Makes a page whose reading and working out are interleaved (a run's review reads
     /// its log, then replays it) on a blocking thread, as [`Heavy::run`] does: the future
     /// is driven there, so its CPU never holds up the async threads.
-    pub async fn page<T, F>(&self, page: F) -> Result<T, WebError>
+    pub(crate) async fn page<T, F>(&self, page: F) -> Result<T, WebError>
     where
         F: Future<Output = Result<T, WebError>> + Send + 'static,
         T: Send + 'static,
@@ -74,7 +74,11 @@ impl Heavy {
 
 /// A layer for routes whose pages are heavy through and through (the review replays every
 /// run it shows): the whole answer is made as [`Heavy::page`] makes one.
-pub async fn whole_pages(State(state): State<AppState>, request: Request, next: Next) -> Response {
+pub(crate) async fn whole_pages(
+    State(state): State<AppState>,
+    request: Request,
+    next: Next,
+) -> Response {
     let heavy = state.heavy.clone();
     heavy
         .page(async move { Ok(next.run(request).await) })

@@ -19,7 +19,7 @@ use super::socket::close_for;
 use crate::cell::{CellHandle, Command};
 use crate::protocol::{self, FromHmi, MAX_MESSAGE_BYTES, READ_BUFFER_BYTES, ToHmi};
 
-pub fn router() -> Router<AppState> {
+pub(crate) fn router() -> Router<AppState> {
     Router::new().route("/ws/hmi/{cell}", get(upgrade))
 }
 
@@ -139,7 +139,7 @@ async fn handle(cell: CellHandle, text: String) -> Option<String> {
         }
         FromHmi::Abort { reason } => cell.ask(|reply| Command::Abort { reason, reply }).await,
     };
-    answer.err()
+    answer.err().map(|err| err.to_string())
 }
 
 async fn send<S>(sink: &mut S, message: &ToHmi) -> Result<(), S::Error>

@@ -20,7 +20,7 @@ use super::socket::close_for;
 use crate::cell::{CellHandle, Command};
 use crate::protocol::{self, FromRobot, MAX_MESSAGE_BYTES, READ_BUFFER_BYTES, ToRobot};
 
-pub fn router() -> Router<AppState> {
+pub(crate) fn router() -> Router<AppState> {
     Router::new().route("/ws/robot/{cell}", get(upgrade))
 }
 
@@ -125,7 +125,7 @@ async fn handle(
                     *outbox = Some(rx);
                     None
                 }
-                Err(err) => Some(err),
+                Err(err) => Some(err.to_string()),
             }
         }
         (_, None) => Some("say hello with your actor id first".to_string()),
@@ -137,7 +137,8 @@ async fn handle(
                 reply,
             })
             .await
-            .err(),
+            .err()
+            .map(|err| err.to_string()),
     }
 }
 

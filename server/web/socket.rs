@@ -11,7 +11,7 @@ use tokio_tungstenite::tungstenite::error::ProtocolError;
 use crate::protocol::MAX_MESSAGE_BYTES;
 
 /// The close frame for a read from the peer that failed, if the peer is to blame.
-pub fn close_for(err: axum::Error) -> Option<CloseFrame> {
+pub(crate) fn close_for(err: axum::Error) -> Option<CloseFrame> {
     let err = err.into_inner().downcast::<Error>().ok()?;
     let (code, reason) = match *err {
         Error::Capacity(_) => (

@@ -3,7 +3,7 @@
 //! overflow its stack.
 
 use proptest::prelude::*;
-use tandem::capability::{file as capability_file, urdf};
+use tandem::capability::file as capability_file;
 use tandem::core::jobfile;
 use tandem::planner::flexhrc;
 use tandem::planner::instance::Instance;
@@ -155,12 +155,15 @@ fn the_capability_file_and_urdf_readers_answer_every_document() {
             });
         },
     );
+    // The URDF reader is reached as a capability file reaches it: through an agent's model.
     let models = prop_oneof![
         3 => urdf_document(),
         1 => mutated_lines(include_str!("../../server/capability/models/panda.urdf")),
         1 => raw_text(),
     ];
-    fuzz("URDF", models, |text| {
-        let _ = urdf::read(text);
+    let agent =
+        "[[agent]]\nid = \"arm\"\nkind = \"robot\"\nmodel = \"mine.urdf\"\nskills = [\"place\"]\n";
+    fuzz("URDF", models, |model| {
+        let _ = capability_file::read(agent, |_| Ok(model.clone()));
     });
 }

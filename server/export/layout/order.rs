@@ -8,11 +8,11 @@ use super::Layout;
 
 /// How edge crossings between neighbouring columns are counted: rows of (from, to) pairs
 /// per column, the crossing pairs in all.
-pub type Crossings = fn(&[Vec<usize>], &[Vec<usize>], &[usize]) -> usize;
+pub(super) type Crossings = fn(&[Vec<usize>], &[Vec<usize>], &[usize]) -> usize;
 
 /// Places bends for the edges that skip columns, shortest first while fewer than `budget`
 /// are used (an edge past it is drawn straight), then orders each column.
-pub fn arrange(
+pub(super) fn arrange(
     alternatives: Vec<Vec<Vec<usize>>>,
     preds: &[Vec<usize>],
     mut column: Vec<usize>,
@@ -136,7 +136,7 @@ fn place(by_column: &[Vec<usize>], row: &mut [usize]) {
 }
 
 /// The edges into each column as (row of the edge's start, row of its end).
-pub fn edge_rows(
+pub(super) fn edge_rows(
     by_column: &[Vec<usize>],
     preds: &[Vec<usize>],
     row: &[usize],
@@ -154,7 +154,7 @@ pub fn edge_rows(
 
 /// Pairs of edges into the same column that cross (one starts above the other and ends
 /// below it), counted as inversions with a Fenwick tree: n log n per column.
-pub fn inversions(by_column: &[Vec<usize>], preds: &[Vec<usize>], row: &[usize]) -> usize {
+pub(super) fn inversions(by_column: &[Vec<usize>], preds: &[Vec<usize>], row: &[usize]) -> usize {
     let mut total = 0;
     for mut edges in edge_rows(by_column, preds, row) {
         edges.sort_unstable();

@@ -13,14 +13,15 @@ use serde_json::json;
 
 use super::listing::{self, FilterParams, Filters, RunSummary};
 use super::runs;
-use crate::cell::history::RunReview;
 use crate::core::job::ActorKind;
+use crate::db::states::{ExecutionOutcome, FailureKind};
 use crate::export::csv;
+use crate::review::history::RunReview;
 use crate::web::AppState;
 use crate::web::error::WebError;
 use crate::web::paths::RunId;
 
-pub fn router() -> Router<AppState> {
+pub(crate) fn router() -> Router<AppState> {
     Router::new()
         .route("/runs.csv", get(runs_csv))
         .route("/runs/{run}/tasks.csv", get(tasks_csv))
@@ -30,7 +31,7 @@ pub fn router() -> Router<AppState> {
 
 /// One task execution in the exports; times in seconds from the run's start.
 #[derive(Debug, Clone, Serialize, PartialEq)]
-pub struct TaskExport {
+pub(crate) struct TaskExport {
     pub run: i64,
     pub instruction_id: String,
     pub task: String,
@@ -42,12 +43,12 @@ pub struct TaskExport {
     pub end_s: Option<f64>,
     pub duration_s: Option<f64>,
     pub nominal_s: f64,
-    pub outcome: String,
-    pub error: Option<String>,
+    pub outcome: ExecutionOutcome,
+    pub error: Option<FailureKind>,
     pub note: Option<String>,
 }
 
-pub const RUN_COLUMNS: [&str; 21] = [
+pub(crate) const RUN_COLUMNS: [&str; 21] = [
     "run",
     "cell",
     "job",
@@ -71,7 +72,7 @@ pub const RUN_COLUMNS: [&str; 21] = [
     "f_del",
 ];
 
-pub const TASK_COLUMNS: [&str; 14] = [
+pub(crate) const TASK_COLUMNS: [&str; 14] = [
     "run",
     "instruction_id",
     "task",
@@ -105,8 +106,8 @@ fn tasks_of(review: &RunReview) -> Vec<TaskExport> {
             end_s: t.end.map(round),
             duration_s: t.end.map(|e| round(e - t.start)),
             nominal_s: t.nominal,
-            outcome: t.outcome.clone(),
-            error: t.error.clone(),
+            outcome: t.outcome,
+            error: t.error,
             note: t.note.clone(),
         })
         .collect()

@@ -12,13 +12,15 @@ use serde::Deserialize;
 use super::listing::{self, FilterParams, Filters, PAGE_SIZE, RunSummary};
 use super::{dates, percent, seconds};
 use crate::cell::Command;
-use crate::cell::history::{self, RunReview};
+use crate::core::status::RunStatus;
+use crate::db::states::ExecutionOutcome;
 use crate::export::{self, Markup};
+use crate::review::history::{self, RunReview};
 use crate::web::AppState;
 use crate::web::error::WebError;
 use crate::web::paths::RunId;
 
-pub fn router() -> Router<AppState> {
+pub(crate) fn router() -> Router<AppState> {
     Router::new()
         .route("/runs", get(runs))
         .route("/runs/{run}", get(run))
@@ -32,7 +34,7 @@ struct AbortForm {
     name: String,
 }
 
-/// The supervisor's abort (scheduling.md section 5: a run that needs a reset of the job):
+/// The supervisor's abort (docs/scheduling.md, aborting: a run that needs the job reset):
 /// signed, with a reason, logged like the station's abort; the station shows it at once.
 #[tracing::instrument(skip_all)]
 async fn abort(
@@ -51,7 +53,7 @@ async fn abort(
         ));
     }
     let run = review.row.id;
-    let open = matches!(review.status.as_str(), "running" | "blocked");
+    let open = review.status.is_open();
     let cell = state.cells.get(review.row.cell_id);
     let (true, Some(cell)) = (open, cell) else {
         return Err(WebError::BadRequest(format!(
@@ -62,17 +64,17 @@ async fn abort(
     let reason = format!("aborted by {name}: {reason}");
     cell.ask(|reply| Command::Abort { reason, reply })
         .await
-        .map_err(WebError::BadRequest)?;
+        .map_err(|err| WebError::BadRequest(err.to_string()))?;
     Ok(Redirect::to(&format!("/runs/{run}")).into_response())
 }
 
-pub struct Choice {
+pub(crate) struct Choice {
     pub value: String,
     pub label: String,
 }
 
 /// A run's line in the list, written out.
-pub struct RunLine {
+pub(crate) struct RunLine {
     pub s: RunSummary,
     pub makespan: String,
     pub h_idle: String,
@@ -136,7 +138,7 @@ async fn runs(
             .into_iter()
             .map(|o| choice(o.id, o.name))
             .collect(),
-        outcomes: ["finished", "blocked", "aborted", "running"]
+        outcomes: RunStatus::ALL
             .into_iter()
             .map(|o| Choice {
                 value: o.to_string(),
@@ -148,13 +150,13 @@ async fn runs(
     Ok(Html(page.render()?))
 }
 
-pub struct Metric {
+pub(crate) struct Metric {
     pub name: &'static str,
     pub value: String,
     pub meaning: &'static str,
 }
 
-pub struct ActorLine {
+pub(crate) struct ActorLine {
     pub actor: String,
     pub busy: String,
     pub idle: String,
@@ -162,7 +164,7 @@ pub struct ActorLine {
     pub f_del: String,
 }
 
-pub struct TaskLine {
+pub(crate) struct TaskLine {
     pub instruction_id: String,
     pub task: String,
     pub actor: String,
@@ -170,12 +172,12 @@ pub struct TaskLine {
     pub start: String,
     pub end: String,
     pub nominal: String,
-    pub outcome: String,
+    pub outcome: ExecutionOutcome,
     pub recovery: bool,
     pub detail: String,
 }
 
-pub struct EventLine {
+pub(crate) struct EventLine {
     pub seq: i64,
     pub at: String,
     pub event: String,
@@ -193,7 +195,7 @@ struct RunPage {
 }
 
 /// The run `id` names, or a 404 naming it.
-pub async fn find(state: &AppState, id: &RunId) -> Result<RunReview, WebError> {
+pub(crate) async fn find(state: &AppState, id: &RunId) -> Result<RunReview, WebError> {
     history::review(&state.db, id.0)
         .await?
         .ok_or_else(|| id.missing())
@@ -267,9 +269,9 @@ async fn run(State(state): State<AppState>, id: RunId) -> Result<Html<String>, W
             start: format!("{:.1}", t.start),
             end: t.end.map_or_else(|| "—".to_string(), |e| format!("{e:.1}")),
             nominal: format!("{:.1}", t.nominal),
-            outcome: t.outcome.clone(),
+            outcome: t.outcome,
             recovery: t.recovery,
-            detail: [t.error.as_deref(), t.note.as_deref()]
+            detail: [t.error.map(|e| e.to_string()), t.note.clone()]
                 .into_iter()
                 .flatten()
                 .collect::<Vec<_>>()

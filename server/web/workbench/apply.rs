@@ -21,7 +21,7 @@ use crate::web::error::WebError;
 
 /// Checks and stores one edit of the job's working version (see the module comment).
 /// `subject` is the task or template the form is about, to place its problems.
-pub async fn apply(
+pub(crate) async fn apply(
     state: &AppState,
     job_id: i64,
     opened: &str,
@@ -40,7 +40,7 @@ pub async fn apply(
     }
     // A new save meets what a job taken in must (the id set, the size limits), even when
     // the version it edits was stored before those existed.
-    let (job, problems, source) = state
+    let (problems, source) = state
         .heavy
         .run(move || {
             let problems: Vec<_> = validate::check(&job)
@@ -48,8 +48,7 @@ pub async fn apply(
                 .chain(intake::check(&job))
                 .filter(|p| !only_stops_release(p))
                 .collect();
-            let source = jobfile::write(&job);
-            (job, problems, source)
+            (problems, jobfile::write(&job))
         })
         .await?;
     if !problems.is_empty() {
@@ -77,7 +76,7 @@ pub async fn apply(
     }
     match state
         .db
-        .save_draft(job_id, (w.row.id, w.row.revision), &source, &job)
+        .save_draft(job_id, (w.row.id, w.row.revision), &source)
         .await?
     {
         Saved::Saved { .. } => Ok(to_job_page(job_id)),
@@ -90,7 +89,7 @@ pub async fn apply(
 
 /// The refusal of a save over someone else's: what they changed since `opened`, with the
 /// refused form filled in again to resubmit on the new revision.
-pub async fn conflict(
+pub(crate) async fn conflict(
     state: &AppState,
     w: &Working,
     opened: &str,
@@ -116,7 +115,7 @@ pub async fn conflict(
     page(state, w, extras, StatusCode::CONFLICT).await
 }
 
-pub async fn page(
+pub(crate) async fn page(
     state: &AppState,
     w: &Working,
     extras: Extras,

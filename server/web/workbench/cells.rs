@@ -15,13 +15,14 @@ use axum::routing::{get, post};
 use serde::Deserialize;
 
 use crate::core::intake::{actor_id_problem, name_problem};
+use crate::core::job::ActorKind;
 use crate::core::policy::Policy;
 use crate::db::workbench_cells::ActorTokenRow;
 use crate::web::AppState;
 use crate::web::error::WebError;
 use crate::web::paths::{ActorId, KnownCell};
 
-pub fn router() -> Router<AppState> {
+pub(crate) fn router() -> Router<AppState> {
     Router::new()
         .route("/cells", get(list).post(create))
         .route("/cells/{cell}", post(save))
@@ -29,16 +30,16 @@ pub fn router() -> Router<AppState> {
         .route("/cells/{cell}/actors/{actor}/delete", post(remove_actor))
 }
 
-pub struct Offer {
+pub(crate) struct Offer {
     pub id: i64,
     pub name: String,
     pub offered: bool,
 }
 
-pub struct CellView {
+pub(crate) struct CellView {
     pub id: i64,
     pub name: String,
-    pub policy: String,
+    pub policy: Policy,
     pub offers: Vec<Offer>,
     pub actors: Vec<ActorTokenRow>,
 }
@@ -177,8 +178,6 @@ async fn put_actor(
         "actor: give the actor an id, as the jobs name it (e.g. panda)".to_string()
     } else if let Some(problem) = actor_id_problem(&actor) {
         format!("actor: the id '{actor}' {problem}")
-    } else if input.kind != "human" && input.kind != "robot" {
-        "kind: an actor is human or robot".to_string()
     } else if let Some(problem) = name_problem(&input.name) {
         format!("name: {problem}")
     } else if let Some(problem) = name_problem(&input.token) {
@@ -189,6 +188,10 @@ async fn put_actor(
     if !error.is_empty() {
         return page(&state, error, StatusCode::UNPROCESSABLE_ENTITY).await;
     }
+    let Some(kind) = ActorKind::named(&input.kind) else {
+        let error = "kind: an actor is human or robot";
+        return page(&state, error.into(), StatusCode::UNPROCESSABLE_ENTITY).await;
+    };
     let token = input.token.trim();
     let row = ActorTokenRow {
         name: if input.name.trim().is_empty() {
@@ -197,8 +200,8 @@ async fn put_actor(
             input.name.trim().to_string()
         },
         actor,
-        token: (input.kind == "robot" && !token.is_empty()).then(|| token.to_string()),
-        kind: input.kind,
+        token: (kind == ActorKind::Robot && !token.is_empty()).then(|| token.to_string()),
+        kind,
     };
     state.db.put_cell_actor(cell, &row).await?;
     state.cells.reload(cell).await;

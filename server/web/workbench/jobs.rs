@@ -26,7 +26,7 @@ use crate::web::AppState;
 use crate::web::error::WebError;
 use crate::web::paths::JobId;
 
-pub fn router() -> Router<AppState> {
+pub(crate) fn router() -> Router<AppState> {
     Router::new()
         .route("/jobs", get(list).post(create))
         // Room for a job file at its limit and the form around it; past this the upload is
@@ -38,7 +38,7 @@ pub fn router() -> Router<AppState> {
         .route("/jobs/{job}", get(show))
 }
 
-pub struct JobItem {
+pub(crate) struct JobItem {
     pub id: i64,
     pub name: String,
     pub versions: String,
@@ -211,12 +211,7 @@ async fn import(
             return refuse_import(&state, problems, StatusCode::UNPROCESSABLE_ENTITY).await;
         }
     };
-    let existing = state
-        .db
-        .job_names()
-        .await?
-        .into_iter()
-        .find(|j| j.name == job.name);
+    let existing = state.db.job_named(&job.name).await?;
     let id = match existing {
         None => match state.db.create_job(&source, &job).await? {
             Some(id) => id,
@@ -229,7 +224,7 @@ async fn import(
             let w = working(&state, existing.id).await?;
             match state
                 .db
-                .save_draft(existing.id, (w.row.id, w.row.revision), &source, &job)
+                .save_draft(existing.id, (w.row.id, w.row.revision), &source)
                 .await?
             {
                 Saved::Saved { .. } => existing.id,

@@ -16,13 +16,13 @@ use crate::web::AppState;
 use crate::web::error::WebError;
 use crate::web::paths::OperatorId;
 
-pub fn router() -> Router<AppState> {
+pub(crate) fn router() -> Router<AppState> {
     Router::new()
         .route("/operators", get(list).post(create))
         .route("/operators/{operator}/levels", post(set_level))
 }
 
-pub struct OperatorView {
+pub(crate) struct OperatorView {
     pub id: i64,
     pub name: String,
     /// (job, level) for every job.
@@ -110,7 +110,7 @@ async fn create(
     Form(input): Form<NewOperator>,
 ) -> Result<Response, WebError> {
     let name = input.name.trim();
-    let taken = state.db.operators().await?.iter().any(|o| o.name == name);
+    let taken = state.db.operator_named(name).await?.is_some();
     let error = if name.is_empty() {
         "name: give the operator's name".to_string()
     } else if let Some(problem) = name_problem(name) {

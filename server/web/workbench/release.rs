@@ -9,7 +9,6 @@ use axum::response::{IntoResponse, Redirect, Response};
 use super::apply::{conflict, page};
 use super::edits::OpenedInput;
 use super::page::Extras;
-use super::versions::find;
 use super::{parse_opened, working};
 use crate::core::jobfile;
 use crate::core::validate;
@@ -17,7 +16,7 @@ use crate::web::AppState;
 use crate::web::error::WebError;
 use crate::web::paths::{JobId, VersionNo};
 
-pub async fn release(
+pub(crate) async fn release(
     State(state): State<AppState>,
     JobId(job_id): JobId,
     Form(input): Form<OpenedInput>,
@@ -61,12 +60,18 @@ pub async fn release(
 
 /// `POST /jobs/{job}/versions/{version}/retire`: a released version no longer offered to
 /// cells.
-pub async fn retire(
+pub(crate) async fn retire(
     State(state): State<AppState>,
     job: JobId,
     version: VersionNo,
 ) -> Result<Response, WebError> {
-    let (_, row) = find(&state, &job, &version).await?;
+    let row = state
+        .db
+        .numbered_version(job.0, version.0)
+        .await?
+        .ok_or_else(|| {
+            WebError::NotFound(format!("Job {} has no version {}.", job.0, version.0))
+        })?;
     state.db.retire(row.id).await?;
     Ok(Redirect::to(&format!("/jobs/{}/versions/{}", job.0, row.version)).into_response())
 }

@@ -1,6 +1,6 @@
 //! A version's page (its status, its tasks, its drawing and what changed since the previous
 //! version) and its downloads: the job file as stored (which reads back as the same job),
-//! the graph as Graphviz DOT and as SVG, and the planner's JSON instance (planning.md).
+//! the graph as Graphviz DOT and as SVG, and the planner's JSON instance (docs/planner.md).
 
 use askama::Template;
 use axum::Router;
@@ -13,13 +13,14 @@ use super::page::diff_lines;
 use super::read_version;
 use crate::core::diff::diff;
 use crate::core::planning;
+use crate::db::states::VersionStatus;
 use crate::db::versions::VersionRow;
 use crate::export::{self, Markup};
 use crate::web::AppState;
 use crate::web::error::WebError;
 use crate::web::paths::{JobId, VersionNo};
 
-pub fn router() -> Router<AppState> {
+pub(crate) fn router() -> Router<AppState> {
     Router::new()
         .route("/jobs/{job}/versions/{version}", get(show))
         .route("/jobs/{job}/versions/{version}/job.toml", get(toml))
@@ -38,7 +39,7 @@ struct VersionPage {
     job_id: i64,
     name: String,
     version: i64,
-    status: String,
+    status: VersionStatus,
     previous: i64,
     changes: Vec<String>,
     tasks: Vec<(String, String, String, String)>,
@@ -92,7 +93,7 @@ fn version_page(row: &VersionRow, previous: Option<&VersionRow>) -> Result<Strin
         job_id: row.job_id,
         name: job.name.clone(),
         version: row.version,
-        status: row.status.clone(),
+        status: row.status,
         previous: previous.map_or(0, |p| p.version),
         changes,
         tasks: job
