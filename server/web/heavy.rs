@@ -73,7 +73,9 @@ impl Heavy {
 }
 
 /// A layer for routes whose pages are heavy through and through (the review replays every
-/// run it shows): the whole answer is made as [`Heavy::page`] makes one.
+/// run it shows): the whole answer is made as [`Heavy::page`] makes one. Such a page holds
+/// its turn while it is made, so it must not ask [`Heavy`] for another: with every turn
+/// taken by such pages, each would wait for the others.
 pub(crate) async fn whole_pages(
     State(state): State<AppState>,
     request: Request,
