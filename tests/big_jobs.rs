@@ -127,6 +127,8 @@ async fn a_stations_done_and_a_robots_hello_are_answered_while_two_pages_of_the_
         })
     })
     .collect();
+    // Long enough for both requests to reach the server, far shorter than either page.
+    tokio::time::sleep(std::time::Duration::from_millis(300)).await;
 
     hmi.send(&FromHmi::Done {
         instruction_id: instruction,
