@@ -1,6 +1,11 @@
 //! Precedence formulas: `&` (AND), `|` (OR) and parentheses over task ids, as engineers type
 //! them (`(T3 & T4) | T5`). Owns parsing, printing and evaluation of the formula text; it
 //! knows nothing of tasks beyond their ids.
+//!
+//! Every walk over a formula here and elsewhere (evaluation, printing, the AND/OR graph)
+//! recurses once per level of nesting. The parser refuses formulas nested deeper than
+//! [`MAX_NESTING`] parentheses, and recovery never adds more than one level (an OR put in
+//! for a task inside an OR joins it), so no input can take a walk near the end of a stack.
 
 use std::fmt;
 
@@ -20,6 +25,28 @@ pub struct ParseError {
     pub message: String,
 }
 
+impl ParseError {
+    /// The text just before the place the formula breaks (at most 24 characters), to quote
+    /// in a message without echoing a whole long formula.
+    pub fn before<'t>(&self, text: &'t str) -> &'t str {
+        let at = (0..=self.offset.min(text.len()))
+            .rev()
+            .find(|&i| text.is_char_boundary(i))
+            .unwrap_or(0);
+        let head = text[..at].trim_end();
+        let start = head
+            .char_indices()
+            .rev()
+            .nth(23)
+            .map_or(0, |(i, _)| i);
+        &head[start..]
+    }
+}
+
+/// Parentheses may nest this deep. Engineers write a few levels; 4,000 in an upload once
+/// overflowed the stack of the thread parsing it and took the server down.
+pub const MAX_NESTING: usize = 32;
+
 /// The characters a task id may contain; recovery tasks add `/` and `-` (`T4/restore-1/1`).
 pub fn is_id_char(c: char) -> bool {
     c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.' | '/' | ':')
@@ -28,7 +55,11 @@ pub fn is_id_char(c: char) -> bool {
 impl Formula {
     /// Parses formula text; empty or blank text is `True`.
     pub fn parse(text: &str) -> Result<Formula, ParseError> {
-        let mut parser = Parser { text, pos: 0 };
+        let mut parser = Parser {
+            text,
+            pos: 0,
+            depth: 0,
+        };
         parser.skip_space();
         if parser.pos == text.len() {
             return Ok(Formula::True);
@@ -90,68 +121,93 @@ impl Formula {
     }
 
     /// The formula as alternatives of task sets (disjunctive normal form), each set sorted,
-    /// none containing another; `None` past `cap` alternatives. `True` is one empty set.
+    /// none containing another; `None` past `cap` alternatives. It never holds more than
+    /// `cap * cap` sets at once, so a formula whose form would blow up (`(a | b) & (c | d) &
+    /// ...`) costs no more than one that fits. `True` is one empty set.
     pub fn alternatives(&self, cap: usize) -> Option<Vec<Vec<String>>> {
-        let mut sets: Vec<Vec<String>> = match self {
+        let sets = match self {
             Formula::True => vec![Vec::new()],
             Formula::Task(id) => vec![vec![id.clone()]],
             Formula::Or(parts) => {
                 let mut all = Vec::new();
                 for p in parts {
                     all.extend(p.alternatives(cap)?);
+                    if all.len() > cap * cap {
+                        all = absorbed(all);
+                    }
+                    if all.len() > cap * cap {
+                        return None;
+                    }
                 }
-                all
+                absorbed(all)
             }
             Formula::And(parts) => {
                 let mut acc = vec![Vec::new()];
                 for p in parts {
                     let theirs = p.alternatives(cap)?;
-                    let mut next = Vec::new();
-                    for a in &acc {
-                        for b in &theirs {
-                            let mut joined: Vec<String> = a.iter().chain(b).cloned().collect();
-                            joined.sort();
-                            joined.dedup();
-                            next.push(joined);
-                        }
-                    }
-                    if next.len() > cap * cap {
+                    if acc.len() * theirs.len() > cap * cap {
                         return None;
                     }
-                    acc = next;
+                    let mut next = Vec::with_capacity(acc.len() * theirs.len());
+                    for a in &acc {
+                        for b in &theirs {
+                            next.push(a.iter().chain(b).cloned().collect());
+                        }
+                    }
+                    acc = absorbed(next);
+                    if acc.len() > cap {
+                        return None;
+                    }
                 }
                 acc
             }
         };
-        for set in &mut sets {
-            set.sort();
-            set.dedup();
-        }
-        sets.sort();
-        sets.dedup();
-        // Absorption: an alternative that contains another adds nothing.
-        let minimal: Vec<Vec<String>> = sets
-            .iter()
-            .filter(|s| {
-                !sets
-                    .iter()
-                    .any(|o| o != *s && o.iter().all(|x| s.contains(x)))
-            })
-            .cloned()
-            .collect();
-        (minimal.len() <= cap).then_some(minimal)
+        (sets.len() <= cap).then_some(sets)
     }
 
-    /// Replaces every occurrence of task `id` with `by`.
+    /// Replaces every occurrence of task `id` with `by`. An OR put in for a task that is
+    /// an alternative of an OR joins that OR, so recovery does not deepen a formula each
+    /// time it goes around a task.
     pub fn replace_task(&mut self, id: &str, by: &Formula) {
         match self {
             Formula::Task(t) if t == id => *self = by.clone(),
             Formula::True | Formula::Task(_) => {}
-            Formula::And(parts) | Formula::Or(parts) => {
-                parts.iter_mut().for_each(|p| p.replace_task(id, by))
+            Formula::And(parts) => parts.iter_mut().for_each(|p| p.replace_task(id, by)),
+            Formula::Or(parts) => {
+                let mut joined = Vec::with_capacity(parts.len());
+                for mut part in std::mem::take(parts) {
+                    match (&part, by) {
+                        (Formula::Task(t), Formula::Or(others)) if t == id => {
+                            joined.extend(others.iter().cloned());
+                        }
+                        _ => {
+                            part.replace_task(id, by);
+                            joined.push(part);
+                        }
+                    }
+                }
+                *parts = joined;
             }
         }
     }
+}
+
+/// The sets sorted, each without repeats, and without a set that contains another
+/// (absorption: `a | (a & b)` is `a`).
+fn absorbed(mut sets: Vec<Vec<String>>) -> Vec<Vec<String>> {
+    for set in &mut sets {
+        set.sort();
+        set.dedup();
+    }
+    sets.sort();
+    sets.dedup();
+    let contains = |big: &Vec<String>, small: &Vec<String>| {
+        small.len() < big.len() && small.iter().all(|x| big.binary_search(x).is_ok())
+    };
+    sets.iter()
+        .filter(|s| !sets.iter().any(|o| contains(s, o)))
+        .cloned()
+        .collect()
 }
 
 impl fmt::Display for Formula {
@@ -183,10 +239,13 @@ impl fmt::Display for Formula {
 }
 
 /// Recursive descent: `or := and ('|' and)*`, `and := atom ('&' atom)*`,
-/// `atom := id | '(' or ')'`.
+/// `atom := id | '(' or ')'`; it recurses once per open parenthesis, at most
+/// [`MAX_NESTING`] deep.
 struct Parser<'a> {
     text: &'a str,
     pos: usize,
+    /// Parentheses open at `pos`.
+    depth: usize,
 }
 
 impl Parser<'_> {
@@ -245,8 +304,14 @@ impl Parser<'_> {
         self.skip_space();
         match self.peek() {
             Some('(') => {
+                if self.depth == MAX_NESTING {
+                    return Err(self.error(&format!(
+                        "parentheses nested deeper than {MAX_NESTING} levels"
+                    )));
+                }
                 let open = self.pos;
                 self.pos += 1;
+                self.depth += 1;
                 self.skip_space();
                 if self.peek() == Some(')') {
                     return Err(self.error("empty parentheses"));
@@ -260,6 +325,7 @@ impl Parser<'_> {
                     });
                 }
                 self.pos += 1;
+                self.depth -= 1;
                 Ok(inner)
             }
             Some(c) if is_id_char(c) => {
@@ -340,6 +406,36 @@ mod tests {
             Formula::True.alternatives(1).unwrap(),
             vec![Vec::<String>::new()]
         );
+    }
+
+    #[test]
+    fn parentheses_nested_deeper_than_the_limit_are_refused_where_the_limit_is_passed() {
+        let deepest = format!("{}a{}", "(".repeat(MAX_NESTING), ")".repeat(MAX_NESTING));
+        assert_eq!(Formula::parse(&deepest).unwrap(), t("a"));
+        let deep = format!("b & {}a{}", "(".repeat(100_000), ")".repeat(100_000));
+        let e = Formula::parse(&deep).unwrap_err();
+        assert_eq!(e.offset, 4 + MAX_NESTING, "at the first parenthesis too many");
+        assert_eq!(e.message, "parentheses nested deeper than 32 levels");
+    }
+
+    #[test]
+    fn an_or_put_in_for_an_alternative_joins_that_or() {
+        let around = Formula::parse("a | a2").unwrap();
+        let mut f = Formula::parse("a | (b & a)").unwrap();
+        f.replace_task("a", &around);
+        assert_eq!(f.to_string(), "a | a2 | b & (a | a2)");
+        let mut g = Formula::parse("b & a").unwrap();
+        g.replace_task("a", &around);
+        assert_eq!(g.to_string(), "b & (a | a2)");
+    }
+
+    #[test]
+    fn a_formula_whose_normal_form_would_blow_up_is_given_up_at_once() {
+        let pairs: Vec<String> = (0..40).map(|i| format!("(a{i} | b{i})")).collect();
+        let f = Formula::parse(&pairs.join(" & ")).unwrap();
+        assert_eq!(f.alternatives(64), None);
+        let same = Formula::parse(&vec!["a"; 10_000].join(" | ")).unwrap();
+        assert_eq!(same.alternatives(4), Some(vec![vec!["a".to_string()]]));
     }
 
     #[test]

@@ -312,7 +312,7 @@ impl<'t> Reader<'t> {
                 &f.owner,
                 Some("precedence"),
                 at..at,
-                format!("{} in '{text}'", err.message),
+                format!("{} (after '{}')", err.message, err.before(&text)),
             );
             Formula::True
         })

@@ -5,6 +5,7 @@
 use serde::Deserialize;
 
 use crate::core::job::{Actor, ActorKind, OnFailure, RecoveryTemplate, RobotCommand, Task};
+use crate::core::jobfile;
 use crate::core::precedence::Formula;
 
 /// A mistake in one field of a form.
@@ -90,7 +91,7 @@ impl TaskInput {
         let mut task = Task::new(id, description, self.actor.trim());
         task.instruction = optional(&self.instruction);
         task.image = optional(&self.image);
-        match precedence(&self.precedence) {
+        match precedence(id, &self.precedence) {
             Ok(formula) => task.precedence = formula,
             Err(message) => errors.push(field_error("precedence", message)),
         }
@@ -243,18 +244,13 @@ pub fn actors(text: &str) -> Result<Vec<Actor>, Vec<FieldError>> {
     }
 }
 
-/// A precedence formula, or where and why it does not parse, in words.
-pub fn precedence(text: &str) -> Result<Formula, String> {
+/// Task `task`'s precedence formula, or where and why it does not parse, in words.
+pub fn precedence(task: &str, text: &str) -> Result<Formula, String> {
     Formula::parse(text).map_err(|err| {
-        let at = err.offset.min(text.len());
-        let at = (0..=at)
-            .rev()
-            .find(|&i| text.is_char_boundary(i))
-            .unwrap_or(0);
-        let column = text[..at].chars().count() + 1;
+        let (line, column) = jobfile::line_column(text, err.offset);
         format!(
-            "the formula does not parse at character {column} (after '{}'): {}",
-            text[..at].trim_end(),
+            "the precedence of {task} does not parse at line {line}, column {column} (after '{}'): {}",
+            err.before(text),
             err.message
         )
     })
