@@ -13,6 +13,7 @@ mod live_cell;
 mod live_policy;
 mod live_restart;
 mod live_robot;
+mod minimal_ways;
 mod planner;
 mod properties;
 mod review;

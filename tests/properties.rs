@@ -1,10 +1,19 @@
 //! Property tests of the scheduler on random valid AND/OR graphs (DAGs with shared tasks,
 //! nested ORs, several actors), with random failures and actors leaving and returning.
 //!
+//! The random formulas include what no minimal way needs: redundant alternatives
+//! (`(a & b) | a`), repeated ones (`a | a`), alternatives implied through the graph (`u | p`
+//! where `u` waits for `p`), alternatives the rest of the formula needs anyway
+//! (`p & (q | p)`), and tasks no final task can be reached from.
+//!
 //! Each simulated run is replayed event by event through a fresh `Run`, and after every
 //! event the state is checked against an oracle written here independently of the core: it
-//! enumerates every combination of choices at every OR of every formula, derives each way
-//! of finishing from the final tasks, and keeps those that use every running task.
+//! enumerates every combination of choices at every OR of every formula, derives a set of
+//! tasks from the final tasks for each, and keeps those that are ways of finishing: they
+//! use every running task, and they are minimal (taking out any one task leaves a set that
+//! no longer finishes the job, by plain evaluation of every formula over the set). Discards
+//! do not flap: a discarded task comes back only after an actor left or returned or a
+//! task failed.
 //!
 //! And on the same random jobs, with nothing unforeseen (no failures, nobody leaving), the
 //! fastest policy never takes longer than the paper's (30,000 cases passed in release).
@@ -62,6 +71,34 @@ fn formula(rng: &mut Rng, earlier: usize, depth: usize) -> Formula {
     }
 }
 
+/// Task `i`'s formula over the tasks before it, often with an alternative no minimal way
+/// needs: repeated, redundant, implied through the graph, or needed anyway.
+fn precedence(rng: &mut Rng, i: usize, tasks: &[Task]) -> Formula {
+    let base = formula(rng, i, 0);
+    let atom = |rng: &mut Rng| Formula::Task(format!("T{}", rng.below(i)));
+    match rng.below(10) {
+        0 => Formula::Or(vec![base.clone(), base]),
+        1 => Formula::Or(vec![Formula::And(vec![base.clone(), atom(rng)]), base]),
+        2 => Formula::Or(vec![base.clone(), Formula::And(vec![atom(rng), base])]),
+        3 => {
+            // `u | p` where `u` waits for `p`: every way to `u` may pass through `p`.
+            let u = rng.below(i);
+            match tasks[u].precedence.task_ids().first() {
+                Some(p) => Formula::Or(vec![
+                    Formula::Task(format!("T{u}")),
+                    Formula::Task(p.to_string()),
+                ]),
+                None => base,
+            }
+        }
+        4 => {
+            let p = atom(rng);
+            Formula::And(vec![p.clone(), Formula::Or(vec![base, p])])
+        }
+        _ => base,
+    }
+}
+
 fn random_case(seed: u64, size: usize) -> (Job, Scenario) {
     let mut rng = Rng(seed);
     let mut actors = vec![
@@ -86,21 +123,22 @@ fn random_case(seed: u64, size: usize) -> (Job, Scenario) {
             kind: ActorKind::Human,
         });
     }
-    let tasks: Vec<Task> = (0..size)
-        .map(|i| {
-            let actor = &actors[rng.below(actors.len())];
-            let mut task = Task::new(&format!("T{i}"), &format!("task {i}"), &actor.id);
-            if actor.kind == ActorKind::Human && rng.chance(30) {
-                task.level = 2;
-            }
-            if i > 0 && !rng.chance(10) {
-                task.precedence = formula(&mut rng, i, 0);
-            }
-            task.duration = (1 + rng.below(5)) as f64;
-            task.is_final = i == size - 1 || rng.chance(10);
-            task
-        })
-        .collect();
+    // One or two tasks after the last final one lead to no final task.
+    let dead_ends = rng.below(3);
+    let mut tasks: Vec<Task> = Vec::new();
+    for i in 0..size + dead_ends {
+        let actor = &actors[rng.below(actors.len())];
+        let mut task = Task::new(&format!("T{i}"), &format!("task {i}"), &actor.id);
+        if actor.kind == ActorKind::Human && rng.chance(30) {
+            task.level = 2;
+        }
+        if i > 0 && !rng.chance(10) {
+            task.precedence = precedence(&mut rng, i, &tasks);
+        }
+        task.duration = (1 + rng.below(5)) as f64;
+        task.is_final = i == size - 1 || (i < size && rng.chance(10));
+        tasks.push(task);
+    }
     let job = Job {
         name: "random".into(),
         description: None,
@@ -125,7 +163,7 @@ fn random_case(seed: u64, size: usize) -> (Job, Scenario) {
         ][rng.below(3)];
         scenario
             .failures
-            .push((format!("T{}", rng.below(size)), kind));
+            .push((format!("T{}", rng.below(job.tasks.len())), kind));
     }
     for _ in 0..rng.below(3) {
         let actor = job.actors[rng.below(job.actors.len())].id.clone();
@@ -234,16 +272,49 @@ impl Oracle {
                 rest /= size;
             }
             let mut reached = vec![false; class.len()];
-            if self.derive(f, class, &choice, &mut reached)
-                && (0..class.len()).all(|t| class[t] != OClass::Running || reached[t])
-            {
+            if !self.derive(f, class, &choice, &mut reached) {
+                continue;
+            }
+            let way: Vec<bool> = (0..class.len())
+                .map(|t| reached[t] && matches!(class[t], OClass::Open | OClass::Running))
+                .collect();
+            let uses_running = (0..class.len()).all(|t| class[t] != OClass::Running || way[t]);
+            if uses_running && self.minimal(&way, class) {
                 let needed = result.get_or_insert_with(|| vec![false; class.len()]);
                 for t in 0..class.len() {
-                    needed[t] |= reached[t] && class[t] == OClass::Open;
+                    needed[t] |= way[t] && class[t] == OClass::Open;
                 }
             }
         }
         Ok(result)
+    }
+
+    /// Whether the tasks of `way` (with the done ones) finish the job: a final task among
+    /// them, and every formula of theirs holds over them.
+    fn finishes(&self, way: &[bool], class: &[OClass]) -> bool {
+        let present = |t: usize| way[t] || class[t] == OClass::Done;
+        self.finals.iter().any(|&f| present(f))
+            && (0..way.len())
+                .filter(|&t| way[t])
+                .all(|t| self.holds_over(self.roots[t], &present))
+    }
+
+    /// Whether no task can be taken out of `way` with the job still finished.
+    fn minimal(&self, way: &[bool], class: &[OClass]) -> bool {
+        (0..way.len()).filter(|&t| way[t]).all(|t| {
+            let mut without = way.to_vec();
+            without[t] = false;
+            !self.finishes(&without, class)
+        })
+    }
+
+    fn holds_over(&self, n: usize, present: &impl Fn(usize) -> bool) -> bool {
+        match &self.nodes[n] {
+            ONode::True => true,
+            ONode::Task(t) => present(*t),
+            ONode::And(cs) => cs.iter().all(|&c| self.holds_over(c, present)),
+            ONode::Or(_, cs) => cs.iter().any(|&c| self.holds_over(c, present)),
+        }
     }
 
     fn derive(&self, t: usize, class: &[OClass], choice: &[usize], reached: &mut [bool]) -> bool {
@@ -513,7 +584,12 @@ fn check(job: &Job, scenario: &Scenario) -> Result<(), TestCaseError> {
         replayed.extend(decisions.iter().cloned().map(What::from));
     }
     let logged: Vec<What> = outcome.trace.iter().map(|l| l.what.clone()).collect();
-    prop_assert_eq!(logged, replayed, "replaying the log rebuilds the same run");
+    prop_assert_eq!(
+        &logged,
+        &replayed,
+        "replaying the log rebuilds the same run"
+    );
+    no_flapping(&logged)?;
 
     match &outcome.ending {
         Ending::Finished => {
@@ -537,6 +613,32 @@ fn check(job: &Job, scenario: &Scenario) -> Result<(), TestCaseError> {
                     "blocked ({reason}) although a way of finishing is left"
                 );
             }
+        }
+    }
+    Ok(())
+}
+
+/// A discarded task comes back only after something changed who can do what: an actor left
+/// or returned, or a task failed (which changes the job).
+fn no_flapping(trace: &[What]) -> Result<(), TestCaseError> {
+    let mut discarded: HashMap<&str, bool> = HashMap::new();
+    for what in trace {
+        match what {
+            What::Discard { tasks } => tasks.iter().for_each(|t| {
+                discarded.insert(t, false);
+            }),
+            What::Leave { .. } | What::Return { .. } | What::Failed { .. } => {
+                discarded.values_mut().for_each(|cause| *cause = true)
+            }
+            What::Reinstate { tasks } => {
+                for t in tasks {
+                    prop_assert!(
+                        discarded.remove(t.as_str()) == Some(true),
+                        "{t} reinstated with nothing changed since it was discarded: {trace:?}"
+                    );
+                }
+            }
+            _ => {}
         }
     }
     Ok(())

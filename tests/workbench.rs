@@ -320,7 +320,9 @@ async fn form_mistakes_are_shown_in_words_next_to_the_field_and_nothing_is_store
         reply.body
     );
     assert!(
-        reply.body.contains("the precedence of B does not parse at line 1, column 5"),
+        reply
+            .body
+            .contains("the precedence of B does not parse at line 1, column 5"),
         "{}",
         reply.body
     );

@@ -86,13 +86,14 @@ fn emit(text: &str) {
     }
 }
 
-/// Reads and validates a job file, printing every problem to stderr when it is not valid.
+/// Reads and validates a job file, printing every problem to stderr when it is not valid,
+/// and every warning when it is.
 fn load_job(path: &Path) -> Result<Job, ExitCode> {
     let text = std::fs::read_to_string(path).map_err(|err| {
         eprintln!("{}: cannot read the job file: {err}", path.display());
         ExitCode::from(1)
     })?;
-    jobfile::read(&text).map_err(|problems| {
+    let job = jobfile::read(&text).map_err(|problems| {
         for problem in &problems {
             eprintln!("{}:{problem}", path.display());
         }
@@ -103,5 +104,9 @@ fn load_job(path: &Path) -> Result<Job, ExitCode> {
             problems.len()
         );
         ExitCode::from(1)
-    })
+    })?;
+    for warning in jobfile::warnings(&text) {
+        eprintln!("{}:{warning}", path.display());
+    }
+    Ok(job)
 }

@@ -1,11 +1,14 @@
 //! The AND/OR graph of a run: every task's precedence formula laid out as numbered nodes,
 //! with the links both ways (a formula's parts, and where each task is named), and one
 //! extra OR node, the *end*, over the final tasks. Built once per job shape; the scheduler
-//! rebuilds it when recovery inserts tasks.
+//! rebuilds it when recovery inserts tasks. The formulas are laid out without the
+//! alternatives no minimal way of finishing needs (`minimal`), so every walk over the
+//! graph sees only what a way can need.
 
 use std::collections::HashMap;
 
 use super::job::Job;
+use super::minimal;
 use super::precedence::Formula;
 
 /// Index of a task in definition order.
@@ -47,6 +50,7 @@ pub struct Graph {
 impl Graph {
     /// Lays out the formulas of a valid job (ids known, no cycles).
     pub fn build(ids: &[&str], precedences: &[&Formula], finals: &[bool]) -> Graph {
+        let reduced = minimal::reduce(ids, precedences, finals);
         let index: HashMap<&str, TaskIx> = ids.iter().enumerate().map(|(i, id)| (*id, i)).collect();
         let mut graph = Graph {
             nodes: Vec::new(),
@@ -57,15 +61,14 @@ impl Graph {
             end: 0,
             topo: Vec::new(),
         };
-        for (t, formula) in precedences.iter().enumerate() {
+        for (t, formula) in reduced.formulas.iter().enumerate() {
             let root = graph.add(formula, &index, Owner::Task(t), None);
             graph.roots.push(root);
         }
-        let finals: Vec<Formula> = ids
+        let finals: Vec<Formula> = reduced
+            .finals
             .iter()
-            .zip(finals)
-            .filter(|(_, is_final)| **is_final)
-            .map(|(id, _)| Formula::Task(id.to_string()))
+            .map(|&t| Formula::Task(ids[t].to_string()))
             .collect();
         graph.end = graph.add_or(&finals, &index, Owner::End, None);
         graph.topo = graph.topological_order();

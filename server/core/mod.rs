@@ -2,9 +2,11 @@
 //! The shell (command line, later the server) stamps time, persists and sends.
 //!
 //! - [`job`], [`precedence`], [`jobfile`], [`validate`]: what a job is, how it is written,
-//!   and the rules a valid one obeys; [`diff`]: what changed between two versions.
-//! - [`graph`], [`analysis`], [`ways`]: the AND/OR graph, its alternatives and equivalent
-//!   tasks, and which tasks a way of finishing still needs.
+//!   and the rules a valid one obeys; [`warnings`]: what in it does nothing; [`diff`]: what
+//!   changed between two versions.
+//! - [`graph`], [`minimal`], [`analysis`], [`ways`]: the AND/OR graph without what no
+//!   minimal way of finishing needs, its alternatives and equivalent tasks, and which tasks
+//!   a way of finishing still needs.
 //! - [`scheduler`], [`recovery`], [`policy`]: the online scheduler, event in, decisions
 //!   out; which ready task goes first.
 //! - [`sim`]: a discrete-event run on nominal durations; [`replay`]: a logged run replayed
@@ -20,6 +22,7 @@ pub mod generate;
 pub mod graph;
 pub mod job;
 pub mod jobfile;
+pub mod minimal;
 pub mod planning;
 pub mod policy;
 pub mod precedence;
@@ -29,5 +32,6 @@ pub mod scheduler;
 pub mod sim;
 pub mod timings;
 pub mod validate;
+pub mod warnings;
 pub mod ways;
 mod ways_exact;

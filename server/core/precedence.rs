@@ -34,11 +34,7 @@ impl ParseError {
             .find(|&i| text.is_char_boundary(i))
             .unwrap_or(0);
         let head = text[..at].trim_end();
-        let start = head
-            .char_indices()
-            .rev()
-            .nth(23)
-            .map_or(0, |(i, _)| i);
+        let start = head.char_indices().rev().nth(23).map_or(0, |(i, _)| i);
         &head[start..]
     }
 }
@@ -414,7 +410,11 @@ mod tests {
         assert_eq!(Formula::parse(&deepest).unwrap(), t("a"));
         let deep = format!("b & {}a{}", "(".repeat(100_000), ")".repeat(100_000));
         let e = Formula::parse(&deep).unwrap_err();
-        assert_eq!(e.offset, 4 + MAX_NESTING, "at the first parenthesis too many");
+        assert_eq!(
+            e.offset,
+            4 + MAX_NESTING,
+            "at the first parenthesis too many"
+        );
         assert_eq!(e.message, "parentheses nested deeper than 32 levels");
     }
 

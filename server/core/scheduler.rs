@@ -392,8 +392,8 @@ impl Run {
     }
 
     /// The level rule: a human task waits while an equivalent task that suits this operator
-    /// better (a higher level they have) is still a way to go.
-    fn level_allows(&self, t: TaskIx, needed: &[bool]) -> bool {
+    /// better (a higher level they have) is still on a way of finishing.
+    fn level_allows(&self, t: TaskIx, ways: &Ways) -> bool {
         let task = &self.tasks[t].task;
         let human = |e: TaskIx| {
             self.actor_state(&self.tasks[e].task.actor)
@@ -405,7 +405,10 @@ impl Run {
         task.level <= self.level
             && !self.equivalents[t].iter().any(|&e| {
                 let other = &self.tasks[e].task;
-                human(e) && needed[e] && other.level > task.level && other.level <= self.level
+                human(e)
+                    && other.level > task.level
+                    && other.level <= self.level
+                    && ways.compatible(e)
             })
     }
 
@@ -428,7 +431,7 @@ impl Run {
                 self.block(out);
                 return;
             };
-            let order = self.order(needed);
+            let order = self.order(&ways);
             let next = order.into_iter().find(|&t| {
                 self.tasks[t].state == TaskState::Pending
                     && needed[t]
@@ -436,11 +439,17 @@ impl Run {
                         .actor_state(&self.tasks[t].task.actor)
                         .is_some_and(|a| a.available && a.busy.is_none())
                     && self.ready(t)
-                    && self.level_allows(t, needed)
+                    && self.level_allows(t, &ways)
                     && ways.compatible(t)
             });
             let Some(t) = next else {
                 if !self.tasks.iter().any(|t| t.state == TaskState::Running) {
+                    // No way among the tasks left, although the quick walk saw one: the
+                    // discarded tasks a way needs come back before the run blocks.
+                    if let Some(back) = self.reinstate() {
+                        out.push(Decision::Reinstate { tasks: back });
+                        continue;
+                    }
                     self.block(out);
                 }
                 return;
@@ -455,7 +464,7 @@ impl Run {
     }
 
     /// The pending tasks in the order the policy would start them.
-    fn order(&self, needed: &[bool]) -> Vec<TaskIx> {
+    fn order(&self, ways: &Ways) -> Vec<TaskIx> {
         let in_definition_order = (0..self.tasks.len()).collect();
         if self.policy == Policy::Paper {
             return in_definition_order;
@@ -469,7 +478,7 @@ impl Run {
             (self.timings.of(task) - since).max(0.0)
         };
         let durations = |t: TaskIx| {
-            (self.doable(t) && self.level_allows(t, needed))
+            (self.doable(t) && self.level_allows(t, ways))
                 .then(|| self.timings.of(&self.tasks[t].task))
         };
         let situation = Situation {

@@ -11,29 +11,57 @@ use petgraph::graph::DiGraph;
 use super::job::{ActorKind, Job};
 use super::precedence::is_id_char;
 
-/// One thing wrong with a job.
+/// One thing wrong with a job, or (a warning) one thing in it that does nothing.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Problem {
+    /// Errors make a job invalid; warnings (see `warnings`) never stop a release.
+    pub severity: Severity,
     /// The task (or recovery template, or actor) the problem is about.
     pub task: Option<String>,
     /// The field in that task: `id`, `actor`, `precedence`, `level`, ...
     pub field: Option<&'static str>,
     /// The id inside the field that is wrong, when there is one (an unknown task in a formula).
     pub subject: Option<String>,
+    /// Which occurrence of `subject` in the field it is about, from 0.
+    pub nth: usize,
     pub message: String,
     /// Line and column in the job file, 1-based, when the job came from a file.
     pub at: Option<(usize, usize)>,
 }
 
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Severity {
+    Error,
+    Warning,
+}
+
 impl Problem {
     pub fn new(task: Option<&str>, field: Option<&'static str>, message: String) -> Problem {
         Problem {
+            severity: Severity::Error,
             task: task.map(str::to_string),
             field,
             subject: None,
+            nth: 0,
             message,
             at: None,
         }
+    }
+
+    /// A warning about the `nth` occurrence (from 0) of `subject` in the field, if given.
+    pub fn warning(
+        task: &str,
+        field: Option<&'static str>,
+        subject: Option<(&str, usize)>,
+        message: String,
+    ) -> Problem {
+        let mut problem = Problem::new(Some(task), field, message);
+        problem.severity = Severity::Warning;
+        if let Some((id, nth)) = subject {
+            problem.subject = Some(id.to_string());
+            problem.nth = nth;
+        }
+        problem
     }
 
     fn about(mut self, subject: &str) -> Problem {
@@ -46,6 +74,9 @@ impl fmt::Display for Problem {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         if let Some((line, column)) = self.at {
             write!(f, "{line}:{column}: ")?;
+        }
+        if self.severity == Severity::Warning {
+            f.write_str("warning: ")?;
         }
         if let Some(task) = &self.task {
             write!(f, "{task}: ")?;

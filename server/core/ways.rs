@@ -1,22 +1,28 @@
 //! Which tasks some way of finishing the job still needs (scheduling.md section 3).
 //!
-//! A *way of finishing* is a derivation in the AND/OR graph: a final task, and for every
-//! task in it one alternative at each OR of its precedence, whose tasks are in it too; done
-//! tasks need nothing more, and an OR that already holds through done tasks needs none of
-//! its other alternatives. A way must *use* every running task (reach it from the end),
-//! since running work cannot be taken back.
+//! A *way of finishing* is a minimal set of tasks that finishes the job: every formula of
+//! its tasks holds over it and the done tasks, it has a final task, and taking out any one
+//! of its tasks leaves a set that no longer does. A way consistent with the run contains
+//! every running task, since running work cannot be taken back. The graph is laid out
+//! without the alternatives no way can need (`minimal`), and the walks here follow
+//! *derivations*: from a final task, for every task one alternative at each OR of its
+//! precedence; done tasks need nothing more, and an OR that already holds through done
+//! tasks needs none of its alternatives.
 //!
 //! Two questions, answered two ways:
-//! - [`Ways::needed`]: the tasks some way needs, in one walk down from the end that carries
-//!   which running tasks must still be reached below each node. It reads a shared task as
-//!   if each route to it could choose its own alternative, so on graphs where two running
-//!   tasks compete at a shared task it may keep a task no single way needs; it never drops
-//!   one that is needed. Linear in the size of the graph.
-//! - [`Ways::compatible`]: whether one consistent way uses every running task and one more:
-//!   an exact search, run only for the few tasks about to be dispatched. It follows the
-//!   first alternative that works and backtracks only on a conflict; if a pathological graph
-//!   exhausts its budget it answers no, which leaves the task waiting rather than risk
-//!   running two equivalent paths at once.
+//! - [`Ways::needed`]: the tasks some derivation that reaches every running task needs, in
+//!   one walk down from the end that carries which running tasks must still be reached
+//!   below each node. Every task of a way is among them; a derivation need not be minimal
+//!   (two routes may pick different alternatives at a shared task), so it may keep a task
+//!   no way needs. Linear in the size of the graph. It decides what is discarded, which
+//!   therefore never drops a task a way needs.
+//! - [`Ways::compatible`]: whether a way contains every running task and one more: an
+//!   exact search (`ways_exact`), run only for the few tasks about to be dispatched and
+//!   for the equivalent tasks the level rule weighs. If a pathological graph exhausts its
+//!   budget it answers no, which leaves the task waiting rather than risk running two
+//!   equivalent paths at once.
+
+use std::cell::RefCell;
 
 use super::graph::{Graph, Node, NodeIx, TaskIx};
 use super::ways_exact::Search;
@@ -54,6 +60,9 @@ pub struct Ways<'g> {
     /// Per node: which sets of running tasks a derivation from it can reach.
     family: Vec<Family>,
     needed: Option<Vec<bool>>,
+    /// The answers of [`Ways::compatible`] so far: the scheduler asks about a task again
+    /// for each candidate whose level rule weighs it.
+    compatible: RefCell<Vec<Option<bool>>>,
 }
 
 impl<'g> Ways<'g> {
@@ -75,6 +84,7 @@ impl<'g> Ways<'g> {
             all: (1usize << running.len()) - 1,
             family: vec![0; graph.nodes.len()],
             needed: None,
+            compatible: RefCell::new(vec![None; class.len()]),
         };
         for &t in &graph.topo {
             ways.eval(graph.roots[t]);
@@ -181,23 +191,27 @@ impl<'g> Ways<'g> {
         needed
     }
 
-    /// Whether one consistent way of finishing uses every running task and also `t`.
+    /// Whether a way of finishing contains every running task and also `t`.
     pub fn compatible(&self, t: TaskIx) -> bool {
-        if !self.needed.as_ref().is_some_and(|n| n[t]) {
-            return false;
+        if let Some(known) = self.compatible.borrow()[t] {
+            return known;
         }
-        let mut targets: Vec<TaskIx> = (0..self.class.len())
-            .filter(|&r| self.class[r] == Class::Running)
-            .collect();
-        targets.push(t);
-        Search::new(
-            self.graph,
-            self.class,
-            &self.feasible,
-            &self.holds,
-            &targets,
-        )
-        .is_some_and(|mut search| search.run(BUDGET))
+        let answer = self.needed.as_ref().is_some_and(|n| n[t]) && {
+            let mut targets: Vec<TaskIx> = (0..self.class.len())
+                .filter(|&r| self.class[r] == Class::Running)
+                .collect();
+            targets.push(t);
+            Search::new(
+                self.graph,
+                self.class,
+                &self.feasible,
+                &self.holds,
+                &targets,
+            )
+            .is_some_and(|mut search| search.run(BUDGET))
+        };
+        self.compatible.borrow_mut()[t] = Some(answer);
+        answer
     }
 }
 

@@ -1,38 +1,55 @@
-//! The exact question behind a dispatch: is there one consistent way of finishing (one
-//! alternative at every OR it passes) that reaches every task of a given set? A depth-first
-//! search from the end, branching only at ORs with a wanted task below them, undoing its
-//! moves from a trail when it backtracks. See `ways` for the model.
+//! The exact question behind a dispatch: is there a way of finishing, a minimal set of
+//! tasks that finishes the job, that contains every task of a given set? A depth-first
+//! search from the end over derivations (one alternative at each OR it meets), with its
+//! choices on an explicit stack and its moves on a trail that backtracking undoes. A
+//! derivation that reaches every wanted task is a set of tasks that finishes the job; it is
+//! a way when it is also minimal, which one pass over its formulas tells. See `ways` for
+//! the model.
+//!
+//! Finding such a set is hard in general (it contains the question whether a task is in
+//! some minimal hitting set), so the search has a budget of steps. It tries first the
+//! alternatives that hold already over what it has chosen (they add nothing), then those
+//! with a wanted task below, and drops a branch as soon as some wanted task can no longer
+//! be reached from what is left to expand.
 
 use super::graph::{Graph, Node, NodeIx, Owner, TaskIx};
 use super::ways::Class;
 
-#[derive(Clone, Copy)]
-enum Item {
-    Node(NodeIx),
-    Task(TaskIx),
-}
-
 enum Undo {
     Pushed,
-    Popped(Item),
+    Popped(NodeIx),
     Covered(u64),
-    Chose(NodeIx),
-    Expanded(TaskIx),
+    Joined,
+}
+
+/// An OR the search has chosen at, with what is left to try.
+struct Choice {
+    options: Vec<NodeIx>,
+    next: usize,
+    /// The trail's length just after the OR was taken from the agenda.
+    mark: usize,
 }
 
 pub struct Search<'a> {
     graph: &'a Graph,
     class: &'a [Class],
+    feasible: &'a [bool],
+    holds: &'a [bool],
     /// Per node: which wanted tasks lie below it on a route that can lead to the end.
     mask: Vec<u64>,
     /// Per task: its bit, if it is wanted.
     bit: Vec<u64>,
     all: u64,
-    agenda: Vec<Item>,
-    choice: Vec<Option<NodeIx>>,
-    expanded: Vec<bool>,
+    /// Nodes still to expand.
+    agenda: Vec<NodeIx>,
+    /// Per wanted task: how many nodes on the agenda may still reach it.
+    reach: Vec<u32>,
+    /// The tasks of the derivation so far (open ones expanded, running ones reached).
+    way: Vec<TaskIx>,
+    in_way: Vec<bool>,
     covered: u64,
     trail: Vec<Undo>,
+    choices: Vec<Choice>,
     steps: usize,
 }
 
@@ -41,8 +58,8 @@ impl<'a> Search<'a> {
     pub fn new(
         graph: &'a Graph,
         class: &'a [Class],
-        feasible: &[bool],
-        holds: &[bool],
+        feasible: &'a [bool],
+        holds: &'a [bool],
         targets: &[TaskIx],
     ) -> Option<Search<'a>> {
         if targets.len() > 64 {
@@ -80,116 +97,220 @@ impl<'a> Search<'a> {
         if mask[graph.end] != all {
             return None;
         }
-        Some(Search {
+        let mut search = Search {
             graph,
             class,
+            feasible,
+            holds,
             mask,
             bit,
             all,
-            agenda: vec![Item::Node(graph.end)],
-            choice: vec![None; graph.nodes.len()],
-            expanded: vec![false; class.len()],
+            agenda: Vec::new(),
+            reach: vec![0; targets.len()],
+            way: Vec::new(),
+            in_way: vec![false; class.len()],
             covered: 0,
             trail: Vec::new(),
+            choices: Vec::new(),
             steps: 0,
-        })
+        };
+        search.push(graph.end);
+        Some(search)
     }
 
-    /// True when a way reaches every target; false when none does or the budget ran out.
+    /// True when a way contains every target; false when none does or the budget ran out.
     pub fn run(&mut self, budget: usize) -> bool {
-        self.solve(budget)
+        loop {
+            self.steps += 1;
+            if self.steps > budget {
+                return false;
+            }
+            let Some(n) = self.pop() else {
+                if self.covered == self.all && self.minimal() {
+                    return true;
+                }
+                if !self.backtrack() {
+                    return false;
+                }
+                continue;
+            };
+            match &self.graph.nodes[n] {
+                Node::True => {}
+                Node::Atom(u) => match self.class[*u] {
+                    Class::Running if !self.in_way[*u] => self.join(*u),
+                    Class::Open if !self.in_way[*u] => {
+                        self.join(*u);
+                        self.push(self.graph.roots[*u]);
+                    }
+                    _ => {}
+                },
+                Node::And(cs) => cs.iter().rev().for_each(|&c| self.push(c)),
+                Node::Or(cs) => {
+                    let options = self.options(cs);
+                    self.choices.push(Choice {
+                        options,
+                        next: 0,
+                        mark: self.trail.len(),
+                    });
+                    if !self.take_or_backtrack() {
+                        return false;
+                    }
+                    continue;
+                }
+            }
+            if self.lost() && !self.backtrack() {
+                return false;
+            }
+        }
     }
 
-    fn push(&mut self, item: Item) {
-        self.agenda.push(item);
+    /// An OR's alternatives in the order to try them (see the module comment).
+    fn options(&self, cs: &[NodeIx]) -> Vec<NodeIx> {
+        let feasible: Vec<NodeIx> = cs.iter().copied().filter(|&c| self.feasible[c]).collect();
+        let rank = |c: NodeIx| {
+            if self.holds_now(c) {
+                0
+            } else if self.mask[c] & !self.covered != 0 {
+                1
+            } else {
+                2
+            }
+        };
+        let mut ranked: Vec<(u8, NodeIx)> = feasible.into_iter().map(|c| (rank(c), c)).collect();
+        ranked.sort_by_key(|&(r, _)| r);
+        ranked.into_iter().map(|(_, c)| c).collect()
+    }
+
+    /// Takes the next option of the innermost choice, backtracking past choices with no
+    /// option left or where the option loses a wanted task. False when none is left.
+    fn take_or_backtrack(&mut self) -> bool {
+        while let Some(choice) = self.choices.last_mut() {
+            let (next, mark) = (choice.next, choice.mark);
+            choice.next += 1;
+            let Some(&option) = choice.options.get(next) else {
+                self.choices.pop();
+                continue;
+            };
+            self.undo_to(mark);
+            self.push(option);
+            if !self.lost() {
+                return true;
+            }
+        }
+        false
+    }
+
+    fn backtrack(&mut self) -> bool {
+        self.steps += 1;
+        self.take_or_backtrack()
+    }
+
+    /// Some wanted task not reached yet can no longer be reached from the agenda.
+    fn lost(&self) -> bool {
+        (0..self.reach.len()).any(|b| self.covered & (1 << b) == 0 && self.reach[b] == 0)
+    }
+
+    fn push(&mut self, n: NodeIx) {
+        if self.holds[n] {
+            return;
+        }
+        self.agenda.push(n);
         self.trail.push(Undo::Pushed);
+        self.count(n, 1);
+    }
+
+    fn pop(&mut self) -> Option<NodeIx> {
+        let n = self.agenda.pop()?;
+        self.trail.push(Undo::Popped(n));
+        self.count(n, -1);
+        Some(n)
+    }
+
+    fn count(&mut self, n: NodeIx, by: i32) {
+        let mut bits = self.mask[n];
+        while bits != 0 {
+            let b = bits.trailing_zeros() as usize;
+            bits &= bits - 1;
+            self.reach[b] = self.reach[b].wrapping_add_signed(by);
+        }
+    }
+
+    fn join(&mut self, u: TaskIx) {
+        self.in_way[u] = true;
+        self.way.push(u);
+        self.trail.push(Undo::Joined);
+        if self.bit[u] & !self.covered != 0 {
+            self.trail.push(Undo::Covered(self.covered));
+            self.covered |= self.bit[u];
+        }
     }
 
     fn undo_to(&mut self, mark: usize) {
         while self.trail.len() > mark {
             match self.trail.pop() {
                 Some(Undo::Pushed) => {
-                    self.agenda.pop();
+                    if let Some(n) = self.agenda.pop() {
+                        self.count(n, -1);
+                    }
                 }
-                Some(Undo::Popped(item)) => self.agenda.push(item),
+                Some(Undo::Popped(n)) => {
+                    self.agenda.push(n);
+                    self.count(n, 1);
+                }
                 Some(Undo::Covered(before)) => self.covered = before,
-                Some(Undo::Chose(n)) => self.choice[n] = None,
-                Some(Undo::Expanded(t)) => self.expanded[t] = false,
+                Some(Undo::Joined) => {
+                    if let Some(u) = self.way.pop() {
+                        self.in_way[u] = false;
+                    }
+                }
                 None => break,
             }
         }
     }
 
-    fn solve(&mut self, budget: usize) -> bool {
-        loop {
-            self.steps += 1;
-            if self.steps > budget {
-                return false;
+    /// Whether a node holds over the done tasks and the tasks chosen so far.
+    fn holds_now(&self, n: NodeIx) -> bool {
+        match &self.graph.nodes[n] {
+            Node::True => true,
+            Node::Atom(u) => self.class[*u] == Class::Done || self.in_way[*u],
+            Node::And(cs) => cs.iter().all(|&c| self.holds_now(c)),
+            Node::Or(cs) => cs.iter().any(|&c| self.holds_now(c)),
+        }
+    }
+
+    /// Whether every task of the derivation is needed: taking it out makes the formula of
+    /// another of its tasks, or the end, fail.
+    fn minimal(&self) -> bool {
+        let mut needed = vec![false; self.class.len()];
+        let formulas = self.way.iter().map(|&y| self.graph.roots[y]);
+        for root in formulas.chain([self.graph.end]) {
+            for x in self.critical(root).unwrap_or_default() {
+                needed[x] = true;
             }
-            let Some(item) = self.agenda.pop() else {
-                return self.covered == self.all;
-            };
-            self.trail.push(Undo::Popped(item));
-            let n = match item {
-                Item::Task(t) => {
-                    if !self.expanded[t] {
-                        self.expanded[t] = true;
-                        self.trail.push(Undo::Expanded(t));
-                        self.push(Item::Node(self.graph.roots[t]));
-                    }
-                    continue;
+        }
+        self.way.iter().all(|&x| needed[x])
+    }
+
+    /// `None` when the node does not hold over the derivation and the done tasks;
+    /// otherwise the tasks of the derivation without any one of which it would not.
+    fn critical(&self, n: NodeIx) -> Option<Vec<TaskIx>> {
+        match &self.graph.nodes[n] {
+            Node::True => Some(Vec::new()),
+            Node::Atom(u) if self.class[*u] == Class::Done => Some(Vec::new()),
+            Node::Atom(u) => self.in_way[*u].then(|| vec![*u]),
+            Node::And(cs) => {
+                let mut all = Vec::new();
+                for &c in cs {
+                    all.extend(self.critical(c)?);
                 }
-                Item::Node(n) => n,
-            };
-            let wanted = self.mask[n] & !self.covered;
-            if wanted == 0 {
-                continue;
+                all.sort_unstable();
+                all.dedup();
+                Some(all)
             }
-            match &self.graph.nodes[n] {
-                Node::True => {}
-                Node::Atom(u) => {
-                    if self.bit[*u] & !self.covered != 0 {
-                        self.trail.push(Undo::Covered(self.covered));
-                        self.covered |= self.bit[*u];
-                    }
-                    if self.class[*u] == Class::Open {
-                        self.push(Item::Task(*u));
-                    }
-                }
-                Node::And(cs) => {
-                    for &c in cs {
-                        if self.mask[c] & !self.covered != 0 {
-                            self.push(Item::Node(c));
-                        }
-                    }
-                }
-                Node::Or(cs) => {
-                    if let Some(c) = self.choice[n] {
-                        self.push(Item::Node(c));
-                        continue;
-                    }
-                    let options: Vec<NodeIx> = cs
-                        .iter()
-                        .copied()
-                        .filter(|&c| self.mask[c] & wanted != 0)
-                        .collect();
-                    let mark = self.trail.len();
-                    for c in options {
-                        self.choice[n] = Some(c);
-                        self.trail.push(Undo::Chose(n));
-                        self.push(Item::Node(c));
-                        if self.solve(budget) {
-                            return true;
-                        }
-                        if self.steps > budget {
-                            return false;
-                        }
-                        self.undo_to(mark);
-                    }
-                    // Last, the case where this OR is only support and the wanted tasks
-                    // are reached another way: go on without it.
-                }
-            }
+            Node::Or(cs) => cs
+                .iter()
+                .filter_map(|&c| self.critical(c))
+                .reduce(|a, b| a.into_iter().filter(|x| b.contains(x)).collect()),
         }
     }
 }

@@ -15,23 +15,11 @@ use toml::de::{DeTable, DeValue};
 use crate::core::job::{Actor, ActorKind, Job, OnFailure, RecoveryTemplate, RobotCommand, Task};
 use crate::core::precedence::{Formula, is_id_char};
 use crate::core::validate::{self, Problem};
+use crate::core::warnings;
 
 /// Reads a job file. On failure, all problems, in file order.
 pub fn read(text: &str) -> Result<Job, Vec<Problem>> {
-    let root = match DeTable::parse(text) {
-        Ok(root) => root,
-        Err(err) => {
-            let mut problem = Problem::new(None, None, err.message().trim().to_string());
-            problem.at = err.span().map(|s| line_column(text, s.start));
-            return Err(vec![problem]);
-        }
-    };
-    let mut reader = Reader {
-        text,
-        problems: Vec::new(),
-        spans: HashMap::new(),
-    };
-    let job = reader.job(root.get_ref(), root.span());
+    let (job, mut reader) = load(text)?;
     for mut problem in validate::check(&job) {
         problem.at = reader.spans_locate(&problem);
         reader.problems.push(problem);
@@ -50,17 +38,7 @@ pub fn read(text: &str) -> Result<Job, Vec<Problem>> {
 /// text cannot be read into a job at all (TOML syntax, unknown keys, wrong types), those
 /// problems. The web workbench stores drafts this way; [`read`] is for released jobs.
 pub fn read_draft(text: &str) -> Result<(Job, Vec<Problem>), Vec<Problem>> {
-    let root = DeTable::parse(text).map_err(|err| {
-        let mut problem = Problem::new(None, None, err.message().trim().to_string());
-        problem.at = err.span().map(|s| line_column(text, s.start));
-        vec![problem]
-    })?;
-    let mut reader = Reader {
-        text,
-        problems: Vec::new(),
-        spans: HashMap::new(),
-    };
-    let job = reader.job(root.get_ref(), root.span());
+    let (job, reader) = load(text)?;
     if !reader.problems.is_empty() {
         return Err(reader.problems);
     }
@@ -72,6 +50,43 @@ pub fn read_draft(text: &str) -> Result<(Job, Vec<Problem>), Vec<Problem>> {
         })
         .collect();
     Ok((job, problems))
+}
+
+/// The warnings about a valid job file (see `core::warnings`), each with its place, in
+/// file order; none for a file that is not a valid job (its problems come first).
+pub fn warnings(text: &str) -> Vec<Problem> {
+    let Ok((job, reader)) = load(text) else {
+        return Vec::new();
+    };
+    if !reader.problems.is_empty() || !validate::check(&job).is_empty() {
+        return Vec::new();
+    }
+    let mut warnings: Vec<Problem> = warnings::of(&job)
+        .into_iter()
+        .map(|mut warning| {
+            warning.at = reader.spans_locate(&warning);
+            warning
+        })
+        .collect();
+    warnings.sort_by_key(|p| p.at.unwrap_or((usize::MAX, 0)));
+    warnings
+}
+
+/// The text read into a job, with what the reader found wrong in its form and where each
+/// field is written.
+fn load(text: &str) -> Result<(Job, Reader<'_>), Vec<Problem>> {
+    let root = DeTable::parse(text).map_err(|err| {
+        let mut problem = Problem::new(None, None, err.message().trim().to_string());
+        problem.at = err.span().map(|s| line_column(text, s.start));
+        vec![problem]
+    })?;
+    let mut reader = Reader {
+        text,
+        problems: Vec::new(),
+        spans: HashMap::new(),
+    };
+    let job = reader.job(root.get_ref(), root.span());
+    Ok((job, reader))
 }
 
 /// 1-based line and column (in characters) of a byte offset.
@@ -122,7 +137,7 @@ impl<'t> Reader<'t> {
         if let Some(subject) = &problem.subject {
             // Point at the id inside the formula or list, not at the start of the string.
             let raw = &self.text[span.clone()];
-            if let Some(at) = find_token(raw, subject) {
+            if let Some(at) = find_token(raw, subject, problem.nth) {
                 offset += at;
             }
         }
@@ -485,13 +500,16 @@ fn peek_id(value: Value<'_, '_>) -> Option<String> {
     id.get_ref().as_str().map(str::to_string)
 }
 
-/// Offset of `token` as a whole id inside `raw`.
-fn find_token(raw: &str, token: &str) -> Option<usize> {
-    raw.match_indices(token).map(|(at, _)| at).find(|&at| {
-        let before = raw[..at].chars().next_back();
-        let after = raw[at + token.len()..].chars().next();
-        !before.is_some_and(is_id_char) && !after.is_some_and(is_id_char)
-    })
+/// Offset of the `nth` occurrence (from 0) of `token` as a whole id inside `raw`.
+fn find_token(raw: &str, token: &str, nth: usize) -> Option<usize> {
+    raw.match_indices(token)
+        .map(|(at, _)| at)
+        .filter(|&at| {
+            let before = raw[..at].chars().next_back();
+            let after = raw[at + token.len()..].chars().next();
+            !before.is_some_and(is_id_char) && !after.is_some_and(is_id_char)
+        })
+        .nth(nth)
 }
 
 fn to_json(value: &DeValue<'_>) -> serde_json::Value {

@@ -11,6 +11,7 @@ use super::forms::{FieldError, JobInput, TaskInput, TemplateInput, actors_text};
 use super::trial::{TrialInput, TrialView};
 use crate::core::diff::Diff;
 use crate::core::job::Job;
+use crate::core::jobfile;
 use crate::db::versions::VersionRow;
 use crate::export;
 use crate::web::error::WebError;
@@ -82,6 +83,8 @@ pub struct JobPage {
     pub editing_task: bool,
     pub editing_template: bool,
     pub draft_problems: Vec<String>,
+    /// What in the version does nothing (never stops a release).
+    pub warnings: Vec<String>,
     pub extras: Extras,
 }
 
@@ -155,6 +158,10 @@ pub fn render(
         task_form,
         template_form,
         draft_problems: working.problems.iter().map(ToString::to_string).collect(),
+        warnings: jobfile::warnings(&working.row.source)
+            .iter()
+            .map(ToString::to_string)
+            .collect(),
         extras,
     };
     Ok((status, Html(page.render()?)).into_response())
