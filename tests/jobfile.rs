@@ -395,3 +395,23 @@ fn tempfile() -> (std::path::PathBuf, std::fs::File) {
     let file = std::fs::File::create(&path).expect("create temp file");
     (path, file)
 }
+
+#[test]
+fn check_refuses_a_formula_nested_100000_parentheses_deep_by_name_with_its_place() {
+    let deep = format!("{}A{}", "(".repeat(100_000), ")".repeat(100_000));
+    let text = job(&task("C", "operator", &deep, "final = true\n"));
+    let mut file = tempfile();
+    file.1.write_all(text.as_bytes()).expect("write");
+    let path = file.0.to_string_lossy().to_string();
+    let (code, stdout, stderr) = tandem(&["check", &path]);
+    assert_eq!(code, 1, "{stderr}");
+    assert!(stdout.is_empty());
+    let (line, column) = place(&text, &deep);
+    let expected = format!(
+        "{path}:{line}:{}: C: precedence: parentheses nested deeper than 32 levels (after '{}')",
+        column + 32,
+        "(".repeat(24)
+    );
+    assert!(stderr.contains(&expected), "{expected}\n{stderr}");
+    assert!(stderr.contains("1 problem;"), "{stderr}");
+}

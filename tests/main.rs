@@ -7,6 +7,7 @@ mod common;
 mod browser_hmi;
 mod browser_review;
 mod browser_workbench;
+mod formula_input;
 mod jobfile;
 mod live_bad_input;
 mod live_cell;

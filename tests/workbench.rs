@@ -1047,3 +1047,103 @@ async fn a_level_raised_by_hand_unblocks_the_operators_run_at_once() {
         [("A".into(), "step".into()), ("E".into(), "step".into())]
     );
 }
+
+// ---- formulas nested too deep ----
+
+/// A job whose task B waits for A inside `depth` parentheses.
+fn deeply_nested_job(depth: usize) -> String {
+    format!(
+        "name = \"Deep\"\n\n[[actors]]\nid = \"operator\"\nkind = \"human\"\n\n\
+         [[tasks]]\nid = \"A\"\ndescription = \"a\"\nactor = \"operator\"\n\n\
+         [[tasks]]\nid = \"B\"\ndescription = \"b\"\nactor = \"operator\"\nfinal = true\n\
+         precedence = \"{}A{}\"\n",
+        "(".repeat(depth),
+        ")".repeat(depth)
+    )
+}
+
+#[tokio::test]
+async fn an_upload_nested_4000_parentheses_deep_is_refused_by_name_and_the_server_goes_on() {
+    let app = spawn_app().await;
+    let text = deeply_nested_job(4_000);
+    assert!(text.len() < 8_300, "an 8 KB file: {}", text.len());
+    let reply = upload(app.address, &text).await;
+    assert_eq!(reply.status, 422, "{}", reply.body);
+    let at = text.find("precedence = \"").expect("the formula") + 14 + 32;
+    let (line, column) = jobfile::line_column(&text, at);
+    let expected = format!(
+        "line {line}, column {column}: B: precedence: parentheses nested deeper than 32 levels"
+    );
+    assert!(reply.body.contains(&expected), "{expected}: {}", reply.body);
+    // The server is still there for everyone else, and takes the same job nested sanely.
+    let (status, _) = http_get(app.address, "/").await;
+    assert_eq!(status, 200);
+    assert_eq!(upload(app.address, &deeply_nested_job(3)).await.status, 303);
+}
+
+#[tokio::test]
+async fn a_task_form_nested_4000_parentheses_deep_is_refused_next_to_its_field() {
+    let app = spawn_app().await;
+    let job = new_job(&app, "Deep in the form").await;
+    assert_eq!(
+        add_task(&app, job, &task("A", "operator", "")).await.status,
+        303
+    );
+    let deep = format!("{}A{}", "(".repeat(4_000), ")".repeat(4_000));
+    let reply = add_task(&app, job, &task("B", "operator", &deep)).await;
+    assert_eq!(reply.status, 422);
+    assert!(reply.body.contains("id=\"error-task-precedence\""));
+    assert!(
+        reply.body.contains(
+            "the precedence of B does not parse at line 1, column 33 (after &#39;((((((((((((((((((((((((&#39;): parentheses nested deeper than 32 levels"
+        ) || reply.body.contains(
+            "the precedence of B does not parse at line 1, column 33 (after '(((((((((((((((((((((((('): parentheses nested deeper than 32 levels"
+        ),
+        "{}",
+        reply.body
+    );
+    assert!(
+        working_job(&app, job).await.task("B").is_none(),
+        "nothing stored"
+    );
+    let (status, _) = http_get(app.address, &format!("/jobs/{job}")).await;
+    assert_eq!(status, 200);
+}
+
+// ---- warnings ----
+
+#[tokio::test]
+async fn the_job_page_warns_about_an_alternative_never_needed_and_the_job_still_releases() {
+    let app = spawn_app().await;
+    let text = "name = \"Warned\"\n\n[[actors]]\nid = \"operator\"\nkind = \"human\"\n\n\
+        [[tasks]]\nid = \"k3\"\ndescription = \"spacer\"\nactor = \"operator\"\n\n\
+        [[tasks]]\nid = \"k5\"\ndescription = \"plate\"\nactor = \"operator\"\n\n\
+        [[tasks]]\nid = \"k6\"\ndescription = \"screw\"\nactor = \"operator\"\nfinal = true\n\
+        precedence = \"(k5 & k3) | k5\"\n";
+    assert_eq!(upload(app.address, text).await.status, 303);
+    let job = job_named(&app, "Warned").await;
+    let (_, page) = http_get(app.address, &format!("/jobs/{job}")).await;
+    let (line, column) = jobfile::line_column(text, text.find("k5 & k3").expect("there"));
+    for warning in [
+        format!(
+            "<li class=\"warning\">{line}:{column}: warning: k6: precedence: the alternative (k5 &#38; k3) is never needed: k5 alone suffices</li>"
+        ),
+        "warning: k3: leads to no final task".to_string(),
+    ] {
+        assert!(page.contains(&warning), "{warning}: {page}");
+    }
+    assert!(page.contains("This draft is complete."), "{page}");
+    let opened = opened(app.address, job).await;
+    let reply = post(
+        app.address,
+        &format!("/jobs/{job}/release"),
+        &[("opened", &opened)],
+    )
+    .await;
+    assert_eq!(
+        reply.status, 303,
+        "warnings do not stop a release: {}",
+        reply.body
+    );
+    assert_eq!(app.db.versions(job).await.expect("v")[0].status, "released");
+}
