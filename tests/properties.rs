@@ -696,10 +696,8 @@ proptest! {
 fn the_scheduler_keeps_its_invariants_on_the_random_jobs_that_once_broke_it() {
     // Both robot and operator started at once, on two ways that are each minimal but not
     // together (T3 = "T0 | T1"): the exact check did not ask for minimality.
-    for (seed, size) in [(18070067996266009229, 6)] {
-        let (job, scenario) = random_case(seed, size);
-        check(&job, &scenario).unwrap_or_else(|e| panic!("seed {seed}, size {size}: {e}"));
-    }
+    let (job, scenario) = random_case(18070067996266009229, 6);
+    check(&job, &scenario).unwrap_or_else(|e| panic!("{e}"));
 }
 
 #[test]
