@@ -281,6 +281,25 @@ mod tests {
     }
 
     #[test]
+    fn a_task_that_would_make_a_running_one_unnecessary_is_not_compatible() {
+        // f = p & q, p = a | b, q = b | c: with a running, b would leave a needed by nothing.
+        let f = |text: &str| Formula::parse(text).unwrap();
+        let formulas = [f(""), f(""), f(""), f("a | b"), f("b | c"), f("p & q")];
+        let refs: Vec<&Formula> = formulas.iter().collect();
+        let graph = Graph::build(
+            &["a", "b", "c", "p", "q", "f"],
+            &refs,
+            &[false, false, false, false, false, true],
+        );
+        let mut class = [Class::Open; 6];
+        class[0] = Class::Running;
+        let ways = Ways::new(&graph, &class);
+        assert!(ways.needed().unwrap()[1], "the quick walk keeps b");
+        assert!(!ways.compatible(1), "no way has both a and b");
+        assert!(ways.compatible(2), "a and c make a way");
+    }
+
+    #[test]
     fn with_nothing_running_every_alternative_is_needed() {
         let graph = shared_choice();
         let class = [Class::Open; 6];

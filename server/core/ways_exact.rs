@@ -126,6 +126,8 @@ impl<'a> Search<'a> {
                 return false;
             }
             let Some(n) = self.pop() else {
+                // The check reads every formula of the derivation: it counts as that many steps.
+                self.steps += self.way.len();
                 if self.covered == self.all && self.minimal() {
                     return true;
                 }
