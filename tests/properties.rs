@@ -667,37 +667,59 @@ proptest! {
         size in 3usize..9,
     ) {
         let (job, random) = random_case(seed, size);
-        // Nothing unforeseen: no failures, nobody leaving; the planner knows the times.
-        let paper = Scenario {
-            level: random.level,
-            without: random.without,
-            ..Scenario::default()
-        };
-        let fastest = Scenario { policy: Policy::Fastest, ..paper.clone() };
-        let (Ok(paper), Ok(fastest)) = (sim::simulate(&job, &paper), sim::simulate(&job, &fastest))
-        else {
-            return Ok(());
-        };
-        prop_assert_eq!(&paper.ending, &fastest.ending);
-        if paper.ending == Ending::Finished {
-            let t = |o: &sim::Outcome| fluency::metrics(&o.executions).makespan;
-            prop_assert!(
-                t(&fastest) <= t(&paper) + 1e-9,
-                "fastest {} > paper {} on {:?}",
-                t(&fastest),
-                t(&paper),
-                job.tasks.iter().map(|t| (&t.id, &t.actor, t.precedence.to_string(), t.level, t.duration)).collect::<Vec<_>>()
-            );
-        }
+        never_slower(&job, &random)?;
     }
 }
 
+/// With nothing unforeseen (no failures, nobody leaving; the planner knows the times), the
+/// fastest policy finishes as the paper's does, and no later.
+fn never_slower(job: &Job, random: &Scenario) -> Result<(), TestCaseError> {
+    let paper = Scenario {
+        level: random.level,
+        without: random.without.clone(),
+        ..Scenario::default()
+    };
+    let fastest = Scenario {
+        policy: Policy::Fastest,
+        ..paper.clone()
+    };
+    let (Ok(paper), Ok(fastest)) = (sim::simulate(job, &paper), sim::simulate(job, &fastest))
+    else {
+        return Ok(());
+    };
+    prop_assert_eq!(&paper.ending, &fastest.ending);
+    if paper.ending == Ending::Finished {
+        let t = |o: &sim::Outcome| fluency::metrics(&o.executions).makespan;
+        prop_assert!(
+            t(&fastest) <= t(&paper) + 1e-9,
+            "fastest {} > paper {} on {:?}",
+            t(&fastest),
+            t(&paper),
+            job.tasks
+                .iter()
+                .map(|t| (
+                    &t.id,
+                    &t.actor,
+                    t.precedence.to_string(),
+                    t.level,
+                    t.duration
+                ))
+                .collect::<Vec<_>>()
+        );
+    }
+    Ok(())
+}
+
 #[test]
-fn the_scheduler_keeps_its_invariants_on_the_random_jobs_that_once_broke_it() {
+fn the_random_jobs_that_once_broke_the_scheduler_or_the_fastest_policy_do_not_any_more() {
     // Both robot and operator started at once, on two ways that are each minimal but not
     // together (T3 = "T0 | T1"): the exact check did not ask for minimality.
     let (job, scenario) = random_case(18070067996266009229, 6);
     check(&job, &scenario).unwrap_or_else(|e| panic!("{e}"));
+    // The plan had the operator do an unused task first, so its one useful task waited in
+    // the plan's slack; when the robot then ended, the slack was gone (14 s against 13 s).
+    let (job, scenario) = random_case(17566434352278762807, 6);
+    never_slower(&job, &scenario).unwrap_or_else(|e| panic!("{e}"));
 }
 
 #[test]

@@ -45,6 +45,8 @@ pub struct Graph {
     pub end: NodeIx,
     /// Tasks ordered so that each comes after every task its formula names.
     pub topo: Vec<TaskIx>,
+    /// Per task, its precedence as laid out: without the alternatives no way needs.
+    pub formulas: Vec<Formula>,
 }
 
 impl Graph {
@@ -60,6 +62,7 @@ impl Graph {
             uses: vec![Vec::new(); ids.len()],
             end: 0,
             topo: Vec::new(),
+            formulas: Vec::new(),
         };
         for (t, formula) in reduced.formulas.iter().enumerate() {
             let root = graph.add(formula, &index, Owner::Task(t), None);
@@ -72,6 +75,7 @@ impl Graph {
             .collect();
         graph.end = graph.add_or(&finals, &index, Owner::End, None);
         graph.topo = graph.topological_order();
+        graph.formulas = reduced.formulas;
         graph
     }
 

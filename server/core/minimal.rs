@@ -276,12 +276,17 @@ impl Reducer<'_> {
         if survivors.len() == 1 {
             return survivors.remove(0);
         }
-        let mut shared = survivors[0].1.clone();
-        survivors[1..]
-            .iter()
-            .for_each(|(_, need)| shared.intersect_with(need));
-        let formula = Formula::Or(survivors.into_iter().map(|(f, _)| f).collect());
-        (formula, shared)
+        let mut shared: Option<Tasks> = None;
+        let mut kept_parts = Vec::with_capacity(survivors.len());
+        for (f, need) in survivors {
+            match &mut shared {
+                Some(s) => s.intersect_with(&need),
+                None => shared = Some(need),
+            }
+            kept_parts.push(f);
+        }
+        let shared = shared.unwrap_or_else(|| Tasks::none(self.n));
+        (Formula::Or(kept_parts), shared)
     }
 
     fn why(&self, alternative: &Formula, instead: &Formula, around: &Tasks) -> Why {
@@ -310,13 +315,14 @@ impl Reducer<'_> {
                 parts.iter().for_each(|p| all.union_with(&self.needs(p)));
                 all
             }
-            Formula::Or(parts) => {
-                let mut shared = self.needs(&parts[0]);
-                parts[1..]
-                    .iter()
-                    .for_each(|p| shared.intersect_with(&self.needs(p)));
-                shared
-            }
+            Formula::Or(parts) => parts
+                .iter()
+                .map(|p| self.needs(p))
+                .reduce(|mut shared, need| {
+                    shared.intersect_with(&need);
+                    shared
+                })
+                .unwrap_or_else(|| Tasks::none(self.n)),
         }
     }
 

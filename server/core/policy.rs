@@ -52,8 +52,9 @@ pub struct Situation<'a> {
     pub durations: &'a dyn Fn(TaskIx) -> Option<f64>,
 }
 
-/// The tasks the quickest plan starts now, in its order; `None` when the planner finds
-/// no plan (the caller then keeps to definition order).
+/// The tasks the quickest plan starts now, in its order, then each agent's first task of
+/// the plan (the scheduler starts it if it is ready and its actor free); `None` when the
+/// planner finds no plan (the caller then keeps to definition order).
 pub fn start_now(situation: &Situation<'_>) -> Option<Vec<TaskIx>> {
     let progress: Vec<Progress> = situation
         .states
@@ -77,15 +78,25 @@ pub fn start_now(situation: &Situation<'_>) -> Option<Vec<TaskIx>> {
     let outcome = planner::solve(&problem, Objective::Makespan, options);
     outcome.cost?;
     let used = used_entries(&problem, &outcome.plan);
+    let entries = &outcome.plan.entries;
+    // Each agent's first entry the plan uses: until then the plan only has the agent wait
+    // (or do what nothing uses, which is never started), so starting it now, when it is
+    // ready, delays nothing and may help later (an optimal plan puts a task anywhere in its
+    // slack).
+    let first_of_agent = |i: usize| {
+        entries[i].hands_to.is_none()
+            && !(0..i).any(|j| used[j] && entries[j].agent == entries[i].agent)
+    };
     let mut now: Vec<TaskIx> = Vec::new();
-    for entry in outcome
-        .plan
-        .entries
+    let starts_now = entries
         .iter()
-        .zip(&used)
-        .filter(|(e, used)| **used && e.start <= 1e-9 && e.hands_to.is_none())
-        .map(|(e, _)| e)
-    {
+        .enumerate()
+        .filter(|&(i, e)| used[i] && e.start <= 1e-9 && e.hands_to.is_none());
+    let may_start_now = entries
+        .iter()
+        .enumerate()
+        .filter(|&(i, e)| used[i] && e.start > 1e-9 && first_of_agent(i));
+    for entry in starts_now.chain(may_start_now).map(|(_, e)| e) {
         let action = &problem.actions[entry.action].id;
         let task = planning::task_of(action)
             .and_then(|id| situation.tasks.iter().position(|t| t.id == id));

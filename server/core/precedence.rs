@@ -117,9 +117,10 @@ impl Formula {
     }
 
     /// The formula as alternatives of task sets (disjunctive normal form), each set sorted,
-    /// none containing another; `None` past `cap` alternatives. It never holds more than
-    /// `cap * cap` sets at once, so a formula whose form would blow up (`(a | b) & (c | d) &
-    /// ...`) costs no more than one that fits. `True` is one empty set.
+    /// none containing another; `None` past `cap` alternatives (at any step of an AND, too).
+    /// It never holds more than `cap * cap` sets at once, so a formula whose form would blow
+    /// up (`(a | b) & (c | d) & ...`) costs no more than one that fits. `True` is one empty
+    /// set.
     pub fn alternatives(&self, cap: usize) -> Option<Vec<Vec<String>>> {
         let sets = match self {
             Formula::True => vec![Vec::new()],

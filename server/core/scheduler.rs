@@ -470,7 +470,16 @@ impl Run {
             return in_definition_order;
         }
         let agents: Vec<String> = self.actors.iter().map(|a| a.actor.id.clone()).collect();
-        let tasks: Vec<Task> = self.tasks.iter().map(|t| t.task.clone()).collect();
+        // The plan goes the minimal ways only: over the formulas as the graph has them.
+        let tasks: Vec<Task> = self
+            .tasks
+            .iter()
+            .zip(&self.graph.formulas)
+            .map(|(t, formula)| Task {
+                precedence: formula.clone(),
+                ..t.task.clone()
+            })
+            .collect();
         let states: Vec<TaskState> = self.tasks.iter().map(|t| t.state).collect();
         let left = |t: TaskIx| {
             let task = &self.tasks[t].task;
