@@ -1165,3 +1165,34 @@ async fn the_job_page_warns_about_an_alternative_never_needed_and_the_job_still_
     );
     assert_eq!(app.db.versions(job).await.expect("v")[0].status, "released");
 }
+
+#[tokio::test]
+async fn a_planning_instance_of_a_task_with_too_many_alternatives_is_refused_by_name() {
+    let app = spawn_app().await;
+    let mut text =
+        "name = \"Many ways\"\n\n[[actors]]\nid = \"operator\"\nkind = \"human\"\n".to_string();
+    for i in 1..=14 {
+        text += &format!("\n[[tasks]]\nid = \"A{i}\"\ndescription = \"a\"\nactor = \"operator\"\n");
+    }
+    let pairs: Vec<String> = (0..7)
+        .map(|i| format!("(A{} | A{})", 2 * i + 1, 2 * i + 2))
+        .collect();
+    text += &format!(
+        "\n[[tasks]]\nid = \"F\"\ndescription = \"f\"\nactor = \"operator\"\nfinal = true\nprecedence = \"{}\"\n",
+        pairs.join(" & ")
+    );
+    assert_eq!(upload(&app, &text).await.status, 303);
+    let job = job_named(&app, "Many ways").await;
+    let reply = app
+        .http
+        .get(&format!("/jobs/{job}/versions/1/planner.json"))
+        .await;
+    assert_eq!(reply.status, 422);
+    assert!(
+        reply.body.contains(
+            "F: precedence: written out as an OR of ANDs it has more than 64 alternatives"
+        ),
+        "{}",
+        reply.body
+    );
+}

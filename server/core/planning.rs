@@ -33,11 +33,26 @@ pub enum Progress {
 /// the operator's level); otherwise its duration for its actor.
 pub type Durations<'a> = &'a dyn Fn(&Task) -> Option<f64>;
 
-/// The whole job, from scratch, with nominal durations.
-pub fn instance(job: &Job) -> Instance {
+/// The whole job, from scratch, with nominal durations; refused, naming the first task,
+/// when a precedence has more alternatives than an instance takes.
+pub fn instance(job: &Job) -> Result<Instance, String> {
+    if let Some(task) = job
+        .tasks
+        .iter()
+        .find(|t| t.precedence.alternatives(MAX_ALTERNATIVES).is_none())
+    {
+        return Err(format!(
+            "{}: precedence: written out as an OR of ANDs it has more than \
+             {MAX_ALTERNATIVES} alternatives; a planning instance takes at most \
+             {MAX_ALTERNATIVES} per task",
+            task.id
+        ));
+    }
     let open = vec![Progress::Open; job.tasks.len()];
     let agents: Vec<String> = job.actors.iter().map(|a| a.id.clone()).collect();
-    remaining(&agents, &job.tasks, &open, &|t: &Task| Some(t.duration))
+    Ok(remaining(&agents, &job.tasks, &open, &|t: &Task| {
+        Some(t.duration)
+    }))
 }
 
 /// The rest of a run: `tasks` (the job's, with inserted recovery tasks) in `progress`, for
@@ -151,6 +166,7 @@ pub fn task_of(action: &str) -> Option<&str> {
 mod tests {
     use super::*;
     use crate::core::jobfile;
+    use crate::core::precedence::Formula;
     use crate::planner::{self, Objective, Options};
 
     fn ids(job: &Job) -> Vec<String> {
@@ -164,7 +180,7 @@ mod tests {
     #[test]
     fn the_reference_job_is_an_instance_with_a_node_per_task_and_an_action_per_alternative() {
         let job = reference();
-        let instance = instance(&job);
+        let instance = instance(&job).unwrap();
         assert_eq!(instance.nodes.len(), 1 + job.tasks.len());
         // T10, T14 and T15 have two alternatives each.
         assert_eq!(instance.actions.len(), job.tasks.len() + 3);
@@ -175,11 +191,26 @@ mod tests {
 
     #[test]
     fn the_planner_finds_the_quickest_way_through_the_reference_job() {
-        let problem = instance(&reference()).validate().unwrap();
+        let problem = instance(&reference()).unwrap().validate().unwrap();
         let outcome = planner::solve(&problem, Objective::Makespan, Options::default());
         assert!(outcome.optimal);
         // T1 2 + T2 8 + robot T3..T6 22 + expert wiring T14 12 + T15 3 = 47 s.
         assert_eq!(outcome.cost, Some(47.0));
+    }
+
+    #[test]
+    fn a_task_with_more_alternatives_than_an_instance_takes_is_refused_by_name() {
+        let mut job = reference();
+        let pairs: Vec<String> = (0..7)
+            .map(|i| format!("(T{} | T{})", 2 * i + 1, 2 * i + 2))
+            .collect();
+        job.tasks[14].precedence = Formula::parse(&pairs.join(" & ")).unwrap();
+        let refused = instance(&job).unwrap_err();
+        assert!(
+            refused
+                .starts_with("T15: precedence: written out as an OR of ANDs it has more than 64"),
+            "{refused}"
+        );
     }
 
     #[test]

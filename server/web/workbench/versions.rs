@@ -189,6 +189,10 @@ async fn planner(
     let (_, row) = find(&state, &job, &version).await?;
     let (job, _) = read_version(&row)?;
     let name = file_name(&row, &job.name, "json");
-    let instance = planning::instance(&job).to_json();
+    let instance = planning::instance(&job)
+        .map_err(|refused| {
+            WebError::Unprocessable(format!("No planning instance of this version: {refused}."))
+        })?
+        .to_json();
     Ok(download("application/json", name, instance))
 }
