@@ -720,6 +720,13 @@ fn the_random_jobs_that_once_broke_the_scheduler_or_the_fastest_policy_do_not_an
     // the plan's slack; when the robot then ended, the slack was gone (14 s against 13 s).
     let (job, scenario) = random_case(17566434352278762807, 6);
     never_slower(&job, &scenario).unwrap_or_else(|e| panic!("{e}"));
+    // The plan went a quicker set of tasks that is not a way (T3 = "T2 | T1" through T1,
+    // while T7 needs T2 anyway); the scheduler refused it and, with nothing running, the
+    // fastest run blocked.
+    let (job, scenario) = random_case(9792471370841266341, 8);
+    check(&job, &scenario).unwrap_or_else(|e| panic!("{e}"));
+    let (job, scenario) = random_case(612909014772843087, 8);
+    never_slower(&job, &scenario).unwrap_or_else(|e| panic!("{e}"));
 }
 
 #[test]

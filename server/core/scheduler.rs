@@ -486,8 +486,10 @@ impl Run {
             let since = self.started.get(&task.id).map_or(0.0, |s| self.clock - s);
             (self.timings.of(task) - since).max(0.0)
         };
+        // Only what a way of finishing can use now: a plan through more would be refused
+        // (a quicker set of tasks that is not minimal is not a way).
         let durations = |t: TaskIx| {
-            (self.doable(t) && self.level_allows(t, ways))
+            (self.doable(t) && ways.compatible(t) && self.level_allows(t, ways))
                 .then(|| self.timings.of(&self.tasks[t].task))
         };
         let situation = Situation {
@@ -498,13 +500,14 @@ impl Run {
             durations: &durations,
         };
         match policy::start_now(&situation) {
-            // Nothing running and nothing the plan starts: keep the run going by definition order.
-            Some(now)
-                if !now.is_empty() || self.tasks.iter().any(|t| t.state == TaskState::Running) =>
-            {
+            Some(now) if self.tasks.iter().any(|t| t.state == TaskState::Running) => now,
+            // Nothing running: the plan's tasks first, then definition order, so the run
+            // never stops for want of what the plan starts.
+            Some(mut now) => {
+                now.extend(0..self.tasks.len());
                 now
             }
-            _ => in_definition_order,
+            None => in_definition_order,
         }
     }
 
