@@ -672,13 +672,19 @@ proptest! {
 }
 
 /// With nothing unforeseen (no failures, nobody leaving; the planner knows the times), the
-/// fastest policy finishes as the paper's does, and no later.
+/// fastest policy finishes as the paper's does, and no later. Not compared where the level
+/// rule chooses between two equivalent tasks the operator could both do: a task it holds
+/// back is not planned, although starting another task first would release it, so there
+/// `fastest` can be slower (docs/scheduling.md).
 fn never_slower(job: &Job, random: &Scenario) -> Result<(), TestCaseError> {
     let paper = Scenario {
         level: random.level,
         without: random.without.clone(),
         ..Scenario::default()
     };
+    if level_rule_chooses(job, random.level) {
+        return Ok(());
+    }
     let fastest = Scenario {
         policy: Policy::Fastest,
         ..paper.clone()
@@ -708,6 +714,27 @@ fn never_slower(job: &Job, random: &Scenario) -> Result<(), TestCaseError> {
         );
     }
     Ok(())
+}
+
+/// Whether some human task has an equivalent task for a human with a higher level that an
+/// operator at `level` has.
+fn level_rule_chooses(job: &Job, level: u32) -> bool {
+    let Ok((run, _)) = Run::start(job, level, &[]) else {
+        return false;
+    };
+    let human = |id: &str| {
+        job.task(id)
+            .and_then(|t| job.actor(&t.actor))
+            .is_some_and(|a| a.kind == ActorKind::Human)
+    };
+    job.tasks.iter().filter(|t| human(&t.id)).any(|t| {
+        run.equivalents_of(&t.id).into_iter().any(|e| {
+            human(e)
+                && job
+                    .task(e)
+                    .is_some_and(|o| o.level > t.level && o.level <= level)
+        })
+    })
 }
 
 #[test]
