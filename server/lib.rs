@@ -13,12 +13,15 @@
 //!   serve`, `tandem panda`, ...).
 //! - [`protocol`] is the wire format of the robot and HMI WebSockets, shared by the server
 //!   and the simulated Panda.
+//! - [`auth`] is who may do what, the parts without the web: roles, credentials and how
+//!   they are stored, limits on guessing, a station's inactivity clock (docs/security.md).
 //! - [`db`] is the task database (SQLite): the only place with SQL.
 //! - [`cell`] is the cell runtime: one task per cell owns its run, logs each event, then
 //!   tells the screen and the robots.
 //! - [`web`] is the HTTP side: pages, WebSockets, the `Application` that serves them.
 //! - [`panda`] is the simulated Franka Panda, a WebSocket client like a real robot driver.
 
+pub mod auth;
 pub mod capability;
 pub mod cell;
 pub mod cli;
