@@ -5,16 +5,29 @@
 //! (group commit of the event log), [`review`] (runs as a supervisor reads them),
 //! [`levels`] (changes of level and their audit rows), [`versions`] (drafts, releases,
 //! revisions) and [`workbench_cells`] (what cells offer, robot tokens, levels set by hand).
+//! Who may do what (docs/security.md): [`accounts`] (names, roles, passwords, badges and
+//! PINs, operator profiles), [`sessions`], [`stations`], [`robot_credentials`],
+//! [`api_tokens`], [`secrets`] (the server's own keys) and [`audit`] (who changed what).
 
+pub mod accounts;
+pub mod api_tokens;
+pub mod audit;
 pub mod cells;
 pub mod jobs;
 pub mod levels;
 pub mod review;
+pub mod robot_credentials;
 pub mod runs;
+pub mod secrets;
 pub mod seed;
+pub mod sessions;
+pub mod stations;
 pub mod versions;
 pub mod workbench_cells;
 pub mod writer;
+
+#[cfg(test)]
+mod auth_tests;
 
 use std::str::FromStr;
 use std::time::{Duration, SystemTime, UNIX_EPOCH};
