@@ -18,6 +18,15 @@ pub struct ApiTokenRow {
     pub last_used_at: Option<i64>,
 }
 
+#[derive(FromRow)]
+struct TokenOwner {
+    token: i64,
+    account: i64,
+    name: String,
+    roles: Option<String>,
+    operator: Option<i64>,
+}
+
 impl Db {
     /// Stores a new token's hash for an account; its id.
     pub async fn create_api_token(
@@ -82,30 +91,31 @@ impl Db {
 
     /// The enabled account a bearer token speaks for; marks the token used.
     pub async fn api_token_account(&self, hash: &[u8]) -> Result<Option<Signed>, sqlx::Error> {
-        let row: Option<(i64, i64, String, Option<String>, Option<i64>)> = sqlx::query_as(
-            "SELECT t.id, a.id, a.name,
-                (SELECT group_concat(role) FROM account_roles r WHERE r.account_id = a.id),
-                (SELECT o.id FROM operators o WHERE o.account_id = a.id)
+        let row: Option<TokenOwner> = sqlx::query_as(
+            "SELECT t.id AS token, a.id AS account, a.name,
+                (SELECT group_concat(role) FROM account_roles r WHERE r.account_id = a.id)
+                    AS roles,
+                (SELECT o.id FROM operators o WHERE o.account_id = a.id) AS operator
              FROM api_tokens t JOIN accounts a ON a.id = t.account_id
              WHERE t.token_hash = ? AND a.disabled_at IS NULL",
         )
         .bind(hash)
         .fetch_optional(&self.pool)
         .await?;
-        let Some((token, account, name, roles, operator)) = row else {
+        let Some(owner) = row else {
             return Ok(None);
         };
         let now = now_ms();
         sqlx::query("UPDATE api_tokens SET last_used_at = ? WHERE id = ?")
             .bind(now)
-            .bind(token)
+            .bind(owner.token)
             .execute(&self.pool)
             .await?;
         Ok(Some(Signed {
-            account,
-            name,
-            roles: Roles::from_list(roles.as_deref().unwrap_or_default()),
-            operator,
+            account: owner.account,
+            name: owner.name,
+            roles: Roles::from_list(owner.roles.as_deref().unwrap_or_default()),
+            operator: owner.operator,
             station: None,
             last_seen_at: now,
         }))
