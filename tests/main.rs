@@ -4,6 +4,7 @@
 
 mod common;
 
+mod accounts_cli;
 mod browser_hmi;
 mod browser_review;
 mod browser_workbench;

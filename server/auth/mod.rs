@@ -9,6 +9,8 @@
 //!   Argon2 hashing of passwords, always on a blocking thread.
 //! - [`secret`]: random tokens (sessions, stations, robots, API) and their SHA-256; the
 //!   keyed hash of badges and PINs.
+//! - [`new_account`]: a new account's typed fields read and hashed, for the command line
+//!   and the `/users` form alike.
 //! - [`limiter`]: sliding windows of failed sign-ins, per key, time as an input.
 //! - [`idle`]: a station's inactivity clock: when to warn, when to sign out.
 //! - [`origin`]: whether a request comes from a page of this server.
@@ -20,6 +22,7 @@
 pub mod credentials;
 pub mod idle;
 pub mod limiter;
+pub mod new_account;
 pub mod next;
 pub mod origin;
 pub mod role;

@@ -5,16 +5,21 @@ mod check;
 mod costs;
 mod panda;
 mod plan;
+mod robots;
 mod serve;
 mod simulate;
+mod stations;
+mod users;
 
+use std::future::Future;
 use std::path::Path;
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand};
+use clap::{Args, Parser, Subcommand};
 
 use crate::core::job::Job;
 use crate::core::jobfile;
+use crate::db::Db;
 
 #[derive(Parser)]
 #[command(
@@ -40,6 +45,12 @@ enum Command {
     Serve(serve::ServeArgs),
     /// Run the simulated Franka Panda against a server.
     Panda(panda::PandaArgs),
+    /// Accounts: add, list, disable, enable, set a password (docs/security.md).
+    Users(users::UsersArgs),
+    /// Stations: print a one-time link that enrols a browser as a cell's station.
+    Stations(stations::StationsArgs),
+    /// Robots: make a robot's token.
+    Robots(robots::RobotsArgs),
 }
 
 /// Parses the process arguments and runs the chosen subcommand.
@@ -59,6 +70,9 @@ pub fn run() -> ExitCode {
         Some(Command::Plan(args)) => plan::run(args),
         Some(Command::Serve(args)) => serve::run(&args),
         Some(Command::Panda(args)) => panda::run(&args),
+        Some(Command::Users(args)) => users::run(&args),
+        Some(Command::Stations(args)) => stations::run(&args),
+        Some(Command::Robots(args)) => robots::run(&args),
         None => serve::run(&serve::ServeArgs::default()),
     }
 }
@@ -103,5 +117,48 @@ fn load_job(path: &Path) -> Result<Job, ExitCode> {
             problems.len()
         );
         ExitCode::from(1)
+    })
+}
+
+/// The database a command works on: the server's (it may be running; SQLite lets both in).
+#[derive(Args, Debug, Clone)]
+struct Database {
+    /// The SQLite database (created and migrated if missing).
+    #[arg(long, env = "DATABASE_URL", default_value = "sqlite://tandem.db")]
+    database: String,
+}
+
+/// Opens the database and runs `work` on it: its answer on stdout (exit 0), or its
+/// problem on stderr (exit 1); exit 2 when the database cannot be opened.
+fn with_db<F, Fut>(database: &Database, work: F) -> ExitCode
+where
+    F: FnOnce(Db) -> Fut,
+    Fut: Future<Output = Result<String, String>>,
+{
+    let runtime = match tokio::runtime::Runtime::new() {
+        Ok(runtime) => runtime,
+        Err(err) => {
+            eprintln!("cannot start the runtime: {err}");
+            return ExitCode::from(2);
+        }
+    };
+    runtime.block_on(async {
+        let db = match Db::open(&database.database).await {
+            Ok(db) => db,
+            Err(err) => {
+                eprintln!("tandem: {err}");
+                return ExitCode::from(2);
+            }
+        };
+        match work(db).await {
+            Ok(answer) => {
+                emit(&answer);
+                ExitCode::SUCCESS
+            }
+            Err(problem) => {
+                eprintln!("{problem}");
+                ExitCode::from(1)
+            }
+        }
     })
 }

@@ -7,7 +7,8 @@ use sqlx::{AssertSqlSafe, FromRow, SqliteConnection};
 
 use super::audit::{self, Action, Author};
 use super::{Db, now_ms};
-use crate::auth::credentials::{AccountName, CodeKind};
+use crate::auth::credentials::CodeKind;
+use crate::auth::new_account::NewAccount;
 use crate::auth::role::{Role, Roles};
 
 /// An account as the pages and the command line show it; never its hash.
@@ -65,17 +66,6 @@ const SELECT: &str = "SELECT a.id, a.name, a.password_hash, a.disabled_at, a.cre
         AS has_pin,
     (SELECT o.id FROM operators o WHERE o.account_id = a.id) AS operator_id
     FROM accounts a";
-
-/// A new account, its credentials already hashed.
-#[derive(Debug, Clone)]
-pub struct NewAccount {
-    pub name: AccountName,
-    pub roles: Roles,
-    /// Argon2 PHC string.
-    pub password_hash: Option<String>,
-    pub badge: Option<Vec<u8>>,
-    pub pin: Option<Vec<u8>>,
-}
 
 /// Why a change to an account was refused; each message names its field.
 #[derive(Debug, thiserror::Error)]

@@ -3,9 +3,10 @@
 //! audit rows each change writes, and the migration of earlier operators and tokens.
 
 use super::Db;
-use super::accounts::{AccountError, NewAccount};
+use super::accounts::AccountError;
 use super::audit::{Action, AuditQuery, Author};
 use crate::auth::credentials::{AccountName, CodeKind, SignInCode};
+use crate::auth::new_account::NewAccount;
 use crate::auth::role::{Role, Roles};
 use crate::auth::secret::{new_token, token_hash};
 
