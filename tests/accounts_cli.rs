@@ -42,7 +42,7 @@ fn the_first_admin_is_added_on_an_empty_database_and_listed_with_how_they_sign_i
     );
     assert_eq!(code, 0, "{err}");
     assert_eq!(out, "added Ada Admin: admin; signs in by password\n");
-    let (code, out, err) = db.run(
+    let (code, _, err) = db.run(
         &[
             "users",
             "add",
