@@ -15,6 +15,7 @@
 //! - [`idle`]: a station's inactivity clock: when to warn, when to sign out.
 //! - [`origin`]: whether a request comes from a page of this server.
 //! - [`next`]: the local path a sign-in may return to.
+//! - [`settings`]: the idle times, cookie, proxy and limit settings, and the client address.
 //!
 //! Nothing here touches the database or a socket; `db` stores what this makes and `web`
 //! asks it.
@@ -27,3 +28,4 @@ pub mod next;
 pub mod origin;
 pub mod role;
 pub mod secret;
+pub mod settings;

@@ -32,6 +32,23 @@ pub fn random_bytes() -> [u8; TOKEN_BYTES] {
     bytes
 }
 
+/// `len` characters drawn evenly from `alphabet` (at most 256 of them), for what a person
+/// types: the demo's passwords, badges and PINs.
+pub fn random_text(len: usize, alphabet: &[u8]) -> String {
+    let n = alphabet.len().clamp(1, 256);
+    // Bytes past the last whole multiple of n are drawn again, so no character is likelier.
+    let limit = 256 - 256 % n;
+    let mut out = String::with_capacity(len);
+    while out.len() < len {
+        for b in random_bytes() {
+            if (b as usize) < limit && out.len() < len {
+                out.push(char::from(alphabet[b as usize % n]));
+            }
+        }
+    }
+    out
+}
+
 /// What is stored of a token: its SHA-256.
 pub fn token_hash(token: &str) -> Vec<u8> {
     Sha256::digest(token.as_bytes()).to_vec()
@@ -84,6 +101,14 @@ mod tests {
         assert_ne!(a, b);
         assert_eq!(a.len(), 43);
         assert!(presented_hash(&a).is_some());
+    }
+
+    #[test]
+    fn random_text_is_drawn_from_its_alphabet_only() {
+        let pin = random_text(6, b"0123456789");
+        assert_eq!(pin.len(), 6);
+        assert!(pin.bytes().all(|b| b.is_ascii_digit()), "{pin}");
+        assert_ne!(random_text(20, b"abc"), random_text(20, b"abc"));
     }
 
     #[test]

@@ -66,7 +66,19 @@ impl Db {
             .await
             .map_err(OpenError::Migrate)?;
         let writer = writer::Writer::start(pool.clone());
-        Ok(Db { pool, writer })
+        let db = Db { pool, writer };
+        // Robot tokens kept in plain text before the accounts migration: hashed once.
+        let moved = db
+            .hash_plain_robot_tokens()
+            .await
+            .map_err(|err| OpenError::Connect(url.to_string(), err))?;
+        if moved > 0 {
+            tracing::info!(
+                robots = moved,
+                "robot tokens stored in plain text are now stored hashed"
+            );
+        }
+        Ok(db)
     }
 
     pub fn pool(&self) -> &SqlitePool {

@@ -47,6 +47,8 @@ pub enum BuildError {
     Database(#[from] OpenError),
     #[error("cannot prepare the database: {0}")]
     Prepare(#[from] sqlx::Error),
+    #[error("cannot seed the demo: {0}")]
+    Seed(#[from] crate::db::seed::SeedError),
     #[error("cannot listen on {0}: {1}")]
     Bind(String, std::io::Error),
 }
@@ -62,8 +64,14 @@ pub struct Application {
 impl Application {
     pub async fn build(settings: &Settings) -> Result<Application, BuildError> {
         let db = Db::open(&settings.database).await?;
-        if db.seed_demo_if_empty().await? {
-            tracing::info!("seeded the demo: Cell 1, the example jobs, two operators");
+        let demo = db.seed_demo_if_empty().await?;
+        if !demo.is_empty() {
+            tracing::info!(
+                "seeded the demo: Cell 1, the example jobs, and these accounts (their passwords, badges and PINs are shown only now):"
+            );
+            for account in &demo {
+                tracing::info!("demo account {account}");
+            }
         }
         let cells = Cells::start(&db, &settings.cell).await?;
         let listener = TcpListener::bind(&settings.bind)

@@ -10,6 +10,7 @@
 pub mod app;
 pub mod error;
 pub mod hmi;
+pub mod identity;
 pub mod pages;
 pub mod review;
 pub mod robot;
