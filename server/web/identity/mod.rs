@@ -4,3 +4,6 @@
 
 pub mod cookies;
 pub mod gate;
+
+#[cfg(test)]
+mod gate_tests;
