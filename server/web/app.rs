@@ -13,7 +13,9 @@ use tower_http::services::ServeDir;
 use tower_http::trace::{DefaultMakeSpan, DefaultOnResponse, TraceLayer};
 use tracing::Level;
 
+use super::identity::gate::Gate;
 use super::{AppState, router};
+use crate::auth::settings::AccessSettings;
 use crate::cell::{CellSettings, Cells};
 use crate::db::{Db, OpenError};
 
@@ -25,6 +27,8 @@ pub struct Settings {
     pub database: String,
     pub cell: CellSettings,
     pub heartbeat: Duration,
+    /// Sessions, stations, cookies, proxies, limits (docs/security.md).
+    pub access: AccessSettings,
     /// Where static/ is.
     pub static_dir: PathBuf,
 }
@@ -36,6 +40,7 @@ impl Default for Settings {
             database: "sqlite://tandem.db".to_string(),
             cell: CellSettings::default(),
             heartbeat: Duration::from_secs(5),
+            access: AccessSettings::default(),
             static_dir: PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/static")),
         }
     }
@@ -74,6 +79,7 @@ impl Application {
             }
         }
         let cells = Cells::start(&db, &settings.cell).await?;
+        let gate = Gate::new(&db, &settings.access).await?;
         let listener = TcpListener::bind(&settings.bind)
             .await
             .map_err(|err| BuildError::Bind(settings.bind.clone(), err))?;
@@ -91,6 +97,7 @@ impl Application {
                 heartbeat: settings.heartbeat,
                 closing: closing_rx,
                 reach: Default::default(),
+                gate,
             },
             static_dir: settings.static_dir.clone(),
         })

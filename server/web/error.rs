@@ -8,6 +8,12 @@ use axum::response::{Html, IntoResponse, Response};
 pub enum WebError {
     #[error("{0}")]
     NotFound(String),
+    /// 401: nobody is signed in.
+    #[error("sign in to see this")]
+    SignInFirst,
+    /// 403: signed in, but without the role this needs.
+    #[error("this needs the {role} role")]
+    Forbidden { role: &'static str },
     #[error("database: {0}")]
     Database(#[from] sqlx::Error),
     #[error("template: {0}")]
@@ -24,6 +30,12 @@ impl IntoResponse for WebError {
                 let page = super::pages::not_found_page(&what);
                 (StatusCode::NOT_FOUND, Html(page)).into_response()
             }
+            WebError::SignInFirst => (StatusCode::UNAUTHORIZED, "Sign in first.").into_response(),
+            WebError::Forbidden { role } => (
+                StatusCode::FORBIDDEN,
+                format!("This needs the {role} role."),
+            )
+                .into_response(),
             other => {
                 tracing::error!(error = %other, "request failed");
                 (

@@ -39,6 +39,8 @@ pub struct AppState {
     /// table of the same cell reuses it (it costs seconds in a debug build). A std mutex,
     /// held only on a blocking thread while a table is worked out.
     pub reach: Arc<Mutex<ReachCache>>,
+    /// Sign-ins and the sessions they leave (identity::gate).
+    pub gate: identity::gate::Gate,
 }
 
 /// Every route of the server.

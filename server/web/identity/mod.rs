@@ -1,9 +1,15 @@
 //! Who is asking: a person signed in with a session cookie, an operator signed in at an
 //! enrolled station, a station device, a script with an API token. [`gate`] lets them in
 //! and checks their sessions; [`cookies`] are the two cookies that carry the tokens.
+//! [`rules`] is the route table (every route with its rule); [`access`] enforces the rules
+//! and gives handlers their identities (`Person`, `Station`); [`refused`] is the page a
+//! device that is not the cell's station gets.
 
+pub mod access;
 pub mod cookies;
 pub mod gate;
+pub mod refused;
+pub mod rules;
 
 #[cfg(test)]
 mod gate_tests;

@@ -1,0 +1,119 @@
+//! The route table: the one place to read who may do what. Every route is registered here
+//! with its [`Rule`]; [`Routes`] has no way to add a route without one, and the access
+//! layer (`access::enforce`) applies the rule before the handler runs. docs/security.md
+//! lists the table; a test walks every entry with every kind of caller.
+
+use axum::Router;
+use axum::handler::Handler;
+use axum::http::Method;
+use axum::middleware::from_fn_with_state;
+use axum::routing::{MethodRouter, get, post};
+
+use super::access::enforce;
+use crate::auth::role::Role;
+use crate::web::AppState;
+
+/// Who may use a route.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Rule {
+    /// Anyone: the sign-in page, a station's enrolment link, the static files.
+    Public,
+    /// Any signed-in person (their own account page, the cell list).
+    Person,
+    /// A signed-in person with the role, or an admin. Anonymous: the sign-in page.
+    Role(Role),
+    /// A download for a person with the role: anonymous gets 401, not the sign-in page.
+    Export(Role),
+    /// `/api/`: a session or a bearer API token of an account with the role; anonymous
+    /// gets 401 (JSON).
+    Api(Role),
+    /// An enrolled station of the path's cell: the station screen, its socket, its
+    /// sign-in. Any other browser gets the page saying it is not a station.
+    Station,
+    /// A robot driver's socket: the robot's token is checked in its hello
+    /// (docs/protocol.md), not here.
+    Robot,
+}
+
+impl Rule {
+    /// How docs/security.md writes it.
+    pub fn describe(self) -> String {
+        match self {
+            Rule::Public => "anyone".into(),
+            Rule::Person => "any signed-in person".into(),
+            Rule::Role(role) => role.name().into(),
+            Rule::Export(role) => format!("{role} (download: 401 when signed out)"),
+            Rule::Api(role) => format!("{role}, or an API token of one"),
+            Rule::Station => "an enrolled station of the cell".into(),
+            Rule::Robot => "a robot, by its token in hello".into(),
+        }
+    }
+}
+
+/// One route of the table.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Entry {
+    pub method: Method,
+    pub path: &'static str,
+    pub rule: Rule,
+}
+
+/// Routes with their rules, turned into the router once the state is there.
+#[derive(Default)]
+pub struct Routes {
+    routes: Vec<(Entry, MethodRouter<AppState>)>,
+}
+
+impl Routes {
+    pub fn new() -> Routes {
+        Routes::default()
+    }
+
+    pub fn get<H, T>(mut self, path: &'static str, rule: Rule, handler: H) -> Routes
+    where
+        H: Handler<T, AppState>,
+        T: 'static,
+    {
+        self.push(Method::GET, path, rule, get(handler));
+        self
+    }
+
+    pub fn post<H, T>(mut self, path: &'static str, rule: Rule, handler: H) -> Routes
+    where
+        H: Handler<T, AppState>,
+        T: 'static,
+    {
+        self.push(Method::POST, path, rule, post(handler));
+        self
+    }
+
+    fn push(
+        &mut self,
+        method: Method,
+        path: &'static str,
+        rule: Rule,
+        route: MethodRouter<AppState>,
+    ) {
+        self.routes.push((Entry { method, path, rule }, route));
+    }
+
+    pub fn merge(mut self, other: Routes) -> Routes {
+        self.routes.extend(other.routes);
+        self
+    }
+
+    /// Every route and its rule.
+    pub fn table(&self) -> Vec<Entry> {
+        self.routes.iter().map(|(e, _)| e.clone()).collect()
+    }
+
+    /// The router, each route behind the layer that enforces its rule.
+    pub fn into_router(self, state: &AppState) -> Router<AppState> {
+        self.routes
+            .into_iter()
+            .fold(Router::new(), |router, (entry, route)| {
+                let layer = from_fn_with_state((state.clone(), entry.rule), enforce);
+                router.route(entry.path, route.route_layer(layer))
+            })
+    }
+}
