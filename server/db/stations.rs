@@ -147,6 +147,18 @@ impl Db {
         tx.commit().await
     }
 
+    /// The cell an unexpired, unused link's code enrols a station of.
+    pub async fn enrolment(&self, code_hash: &[u8]) -> Result<Option<i64>, sqlx::Error> {
+        let row: Option<(i64,)> = sqlx::query_as(
+            "SELECT cell_id FROM station_enrolments WHERE code_hash = ? AND expires_at > ?",
+        )
+        .bind(code_hash)
+        .bind(now_ms())
+        .fetch_optional(&self.pool)
+        .await?;
+        Ok(row.map(|(cell,)| cell))
+    }
+
     /// Uses a one-time link: when its code is known and not expired, the code is spent and
     /// the device enrolled (the audit names who made the link). `None` otherwise.
     pub async fn redeem_enrolment(

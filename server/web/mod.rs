@@ -7,6 +7,7 @@
 //! - [`error`]: the one error type, a 404 page or a 500 that hides its details.
 //! - [`review`]: the supervisor's review: runs, their exports, operators' history, shifts.
 
+pub mod account;
 pub mod app;
 pub mod error;
 pub mod hmi;
@@ -14,6 +15,9 @@ pub mod identity;
 pub mod pages;
 pub mod review;
 pub mod robot;
+pub mod sign_in;
+pub mod stations;
+pub mod users;
 pub mod workbench;
 
 use std::sync::{Arc, Mutex};

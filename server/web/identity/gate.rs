@@ -12,6 +12,7 @@ use crate::auth::credentials::{station_input, verify_password};
 use crate::auth::limiter::{Limiter, minutes};
 use crate::auth::secret::{SignInKey, new_token, presented_hash, token_hash};
 use crate::auth::settings::AccessSettings;
+use crate::db::accounts::Account;
 use crate::db::sessions::Signed;
 use crate::db::stations::StationRow;
 use crate::db::{Db, now_ms};
@@ -85,6 +86,19 @@ impl Gate {
         password: &str,
         from: IpAddr,
     ) -> Result<NewSession, Refusal> {
+        let account = self.check_password(name, password, from).await?;
+        tracing::info!(account = %account.name, %from, "signed in");
+        self.open(account.id, None).await
+    }
+
+    /// Checks a name and password under the same limits as a sign-in (a person confirming
+    /// their password before changing it, too) without opening a session.
+    pub async fn check_password(
+        &self,
+        name: &str,
+        password: &str,
+        from: IpAddr,
+    ) -> Result<Account, Refusal> {
         let me = &self.inner;
         let now = Instant::now();
         let account_key = name.trim().to_lowercase();
@@ -107,8 +121,7 @@ impl Gate {
             return Err(Refusal::Password);
         };
         me.accounts.clear(&account_key);
-        tracing::info!(account = %account.name, %from, "signed in");
-        self.open(account.id, None).await
+        Ok(account)
     }
 
     /// Signs an operator in at a station with what its one field was given.
