@@ -1,11 +1,16 @@
 // The station screen: shows the snapshot the server sends over /ws/hmi/{cell} and sends
 // the operator's actions back. Reconnects by itself with backoff and shows when it is
 // offline; an action pressed while offline is sent once the connection is back (the
-// server counts each instruction once, so a resend is harmless).
+// server counts each instruction once, so a resend is harmless). A Done or problem report
+// is sent once per instruction, unless the server refused it or the connection it went
+// out on closed: then pressing again sends it again.
 (function () {
   "use strict";
   const root = document.getElementById("hmi");
   const cell = root.dataset.cell;
+  // The server's timings (its heartbeat setting), written on the page.
+  const heartbeatMs = Number(root.dataset.heartbeatMs);
+  const silenceMs = Number(root.dataset.silenceMs);
   const $ = (id) => document.getElementById(id);
   let socket = null;
   let backoff = 250;
@@ -21,6 +26,8 @@
       backoff = 250;
       heard = Date.now();
       setOnline(true);
+      // An answer to what went out on the old connection may have been lost with it.
+      sentFor = null;
       if (pending) {
         socket.send(JSON.stringify(pending));
         pending = null;
@@ -38,6 +45,9 @@
         snapshot = message;
         render(message);
       } else if (message.type === "error") {
+        // Refused (e.g. "the change could not be saved; try again"): what was sent did not
+        // count, so the same instruction's Done may be pressed again.
+        sentFor = null;
         showMessage(message.message);
       }
     };
@@ -49,17 +59,18 @@
     };
   }
 
-  // Heartbeats both ways: ours every 5 s; a connection that went quiet (no heartbeat from
-  // the server for 15 s) is closed so that a new one is made.
+  // Heartbeats both ways: ours as often as the server's; a connection that went quiet (no
+  // heartbeat from the server for the silence the server allows) is closed so that a new
+  // one is made.
   setInterval(function () {
     if (socket && socket.readyState === WebSocket.OPEN) {
-      if (Date.now() - heard > 15000) {
+      if (Date.now() - heard > silenceMs) {
         socket.close();
-      } else if (Date.now() - (send.last || 0) > 5000) {
+      } else if (Date.now() - (send.last || 0) > heartbeatMs) {
         send({ type: "heartbeat" });
       }
     }
-  }, 1000);
+  }, Math.min(1000, heartbeatMs));
 
   function setOnline(online) {
     const badge = $("connection");

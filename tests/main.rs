@@ -18,4 +18,6 @@ mod planner;
 mod properties;
 mod review;
 mod scenarios;
+mod settings;
+mod web_errors;
 mod workbench;

@@ -58,7 +58,7 @@ impl Default for AccessSettings {
             },
             station_limit: Limit {
                 failures: 10,
-                window: 5 * MINUTE,
+                window: 15 * MINUTE,
             },
         }
     }
