@@ -4,7 +4,7 @@
 
 use askama::Template;
 use axum::Form;
-use axum::extract::{Path, State};
+use axum::extract::State;
 use axum::http::StatusCode;
 use axum::response::{Html, IntoResponse, Redirect, Response};
 use serde::Deserialize;
@@ -13,6 +13,7 @@ use super::AppState;
 use super::error::WebError;
 use super::identity::access::{ClientAddress, Person, SessionToken};
 use super::identity::rules::{Routes, Rule};
+use super::paths::TokenId;
 use super::review::dates;
 use crate::auth::credentials::{Password, hash_password};
 use crate::auth::secret::{new_token, presented_hash, token_hash};
@@ -198,7 +199,7 @@ async fn create_token(
 async fn revoke_token(
     State(state): State<AppState>,
     person: Person,
-    Path(token): Path<i64>,
+    TokenId(token): TokenId,
 ) -> Result<Response, WebError> {
     let account = &person.0;
     let revoked = state

@@ -8,26 +8,24 @@
 use std::fmt::Write;
 use std::path::Path;
 
-use axum::Router;
 use axum::extract::Path as UrlPath;
 use axum::http::header::{CACHE_CONTROL, CONTENT_TYPE, ETAG, IF_NONE_MATCH};
 use axum::http::{HeaderMap, StatusCode};
 use axum::response::{IntoResponse, Response};
-use axum::routing::get;
 use tower_http::services::ServeDir;
 
-use super::AppState;
 use super::error::WebError;
+use super::identity::rules::{Routes, Rule};
 
 #[derive(rust_embed::Embed)]
 #[folder = "static/"]
 struct BuiltIn;
 
-/// The static files: from `folder` when one is set, else the built-in ones.
-pub fn router(folder: Option<&Path>) -> Router<AppState> {
+/// The static files, for anyone: from `folder` when one is set, else the built-in ones.
+pub fn routes(folder: Option<&Path>) -> Routes {
     match folder {
-        Some(folder) => Router::new().nest_service("/static", ServeDir::new(folder)),
-        None => Router::new().route("/static/{*file}", get(built_in)),
+        Some(folder) => Routes::new().service("/static", Rule::Public, ServeDir::new(folder)),
+        None => Routes::new().get("/static/{*file}", Rule::Public, built_in),
     }
 }
 

@@ -24,6 +24,11 @@ pub enum WebError {
     /// 403: signed in, but without the role this needs.
     #[error("this needs the {role} role")]
     Forbidden { role: &'static str },
+    /// 403: another site's page made this request; nothing was done.
+    #[error(
+        "This request came from another site's page and was refused: {0}. Nothing was changed."
+    )]
+    CrossSite(String),
     /// 404: what the path names is not there.
     #[error("{0}")]
     NotFound(String),
@@ -47,7 +52,7 @@ impl WebError {
         match self {
             WebError::BadRequest(_) => StatusCode::BAD_REQUEST,
             WebError::SignInFirst => StatusCode::UNAUTHORIZED,
-            WebError::Forbidden { .. } => StatusCode::FORBIDDEN,
+            WebError::Forbidden { .. } | WebError::CrossSite(_) => StatusCode::FORBIDDEN,
             WebError::NotFound(_) => StatusCode::NOT_FOUND,
             WebError::Conflict(_) => StatusCode::CONFLICT,
             WebError::Unprocessable(_) => StatusCode::UNPROCESSABLE_ENTITY,

@@ -4,11 +4,9 @@
 //! (a slow disk may keep it seconds) heartbeats and snapshots still go down, or the screen
 //! would take the quiet connection for a dead one and lose the answer with it.
 
-use axum::Router;
 use axum::extract::State;
 use axum::extract::ws::{Message, WebSocket, WebSocketUpgrade};
 use axum::response::Response;
-use axum::routing::get;
 use futures_util::future::BoxFuture;
 use futures_util::{SinkExt, StreamExt};
 use tokio::time::interval;
@@ -17,9 +15,10 @@ use super::AppState;
 use super::paths::KnownCell;
 use crate::cell::{CellHandle, Command};
 use crate::protocol::{self, FromHmi, MAX_MESSAGE_BYTES, READ_BUFFER_BYTES, ToHmi};
+use crate::web::identity::rules::{Routes, Rule};
 
-pub fn router() -> Router<AppState> {
-    Router::new().route("/ws/hmi/{cell}", get(upgrade))
+pub fn routes() -> Routes {
+    Routes::new().get("/ws/hmi/{cell}", Rule::Station, upgrade)
 }
 
 #[tracing::instrument(skip_all)]

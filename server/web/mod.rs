@@ -24,7 +24,7 @@ pub mod stations;
 pub mod users;
 pub mod workbench;
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
@@ -32,6 +32,7 @@ use axum::Router;
 use axum::middleware;
 use tokio::sync::watch;
 
+use self::identity::rules::Routes;
 use crate::capability::ReachCache;
 use crate::cell::Cells;
 use crate::db::Db;
@@ -57,16 +58,30 @@ pub struct AppState {
     pub gate: identity::gate::Gate,
 }
 
-/// Every route of the server.
+/// Every route of the server with its rule: the table docs/security.md lists.
+pub fn routes(static_dir: Option<&Path>) -> Routes {
+    Routes::new()
+        .merge(pages::routes())
+        .merge(assets::routes(static_dir))
+        .merge(sign_in::routes())
+        .merge(account::routes())
+        .merge(users::routes())
+        .merge(stations::routes())
+        .merge(hmi::routes())
+        .merge(robot::routes())
+        .merge(review::routes())
+        .merge(workbench::routes())
+}
+
+/// The server: every route behind its rule, the cross-site check in front of them all.
 pub fn router(state: AppState) -> Router {
-    Router::new()
-        .merge(pages::router())
-        .merge(assets::router(state.static_dir.as_deref()))
-        .merge(hmi::router())
-        .merge(robot::router())
-        .merge(review::router())
-        .merge(workbench::router())
+    routes(state.static_dir.as_deref())
+        .into_router(&state)
         .fallback(pages::not_found)
+        .layer(middleware::from_fn_with_state(
+            state.clone(),
+            identity::cross_site::refuse_foreign,
+        ))
         .layer(middleware::from_fn(error::faces))
         .with_state(state)
 }

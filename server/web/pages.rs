@@ -2,19 +2,18 @@
 //! comes from static/hmi.js over the HMI WebSocket), and the 404 of a path no route has.
 
 use askama::Template;
-use axum::Router;
 use axum::extract::State;
 use axum::response::Html;
-use axum::routing::get;
 
 use super::AppState;
 use super::error::WebError;
 use super::paths::KnownCell;
+use crate::web::identity::rules::{Routes, Rule};
 
-pub fn router() -> Router<AppState> {
-    Router::new()
-        .route("/", get(index))
-        .route("/cells/{cell}/hmi", get(hmi))
+pub fn routes() -> Routes {
+    Routes::new()
+        .get("/", Rule::Person, index)
+        .get("/cells/{cell}/hmi", Rule::Station, hmi)
 }
 
 pub struct CellItem {

@@ -87,6 +87,19 @@ path_id!(
     ActorId(String), "actor", "actor"
 );
 
+path_id!(
+    /// `{account}`: an account's id.
+    AccountId(i64), "account", "account"
+);
+path_id!(
+    /// `{station}`: an enrolled station's id.
+    StationId(i64), "station", "station"
+);
+path_id!(
+    /// `{token}`: one of an account's API tokens, by id.
+    TokenId(i64), "token", "API token"
+);
+
 /// `{cell}`: a cell the server runs, as the handle of its task.
 #[derive(Debug, Clone)]
 pub struct KnownCell(pub CellHandle);

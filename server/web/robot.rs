@@ -5,11 +5,9 @@
 
 use std::sync::atomic::{AtomicU64, Ordering};
 
-use axum::Router;
 use axum::extract::State;
 use axum::extract::ws::{Message, WebSocket, WebSocketUpgrade};
 use axum::response::Response;
-use axum::routing::get;
 use futures_util::{SinkExt, StreamExt};
 use tokio::sync::mpsc;
 use tokio::time::{Instant, interval};
@@ -18,9 +16,10 @@ use super::AppState;
 use super::paths::KnownCell;
 use crate::cell::{CellHandle, Command};
 use crate::protocol::{self, FromRobot, MAX_MESSAGE_BYTES, READ_BUFFER_BYTES, ToRobot};
+use crate::web::identity::rules::{Routes, Rule};
 
-pub fn router() -> Router<AppState> {
-    Router::new().route("/ws/robot/{cell}", get(upgrade))
+pub fn routes() -> Routes {
+    Routes::new().get("/ws/robot/{cell}", Rule::Robot, upgrade)
 }
 
 static CONNECTIONS: AtomicU64 = AtomicU64::new(1);

@@ -16,6 +16,7 @@ use super::identity::access::{ClientAddress, Person, Station};
 use super::identity::cookies::{self, SESSION, STATION};
 use super::identity::gate::Refusal;
 use super::identity::rules::{Routes, Rule};
+use super::paths::{KnownCell, StationId};
 use crate::auth::role::Role;
 use crate::auth::secret::{new_token, presented_hash, token_hash};
 use crate::db::audit::Author;
@@ -25,10 +26,10 @@ pub fn routes() -> Routes {
     Routes::new()
         .get("/stations/enrol/{code}", Rule::Public, link)
         .post("/stations/enrol/{code}", Rule::Public, enrol_by_link)
-        .post("/cells/{id}/stations", engineer, enrol_here)
-        .post("/cells/{id}/stations/{station}/revoke", engineer, revoke)
-        .post("/cells/{id}/hmi/sign-in", Rule::Station, sign_in)
-        .post("/cells/{id}/hmi/sign-out", Rule::Station, sign_out)
+        .post("/cells/{cell}/stations", engineer, enrol_here)
+        .post("/cells/{cell}/stations/{station}/revoke", engineer, revoke)
+        .post("/cells/{cell}/hmi/sign-in", Rule::Station, sign_in)
+        .post("/cells/{cell}/hmi/sign-out", Rule::Station, sign_out)
 }
 
 fn hmi(cell: i64) -> String {
@@ -131,21 +132,20 @@ async fn enrol_by_link(
 async fn enrol_here(
     State(state): State<AppState>,
     person: Person,
-    Path(cell): Path<i64>,
+    KnownCell(cell): KnownCell,
     headers: HeaderMap,
 ) -> Result<Response, WebError> {
-    if state.cells.get(cell).is_none() {
-        return Err(WebError::NotFound(format!("There is no cell {cell}.")));
-    }
-    let enrolled = enrol(&state, &headers, cell, &person.author(), None).await?;
-    enrolled.ok_or_else(|| WebError::NotFound(format!("There is no cell {cell}.")))
+    let enrolled = enrol(&state, &headers, cell.id, &person.author(), None).await?;
+    enrolled.ok_or_else(|| WebError::NotFound(format!("There is no cell '{}'.", cell.id)))
 }
 
 async fn revoke(
     State(state): State<AppState>,
     person: Person,
-    Path((cell, station)): Path<(i64, i64)>,
+    KnownCell(cell): KnownCell,
+    StationId(station): StationId,
 ) -> Result<Response, WebError> {
+    let cell = cell.id;
     let known = state
         .db
         .station(station)

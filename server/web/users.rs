@@ -5,7 +5,7 @@
 
 use askama::Template;
 use axum::Form;
-use axum::extract::{Path, State};
+use axum::extract::State;
 use axum::http::StatusCode;
 use axum::response::{Html, IntoResponse, Redirect, Response};
 
@@ -13,6 +13,7 @@ use super::AppState;
 use super::error::WebError;
 use super::identity::access::Person;
 use super::identity::rules::{Routes, Rule};
+use super::paths::AccountId;
 use crate::auth::credentials::{CodeKind, Password, SignInCode, hash_password};
 use crate::auth::new_account::AccountFields;
 use crate::auth::role::{Role, Roles};
@@ -144,7 +145,7 @@ async fn add(
 async fn set_roles(
     State(state): State<AppState>,
     person: Person,
-    Path(account): Path<i64>,
+    AccountId(account): AccountId,
     Form(fields): Form<Fields>,
 ) -> Result<Response, WebError> {
     let mut roles = Vec::new();
@@ -164,7 +165,7 @@ async fn set_roles(
 async fn disable(
     State(state): State<AppState>,
     person: Person,
-    Path(account): Path<i64>,
+    AccountId(account): AccountId,
 ) -> Result<Response, WebError> {
     let outcome = state.db.set_disabled(account, true, &person.author()).await;
     done(&state, outcome).await
@@ -173,7 +174,7 @@ async fn disable(
 async fn enable(
     State(state): State<AppState>,
     person: Person,
-    Path(account): Path<i64>,
+    AccountId(account): AccountId,
 ) -> Result<Response, WebError> {
     let outcome = state
         .db
@@ -185,7 +186,7 @@ async fn enable(
 async fn set_password(
     State(state): State<AppState>,
     person: Person,
-    Path(account): Path<i64>,
+    AccountId(account): AccountId,
     Form(fields): Form<Fields>,
 ) -> Result<Response, WebError> {
     let password = match Password::parse(&field(&fields, "password").unwrap_or_default()) {
@@ -230,7 +231,7 @@ async fn set_code(
 async fn set_badge(
     State(state): State<AppState>,
     person: Person,
-    Path(account): Path<i64>,
+    AccountId(account): AccountId,
     Form(fields): Form<Fields>,
 ) -> Result<Response, WebError> {
     set_code(&state, &person, account, CodeKind::Badge, &fields).await
@@ -239,7 +240,7 @@ async fn set_badge(
 async fn set_pin(
     State(state): State<AppState>,
     person: Person,
-    Path(account): Path<i64>,
+    AccountId(account): AccountId,
     Form(fields): Form<Fields>,
 ) -> Result<Response, WebError> {
     set_code(&state, &person, account, CodeKind::Pin, &fields).await

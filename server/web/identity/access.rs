@@ -60,7 +60,7 @@ async fn path_cell(parts: &mut Parts) -> Option<i64> {
     let params = RawPathParams::from_request_parts(parts, &()).await.ok()?;
     params
         .iter()
-        .find(|(name, _)| *name == "cell" || *name == "id")
+        .find(|(name, _)| *name == "cell")
         .and_then(|(_, value)| value.parse().ok())
 }
 

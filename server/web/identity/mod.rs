@@ -7,6 +7,7 @@
 
 pub mod access;
 pub mod cookies;
+pub mod cross_site;
 pub mod gate;
 pub mod refused;
 pub mod rules;

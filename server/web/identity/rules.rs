@@ -8,6 +8,7 @@ use axum::handler::Handler;
 use axum::http::Method;
 use axum::middleware::from_fn_with_state;
 use axum::routing::{MethodRouter, get, post};
+use tower_http::services::ServeDir;
 
 use super::access::enforce;
 use crate::auth::role::Role;
@@ -58,10 +59,16 @@ pub struct Entry {
     pub rule: Rule,
 }
 
+/// What answers a route: a handler per method, or a whole service under a prefix.
+enum Answer {
+    Handler(MethodRouter<AppState>),
+    Service(Router<AppState>),
+}
+
 /// Routes with their rules, turned into the router once the state is there.
 #[derive(Default)]
 pub struct Routes {
-    routes: Vec<(Entry, MethodRouter<AppState>)>,
+    routes: Vec<(Entry, Answer)>,
 }
 
 impl Routes {
@@ -94,7 +101,20 @@ impl Routes {
         rule: Rule,
         route: MethodRouter<AppState>,
     ) {
-        self.routes.push((Entry { method, path, rule }, route));
+        self.routes
+            .push((Entry { method, path, rule }, Answer::Handler(route)));
+    }
+
+    /// A folder of files answering every GET under `prefix` (`static_dir`).
+    pub fn service(mut self, prefix: &'static str, rule: Rule, folder: ServeDir) -> Routes {
+        let entry = Entry {
+            method: Method::GET,
+            path: prefix,
+            rule,
+        };
+        let nested = Router::new().nest_service(prefix, folder);
+        self.routes.push((entry, Answer::Service(nested)));
+        self
     }
 
     pub fn merge(mut self, other: Routes) -> Routes {
@@ -111,9 +131,12 @@ impl Routes {
     pub fn into_router(self, state: &AppState) -> Router<AppState> {
         self.routes
             .into_iter()
-            .fold(Router::new(), |router, (entry, route)| {
+            .fold(Router::new(), |router, (entry, answer)| {
                 let layer = from_fn_with_state((state.clone(), entry.rule), enforce);
-                router.route(entry.path, route.route_layer(layer))
+                match answer {
+                    Answer::Handler(route) => router.route(entry.path, route.route_layer(layer)),
+                    Answer::Service(nested) => router.merge(nested.route_layer(layer)),
+                }
             })
     }
 }

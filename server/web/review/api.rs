@@ -3,28 +3,36 @@
 //! JSON field names, documented in docs/review.md; keep the three in step.
 
 use axum::Json;
-use axum::Router;
 use axum::extract::{Query, State};
 use axum::http::header;
 use axum::response::{IntoResponse, Response};
-use axum::routing::get;
 use serde::Serialize;
 use serde_json::json;
 
 use super::listing::{self, FilterParams, Filters, RunSummary};
 use super::runs;
+use crate::auth::role::Role;
 use crate::cell::history::RunReview;
 use crate::core::job::ActorKind;
 use crate::web::AppState;
 use crate::web::error::WebError;
+use crate::web::identity::rules::{Routes, Rule};
 use crate::web::paths::RunId;
 
-pub fn router() -> Router<AppState> {
-    Router::new()
-        .route("/runs.csv", get(runs_csv))
-        .route("/runs/{run}/tasks.csv", get(tasks_csv))
-        .route("/api/runs", get(runs_json))
-        .route("/api/runs/{run}/tasks", get(tasks_json))
+pub fn routes() -> Routes {
+    Routes::new()
+        .get("/runs.csv", Rule::Export(Role::Supervisor), runs_csv)
+        .get(
+            "/runs/{run}/tasks.csv",
+            Rule::Export(Role::Supervisor),
+            tasks_csv,
+        )
+        .get("/api/runs", Rule::Api(Role::Supervisor), runs_json)
+        .get(
+            "/api/runs/{run}/tasks",
+            Rule::Api(Role::Supervisor),
+            tasks_json,
+        )
 }
 
 /// One task execution in the exports; times in seconds from the run's start.

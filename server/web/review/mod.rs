@@ -15,16 +15,14 @@ pub mod operators;
 pub mod runs;
 pub mod shifts;
 
-use axum::Router;
+use crate::web::identity::rules::Routes;
 
-use super::AppState;
-
-pub fn router() -> Router<AppState> {
-    Router::new()
-        .merge(runs::router())
-        .merge(api::router())
-        .merge(operators::router())
-        .merge(shifts::router())
+pub fn routes() -> Routes {
+    Routes::new()
+        .merge(runs::routes())
+        .merge(api::routes())
+        .merge(operators::routes())
+        .merge(shifts::routes())
 }
 
 /// A share as a percentage with one decimal.

@@ -5,13 +5,12 @@
 //! form are the workbench's, not this module's.
 
 use askama::Template;
-use axum::Router;
 use axum::extract::{Form, State};
 use axum::response::{Html, IntoResponse, Redirect, Response};
-use axum::routing::{get, post};
 use serde::Deserialize;
 
 use super::{dates, percent, seconds};
+use crate::auth::role::Role;
 use crate::cell::history::{self, median};
 use crate::cell::levels::top_level;
 use crate::db::levels::{LevelChangeRow, NewLevelChange, RULE};
@@ -20,12 +19,21 @@ use crate::db::review::RunQuery;
 use crate::export::escape;
 use crate::web::AppState;
 use crate::web::error::WebError;
+use crate::web::identity::rules::{Routes, Rule};
 use crate::web::paths::OperatorId;
 
-pub fn router() -> Router<AppState> {
-    Router::new()
-        .route("/operators/{operator}", get(operator))
-        .route("/operators/{operator}/override", post(override_level))
+pub fn routes() -> Routes {
+    Routes::new()
+        .get(
+            "/operators/{operator}",
+            Rule::Role(Role::Supervisor),
+            operator,
+        )
+        .post(
+            "/operators/{operator}/override",
+            Rule::Role(Role::Supervisor),
+            override_level,
+        )
 }
 
 pub struct ChangeLine {

@@ -3,26 +3,27 @@
 //! the task executions and the full event log).
 
 use askama::Template;
+use axum::Form;
 use axum::extract::{Query, State};
 use axum::response::{Html, IntoResponse, Redirect, Response};
-use axum::routing::{get, post};
-use axum::{Form, Router};
 use serde::Deserialize;
 
 use super::listing::{self, FilterParams, Filters, PAGE_SIZE, RunSummary};
 use super::{dates, percent, seconds};
+use crate::auth::role::Role;
 use crate::cell::Command;
 use crate::cell::history::{self, RunReview};
 use crate::export;
 use crate::web::AppState;
 use crate::web::error::WebError;
+use crate::web::identity::rules::{Routes, Rule};
 use crate::web::paths::RunId;
 
-pub fn router() -> Router<AppState> {
-    Router::new()
-        .route("/runs", get(runs))
-        .route("/runs/{run}", get(run))
-        .route("/runs/{run}/abort", post(abort))
+pub fn routes() -> Routes {
+    Routes::new()
+        .get("/runs", Rule::Role(Role::Supervisor), runs)
+        .get("/runs/{run}", Rule::Role(Role::Supervisor), run)
+        .post("/runs/{run}/abort", Rule::Role(Role::Supervisor), abort)
 }
 
 #[derive(Debug, Default, Deserialize)]

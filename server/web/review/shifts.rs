@@ -3,21 +3,21 @@
 //! aborted, with their reasons. A run belongs to the day it started.
 
 use askama::Template;
-use axum::Router;
 use axum::extract::{Query, State};
 use axum::response::Html;
-use axum::routing::get;
 use serde::Deserialize;
 
 use super::{dates, seconds};
+use crate::auth::role::Role;
 use crate::cell::history::{self, median};
 use crate::db::now_ms;
 use crate::db::review::RunQuery;
 use crate::web::AppState;
 use crate::web::error::WebError;
+use crate::web::identity::rules::{Routes, Rule};
 
-pub fn router() -> Router<AppState> {
-    Router::new().route("/shifts", get(shift))
+pub fn routes() -> Routes {
+    Routes::new().get("/shifts", Rule::Role(Role::Supervisor), shift)
 }
 
 #[derive(Debug, Deserialize)]

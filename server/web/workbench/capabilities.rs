@@ -7,20 +7,20 @@ use std::sync::Mutex;
 
 use askama::Template;
 use axum::Form;
-use axum::Router;
 use axum::extract::State;
 use axum::extract::rejection::FormRejection;
 use axum::http::StatusCode;
 use axum::response::{Html, IntoResponse, Response};
-use axum::routing::{get, post};
 use serde::Deserialize;
 
 use super::problem_lines;
 use super::versions::download;
+use crate::auth::role::Role;
 use crate::capability::{self, ReachCache, Table, file};
 use crate::core::validate::Problem;
 use crate::web::AppState;
 use crate::web::error::WebError;
+use crate::web::identity::rules::{Routes, Rule};
 
 /// The reference cell, what the form holds when it opens.
 const EXAMPLE: &str = include_str!("../../../examples/aluminium-structure.capabilities.toml");
@@ -28,10 +28,15 @@ const EXAMPLE: &str = include_str!("../../../examples/aluminium-structure.capabi
 /// The longest text worked out; the reference file is under 3 KiB.
 const MAX_TEXT: usize = 256 * 1024;
 
-pub fn router() -> Router<AppState> {
-    Router::new()
-        .route("/capabilities", get(show).post(work_out))
-        .route("/capabilities/instance", post(download_instance))
+pub fn routes() -> Routes {
+    Routes::new()
+        .get("/capabilities", Rule::Role(Role::Engineer), show)
+        .post("/capabilities", Rule::Role(Role::Engineer), work_out)
+        .post(
+            "/capabilities/instance",
+            Rule::Role(Role::Engineer),
+            download_instance,
+        )
 }
 
 pub struct EntryView {

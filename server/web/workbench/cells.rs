@@ -7,25 +7,34 @@ use std::collections::HashSet;
 
 use askama::Template;
 use axum::Form;
-use axum::Router;
 use axum::extract::State;
 use axum::http::StatusCode;
 use axum::response::{Html, IntoResponse, Redirect, Response};
-use axum::routing::{get, post};
 use serde::Deserialize;
 
+use crate::auth::role::Role;
 use crate::core::policy::Policy;
 use crate::db::workbench_cells::ActorTokenRow;
 use crate::web::AppState;
 use crate::web::error::WebError;
+use crate::web::identity::rules::{Routes, Rule};
 use crate::web::paths::{ActorId, KnownCell};
 
-pub fn router() -> Router<AppState> {
-    Router::new()
-        .route("/cells", get(list).post(create))
-        .route("/cells/{cell}", post(save))
-        .route("/cells/{cell}/actors", post(put_actor))
-        .route("/cells/{cell}/actors/{actor}/delete", post(remove_actor))
+pub fn routes() -> Routes {
+    Routes::new()
+        .get("/cells", Rule::Role(Role::Engineer), list)
+        .post("/cells", Rule::Role(Role::Engineer), create)
+        .post("/cells/{cell}", Rule::Role(Role::Engineer), save)
+        .post(
+            "/cells/{cell}/actors",
+            Rule::Role(Role::Engineer),
+            put_actor,
+        )
+        .post(
+            "/cells/{cell}/actors/{actor}/delete",
+            Rule::Role(Role::Engineer),
+            remove_actor,
+        )
 }
 
 pub struct Offer {

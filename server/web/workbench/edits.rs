@@ -4,36 +4,61 @@
 //! half-written on bad input.
 
 use axum::Form;
-use axum::Router;
 use axum::extract::State;
 use axum::http::StatusCode;
 use axum::response::Response;
-use axum::routing::post;
 use serde::Deserialize;
 
 use super::apply::{apply, page};
 use super::forms::{self, FieldError, JobInput, TaskInput, TemplateInput, field_error};
 use super::page::Extras;
 use super::working;
+use crate::auth::role::Role;
 use crate::core::job::Job;
 use crate::core::precedence::Formula;
 use crate::web::AppState;
 use crate::web::error::WebError;
+use crate::web::identity::rules::{Routes, Rule};
 use crate::web::paths::{JobId, TaskId, TemplateId};
 
-pub fn router() -> Router<AppState> {
-    Router::new()
-        .route("/jobs/{job}/tasks", post(save_task))
-        .route("/jobs/{job}/tasks/{task}/move", post(move_task))
-        .route("/jobs/{job}/tasks/{task}/duplicate", post(duplicate_task))
-        .route("/jobs/{job}/tasks/{task}/delete", post(delete_task))
-        .route("/jobs/{job}/templates", post(save_template))
-        .route(
-            "/jobs/{job}/templates/{template}/delete",
-            post(delete_template),
+pub fn routes() -> Routes {
+    Routes::new()
+        .post("/jobs/{job}/tasks", Rule::Role(Role::Engineer), save_task)
+        .post(
+            "/jobs/{job}/tasks/{task}/move",
+            Rule::Role(Role::Engineer),
+            move_task,
         )
-        .route("/jobs/{job}/job", post(save_job_fields))
-        .route("/jobs/{job}/release", post(super::release::release))
+        .post(
+            "/jobs/{job}/tasks/{task}/duplicate",
+            Rule::Role(Role::Engineer),
+            duplicate_task,
+        )
+        .post(
+            "/jobs/{job}/tasks/{task}/delete",
+            Rule::Role(Role::Engineer),
+            delete_task,
+        )
+        .post(
+            "/jobs/{job}/templates",
+            Rule::Role(Role::Engineer),
+            save_template,
+        )
+        .post(
+            "/jobs/{job}/templates/{template}/delete",
+            Rule::Role(Role::Engineer),
+            delete_template,
+        )
+        .post(
+            "/jobs/{job}/job",
+            Rule::Role(Role::Engineer),
+            save_job_fields,
+        )
+        .post(
+            "/jobs/{job}/release",
+            Rule::Role(Role::Engineer),
+            super::release::release,
+        )
 }
 
 async fn save_task(

@@ -4,11 +4,9 @@
 
 use askama::Template;
 use axum::Form;
-use axum::Router;
 use axum::extract::{Multipart, Query, State};
 use axum::http::StatusCode;
 use axum::response::{Html, IntoResponse, Response};
-use axum::routing::{get, post};
 use serde::Deserialize;
 
 use super::apply::page;
@@ -17,18 +15,21 @@ use super::forms::TemplateInput;
 use super::page::Extras;
 use super::trial::{self, TrialInput};
 use super::{problem_lines, to_job_page, working};
+use crate::auth::role::Role;
 use crate::core::job::{Actor, ActorKind, Job};
 use crate::core::jobfile;
 use crate::db::versions::Saved;
 use crate::web::AppState;
 use crate::web::error::WebError;
+use crate::web::identity::rules::{Routes, Rule};
 use crate::web::paths::JobId;
 
-pub fn router() -> Router<AppState> {
-    Router::new()
-        .route("/jobs", get(list).post(create))
-        .route("/jobs/import", post(import))
-        .route("/jobs/{job}", get(show))
+pub fn routes() -> Routes {
+    Routes::new()
+        .get("/jobs", Rule::Role(Role::Engineer), list)
+        .post("/jobs", Rule::Role(Role::Engineer), create)
+        .post("/jobs/import", Rule::Role(Role::Engineer), import)
+        .get("/jobs/{job}", Rule::Role(Role::Engineer), show)
 }
 
 pub struct JobItem {

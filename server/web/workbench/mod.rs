@@ -26,7 +26,6 @@ pub mod release;
 pub mod trial;
 pub mod versions;
 
-use axum::Router;
 use axum::response::{IntoResponse, Redirect, Response};
 
 use super::AppState;
@@ -35,15 +34,16 @@ use crate::core::job::Job;
 use crate::core::jobfile;
 use crate::core::validate::Problem;
 use crate::db::versions::VersionRow;
+use crate::web::identity::rules::Routes;
 
-pub fn router() -> Router<AppState> {
-    Router::new()
-        .merge(jobs::router())
-        .merge(edits::router())
-        .merge(versions::router())
-        .merge(cells::router())
-        .merge(operators::router())
-        .merge(capabilities::router())
+pub fn routes() -> Routes {
+    Routes::new()
+        .merge(jobs::routes())
+        .merge(edits::routes())
+        .merge(versions::routes())
+        .merge(cells::routes())
+        .merge(operators::routes())
+        .merge(capabilities::routes())
 }
 
 /// The version a job page edits, read into the job model.

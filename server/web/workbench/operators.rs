@@ -4,21 +4,26 @@
 
 use askama::Template;
 use axum::Form;
-use axum::Router;
 use axum::extract::State;
 use axum::http::StatusCode;
 use axum::response::{Html, IntoResponse, Redirect, Response};
-use axum::routing::{get, post};
 use serde::Deserialize;
 
+use crate::auth::role::Role;
 use crate::web::AppState;
 use crate::web::error::WebError;
+use crate::web::identity::rules::{Routes, Rule};
 use crate::web::paths::OperatorId;
 
-pub fn router() -> Router<AppState> {
-    Router::new()
-        .route("/operators", get(list).post(create))
-        .route("/operators/{operator}/levels", post(set_level))
+pub fn routes() -> Routes {
+    Routes::new()
+        .get("/operators", Rule::Role(Role::Engineer), list)
+        .post("/operators", Rule::Role(Role::Admin), create)
+        .post(
+            "/operators/{operator}/levels",
+            Rule::Role(Role::Engineer),
+            set_level,
+        )
 }
 
 pub struct OperatorView {

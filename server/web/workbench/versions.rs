@@ -3,32 +3,53 @@
 //! the graph as Graphviz DOT and as SVG, and the planner's JSON instance (planning.md).
 
 use askama::Template;
-use axum::Router;
 use axum::extract::State;
 use axum::http::header;
 use axum::response::{Html, IntoResponse, Response};
-use axum::routing::{get, post};
 
 use super::page::diff_lines;
 use super::read_version;
+use crate::auth::role::Role;
 use crate::core::diff::diff;
 use crate::core::planning;
 use crate::db::versions::VersionRow;
 use crate::export;
 use crate::web::AppState;
 use crate::web::error::WebError;
+use crate::web::identity::rules::{Routes, Rule};
 use crate::web::paths::{JobId, VersionNo};
 
-pub fn router() -> Router<AppState> {
-    Router::new()
-        .route("/jobs/{job}/versions/{version}", get(show))
-        .route("/jobs/{job}/versions/{version}/job.toml", get(toml))
-        .route("/jobs/{job}/versions/{version}/graph.dot", get(dot))
-        .route("/jobs/{job}/versions/{version}/drawing.svg", get(svg))
-        .route("/jobs/{job}/versions/{version}/planner.json", get(planner))
-        .route(
+pub fn routes() -> Routes {
+    Routes::new()
+        .get(
+            "/jobs/{job}/versions/{version}",
+            Rule::Role(Role::Engineer),
+            show,
+        )
+        .get(
+            "/jobs/{job}/versions/{version}/job.toml",
+            Rule::Export(Role::Engineer),
+            toml,
+        )
+        .get(
+            "/jobs/{job}/versions/{version}/graph.dot",
+            Rule::Export(Role::Engineer),
+            dot,
+        )
+        .get(
+            "/jobs/{job}/versions/{version}/drawing.svg",
+            Rule::Export(Role::Engineer),
+            svg,
+        )
+        .get(
+            "/jobs/{job}/versions/{version}/planner.json",
+            Rule::Export(Role::Engineer),
+            planner,
+        )
+        .post(
             "/jobs/{job}/versions/{version}/retire",
-            post(super::release::retire),
+            Rule::Role(Role::Engineer),
+            super::release::retire,
         )
 }
 
