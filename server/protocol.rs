@@ -97,9 +97,8 @@ pub enum RobotError {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "type", rename_all = "snake_case")]
 pub enum FromHmi {
-    /// Start a run of a job for an operator (until sign-in exists, the screen says who).
+    /// Start a run of a job for the operator signed in at the station.
     StartRun {
-        operator: i64,
         job: i64,
     },
     /// The current instruction is done. Counted once per `instruction_id`.
@@ -118,6 +117,8 @@ pub enum FromHmi {
     Abort {
         reason: String,
     },
+    /// The operator answered the inactivity warning: still here.
+    StillHere,
     Heartbeat,
 }
 
@@ -130,6 +131,15 @@ pub enum ToHmi {
     Heartbeat,
     Error {
         message: String,
+    },
+    /// The operator signed in here has done nothing for a while: they are signed out in
+    /// `seconds` unless they do something.
+    IdleWarning {
+        seconds: u64,
+    },
+    /// The operator signed in here was signed out (inactivity, or the session ended).
+    SignedOut {
+        reason: String,
     },
 }
 

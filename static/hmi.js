@@ -8,6 +8,8 @@
   "use strict";
   const root = document.getElementById("hmi");
   const cell = root.dataset.cell;
+  // The operator signed in at this station ("" for nobody: the page shows the sign-in).
+  const signedIn = root.dataset.operator !== "";
   // The server's timings (its heartbeat setting), written on the page.
   const heartbeatMs = Number(root.dataset.heartbeatMs);
   const silenceMs = Number(root.dataset.silenceMs);
@@ -95,11 +97,34 @@
     showMessage.timer = setTimeout(function () { box.hidden = true; }, 6000);
   }
 
+  // The inactivity warning: a countdown until the server signs the operator out; any touch
+  // or key on the screen answers it.
+  function warnIdle(seconds) {
+    const box = $("idle-warning");
+    let left = seconds;
+    $("idle-left").textContent = left;
+    box.hidden = false;
+    clearInterval(warnIdle.timer);
+    warnIdle.timer = setInterval(function () {
+      left = Math.max(0, left - 1);
+      $("idle-left").textContent = left;
+    }, 1000);
+  }
+
+  function stillHere() {
+    if ($("idle-warning").hidden) {
+      return;
+    }
+    clearInterval(warnIdle.timer);
+    $("idle-warning").hidden = true;
+    send({ type: "still_here" });
+  }
+
   function render(snap) {
     const run = snap.run;
     const open = run && (run.status === "running" || run.status === "blocked");
-    $("start").hidden = open;
-    $("work").hidden = !open;
+    $("start").hidden = open || !signedIn;
+    $("work").hidden = !open || !signedIn;
     $("run-line").textContent = run ? run.job + " · " + run.operator + " (level " + run.level + ")" : "";
     const outcome = $("last-outcome");
     if (run && run.status === "finished") {
@@ -228,13 +253,12 @@
     }
   });
   $("start-run").addEventListener("click", function () {
-    send({
-      type: "start_run",
-      operator: Number($("operator").value),
-      job: Number($("job").value),
-    });
+    send({ type: "start_run", job: Number($("job").value) });
   });
+  $("still-here").addEventListener("click", stillHere);
+  document.addEventListener("pointerdown", stillHere, true);
   document.addEventListener("keydown", function (event) {
+    stillHere();
     if (event.key !== " " && event.key !== "Enter") {
       return;
     }

@@ -92,16 +92,19 @@ async fn reestimate(
         })
         .collect();
     let evidence = json!({ "runs": change.evidence, "figures": figures });
-    db.change_level(&NewLevelChange {
-        operator,
-        job,
-        from: change.from,
-        to: change.to,
-        reason: change.reason.clone(),
-        evidence: evidence.to_string(),
-        who: RULE.to_string(),
-        at: now,
-    })
+    db.change_level(
+        &NewLevelChange {
+            operator,
+            job,
+            from: change.from,
+            to: change.to,
+            reason: change.reason.clone(),
+            evidence: evidence.to_string(),
+            who: RULE.to_string(),
+            at: now,
+        },
+        None,
+    )
     .await?;
     tracing::info!(operator, job, from = change.from, to = change.to, reason = %change.reason, "level changed by the rule");
     Ok(Some(change))

@@ -8,6 +8,7 @@ use tokio::sync::mpsc;
 
 use super::Command;
 use super::runtime::{Cell, Link};
+use crate::auth::secret::token_hash;
 use crate::core::recovery::ErrorKind;
 use crate::core::scheduler::Event;
 use crate::db::runs::Started;
@@ -28,24 +29,28 @@ impl Cell {
                 self.robots.join(", ")
             ));
         }
-        // Read at each hello, so a token set on /cells holds from the next connection on.
-        let expected = self
+        // Read at each hello, so a new token holds from the next connection on. A robot
+        // never given one may connect only in a demo cell (docs/security.md).
+        let credential = self
             .db
-            .actors_with_tokens(self.id)
+            .robot_credential(self.id, &actor)
             .await
-            .map_err(super::runtime::db_error)?
-            .into_iter()
-            .find(|a| a.actor == actor)
-            .and_then(|a| a.token);
-        if let Some(expected) = expected {
-            match token {
-                None => return Err(format!("robot '{actor}' needs its token in hello")),
-                Some(given) if given != expected => {
-                    tracing::warn!(cell = self.id, %actor, "a robot gave a wrong token");
-                    return Err(format!("wrong token for robot '{actor}'"));
-                }
-                Some(_) => {}
+            .map_err(super::runtime::db_error)?;
+        let expected = credential.as_ref().and_then(|c| c.token_hash.clone());
+        match (expected, token) {
+            (None, _) if credential.is_some_and(|c| c.demo) => {}
+            (None, _) => {
+                return Err(format!(
+                    "robot '{actor}' has no token yet: make one with `tandem robots token --cell {} --actor {actor}` or on /cells",
+                    self.id
+                ));
             }
+            (Some(_), None) => return Err(format!("robot '{actor}' needs its token in hello")),
+            (Some(expected), Some(given)) if token_hash(&given) != expected => {
+                tracing::warn!(cell = self.id, %actor, "a robot gave a wrong token");
+                return Err(format!("wrong token for robot '{actor}'"));
+            }
+            (Some(_), Some(_)) => {}
         }
         let _ = tx.send(ToRobot::Welcome {
             actor: actor.clone(),

@@ -9,6 +9,8 @@ use std::process::ExitCode;
 
 use clap::Args;
 
+use crate::auth::secret::{new_token, token_hash};
+use crate::db::audit::Author;
 use crate::panda::{self, PandaSettings};
 use crate::settings::{self, Flag, Settings, Sources};
 use crate::web::app::Application;
@@ -125,14 +127,22 @@ async fn serve(settings: &Settings) -> ExitCode {
     eprintln!("Tandem is serving: open http://{address}/");
     if settings.with_panda {
         let defaults = PandaSettings::default();
-        // The demo's Panda is cell 1's: it gives the token set for it on /cells, if any.
-        let token = match app.db().actors_with_tokens(defaults.cell).await {
-            Ok(actors) => actors
-                .into_iter()
-                .find(|a| a.actor == defaults.actor)
-                .and_then(|a| a.token),
-            Err(_) => None,
-        };
+        // The in-process Panda is cell 1's: it gets a new token at every start, so that it
+        // connects whatever token was made before (which stops working).
+        let token = new_token();
+        let by = Author::server();
+        match app
+            .db()
+            .set_robot_token(defaults.cell, &defaults.actor, &token_hash(&token), &by)
+            .await
+        {
+            Ok(true) => {}
+            Ok(false) => {
+                tracing::warn!("cell 1 has no robot 'panda': the simulated Panda cannot connect")
+            }
+            Err(err) => tracing::error!(%err, "the simulated Panda's token was not stored"),
+        }
+        let token = Some(token);
         let panda = PandaSettings {
             url: format!("ws://{address}"),
             speed: settings.panda_speed,

@@ -132,6 +132,43 @@ impl Action {
     }
 }
 
+/// A change to record: who, what, on what, with what details (a JSON object).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Record {
+    pub by: Author,
+    pub action: Action,
+    pub subject: String,
+    pub details: serde_json::Value,
+}
+
+impl Record {
+    pub fn new(by: &Author, action: Action, subject: impl Into<String>) -> Record {
+        Record {
+            by: by.clone(),
+            action,
+            subject: subject.into(),
+            details: serde_json::json!({}),
+        }
+    }
+
+    pub fn with(mut self, details: serde_json::Value) -> Record {
+        self.details = details;
+        self
+    }
+
+    /// Writes the row on `conn`, which holds the change's transaction.
+    pub async fn write(&self, conn: &mut SqliteConnection) -> Result<(), sqlx::Error> {
+        record(
+            conn,
+            &self.by,
+            self.action,
+            &self.subject,
+            self.details.clone(),
+        )
+        .await
+    }
+}
+
 /// Writes one row of the trail on `conn`, which holds the change's transaction.
 pub async fn record(
     conn: &mut SqliteConnection,
@@ -200,6 +237,12 @@ fn filtered(head: &str, query: &AuditQuery) -> QueryBuilder<Sqlite> {
 }
 
 impl Db {
+    /// Writes a row for a change committed elsewhere (a run's abort, in its event log).
+    pub async fn record(&self, audit: &Record) -> Result<(), sqlx::Error> {
+        let mut conn = self.pool.acquire().await?;
+        audit.write(&mut conn).await
+    }
+
     /// The rows `query` selects, newest first; `page`: (limit, offset), `None` for all.
     pub async fn audit(
         &self,

@@ -8,6 +8,8 @@ use super::Db;
 pub struct CellRow {
     pub id: i64,
     pub name: String,
+    /// A demo cell: a robot never given a token may connect.
+    pub demo: bool,
     /// 'paper' or 'fastest' (`Policy::name`).
     pub policy: String,
 }
@@ -27,7 +29,7 @@ pub struct OperatorRow {
 
 impl Db {
     pub async fn cells(&self) -> Result<Vec<CellRow>, sqlx::Error> {
-        sqlx::query_as("SELECT id, name, policy FROM cells ORDER BY id")
+        sqlx::query_as("SELECT id, name, demo, policy FROM cells ORDER BY id")
             .fetch_all(&self.pool)
             .await
     }

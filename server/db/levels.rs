@@ -5,6 +5,7 @@
 use sqlx::FromRow;
 
 use super::Db;
+use super::audit::Record;
 
 /// Who changes a level: the expertise rule's audit rows say `RULE`.
 pub const RULE: &str = "rule";
@@ -19,7 +20,7 @@ pub struct NewLevelChange {
     pub reason: String,
     /// JSON.
     pub evidence: String,
-    /// [`RULE`] or the supervisor's name.
+    /// [`RULE`] or the name of the account that made it.
     pub who: String,
     /// ms.
     pub at: i64,
@@ -41,8 +42,13 @@ pub struct LevelChangeRow {
 }
 
 impl Db {
-    /// Sets the level and writes its audit row, atomically; returns the row's id.
-    pub async fn change_level(&self, change: &NewLevelChange) -> Result<i64, sqlx::Error> {
+    /// Sets the level and writes its audit row, atomically; returns the row's id. A change
+    /// a person made also gets its row in the audit trail (`audit`), in the same commit.
+    pub async fn change_level(
+        &self,
+        change: &NewLevelChange,
+        audit: Option<&Record>,
+    ) -> Result<i64, sqlx::Error> {
         let mut tx = self.pool.begin().await?;
         sqlx::query(
             "INSERT INTO operator_levels (operator_id, job_id, level) VALUES (?, ?, ?)
@@ -68,6 +74,9 @@ impl Db {
         .bind(change.at)
         .fetch_one(&mut *tx)
         .await?;
+        if let Some(audit) = audit {
+            audit.write(&mut tx).await?;
+        }
         tx.commit().await?;
         Ok(id)
     }

@@ -5,6 +5,7 @@
 
 use sqlx::FromRow;
 
+use super::audit::Record;
 use super::jobs::insert_rows;
 use super::{Db, now_ms};
 use crate::core::job::Job;
@@ -112,7 +113,12 @@ impl Db {
     }
 
     /// A new job whose first version is a draft; `None` when the name is taken.
-    pub async fn create_job(&self, source: &str, job: &Job) -> Result<Option<i64>, sqlx::Error> {
+    pub async fn create_job(
+        &self,
+        source: &str,
+        job: &Job,
+        audit: &Record,
+    ) -> Result<Option<i64>, sqlx::Error> {
         let mut tx = self.pool.begin().await?;
         let created: Option<(i64,)> = sqlx::query_as(
             "INSERT INTO jobs (name) VALUES (?) ON CONFLICT (name) DO NOTHING RETURNING id",
@@ -134,6 +140,7 @@ impl Db {
         .await?;
         keep_revision(&mut tx, version_id, 1, source).await?;
         insert_rows(&mut tx, version_id, job).await?;
+        audit.write(&mut tx).await?;
         tx.commit().await?;
         Ok(Some(job_id))
     }
@@ -146,6 +153,7 @@ impl Db {
         opened: (i64, i64),
         source: &str,
         job: &Job,
+        audit: &Record,
     ) -> Result<Saved, sqlx::Error> {
         let mut tx = self.pool.begin().await?;
         let versions: Vec<VersionRow> =
@@ -193,6 +201,7 @@ impl Db {
         };
         keep_revision(&mut tx, version_id, revision, source).await?;
         insert_rows(&mut tx, version_id, job).await?;
+        audit.write(&mut tx).await?;
         tx.commit().await?;
         Ok(Saved::Saved {
             version_id,
@@ -202,7 +211,12 @@ impl Db {
 
     /// Releases a draft opened at `revision`; false when it changed or is not a draft. The
     /// caller has validated the whole job.
-    pub async fn release(&self, version_id: i64, revision: i64) -> Result<bool, sqlx::Error> {
+    pub async fn release(
+        &self,
+        version_id: i64,
+        revision: i64,
+        audit: &Record,
+    ) -> Result<bool, sqlx::Error> {
         let mut tx = self.pool.begin().await?;
         let done = sqlx::query(
             "UPDATE job_versions SET status = 'released', released_at = ?
@@ -213,19 +227,29 @@ impl Db {
         .bind(revision)
         .execute(&mut *tx)
         .await?;
+        if done.rows_affected() != 1 {
+            return Ok(false);
+        }
+        audit.write(&mut tx).await?;
         tx.commit().await?;
-        Ok(done.rows_affected() == 1)
+        Ok(true)
     }
 
     /// Retires a released version: cells no longer start it (runs on it keep it).
-    pub async fn retire(&self, version_id: i64) -> Result<bool, sqlx::Error> {
+    pub async fn retire(&self, version_id: i64, audit: &Record) -> Result<bool, sqlx::Error> {
+        let mut tx = self.pool.begin().await?;
         let done = sqlx::query(
             "UPDATE job_versions SET status = 'retired' WHERE id = ? AND status = 'released'",
         )
         .bind(version_id)
-        .execute(&self.pool)
+        .execute(&mut *tx)
         .await?;
-        Ok(done.rows_affected() == 1)
+        if done.rows_affected() != 1 {
+            return Ok(false);
+        }
+        audit.write(&mut tx).await?;
+        tx.commit().await?;
+        Ok(true)
     }
 }
 

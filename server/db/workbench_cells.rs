@@ -1,19 +1,22 @@
 //! What the workbench manages around jobs: which released jobs a cell offers, its policy, its actors
-//! with the token a robot driver connects with, operators' levels set by hand (each change
+//! (a robot's token is `robot_credentials`'), operators' levels set by hand (each change
 //! recorded with who and why), and the "who runs it, when last" facts of the job list.
 
-use sqlx::FromRow;
+use sqlx::{FromRow, SqliteConnection};
 
+use super::audit::Record;
 use super::levels::NewLevelChange;
 use super::{Db, now_ms};
 use crate::core::policy::Policy;
 
+/// An actor of a cell as `/cells` shows it: a robot's token only as when it was made.
 #[derive(Debug, Clone, FromRow)]
-pub struct ActorTokenRow {
+pub struct ActorRow {
     pub actor: String,
     pub kind: String,
     pub name: String,
-    pub token: Option<String>,
+    /// ms; `None` for a robot never given a token (and for operator slots).
+    pub token_set_at: Option<i64>,
 }
 
 #[derive(Debug, Clone, FromRow)]
@@ -41,20 +44,32 @@ impl Db {
         Ok(rows.into_iter().map(|(id,)| id).collect())
     }
 
-    /// Replaces the jobs a cell offers.
-    pub async fn set_offered_jobs(&self, cell: i64, jobs: &[i64]) -> Result<(), sqlx::Error> {
+    /// Saves a cell's form: its name, the jobs it offers, its policy, in one transaction
+    /// with the audit row.
+    pub async fn save_cell(
+        &self,
+        cell: i64,
+        name: &str,
+        jobs: &[i64],
+        policy: Policy,
+        audit: &Record,
+    ) -> Result<(), sqlx::Error> {
         let mut tx = self.pool.begin().await?;
-        sqlx::query("DELETE FROM cell_jobs WHERE cell_id = ?")
+        sqlx::query("UPDATE cells SET name = ?, policy = ? WHERE id = ?")
+            .bind(name)
+            .bind(policy.name())
             .bind(cell)
             .execute(&mut *tx)
             .await?;
-        for job in jobs {
-            sqlx::query("INSERT INTO cell_jobs (cell_id, job_id) VALUES (?, ?)")
-                .bind(cell)
-                .bind(job)
-                .execute(&mut *tx)
-                .await?;
-        }
+        offer(&mut tx, cell, jobs).await?;
+        audit.write(&mut tx).await?;
+        tx.commit().await
+    }
+
+    /// Replaces the jobs a cell offers.
+    pub async fn set_offered_jobs(&self, cell: i64, jobs: &[i64]) -> Result<(), sqlx::Error> {
+        let mut tx = self.pool.begin().await?;
+        offer(&mut tx, cell, jobs).await?;
         tx.commit().await
     }
 
@@ -68,15 +83,6 @@ impl Db {
         .fetch_all(&self.pool)
         .await?;
         Ok(rows.into_iter().map(|(name,)| name).collect())
-    }
-
-    pub async fn rename_cell(&self, cell: i64, name: &str) -> Result<(), sqlx::Error> {
-        sqlx::query("UPDATE cells SET name = ? WHERE id = ?")
-            .bind(name)
-            .bind(cell)
-            .execute(&self.pool)
-            .await?;
-        Ok(())
     }
 
     /// How the cell picks among ready tasks; paper for a cell that is not there.
@@ -99,43 +105,65 @@ impl Db {
         Ok(())
     }
 
-    pub async fn actors_with_tokens(&self, cell: i64) -> Result<Vec<ActorTokenRow>, sqlx::Error> {
+    /// A cell's actors, robots with when their token was made.
+    pub async fn actors(&self, cell: i64) -> Result<Vec<ActorRow>, sqlx::Error> {
         sqlx::query_as(
-            "SELECT actor, kind, name, token FROM cell_actors WHERE cell_id = ? ORDER BY actor",
+            "SELECT actor, kind, name, token_set_at FROM cell_actors
+             WHERE cell_id = ? ORDER BY actor",
         )
         .bind(cell)
         .fetch_all(&self.pool)
         .await
     }
 
-    /// Adds or replaces a cell's actor (the token only matters for robots).
+    /// Adds a cell; its id.
+    pub async fn create_cell(&self, name: &str, audit: &Record) -> Result<i64, sqlx::Error> {
+        let mut tx = self.pool.begin().await?;
+        let (id,): (i64,) = sqlx::query_as("INSERT INTO cells (name) VALUES (?) RETURNING id")
+            .bind(name)
+            .fetch_one(&mut *tx)
+            .await?;
+        audit.write(&mut tx).await?;
+        tx.commit().await?;
+        Ok(id)
+    }
+
+    /// Adds or changes a cell's actor; a robot keeps its token.
     pub async fn put_cell_actor(
         &self,
         cell: i64,
-        actor: &ActorTokenRow,
+        (actor, kind, name): (&str, &str, &str),
+        audit: &Record,
     ) -> Result<(), sqlx::Error> {
+        let mut tx = self.pool.begin().await?;
         sqlx::query(
-            "INSERT INTO cell_actors (cell_id, actor, kind, name, token) VALUES (?, ?, ?, ?, ?)
-             ON CONFLICT (cell_id, actor) DO UPDATE
-             SET kind = excluded.kind, name = excluded.name, token = excluded.token",
+            "INSERT INTO cell_actors (cell_id, actor, kind, name) VALUES (?, ?, ?, ?)
+             ON CONFLICT (cell_id, actor) DO UPDATE SET kind = excluded.kind, name = excluded.name",
         )
         .bind(cell)
-        .bind(&actor.actor)
-        .bind(&actor.kind)
-        .bind(&actor.name)
-        .bind(&actor.token)
-        .execute(&self.pool)
+        .bind(actor)
+        .bind(kind)
+        .bind(name)
+        .execute(&mut *tx)
         .await?;
-        Ok(())
+        audit.write(&mut tx).await?;
+        tx.commit().await
     }
 
-    pub async fn remove_cell_actor(&self, cell: i64, actor: &str) -> Result<(), sqlx::Error> {
+    pub async fn remove_cell_actor(
+        &self,
+        cell: i64,
+        actor: &str,
+        audit: &Record,
+    ) -> Result<(), sqlx::Error> {
+        let mut tx = self.pool.begin().await?;
         sqlx::query("DELETE FROM cell_actors WHERE cell_id = ? AND actor = ?")
             .bind(cell)
             .bind(actor)
-            .execute(&self.pool)
+            .execute(&mut *tx)
             .await?;
-        Ok(())
+        audit.write(&mut tx).await?;
+        tx.commit().await
     }
 
     pub async fn levels(&self, operator: i64) -> Result<Vec<LevelRow>, sqlx::Error> {
@@ -152,8 +180,8 @@ impl Db {
         operator: i64,
         job: i64,
         level: u32,
-        by: &str,
         why: &str,
+        audit: &Record,
     ) -> Result<(), sqlx::Error> {
         let from = self.level(operator, job).await?;
         let change = NewLevelChange {
@@ -163,10 +191,10 @@ impl Db {
             to: level,
             reason: why.to_string(),
             evidence: "{}".to_string(),
-            who: by.to_string(),
+            who: audit.by.name.clone(),
             at: now_ms(),
         };
-        self.change_level(&change).await.map(|_| ())
+        self.change_level(&change, Some(audit)).await.map(|_| ())
     }
 
     /// The newest run of each job: which version, where, when, how it ended.
@@ -182,4 +210,19 @@ impl Db {
         .fetch_all(&self.pool)
         .await
     }
+}
+
+async fn offer(conn: &mut SqliteConnection, cell: i64, jobs: &[i64]) -> Result<(), sqlx::Error> {
+    sqlx::query("DELETE FROM cell_jobs WHERE cell_id = ?")
+        .bind(cell)
+        .execute(&mut *conn)
+        .await?;
+    for job in jobs {
+        sqlx::query("INSERT INTO cell_jobs (cell_id, job_id) VALUES (?, ?)")
+            .bind(cell)
+            .bind(job)
+            .execute(&mut *conn)
+            .await?;
+    }
+    Ok(())
 }

@@ -12,6 +12,7 @@
 pub mod account;
 pub mod app;
 pub mod assets;
+pub mod audit;
 pub mod error;
 pub mod hmi;
 pub mod identity;
@@ -66,6 +67,7 @@ pub fn routes(static_dir: Option<&Path>) -> Routes {
         .merge(sign_in::routes())
         .merge(account::routes())
         .merge(users::routes())
+        .merge(audit::routes())
         .merge(stations::routes())
         .merge(hmi::routes())
         .merge(robot::routes())

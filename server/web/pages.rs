@@ -2,11 +2,14 @@
 //! comes from static/hmi.js over the HMI WebSocket), and the 404 of a path no route has.
 
 use askama::Template;
-use axum::extract::State;
+use axum::extract::{Query, State};
 use axum::response::Html;
+use serde::Deserialize;
 
 use super::AppState;
 use super::error::WebError;
+use super::identity::access::Station;
+use super::identity::gate::Refusal;
 use super::paths::KnownCell;
 use crate::web::identity::rules::{Routes, Rule};
 
@@ -64,25 +67,30 @@ struct HmiPage {
     /// silent connection lasts before it makes a new one.
     heartbeat_ms: u128,
     silence_ms: u128,
-    operators: Vec<Choice>,
+    /// The operator signed in at this station; "" for none (the sign-in shows).
+    operator: String,
+    /// Why the last sign-in was refused, if it was.
+    refused: String,
     jobs: Vec<Choice>,
 }
 
+#[derive(Debug, Default, Deserialize)]
+#[serde(default)]
+struct HmiQuery {
+    /// `unknown` or `wait`, after a refused sign-in (with `minutes` to wait).
+    refused: String,
+    minutes: u64,
+}
+
+/// The station screen: the badge or PIN sign-in when nobody is signed in here, else the
+/// operator's work.
 #[tracing::instrument(skip_all)]
 async fn hmi(
     State(state): State<AppState>,
     KnownCell(cell): KnownCell,
+    station: Station,
+    Query(query): Query<HmiQuery>,
 ) -> Result<Html<String>, WebError> {
-    let operators = state
-        .db
-        .operators()
-        .await?
-        .into_iter()
-        .map(|o| Choice {
-            id: o.id,
-            name: o.name,
-        })
-        .collect();
     let jobs = state
         .db
         .offered_jobs(cell.id)
@@ -93,12 +101,18 @@ async fn hmi(
             name: j.name,
         })
         .collect();
+    let refused = match query.refused.as_str() {
+        "" => String::new(),
+        "wait" => Refusal::TooMany(query.minutes.max(1)).to_string(),
+        _ => Refusal::Code.to_string(),
+    };
     let page = HmiPage {
         cell: cell.id,
         name: cell.name(),
         heartbeat_ms: state.heartbeat.as_millis(),
         silence_ms: state.silence.as_millis(),
-        operators,
+        operator: station.operator.map(|o| o.name).unwrap_or_default(),
+        refused,
         jobs,
     };
     Ok(Html(page.render()?))

@@ -128,7 +128,7 @@ pub fn csv<T: Serialize>(columns: &[&str], rows: &[T]) -> String {
             .iter()
             .map(|c| match value.get(c) {
                 None | Some(serde_json::Value::Null) => String::new(),
-                Some(serde_json::Value::String(s)) => quote(s),
+                Some(serde_json::Value::String(s)) => quote(&neutralise(s)),
                 Some(other) => quote(&other.to_string()),
             })
             .collect();
@@ -136,6 +136,17 @@ pub fn csv<T: Serialize>(columns: &[&str], rows: &[T]) -> String {
         out += "\r\n";
     }
     out
+}
+
+/// Text a spreadsheet would take for a formula (=, +, -, @, a tab or a carriage return
+/// first) gets a leading apostrophe, as OWASP's CSV injection advice has it: a note or a
+/// name typed as `=HYPERLINK(...)` stays text when a supervisor opens the file.
+fn neutralise(text: &str) -> std::borrow::Cow<'_, str> {
+    if text.starts_with(['=', '+', '-', '@', '\t', '\r']) {
+        format!("'{text}").into()
+    } else {
+        text.into()
+    }
 }
 
 fn quote(field: &str) -> String {
@@ -146,7 +157,7 @@ fn quote(field: &str) -> String {
     }
 }
 
-fn csv_response(name: &str, body: String) -> Response {
+pub fn csv_response(name: &str, body: String) -> Response {
     (
         [
             (header::CONTENT_TYPE, "text/csv; charset=utf-8".to_string()),
@@ -196,4 +207,31 @@ async fn tasks_json(State(state): State<AppState>, id: RunId) -> Result<Response
     let review = runs::find(&state, &id).await?;
     let tasks = tasks_of(&review);
     Ok(Json(json!({ "run": review.row.id, "tasks": tasks })).into_response())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(Serialize)]
+    struct Row {
+        who: String,
+        note: String,
+        delta: f64,
+    }
+
+    #[test]
+    fn a_field_a_spreadsheet_would_run_as_a_formula_stays_text() {
+        let rows = [Row {
+            who: "=HYPERLINK(\"http://evil\",\"x\")".into(),
+            note: "@SUM(A1), +1, -2".into(),
+            delta: -0.5,
+        }];
+        let text = csv(&["who", "note", "delta"], &rows);
+        let line = text.lines().nth(1).unwrap();
+        assert_eq!(
+            line,
+            "\"'=HYPERLINK(\"\"http://evil\"\",\"\"x\"\")\",\"'@SUM(A1), +1, -2\",-0.5"
+        );
+    }
 }

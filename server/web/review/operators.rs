@@ -13,12 +13,14 @@ use super::{dates, percent, seconds};
 use crate::auth::role::Role;
 use crate::cell::history::{self, median};
 use crate::cell::levels::top_level;
+use crate::db::audit::{Action, Record};
 use crate::db::levels::{LevelChangeRow, NewLevelChange, RULE};
 use crate::db::now_ms;
 use crate::db::review::RunQuery;
 use crate::export::escape;
 use crate::web::AppState;
 use crate::web::error::WebError;
+use crate::web::identity::access::Person;
 use crate::web::identity::rules::{Routes, Rule};
 use crate::web::paths::OperatorId;
 
@@ -210,11 +212,12 @@ pub struct OverrideForm {
     pub job: String,
     pub level: String,
     pub reason: String,
-    pub name: String,
 }
 
+/// A supervisor's override, signed by the account that makes it.
 async fn override_level(
     State(state): State<AppState>,
+    person: Person,
     id: OperatorId,
     Form(form): Form<OverrideForm>,
 ) -> Result<Response, WebError> {
@@ -245,30 +248,43 @@ async fn override_level(
                 form.level
             ))
         })?;
-    let (reason, name) = (form.reason.trim(), form.name.trim());
+    let reason = form.reason.trim();
     if reason.is_empty() {
         return Err(WebError::BadRequest(
             "Say why the level is changed.".to_string(),
         ));
     }
-    if name.is_empty() || name.eq_ignore_ascii_case(RULE) {
-        return Err(WebError::BadRequest(
-            "Give your name: an override is signed by the supervisor who makes it.".to_string(),
-        ));
-    }
+    let name = person.0.name.as_str();
     let from = state.db.level(operator, job).await?;
+    let profile = state
+        .db
+        .operator(operator)
+        .await?
+        .map(|o| o.name)
+        .unwrap_or_default();
+    let audit =
+        Record::new(&person.author(), Action::LevelOverridden, profile).with(serde_json::json!({
+            "operator": operator,
+            "job": job,
+            "from": from,
+            "to": level,
+            "reason": reason,
+        }));
     state
         .db
-        .change_level(&NewLevelChange {
-            operator,
-            job,
-            from,
-            to: level,
-            reason: reason.to_string(),
-            evidence: serde_json::json!({ "runs": [], "override": true }).to_string(),
-            who: name.to_string(),
-            at: now_ms(),
-        })
+        .change_level(
+            &NewLevelChange {
+                operator,
+                job,
+                from,
+                to: level,
+                reason: reason.to_string(),
+                evidence: serde_json::json!({ "runs": [], "override": true }).to_string(),
+                who: name.to_string(),
+                at: now_ms(),
+            },
+            Some(&audit),
+        )
         .await?;
     state.cells.level_set(operator, job, level).await;
     tracing::info!(

@@ -13,9 +13,11 @@ use super::{dates, percent, seconds};
 use crate::auth::role::Role;
 use crate::cell::Command;
 use crate::cell::history::{self, RunReview};
+use crate::db::audit::{Action, Record};
 use crate::export;
 use crate::web::AppState;
 use crate::web::error::WebError;
+use crate::web::identity::access::Person;
 use crate::web::identity::rules::{Routes, Rule};
 use crate::web::paths::RunId;
 
@@ -30,27 +32,23 @@ pub fn routes() -> Routes {
 #[serde(default)]
 struct AbortForm {
     reason: String,
-    name: String,
 }
 
 /// The supervisor's abort (scheduling.md section 5: a run that needs a reset of the job):
-/// signed, with a reason, logged like the station's abort; the station shows it at once.
+/// by the signed-in account, with a reason, logged like the station's abort; the station shows it at once.
 #[tracing::instrument(skip_all)]
 async fn abort(
     State(state): State<AppState>,
+    person: Person,
     id: RunId,
     Form(form): Form<AbortForm>,
 ) -> Result<Response, WebError> {
     let review = find(&state, &id).await?;
-    let (reason, name) = (form.reason.trim(), form.name.trim());
+    let reason = form.reason.trim();
     if reason.is_empty() {
         return Err(WebError::BadRequest("Say why the run is aborted.".into()));
     }
-    if name.is_empty() {
-        return Err(WebError::BadRequest(
-            "Give your name: an abort is signed by the supervisor who makes it.".into(),
-        ));
-    }
+    let name = &person.0.name;
     let run = review.row.id;
     let open = matches!(review.status.as_str(), "running" | "blocked");
     let cell = state.cells.get(review.row.cell_id);
@@ -60,10 +58,17 @@ async fn abort(
             review.status
         )));
     };
-    let reason = format!("aborted by {name}: {reason}");
-    cell.ask(|reply| Command::Abort { reason, reply })
-        .await
-        .map_err(WebError::BadRequest)?;
+    let logged = format!("aborted by {name}: {reason}");
+    cell.ask(|reply| Command::Abort {
+        reason: logged,
+        reply,
+    })
+    .await
+    .map_err(WebError::BadRequest)?;
+    // The abort is in the run's own log, committed by the cell; the trail's row follows it.
+    let audit = Record::new(&person.author(), Action::RunAborted, format!("run {run}"))
+        .with(serde_json::json!({ "run": run, "cell": review.row.cell_id, "reason": reason }));
+    state.db.record(&audit).await?;
     Ok(Redirect::to(&format!("/runs/{run}")).into_response())
 }
 

@@ -14,14 +14,17 @@ use crate::core::diff::diff;
 use crate::core::job::Job;
 use crate::core::jobfile;
 use crate::core::validate;
+use crate::db::audit::{Action, Record};
 use crate::db::versions::Saved;
 use crate::web::AppState;
 use crate::web::error::WebError;
+use crate::web::identity::access::Person;
 
 /// Checks and stores one edit of the job's working version (see the module comment).
 /// `subject` is the task or template the form is about, to place its problems.
 pub async fn apply(
     state: &AppState,
+    (by, what): (&Person, &str),
     job_id: i64,
     opened: &str,
     subject: Option<&str>,
@@ -62,9 +65,10 @@ pub async fn apply(
         return page(state, &w, extras, StatusCode::UNPROCESSABLE_ENTITY).await;
     }
     let source = jobfile::write(&job);
+    let audit = edited(by, &w, what);
     match state
         .db
-        .save_draft(job_id, (w.row.id, w.row.revision), &source, &job)
+        .save_draft(job_id, (w.row.id, w.row.revision), &source, &job, &audit)
         .await?
     {
         Saved::Saved { .. } => Ok(to_job_page(job_id)),
@@ -73,6 +77,15 @@ pub async fn apply(
             conflict(state, &w, opened, extras).await
         }
     }
+}
+
+/// The audit row of an edit of the working version `w`.
+pub fn edited(by: &Person, w: &Working, what: &str) -> Record {
+    Record::new(&by.author(), Action::JobEdited, &w.job.name).with(serde_json::json!({
+        "job": w.job_id,
+        "version": w.row.version,
+        "edit": what,
+    }))
 }
 
 /// The refusal of a save over someone else's: what they changed since `opened`, with the

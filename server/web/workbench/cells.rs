@@ -1,7 +1,9 @@
 //! `/cells`: managing cells: a cell's name, which released jobs its station offers, how it
-//! picks among ready tasks (its policy, read when a run starts), and its actors: operator
-//! slots and robots with the token their driver must give in its hello. A cell added here
-//! gets its task (and station) at once; a changed name or actor is told to the cell's task.
+//! picks among ready tasks (its policy, read when a run starts), its actors (operator slots
+//! and robots), its enrolled stations (revocable), and for an admin a robot's new token,
+//! shown once on the page that made it (only when a token was made is ever shown after).
+//! A cell added here gets its task (and station screen) at once; a changed name or actor
+//! is told to the cell's task. Every change is in the audit trail.
 
 use std::collections::HashSet;
 
@@ -13,12 +15,16 @@ use axum::response::{Html, IntoResponse, Redirect, Response};
 use serde::Deserialize;
 
 use crate::auth::role::Role;
+use crate::auth::secret::{new_token, token_hash};
 use crate::core::policy::Policy;
-use crate::db::workbench_cells::ActorTokenRow;
+use crate::db::audit::{Action, Record};
+use crate::db::workbench_cells::ActorRow;
 use crate::web::AppState;
 use crate::web::error::WebError;
+use crate::web::identity::access::Person;
 use crate::web::identity::rules::{Routes, Rule};
 use crate::web::paths::{ActorId, KnownCell};
+use crate::web::review::dates;
 
 pub fn routes() -> Routes {
     Routes::new()
@@ -35,6 +41,11 @@ pub fn routes() -> Routes {
             Rule::Role(Role::Engineer),
             remove_actor,
         )
+        .post(
+            "/cells/{cell}/actors/{actor}/token",
+            Rule::Role(Role::Admin),
+            new_robot_token,
+        )
 }
 
 pub struct Offer {
@@ -43,12 +54,28 @@ pub struct Offer {
     pub offered: bool,
 }
 
+pub struct ActorView {
+    pub actor: String,
+    pub kind: String,
+    pub name: String,
+    /// For a robot: "token made 2026-12-16 18:00:00", "no token: connects without one (demo
+    /// cell)" or "no token: cannot connect yet".
+    pub credential: String,
+}
+
+pub struct StationView {
+    pub id: i64,
+    pub enrolled: String,
+    pub last_seen: String,
+}
+
 pub struct CellView {
     pub id: i64,
     pub name: String,
     pub policy: String,
     pub offers: Vec<Offer>,
-    pub actors: Vec<ActorTokenRow>,
+    pub actors: Vec<ActorView>,
+    pub stations: Vec<StationView>,
 }
 
 #[derive(Template)]
@@ -56,9 +83,33 @@ pub struct CellView {
 struct CellsPage {
     cells: Vec<CellView>,
     error: String,
+    is_admin: bool,
+    /// A robot token just made: (cell, actor, token), shown this once.
+    new_token: Option<(i64, String, String)>,
+}
+
+/// What the page shows of a robot's credential.
+fn credential(actor: &ActorRow, demo: bool) -> String {
+    match (actor.kind.as_str(), actor.token_set_at) {
+        ("robot", Some(at)) => format!("token made {}", dates::moment(at)),
+        ("robot", None) if demo => "no token: connects without one (demo cell)".to_string(),
+        ("robot", None) => "no token: cannot connect yet".to_string(),
+        _ => String::new(),
+    }
 }
 
 async fn page(state: &AppState, error: String, status: StatusCode) -> Result<Response, WebError> {
+    render(state, None, error, None, status).await
+}
+
+async fn render(
+    state: &AppState,
+    person: Option<&Person>,
+    error: String,
+    new_token: Option<(i64, String, String)>,
+    status: StatusCode,
+) -> Result<Response, WebError> {
+    let stations = state.db.stations().await?;
     let released = state.db.jobs().await?;
     let mut cells = Vec::new();
     for cell in state.db.cells().await? {
@@ -80,14 +131,40 @@ async fn page(state: &AppState, error: String, status: StatusCode) -> Result<Res
                     offered: offered.contains(&j.id),
                 })
                 .collect(),
-            actors: state.db.actors_with_tokens(cell.id).await?,
+            actors: state
+                .db
+                .actors(cell.id)
+                .await?
+                .into_iter()
+                .map(|a| ActorView {
+                    credential: credential(&a, cell.demo),
+                    actor: a.actor,
+                    kind: a.kind,
+                    name: a.name,
+                })
+                .collect(),
+            stations: stations
+                .iter()
+                .filter(|s| s.cell_id == cell.id)
+                .map(|s| StationView {
+                    id: s.id,
+                    enrolled: format!("{} by {}", dates::moment(s.created_at), s.enrolled_by),
+                    last_seen: s.last_seen_at.map_or_else(|| "never".into(), dates::moment),
+                })
+                .collect(),
         });
     }
-    Ok((status, Html(CellsPage { cells, error }.render()?)).into_response())
+    let page = CellsPage {
+        cells,
+        error,
+        is_admin: person.is_some_and(|p| p.0.roles.allow(Role::Admin)),
+        new_token,
+    };
+    Ok((status, Html(page.render()?)).into_response())
 }
 
-async fn list(State(state): State<AppState>) -> Result<Response, WebError> {
-    page(&state, String::new(), StatusCode::OK).await
+async fn list(State(state): State<AppState>, person: Person) -> Result<Response, WebError> {
+    render(&state, Some(&person), String::new(), None, StatusCode::OK).await
 }
 
 fn back() -> Response {
@@ -102,6 +179,7 @@ struct NewCell {
 
 async fn create(
     State(state): State<AppState>,
+    person: Person,
     Form(input): Form<NewCell>,
 ) -> Result<Response, WebError> {
     let name = input.name.trim();
@@ -113,7 +191,8 @@ async fn create(
         )
         .await;
     }
-    let id = state.db.add_cell(name).await?;
+    let audit = Record::new(&person.author(), Action::CellCreated, name);
+    let id = state.db.create_cell(name, &audit).await?;
     state.cells.open(id).await?;
     Ok(back())
 }
@@ -121,6 +200,7 @@ async fn create(
 /// The cell form: `name`, `policy`, and `job` once for each job offered.
 async fn save(
     State(state): State<AppState>,
+    person: Person,
     KnownCell(cell): KnownCell,
     Form(fields): Form<Vec<(String, String)>>,
 ) -> Result<Response, WebError> {
@@ -154,9 +234,15 @@ async fn save(
         .filter_map(|(_, v)| v.parse().ok())
         .filter(|j| released.contains(j))
         .collect();
-    state.db.rename_cell(cell, &name).await?;
-    state.db.set_offered_jobs(cell, &jobs).await?;
-    state.db.set_cell_policy(cell, policy).await?;
+    let audit = Record::new(&person.author(), Action::CellChanged, &name).with(serde_json::json!({
+        "cell": cell,
+        "policy": policy.name(),
+        "jobs": jobs,
+    }));
+    state
+        .db
+        .save_cell(cell, &name, &jobs, policy, &audit)
+        .await?;
     state.cells.reload(cell).await;
     Ok(back())
 }
@@ -167,11 +253,11 @@ struct ActorInput {
     actor: String,
     kind: String,
     name: String,
-    token: String,
 }
 
 async fn put_actor(
     State(state): State<AppState>,
+    person: Person,
     KnownCell(cell): KnownCell,
     Form(input): Form<ActorInput>,
 ) -> Result<Response, WebError> {
@@ -187,29 +273,60 @@ async fn put_actor(
     if !error.is_empty() {
         return page(&state, error.into(), StatusCode::UNPROCESSABLE_ENTITY).await;
     }
-    let token = input.token.trim();
-    let row = ActorTokenRow {
-        name: if input.name.trim().is_empty() {
-            actor.clone()
-        } else {
-            input.name.trim().to_string()
-        },
-        actor,
-        token: (input.kind == "robot" && !token.is_empty()).then(|| token.to_string()),
-        kind: input.kind,
+    let name = match input.name.trim() {
+        "" => actor.clone(),
+        name => name.to_string(),
     };
-    state.db.put_cell_actor(cell, &row).await?;
+    let audit = Record::new(
+        &person.author(),
+        Action::ActorPut,
+        format!("cell {cell} {actor}"),
+    )
+    .with(serde_json::json!({ "cell": cell, "actor": actor, "kind": input.kind, "name": name }));
+    state
+        .db
+        .put_cell_actor(cell, (&actor, &input.kind, &name), &audit)
+        .await?;
     state.cells.reload(cell).await;
     Ok(back())
 }
 
 async fn remove_actor(
     State(state): State<AppState>,
+    person: Person,
     KnownCell(cell): KnownCell,
     ActorId(actor): ActorId,
 ) -> Result<Response, WebError> {
     let cell = cell.id;
-    state.db.remove_cell_actor(cell, &actor).await?;
+    let audit = Record::new(
+        &person.author(),
+        Action::ActorRemoved,
+        format!("cell {cell} {actor}"),
+    )
+    .with(serde_json::json!({ "cell": cell, "actor": actor }));
+    state.db.remove_cell_actor(cell, &actor, &audit).await?;
     state.cells.reload(cell).await;
     Ok(back())
+}
+
+/// A robot's new token (the old one stops working at its next hello), shown this once.
+async fn new_robot_token(
+    State(state): State<AppState>,
+    person: Person,
+    KnownCell(cell): KnownCell,
+    ActorId(actor): ActorId,
+) -> Result<Response, WebError> {
+    let token = new_token();
+    let made = state
+        .db
+        .set_robot_token(cell.id, &actor, &token_hash(&token), &person.author())
+        .await?;
+    if !made {
+        return Err(WebError::NotFound(format!(
+            "{} has no robot '{actor}'.",
+            cell.name()
+        )));
+    }
+    let shown = Some((cell.id, actor, token));
+    render(&state, Some(&person), String::new(), shown, StatusCode::OK).await
 }

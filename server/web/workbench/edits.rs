@@ -18,6 +18,7 @@ use crate::core::job::Job;
 use crate::core::precedence::Formula;
 use crate::web::AppState;
 use crate::web::error::WebError;
+use crate::web::identity::access::Person;
 use crate::web::identity::rules::{Routes, Rule};
 use crate::web::paths::{JobId, TaskId, TemplateId};
 
@@ -63,6 +64,7 @@ pub fn routes() -> Routes {
 
 async fn save_task(
     State(state): State<AppState>,
+    person: Person,
     JobId(job): JobId,
     Form(input): Form<TaskInput>,
 ) -> Result<Response, WebError> {
@@ -75,40 +77,49 @@ async fn save_task(
         errors_in: "task",
         ..Extras::default()
     };
-    apply(&state, job, &opened, Some(&subject), extras, move |job| {
-        let task = parsed?;
-        if original.is_empty() {
-            if job.task(&task.id).is_some() {
+    let what = format!("task {subject} saved");
+    apply(
+        &state,
+        (&person, &what),
+        job,
+        &opened,
+        Some(&subject),
+        extras,
+        move |job| {
+            let task = parsed?;
+            if original.is_empty() {
+                if job.task(&task.id).is_some() {
+                    return Err(vec![field_error(
+                        "id",
+                        format!("there is already a task '{}'", task.id),
+                    )]);
+                }
+                job.tasks.push(task);
+                return Ok(());
+            }
+            let Some(at) = job.tasks.iter().position(|t| t.id == original) else {
                 return Err(vec![field_error(
                     "id",
-                    format!("there is already a task '{}'", task.id),
+                    format!("task '{original}' was deleted meanwhile; add it as a new task"),
                 )]);
+            };
+            if task.id != original {
+                if job.task(&task.id).is_some() {
+                    return Err(vec![field_error(
+                        "id",
+                        format!("there is already a task '{}'", task.id),
+                    )]);
+                }
+                // A renamed task keeps the tasks that wait for it waiting for it.
+                let renamed = Formula::Task(task.id.clone());
+                for other in &mut job.tasks {
+                    other.precedence.replace_task(&original, &renamed);
+                }
             }
-            job.tasks.push(task);
-            return Ok(());
-        }
-        let Some(at) = job.tasks.iter().position(|t| t.id == original) else {
-            return Err(vec![field_error(
-                "id",
-                format!("task '{original}' was deleted meanwhile; add it as a new task"),
-            )]);
-        };
-        if task.id != original {
-            if job.task(&task.id).is_some() {
-                return Err(vec![field_error(
-                    "id",
-                    format!("there is already a task '{}'", task.id),
-                )]);
-            }
-            // A renamed task keeps the tasks that wait for it waiting for it.
-            let renamed = Formula::Task(task.id.clone());
-            for other in &mut job.tasks {
-                other.precedence.replace_task(&original, &renamed);
-            }
-        }
-        job.tasks[at] = task;
-        Ok(())
-    })
+            job.tasks[at] = task;
+            Ok(())
+        },
+    )
     .await
 }
 
@@ -122,21 +133,31 @@ struct MoveInput {
 
 async fn move_task(
     State(state): State<AppState>,
+    person: Person,
     JobId(job): JobId,
     TaskId(task): TaskId,
     Form(input): Form<MoveInput>,
 ) -> Result<Response, WebError> {
-    apply(&state, job, &input.opened, None, Extras::default(), |job| {
-        let at = position(job, &task)?;
-        let to = match input.dir.as_str() {
-            "up" => at.checked_sub(1),
-            _ => Some(at + 1).filter(|&i| i < job.tasks.len()),
-        };
-        if let Some(to) = to {
-            job.tasks.swap(at, to);
-        }
-        Ok(())
-    })
+    let what = format!("task {task} moved {}", input.dir);
+    apply(
+        &state,
+        (&person, &what),
+        job,
+        &input.opened,
+        None,
+        Extras::default(),
+        |job| {
+            let at = position(job, &task)?;
+            let to = match input.dir.as_str() {
+                "up" => at.checked_sub(1),
+                _ => Some(at + 1).filter(|&i| i < job.tasks.len()),
+            };
+            if let Some(to) = to {
+                job.tasks.swap(at, to);
+            }
+            Ok(())
+        },
+    )
     .await
 }
 
@@ -151,25 +172,36 @@ pub struct OpenedInput {
 
 async fn duplicate_task(
     State(state): State<AppState>,
+    person: Person,
     JobId(job): JobId,
     TaskId(task): TaskId,
     Form(input): Form<OpenedInput>,
 ) -> Result<Response, WebError> {
-    apply(&state, job, &input.opened, None, Extras::default(), |job| {
-        let at = position(job, &task)?;
-        let mut copy = job.tasks[at].clone();
-        copy.id = (2..)
-            .map(|n| format!("{task}_{n}"))
-            .find(|id| job.task(id).is_none())
-            .unwrap_or_default();
-        job.tasks.insert(at + 1, copy);
-        Ok(())
-    })
+    let what = format!("task {task} duplicated");
+    apply(
+        &state,
+        (&person, &what),
+        job,
+        &input.opened,
+        None,
+        Extras::default(),
+        |job| {
+            let at = position(job, &task)?;
+            let mut copy = job.tasks[at].clone();
+            copy.id = (2..)
+                .map(|n| format!("{task}_{n}"))
+                .find(|id| job.task(id).is_none())
+                .unwrap_or_default();
+            job.tasks.insert(at + 1, copy);
+            Ok(())
+        },
+    )
     .await
 }
 
 async fn delete_task(
     State(state): State<AppState>,
+    person: Person,
     JobId(job): JobId,
     TaskId(task): TaskId,
     Form(input): Form<OpenedInput>,
@@ -202,8 +234,10 @@ async fn delete_task(
         };
         return page(&state, &w, extras, StatusCode::OK).await;
     }
+    let what = format!("task {task} deleted");
     apply(
         &state,
+        (&person, &what),
         job,
         &input.opened,
         Some(&task),
@@ -256,6 +290,7 @@ fn position(job: &Job, task: &str) -> Result<usize, Vec<FieldError>> {
 
 async fn save_template(
     State(state): State<AppState>,
+    person: Person,
     JobId(job): JobId,
     Form(input): Form<TemplateInput>,
 ) -> Result<Response, WebError> {
@@ -268,42 +303,63 @@ async fn save_template(
         errors_in: "template",
         ..Extras::default()
     };
-    apply(&state, job, &opened, Some(&subject), extras, move |job| {
-        let template = parsed?;
-        let taken =
-            |job: &Job| job.template(&template.id).is_some() || job.task(&template.id).is_some();
-        if original.is_empty() || template.id != original {
-            if taken(job) {
-                return Err(vec![field_error(
-                    "id",
-                    format!("the id '{}' is already used", template.id),
-                )]);
+    let what = format!("recovery template {subject} saved");
+    apply(
+        &state,
+        (&person, &what),
+        job,
+        &opened,
+        Some(&subject),
+        extras,
+        move |job| {
+            let template = parsed?;
+            let taken = |job: &Job| {
+                job.template(&template.id).is_some() || job.task(&template.id).is_some()
+            };
+            if original.is_empty() || template.id != original {
+                if taken(job) {
+                    return Err(vec![field_error(
+                        "id",
+                        format!("the id '{}' is already used", template.id),
+                    )]);
+                }
             }
-        }
-        match job.recovery_tasks.iter().position(|t| t.id == original) {
-            Some(at) if !original.is_empty() => job.recovery_tasks[at] = template,
-            _ => job.recovery_tasks.push(template),
-        }
-        Ok(())
-    })
+            match job.recovery_tasks.iter().position(|t| t.id == original) {
+                Some(at) if !original.is_empty() => job.recovery_tasks[at] = template,
+                _ => job.recovery_tasks.push(template),
+            }
+            Ok(())
+        },
+    )
     .await
 }
 
 async fn delete_template(
     State(state): State<AppState>,
+    person: Person,
     JobId(job): JobId,
     TemplateId(template): TemplateId,
     Form(input): Form<OpenedInput>,
 ) -> Result<Response, WebError> {
-    apply(&state, job, &input.opened, None, Extras::default(), |job| {
-        job.recovery_tasks.retain(|t| t.id != template);
-        Ok(())
-    })
+    let what = format!("recovery template {template} deleted");
+    apply(
+        &state,
+        (&person, &what),
+        job,
+        &input.opened,
+        None,
+        Extras::default(),
+        |job| {
+            job.recovery_tasks.retain(|t| t.id != template);
+            Ok(())
+        },
+    )
     .await
 }
 
 async fn save_job_fields(
     State(state): State<AppState>,
+    person: Person,
     JobId(job): JobId,
     Form(input): Form<JobInput>,
 ) -> Result<Response, WebError> {
@@ -315,11 +371,20 @@ async fn save_job_fields(
         errors_in: "job",
         ..Extras::default()
     };
-    apply(&state, job, &opened, None, extras, move |job| {
-        job.actors = actors?;
-        job.description = (!description.is_empty()).then_some(description);
-        Ok(())
-    })
+    let what = "description and actors saved".to_string();
+    apply(
+        &state,
+        (&person, &what),
+        job,
+        &opened,
+        None,
+        extras,
+        move |job| {
+            job.actors = actors?;
+            job.description = (!description.is_empty()).then_some(description);
+            Ok(())
+        },
+    )
     .await
 }
 

@@ -18,9 +18,11 @@ use super::{problem_lines, to_job_page, working};
 use crate::auth::role::Role;
 use crate::core::job::{Actor, ActorKind, Job};
 use crate::core::jobfile;
+use crate::db::audit::{Action, Record};
 use crate::db::versions::Saved;
 use crate::web::AppState;
 use crate::web::error::WebError;
+use crate::web::identity::access::Person;
 use crate::web::identity::rules::{Routes, Rule};
 use crate::web::paths::JobId;
 
@@ -113,6 +115,7 @@ struct NewJob {
 /// A new job: a draft with an operator slot and a Panda, and no task yet.
 async fn create(
     State(state): State<AppState>,
+    person: Person,
     Form(input): Form<NewJob>,
 ) -> Result<Response, WebError> {
     let name = input.name.trim().to_string();
@@ -143,7 +146,12 @@ async fn create(
         tasks: Vec::new(),
         recovery_tasks: Vec::new(),
     };
-    match state.db.create_job(&jobfile::write(&job), &job).await? {
+    let audit = Record::new(&person.author(), Action::JobCreated, &name);
+    match state
+        .db
+        .create_job(&jobfile::write(&job), &job, &audit)
+        .await?
+    {
         Some(id) => Ok(to_job_page(id)),
         None => {
             let error = format!("name: there is already a job named '{name}'");
@@ -163,6 +171,7 @@ async fn create(
 /// becomes a new job's first draft, or the next draft of the job with its name.
 async fn import(
     State(state): State<AppState>,
+    person: Person,
     mut multipart: Multipart,
 ) -> Result<Response, WebError> {
     let mut source = String::new();
@@ -194,6 +203,7 @@ async fn import(
         Ok(job) => job,
         Err(problems) => return refuse_import(&state, problem_lines(&problems)).await,
     };
+    let imported = Record::new(&person.author(), Action::JobImported, &job.name);
     let existing = state
         .db
         .job_names()
@@ -201,7 +211,7 @@ async fn import(
         .into_iter()
         .find(|j| j.name == job.name);
     let id = match existing {
-        None => match state.db.create_job(&source, &job).await? {
+        None => match state.db.create_job(&source, &job, &imported).await? {
             Some(id) => id,
             None => {
                 return refuse_import(
@@ -215,7 +225,13 @@ async fn import(
             let w = working(&state, existing.id).await?;
             match state
                 .db
-                .save_draft(existing.id, (w.row.id, w.row.revision), &source, &job)
+                .save_draft(
+                    existing.id,
+                    (w.row.id, w.row.revision),
+                    &source,
+                    &job,
+                    &imported,
+                )
                 .await?
             {
                 Saved::Saved { .. } => existing.id,

@@ -9,9 +9,13 @@ use axum::http::StatusCode;
 use axum::response::{Html, IntoResponse, Redirect, Response};
 use serde::Deserialize;
 
+use crate::auth::new_account::AccountFields;
 use crate::auth::role::Role;
+use crate::db::accounts::AccountError;
+use crate::db::audit::{Action, Record};
 use crate::web::AppState;
 use crate::web::error::WebError;
+use crate::web::identity::access::Person;
 use crate::web::identity::rules::{Routes, Rule};
 use crate::web::paths::OperatorId;
 
@@ -109,24 +113,27 @@ struct NewOperator {
     name: String,
 }
 
+/// A new operator: an account with the role operator and no badge or PIN yet (an admin
+/// gives them on `/users`).
 async fn create(
     State(state): State<AppState>,
+    person: Person,
     Form(input): Form<NewOperator>,
 ) -> Result<Response, WebError> {
-    let name = input.name.trim();
-    let taken = state.db.operators().await?.iter().any(|o| o.name == name);
-    let error = if name.is_empty() {
-        "name: give the operator's name"
-    } else if taken {
-        "name: there is already an operator with this name"
-    } else {
-        ""
+    let fields = AccountFields {
+        name: input.name,
+        roles: vec![Role::Operator.name().to_string()],
+        ..AccountFields::default()
     };
-    if !error.is_empty() {
-        return page(&state, error.into(), StatusCode::UNPROCESSABLE_ENTITY).await;
-    }
-    state.db.add_operator(name).await?;
-    Ok(Redirect::to("/operators").into_response())
+    let refused = match fields.read(state.gate.key()).await {
+        Ok(new) => match state.db.add_account(&new, &person.author()).await {
+            Ok(_) => return Ok(Redirect::to("/operators").into_response()),
+            Err(AccountError::Database(err)) => return Err(err.into()),
+            Err(problem) => problem.to_string(),
+        },
+        Err(problems) => problems.join("; "),
+    };
+    page(&state, refused, StatusCode::UNPROCESSABLE_ENTITY).await
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -134,12 +141,12 @@ async fn create(
 struct LevelInput {
     job: String,
     level: String,
-    by: String,
     why: String,
 }
 
 async fn set_level(
     State(state): State<AppState>,
+    person: Person,
     id: OperatorId,
     Form(input): Form<LevelInput>,
 ) -> Result<Response, WebError> {
@@ -156,16 +163,27 @@ async fn set_level(
     let error = match (known, level) {
         (false, _) => "job: choose one of the jobs",
         (_, None) => "level: a level is a whole number, 1 or more",
-        _ if input.by.trim().is_empty() => "by: say who changes the level",
         _ if input.why.trim().is_empty() => "why: say why the level changes",
         _ => "",
     };
     let (Some(job), Some(level), "") = (job, level, error) else {
         return page(&state, error.into(), StatusCode::UNPROCESSABLE_ENTITY).await;
     };
+    let name = state
+        .db
+        .operator(operator)
+        .await?
+        .map(|o| o.name)
+        .unwrap_or_default();
+    let audit = Record::new(&person.author(), Action::LevelSet, name).with(serde_json::json!({
+        "operator": operator,
+        "job": job,
+        "level": level,
+        "why": input.why.trim(),
+    }));
     state
         .db
-        .set_level_by_hand(operator, job, level, input.by.trim(), input.why.trim())
+        .set_level_by_hand(operator, job, level, input.why.trim(), &audit)
         .await?;
     state.cells.level_set(operator, job, level).await;
     Ok(Redirect::to("/operators").into_response())

@@ -13,12 +13,15 @@ use super::versions::find;
 use super::{parse_opened, working};
 use crate::core::jobfile;
 use crate::core::validate;
+use crate::db::audit::{Action, Record};
 use crate::web::AppState;
 use crate::web::error::WebError;
+use crate::web::identity::access::Person;
 use crate::web::paths::{JobId, VersionNo};
 
 pub async fn release(
     State(state): State<AppState>,
+    person: Person,
     JobId(job_id): JobId,
     Form(input): Form<OpenedInput>,
 ) -> Result<Response, WebError> {
@@ -47,7 +50,9 @@ pub async fn release(
         };
         return page(&state, &w, extras, StatusCode::UNPROCESSABLE_ENTITY).await;
     }
-    if !state.db.release(w.row.id, w.row.revision).await? {
+    let audit = Record::new(&person.author(), Action::JobReleased, &w.job.name)
+        .with(serde_json::json!({ "job": job_id, "version": w.row.version }));
+    if !state.db.release(w.row.id, w.row.revision, &audit).await? {
         let w = working(&state, job_id).await?;
         return conflict(&state, &w, &input.opened, Extras::default()).await;
     }
@@ -58,10 +63,18 @@ pub async fn release(
 /// cells.
 pub async fn retire(
     State(state): State<AppState>,
+    person: Person,
     job: JobId,
     version: VersionNo,
 ) -> Result<Response, WebError> {
     let (_, row) = find(&state, &job, &version).await?;
-    state.db.retire(row.id).await?;
+    let name = state
+        .db
+        .job_name(job.0)
+        .await?
+        .map_or_else(|| format!("job {}", job.0), |j| j.name);
+    let audit = Record::new(&person.author(), Action::VersionRetired, name)
+        .with(serde_json::json!({ "job": job.0, "version": row.version }));
+    state.db.retire(row.id, &audit).await?;
     Ok(Redirect::to(&format!("/jobs/{}/versions/{}", job.0, row.version)).into_response())
 }
