@@ -8,17 +8,14 @@ use tandem::protocol::{FromHmi, FromRobot, GoalStatus, ToRobot};
 #[tokio::test]
 async fn a_malformed_message_gets_an_error_and_the_connection_stays_open() {
     let app = spawn_app().await;
-    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    let mut hmi = Hmi::connect(&app, 1).await;
     hmi.send_text("this is not json").await;
     assert!(hmi.error().await.contains("cannot read the message"));
     hmi.send_text(r#"{"type":"dance"}"#).await;
     assert!(hmi.error().await.contains("dance"));
-    hmi.send(&FromHmi::StartRun {
-        operator: 99,
-        job: 1,
-    })
-    .await;
-    assert!(hmi.error().await.contains("no operator 99"));
+    // Nobody is signed in at the station yet.
+    hmi.send(&FromHmi::StartRun { job: 1 }).await;
+    assert_eq!(hmi.error().await, "sign in with your badge or PIN first");
     hmi.start_run(&app, "Nora Novice", "Connector box").await;
 
     let mut robot = Robot::connect(&app).await;
@@ -56,13 +53,8 @@ async fn a_job_the_cell_does_not_offer_is_refused_and_nothing_starts() {
         .filter(|&j| j != gearbox)
         .collect();
     app.db.set_offered_jobs(1, &others).await.expect("set");
-    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
-    let operator = app.operator_id("Nora Novice").await;
-    hmi.send(&FromHmi::StartRun {
-        operator,
-        job: gearbox,
-    })
-    .await;
+    let mut hmi = Hmi::connect_as(&app, 1, "Nora Novice").await;
+    hmi.send(&FromHmi::StartRun { job: gearbox }).await;
     let message = hmi.error().await;
     assert_eq!(message, "Gearbox cover is not offered in this cell");
     assert!(app.db.last_run(1).await.expect("read").is_none());
@@ -72,7 +64,7 @@ async fn a_job_the_cell_does_not_offer_is_refused_and_nothing_starts() {
 #[tokio::test]
 async fn a_result_for_a_goal_never_given_is_refused() {
     let app = spawn_app().await;
-    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    let mut hmi = Hmi::connect(&app, 1).await;
     hmi.start_run(&app, "Nora Novice", "Connector box").await;
     let mut robot = Robot::connect(&app).await;
     robot
@@ -123,7 +115,7 @@ async fn an_unknown_cell_is_a_404_page() {
     assert!(body.contains("There is no cell"), "{body}");
     let status = app.http.get("/cells/abc/hmi").await.status;
     assert_eq!(status, 404);
-    let Reply { status, body, .. } = app.http.get("/").await;
+    let Reply { status, body, .. } = app.engineer.get("/").await;
     assert_eq!(status, 200);
     assert!(body.contains("Cell 1"));
 }

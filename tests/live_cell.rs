@@ -12,7 +12,7 @@ const FAST: f64 = 0.005;
 async fn a_novice_runs_the_reference_job_over_both_websockets_to_the_end() {
     let app = spawn_app().await;
     let _panda = app.panda(FAST, &[]);
-    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    let mut hmi = Hmi::connect(&app, 1).await;
     hmi.wait_for_robot().await;
     hmi.start_run(&app, "Nora Novice", "Connector box").await;
     let shown = hmi.done_to_the_end().await;
@@ -45,7 +45,7 @@ async fn a_novice_runs_the_reference_job_over_both_websockets_to_the_end() {
 async fn the_expert_gets_the_merged_wiring_task() {
     let app = spawn_app().await;
     let _panda = app.panda(FAST, &[]);
-    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    let mut hmi = Hmi::connect(&app, 1).await;
     hmi.wait_for_robot().await;
     hmi.start_run(&app, "Erik Expert", "Connector box").await;
     let shown = hmi.done_to_the_end().await;
@@ -62,7 +62,7 @@ async fn a_robot_failure_shows_the_recovery_path_to_the_operator_and_the_run_fin
         ("T4", RobotError::Restorable),
     ];
     let _panda = app.panda(FAST, &fails);
-    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    let mut hmi = Hmi::connect(&app, 1).await;
     hmi.wait_for_robot().await;
     hmi.start_run(&app, "Nora Novice", "Connector box").await;
     let mut recovery = Vec::new();
@@ -121,7 +121,7 @@ async fn a_robot_failure_shows_the_recovery_path_to_the_operator_and_the_run_fin
 #[tokio::test]
 async fn a_done_pressed_twice_counts_once() {
     let app = spawn_app().await;
-    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    let mut hmi = Hmi::connect(&app, 1).await;
     hmi.start_run(&app, "Nora Novice", "Connector box").await;
     let id = hmi
         .last
@@ -156,7 +156,7 @@ async fn an_aborted_run_is_logged_with_its_reason_and_cancels_the_robot_goal() {
     let app = spawn_app().await;
     let mut robot = Robot::connect(&app).await;
     robot.hello().await;
-    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    let mut hmi = Hmi::connect(&app, 1).await;
     hmi.start_run(&app, "Nora Novice", "Connector box").await;
     do_t1_and_t2(&mut hmi).await;
     let (goal, _) = robot.goal().await;
@@ -179,7 +179,7 @@ async fn an_aborted_run_is_logged_with_its_reason_and_cancels_the_robot_goal() {
 #[tokio::test]
 async fn the_station_hears_heartbeats_while_the_cell_waits_on_the_database_then_the_refusal() {
     let app = spawn_app().await;
-    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    let mut hmi = Hmi::connect(&app, 1).await;
     hmi.start_run(&app, "Nora Novice", "Connector box").await;
     let instruction = hmi.last.run.clone().and_then(|r| r.instruction);
     let instruction_id = instruction.expect("T1 shown").id;
@@ -194,7 +194,7 @@ async fn the_station_hears_heartbeats_while_the_cell_waits_on_the_database_then_
         match hmi.next().await.expect("the connection stays open") {
             ToHmi::Heartbeat => beats += 1,
             ToHmi::Error { message } => break message,
-            ToHmi::Snapshot(_) => {}
+            ToHmi::Snapshot(_) | ToHmi::IdleWarning { .. } | ToHmi::SignedOut { .. } => {}
         }
     };
     assert_eq!(refusal, "the change could not be saved; try again");

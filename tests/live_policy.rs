@@ -29,7 +29,7 @@ async fn fastest_cell() -> TestApp {
 }
 
 async fn station(app: &TestApp) -> Hmi {
-    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    let mut hmi = Hmi::connect(&app, 1).await;
     hmi.wait_for_robot().await;
     hmi
 }
@@ -68,7 +68,7 @@ async fn a_fastest_cell_with_a_slow_robot_in_its_logs_gives_the_connectors_to_th
     );
     let executions = app.db.executions(run.id).await.expect("executions");
     assert!(executions.iter().all(|e| e.actor == "operator"));
-    let page = app.http.get(&format!("/runs/{}", run.id)).await.body;
+    let page = app.supervisor.get(&format!("/runs/{}", run.id)).await.body;
     assert!(
         page.contains(r#"<span id="policy">fastest policy</span>"#),
         "{page}"
@@ -144,10 +144,12 @@ async fn a_fastest_run_is_rebuilt_after_a_restart_and_goes_on_where_it_was() {
         s.robots.iter().all(|r| !r.connected)
     })
     .await;
+    let key = hmi.key.clone();
     let dir = app.stop().await;
 
     let app = start(dir, &s).await;
-    let mut hmi = Hmi::connect_retrying(&app.ws("/ws/hmi/1")).await;
+    // The station and its operator's session outlive the restart.
+    let mut hmi = Hmi::connect_retrying(&app.ws("/ws/hmi/1"), &app.db, key).await;
     let snapshot = hmi
         .wait_for("the rebuilt run", |s| {
             s.run.as_ref().is_some_and(|r| r.instruction.is_some())

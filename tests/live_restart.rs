@@ -6,6 +6,7 @@ use std::collections::HashMap;
 use std::process::{Child, Command, Stdio};
 use std::time::Duration;
 
+use crate::common::people::{enrol, sign_in_at};
 use crate::common::{Hmi, free_port, tasks};
 use tandem::db::Db;
 use tandem::panda::{self, PandaSettings};
@@ -38,6 +39,23 @@ fn serve(port: u16, database: &str) -> Server {
     Server(child)
 }
 
+/// The database of the server on `port`, once the server has made it (it migrates and
+/// seeds first; a second process opening it meanwhile would race it).
+async fn ready(port: u16, database: &str) -> Db {
+    let deadline = tokio::time::Instant::now() + crate::common::WAIT;
+    while tokio::net::TcpStream::connect(("127.0.0.1", port))
+        .await
+        .is_err()
+    {
+        assert!(
+            tokio::time::Instant::now() < deadline,
+            "the server did not start"
+        );
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+    Db::open(database).await.expect("the database opens")
+}
+
 #[tokio::test]
 async fn a_run_killed_with_sigkill_continues_after_a_restart_and_logs_each_task_once() {
     let dir = tempfile::tempdir().expect("a temp dir");
@@ -51,14 +69,13 @@ async fn a_run_killed_with_sigkill_continues_after_a_restart_and_logs_each_task_
         ..PandaSettings::default()
     }));
     let hmi_url = format!("ws://127.0.0.1:{port}/ws/hmi/1");
-    let mut hmi = Hmi::connect_retrying(&hmi_url).await;
+    let db = ready(port, &database).await;
+    let mut key = enrol(&db, 1).await;
+    sign_in_at(&db, &mut key, "Nora Novice").await;
+    let mut hmi = Hmi::connect_retrying(&hmi_url, &db, key.clone()).await;
     hmi.wait_for_robot().await;
-    // The seed's first operator and first job: Nora Novice, Connector box.
-    hmi.send(&FromHmi::StartRun {
-        operator: 1,
-        job: 1,
-    })
-    .await;
+    // The seed's first job: Connector box.
+    hmi.send(&FromHmi::StartRun { job: 1 }).await;
     let mut shown = Vec::new();
     for n in 1..=2 {
         let s = hmi
@@ -84,7 +101,7 @@ async fn a_run_killed_with_sigkill_continues_after_a_restart_and_logs_each_task_
     server.kill();
 
     let mut server = serve(port, &database);
-    let mut hmi = Hmi::connect_retrying(&hmi_url).await;
+    let mut hmi = Hmi::connect_retrying(&hmi_url, &db, key).await;
     let s = hmi
         .wait_for("the run to be back", |s| s.run.is_some())
         .await;

@@ -4,8 +4,8 @@
 
 use std::time::Duration;
 
+use crate::common::people::robot_token;
 use crate::common::{Hmi, Robot, do_t1_and_t2, spawn_app, spawn_app_with_grace, tasks};
-use tandem::db::workbench_cells::ActorTokenRow;
 use tandem::panda::{self, PandaSettings};
 use tandem::protocol::{FromHmi, FromRobot, GoalStatus, ToRobot};
 
@@ -20,7 +20,7 @@ async fn the_robot_disconnecting_mid_run_sends_its_work_to_the_operator() {
         })
         .await;
     assert!(matches!(robot.next().await, Some(ToRobot::Welcome { .. })));
-    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    let mut hmi = Hmi::connect(&app, 1).await;
     hmi.start_run(&app, "Nora Novice", "Connector box").await;
     for n in 1..=2 {
         let s = hmi
@@ -69,7 +69,7 @@ async fn a_robot_that_comes_back_within_the_grace_period_reports_its_goal_once()
     let app = spawn_app_with_grace(Duration::from_secs(20)).await;
     let mut robot = Robot::connect(&app).await;
     robot.hello().await;
-    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    let mut hmi = Hmi::connect(&app, 1).await;
     hmi.start_run(&app, "Nora Novice", "Connector box").await;
     do_t1_and_t2(&mut hmi).await;
     let (goal, task) = robot.goal().await;
@@ -108,7 +108,7 @@ async fn a_robot_that_comes_back_within_the_grace_period_reports_its_goal_once()
 #[tokio::test]
 async fn a_robot_that_stops_sending_heartbeats_is_taken_as_gone() {
     let app = spawn_app().await;
-    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    let mut hmi = Hmi::connect(&app, 1).await;
     let mut robot = Robot::connect(&app).await;
     robot.hello().await;
     hmi.wait_for("the panda to connect", |s| {
@@ -129,7 +129,7 @@ async fn a_robot_that_stops_sending_heartbeats_is_taken_as_gone() {
 #[tokio::test]
 async fn a_run_that_needs_the_absent_robot_is_blocked_and_resumes_when_it_connects() {
     let app = spawn_app().await;
-    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    let mut hmi = Hmi::connect(&app, 1).await;
     hmi.start_run(&app, "Erik Expert", "Connector box x2").await;
     let s = hmi
         .wait_for("the run to be blocked", |s| {
@@ -156,16 +156,7 @@ async fn a_run_that_needs_the_absent_robot_is_blocked_and_resumes_when_it_connec
 #[tokio::test]
 async fn a_robot_with_a_token_set_connects_only_when_its_hello_gives_it() {
     let app = spawn_app().await;
-    let panda = ActorTokenRow {
-        actor: "panda".into(),
-        kind: "robot".into(),
-        name: "Franka Panda".into(),
-        token: Some("s3cret".into()),
-    };
-    app.db
-        .put_cell_actor(1, &panda)
-        .await
-        .expect("the token is set");
+    let token = robot_token(&app.db, 1, "panda").await;
     let mut robot = Robot::connect(&app).await;
     for (token, refusal) in [
         (None, "robot 'panda' needs its token in hello"),
@@ -182,7 +173,7 @@ async fn a_robot_with_a_token_set_connects_only_when_its_hello_gives_it() {
         };
         assert_eq!(message, refusal);
     }
-    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    let mut hmi = Hmi::connect(&app, 1).await;
     assert!(
         hmi.last.robots.iter().all(|r| !r.connected),
         "still not connected"
@@ -190,7 +181,7 @@ async fn a_robot_with_a_token_set_connects_only_when_its_hello_gives_it() {
     robot
         .send(&FromRobot::Hello {
             actor: "panda".into(),
-            token: Some("s3cret".into()),
+            token: Some(token.clone()),
         })
         .await;
     assert!(matches!(robot.next().await, Some(ToRobot::Welcome { .. })));
@@ -201,7 +192,7 @@ async fn a_robot_with_a_token_set_connects_only_when_its_hello_gives_it() {
     let _panda = tokio::spawn(panda::run(PandaSettings {
         url: format!("ws://{}", app.address),
         speed: 0.005,
-        token: Some("s3cret".into()),
+        token: Some(token),
         ..PandaSettings::default()
     }));
     hmi.wait_for_robot().await;

@@ -4,6 +4,7 @@
 
 mod common;
 
+mod access;
 mod accounts_cli;
 mod browser_hmi;
 mod browser_review;

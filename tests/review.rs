@@ -227,16 +227,19 @@ async fn a_supervisor_override_is_kept_against_the_runs_it_overrode() {
     );
     // The supervisor keeps Nora on the steps; her four runs plus one more would promote.
     app.db
-        .change_level(&NewLevelChange {
-            operator: nora,
-            job,
-            from: 1,
-            to: 1,
-            reason: "careless with the wires".into(),
-            evidence: "{\"runs\": []}".into(),
-            who: "Sam Supervisor".into(),
-            at: DAY + 4 * HOUR,
-        })
+        .change_level(
+            &NewLevelChange {
+                operator: nora,
+                job,
+                from: 1,
+                to: 1,
+                reason: "careless with the wires".into(),
+                evidence: "{\"runs\": []}".into(),
+                who: "Sam Supervisor".into(),
+                at: DAY + 4 * HOUR,
+            },
+            None,
+        )
         .await
         .expect("the override is written");
     for n in 5..9 {
@@ -266,7 +269,7 @@ async fn a_supervisor_override_is_kept_against_the_runs_it_overrode() {
 }
 
 #[tokio::test]
-async fn the_override_form_sets_the_level_writes_the_audit_row_and_refuses_unsigned_changes() {
+async fn the_override_form_sets_the_level_and_writes_the_audit_row_with_the_supervisors_account() {
     let app = spawn_app().await;
     let (nora, job) = (
         app.operator_id("Nora Novice").await,
@@ -275,19 +278,13 @@ async fn the_override_form_sets_the_level_writes_the_audit_row_and_refuses_unsig
     let path = format!("/operators/{nora}/override");
     let job = job.to_string();
     let refused = [
-        ("2", "", "Sam", "a change needs a reason"),
-        ("7", "x", "Sam", "the job has no level 7"),
-        ("2", "trained on the wiring", "", "a change is signed"),
+        ("2", "", "a change needs a reason"),
+        ("7", "x", "the job has no level 7"),
     ];
-    for (level, reason, name, why) in refused {
-        let fields = [
-            ("job", job.as_str()),
-            ("level", level),
-            ("reason", reason),
-            ("name", name),
-        ];
+    for (level, reason, why) in refused {
+        let fields = [("job", job.as_str()), ("level", level), ("reason", reason)];
         assert_eq!(
-            app.http.post_form(&path, &fields).await.status,
+            app.supervisor.post_form(&path, &fields).await.status,
             400,
             "{why}"
         );
@@ -298,22 +295,21 @@ async fn the_override_form_sets_the_level_writes_the_audit_row_and_refuses_unsig
         ("job", job.as_str()),
         ("level", "2"),
         ("reason", "trained on the wiring"),
-        ("name", "Sam Supervisor"),
     ];
-    let reply = app.http.post_form(&path, &fields).await;
+    let reply = app.supervisor.post_form(&path, &fields).await;
     assert_eq!(reply.status, 303, "{}", reply.body);
     assert_eq!(level_of(&app, "Nora Novice").await, 2);
     let changes = app.db.level_changes(nora).await.expect("changes");
     assert_eq!(changes.len(), 1);
     assert_eq!(
         (changes[0].who.as_str(), changes[0].reason.as_str()),
-        ("Sam Supervisor", "trained on the wiring")
+        ("Test Supervisor", "trained on the wiring")
     );
     let Reply {
         status, body: page, ..
-    } = app.http.get(&format!("/operators/{nora}")).await;
+    } = app.supervisor.get(&format!("/operators/{nora}")).await;
     assert_eq!(status, 200);
-    assert!(page.contains("trained on the wiring") && page.contains("Sam Supervisor"));
+    assert!(page.contains("trained on the wiring") && page.contains("Test Supervisor"));
     assert!(page.contains(r#"class="level-plot""#));
 }
 
@@ -326,7 +322,7 @@ async fn the_runs_list_filters_and_exports_the_runs_with_their_metrics() {
 
     let Reply {
         status, body: page, ..
-    } = app.http.get("/runs").await;
+    } = app.supervisor.get("/runs").await;
     assert_eq!(status, 200);
     let newest = page
         .find(&format!("data-run=\"{aborted}\""))
@@ -336,11 +332,11 @@ async fn the_runs_list_filters_and_exports_the_runs_with_their_metrics() {
         .expect("the clean run");
     assert!(newest < oldest, "newest first");
 
-    let page = app.http.get("/runs?outcome=aborted").await.body;
+    let page = app.supervisor.get("/runs?outcome=aborted").await.body;
     assert_eq!(page.matches("<tr class=\"run\"").count(), 1);
     assert!(page.contains("the fixture broke"));
 
-    let json = app.http.get("/api/runs?outcome=finished").await.body;
+    let json = app.supervisor.get("/api/runs?outcome=finished").await.body;
     let json: serde_json::Value = serde_json::from_str(&json).expect("JSON");
     assert_eq!(json["total"], 2);
     let runs = json["runs"].as_array().expect("runs");
@@ -361,7 +357,7 @@ async fn the_runs_list_filters_and_exports_the_runs_with_their_metrics() {
 
     let Reply {
         status, body: csv, ..
-    } = app.http.get("/runs.csv?operator=2").await;
+    } = app.supervisor.get("/runs.csv?operator=2").await;
     assert_eq!(status, 200);
     let lines: Vec<&str> = csv.lines().collect();
     assert!(
@@ -372,7 +368,7 @@ async fn the_runs_list_filters_and_exports_the_runs_with_their_metrics() {
     assert_eq!(lines.len(), 2, "Erik's one run: {csv}");
     assert!(lines[1].starts_with(&format!("{aborted},Cell 1,Connector box,1,Erik Expert,")));
 
-    let none = app.http.get("/runs?from=2026-12-14").await.body;
+    let none = app.supervisor.get("/runs?from=2026-12-14").await.body;
     assert!(none.contains("No run matches these filters."));
 }
 
@@ -382,19 +378,23 @@ async fn the_runs_list_is_paginated_twenty_five_a_page_with_or_without_a_filter(
     for n in 0..27 {
         logged::log_run(&app, "Nora Novice", Goes::Blocked, DAY + n * HOUR).await;
     }
-    let first = app.http.get("/runs").await.body;
+    let first = app.supervisor.get("/runs").await.body;
     assert_eq!(first.matches("<tr class=\"run\"").count(), 25);
     assert!(first.contains("page 1 of 2") && first.contains("id=\"next\""));
-    let second = app.http.get("/runs?page=2").await.body;
+    let second = app.supervisor.get("/runs?page=2").await.body;
     assert_eq!(second.matches("<tr class=\"run\"").count(), 2);
     assert!(second.contains("id=\"previous\"") && !second.contains("id=\"next\""));
-    let blocked = app.http.get("/runs?outcome=blocked&page=2").await.body;
+    let blocked = app
+        .supervisor
+        .get("/runs?outcome=blocked&page=2")
+        .await
+        .body;
     assert_eq!(blocked.matches("<tr class=\"run\"").count(), 2);
     assert!(
         blocked.contains("href=\"/runs?outcome=blocked&amp;page=1\""),
         "{blocked}"
     );
-    let csv = app.http.get("/runs.csv?outcome=blocked").await.body;
+    let csv = app.supervisor.get("/runs.csv?outcome=blocked").await.body;
     assert_eq!(csv.lines().count(), 28, "the export holds every page");
 }
 
@@ -403,7 +403,7 @@ async fn bad_filters_and_unknown_runs_get_a_clear_answer() {
     let app = spawn_app().await;
     let Reply {
         status, body: page, ..
-    } = app.http.get("/runs?outcome=lost").await;
+    } = app.supervisor.get("/runs?outcome=lost").await;
     assert_eq!(status, 400);
     assert!(
         page.contains(
@@ -413,10 +413,10 @@ async fn bad_filters_and_unknown_runs_get_a_clear_answer() {
     );
     let Reply {
         status, body: page, ..
-    } = app.http.get("/runs?from=2026-02-30").await;
+    } = app.supervisor.get("/runs?from=2026-02-30").await;
     assert_eq!(status, 400);
     assert!(page.contains("YYYY-MM-DD"));
-    let Reply { status, body, .. } = app.http.get("/api/runs?cell=one").await;
+    let Reply { status, body, .. } = app.supervisor.get("/api/runs?cell=one").await;
     assert_eq!(status, 400);
     assert!(body.contains("The cell filter must be a number"), "{body}");
     for path in [
@@ -425,13 +425,13 @@ async fn bad_filters_and_unknown_runs_get_a_clear_answer() {
         "/runs/999/tasks.csv",
         "/operators/999",
     ] {
-        let status = app.http.get(path).await.status;
+        let status = app.supervisor.get(path).await.status;
         assert_eq!(status, 404, "{path}");
     }
-    let Reply { status, body, .. } = app.http.get("/api/runs/999/tasks").await;
+    let Reply { status, body, .. } = app.supervisor.get("/api/runs/999/tasks").await;
     assert_eq!(status, 404);
     assert!(body.contains("There is no run '999'."), "{body}");
-    let status = app.http.get("/shifts?date=tomorrow").await.status;
+    let status = app.supervisor.get("/shifts?date=tomorrow").await.status;
     assert_eq!(status, 400);
 }
 
@@ -440,15 +440,15 @@ async fn an_open_run_left_blocked_is_listed_as_blocked_with_its_reason() {
     let app = spawn_app().await;
     run_and_assess(&app, "Nora Novice", Goes::Clean, DAY).await;
     let (blocked, _) = logged::log_run(&app, "Nora Novice", Goes::Blocked, DAY + HOUR).await;
-    let json = app.http.get("/api/runs?outcome=blocked").await.body;
+    let json = app.supervisor.get("/api/runs?outcome=blocked").await.body;
     let json: serde_json::Value = serde_json::from_str(&json).expect("JSON");
     assert_eq!(json["total"], 1);
     assert_eq!(json["runs"][0]["run"], blocked);
     let reason = json["runs"][0]["reason"].as_str().unwrap_or_default();
     assert!(reason.contains("operator"), "{reason}");
-    let json = app.http.get("/api/runs?outcome=running").await.body;
+    let json = app.supervisor.get("/api/runs?outcome=running").await.body;
     assert!(json.contains("\"total\":0"), "{json}");
-    let page = app.http.get("/shifts?date=2026-12-13").await.body;
+    let page = app.supervisor.get("/shifts?date=2026-12-13").await.body;
     assert!(page.contains(&format!("/runs/{blocked}")) && page.contains("outcome-blocked"));
 }
 
@@ -462,7 +462,7 @@ async fn the_run_page_shows_the_gantt_the_metrics_and_the_event_log() {
         .expect("the run");
     let Reply {
         status, body: page, ..
-    } = app.http.get(&format!("/runs/{id}")).await;
+    } = app.supervisor.get(&format!("/runs/{id}")).await;
     assert_eq!(status, 200);
     assert_eq!(page.matches(r#"<g class="lane""#).count(), 2);
     assert_eq!(page.matches(r#"<g class="bar"#).count(), review.tasks.len());
@@ -474,7 +474,7 @@ async fn the_run_page_shows_the_gantt_the_metrics_and_the_event_log() {
 
     let Reply {
         status, body: csv, ..
-    } = app.http.get(&format!("/runs/{id}/tasks.csv")).await;
+    } = app.supervisor.get(&format!("/runs/{id}/tasks.csv")).await;
     assert_eq!(status, 200);
     assert_eq!(csv.lines().count(), review.tasks.len() + 1);
     assert!(
@@ -482,7 +482,11 @@ async fn the_run_page_shows_the_gantt_the_metrics_and_the_event_log() {
             .any(|l| l.contains(",T4,panda,robot,false,") && l.contains(",failed,restorable,")),
         "{csv}"
     );
-    let json = app.http.get(&format!("/api/runs/{id}/tasks")).await.body;
+    let json = app
+        .supervisor
+        .get(&format!("/api/runs/{id}/tasks"))
+        .await
+        .body;
     let json: serde_json::Value = serde_json::from_str(&json).expect("JSON");
     let t10 = json["tasks"]
         .as_array()
@@ -502,12 +506,12 @@ async fn the_shift_view_counts_each_cells_runs_and_names_the_aborted_ones() {
     let aborted = run_and_assess(&app, "Erik Expert", Goes::Aborted, DAY + 2 * HOUR).await;
     let Reply {
         status, body: page, ..
-    } = app.http.get("/shifts?date=2026-12-13").await;
+    } = app.supervisor.get("/shifts?date=2026-12-13").await;
     assert_eq!(status, 200);
     assert!(page.contains(r#"<td class="finished">2</td>"#), "{page}");
     assert!(page.contains(r#"<td class="cycle">55.0 s</td>"#));
     assert!(page.contains(&format!("/runs/{aborted}")) && page.contains("the fixture broke"));
-    let other = app.http.get("/shifts?date=2026-12-12").await.body;
+    let other = app.supervisor.get("/shifts?date=2026-12-12").await.body;
     assert!(other.contains(r#"<td class="finished">0</td>"#));
 }
 
@@ -515,7 +519,7 @@ async fn the_shift_view_counts_each_cells_runs_and_names_the_aborted_ones() {
 async fn five_runs_by_the_novice_through_the_live_server_earn_the_merged_wiring_instruction() {
     let app = spawn_app().await;
     let _panda = app.panda(0.005, &[]);
-    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    let mut hmi = Hmi::connect(&app, 1).await;
     hmi.wait_for_robot().await;
     for n in 1..=5 {
         hmi.start_run(&app, "Nora Novice", "Connector box").await;
@@ -547,13 +551,13 @@ async fn five_runs_by_the_novice_through_the_live_server_earn_the_merged_wiring_
         ),
         (1, 2, "rule")
     );
-    let page = app.http.get(&format!("/operators/{nora}")).await.body;
+    let page = app.supervisor.get(&format!("/operators/{nora}")).await.body;
     assert!(
         page.contains("the last 5 runs at level 1 finished"),
         "{page}"
     );
     let json = app
-        .http
+        .supervisor
         .get(&format!("/api/runs?operator={nora}"))
         .await
         .body;
@@ -575,31 +579,23 @@ async fn five_runs_by_the_novice_through_the_live_server_earn_the_merged_wiring_
 }
 
 #[tokio::test]
-async fn a_supervisor_aborts_a_run_from_its_page_signed_and_with_a_reason() {
+async fn a_supervisor_aborts_a_run_from_its_page_with_a_reason_and_their_account_named() {
     let app = spawn_app().await;
-    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    let mut hmi = Hmi::connect(&app, 1).await;
     hmi.start_run(&app, "Nora Novice", "Connector box").await;
     let run = hmi.last.run.clone().expect("a run").id;
-    let page = app.http.get(&format!("/runs/{run}")).await.body;
+    let page = app.supervisor.get(&format!("/runs/{run}")).await.body;
     assert!(
         page.contains("id=\"abort-run\""),
         "an open run offers the abort: {page}"
     );
 
     let path = format!("/runs/{run}/abort");
-    let (http, path) = (&app.http, path.as_str());
-    let abort = |reason: &'static str, name: &'static str| async move {
-        http.post_form(path, &[("reason", reason), ("name", name)])
-            .await
-    };
-    assert_eq!(
-        abort("", "Sam").await.status,
-        400,
-        "an abort needs a reason"
-    );
-    let status = abort("guard door broken", "").await.status;
-    assert_eq!(status, 400, "an abort is signed");
-    let reply = abort("guard door broken", "Sam Supervisor").await;
+    let (http, path) = (&app.supervisor, path.as_str());
+    let abort =
+        |reason: &'static str| async move { http.post_form(path, &[("reason", reason)]).await };
+    assert_eq!(abort("").await.status, 400, "an abort needs a reason");
+    let reply = abort("guard door broken").await;
     assert_eq!(reply.status, 303, "{}", reply.body);
 
     let aborted = hmi
@@ -608,17 +604,22 @@ async fn a_supervisor_aborts_a_run_from_its_page_signed_and_with_a_reason() {
         })
         .await;
     let reason = aborted.run.and_then(|r| r.reason).unwrap_or_default();
-    assert_eq!(reason, "aborted by Sam Supervisor: guard door broken");
-    let page = app.http.get(&format!("/runs/{run}")).await.body;
+    assert_eq!(reason, "aborted by Test Supervisor: guard door broken");
+    let page = app.supervisor.get(&format!("/runs/{run}")).await.body;
     assert!(
-        page.contains("aborted: aborted by Sam Supervisor: guard door broken"),
+        page.contains("aborted: aborted by Test Supervisor: guard door broken"),
         "{page}"
+    );
+    let trail = app.supervisor.get("/audit?action=run+aborted").await.body;
+    assert!(
+        trail.contains("Test Supervisor") && trail.contains(&format!("run {run}")),
+        "{trail}"
     );
     assert!(
         !page.contains("id=\"abort-run\""),
         "an ended run offers no abort"
     );
-    let again = abort("again", "Sam").await;
+    let again = abort("again").await;
     assert_eq!(again.status, 400);
     assert!(
         again

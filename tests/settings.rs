@@ -8,7 +8,7 @@ use std::net::SocketAddr;
 use std::process::{Child, Command, Stdio};
 use std::time::Duration;
 
-use crate::common::http::{Http, Reply};
+use crate::common::http::Reply;
 use crate::common::{Hmi, WAIT, free_port, settings, start, tasks};
 
 /// The server process; killed when dropped, so a failing test leaves nothing behind.
@@ -51,7 +51,13 @@ async fn the_server_reads_the_tandem_toml_of_its_folder_under_the_environment_an
     );
     let address: SocketAddr = format!("127.0.0.1:{by_flag}").parse().expect("an address");
     wait_for_port(address).await;
-    let http = Http::new(address);
+    let db = tandem::db::Db::open(&format!(
+        "sqlite://{}",
+        dir.path().join("tandem.db").display()
+    ))
+    .await
+    .expect("the server's database");
+    let http = crate::common::people::station(&db, address, 1).await;
     let page = http.get("/cells/1/hmi").await;
     assert_eq!(page.status, 200);
     assert!(
@@ -149,7 +155,7 @@ async fn the_expertise_rule_the_settings_give_is_the_one_the_cells_apply() {
     s.cell.rule.promote_after = 1;
     let app = start(dir, &s).await;
     let _panda = app.panda(0.005, &[]);
-    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    let mut hmi = Hmi::connect(&app, 1).await;
     hmi.wait_for_robot().await;
     hmi.start_run(&app, "Nora Novice", "Connector box").await;
     let first = hmi.done_to_the_end().await;

@@ -18,7 +18,7 @@ async fn a_path_id_that_is_not_a_number_is_a_404_page_naming_it() {
         ("/cells/one/hmi", "There is no cell 'one'."),
     ];
     for (path, message) in pages {
-        let Reply { status, body, .. } = app.http.get(path).await;
+        let Reply { status, body, .. } = app.admin.get(path).await;
         assert_eq!(status, 404, "{path}");
         assert!(body.contains("<h1>Not found</h1>"), "{path}: {body}");
         assert!(
@@ -46,22 +46,22 @@ async fn a_form_posted_to_a_cell_job_or_operator_that_is_not_there_is_a_404_and_
         ("/jobs/99/tasks", &[("id", "T1"), ("description", "x")]),
         ("/jobs/abc/release", &[("opened", "1:1")]),
         ("/operators/99/levels", &[("job", "1"), ("level", "2")]),
-        ("/runs/99/abort", &[("reason", "test"), ("name", "Sam")]),
+        ("/runs/99/abort", &[("reason", "test")]),
     ];
     for (path, fields) in posts {
-        let reply = app.http.post_form(path, fields).await;
+        let reply = app.admin.post_form(path, fields).await;
         assert_eq!(reply.status, 404, "{path}: {}", reply.body);
         assert!(reply.body.contains("There is no"), "{path}: {}", reply.body);
     }
     assert_eq!(cells().await, before);
-    let actors = app.db.actors_with_tokens(1).await.expect("actors");
+    let actors = app.db.actors(1).await.expect("actors");
     assert!(actors.iter().any(|a| a.actor == "panda"), "nothing removed");
 }
 
 #[tokio::test]
 async fn an_api_error_is_json_with_the_message_and_a_page_is_not() {
     let app = spawn_app().await;
-    let reply = app.http.get("/api/runs/999/tasks").await;
+    let reply = app.supervisor.get("/api/runs/999/tasks").await;
     assert_eq!(reply.status, 404);
     assert!(
         reply.header("content-type").starts_with("application/json"),
@@ -72,7 +72,7 @@ async fn an_api_error_is_json_with_the_message_and_a_page_is_not() {
     assert_eq!(json["error"], "There is no run '999'.");
     assert_eq!(json["status"], 404);
 
-    let reply = app.http.get("/api/runs?outcome=lost").await;
+    let reply = app.supervisor.get("/api/runs?outcome=lost").await;
     assert_eq!(reply.status, 400);
     let json = reply.json();
     assert!(
@@ -82,7 +82,7 @@ async fn an_api_error_is_json_with_the_message_and_a_page_is_not() {
         "{json}"
     );
 
-    let reply = app.http.get("/api/no-such-export").await;
+    let reply = app.supervisor.get("/api/no-such-export").await;
     assert_eq!(reply.status, 404);
     let json = reply.json();
     assert_eq!(json["error"], "There is no such page.");

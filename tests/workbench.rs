@@ -4,6 +4,7 @@
 
 use crate::common;
 use crate::common::http::Reply;
+use crate::common::people::{robot_token, station};
 use crate::common::{Hmi, Robot, spawn_app};
 use tandem::core::jobfile;
 use tandem::core::policy::Policy;
@@ -27,7 +28,7 @@ const EXAMPLES: [(&str, &str); 3] = [
 
 /// Uploads a job file on the jobs page, as the import form does.
 async fn upload(app: &common::TestApp, text: &str) -> Reply {
-    app.http
+    app.engineer
         .post_multipart("/jobs/import", &[("file", "job.toml", text)])
         .await
 }
@@ -36,7 +37,7 @@ async fn upload(app: &common::TestApp, text: &str) -> Reply {
 async fn opened(app: &common::TestApp, job: i64) -> String {
     let Reply {
         status, body: page, ..
-    } = app.http.get(&format!("/jobs/{job}")).await;
+    } = app.engineer.get(&format!("/jobs/{job}")).await;
     assert_eq!(status, 200, "the job page opens");
     let at = page
         .find("name=\"opened\" value=\"")
@@ -84,13 +85,13 @@ async fn add_task(app: &common::TestApp, job: i64, fields: &[(&str, &str)]) -> R
     let opened = opened(app, job).await;
     let mut all = vec![("opened", opened.as_str())];
     all.extend_from_slice(fields);
-    app.http
+    app.engineer
         .post_form(&format!("/jobs/{job}/tasks"), &all)
         .await
 }
 
 async fn new_job(app: &common::TestApp, name: &str) -> i64 {
-    let reply = app.http.post_form("/jobs", &[("name", name)]).await;
+    let reply = app.engineer.post_form("/jobs", &[("name", name)]).await;
     assert_eq!(reply.status, 303, "a new job is created: {}", reply.body);
     job_named(app, name).await
 }
@@ -104,7 +105,7 @@ async fn every_example_job_downloaded_and_imported_again_is_the_same_job() {
         let Reply {
             status, body: v1, ..
         } = app
-            .http
+            .engineer
             .get(&format!("/jobs/{job}/versions/1/job.toml"))
             .await;
         assert_eq!(status, 200);
@@ -112,7 +113,7 @@ async fn every_example_job_downloaded_and_imported_again_is_the_same_job() {
         let reply = upload(&app, &v1).await;
         assert_eq!(reply.status, 303, "{name} imports: {}", reply.body);
         let v2 = app
-            .http
+            .engineer
             .get(&format!("/jobs/{job}/versions/2/job.toml"))
             .await
             .body;
@@ -137,7 +138,7 @@ async fn a_job_built_in_the_forms_downloads_as_a_file_that_imports_as_the_same_j
     last.push(("skill", "move_home"));
     assert_eq!(add_task(&app, job, &last).await.status, 303);
     let text = app
-        .http
+        .engineer
         .get(&format!("/jobs/{job}/versions/1/job.toml"))
         .await
         .body;
@@ -180,10 +181,10 @@ async fn a_second_save_of_the_same_revision_is_refused_and_shows_the_first_chang
     let path = format!("/jobs/{job}/tasks");
     let mut first = vec![("opened", opened.as_str())];
     first.extend(task("Alice", "operator", ""));
-    assert_eq!(app.http.post_form(&path, &first).await.status, 303);
+    assert_eq!(app.engineer.post_form(&path, &first).await.status, 303);
     let mut second = vec![("opened", opened.as_str())];
     second.extend(task("Bob", "operator", ""));
-    let reply = app.http.post_form(&path, &second).await;
+    let reply = app.engineer.post_form(&path, &second).await;
     assert_eq!(reply.status, 409);
     assert!(
         reply.body.contains("changed since you opened it"),
@@ -210,7 +211,7 @@ async fn deleting_a_task_others_depend_on_asks_and_then_takes_it_out_of_their_pr
     let job = job_named(&app, "Connector box").await;
     let opened = opened(&app, job).await;
     let path = format!("/jobs/{job}/tasks/T9/delete");
-    let reply = app.http.post_form(&path, &[("opened", &opened)]).await;
+    let reply = app.engineer.post_form(&path, &[("opened", &opened)]).await;
     assert_eq!(reply.status, 200);
     assert!(
         reply.body.contains("T10, T14 wait for T9"),
@@ -229,7 +230,7 @@ async fn deleting_a_task_others_depend_on_asks_and_then_takes_it_out_of_their_pr
         "nothing saved yet"
     );
     let reply = app
-        .http
+        .engineer
         .post_form(&path, &[("opened", &opened), ("then", "remove")])
         .await;
     assert_eq!(reply.status, 303, "{}", reply.body);
@@ -286,7 +287,7 @@ async fn form_mistakes_are_shown_in_words_next_to_the_field_and_nothing_is_store
             .status,
         303
     );
-    let page = app.http.get(&format!("/jobs/{job}")).await.body;
+    let page = app.engineer.get(&format!("/jobs/{job}")).await.body;
     assert_eq!(
         page.matches("<g class=\"task").count(),
         2,
@@ -343,14 +344,18 @@ async fn releasing_an_incomplete_draft_lists_its_problems_and_releases_nothing()
     );
     let opened = opened(&app, job).await;
     let reply = app
-        .http
+        .engineer
         .post_form(&format!("/jobs/{job}/release"), &[("opened", &opened)])
         .await;
     assert_eq!(reply.status, 422);
     assert!(reply.body.contains("Not released"), "{}", reply.body);
     assert!(reply.body.contains("no task is final"), "{}", reply.body);
     assert_eq!(app.db.versions(job).await.expect("v")[0].status, "draft");
-    let hmi = app.http.get("/cells/1/hmi").await.body;
+    let hmi = station(&app.db, app.address, 1)
+        .await
+        .get("/cells/1/hmi")
+        .await
+        .body;
     assert!(
         !hmi.contains("Unfinished"),
         "a draft is not offered to the station"
@@ -364,7 +369,7 @@ async fn the_reference_job_drawing_has_one_node_per_task_and_shows_the_two_or_ch
     let Reply {
         status, body: svg, ..
     } = app
-        .http
+        .engineer
         .get(&format!("/jobs/{job}/versions/1/drawing.svg"))
         .await;
     assert_eq!(status, 200);
@@ -375,7 +380,7 @@ async fn the_reference_job_drawing_has_one_node_per_task_and_shows_the_two_or_ch
         "the final task is marked"
     );
     assert_eq!(svg.matches("<g class=\"choice\"").count(), 2);
-    let page = app.http.get(&format!("/jobs/{job}")).await.body;
+    let page = app.engineer.get(&format!("/jobs/{job}")).await.body;
     assert_eq!(
         page.matches("<g class=\"task").count(),
         15,
@@ -393,12 +398,12 @@ async fn a_new_version_page_shows_what_changed_since_the_previous_one() {
     assert_eq!(add_task(&app, job, &edit).await.status, 303);
     let opened = opened(&app, job).await;
     let reply = app
-        .http
+        .engineer
         .post_form(&format!("/jobs/{job}/release"), &[("opened", &opened)])
         .await;
     assert_eq!(reply.status, 303, "{}", reply.body);
     assert_eq!(reply.location(), format!("/jobs/{job}/versions/2"));
-    let page = app.http.get(reply.location()).await.body;
+    let page = app.engineer.get(reply.location()).await.body;
     assert!(page.contains("What changed since version 1"), "{page}");
     assert!(page.contains("T10 duration"), "{page}");
     assert!(page.contains("T10 description"), "{page}");
@@ -411,12 +416,12 @@ async fn the_try_it_panel_shows_a_timeline_and_the_makespan() {
     let path = format!("/jobs/{job}?try=1&level=2&robot=absent&fail=");
     let Reply {
         status, body: page, ..
-    } = app.http.get(&path).await;
+    } = app.engineer.get(&path).await;
     assert_eq!(status, 200);
     assert!(page.contains("id=\"makespan\""), "{page}");
     assert!(page.contains("class=\"gantt\""), "a timeline");
     let page = app
-        .http
+        .engineer
         .get(&format!("/jobs/{job}?try=1&fail=T99"))
         .await
         .body;
@@ -431,7 +436,7 @@ async fn a_run_keeps_the_version_it_started_on_when_a_newer_one_is_released() {
     let _panda = app.panda(0.005, &[]);
     let job = job_named(&app, "Connector box").await;
     let v1 = app.db.versions(job).await.expect("v")[0].id;
-    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    let mut hmi = Hmi::connect(&app, 1).await;
     hmi.wait_for("the panda", |s| s.robots.iter().any(|r| r.connected))
         .await;
     hmi.start_run(&app, "Nora Novice", "Connector box").await;
@@ -442,7 +447,7 @@ async fn a_run_keeps_the_version_it_started_on_when_a_newer_one_is_released() {
     assert_eq!(add_task(&app, job, &edit).await.status, 303);
     let opened = opened(&app, job).await;
     let reply = app
-        .http
+        .engineer
         .post_form(&format!("/jobs/{job}/release"), &[("opened", &opened)])
         .await;
     assert_eq!(reply.status, 303);
@@ -463,7 +468,7 @@ async fn a_version_downloads_as_graphviz_dot_and_as_a_planner_instance_the_plann
     let Reply {
         status, body: dot, ..
     } = app
-        .http
+        .engineer
         .get(&format!("/jobs/{job}/versions/1/graph.dot"))
         .await;
     assert_eq!(status, 200);
@@ -472,7 +477,7 @@ async fn a_version_downloads_as_graphviz_dot_and_as_a_planner_instance_the_plann
     let path = format!("/jobs/{job}/versions/1/planner.json");
     let Reply {
         status, body: json, ..
-    } = app.http.get(&path).await;
+    } = app.engineer.get(&path).await;
     assert_eq!(status, 200);
     let instance = tandem::planner::instance::Instance::from_json(&json).expect("an instance");
     assert!(instance.validate().is_ok(), "the planner accepts it");
@@ -484,30 +489,56 @@ async fn a_cell_offers_only_the_released_jobs_ticked_for_it_and_stores_a_robot_t
     let job = job_named(&app, "Gearbox cover").await;
     let job = job.to_string();
     let reply = app
-        .http
+        .engineer
         .post_form("/cells/1", &[("name", "Cell A"), ("job", &job)])
         .await;
     assert_eq!(reply.status, 303, "{}", reply.body);
-    let hmi = app.http.get("/cells/1/hmi").await.body;
+    let hmi = station(&app.db, app.address, 1)
+        .await
+        .get("/cells/1/hmi")
+        .await
+        .body;
     assert!(hmi.contains("Gearbox cover"));
     assert!(!hmi.contains(">Connector box<"), "no longer offered: {hmi}");
-    let fields = [
-        ("actor", "ur5"),
-        ("kind", "robot"),
-        ("name", "UR5"),
-        ("token", "s3cret"),
-    ];
+    let fields = [("actor", "ur5"), ("kind", "robot"), ("name", "UR5")];
     assert_eq!(
-        app.http.post_form("/cells/1/actors", &fields).await.status,
+        app.engineer
+            .post_form("/cells/1/actors", &fields)
+            .await
+            .status,
         303
     );
-    let actors = app.db.actors_with_tokens(1).await.expect("actors");
-    let ur5 = actors.iter().find(|a| a.actor == "ur5").expect("the robot");
-    assert_eq!(ur5.token.as_deref(), Some("s3cret"));
-    let page = app.http.get("/cells").await.body;
-    assert!(page.contains("Cell A") && page.contains("s3cret"));
+    let page = app.engineer.get("/cells").await.body;
+    assert!(page.contains("Cell A") && page.contains("UR5"), "{page}");
+    assert!(
+        page.contains("no token: connects without one (demo cell)"),
+        "{page}"
+    );
+    assert!(
+        !page.contains("Make a new token"),
+        "only an admin makes tokens"
+    );
+    // An admin makes the robot's token: shown on the page that made it, never again.
+    let made = app.admin.post_form("/cells/1/actors/ur5/token", &[]).await;
+    assert_eq!(made.status, 200, "{}", made.body);
+    let token = made
+        .body
+        .split(r#"<code id="robot-token">"#)
+        .nth(1)
+        .and_then(|rest| rest.split('<').next())
+        .expect("the new token is shown")
+        .to_string();
+    assert_eq!(token.len(), 43);
+    let stored = app.db.robot_credential(1, "ur5").await.unwrap().unwrap();
+    assert_eq!(
+        stored.token_hash,
+        Some(tandem::auth::secret::token_hash(&token))
+    );
+    let later = app.admin.get("/cells").await.body;
+    assert!(!later.contains(&token), "the token is shown once");
+    assert!(later.contains("token made"), "{later}");
     let bad = [("actor", "arm two"), ("kind", "robot")];
-    let reply = app.http.post_form("/cells/1/actors", &bad).await;
+    let reply = app.engineer.post_form("/cells/1/actors", &bad).await;
     assert_eq!(reply.status, 422);
     assert!(reply.body.contains("without spaces"));
 }
@@ -515,14 +546,14 @@ async fn a_cell_offers_only_the_released_jobs_ticked_for_it_and_stores_a_robot_t
 #[tokio::test]
 async fn a_cells_policy_is_chosen_on_its_form_and_a_wrong_one_is_refused_without_storing() {
     let app = spawn_app().await;
-    let page = app.http.get("/cells").await.body;
+    let page = app.engineer.get("/cells").await.body;
     assert!(
         page.contains(r#"<option value="paper" selected>"#),
         "{page}"
     );
     let job = job_named(&app, "Connector box").await.to_string();
     let reply = app
-        .http
+        .engineer
         .post_form(
             "/cells/1",
             &[("name", "Cell 1"), ("policy", "fastest"), ("job", &job)],
@@ -530,11 +561,11 @@ async fn a_cells_policy_is_chosen_on_its_form_and_a_wrong_one_is_refused_without
         .await;
     assert_eq!(reply.status, 303, "{}", reply.body);
     assert_eq!(app.db.cell_policy(1).await.expect("read"), Policy::Fastest);
-    let page = app.http.get("/cells").await.body;
+    let page = app.engineer.get("/cells").await.body;
     assert!(page.contains(r#"<option value="fastest" selected>"#));
 
     let reply = app
-        .http
+        .engineer
         .post_form(
             "/cells/1",
             &[("name", "Renamed"), ("policy", "quickest"), ("job", &job)],
@@ -557,7 +588,7 @@ async fn a_cells_policy_is_chosen_on_its_form_and_a_wrong_one_is_refused_without
 async fn a_cell_added_on_the_form_runs_at_once_with_the_robot_added_to_it() {
     let app = spawn_app().await;
     assert_eq!(
-        app.http
+        app.engineer
             .post_form("/cells", &[("name", "Cell 2")])
             .await
             .status,
@@ -568,12 +599,15 @@ async fn a_cell_added_on_the_form_runs_at_once_with_the_robot_added_to_it() {
         status,
         body: station,
         ..
-    } = app.http.get(&format!("/cells/{cell}/hmi")).await;
+    } = station(&app.db, app.address, cell)
+        .await
+        .get(&format!("/cells/{cell}/hmi"))
+        .await;
     assert_eq!(status, 200, "the station is there without a restart");
     assert!(station.contains("Cell 2"));
 
     let mut robot = Robot::connect_to(&app, cell).await;
-    let hello = FromRobot::Hello {
+    let mut hello = FromRobot::Hello {
         actor: "panda".into(),
         token: None,
     };
@@ -584,15 +618,25 @@ async fn a_cell_added_on_the_form_runs_at_once_with_the_robot_added_to_it() {
     );
     let fields = [("actor", "panda"), ("kind", "robot"), ("name", "Panda 2")];
     let path = format!("/cells/{cell}/actors");
-    assert_eq!(app.http.post_form(&path, &fields).await.status, 303);
+    assert_eq!(app.engineer.post_form(&path, &fields).await.status, 303);
+    robot.send(&hello).await;
+    assert!(
+        matches!(robot.next().await, Some(ToRobot::Error { message }) if message.contains("has no token yet")),
+        "a cell that is not the demo's needs its robots' tokens"
+    );
+    let token = robot_token(&app.db, cell, "panda").await;
+    hello = FromRobot::Hello {
+        actor: "panda".into(),
+        token: Some(token),
+    };
     let job = job_named(&app, "Connector box").await.to_string();
     let fields = [("name", "Cell 2, left"), ("policy", "paper"), ("job", &job)];
     let path = format!("/cells/{cell}");
-    assert_eq!(app.http.post_form(&path, &fields).await.status, 303);
+    assert_eq!(app.engineer.post_form(&path, &fields).await.status, 303);
     robot.send(&hello).await;
     assert!(matches!(robot.next().await, Some(ToRobot::Welcome { .. })));
 
-    let mut hmi = Hmi::connect(&app.ws(&format!("/ws/hmi/{cell}"))).await;
+    let mut hmi = Hmi::connect(&app, cell).await;
     hmi.wait_for("the new name and the robot", |s| {
         s.cell_name == "Cell 2, left" && s.robots.iter().any(|r| r.connected)
     })
@@ -603,7 +647,7 @@ async fn a_cell_added_on_the_form_runs_at_once_with_the_robot_added_to_it() {
 }
 
 #[tokio::test]
-async fn a_level_set_by_hand_is_recorded_with_who_and_why() {
+async fn a_level_set_by_hand_is_recorded_with_the_engineers_account_and_why() {
     let app = spawn_app().await;
     let job = job_named(&app, "Connector box").await.to_string();
     let nora = app.operator_id("Nora Novice").await;
@@ -611,10 +655,9 @@ async fn a_level_set_by_hand_is_recorded_with_who_and_why() {
     let fields = [
         ("job", job.as_str()),
         ("level", "2"),
-        ("by", "Sam Supervisor"),
         ("why", "passed the wiring course"),
     ];
-    assert_eq!(app.http.post_form(&path, &fields).await.status, 303);
+    assert_eq!(app.engineer.post_form(&path, &fields).await.status, 303);
     assert_eq!(
         app.db
             .level(nora, job.parse().unwrap_or(0))
@@ -622,23 +665,25 @@ async fn a_level_set_by_hand_is_recorded_with_who_and_why() {
             .expect("level"),
         2
     );
-    let page = app.http.get("/operators").await.body;
+    let page = app.engineer.get("/operators").await.body;
     assert!(
-        page.contains("1 → 2 by Sam Supervisor: passed the wiring course"),
+        page.contains("1 → 2 by Test Engineer: passed the wiring course"),
         "{page}"
     );
+    let trail = app.supervisor.get("/audit?action=level+set").await.body;
+    assert!(
+        trail.contains("Test Engineer") && trail.contains("Nora Novice"),
+        "{trail}"
+    );
     let reply = app
-        .http
-        .post_form(
-            &path,
-            &[("job", &job), ("level", "0"), ("by", "x"), ("why", "y")],
-        )
+        .engineer
+        .post_form(&path, &[("job", &job), ("level", "0"), ("why", "y")])
         .await;
     assert_eq!(reply.status, 422);
     assert!(reply.body.contains("1 or more"));
     let reply = app
-        .http
-        .post_form(&path, &[("job", &job), ("level", "3"), ("by", "x")])
+        .engineer
+        .post_form(&path, &[("job", &job), ("level", "3")])
         .await;
     assert!(reply.body.contains("say why"));
 }
@@ -648,12 +693,16 @@ async fn a_retired_job_is_no_longer_offered_on_the_station() {
     let app = spawn_app().await;
     let job = job_named(&app, "Gearbox cover").await;
     let reply = app
-        .http
+        .engineer
         .post_form(&format!("/jobs/{job}/versions/1/retire"), &[])
         .await;
     assert_eq!(reply.status, 303);
     assert_eq!(app.db.versions(job).await.expect("v")[0].status, "retired");
-    let hmi = app.http.get("/cells/1/hmi").await.body;
+    let hmi = station(&app.db, app.address, 1)
+        .await
+        .get("/cells/1/hmi")
+        .await
+        .body;
     assert!(!hmi.contains("Gearbox cover"), "{hmi}");
     assert!(hmi.contains("Connector box"));
 }
@@ -671,11 +720,11 @@ async fn tasks_move_up_and_down_and_a_duplicate_comes_right_after_its_original()
     let first = opened(&app, job).await;
     let path = format!("/jobs/{job}/tasks/C/move");
     let fields = [("opened", first.as_str()), ("dir", "up")];
-    assert_eq!(app.http.post_form(&path, &fields).await.status, 303);
+    assert_eq!(app.engineer.post_form(&path, &fields).await.status, 303);
     let second = opened(&app, job).await;
     let path = format!("/jobs/{job}/tasks/A/duplicate");
     assert_eq!(
-        app.http
+        app.engineer
             .post_form(&path, &[("opened", &second)])
             .await
             .status,
@@ -701,7 +750,7 @@ async fn removing_an_actor_that_tasks_use_is_refused_with_the_tasks_named() {
         ("actors", "operator human"),
     ];
     let reply = app
-        .http
+        .engineer
         .post_form(&format!("/jobs/{job}/job"), &fields)
         .await;
     assert_eq!(reply.status, 422);
@@ -717,7 +766,7 @@ async fn removing_an_actor_that_tasks_use_is_refused_with_the_tasks_named() {
     );
     let fields = [("opened", opened.as_str()), ("actors", "panda android")];
     let reply = app
-        .http
+        .engineer
         .post_form(&format!("/jobs/{job}/job"), &fields)
         .await;
     assert!(reply.body.contains("human or robot"), "{}", reply.body);
@@ -729,7 +778,7 @@ async fn a_recovery_template_still_named_by_a_task_cannot_be_deleted() {
     let job = job_named(&app, "Connector box").await;
     let opened = opened(&app, job).await;
     let path = format!("/jobs/{job}/templates/by_hand_c1/delete");
-    let reply = app.http.post_form(&path, &[("opened", &opened)]).await;
+    let reply = app.engineer.post_form(&path, &[("opened", &opened)]).await;
     assert_eq!(reply.status, 422);
     assert!(
         reply
@@ -756,10 +805,10 @@ async fn two_first_edits_of_a_released_job_make_one_draft_and_the_second_is_refu
     let path = format!("/jobs/{job}/tasks");
     let mut first = vec![("opened", opened.as_str()), ("original", "T1")];
     first.extend(task("T1", "operator", ""));
-    assert_eq!(app.http.post_form(&path, &first).await.status, 303);
+    assert_eq!(app.engineer.post_form(&path, &first).await.status, 303);
     let mut second = vec![("opened", opened.as_str())];
     second.extend(task("T16", "operator", "T15"));
-    let reply = app.http.post_form(&path, &second).await;
+    let reply = app.engineer.post_form(&path, &second).await;
     assert_eq!(reply.status, 409);
     assert!(reply.body.contains("T1 description"), "{}", reply.body);
     let versions = app.db.versions(job).await.expect("versions");
@@ -813,7 +862,7 @@ async fn the_cost_table_of_the_reference_cell_gives_the_panda_the_places_and_the
     let app = spawn_app().await;
     let Reply {
         status, body: form, ..
-    } = app.http.get("/capabilities").await;
+    } = app.engineer.get("/capabilities").await;
     assert_eq!(status, 200);
     assert!(form.contains("id=\"capabilities-text\""), "{form}");
     assert!(
@@ -827,7 +876,7 @@ async fn the_cost_table_of_the_reference_cell_gives_the_panda_the_places_and_the
     );
 
     let reply = app
-        .http
+        .engineer
         .post_form("/capabilities", &[("text", CAPABILITIES)])
         .await;
     assert_eq!(reply.status, 200, "{}", reply.body);
@@ -863,7 +912,7 @@ async fn an_action_no_agent_can_do_is_flagged_in_the_cost_table() {
     // The panda cannot screw, and now neither can the operator.
     let (text, _) = broken_capabilities("\"tool-action\", ", "");
     let reply = app
-        .http
+        .engineer
         .post_form("/capabilities", &[("text", &text)])
         .await;
     assert_eq!(reply.status, 200, "{}", reply.body);
@@ -882,7 +931,7 @@ async fn a_bad_capability_file_shows_each_problem_with_its_line_and_no_table() {
     let app = spawn_app().await;
     let (text, line) = broken_capabilities("skill = \"tool-action\"", "skill = \"weld\"");
     let reply = app
-        .http
+        .engineer
         .post_form("/capabilities", &[("text", &text)])
         .await;
     assert_eq!(reply.status, 422);
@@ -902,7 +951,7 @@ async fn a_bad_capability_file_shows_each_problem_with_its_line_and_no_table() {
     let time_line = load_line + 1;
     let text = text.replacen("time = 20", "time = 0", 1);
     let reply = app
-        .http
+        .engineer
         .post_form("/capabilities", &[("text", &text)])
         .await;
     assert_eq!(reply.status, 422);
@@ -927,7 +976,7 @@ async fn a_model_that_is_not_built_in_is_refused_with_the_built_in_ones_named() 
     let app = spawn_app().await;
     let (text, line) = broken_capabilities("model = \"human-arm\"", "model = \"arm.urdf\"");
     let reply = app
-        .http
+        .engineer
         .post_form("/capabilities", &[("text", &text)])
         .await;
     assert_eq!(reply.status, 422);
@@ -944,7 +993,7 @@ async fn an_over_long_capability_file_is_refused_with_a_message() {
     let padding = "# padding\n".repeat(30_000);
     let text = format!("{CAPABILITIES}{padding}");
     let reply = app
-        .http
+        .engineer
         .post_form("/capabilities", &[("text", &text)])
         .await;
     assert_eq!(reply.status, 413);
@@ -955,13 +1004,13 @@ async fn an_over_long_capability_file_is_refused_with_a_message() {
 #[tokio::test]
 async fn the_cost_table_downloads_as_a_planning_instance_the_planner_allocates_from() {
     let app = spawn_app().await;
-    let form = app.http.get("/capabilities").await.body;
+    let form = app.engineer.get("/capabilities").await.body;
     assert!(
         form.contains("formaction=\"/capabilities/instance\""),
         "{form}"
     );
     let reply = app
-        .http
+        .engineer
         .post_form("/capabilities/instance", &[("text", CAPABILITIES)])
         .await;
     assert_eq!(reply.status, 200, "{}", reply.body);
@@ -988,7 +1037,7 @@ async fn the_cost_table_downloads_as_a_planning_instance_the_planner_allocates_f
 
     let (text, line) = broken_capabilities("skill = \"tool-action\"", "skill = \"weld\"");
     let refused = app
-        .http
+        .engineer
         .post_form("/capabilities/instance", &[("text", &text)])
         .await;
     assert_eq!(refused.status, 422);
@@ -1033,7 +1082,7 @@ async fn a_level_raised_by_hand_unblocks_the_operators_run_at_once() {
     app.db.set_offered_jobs(1, &offered).await.expect("offered");
     let nora = app.operator_id("Nora Novice").await;
 
-    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    let mut hmi = Hmi::connect(&app, 1).await;
     hmi.start_run(&app, "Nora Novice", "Expert finish").await;
     // No way to the end is open to a novice, so the run waits from its start.
     let blocked = hmi
@@ -1052,7 +1101,7 @@ async fn a_level_raised_by_hand_unblocks_the_operators_run_at_once() {
     ];
     let fields: Vec<(&str, &str)> = fields.iter().map(|(k, v)| (*k, v.as_str())).collect();
     let path = format!("/operators/{nora}/levels");
-    assert_eq!(app.http.post_form(&path, &fields).await.status, 303);
+    assert_eq!(app.engineer.post_form(&path, &fields).await.status, 303);
     let resumed = hmi
         .wait_for("the run going on, without a new run", |s| {
             s.run

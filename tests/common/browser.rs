@@ -10,7 +10,14 @@ use fantoccini::{Client, ClientBuilder, Locator};
 use hyper_util::client::legacy::connect::HttpConnector;
 use serde_json::json;
 
-use crate::common::{WAIT, free_port};
+use fantoccini::cookies::Cookie;
+use tandem::auth::role::Role;
+
+use crate::common::people;
+use crate::common::{TestApp, WAIT, free_port};
+
+const SESSION: &str = "tandem_session";
+const STATION: &str = "tandem_station";
 
 pub const CHROMIUM: &str = "/usr/bin/chromium";
 pub const CHROMEDRIVER: &str = "/usr/bin/chromedriver";
@@ -76,6 +83,45 @@ pub async fn browser() -> Browser {
         driver,
         _profile: profile,
     }
+}
+
+/// A browser holding `cookies` for the app (WebDriver sets a cookie for the page open, so a
+/// page of the app is opened first).
+pub async fn with_cookies(app: &TestApp, cookies: &[(&str, &str)]) -> Browser {
+    let b = browser().await;
+    b.client
+        .goto(&app.url("/static/hmi.css"))
+        .await
+        .expect("a page of the app opens");
+    for (name, value) in cookies {
+        let mut cookie = Cookie::new(name.to_string(), value.to_string());
+        cookie.set_path("/");
+        cookie.set_http_only(true);
+        b.client
+            .add_cookie(cookie)
+            .await
+            .expect("the cookie is set");
+    }
+    b
+}
+
+/// A browser signed in as the test account of `role`.
+pub async fn signed_in(app: &TestApp, role: Role) -> Browser {
+    let token = people::session(&app.db, &people::name_of(role), &[role]).await;
+    with_cookies(app, &[(SESSION, &token)]).await
+}
+
+/// A browser that is an enrolled station of `cell`, with `operator` signed in at it.
+pub async fn station_with(app: &TestApp, cell: i64, operator: Option<&str>) -> Browser {
+    let mut key = people::enrol(&app.db, cell).await;
+    if let Some(operator) = operator {
+        people::sign_in_at(&app.db, &mut key, operator).await;
+    }
+    let mut cookies = vec![(STATION, key.device.as_str())];
+    if let Some(token) = &key.operator {
+        cookies.push((SESSION, token.as_str()));
+    }
+    with_cookies(app, &cookies).await
 }
 
 /// The visible text of an element ("" when hidden or missing).

@@ -59,6 +59,25 @@ impl Http {
         }
     }
 
+    /// A client whose every request carries `cookie` (a signed-in browser).
+    pub fn with_cookie(address: SocketAddr, cookie: &str) -> Http {
+        let mut headers = HeaderMap::new();
+        headers.insert(
+            reqwest::header::COOKIE,
+            cookie.parse().expect("a cookie header"),
+        );
+        let client = reqwest::Client::builder()
+            .redirect(Policy::none())
+            .timeout(WAIT)
+            .default_headers(headers)
+            .build()
+            .expect("an HTTP client");
+        Http {
+            client,
+            base: format!("http://{address}"),
+        }
+    }
+
     pub async fn get(&self, path: &str) -> Reply {
         self.get_with(path, &[]).await
     }
@@ -76,6 +95,20 @@ impl Http {
     pub async fn post_form(&self, path: &str, fields: &[(&str, &str)]) -> Reply {
         self.send(self.client.post(self.url(path)).form(fields))
             .await
+    }
+
+    /// A form posted with request headers, e.g. another site's `Origin`.
+    pub async fn post_form_with(
+        &self,
+        path: &str,
+        fields: &[(&str, &str)],
+        headers: &[(&str, &str)],
+    ) -> Reply {
+        let mut request = self.client.post(self.url(path)).form(fields);
+        for (name, value) in headers {
+            request = request.header(*name, *value);
+        }
+        self.send(request).await
     }
 
     /// A form with files (`multipart/form-data`): each part is (field, file name, text).

@@ -7,17 +7,20 @@
 
 pub mod browser;
 pub mod cli;
+pub mod hmi;
 pub mod http;
 pub mod logged;
+pub mod people;
 
 use std::net::SocketAddr;
 use std::time::Duration;
 
 use futures_util::{SinkExt, StreamExt};
 use sqlx::{Connection, SqliteConnection};
+use tandem::auth::role::Role;
 use tandem::db::Db;
 use tandem::panda::{self, PandaSettings};
-use tandem::protocol::{self, FromHmi, FromRobot, RobotError, Snapshot, ToHmi, ToRobot};
+use tandem::protocol::{self, FromRobot, RobotError, ToRobot};
 use tandem::settings::Settings;
 use tandem::web::app::Application;
 use tempfile::TempDir;
@@ -27,6 +30,7 @@ use tokio::task::JoinHandle;
 use tokio_tungstenite::tungstenite::Message;
 use tokio_tungstenite::{MaybeTlsStream, WebSocketStream};
 
+pub use self::hmi::{Hmi, do_t1_and_t2, tasks};
 use self::http::Http;
 
 pub const WAIT: Duration = Duration::from_secs(30);
@@ -41,8 +45,13 @@ pub fn free_port() -> u16 {
 
 pub struct TestApp {
     pub address: SocketAddr,
-    /// A client of the app, for the pages and forms.
+    /// A client of the app signed in as nobody.
     pub http: Http,
+    /// Clients signed in as an engineer, a supervisor, an admin (`people`), for the pages
+    /// and forms each role uses.
+    pub engineer: Http,
+    pub supervisor: Http,
+    pub admin: Http,
     pub db: Db,
     pub dir: TempDir,
     stop: Option<oneshot::Sender<()>>,
@@ -85,9 +94,18 @@ pub async fn start(dir: TempDir, settings: &Settings) -> TestApp {
             })
             .await;
     });
+    let signed_in = |role| people::signed_in(&db, address, role);
+    let (engineer, supervisor, admin) = (
+        signed_in(Role::Engineer).await,
+        signed_in(Role::Supervisor).await,
+        signed_in(Role::Admin).await,
+    );
     TestApp {
         address,
         http: Http::new(address),
+        engineer,
+        supervisor,
+        admin,
         db,
         dir,
         stop: Some(stop),
@@ -167,192 +185,7 @@ impl WriteLock {
     }
 }
 
-type Socket = WebSocketStream<MaybeTlsStream<TcpStream>>;
-
-/// A station screen written as a test client.
-pub struct Hmi {
-    socket: Socket,
-    pub last: Snapshot,
-    pub errors: Vec<String>,
-}
-
-impl Hmi {
-    pub async fn connect(url: &str) -> Hmi {
-        let (socket, _) = tokio::time::timeout(WAIT, tokio_tungstenite::connect_async(url))
-            .await
-            .expect("connect in time")
-            .expect("the HMI connects");
-        let mut hmi = Hmi {
-            socket,
-            last: Snapshot::default(),
-            errors: Vec::new(),
-        };
-        hmi.wait_for("the first snapshot", |_| true).await;
-        hmi
-    }
-
-    /// Connects, retrying while the server is not up yet.
-    pub async fn connect_retrying(url: &str) -> Hmi {
-        let deadline = tokio::time::Instant::now() + WAIT;
-        loop {
-            if let Ok(Ok((socket, _))) = tokio::time::timeout(
-                Duration::from_secs(2),
-                tokio_tungstenite::connect_async(url),
-            )
-            .await
-            {
-                let mut hmi = Hmi {
-                    socket,
-                    last: Snapshot::default(),
-                    errors: Vec::new(),
-                };
-                hmi.wait_for("the first snapshot", |_| true).await;
-                return hmi;
-            }
-            assert!(
-                tokio::time::Instant::now() < deadline,
-                "the server did not come back"
-            );
-            tokio::time::sleep(Duration::from_millis(100)).await;
-        }
-    }
-
-    pub async fn send(&mut self, message: &FromHmi) {
-        self.send_text(&protocol::encode(message)).await;
-    }
-
-    pub async fn send_text(&mut self, text: &str) {
-        self.socket
-            .send(Message::Text(text.to_string().into()))
-            .await
-            .expect("the HMI sends");
-    }
-
-    /// The next message from the server, or `None` when the connection closed.
-    pub async fn next(&mut self) -> Option<ToHmi> {
-        loop {
-            let message = tokio::time::timeout(WAIT, self.socket.next())
-                .await
-                .expect("a message in time");
-            match message {
-                Some(Ok(Message::Text(text))) => {
-                    let message: ToHmi = protocol::parse(text.as_str()).expect("a server message");
-                    match &message {
-                        ToHmi::Snapshot(s) => self.last = (**s).clone(),
-                        ToHmi::Error { message } => self.errors.push(message.clone()),
-                        ToHmi::Heartbeat => {}
-                    }
-                    return Some(message);
-                }
-                Some(Ok(Message::Close(_))) | None | Some(Err(_)) => return None,
-                Some(Ok(_)) => {}
-            }
-        }
-    }
-
-    /// Waits until a robot of the station's cell is connected.
-    pub async fn wait_for_robot(&mut self) -> Snapshot {
-        self.wait_for("the panda to connect", |s| {
-            s.robots.iter().any(|r| r.connected)
-        })
-        .await
-    }
-
-    /// Waits for a snapshot that satisfies `pred` (the current one counts).
-    pub async fn wait_for(&mut self, what: &str, pred: impl Fn(&Snapshot) -> bool) -> Snapshot {
-        if pred(&self.last) {
-            return self.last.clone();
-        }
-        let deadline = tokio::time::Instant::now() + WAIT;
-        loop {
-            match tokio::time::timeout_at(deadline, self.next()).await {
-                Ok(Some(ToHmi::Snapshot(s))) if pred(&s) => return *s,
-                Ok(Some(_)) => {}
-                Ok(None) => panic!("the connection closed while waiting for {what}"),
-                Err(_) => panic!(
-                    "timed out waiting for {what}; errors: {:?}; last: {:#?}",
-                    self.errors, self.last
-                ),
-            }
-        }
-    }
-
-    /// Waits for the next error message.
-    pub async fn error(&mut self) -> String {
-        let deadline = tokio::time::Instant::now() + WAIT;
-        loop {
-            match tokio::time::timeout_at(deadline, self.next()).await {
-                Ok(Some(ToHmi::Error { message })) => return message,
-                Ok(Some(_)) => {}
-                Ok(None) => panic!("the connection closed while waiting for an error"),
-                Err(_) => panic!("timed out waiting for an error"),
-            }
-        }
-    }
-
-    pub async fn start_run(&mut self, app: &TestApp, operator: &str, job: &str) {
-        let (operator, job) = (app.operator_id(operator).await, app.job_id(job).await);
-        self.send(&FromHmi::StartRun { operator, job }).await;
-        self.wait_for("the run to start", |s| {
-            s.run
-                .as_ref()
-                .is_some_and(|r| r.status == "running" || r.status == "blocked")
-        })
-        .await;
-    }
-
-    /// Presses Done on every instruction until the run ends; returns the tasks shown, with
-    /// the instruction kind ("step" or "merged").
-    pub async fn done_to_the_end(&mut self) -> Vec<(String, String)> {
-        let mut shown: Vec<(String, String)> = Vec::new();
-        let mut last_id = String::new();
-        loop {
-            let s = self
-                .wait_for("a new instruction or the end", |s| {
-                    s.run.as_ref().is_some_and(|r| {
-                        r.status == "finished"
-                            || r.status == "aborted"
-                            || r.instruction.as_ref().is_some_and(|i| i.id != last_id)
-                    })
-                })
-                .await;
-            let run = s.run.expect("a run");
-            let Some(instruction) = run.instruction.filter(|_| run.status != "finished") else {
-                return shown;
-            };
-            shown.push((instruction.task.clone(), instruction.kind.clone()));
-            last_id = instruction.id.clone();
-            self.send(&FromHmi::Done {
-                instruction_id: instruction.id,
-            })
-            .await;
-        }
-    }
-}
-
-/// Presses Done on the operator's first two tasks (T1, T2).
-pub async fn do_t1_and_t2(hmi: &mut Hmi) {
-    for n in 1..=2 {
-        let s = hmi
-            .wait_for("an instruction", |s| {
-                s.run
-                    .as_ref()
-                    .is_some_and(|r| r.instruction.is_some() && r.done.len() == n - 1)
-            })
-            .await;
-        let id = s
-            .run
-            .and_then(|r| r.instruction)
-            .map(|i| i.id)
-            .unwrap_or_default();
-        hmi.send(&FromHmi::Done { instruction_id: id }).await;
-    }
-}
-
-/// The tasks of a list, without the kinds.
-pub fn tasks(shown: &[(String, String)]) -> Vec<&str> {
-    shown.iter().map(|(t, _)| t.as_str()).collect()
-}
+pub type Socket = WebSocketStream<MaybeTlsStream<TcpStream>>;
 
 /// A robot driven by hand.
 pub struct Robot {

@@ -142,6 +142,9 @@ fn refusal(
         }
         Rule::Station => match (&caller.station, cell) {
             (Some(station), Some(cell)) if station.cell_id == cell => None,
+            // A cell the server does not run: the handler's 404 says so.
+            (_, None) => None,
+            (_, Some(cell)) if state.cells.get(cell).is_none() => None,
             (station, cell) => Some(super::refused::not_a_station(
                 state,
                 caller,
