@@ -2,19 +2,13 @@
 //! driven over WebDriver: what an operator sees and presses.
 
 use crate::common::browser::Browser;
-use crate::common::browser::{browser, click, done_to_the_end, screenshot, text, wait_text};
+use crate::common::browser::{click, done_to_the_end, screenshot, station_with, text, wait_text};
 use crate::common::{TestApp, free_port, settings, spawn_app, start};
 use fantoccini::Locator;
 
-/// A browser on cell 1's station screen, once it is online.
-async fn station(app: &TestApp) -> Browser {
-    let b = browser().await;
-    b.client
-        .goto(&app.url("/cells/1/hmi"))
-        .await
-        .expect("the page opens");
-    wait_text(&b.client, "connection", "online", |t| t == "Online").await;
-    b
+/// A browser that is cell 1's station with `operator` signed in, on its screen, online.
+async fn station(app: &TestApp, operator: &str) -> Browser {
+    station_with(app, 1, Some(operator)).await
 }
 
 /// How each execution of `task` in cell 1's last run ended.
@@ -32,7 +26,7 @@ async fn outcomes(app: &TestApp, task: &str) -> Vec<String> {
 async fn an_operator_presses_done_through_the_reference_job_while_the_panda_works() {
     let app = spawn_app().await;
     let _panda = app.panda(0.005, &[]);
-    let b = station(&app).await;
+    let b = station(&app, "Nora Novice").await;
     wait_text(&b.client, "robot-status", "the panda", |t| {
         t.contains("panda: idle")
     })
@@ -64,7 +58,7 @@ async fn an_operator_presses_done_through_the_reference_job_while_the_panda_work
 #[tokio::test]
 async fn reporting_a_problem_asks_whether_it_can_be_retried_and_shows_the_recovery_path() {
     let app = spawn_app().await;
-    let b = station(&app).await;
+    let b = station(&app, "Nora Novice").await;
     click(&b.client, "start-run").await;
     wait_text(&b.client, "title", "the first task", |t| {
         t == "Start the job"
@@ -128,7 +122,7 @@ async fn the_page_recovers_from_a_server_restart_and_sends_a_done_pressed_while_
     let s = settings(&dir, &bind);
     let mut app = start(dir, &s).await;
 
-    let b = station(&app).await;
+    let b = station(&app, "Nora Novice").await;
     click(&b.client, "start-run").await;
     wait_text(&b.client, "title", "the first task", |t| {
         t == "Start the job"
@@ -164,9 +158,7 @@ async fn the_page_recovers_from_a_server_restart_and_sends_a_done_pressed_while_
 #[tokio::test]
 async fn a_blocked_run_shows_why_and_goes_on_when_the_robot_connects() {
     let app = spawn_app().await;
-    let b = station(&app).await;
-    let operator = b.client.find(Locator::Id("operator")).await.expect("who");
-    operator.select_by_label("Erik Expert").await.expect("Erik");
+    let b = station(&app, "Erik Expert").await;
     let job = b.client.find(Locator::Id("job")).await.expect("which job");
     job.select_by_label("Connector box x2")
         .await
@@ -187,7 +179,7 @@ async fn a_blocked_run_shows_why_and_goes_on_when_the_robot_connects() {
 #[tokio::test]
 async fn a_done_the_server_could_not_save_can_be_pressed_again_and_counts_once() {
     let app = spawn_app().await;
-    let b = station(&app).await;
+    let b = station(&app, "Nora Novice").await;
     click(&b.client, "start-run").await;
     wait_text(&b.client, "title", "the first task", |t| {
         t == "Start the job"

@@ -3,10 +3,11 @@
 
 use std::time::Duration;
 
-use crate::common::browser::{browser, screenshot};
+use crate::common::browser::{screenshot, signed_in, wait_text};
 use crate::common::logged::{DAY, Goes, HOUR, run_and_assess};
 use crate::common::{WAIT, spawn_app};
 use fantoccini::{Client, Locator};
+use tandem::auth::role::Role;
 
 /// The runs the list shows now: (run id, outcome).
 async fn listed(client: &Client) -> Vec<(String, String)> {
@@ -66,7 +67,7 @@ async fn the_runs_list_filters_by_outcome_and_operator_and_its_csv_download_has_
     let first = run_and_assess(&app, "Nora Novice", Goes::Clean, DAY).await;
     let second = run_and_assess(&app, "Nora Novice", Goes::RobotFails, DAY + HOUR).await;
     let aborted = run_and_assess(&app, "Erik Expert", Goes::Aborted, DAY + 2 * HOUR).await;
-    let b = browser().await;
+    let b = signed_in(&app, Role::Supervisor).await;
     b.client
         .goto(&app.url("/runs"))
         .await
@@ -157,7 +158,7 @@ async fn the_run_page_shows_the_gantt_with_a_lane_per_actor_and_a_bar_per_execut
     let app = spawn_app().await;
     let id = run_and_assess(&app, "Nora Novice", Goes::RobotFails, DAY).await;
     let executed = app.db.executions(id).await.expect("executions");
-    let b = browser().await;
+    let b = signed_in(&app, Role::Supervisor).await;
     b.client
         .goto(&app.url("/runs"))
         .await
@@ -226,7 +227,7 @@ async fn the_operator_page_plots_the_promotion_and_a_supervisor_overrides_it_thr
         app.operator_id("Nora Novice").await,
         app.job_id("Connector box").await,
     );
-    let b = browser().await;
+    let b = signed_in(&app, Role::Supervisor).await;
     b.client
         .goto(&app.url(&format!("/operators/{nora}")))
         .await
@@ -280,11 +281,6 @@ async fn the_operator_page_plots_the_promotion_and_a_supervisor_overrides_it_thr
     why.send_keys("mixed up the blue and yellow wires")
         .await
         .expect("type");
-    let name = form
-        .find(Locator::Css("input[name=name]"))
-        .await
-        .expect("name");
-    name.send_keys("Sam Supervisor").await.expect("type");
     form.find(Locator::Css("button"))
         .await
         .expect("submit")
@@ -311,7 +307,49 @@ async fn the_operator_page_plots_the_promotion_and_a_supervisor_overrides_it_thr
         .text()
         .await
         .expect("text");
-    assert_eq!(who, "Sam Supervisor");
+    assert_eq!(
+        who, "Test Supervisor",
+        "the account signed in, no name typed"
+    );
     assert_eq!(app.db.level(nora, job).await.expect("a level"), 1);
+
+    // The audit trail names the account, and its filter finds the change.
+    b.client
+        .goto(&app.url("/audit"))
+        .await
+        .expect("the audit trail opens");
+    let first = b
+        .client
+        .find(Locator::Css("#audit tbody tr"))
+        .await
+        .expect("a row")
+        .text()
+        .await
+        .expect("text");
+    assert!(
+        first.contains("Test Supervisor") && first.contains("level overridden"),
+        "{first}"
+    );
+    assert!(
+        first.contains("Nora Novice") && first.contains("mixed up the blue and yellow wires"),
+        "{first}"
+    );
+    let account = b
+        .client
+        .find(Locator::Css("select[name=account]"))
+        .await
+        .expect("the filter");
+    account
+        .select_by_label("Test Supervisor")
+        .await
+        .expect("chosen");
+    b.client
+        .find(Locator::Css("form.filters button"))
+        .await
+        .expect("show")
+        .click()
+        .await
+        .expect("click");
+    wait_text(&b.client, "total", "the filtered count", |t| t == "1").await;
     let _ = b.client.clone().close().await;
 }

@@ -5,14 +5,20 @@
 
 use std::time::Duration;
 
-use crate::common::browser::{browser, click, done_to_the_end, screenshot, text, wait_text};
+use crate::common::browser::{
+    click, done_to_the_end, screenshot, signed_in, station_with, text, wait_text,
+};
+use crate::common::people;
 use crate::common::{WAIT, settings, spawn_app, start};
 use fantoccini::{Client, Locator};
 use serde_json::json;
+use tandem::auth::credentials::CodeKind;
+use tandem::auth::role::Role;
 use tandem::core::job::Job;
 use tandem::core::jobfile;
 use tandem::core::policy::Policy;
 use tandem::db::Db;
+use tandem::db::audit::{AuditQuery, Author};
 
 /// Types `value` into the field with this id, replacing what it held.
 async fn fill(client: &Client, id: &str, value: &str) {
@@ -142,7 +148,16 @@ async fn empty_database(dir: &tempfile::TempDir) {
     db.add_cell_actor(cell, "panda", "robot", "Franka Panda")
         .await
         .expect("a robot");
-    db.add_operator("Nora Novice").await.expect("an operator");
+    let key = db.sign_in_key().await.expect("the key");
+    let nora = people::account(&db, "Nora Novice", &[Role::Operator]).await;
+    db.set_code(
+        nora,
+        CodeKind::Pin,
+        Some(&key.hash("4711")),
+        &Author::command_line(),
+    )
+    .await
+    .expect("her PIN");
 }
 
 #[tokio::test]
@@ -153,7 +168,7 @@ async fn an_engineer_builds_the_reference_job_in_the_forms_releases_it_and_runs_
     let s = settings(&dir, "127.0.0.1:0");
     let app = start(dir, &s).await;
     let reference = jobfile::read(include_str!("../examples/connector-box.toml")).expect("valid");
-    let b = browser().await;
+    let b = signed_in(&app, Role::Engineer).await;
     let client = &b.client;
     client
         .goto(&app.url("/jobs"))
@@ -217,12 +232,26 @@ async fn an_engineer_builds_the_reference_job_in_the_forms_releases_it_and_runs_
         .expect("saved");
     wait_for(client, "cell-1").await;
 
-    let _panda = app.panda(0.005, &[]);
+    // The cell's robot needs its token: this is no demo database.
+    let token = people::robot_token(&app.db, 1, "panda").await;
+    let _panda = app.panda_with_token(0.005, &token);
+    // The engineer makes this device the cell's station, then the operator signs in.
     client
         .goto(&app.url("/cells/1/hmi"))
         .await
         .expect("the station opens");
+    wait_text(client, "not-a-station", "the enrolment", |t| {
+        t.contains("not a station")
+    })
+    .await;
+    click(client, "enrol").await;
     wait_text(client, "connection", "online", |t| t == "Online").await;
+    // A badge scanner, or the PIN pad, ends with Enter (WebDriver's key U+E007).
+    fill(client, "code", "4711\u{E007}").await;
+    wait_text(client, "signed-in", "Nora signed in", |t| {
+        t == "Nora Novice"
+    })
+    .await;
     wait_text(client, "robot-status", "the panda", |t| {
         t.contains("panda: idle")
     })
@@ -237,6 +266,28 @@ async fn an_engineer_builds_the_reference_job_in_the_forms_releases_it_and_runs_
     let run = app.db.last_run(1).await.expect("db").expect("a run");
     assert_eq!(run.outcome, "finished");
     assert_eq!(run.setup().policy, Policy::Fastest);
+    let nora = app.operator_id("Nora Novice").await;
+    assert_eq!(run.operator_id, nora, "the run is the signed-in operator's");
+    let trail = app
+        .db
+        .audit(&AuditQuery::default(), None)
+        .await
+        .expect("the audit trail");
+    let engineer = people::name_of(Role::Engineer);
+    for action in [
+        "job created",
+        "job edited",
+        "job released",
+        "cell changed",
+        "station enrolled",
+    ] {
+        assert!(
+            trail
+                .iter()
+                .any(|r| r.action == action && r.account_name == engineer),
+            "{action} by the engineer: {trail:?}"
+        );
+    }
     let _ = b.client.clone().close().await;
 }
 
@@ -244,16 +295,15 @@ async fn an_engineer_builds_the_reference_job_in_the_forms_releases_it_and_runs_
 async fn a_run_in_progress_finishes_on_version_1_while_version_2_is_released() {
     let app = spawn_app().await;
     let _panda = app.panda(0.005, &[]);
-    let b = browser().await;
-    let client = &b.client;
-    client
-        .goto(&app.url("/cells/1/hmi"))
-        .await
-        .expect("the station opens");
-    wait_text(client, "connection", "online", |t| t == "Online").await;
-    click(client, "start-run").await;
-    wait_text(client, "title", "the first task", |t| t == "Start the job").await;
+    let station = station_with(&app, 1, Some("Nora Novice")).await;
+    click(&station.client, "start-run").await;
+    wait_text(&station.client, "title", "the first task", |t| {
+        t == "Start the job"
+    })
+    .await;
 
+    let b = signed_in(&app, Role::Engineer).await;
+    let client = &b.client;
     let job = app.job_id("Connector box").await;
     client
         .goto(&app.url(&format!("/jobs/{job}?edit=T2")))
@@ -273,12 +323,7 @@ async fn a_run_in_progress_finishes_on_version_1_while_version_2_is_released() {
     let changes = text(client, "changes").await;
     assert!(changes.contains("T2 description"), "{changes}");
 
-    client
-        .goto(&app.url("/cells/1/hmi"))
-        .await
-        .expect("back to the station");
-    wait_text(client, "connection", "online", |t| t == "Online").await;
-    let titles = done_to_the_end(client).await;
+    let titles = done_to_the_end(&station.client).await;
     assert_eq!(
         titles.get(1).map(String::as_str),
         Some("Pick and place casing"),
@@ -297,7 +342,7 @@ async fn a_run_in_progress_finishes_on_version_1_while_version_2_is_released() {
 async fn the_drawing_of_the_reference_job_renders_in_the_browser() {
     let app = spawn_app().await;
     let job = app.job_id("Connector box").await;
-    let b = browser().await;
+    let b = signed_in(&app, Role::Engineer).await;
     let client = &b.client;
     client
         .goto(&app.url(&format!("/jobs/{job}")))
@@ -365,7 +410,7 @@ fn base64(bytes: &[u8]) -> String {
 #[tokio::test]
 async fn the_cost_table_is_worked_out_in_the_browser_and_a_broken_file_shows_its_problem() {
     let app = spawn_app().await;
-    let b = browser().await;
+    let b = signed_in(&app, Role::Engineer).await;
     let client = &b.client;
     client
         .goto(&app.url("/jobs"))

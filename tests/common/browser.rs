@@ -10,14 +10,13 @@ use fantoccini::{Client, ClientBuilder, Locator};
 use hyper_util::client::legacy::connect::HttpConnector;
 use serde_json::json;
 
-use fantoccini::cookies::Cookie;
+use tandem::auth::credentials::{Password, hash_password};
 use tandem::auth::role::Role;
+use tandem::auth::secret::{new_token, token_hash};
+use tandem::db::audit::Author;
 
 use crate::common::people;
 use crate::common::{TestApp, WAIT, free_port};
-
-const SESSION: &str = "tandem_session";
-const STATION: &str = "tandem_station";
 
 pub const CHROMIUM: &str = "/usr/bin/chromium";
 pub const CHROMEDRIVER: &str = "/usr/bin/chromedriver";
@@ -85,43 +84,74 @@ pub async fn browser() -> Browser {
     }
 }
 
-/// A browser holding `cookies` for the app (WebDriver sets a cookie for the page open, so a
-/// page of the app is opened first).
-pub async fn with_cookies(app: &TestApp, cookies: &[(&str, &str)]) -> Browser {
+/// The password of the test accounts a browser signs in with.
+pub const PASSWORD: &str = "correct horse battery staple";
+
+/// A browser signed in as the test account of `role`, through the sign-in form.
+pub async fn signed_in(app: &TestApp, role: Role) -> Browser {
+    let name = people::name_of(role);
+    let id = people::account(&app.db, &name, &[role]).await;
+    let password = Password::parse(PASSWORD).expect("a good password");
+    let hash = hash_password(&password).await.expect("hashed");
+    app.db
+        .set_password(id, &hash, None, &Author::command_line())
+        .await
+        .expect("the password is set");
     let b = browser().await;
     b.client
-        .goto(&app.url("/static/hmi.css"))
+        .goto(&app.url("/sign-in?next=/account"))
         .await
-        .expect("a page of the app opens");
-    for (name, value) in cookies {
-        let mut cookie = Cookie::new(name.to_string(), value.to_string());
-        cookie.set_path("/");
-        cookie.set_http_only(true);
-        b.client
-            .add_cookie(cookie)
-            .await
-            .expect("the cookie is set");
+        .expect("the sign-in opens");
+    type_into(&b.client, "name", &name).await;
+    type_into(&b.client, "password", PASSWORD).await;
+    click(&b.client, "sign-in").await;
+    wait_text(&b.client, "account-name", "the sign-in", |t| t == name).await;
+    b
+}
+
+/// A browser made an enrolled station of `cell` by opening a one-time link, as
+/// `tandem stations enrol` prints it, with `operator` signed in at it by PIN.
+pub async fn station_with(app: &TestApp, cell: i64, operator: Option<&str>) -> Browser {
+    let code = new_token();
+    let expires = tandem::db::now_ms() + 60_000;
+    app.db
+        .create_enrolment(cell, &token_hash(&code), expires, &Author::command_line())
+        .await
+        .expect("a link");
+    let b = browser().await;
+    b.client
+        .goto(&app.url(&format!("/stations/enrol/{code}")))
+        .await
+        .expect("the link opens");
+    click(&b.client, "enrol").await;
+    wait_text(&b.client, "connection", "online", |t| t == "Online").await;
+    if let Some(operator) = operator {
+        let pin = people::give_pin(&app.db, operator).await;
+        badge_in(&b.client, &pin).await;
+        wait_text(&b.client, "signed-in", "the operator signed in", |t| {
+            t == operator
+        })
+        .await;
+        wait_text(&b.client, "connection", "online", |t| t == "Online").await;
     }
     b
 }
 
-/// A browser signed in as the test account of `role`.
-pub async fn signed_in(app: &TestApp, role: Role) -> Browser {
-    let token = people::session(&app.db, &people::name_of(role), &[role]).await;
-    with_cookies(app, &[(SESSION, &token)]).await
+/// Types a badge or PIN into the station's field and presses Enter, as a scanner does.
+pub async fn badge_in(client: &Client, code: &str) {
+    wait_text(client, "sign-in", "the sign-in", |t| !t.is_empty()).await;
+    type_into(client, "code", &format!("{code}\u{E007}")).await;
 }
 
-/// A browser that is an enrolled station of `cell`, with `operator` signed in at it.
-pub async fn station_with(app: &TestApp, cell: i64, operator: Option<&str>) -> Browser {
-    let mut key = people::enrol(&app.db, cell).await;
-    if let Some(operator) = operator {
-        people::sign_in_at(&app.db, &mut key, operator).await;
-    }
-    let mut cookies = vec![(STATION, key.device.as_str())];
-    if let Some(token) = &key.operator {
-        cookies.push((SESSION, token.as_str()));
-    }
-    with_cookies(app, &cookies).await
+/// Types `text` into the field `id`.
+pub async fn type_into(client: &Client, id: &str, text: &str) {
+    client
+        .find(Locator::Id(id))
+        .await
+        .unwrap_or_else(|err| panic!("#{id} is on the page: {err}"))
+        .send_keys(text)
+        .await
+        .unwrap_or_else(|err| panic!("#{id} takes typing: {err}"));
 }
 
 /// The visible text of an element ("" when hidden or missing).

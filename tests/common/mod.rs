@@ -143,6 +143,17 @@ impl TestApp {
         }))
     }
 
+    /// The simulated Panda connecting with `token` (a cell that is not the demo's).
+    pub fn panda_with_token(&self, speed: f64, token: &str) -> JoinHandle<()> {
+        tokio::spawn(panda::run(PandaSettings {
+            url: format!("ws://{}", self.address),
+            speed,
+            token: Some(token.to_string()),
+            heartbeat: Duration::from_secs(1),
+            ..PandaSettings::default()
+        }))
+    }
+
     pub async fn job_id(&self, name: &str) -> i64 {
         let jobs = self.db.jobs().await.expect("jobs");
         jobs.iter().find(|j| j.name == name).expect("the job").id

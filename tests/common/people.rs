@@ -6,7 +6,7 @@
 
 use std::net::SocketAddr;
 
-use tandem::auth::credentials::AccountName;
+use tandem::auth::credentials::{AccountName, CodeKind};
 use tandem::auth::new_account::NewAccount;
 use tandem::auth::role::{Role, Roles};
 use tandem::auth::secret::{new_token, token_hash};
@@ -99,6 +99,22 @@ pub async fn sign_in_at(db: &Db, key: &mut StationKey, name: &str) {
         .expect("a station session");
     key.operator = Some(token);
     key.operator_name = Some(name.to_string());
+}
+
+/// Gives the operator `name` a PIN of their own (made from their account's id); the PIN.
+pub async fn give_pin(db: &Db, name: &str) -> String {
+    let id = account(db, name, &[Role::Operator]).await;
+    let pin = format!("{:06}", 424_200 + id);
+    let key = db.sign_in_key().await.expect("the key");
+    db.set_code(
+        id,
+        CodeKind::Pin,
+        Some(&key.hash(&pin)),
+        &Author::command_line(),
+    )
+    .await
+    .expect("the PIN is set");
+    pin
 }
 
 /// A client that is a new enrolled station of `cell`, nobody signed in at it.
