@@ -51,6 +51,11 @@
         // count, so the same instruction's Done may be pressed again.
         sentFor = null;
         showMessage(message.message);
+      } else if (message.type === "idle_warning") {
+        warnIdle(message.seconds);
+      } else if (message.type === "signed_out") {
+        // The sign-in shows again; a run in progress stays as it is.
+        location.reload();
       }
     };
     socket.onclose = function () {

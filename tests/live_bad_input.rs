@@ -119,3 +119,35 @@ async fn an_unknown_cell_is_a_404_page() {
     assert_eq!(status, 200);
     assert!(body.contains("Cell 1"));
 }
+
+#[tokio::test]
+async fn an_idle_operator_is_warned_then_signed_out_and_their_session_ends() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut s = crate::common::settings(&dir, "127.0.0.1:0");
+    s.access.station_idle.sign_out_after = std::time::Duration::from_millis(1500);
+    s.access.station_idle.warn_before = std::time::Duration::from_millis(1000);
+    let app = crate::common::start(dir, &s).await;
+    let mut hmi = Hmi::connect_as(&app, 1, "Nora Novice").await;
+    let mut seen = Vec::new();
+    while let Some(message) = hmi.next().await {
+        match message {
+            tandem::protocol::ToHmi::IdleWarning { seconds } => {
+                seen.push(format!("warned {seconds}"))
+            }
+            tandem::protocol::ToHmi::SignedOut { reason } => {
+                seen.push(reason);
+                break;
+            }
+            _ => {}
+        }
+    }
+    assert_eq!(
+        seen,
+        ["warned 1", "Signed out after 1 second without activity."]
+    );
+    // The session has ended: an action now is refused, and the station shows the sign-in.
+    let mut again =
+        crate::common::Hmi::connect_with(&app.ws("/ws/hmi/1"), &app.db, hmi.key.clone()).await;
+    again.send(&FromHmi::StartRun { job: 1 }).await;
+    assert_eq!(again.error().await, "sign in with your badge or PIN first");
+}

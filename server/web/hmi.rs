@@ -154,8 +154,7 @@ async fn serve(socket: WebSocket, cell: CellHandle, state: AppState, operator: O
                                 tracing::error!(%err, "an idle operator's session did not end");
                             }
                         }
-                        let minutes = idle.sign_out_after.as_secs().div_ceil(60);
-                        let reason = format!("Signed out after {minutes} minutes without activity.");
+                        let reason = format!("Signed out after {} without activity.", span(idle.sign_out_after));
                         let _ = send(&mut sink, &ToHmi::SignedOut { reason }).await;
                         break;
                     }
@@ -169,6 +168,17 @@ async fn serve(socket: WebSocket, cell: CellHandle, state: AppState, operator: O
                 break;
             }
         }
+    }
+}
+
+/// "10 minutes", "1 minute", "45 seconds".
+fn span(time: std::time::Duration) -> String {
+    let s = time.as_secs().max(1);
+    match (s % 60, s / 60) {
+        (0, 1) => "1 minute".to_string(),
+        (0, m) => format!("{m} minutes"),
+        (1, 0) => "1 second".to_string(),
+        _ => format!("{s} seconds"),
     }
 }
 
