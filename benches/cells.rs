@@ -11,12 +11,15 @@
 use std::time::{Duration, Instant};
 
 use futures_util::{SinkExt, StreamExt};
+use tandem::auth::secret::{new_token, token_hash};
 use tandem::db::Db;
+use tandem::db::audit::Author;
 use tandem::panda::client_config;
 use tandem::protocol::{self, FromHmi, FromRobot, GoalStatus, ToHmi, ToRobot};
 use tandem::settings::Settings;
 use tandem::web::app::Application;
 use tokio_tungstenite::tungstenite::Message;
+use tokio_tungstenite::tungstenite::client::IntoClientRequest;
 
 fn main() {
     let benching = std::env::args().any(|a| a == "--bench");
@@ -110,6 +113,31 @@ async fn measure(cells: usize, runs: usize, think: Think) -> Figures {
             .await
             .expect("the reference job offered");
     }
+    // Each cell's station, with the operator signed in at it, and each robot's token.
+    let nora = db
+        .account_named("Nora Novice")
+        .await
+        .expect("accounts")
+        .expect("the demo's novice")
+        .0
+        .id;
+    let mut credentials = Vec::new();
+    for cell in 1..=cells as i64 {
+        let (device, session, robot) = (new_token(), new_token(), new_token());
+        let by = Author::command_line();
+        let station = db
+            .enrol_station(cell, &token_hash(&device), &by)
+            .await
+            .expect("a station");
+        db.create_session(&token_hash(&session), nora, Some(station))
+            .await
+            .expect("the operator signed in");
+        db.set_robot_token(cell, "panda", &token_hash(&robot), &by)
+            .await
+            .expect("the robot's token");
+        let cookie = format!("tandem_station={device}; tandem_session={session}");
+        credentials.push((cookie, robot));
+    }
     let settings = Settings {
         bind: "127.0.0.1:0".to_string(),
         database: database.clone(),
@@ -122,8 +150,10 @@ async fn measure(cells: usize, runs: usize, think: Think) -> Figures {
         let _ = stopped.await;
     }));
     let started = Instant::now();
-    let drivers: Vec<_> = (1..=cells as i64)
-        .map(|cell| tokio::spawn(drive(address, cell, runs, think)))
+    let drivers: Vec<_> = credentials
+        .into_iter()
+        .zip(1..)
+        .map(|(keys, cell)| tokio::spawn(drive(address, cell, keys, runs, think)))
         .collect();
     let mut latencies = Vec::new();
     for driver in drivers {
@@ -146,7 +176,13 @@ async fn measure(cells: usize, runs: usize, think: Think) -> Figures {
 
 /// One cell: an operator pressing Done at once and a robot reporting success at once,
 /// after a think time, for `runs` runs of the reference job; returns the latencies in ms.
-async fn drive(address: std::net::SocketAddr, cell: i64, runs: usize, think: Think) -> Vec<f64> {
+async fn drive(
+    address: std::net::SocketAddr,
+    cell: i64,
+    (cookie, token): (String, String),
+    runs: usize,
+    think: Think,
+) -> Vec<f64> {
     let (robot, _) = tokio_tungstenite::connect_async_with_config(
         format!("ws://{address}/ws/robot/{cell}"),
         Some(client_config()),
@@ -159,17 +195,20 @@ async fn drive(address: std::net::SocketAddr, cell: i64, runs: usize, think: Thi
         &mut robot_tx,
         &FromRobot::Hello {
             actor: "panda".into(),
-            token: None,
+            token: Some(token),
         },
     )
     .await;
-    let (hmi, _) = tokio_tungstenite::connect_async_with_config(
-        format!("ws://{address}/ws/hmi/{cell}"),
-        Some(client_config()),
-        true,
-    )
-    .await
-    .expect("the HMI connects");
+    let mut station = format!("ws://{address}/ws/hmi/{cell}")
+        .into_client_request()
+        .expect("a request");
+    station
+        .headers_mut()
+        .insert("cookie", cookie.parse().expect("a cookie"));
+    let (hmi, _) =
+        tokio_tungstenite::connect_async_with_config(station, Some(client_config()), true)
+            .await
+            .expect("the HMI connects");
     let (mut hmi_tx, mut hmi_rx) = hmi.split();
     let mut latencies = Vec::new();
     let mut welcomed = false;
@@ -186,7 +225,7 @@ async fn drive(address: std::net::SocketAddr, cell: i64, runs: usize, think: Thi
                 match protocol::parse::<ToRobot>(text.as_str()) {
                     Ok(ToRobot::Welcome { .. }) => {
                         welcomed = true;
-                        send(&mut hmi_tx, &FromHmi::StartRun { operator: 1, job: 1 }).await;
+                        send(&mut hmi_tx, &FromHmi::StartRun { job: 1 }).await;
                     }
                     Ok(ToRobot::Goal { goal_id, .. }) => {
                         if let Some(at) = sent.take() {
@@ -216,7 +255,7 @@ async fn drive(address: std::net::SocketAddr, cell: i64, runs: usize, think: Thi
                     }
                     finished_runs += 1;
                     if finished_runs < runs && welcomed {
-                        send(&mut hmi_tx, &FromHmi::StartRun { operator: 1, job: 1 }).await;
+                        send(&mut hmi_tx, &FromHmi::StartRun { job: 1 }).await;
                     }
                     continue;
                 }

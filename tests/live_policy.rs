@@ -29,7 +29,7 @@ async fn fastest_cell() -> TestApp {
 }
 
 async fn station(app: &TestApp) -> Hmi {
-    let mut hmi = Hmi::connect(&app, 1).await;
+    let mut hmi = Hmi::connect(app, 1).await;
     hmi.wait_for_robot().await;
     hmi
 }

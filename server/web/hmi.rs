@@ -22,10 +22,11 @@ use tokio::time::interval;
 use super::AppState;
 use super::identity::access::Station;
 use super::paths::KnownCell;
+use super::station_actions::{Operator, Refused, act};
 use crate::auth::idle::{Idle, IdleClock};
-use crate::cell::{CellHandle, Command};
-use crate::db::audit::{Action, Author, Record};
-use crate::protocol::{self, FromHmi, MAX_MESSAGE_BYTES, READ_BUFFER_BYTES, Snapshot, ToHmi};
+use crate::cell::CellHandle;
+use crate::db::audit::Author;
+use crate::protocol::{self, MAX_MESSAGE_BYTES, READ_BUFFER_BYTES, Snapshot, ToHmi};
 use crate::web::identity::rules::{Routes, Rule};
 
 pub fn routes() -> Routes {
@@ -54,15 +55,6 @@ async fn upgrade(
         .on_upgrade(move |socket| serve(socket, cell, state, operator))
 }
 
-/// The operator signed in at the station: their profile (runs hang off it) and session.
-#[derive(Debug, Clone)]
-struct Operator {
-    profile: i64,
-    token: String,
-    /// How the audit trail names them.
-    author: Author,
-}
-
 /// The instruction on screen, to tell new work from a repeated snapshot.
 fn instruction(snapshot: &Snapshot) -> Option<String> {
     snapshot
@@ -88,6 +80,9 @@ async fn serve(socket: WebSocket, cell: CellHandle, state: AppState, operator: O
     let mut clock = operator
         .as_ref()
         .map(|_| IdleClock::new(idle, Instant::now()));
+    // When the session was last marked used in the database: at most once a minute, or
+    // the marks would contend with the event log's writer.
+    let mut touched = Instant::now();
     let mut beat = interval(state.heartbeat);
     let mut closing = state.closing.clone();
     // The action the cell is answering; the next is read once it has.
@@ -114,11 +109,8 @@ async fn serve(socket: WebSocket, cell: CellHandle, state: AppState, operator: O
             answer = answer(&mut answering) => {
                 answering = None;
                 match answer {
-                    Ok(active) => {
-                        if active {
-                            if let Some(clock) = clock.as_mut() { clock.activity(Instant::now()); }
-                        }
-                    }
+                    Ok(true) => active(&state, &operator, &mut clock, &mut touched).await,
+                    Ok(false) => {}
                     Err(Refused::Message(message)) => reply = Some(message),
                     Err(Refused::SignedOut) => {
                         let reason = "You are no longer signed in here; sign in again.".to_string();
@@ -133,7 +125,7 @@ async fn serve(socket: WebSocket, cell: CellHandle, state: AppState, operator: O
                 let given = instruction(&now);
                 if given.is_some() && given != shown {
                     // New work for the operator: waiting for the robot was not idling.
-                    if let Some(clock) = clock.as_mut() { clock.activity(Instant::now()); }
+                    active(&state, &operator, &mut clock, &mut touched).await;
                 }
                 shown = given;
                 if send(&mut sink, &ToHmi::Snapshot(Box::new(now))).await.is_err() { break; }
@@ -171,6 +163,27 @@ async fn serve(socket: WebSocket, cell: CellHandle, state: AppState, operator: O
     }
 }
 
+/// The operator did something, or was given work: their clock starts again, and their
+/// session is marked used (now and then) so that it outlives the wait.
+async fn active(
+    state: &AppState,
+    operator: &Option<Operator>,
+    clock: &mut Option<IdleClock>,
+    touched: &mut Instant,
+) {
+    let (Some(clock), Some(operator)) = (clock.as_mut(), operator) else {
+        return;
+    };
+    let now = Instant::now();
+    clock.activity(now);
+    if now.duration_since(*touched) > std::time::Duration::from_secs(60) {
+        *touched = now;
+        if let Err(err) = state.gate.touch(&operator.token).await {
+            tracing::warn!(%err, "the station's session was not marked used");
+        }
+    }
+}
+
 /// "10 minutes", "1 minute", "45 seconds".
 fn span(time: std::time::Duration) -> String {
     let s = time.as_secs().max(1);
@@ -189,14 +202,6 @@ async fn sleep_until(at: Option<Instant>) {
     }
 }
 
-/// Why an action was not taken.
-enum Refused {
-    /// Say this to the station.
-    Message(String),
-    /// The operator's session has ended (another signed in here, an admin disabled them).
-    SignedOut,
-}
-
 /// The answer to the action being answered (`true`: it was the operator's doing, which
 /// starts their inactivity clock again); never, when there is none.
 async fn answer(
@@ -206,88 +211,6 @@ async fn answer(
         Some(answer) => answer.await,
         None => std::future::pending().await,
     }
-}
-
-/// Handles one text frame of the station.
-async fn act(
-    state: AppState,
-    cell: CellHandle,
-    operator: Option<Operator>,
-    text: String,
-) -> Result<bool, Refused> {
-    let message = protocol::parse::<FromHmi>(&text).map_err(Refused::Message)?;
-    if message == FromHmi::Heartbeat {
-        return Ok(false);
-    }
-    let Some(operator) = operator else {
-        return Err(Refused::Message(
-            "sign in with your badge or PIN first".to_string(),
-        ));
-    };
-    // The session is read again at each action: one that ended elsewhere ends here.
-    match state.gate.session(&operator.token).await {
-        Ok(Some(_)) => {}
-        Ok(None) => return Err(Refused::SignedOut),
-        Err(err) => {
-            tracing::error!(%err, "the station's session could not be read");
-            return Err(Refused::Message(
-                "the sign-in could not be checked; try again".into(),
-            ));
-        }
-    }
-    if let Err(err) = state.gate.touch(&operator.token).await {
-        tracing::warn!(%err, "the station's session was not marked used");
-    }
-    let asked = match message {
-        FromHmi::Heartbeat | FromHmi::StillHere => Ok(()),
-        FromHmi::StartRun { job } => {
-            cell.ask(|reply| Command::StartRun {
-                operator: operator.profile,
-                job,
-                reply,
-            })
-            .await
-        }
-        FromHmi::Done { instruction_id } => {
-            cell.ask(|reply| Command::Done {
-                instruction_id,
-                reply,
-            })
-            .await
-        }
-        FromHmi::Problem {
-            instruction_id,
-            retry,
-            note,
-        } => {
-            let note = note.map(|n| n.trim().to_string()).filter(|n| !n.is_empty());
-            cell.ask(|reply| Command::Problem {
-                instruction_id,
-                retry,
-                note,
-                reply,
-            })
-            .await
-        }
-        FromHmi::Abort { reason } => {
-            let said = reason.clone();
-            let asked = cell.ask(|reply| Command::Abort { reason, reply }).await;
-            if asked.is_ok() {
-                // The abort is in the run's log; the trail's row follows it.
-                let audit = Record::new(
-                    &operator.author,
-                    Action::RunAborted,
-                    format!("cell {}", cell.id),
-                )
-                .with(serde_json::json!({ "cell": cell.id, "reason": said, "at": "station" }));
-                if let Err(err) = state.db.record(&audit).await {
-                    tracing::error!(%err, "a station's abort was not written to the audit trail");
-                }
-            }
-            asked
-        }
-    };
-    asked.map(|()| true).map_err(Refused::Message)
 }
 
 async fn send<S>(sink: &mut S, message: &ToHmi) -> Result<(), S::Error>

@@ -21,6 +21,7 @@ pub mod paths;
 pub mod review;
 pub mod robot;
 pub mod sign_in;
+pub mod station_actions;
 pub mod stations;
 pub mod users;
 pub mod workbench;

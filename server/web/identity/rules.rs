@@ -61,7 +61,7 @@ pub struct Entry {
 
 /// What answers a route: a handler per method, or a whole service under a prefix.
 enum Answer {
-    Handler(MethodRouter<AppState>),
+    Handler(Box<MethodRouter<AppState>>),
     Service(Router<AppState>),
 }
 
@@ -101,8 +101,10 @@ impl Routes {
         rule: Rule,
         route: MethodRouter<AppState>,
     ) {
-        self.routes
-            .push((Entry { method, path, rule }, Answer::Handler(route)));
+        self.routes.push((
+            Entry { method, path, rule },
+            Answer::Handler(Box::new(route)),
+        ));
     }
 
     /// A folder of files answering every GET under `prefix` (`static_dir`).
@@ -134,7 +136,7 @@ impl Routes {
             .fold(Router::new(), |router, (entry, answer)| {
                 let layer = from_fn_with_state((state.clone(), entry.rule), enforce);
                 match answer {
-                    Answer::Handler(route) => router.route(entry.path, route.route_layer(layer)),
+                    Answer::Handler(route) => router.route(entry.path, (*route).route_layer(layer)),
                     Answer::Service(nested) => router.merge(nested.route_layer(layer)),
                 }
             })
