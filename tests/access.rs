@@ -309,3 +309,19 @@ async fn an_unenrolled_browsers_station_socket_is_refused_before_the_upgrade() {
     };
     assert_eq!(response.status(), 403);
 }
+
+#[test]
+fn the_security_page_lists_every_route_with_its_rule() {
+    let page = include_str!("../docs/security.md");
+    let missing: Vec<String> = tandem::web::routes(None)
+        .table()
+        .iter()
+        .map(|e| format!("| {} | `{}` | {} |", e.method, e.path, e.rule.describe()))
+        .filter(|row| !page.contains(row.as_str()))
+        .collect();
+    assert!(
+        missing.is_empty(),
+        "docs/security.md lacks:\n{}",
+        missing.join("\n")
+    );
+}

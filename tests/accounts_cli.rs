@@ -204,6 +204,21 @@ async fn a_station_link_names_the_cell_its_lifetime_and_the_servers_address() {
         link.starts_with("http://tandem.plant:8080/stations/enrol/"),
         "{out}"
     );
+    let public = [
+        ("DATABASE_URL", db.url.as_str()),
+        ("TANDEM_PUBLIC_URL", "https://tandem.plant.example"),
+    ];
+    let (code, out, err) = tandem_with(&["stations", "enrol", "--cell", &cell], &public, "");
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("within 15 minutes"),
+        "the setting's lifetime: {out}"
+    );
+    let link = out.lines().nth(1).unwrap_or_default();
+    assert!(
+        link.starts_with("https://tandem.plant.example/stations/enrol/"),
+        "{out}"
+    );
     let (code, _, err) = db.run(&["stations", "enrol", "--cell", "99"], "");
     assert_eq!(code, 1);
     assert_eq!(err, "--cell: there is no cell 99\n");

@@ -48,6 +48,18 @@ impl Origin {
     }
 }
 
+impl std::fmt::Display for Origin {
+    /// As written in a link: the port only when it is not the scheme's own.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let default = if self.scheme == "https" { 443 } else { 80 };
+        write!(f, "{}://{}", self.scheme, self.host)?;
+        if self.port != default {
+            write!(f, ":{}", self.port)?;
+        }
+        Ok(())
+    }
+}
+
 /// "host:port" or "host" (then `default`), IPv6 in brackets; the host lower-cased.
 fn split_port(authority: &str, default: u16) -> Option<(String, u16)> {
     if authority.is_empty() || authority.contains('@') {
@@ -153,6 +165,14 @@ mod tests {
         );
         assert!(same_origin(None, Some("cross-site"), host, None).is_err());
         assert!(same_origin(None, Some("same-site"), host, None).is_err());
+    }
+
+    #[test]
+    fn an_origin_is_written_as_a_link_starts() {
+        let public = Origin::parse("HTTPS://Tandem.Plant.example:443/x").unwrap();
+        assert_eq!(public.to_string(), "https://tandem.plant.example");
+        let lan = Origin::parse("http://10.0.0.5:8080").unwrap();
+        assert_eq!(lan.to_string(), "http://10.0.0.5:8080");
     }
 
     #[test]

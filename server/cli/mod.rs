@@ -20,6 +20,7 @@ use clap::{Args, Parser, Subcommand};
 use crate::core::job::Job;
 use crate::core::jobfile;
 use crate::db::Db;
+use crate::settings::{self, Flag, Settings, Sources};
 
 #[derive(Parser)]
 #[command(
@@ -120,21 +121,48 @@ fn load_job(path: &Path) -> Result<Job, ExitCode> {
     })
 }
 
-/// The database a command works on: the server's (it may be running; SQLite lets both in).
+/// The database a command works on: the server's, as its settings name it (the settings
+/// file, `DATABASE_URL`, `--database`); the server may be running, SQLite lets both in.
 #[derive(Args, Debug, Clone)]
 struct Database {
-    /// The SQLite database (created and migrated if missing).
-    #[arg(long, env = "DATABASE_URL", default_value = "sqlite://tandem.db")]
-    database: String,
+    /// The settings file (default: ./tandem.toml when there is one). Also TANDEM_CONFIG.
+    #[arg(long, value_name = "FILE")]
+    config: Option<std::path::PathBuf>,
+    /// The SQLite database (created and migrated if missing; setting `database`).
+    #[arg(long, value_name = "URL")]
+    database: Option<String>,
 }
 
-/// Opens the database and runs `work` on it: its answer on stdout (exit 0), or its
-/// problem on stderr (exit 1); exit 2 when the database cannot be opened.
+/// Reads the settings and opens the database, then runs `work` on them: its answer on
+/// stdout (exit 0), or its problem on stderr (exit 1); exit 2 when the database cannot be
+/// opened, 1 for bad settings.
 fn with_db<F, Fut>(database: &Database, work: F) -> ExitCode
 where
-    F: FnOnce(Db) -> Fut,
+    F: FnOnce(Db, Settings) -> Fut,
     Fut: Future<Output = Result<String, String>>,
 {
+    let flags = database
+        .database
+        .iter()
+        .map(|value| Flag {
+            written: "--database".to_string(),
+            key: "database".to_string(),
+            value: value.clone(),
+        })
+        .collect();
+    let env = |name: &str| std::env::var(name).ok();
+    let sources = Sources {
+        config: database.config.clone(),
+        env: &env,
+        flags,
+    };
+    let settings = match settings::load(&sources) {
+        Ok(settings) => settings,
+        Err(err) => {
+            eprintln!("tandem: {err}");
+            return ExitCode::from(1);
+        }
+    };
     let runtime = match tokio::runtime::Runtime::new() {
         Ok(runtime) => runtime,
         Err(err) => {
@@ -143,14 +171,14 @@ where
         }
     };
     runtime.block_on(async {
-        let db = match Db::open(&database.database).await {
+        let db = match Db::open(&settings.database).await {
             Ok(db) => db,
             Err(err) => {
                 eprintln!("tandem: {err}");
                 return ExitCode::from(2);
             }
         };
-        match work(db).await {
+        match work(db, settings).await {
             Ok(answer) => {
                 emit(&answer);
                 ExitCode::SUCCESS

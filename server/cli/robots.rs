@@ -32,7 +32,7 @@ enum RobotsCommand {
 }
 
 pub fn run(args: &RobotsArgs) -> ExitCode {
-    super::with_db(&args.database, |db| async move {
+    super::with_db(&args.database, |db, _| async move {
         robots(&db, &args.command).await
     })
 }

@@ -11,6 +11,7 @@ use super::Database;
 use crate::auth::secret::{new_token, token_hash};
 use crate::db::audit::Author;
 use crate::db::{Db, now_ms};
+use crate::settings::Settings;
 
 #[derive(Args, Debug)]
 pub struct StationsArgs {
@@ -27,33 +28,41 @@ enum StationsCommand {
         /// The cell.
         #[arg(long)]
         cell: i64,
-        /// The server's address as the station's browser reaches it.
-        #[arg(
-            long,
-            env = "TANDEM_PUBLIC_URL",
-            default_value = "http://127.0.0.1:8080"
-        )]
-        url: String,
-        /// How long the link is valid.
-        #[arg(long, default_value_t = 15)]
-        minutes: u32,
+        /// The server's address as the station's browser reaches it (default: the setting
+        /// `access.public_url`, else http:// and `bind`).
+        #[arg(long)]
+        url: Option<String>,
+        /// How long the link is valid (default: the setting `access.enrolment_link_min`).
+        #[arg(long)]
+        minutes: Option<u32>,
     },
 }
 
 pub fn run(args: &StationsArgs) -> ExitCode {
-    super::with_db(&args.database, |db| async move {
-        stations(&db, &args.command).await
+    super::with_db(&args.database, |db, settings| async move {
+        stations(&db, &settings, &args.command).await
     })
 }
 
-async fn stations(db: &Db, command: &StationsCommand) -> Result<String, String> {
+async fn stations(
+    db: &Db,
+    settings: &Settings,
+    command: &StationsCommand,
+) -> Result<String, String> {
     let StationsCommand::Enrol { cell, url, minutes } = command;
     let name = super::robots::cell_name(db, *cell).await?;
-    if *minutes == 0 {
+    let default_minutes = settings.access.enrolment_link.as_secs() / 60;
+    let minutes = minutes.map_or(default_minutes, u64::from);
+    if minutes == 0 {
         return Err("--minutes: a link must be valid for at least a minute".into());
     }
+    let url = match (url, &settings.access.public_url) {
+        (Some(url), _) => url.clone(),
+        (None, Some(public)) => public.to_string(),
+        (None, None) => format!("http://{}", settings.bind),
+    };
     let code = new_token();
-    let expires = now_ms() + i64::from(*minutes) * 60_000;
+    let expires = now_ms() + i64::try_from(minutes).unwrap_or(i64::MAX / 120_000) * 60_000;
     db.create_enrolment(*cell, &token_hash(&code), expires, &Author::command_line())
         .await
         .map_err(|e| e.to_string())?;

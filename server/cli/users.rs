@@ -59,7 +59,7 @@ enum UsersCommand {
 }
 
 pub fn run(args: &UsersArgs) -> ExitCode {
-    super::with_db(&args.database, |db| async move {
+    super::with_db(&args.database, |db, _| async move {
         users(&db, &args.command).await
     })
 }
