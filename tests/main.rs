@@ -6,6 +6,7 @@ mod common;
 
 mod access;
 mod accounts_cli;
+mod accounts_web;
 mod browser_access;
 mod browser_hmi;
 mod browser_review;
