@@ -146,3 +146,42 @@ async fn a_run_killed_with_sigkill_continues_after_a_restart_and_logs_each_task_
     );
     server.kill();
 }
+
+/// `tandem serve --with-panda` on `database`, its robot connecting as cell 1's panda.
+fn serve_with_panda(port: u16, database: &str) -> Server {
+    let child = Command::new(env!("CARGO_BIN_EXE_tandem"))
+        .args([
+            "serve",
+            "--with-panda",
+            "--bind",
+            &format!("127.0.0.1:{port}"),
+        ])
+        .args(["--database", database])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("tandem serve starts");
+    Server(child)
+}
+
+#[tokio::test]
+async fn the_in_process_panda_connects_in_the_demo_and_after_its_robot_was_given_a_token() {
+    let dir = tempfile::tempdir().expect("a temp dir");
+    let database = format!("sqlite://{}", dir.path().join("tandem.db").display());
+    let port = free_port();
+    let hmi_url = format!("ws://127.0.0.1:{port}/ws/hmi/1");
+    let mut server = serve_with_panda(port, &database);
+    let db = ready(port, &database).await;
+    let key = enrol(&db, 1).await;
+    let mut hmi = Hmi::connect_retrying(&hmi_url, &db, key.clone()).await;
+    hmi.wait_for_robot().await;
+    let demo = db.robot_credential(1, "panda").await.unwrap().unwrap();
+    assert_eq!(demo.token_hash, None, "the demo's panda needs no token");
+    server.kill();
+
+    // Someone gave the robot a token: the in-process Panda gets a new one of its own.
+    crate::common::people::robot_token(&db, 1, "panda").await;
+    let _server = serve_with_panda(port, &database);
+    let mut hmi = Hmi::connect_retrying(&hmi_url, &db, key).await;
+    hmi.wait_for_robot().await;
+}

@@ -10,6 +10,7 @@ use std::process::ExitCode;
 use clap::Args;
 
 use crate::auth::secret::{new_token, token_hash};
+use crate::db::Db;
 use crate::db::audit::Author;
 use crate::panda::{self, PandaSettings};
 use crate::settings::{self, Flag, Settings, Sources};
@@ -127,22 +128,7 @@ async fn serve(settings: &Settings) -> ExitCode {
     eprintln!("Tandem is serving: open http://{address}/");
     if settings.with_panda {
         let defaults = PandaSettings::default();
-        // The in-process Panda is cell 1's: it gets a new token at every start, so that it
-        // connects whatever token was made before (which stops working).
-        let token = new_token();
-        let by = Author::server();
-        match app
-            .db()
-            .set_robot_token(defaults.cell, &defaults.actor, &token_hash(&token), &by)
-            .await
-        {
-            Ok(true) => {}
-            Ok(false) => {
-                tracing::warn!("cell 1 has no robot 'panda': the simulated Panda cannot connect")
-            }
-            Err(err) => tracing::error!(%err, "the simulated Panda's token was not stored"),
-        }
-        let token = Some(token);
+        let token = panda_token(app.db(), defaults.cell, &defaults.actor).await;
         let panda = PandaSettings {
             url: format!("ws://{address}"),
             speed: settings.panda_speed,
@@ -157,6 +143,40 @@ async fn serve(settings: &Settings) -> ExitCode {
         Err(err) => {
             eprintln!("tandem: the server stopped: {err}");
             ExitCode::from(2)
+        }
+    }
+}
+
+/// The token the in-process Panda connects with. In the demo cell a robot never given a
+/// token needs none, so a separate `tandem panda` can join the demo as well; otherwise (a
+/// token was made, or the cell is no demo) the Panda gets a new one at every start, as only
+/// a hash of the old one is kept, and the old one stops working.
+async fn panda_token(db: &Db, cell: i64, actor: &str) -> Option<String> {
+    match db.robot_credential(cell, actor).await {
+        Ok(Some(c)) if c.demo && c.token_hash.is_none() => return None,
+        Ok(Some(_)) => {}
+        Ok(None) => {
+            tracing::warn!(
+                cell,
+                actor,
+                "the cell has no such robot: the simulated Panda cannot connect"
+            );
+            return None;
+        }
+        Err(err) => {
+            tracing::error!(%err, "the simulated Panda's robot could not be read");
+            return None;
+        }
+    }
+    let token = new_token();
+    match db
+        .set_robot_token(cell, actor, &token_hash(&token), &Author::server())
+        .await
+    {
+        Ok(_) => Some(token),
+        Err(err) => {
+            tracing::error!(%err, "the simulated Panda's token was not stored");
+            None
         }
     }
 }
