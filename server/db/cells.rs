@@ -79,14 +79,6 @@ impl Db {
             .await
     }
 
-    pub async fn add_operator(&self, name: &str) -> Result<i64, sqlx::Error> {
-        let (id,): (i64,) = sqlx::query_as("INSERT INTO operators (name) VALUES (?) RETURNING id")
-            .bind(name)
-            .fetch_one(&self.pool)
-            .await?;
-        Ok(id)
-    }
-
     pub async fn set_level(&self, operator: i64, job: i64, level: u32) -> Result<(), sqlx::Error> {
         sqlx::query(
             "INSERT INTO operator_levels (operator_id, job_id, level) VALUES (?, ?, ?)

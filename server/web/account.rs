@@ -134,8 +134,7 @@ async fn change_password(
     state
         .db
         .set_password(person.0.account, &hash, keep.as_deref(), &person.author())
-        .await
-        .map_err(|e| WebError::NotFound(e.to_string()))?;
+        .await?;
     let message = "Your password is changed; your other sessions have ended.".to_string();
     page(
         &state,

@@ -47,6 +47,21 @@ pub enum WebError {
     Blocking(#[from] tokio::task::JoinError),
 }
 
+impl From<crate::db::accounts::AccountError> for WebError {
+    /// A refused change of an account: what is not there is a 404, a database failure a
+    /// 500, anything else a 422 with the field named.
+    fn from(err: crate::db::accounts::AccountError) -> Self {
+        use crate::db::accounts::AccountError;
+        match err {
+            AccountError::Database(err) => WebError::Database(err),
+            AccountError::NoSuchAccount(_) | AccountError::NoSuchName(_) => {
+                WebError::NotFound(err.to_string())
+            }
+            other => WebError::Unprocessable(other.to_string()),
+        }
+    }
+}
+
 impl WebError {
     pub fn status(&self) -> StatusCode {
         match self {

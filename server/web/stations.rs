@@ -36,30 +36,32 @@ fn hmi(cell: i64) -> String {
     format!("/cells/{cell}/hmi")
 }
 
-/// Makes this device a station of `cell`: a new credential in its cookie; a station it
-/// was before is revoked, as a device is one station.
+/// How a device is made a station.
+enum Enrolment<'a> {
+    /// By an engineer or admin signed in on it.
+    Here { cell: i64, by: Author },
+    /// By a one-time link's code (the audit names the link's maker).
+    Link(&'a [u8]),
+}
+
+/// Makes this device a station: a new credential in its cookie; a station it was before
+/// is revoked, as a device is one station. `None` when the link is spent.
 async fn enrol(
     state: &AppState,
     headers: &HeaderMap,
-    cell: i64,
-    by: &Author,
-    link: Option<&[u8]>,
+    how: Enrolment<'_>,
 ) -> Result<Option<Response>, WebError> {
     let token = new_token();
     let hash = token_hash(&token);
-    let enrolled = match link {
-        Some(code) => state
-            .db
-            .redeem_enrolment(code, &hash)
-            .await?
-            .map(|s| s.cell_id),
-        None => {
-            state.db.enrol_station(cell, &hash, by).await?;
-            Some(cell)
+    let (cell, by) = match how {
+        Enrolment::Link(code) => match state.db.redeem_enrolment(code, &hash).await? {
+            Some(station) => (station.cell_id, Author::command_line()),
+            None => return Ok(None),
+        },
+        Enrolment::Here { cell, by } => {
+            state.db.enrol_station(cell, &hash, &by).await?;
+            (cell, by)
         }
-    };
-    let Some(cell) = enrolled else {
-        return Ok(None);
     };
     let old = headers
         .get_all(header::COOKIE)
@@ -67,13 +69,12 @@ async fn enrol(
         .filter_map(|v| v.to_str().ok());
     if let Some(old) = cookies::find(old, STATION).and_then(presented_hash) {
         if let Some(before) = state.db.station_by_token(&old).await? {
-            state.db.revoke_station(before.id, by).await?;
+            state.db.revoke_station(before.id, &by).await?;
         }
     }
     let cookie = cookies::set(STATION, &token, state.gate.settings().secure_cookies);
-    Ok(Some(
-        ([(header::SET_COOKIE, cookie)], Redirect::to(&hmi(cell))).into_response(),
-    ))
+    let to = Redirect::to(&hmi(cell));
+    Ok(Some(([(header::SET_COOKIE, cookie)], to).into_response()))
 }
 
 #[derive(Template)]
@@ -123,8 +124,7 @@ async fn enrol_by_link(
         )
     };
     let hash = presented_hash(&code).ok_or_else(spent)?;
-    // The author is the link's maker, which the store writes; this one is unused.
-    enrol(&state, &headers, 0, &Author::command_line(), Some(&hash))
+    enrol(&state, &headers, Enrolment::Link(&hash))
         .await?
         .ok_or_else(spent)
 }
@@ -135,7 +135,11 @@ async fn enrol_here(
     KnownCell(cell): KnownCell,
     headers: HeaderMap,
 ) -> Result<Response, WebError> {
-    let enrolled = enrol(&state, &headers, cell.id, &person.author(), None).await?;
+    let how = Enrolment::Here {
+        cell: cell.id,
+        by: person.author(),
+    };
+    let enrolled = enrol(&state, &headers, how).await?;
     enrolled.ok_or_else(|| WebError::NotFound(format!("There is no cell '{}'.", cell.id)))
 }
 

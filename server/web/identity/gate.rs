@@ -162,6 +162,16 @@ impl Gate {
         let token = new_token();
         let hash = token_hash(&token);
         let db = &self.inner.db;
+        // Sessions nobody came back to are forgotten when someone signs in.
+        let settings = &self.inner.settings;
+        let ago = |idle: std::time::Duration| {
+            now_ms() - i64::try_from(idle.as_millis()).unwrap_or(i64::MAX / 2)
+        };
+        let (web, at_station) = (
+            ago(settings.session_idle),
+            ago(settings.station_idle.sign_out_after),
+        );
+        db.purge_sessions(web, at_station).await.map_err(broken)?;
         db.create_session(&hash, account, station)
             .await
             .map_err(broken)?;

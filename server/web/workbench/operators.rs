@@ -43,10 +43,17 @@ pub struct OperatorView {
 struct OperatorsPage {
     operators: Vec<OperatorView>,
     jobs: Vec<(i64, String)>,
+    /// Only an admin adds operators (they are accounts).
+    can_add: bool,
     error: String,
 }
 
-async fn page(state: &AppState, error: String, status: StatusCode) -> Result<Response, WebError> {
+async fn page(
+    state: &AppState,
+    person: &Person,
+    error: String,
+    status: StatusCode,
+) -> Result<Response, WebError> {
     let jobs: Vec<(i64, String)> = state
         .db
         .job_names()
@@ -98,13 +105,14 @@ async fn page(state: &AppState, error: String, status: StatusCode) -> Result<Res
     let page = OperatorsPage {
         operators,
         jobs,
+        can_add: person.0.roles.allow(Role::Admin),
         error,
     };
     Ok((status, Html(page.render()?)).into_response())
 }
 
-async fn list(State(state): State<AppState>) -> Result<Response, WebError> {
-    page(&state, String::new(), StatusCode::OK).await
+async fn list(State(state): State<AppState>, person: Person) -> Result<Response, WebError> {
+    page(&state, &person, String::new(), StatusCode::OK).await
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -133,7 +141,7 @@ async fn create(
         },
         Err(problems) => problems.join("; "),
     };
-    page(&state, refused, StatusCode::UNPROCESSABLE_ENTITY).await
+    page(&state, &person, refused, StatusCode::UNPROCESSABLE_ENTITY).await
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -167,7 +175,13 @@ async fn set_level(
         _ => "",
     };
     let (Some(job), Some(level), "") = (job, level, error) else {
-        return page(&state, error.into(), StatusCode::UNPROCESSABLE_ENTITY).await;
+        return page(
+            &state,
+            &person,
+            error.into(),
+            StatusCode::UNPROCESSABLE_ENTITY,
+        )
+        .await;
     };
     let name = state
         .db
