@@ -7,7 +7,7 @@
 //! - [`planner`] is the team-level planner: optimal allocation of agents to the actions of
 //!   an AND/OR graph for `step-max`, `makespan` or `total`, with the paper's A* as baseline.
 //! - [`capability`] works out each agent's cost for each action from its skills, reach and
-//!   fatigue (capabilities.md), the table an engineer reviews before the planner allocates.
+//!   fatigue (docs/capabilities.md), the table an engineer reviews before the planner allocates.
 //! - [`export`] draws a job's AND/OR graph and a run's timeline as SVG, and writes DOT.
 //! - [`cli`] is the command line around it (`tandem check`, `tandem simulate`, `tandem
 //!   serve`, `tandem panda`, ...).
@@ -18,10 +18,16 @@
 //! - [`db`] is the task database (SQLite): the only place with SQL.
 //! - [`cell`] is the cell runtime: one task per cell owns its run, logs each event, then
 //!   tells the screen and the robots.
+//! - [`review`] is what the log tells afterwards: a logged run made reviewable, and the
+//!   operator's level re-estimated from their runs.
 //! - [`web`] is the HTTP side: pages, WebSockets, the `Application` that serves them.
 //! - [`settings`] is what the server runs with: every setting's default, read over by
 //!   `tandem.toml`, the environment and the flags.
 //! - [`panda`] is the simulated Franka Panda, a WebSocket client like a real robot driver.
+//!
+//! The public surface is what the binary, the integration tests and the benches use; the
+//! rest is `pub(crate)`, and `unreachable_pub` (Cargo.toml) warns of a `pub` that no one
+//! outside can reach.
 
 pub mod auth;
 pub mod capability;
@@ -29,9 +35,10 @@ pub mod cell;
 pub mod cli;
 pub mod core;
 pub mod db;
-pub mod export;
+pub(crate) mod export;
 pub mod panda;
 pub mod planner;
 pub mod protocol;
+pub mod review;
 pub mod settings;
 pub mod web;

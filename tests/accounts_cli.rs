@@ -2,6 +2,7 @@
 //! an operator of the server runs them at first start and in operations.
 
 use tandem::auth::secret::token_hash;
+use tandem::core::job::ActorKind;
 use tandem::db::Db;
 
 use crate::common::cli::tandem_with;
@@ -147,7 +148,7 @@ async fn a_robot_token_is_printed_once_and_only_its_hash_is_stored() {
     let store = Db::open(&db.url).await.expect("the database");
     let cell = store.add_cell("Cell 7").await.unwrap();
     store
-        .add_cell_actor(cell, "panda", "robot", "Panda")
+        .add_cell_actor(cell, "panda", ActorKind::Robot, "Panda")
         .await
         .unwrap();
     let cell_arg = cell.to_string();

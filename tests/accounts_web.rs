@@ -371,12 +371,9 @@ async fn the_audit_trail_filters_by_account_action_and_day_and_exports_formulas_
         .await
         .body;
     assert!(page.contains(r#"<span id="total">1</span>"#), "{page}");
-    let today = tandem::web::review::dates::day(tandem::db::now_ms());
     let csv = app
         .supervisor
-        .get(&format!(
-            "/audit.csv?account=Test+Engineer&from={today}&to={today}"
-        ))
+        .get("/audit.csv?account=Test+Engineer&from=2026-01-01&to=2999-12-31")
         .await;
     assert_eq!(csv.status, 200);
     assert!(csv.header("content-type").starts_with("text/csv"));

@@ -65,7 +65,7 @@ async fn an_operator_badges_in_at_the_station_and_runs_the_reference_job_as_them
     assert_eq!(titles.len(), 7, "{titles:?}");
     let run = app.db.last_run(1).await.unwrap().expect("the run");
     assert_eq!(run.operator_id, app.operator_id("Nora Novice").await);
-    assert_eq!(run.outcome, "finished");
+    assert_eq!(run.outcome, tandem::db::states::RunOutcome::Finished);
 
     click(client, "sign-out").await;
     wait_text(client, "sign-in", "the sign-in again", |t| {

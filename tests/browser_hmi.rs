@@ -5,6 +5,7 @@ use crate::common::browser::Browser;
 use crate::common::browser::{click, done_to_the_end, screenshot, station_with, text, wait_text};
 use crate::common::{TestApp, free_port, settings, spawn_app, start};
 use fantoccini::Locator;
+use tandem::db::states::{ExecutionOutcome, FailureKind};
 
 /// A browser that is cell 1's station with `operator` signed in, on its screen, online.
 async fn station(app: &TestApp, operator: &str) -> Browser {
@@ -12,7 +13,7 @@ async fn station(app: &TestApp, operator: &str) -> Browser {
 }
 
 /// How each execution of `task` in cell 1's last run ended.
-async fn outcomes(app: &TestApp, task: &str) -> Vec<String> {
+async fn outcomes(app: &TestApp, task: &str) -> Vec<ExecutionOutcome> {
     let run = app.db.last_run(1).await.expect("a run").expect("the run");
     let executions = app.db.executions(run.id).await.expect("executions");
     executions
@@ -105,8 +106,8 @@ async fn reporting_a_problem_asks_whether_it_can_be_retried_and_shows_the_recove
     let executions = app.db.executions(run.id).await.expect("executions");
     let failed: Vec<(&str, Option<&str>)> = executions
         .iter()
-        .filter(|e| e.outcome == "failed")
-        .map(|e| (e.task.as_str(), e.error.as_deref()))
+        .filter(|e| e.outcome == ExecutionOutcome::Failed)
+        .map(|e| (e.task.as_str(), e.error.map(FailureKind::as_str)))
         .collect();
     assert_eq!(
         failed,
@@ -151,7 +152,7 @@ async fn the_page_recovers_from_a_server_restart_and_sends_a_done_pressed_while_
         |t| t == "Operator picks and places connector 1",
     )
     .await;
-    assert_eq!(outcomes(&app, "T2").await, ["done"]);
+    assert_eq!(outcomes(&app, "T2").await, [ExecutionOutcome::Done]);
     let _ = b.client.clone().close().await;
 }
 
@@ -205,6 +206,6 @@ async fn a_done_the_server_could_not_save_can_be_pressed_again_and_counts_once()
         |t| t == "Pick and place casing",
     )
     .await;
-    assert_eq!(outcomes(&app, "T1").await, ["done"]);
+    assert_eq!(outcomes(&app, "T1").await, [ExecutionOutcome::Done]);
     let _ = b.client.clone().close().await;
 }

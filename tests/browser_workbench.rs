@@ -14,11 +14,13 @@ use fantoccini::{Client, Locator};
 use serde_json::json;
 use tandem::auth::credentials::CodeKind;
 use tandem::auth::role::Role;
+use tandem::core::job::ActorKind;
 use tandem::core::job::Job;
 use tandem::core::jobfile;
 use tandem::core::policy::Policy;
 use tandem::db::Db;
 use tandem::db::audit::{AuditQuery, Author};
+use tandem::db::states::{RunOutcome, VersionStatus};
 
 /// Types `value` into the field with this id, replacing what it held.
 async fn fill(client: &Client, id: &str, value: &str) {
@@ -142,10 +144,10 @@ async fn empty_database(dir: &tempfile::TempDir) {
     let url = format!("sqlite://{}", dir.path().join("tandem.db").display());
     let db = Db::open(&url).await.expect("the database opens");
     let cell = db.add_cell("Cell 1").await.expect("a cell");
-    db.add_cell_actor(cell, "operator", "human", "Operator station")
+    db.add_cell_actor(cell, "operator", ActorKind::Human, "Operator station")
         .await
         .expect("a slot");
-    db.add_cell_actor(cell, "panda", "robot", "Franka Panda")
+    db.add_cell_actor(cell, "panda", ActorKind::Robot, "Franka Panda")
         .await
         .expect("a robot");
     let key = db.sign_in_key().await.expect("the key");
@@ -194,7 +196,7 @@ async fn an_engineer_builds_the_reference_job_in_the_forms_releases_it_and_runs_
         .await
         .expect("db")
         .expect("a draft");
-    assert_eq!(row.status, "draft");
+    assert_eq!(row.status, VersionStatus::Draft);
     assert_eq!(
         jobfile::read(&row.source).expect("a complete job"),
         reference
@@ -264,7 +266,7 @@ async fn an_engineer_builds_the_reference_job_in_the_forms_releases_it_and_runs_
         Some("Confirm completion")
     );
     let run = app.db.last_run(1).await.expect("db").expect("a run");
-    assert_eq!(run.outcome, "finished");
+    assert_eq!(run.outcome, RunOutcome::Finished);
     assert_eq!(run.setup().policy, Policy::Fastest);
     let nora = app.operator_id("Nora Novice").await;
     assert_eq!(run.operator_id, nora, "the run is the signed-in operator's");

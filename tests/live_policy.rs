@@ -1,11 +1,12 @@
 //! The cell's policy over real WebSockets: a cell set to "fastest" plans with the median
 //! times of its own logged runs (a robot slow in the logs loses the connectors to the
 //! operator), each run keeps the policy and the times it planned with, a failed robot task
-//! is still repaired as scheduling.md says, and a restart rebuilds the same run from the log.
+//! is still repaired as docs/scheduling.md says, and a restart rebuilds the same run from the log.
 
 use crate::common::logged::{DAY, Goes, HOUR, log_run};
 use crate::common::{Hmi, TestApp, settings, spawn_app, start, tasks};
 use tandem::core::policy::Policy;
+use tandem::db::states::{ExecutionOutcome, RunOutcome};
 use tandem::protocol::{FromHmi, RobotError};
 
 const FAST: f64 = 0.005;
@@ -51,7 +52,7 @@ async fn a_fastest_cell_with_a_slow_robot_in_its_logs_gives_the_connectors_to_th
         ]
     );
     let run = app.db.last_run(1).await.expect("read").expect("a run");
-    assert_eq!(run.outcome, "finished");
+    assert_eq!(run.outcome, RunOutcome::Finished);
     let setup = run.setup();
     assert_eq!(setup.policy, Policy::Fastest);
     let job = app
@@ -202,8 +203,8 @@ async fn a_fastest_cell_still_repairs_a_failed_robot_task_by_restoring_then_corr
         ]
     );
     let run = app.db.last_run(1).await.expect("read").expect("a run");
-    assert_eq!(run.outcome, "finished");
-    let robot: Vec<(String, String)> = app
+    assert_eq!(run.outcome, RunOutcome::Finished);
+    let robot: Vec<(String, ExecutionOutcome)> = app
         .db
         .executions(run.id)
         .await

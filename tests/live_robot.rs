@@ -6,6 +6,8 @@ use std::time::Duration;
 
 use crate::common::people::robot_token;
 use crate::common::{Hmi, Robot, do_t1_and_t2, spawn_app, spawn_app_with_grace, tasks};
+use tandem::core::status::RunStatus;
+use tandem::db::states::{ExecutionOutcome, FailureKind};
 use tandem::panda::{self, PandaSettings};
 use tandem::protocol::{FromHmi, FromRobot, GoalStatus, ToRobot};
 
@@ -53,6 +55,18 @@ async fn the_robot_disconnecting_mid_run_sends_its_work_to_the_operator() {
     })
     .await;
     assert!(hmi.last.robots.iter().all(|r| !r.connected));
+    // The goal the robot took away failed when its grace ended, logged with why.
+    let run = hmi.last.run.as_ref().map_or(0, |r| r.id);
+    let executions = app.db.executions(run).await.expect("executions");
+    let t3 = executions.iter().find(|e| e.task == "T3").expect("T3 ran");
+    assert_eq!(
+        (t3.outcome, t3.error, t3.note.as_deref()),
+        (
+            ExecutionOutcome::Failed,
+            Some(FailureKind::Restorable),
+            Some("panda left and did not come back in time")
+        )
+    );
     let shown = hmi.done_to_the_end().await;
     assert_eq!(
         tasks(&shown),
@@ -133,7 +147,9 @@ async fn a_run_that_needs_the_absent_robot_is_blocked_and_resumes_when_it_connec
     hmi.start_run(&app, "Erik Expert", "Connector box x2").await;
     let s = hmi
         .wait_for("the run to be blocked", |s| {
-            s.run.as_ref().is_some_and(|r| r.status == "blocked")
+            s.run
+                .as_ref()
+                .is_some_and(|r| r.status == RunStatus::Blocked)
         })
         .await;
     let run = s.run.expect("a run");
@@ -148,7 +164,7 @@ async fn a_run_that_needs_the_absent_robot_is_blocked_and_resumes_when_it_connec
     hmi.wait_for("the run to resume with an instruction", |s| {
         s.run
             .as_ref()
-            .is_some_and(|r| r.status == "running" && r.instruction.is_some())
+            .is_some_and(|r| r.status == RunStatus::Running && r.instruction.is_some())
     })
     .await;
 }

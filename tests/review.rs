@@ -7,10 +7,11 @@ use crate::common::http::Reply;
 use crate::common::logged;
 use crate::common::logged::{DAY, Goes, HOUR, level_of, log_run, run_and_assess};
 use crate::common::{Hmi, spawn_app, tasks};
-use tandem::cell::history;
-use tandem::cell::levels;
 use tandem::core::expertise::Rule;
+use tandem::core::status::RunStatus;
 use tandem::db::levels::NewLevelChange;
+use tandem::review::history;
+use tandem::review::levels;
 
 #[tokio::test]
 async fn the_novice_is_promoted_after_the_fifth_qualifying_run_and_the_change_is_audited() {
@@ -137,7 +138,10 @@ async fn a_long_pause_costs_the_expert_a_level_before_the_next_run() {
         app.job_id("Connector box").await,
     );
     let later = DAY + 91 * 24 * HOUR;
-    let change = levels::before_run(&app.db, &Rule::default(), erik, job, later)
+    let standing = levels::Standing::read(&app.db, erik, job)
+        .await
+        .expect("read");
+    let change = levels::before_run(&app.db, &Rule::default(), standing, later)
         .await
         .expect("the rule runs")
         .expect("demoted");
@@ -600,7 +604,9 @@ async fn a_supervisor_aborts_a_run_from_its_page_with_a_reason_and_their_account
 
     let aborted = hmi
         .wait_for("the station told of the abort", |s| {
-            s.run.as_ref().is_some_and(|r| r.status == "aborted")
+            s.run
+                .as_ref()
+                .is_some_and(|r| r.status == RunStatus::Aborted)
         })
         .await;
     let reason = aborted.run.and_then(|r| r.reason).unwrap_or_default();

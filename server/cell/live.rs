@@ -8,9 +8,10 @@ use std::sync::Arc;
 
 use super::tally::Tally;
 use crate::core::job::{ActorKind, Job};
-use crate::core::recovery::ErrorKind;
-use crate::core::scheduler::{Decision, Event, Run, RunError, Setup, Status};
+use crate::core::scheduler::{Decision, Event, Run, RunError, Setup};
+use crate::db::events;
 use crate::db::runs::{Ended, EventRecord, RunEnd, Started};
+use crate::db::states::{ExecutionOutcome, FailureKind};
 
 #[derive(Debug, Clone)]
 pub struct LiveRun {
@@ -102,17 +103,19 @@ impl LiveRun {
             Event::Done { task } | Event::Failed { task, .. } => {
                 if let Some(id) = next.running.remove(task) {
                     let (outcome, error) = match &event {
-                        Event::Failed { error, .. } => ("failed", Some(error_name(*error))),
-                        _ => ("done", None),
+                        Event::Failed { error, .. } => {
+                            (ExecutionOutcome::Failed, Some(FailureKind::from(*error)))
+                        }
+                        _ => {
+                            next.done.push(task.clone());
+                            (ExecutionOutcome::Done, None)
+                        }
                     };
-                    if outcome == "done" {
-                        next.done.push(task.clone());
-                    }
                     next.ended.insert(id.clone());
                     ended.push(Ended {
                         instruction_id: id,
                         outcome,
-                        error: error.map(str::to_string),
+                        error,
                         note,
                     });
                 }
@@ -122,7 +125,7 @@ impl LiveRun {
                     next.ended.insert(id.clone());
                     ended.push(Ended {
                         instruction_id: id,
-                        outcome: "cancelled",
+                        outcome: ExecutionOutcome::Cancelled,
                         error: None,
                         note: note.clone(),
                     });
@@ -136,21 +139,17 @@ impl LiveRun {
         }
         let started = next.dispatched(&decisions, at);
         next.seq += 1;
-        let end = match next.run.status() {
-            Status::Finished => Some(("finished", None)),
-            Status::Aborted(reason) => Some(("aborted", Some(reason.clone()))),
-            _ => None,
-        };
-        let outcome = end.map(|(outcome, reason)| RunEnd {
-            outcome,
-            reason,
+        let status = next.run.status();
+        let outcome = (!status.kind().is_open()).then(|| RunEnd {
+            outcome: status.kind().into(),
+            reason: status.reason().map(str::to_string),
             figures: next.tally.figures(),
         });
         let record = EventRecord {
             run: self.id,
             seq: next.seq,
             at,
-            event: super::event::encode(&event),
+            event: events::encode(&event),
             started,
             ended,
             outcome,
@@ -180,21 +179,27 @@ impl LiveRun {
         Ok(live)
     }
 
-    pub fn is_open(&self) -> bool {
-        matches!(self.run.status(), Status::Running | Status::Blocked(_))
+    pub(crate) fn is_open(&self) -> bool {
+        self.run.status().kind().is_open()
     }
 
     /// The task an instruction id names, if it is running now.
-    pub fn running_task(&self, instruction_id: &str) -> Option<&str> {
+    pub(crate) fn running_task(&self, instruction_id: &str) -> Option<&str> {
         self.running
             .iter()
             .find(|(_, id)| id.as_str() == instruction_id)
             .map(|(task, _)| task.as_str())
     }
 
-    /// A time of the run (ms) on the review's clock: seconds from the run's start.
-    fn seconds(&self, at: i64) -> f64 {
+    /// A time of the run (ms) on the run's clock, which the review and the grace periods
+    /// use too: seconds from the run's start.
+    pub fn seconds(&self, at: i64) -> f64 {
         (at - self.started_at) as f64 / 1000.0
+    }
+
+    /// A moment on the run's clock as a time (ms), not before it.
+    pub fn moment(&self, seconds: f64) -> i64 {
+        self.started_at + (seconds * 1000.0).ceil() as i64
     }
 
     /// The tasks `decisions` dispatch at `at` (ms), each under its new instruction id.
@@ -226,18 +231,11 @@ impl LiveRun {
     }
 }
 
-fn error_name(error: Option<ErrorKind>) -> &'static str {
-    match error {
-        Some(ErrorKind::Restorable) => "restorable",
-        Some(ErrorKind::NonRestorable) => "non-restorable",
-        None => "unspecified",
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::core::jobfile;
+    use crate::core::recovery::ErrorKind;
 
     fn reference_job() -> Job {
         jobfile::read(include_str!("../../examples/connector-box.toml")).expect("a valid job")
@@ -278,7 +276,7 @@ mod tests {
             setup,
             0,
             log.iter()
-                .map(|e| (0, super::super::event::decode(e).expect("an event"))),
+                .map(|e| (0, events::decode(e).expect("an event"))),
         )
         .expect("a replay");
         assert_eq!(replayed.seq, live.seq);

@@ -8,11 +8,12 @@ use clap::{Args, Subcommand};
 
 use super::Database;
 use crate::auth::secret::{new_token, token_hash};
+use crate::core::job::ActorKind;
 use crate::db::Db;
 use crate::db::audit::Author;
 
 #[derive(Args, Debug)]
-pub struct RobotsArgs {
+pub(super) struct RobotsArgs {
     #[command(flatten)]
     database: Database,
     #[command(subcommand)]
@@ -31,7 +32,7 @@ enum RobotsCommand {
     },
 }
 
-pub fn run(args: &RobotsArgs) -> ExitCode {
+pub(super) fn run(args: &RobotsArgs) -> ExitCode {
     super::with_db(&args.database, |db, _| async move {
         robots(&db, &args.command).await
     })
@@ -51,7 +52,7 @@ async fn robots(db: &Db, command: &RobotsCommand) -> Result<String, String> {
             .await
             .map_err(|e| e.to_string())?
             .into_iter()
-            .filter(|a| a.kind == "robot")
+            .filter(|a| a.kind == ActorKind::Robot)
             .map(|a| a.actor)
             .collect();
         return Err(format!(
@@ -69,7 +70,7 @@ async fn robots(db: &Db, command: &RobotsCommand) -> Result<String, String> {
 }
 
 /// The name of a cell, or a message that there is none.
-pub async fn cell_name(db: &Db, cell: i64) -> Result<String, String> {
+pub(super) async fn cell_name(db: &Db, cell: i64) -> Result<String, String> {
     let cells = db.cells().await.map_err(|e| e.to_string())?;
     cells
         .into_iter()

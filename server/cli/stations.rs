@@ -14,7 +14,7 @@ use crate::db::{Db, now_ms};
 use crate::settings::Settings;
 
 #[derive(Args, Debug)]
-pub struct StationsArgs {
+pub(super) struct StationsArgs {
     #[command(flatten)]
     database: Database,
     #[command(subcommand)]
@@ -38,7 +38,7 @@ enum StationsCommand {
     },
 }
 
-pub fn run(args: &StationsArgs) -> ExitCode {
+pub(super) fn run(args: &StationsArgs) -> ExitCode {
     super::with_db(&args.database, |db, settings| async move {
         stations(&db, &settings, &args.command).await
     })

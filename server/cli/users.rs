@@ -17,7 +17,7 @@ use crate::db::accounts::{Account, AccountError};
 use crate::db::audit::Author;
 
 #[derive(Args, Debug)]
-pub struct UsersArgs {
+pub(super) struct UsersArgs {
     #[command(flatten)]
     database: Database,
     #[command(subcommand)]
@@ -58,7 +58,7 @@ enum UsersCommand {
     },
 }
 
-pub fn run(args: &UsersArgs) -> ExitCode {
+pub(super) fn run(args: &UsersArgs) -> ExitCode {
     super::with_db(&args.database, |db, _| async move {
         users(&db, &args.command).await
     })

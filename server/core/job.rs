@@ -37,6 +37,19 @@ impl ActorKind {
             ActorKind::Robot => "robot",
         }
     }
+
+    /// The kind a word names ("human" or "robot"); `None` for anything else.
+    pub fn named(name: &str) -> Option<ActorKind> {
+        [ActorKind::Human, ActorKind::Robot]
+            .into_iter()
+            .find(|k| k.as_str() == name)
+    }
+}
+
+impl std::fmt::Display for ActorKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -93,7 +106,7 @@ pub struct RobotCommand {
     pub params: serde_json::Map<String, serde_json::Value>,
 }
 
-/// Recovery templates a task names; `None` takes the defaults of scheduling.md section 5.
+/// Recovery templates a task names; `None` takes the defaults of docs/scheduling.md, recovery.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct OnFailure {
     pub restore: Option<Vec<String>>,
@@ -125,7 +138,20 @@ impl Job {
     }
 
     /// The first human actor: who gets the default recovery instructions.
-    pub fn first_human(&self) -> Option<&Actor> {
+    pub(crate) fn first_human(&self) -> Option<&Actor> {
         self.actors.iter().find(|a| a.kind == ActorKind::Human)
+    }
+
+    /// The highest level the job asks of an operator: of its human tasks (1 if none).
+    pub(crate) fn top_level(&self) -> u32 {
+        self.tasks
+            .iter()
+            .filter(|t| {
+                self.actor(&t.actor)
+                    .is_some_and(|a| a.kind == ActorKind::Human)
+            })
+            .map(|t| t.level)
+            .max()
+            .unwrap_or(1)
     }
 }

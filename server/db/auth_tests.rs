@@ -9,6 +9,7 @@ use crate::auth::credentials::{AccountName, CodeKind, SignInCode};
 use crate::auth::new_account::NewAccount;
 use crate::auth::role::{Role, Roles};
 use crate::auth::secret::{new_token, token_hash};
+use crate::core::job::ActorKind;
 
 async fn temp_db() -> (tempfile::TempDir, Db) {
     let dir = tempfile::tempdir().expect("a temp dir");
@@ -282,7 +283,7 @@ async fn an_enrolment_link_enrols_one_device_once_and_not_after_it_expired() {
 async fn a_robot_token_is_stored_as_its_hash_and_a_plain_one_of_before_is_moved_to_one() {
     let (_dir, db) = temp_db().await;
     let cell = db.add_cell("Cell 1").await.unwrap();
-    db.add_cell_actor(cell, "panda", "robot", "Panda")
+    db.add_cell_actor(cell, "panda", ActorKind::Robot, "Panda")
         .await
         .unwrap();
     let none = db.robot_credential(cell, "panda").await.unwrap().unwrap();

@@ -3,6 +3,8 @@
 use sqlx::FromRow;
 
 use super::Db;
+use crate::core::job::ActorKind;
+use crate::core::policy::Policy;
 
 #[derive(Debug, Clone, FromRow)]
 pub struct CellRow {
@@ -10,14 +12,13 @@ pub struct CellRow {
     pub name: String,
     /// A demo cell: a robot never given a token may connect.
     pub demo: bool,
-    /// 'paper' or 'fastest' (`Policy::name`).
-    pub policy: String,
+    pub policy: Policy,
 }
 
 #[derive(Debug, Clone, FromRow)]
 pub struct CellActorRow {
     pub actor: String,
-    pub kind: String,
+    pub kind: ActorKind,
     pub name: String,
 }
 
@@ -34,6 +35,13 @@ impl Db {
             .await
     }
 
+    pub async fn cell(&self, id: i64) -> Result<Option<CellRow>, sqlx::Error> {
+        sqlx::query_as("SELECT id, name, demo, policy FROM cells WHERE id = ?")
+            .bind(id)
+            .fetch_optional(&self.pool)
+            .await
+    }
+
     pub async fn add_cell(&self, name: &str) -> Result<i64, sqlx::Error> {
         let (id,): (i64,) = sqlx::query_as("INSERT INTO cells (name) VALUES (?) RETURNING id")
             .bind(name)
@@ -46,7 +54,7 @@ impl Db {
         &self,
         cell: i64,
         actor: &str,
-        kind: &str,
+        kind: ActorKind,
         name: &str,
     ) -> Result<(), sqlx::Error> {
         sqlx::query("INSERT INTO cell_actors (cell_id, actor, kind, name) VALUES (?, ?, ?, ?)")
@@ -75,6 +83,13 @@ impl Db {
     pub async fn operator(&self, id: i64) -> Result<Option<OperatorRow>, sqlx::Error> {
         sqlx::query_as("SELECT id, name FROM operators WHERE id = ?")
             .bind(id)
+            .fetch_optional(&self.pool)
+            .await
+    }
+
+    pub async fn operator_named(&self, name: &str) -> Result<Option<OperatorRow>, sqlx::Error> {
+        sqlx::query_as("SELECT id, name FROM operators WHERE name = ?")
+            .bind(name)
             .fetch_optional(&self.pool)
             .await
     }

@@ -9,6 +9,7 @@ use super::Db;
 use super::audit::Author;
 use crate::auth::new_account::AccountFields;
 use crate::auth::secret::random_text;
+use crate::core::job::ActorKind;
 use crate::core::jobfile;
 
 const EXAMPLES: [(&str, &str); 4] = [
@@ -97,9 +98,9 @@ impl Db {
         }
         let cell = self.add_cell("Cell 1").await?;
         self.mark_demo_cell(cell).await?;
-        self.add_cell_actor(cell, "operator", "human", "Operator station")
+        self.add_cell_actor(cell, "operator", ActorKind::Human, "Operator station")
             .await?;
-        self.add_cell_actor(cell, "panda", "robot", "Franka Panda")
+        self.add_cell_actor(cell, "panda", ActorKind::Robot, "Franka Panda")
             .await?;
         let offered: Vec<i64> = self.jobs().await?.iter().map(|j| j.id).collect();
         self.set_offered_jobs(cell, &offered).await?;

@@ -6,14 +6,16 @@ use sqlx::{FromRow, SqliteConnection};
 
 use super::audit::Record;
 use super::levels::NewLevelChange;
+use super::states::RunOutcome;
 use super::{Db, now_ms};
+use crate::core::job::ActorKind;
 use crate::core::policy::Policy;
 
 /// An actor of a cell as `/cells` shows it: a robot's token only as when it was made.
 #[derive(Debug, Clone, FromRow)]
 pub struct ActorRow {
     pub actor: String,
-    pub kind: String,
+    pub kind: ActorKind,
     pub name: String,
     /// ms; `None` for a robot never given a token (and for operator slots).
     pub token_set_at: Option<i64>,
@@ -26,12 +28,11 @@ pub struct LevelRow {
 }
 
 #[derive(Debug, Clone, FromRow)]
-pub struct LastRunRow {
+pub(crate) struct LastRunRow {
     pub job_id: i64,
     pub version: i64,
     pub cell: String,
-    pub started_at: i64,
-    pub outcome: String,
+    pub outcome: RunOutcome,
 }
 
 impl Db {
@@ -74,7 +75,7 @@ impl Db {
     }
 
     /// The names of the cells that offer a job.
-    pub async fn cells_offering(&self, job: i64) -> Result<Vec<String>, sqlx::Error> {
+    pub(crate) async fn cells_offering(&self, job: i64) -> Result<Vec<String>, sqlx::Error> {
         let rows: Vec<(String,)> = sqlx::query_as(
             "SELECT c.name FROM cells c JOIN cell_jobs o ON o.cell_id = c.id
              WHERE o.job_id = ? ORDER BY c.id",
@@ -87,18 +88,16 @@ impl Db {
 
     /// How the cell picks among ready tasks; paper for a cell that is not there.
     pub async fn cell_policy(&self, cell: i64) -> Result<Policy, sqlx::Error> {
-        let row: Option<(String,)> = sqlx::query_as("SELECT policy FROM cells WHERE id = ?")
+        let row: Option<(Policy,)> = sqlx::query_as("SELECT policy FROM cells WHERE id = ?")
             .bind(cell)
             .fetch_optional(&self.pool)
             .await?;
-        Ok(row
-            .and_then(|(name,)| Policy::named(&name))
-            .unwrap_or_default())
+        Ok(row.map(|(policy,)| policy).unwrap_or_default())
     }
 
     pub async fn set_cell_policy(&self, cell: i64, policy: Policy) -> Result<(), sqlx::Error> {
         sqlx::query("UPDATE cells SET policy = ? WHERE id = ?")
-            .bind(policy.name())
+            .bind(policy)
             .bind(cell)
             .execute(&self.pool)
             .await?;
@@ -132,7 +131,7 @@ impl Db {
     pub async fn put_cell_actor(
         &self,
         cell: i64,
-        (actor, kind, name): (&str, &str, &str),
+        (actor, kind, name): (&str, ActorKind, &str),
         audit: &Record,
     ) -> Result<(), sqlx::Error> {
         let mut tx = self.pool.begin().await?;
@@ -150,7 +149,7 @@ impl Db {
         tx.commit().await
     }
 
-    pub async fn remove_cell_actor(
+    pub(crate) async fn remove_cell_actor(
         &self,
         cell: i64,
         actor: &str,
@@ -175,7 +174,7 @@ impl Db {
 
     /// Sets an operator's level for a job by hand, recording who and why in the same audit
     /// trail as the expertise rule (so the rule treats it as an override).
-    pub async fn set_level_by_hand(
+    pub(crate) async fn set_level_by_hand(
         &self,
         operator: i64,
         job: i64,
@@ -197,10 +196,10 @@ impl Db {
         self.change_level(&change, Some(audit)).await.map(|_| ())
     }
 
-    /// The newest run of each job: which version, where, when, how it ended.
-    pub async fn last_runs(&self) -> Result<Vec<LastRunRow>, sqlx::Error> {
+    /// The newest run of each job: which version, where, how it ended.
+    pub(crate) async fn last_runs(&self) -> Result<Vec<LastRunRow>, sqlx::Error> {
         sqlx::query_as(
-            "SELECT v.job_id, v.version, c.name AS cell, r.started_at, r.outcome
+            "SELECT v.job_id, v.version, c.name AS cell, r.outcome
              FROM runs r JOIN job_versions v ON v.id = r.job_version_id
              JOIN cells c ON c.id = r.cell_id
              WHERE r.id = (SELECT MAX(r2.id) FROM runs r2

@@ -23,7 +23,7 @@ fn failures(value: &str) -> Result<u32, String> {
     count(value).and_then(|n| u32::try_from(n).map_err(|_| format!("'{value}' is too many")))
 }
 
-pub const SESSION_IDLE: Key = Key {
+pub(super) const SESSION_IDLE: Key = Key {
     name: "access.session_idle_min",
     env: "TANDEM_SESSION_IDLE_MIN",
     set: |s, v| {
@@ -32,7 +32,7 @@ pub const SESSION_IDLE: Key = Key {
     },
 };
 
-pub const STATION_IDLE: Key = Key {
+pub(super) const STATION_IDLE: Key = Key {
     name: "access.station_idle_s",
     env: "TANDEM_STATION_IDLE_S",
     set: |s, v| {
@@ -41,7 +41,7 @@ pub const STATION_IDLE: Key = Key {
     },
 };
 
-pub const STATION_WARNING: Key = Key {
+pub(super) const STATION_WARNING: Key = Key {
     name: "access.station_warning_s",
     env: "TANDEM_STATION_WARNING_S",
     set: |s, v| {
@@ -50,7 +50,7 @@ pub const STATION_WARNING: Key = Key {
     },
 };
 
-pub const SECURE_COOKIES: Key = Key {
+pub(super) const SECURE_COOKIES: Key = Key {
     name: "access.secure_cookies",
     env: "TANDEM_SECURE_COOKIES",
     set: |s, v| {
@@ -59,7 +59,7 @@ pub const SECURE_COOKIES: Key = Key {
     },
 };
 
-pub const PUBLIC_URL: Key = Key {
+pub(super) const PUBLIC_URL: Key = Key {
     name: "access.public_url",
     env: "TANDEM_PUBLIC_URL",
     set: |s, v| {
@@ -73,7 +73,7 @@ pub const PUBLIC_URL: Key = Key {
     },
 };
 
-pub const TRUSTED_PROXY: Key = Key {
+pub(super) const TRUSTED_PROXY: Key = Key {
     name: "access.trusted_proxy",
     env: "TANDEM_TRUSTED_PROXY",
     set: |s, v| {
@@ -87,7 +87,7 @@ pub const TRUSTED_PROXY: Key = Key {
     },
 };
 
-pub const ENROLMENT_LINK: Key = Key {
+pub(super) const ENROLMENT_LINK: Key = Key {
     name: "access.enrolment_link_min",
     env: "TANDEM_ENROLMENT_LINK_MIN",
     set: |s, v| {
@@ -96,7 +96,7 @@ pub const ENROLMENT_LINK: Key = Key {
     },
 };
 
-pub const ACCOUNT_FAILURES: Key = Key {
+pub(super) const ACCOUNT_FAILURES: Key = Key {
     name: "access.account_failures",
     env: "TANDEM_ACCOUNT_FAILURES",
     set: |s, v| {
@@ -105,7 +105,7 @@ pub const ACCOUNT_FAILURES: Key = Key {
     },
 };
 
-pub const ADDRESS_FAILURES: Key = Key {
+pub(super) const ADDRESS_FAILURES: Key = Key {
     name: "access.address_failures",
     env: "TANDEM_ADDRESS_FAILURES",
     set: |s, v| {
@@ -114,7 +114,7 @@ pub const ADDRESS_FAILURES: Key = Key {
     },
 };
 
-pub const STATION_FAILURES: Key = Key {
+pub(super) const STATION_FAILURES: Key = Key {
     name: "access.station_failures",
     env: "TANDEM_STATION_FAILURES",
     set: |s, v| {
@@ -123,7 +123,7 @@ pub const STATION_FAILURES: Key = Key {
     },
 };
 
-pub const FAILURE_WINDOW: Key = Key {
+pub(super) const FAILURE_WINDOW: Key = Key {
     name: "access.failure_window_min",
     env: "TANDEM_FAILURE_WINDOW_MIN",
     set: |s, v| {

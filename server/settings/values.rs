@@ -3,14 +3,14 @@
 
 use std::time::Duration;
 
-pub fn text(value: &str) -> Result<String, String> {
+pub(super) fn text(value: &str) -> Result<String, String> {
     if value.is_empty() {
         return Err("give a value, it may not be empty".to_string());
     }
     Ok(value.to_string())
 }
 
-pub fn number(value: &str, min: f64, max: f64) -> Result<f64, String> {
+pub(super) fn number(value: &str, min: f64, max: f64) -> Result<f64, String> {
     match value.parse::<f64>() {
         Ok(n) if n.is_finite() && (min..=max).contains(&n) => Ok(n),
         _ => Err(format!("'{value}' is not a number of {min} or more")),
@@ -18,7 +18,7 @@ pub fn number(value: &str, min: f64, max: f64) -> Result<f64, String> {
 }
 
 /// Seconds of at least `min`.
-pub fn seconds(value: &str, min: f64) -> Result<Duration, String> {
+pub(super) fn seconds(value: &str, min: f64) -> Result<Duration, String> {
     match value.parse::<f64>() {
         // Up to a week: a longer heartbeat or grace period is a typing mistake.
         Ok(n) if n.is_finite() && n >= min && n <= 7.0 * 86_400.0 => Ok(Duration::from_secs_f64(n)),
@@ -29,14 +29,14 @@ pub fn seconds(value: &str, min: f64) -> Result<Duration, String> {
 }
 
 /// A whole number from 1.
-pub fn count(value: &str) -> Result<usize, String> {
+pub(super) fn count(value: &str) -> Result<usize, String> {
     match value.parse::<usize>() {
         Ok(n) if n >= 1 => Ok(n),
         _ => Err(format!("'{value}' is not a whole number from 1")),
     }
 }
 
-pub fn yes_or_no(value: &str) -> Result<bool, String> {
+pub(super) fn yes_or_no(value: &str) -> Result<bool, String> {
     match value {
         "true" | "1" | "yes" | "on" => Ok(true),
         "false" | "0" | "no" | "off" => Ok(false),

@@ -18,7 +18,7 @@ use super::review::dates;
 use crate::auth::credentials::{Password, hash_password};
 use crate::auth::secret::{new_token, presented_hash, token_hash};
 
-pub fn routes() -> Routes {
+pub(crate) fn routes() -> Routes {
     Routes::new()
         .get("/account", Rule::Person, show)
         .post("/account/password", Rule::Person, change_password)
@@ -26,7 +26,7 @@ pub fn routes() -> Routes {
         .post("/account/tokens/{token}/revoke", Rule::Person, revoke_token)
 }
 
-pub struct TokenLine {
+pub(crate) struct TokenLine {
     pub id: i64,
     pub label: String,
     pub created: String,

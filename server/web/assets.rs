@@ -22,7 +22,7 @@ use super::identity::rules::{Routes, Rule};
 struct BuiltIn;
 
 /// The static files, for anyone: from `folder` when one is set, else the built-in ones.
-pub fn routes(folder: Option<&Path>) -> Routes {
+pub(crate) fn routes(folder: Option<&Path>) -> Routes {
     match folder {
         Some(folder) => Routes::new().service("/static", Rule::Public, ServeDir::new(folder)),
         None => Routes::new().get("/static/{*file}", Rule::Public, built_in),

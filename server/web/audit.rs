@@ -15,7 +15,7 @@ use super::review::dates;
 use crate::auth::role::Role;
 use crate::db::audit::{Action, AuditQuery, AuditRow};
 
-pub fn routes() -> Routes {
+pub(crate) fn routes() -> Routes {
     Routes::new()
         .get("/audit", Rule::Role(Role::Supervisor), page)
         .get("/audit.csv", Rule::Export(Role::Supervisor), export)
@@ -26,7 +26,7 @@ const PAGE: i64 = 50;
 /// The filters as the query string gives them, all optional.
 #[derive(Debug, Default, Deserialize)]
 #[serde(default)]
-pub struct AuditParams {
+pub(crate) struct AuditParams {
     pub account: String,
     pub action: String,
     pub from: String,
@@ -95,7 +95,7 @@ impl AuditParams {
 
 /// One row as the page and the export write it.
 #[derive(Debug, Serialize)]
-pub struct Line {
+pub(crate) struct Line {
     pub at: String,
     pub account: String,
     pub action: String,

@@ -29,7 +29,7 @@ use crate::db::audit::Author;
 use crate::protocol::{self, MAX_MESSAGE_BYTES, READ_BUFFER_BYTES, Snapshot, ToHmi};
 use crate::web::identity::rules::{Routes, Rule};
 
-pub fn routes() -> Routes {
+pub(crate) fn routes() -> Routes {
     Routes::new().get("/ws/hmi/{cell}", Rule::Station, upgrade)
 }
 

@@ -9,22 +9,22 @@
 //! - [`error`]: the one error type, a page or JSON for each status, 5xx details logged.
 //! - [`paths`]: what a path names (a job, a run, a cell, ...), as extractors.
 
-pub mod account;
+pub(crate) mod account;
 pub mod app;
-pub mod assets;
-pub mod audit;
-pub mod error;
-pub mod hmi;
+pub(crate) mod assets;
+pub(crate) mod audit;
+pub(crate) mod error;
+pub(crate) mod hmi;
 pub mod identity;
-pub mod pages;
-pub mod paths;
-pub mod review;
-pub mod robot;
-pub mod sign_in;
-pub mod station_actions;
-pub mod stations;
-pub mod users;
-pub mod workbench;
+pub(crate) mod pages;
+pub(crate) mod paths;
+pub(crate) mod review;
+pub(crate) mod robot;
+pub(crate) mod sign_in;
+pub(crate) mod station_actions;
+pub(crate) mod stations;
+pub(crate) mod users;
+pub(crate) mod workbench;
 
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
@@ -41,7 +41,7 @@ use crate::db::Db;
 
 /// What every handler can reach.
 #[derive(Clone)]
-pub struct AppState {
+pub(crate) struct AppState {
     pub db: Db,
     pub cells: Cells,
     /// How often heartbeats go out to stations and robots.
@@ -77,7 +77,7 @@ pub fn routes(static_dir: Option<&Path>) -> Routes {
 }
 
 /// The server: every route behind its rule, the cross-site check in front of them all.
-pub fn router(state: AppState) -> Router {
+pub(crate) fn router(state: AppState) -> Router {
     routes(state.static_dir.as_deref())
         .into_router(&state)
         .fallback(pages::not_found)

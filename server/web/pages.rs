@@ -13,13 +13,13 @@ use super::identity::gate::Refusal;
 use super::paths::KnownCell;
 use crate::web::identity::rules::{Routes, Rule};
 
-pub fn routes() -> Routes {
+pub(crate) fn routes() -> Routes {
     Routes::new()
         .get("/", Rule::Person, index)
         .get("/cells/{cell}/hmi", Rule::Station, hmi)
 }
 
-pub struct CellItem {
+pub(crate) struct CellItem {
     pub id: i64,
     pub name: String,
     pub status: String,
@@ -53,7 +53,7 @@ async fn index(State(state): State<AppState>) -> Result<Html<String>, WebError> 
     Ok(Html(IndexPage { cells }.render()?))
 }
 
-pub struct Choice {
+pub(crate) struct Choice {
     pub id: i64,
     pub name: String,
 }
@@ -118,6 +118,6 @@ async fn hmi(
     Ok(Html(page.render()?))
 }
 
-pub async fn not_found() -> WebError {
+pub(crate) async fn not_found() -> WebError {
     WebError::NotFound("There is no such page.".to_string())
 }

@@ -18,7 +18,7 @@ use crate::cell::{CellHandle, Command};
 use crate::protocol::{self, FromRobot, MAX_MESSAGE_BYTES, READ_BUFFER_BYTES, ToRobot};
 use crate::web::identity::rules::{Routes, Rule};
 
-pub fn routes() -> Routes {
+pub(crate) fn routes() -> Routes {
     Routes::new().get("/ws/robot/{cell}", Rule::Robot, upgrade)
 }
 
@@ -120,7 +120,7 @@ async fn handle(
                     *outbox = Some(rx);
                     None
                 }
-                Err(err) => Some(err),
+                Err(err) => Some(err.to_string()),
             }
         }
         (_, None) => Some("say hello with your actor id first".to_string()),
@@ -132,7 +132,8 @@ async fn handle(
                 reply,
             })
             .await
-            .err(),
+            .err()
+            .map(|err| err.to_string()),
     }
 }
 

@@ -18,7 +18,7 @@ use super::identity::gate::Refusal;
 use super::identity::rules::{Routes, Rule};
 use crate::auth::next::local_path;
 
-pub fn routes() -> Routes {
+pub(crate) fn routes() -> Routes {
     Routes::new()
         .get("/sign-in", Rule::Public, page)
         .post("/sign-in", Rule::Public, sign_in)

@@ -10,7 +10,7 @@ use crate::protocol::{self, FromHmi};
 
 /// The operator signed in at the station: their profile (runs hang off it) and session.
 #[derive(Debug, Clone)]
-pub struct Operator {
+pub(crate) struct Operator {
     pub profile: i64,
     pub token: String,
     /// How the audit trail names them.
@@ -18,7 +18,7 @@ pub struct Operator {
 }
 
 /// Why an action was not taken.
-pub enum Refused {
+pub(crate) enum Refused {
     /// Say this to the station.
     Message(String),
     /// The operator's session has ended (another signed in here, an admin disabled them).
@@ -26,7 +26,7 @@ pub enum Refused {
 }
 
 /// Handles one text frame of the station.
-pub async fn act(
+pub(crate) async fn act(
     state: AppState,
     cell: CellHandle,
     operator: Option<Operator>,
@@ -101,5 +101,7 @@ pub async fn act(
             asked
         }
     };
-    asked.map(|()| true).map_err(Refused::Message)
+    asked
+        .map(|()| true)
+        .map_err(|err| Refused::Message(err.to_string()))
 }

@@ -21,7 +21,7 @@ use crate::auth::role::Role;
 use crate::auth::secret::{new_token, presented_hash, token_hash};
 use crate::db::audit::Author;
 
-pub fn routes() -> Routes {
+pub(crate) fn routes() -> Routes {
     let engineer = Rule::Role(Role::Engineer);
     Routes::new()
         .get("/stations/enrol/{code}", Rule::Public, link)

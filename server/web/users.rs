@@ -19,7 +19,7 @@ use crate::auth::new_account::AccountFields;
 use crate::auth::role::{Role, Roles};
 use crate::db::accounts::{Account, AccountError};
 
-pub fn routes() -> Routes {
+pub(crate) fn routes() -> Routes {
     let admin = Rule::Role(Role::Admin);
     Routes::new()
         .get("/users", admin, list)
@@ -32,12 +32,12 @@ pub fn routes() -> Routes {
         .post("/users/{account}/pin", admin, set_pin)
 }
 
-pub struct RoleBox {
+pub(crate) struct RoleBox {
     pub name: &'static str,
     pub held: bool,
 }
 
-pub struct AccountView {
+pub(crate) struct AccountView {
     pub account: Account,
     pub roles: Vec<RoleBox>,
 }

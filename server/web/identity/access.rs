@@ -28,7 +28,7 @@ use crate::web::error::WebError;
 
 /// Who a request comes from, as the access layer found it.
 #[derive(Debug, Clone, Default)]
-pub struct Caller {
+pub(crate) struct Caller {
     /// A person signed in with a password session (or, under `/api/`, an API token).
     pub person: Option<Signed>,
     /// The enrolled station this device is (read for station routes only).
@@ -156,7 +156,7 @@ fn refusal(
 }
 
 /// The layer in front of every route: applies its rule, then leaves the [`Caller`].
-pub async fn enforce(
+pub(crate) async fn enforce(
     State((state, rule)): State<(AppState, Rule)>,
     request: Request,
     next: Next,
@@ -194,11 +194,11 @@ fn caller(parts: &Parts) -> Result<&Caller, WebError> {
 
 /// The signed-in person a handler acts for.
 #[derive(Debug, Clone)]
-pub struct Person(pub Signed);
+pub(crate) struct Person(pub(crate) Signed);
 
 impl Person {
     /// How the audit trail names them.
-    pub fn author(&self) -> Author {
+    pub(crate) fn author(&self) -> Author {
         Author::account(self.0.account, &self.0.name)
     }
 }
@@ -217,7 +217,7 @@ impl<S: Send + Sync> FromRequestParts<S> for Person {
 
 /// The enrolled station a request comes from, and the operator signed in at it.
 #[derive(Debug, Clone)]
-pub struct Station {
+pub(crate) struct Station {
     pub station: StationRow,
     pub operator: Option<Signed>,
     /// The operator's session token, for signing out and marking activity.
@@ -243,7 +243,7 @@ impl<S: Send + Sync> FromRequestParts<S> for Station {
 
 /// The session cookie's token, if the request has one (for signing out).
 #[derive(Debug, Clone)]
-pub struct SessionToken(pub Option<String>);
+pub(crate) struct SessionToken(pub(crate) Option<String>);
 
 impl<S: Send + Sync> FromRequestParts<S> for SessionToken {
     type Rejection = WebError;
@@ -258,7 +258,7 @@ impl<S: Send + Sync> FromRequestParts<S> for SessionToken {
 /// The client's address, for the sign-in limits: the connection's peer, or what the
 /// trusted proxy says it forwarded for.
 #[derive(Debug, Clone, Copy)]
-pub struct ClientAddress(pub IpAddr);
+pub(crate) struct ClientAddress(pub(crate) IpAddr);
 
 impl FromRequestParts<AppState> for ClientAddress {
     type Rejection = WebError;

@@ -5,15 +5,15 @@
 //! it is the device's enrolment, ended by revoking it on `/cells`.
 
 /// A person's sign-in session.
-pub const SESSION: &str = "tandem_session";
+pub(crate) const SESSION: &str = "tandem_session";
 /// An enrolled station's credential.
-pub const STATION: &str = "tandem_station";
+pub(crate) const STATION: &str = "tandem_station";
 
 /// Ten years: a station stays enrolled until revoked.
 const STATION_MAX_AGE_S: u64 = 10 * 365 * 24 * 3600;
 
 /// The value of cookie `name` in a request's `Cookie` headers.
-pub fn find<'a>(headers: impl IntoIterator<Item = &'a str>, name: &str) -> Option<&'a str> {
+pub(crate) fn find<'a>(headers: impl IntoIterator<Item = &'a str>, name: &str) -> Option<&'a str> {
     headers
         .into_iter()
         .flat_map(|h| h.split(';'))
@@ -23,7 +23,7 @@ pub fn find<'a>(headers: impl IntoIterator<Item = &'a str>, name: &str) -> Optio
 }
 
 /// The `Set-Cookie` value that stores `token` under `name`.
-pub fn set(name: &str, token: &str, secure: bool) -> String {
+pub(crate) fn set(name: &str, token: &str, secure: bool) -> String {
     let max_age = if name == STATION {
         format!("; Max-Age={STATION_MAX_AGE_S}")
     } else {
@@ -34,7 +34,7 @@ pub fn set(name: &str, token: &str, secure: bool) -> String {
 }
 
 /// The `Set-Cookie` value that removes cookie `name`.
-pub fn clear(name: &str, secure: bool) -> String {
+pub(crate) fn clear(name: &str, secure: bool) -> String {
     let secure = if secure { "; Secure" } else { "" };
     format!("{name}=; Path=/; HttpOnly; SameSite=Lax; Max-Age=0{secure}")
 }

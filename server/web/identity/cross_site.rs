@@ -12,7 +12,7 @@ use crate::auth::origin::same_origin;
 use crate::web::AppState;
 use crate::web::error::WebError;
 
-pub async fn refuse_foreign(
+pub(crate) async fn refuse_foreign(
     State(state): State<AppState>,
     request: Request,
     next: Next,

@@ -19,7 +19,7 @@ use crate::db::{Db, now_ms};
 
 /// Why a sign-in was refused, in the words the person is shown.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-pub enum Refusal {
+pub(crate) enum Refusal {
     #[error("The name or password is wrong.")]
     Password,
     #[error("That badge or PIN is not known here.")]
@@ -30,15 +30,14 @@ pub enum Refusal {
     Broken,
 }
 
-/// A new session: the token for the cookie (shown to nobody else) and who it is.
+/// A new session: the token for the cookie (shown to nobody else).
 #[derive(Debug, Clone)]
-pub struct NewSession {
+pub(crate) struct NewSession {
     pub token: String,
-    pub signed: Signed,
 }
 
 #[derive(Debug, Clone)]
-pub struct Gate {
+pub(crate) struct Gate {
     inner: Arc<Inner>,
 }
 
@@ -57,7 +56,7 @@ struct Inner {
 const TOUCH_EVERY_MS: i64 = 60_000;
 
 impl Gate {
-    pub async fn new(db: &Db, settings: &AccessSettings) -> Result<Gate, sqlx::Error> {
+    pub(crate) async fn new(db: &Db, settings: &AccessSettings) -> Result<Gate, sqlx::Error> {
         let key = db.sign_in_key().await?;
         Ok(Gate {
             inner: Arc::new(Inner {
@@ -71,16 +70,16 @@ impl Gate {
         })
     }
 
-    pub fn settings(&self) -> &AccessSettings {
+    pub(crate) fn settings(&self) -> &AccessSettings {
         &self.inner.settings
     }
 
-    pub fn key(&self) -> &SignInKey {
+    pub(crate) fn key(&self) -> &SignInKey {
         &self.inner.key
     }
 
     /// Signs a person in with name and password.
-    pub async fn password(
+    pub(crate) async fn password(
         &self,
         name: &str,
         password: &str,
@@ -93,7 +92,7 @@ impl Gate {
 
     /// Checks a name and password under the same limits as a sign-in (a person confirming
     /// their password before changing it, too) without opening a session.
-    pub async fn check_password(
+    pub(crate) async fn check_password(
         &self,
         name: &str,
         password: &str,
@@ -125,7 +124,7 @@ impl Gate {
     }
 
     /// Signs an operator in at a station with what its one field was given.
-    pub async fn badge_or_pin(
+    pub(crate) async fn badge_or_pin(
         &self,
         station: &StationRow,
         input: &str,
@@ -175,17 +174,12 @@ impl Gate {
         db.create_session(&hash, account, station)
             .await
             .map_err(broken)?;
-        let signed = db
-            .session(&hash)
-            .await
-            .map_err(broken)?
-            .ok_or(Refusal::Broken)?;
-        Ok(NewSession { token, signed })
+        Ok(NewSession { token })
     }
 
     /// Who a session cookie's token speaks for, if it is still fresh; a stale one is
     /// deleted. Marks it used now and then.
-    pub async fn session(&self, token: &str) -> Result<Option<Signed>, sqlx::Error> {
+    pub(crate) async fn session(&self, token: &str) -> Result<Option<Signed>, sqlx::Error> {
         let Some(hash) = presented_hash(token) else {
             return Ok(None);
         };
@@ -210,7 +204,7 @@ impl Gate {
     }
 
     /// Marks a session used now (an operator's action at a station).
-    pub async fn touch(&self, token: &str) -> Result<(), sqlx::Error> {
+    pub(crate) async fn touch(&self, token: &str) -> Result<(), sqlx::Error> {
         match presented_hash(token) {
             Some(hash) => self.inner.db.touch_session(&hash).await,
             None => Ok(()),
@@ -218,7 +212,7 @@ impl Gate {
     }
 
     /// Signing out: the session is gone.
-    pub async fn sign_out(&self, token: &str) -> Result<(), sqlx::Error> {
+    pub(crate) async fn sign_out(&self, token: &str) -> Result<(), sqlx::Error> {
         match presented_hash(token) {
             Some(hash) => self.inner.db.end_session(&hash).await,
             None => Ok(()),

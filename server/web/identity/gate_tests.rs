@@ -44,9 +44,8 @@ fn here() -> IpAddr {
 async fn the_right_password_opens_a_session_that_is_found_again_by_its_token() {
     let (_dir, _db, gate) = gate_with(AccessSettings::default()).await;
     let session = gate.password("sam", PASSWORD, here()).await.unwrap();
-    assert_eq!(session.signed.name, "Sam");
     let found = gate.session(&session.token).await.unwrap().unwrap();
-    assert_eq!(found.account, session.signed.account);
+    assert_eq!(found.name, "Sam");
     gate.sign_out(&session.token).await.unwrap();
     assert!(gate.session(&session.token).await.unwrap().is_none());
 }
@@ -116,10 +115,8 @@ async fn an_operator_signs_in_at_a_station_by_pin_and_a_wrong_pin_is_not_known()
         .unwrap();
     let station = db.station(id).await.unwrap().unwrap();
     let session = gate.badge_or_pin(&station, "4711\n", here()).await.unwrap();
-    assert_eq!(
-        (session.signed.name.as_str(), session.signed.station),
-        ("Nora", Some(id))
-    );
+    let signed = gate.session(&session.token).await.unwrap().unwrap();
+    assert_eq!((signed.name.as_str(), signed.station), ("Nora", Some(id)));
     let wrong = gate
         .badge_or_pin(&station, "4712", here())
         .await

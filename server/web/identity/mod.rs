@@ -5,11 +5,11 @@
 //! and gives handlers their identities (`Person`, `Station`); [`refused`] is the page a
 //! device that is not the cell's station gets.
 
-pub mod access;
-pub mod cookies;
-pub mod cross_site;
-pub mod gate;
-pub mod refused;
+pub(crate) mod access;
+pub(crate) mod cookies;
+pub(crate) mod cross_site;
+pub(crate) mod gate;
+pub(crate) mod refused;
 pub mod rules;
 
 #[cfg(test)]

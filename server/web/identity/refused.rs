@@ -28,7 +28,7 @@ fn cell_name(state: &AppState, cell: i64) -> String {
         .map_or_else(|| format!("cell {cell}"), |c| c.name())
 }
 
-pub fn not_a_station(
+pub(crate) fn not_a_station(
     state: &AppState,
     caller: &Caller,
     station: Option<&StationRow>,

@@ -72,11 +72,11 @@ pub struct Routes {
 }
 
 impl Routes {
-    pub fn new() -> Routes {
+    pub(crate) fn new() -> Routes {
         Routes::default()
     }
 
-    pub fn get<H, T>(mut self, path: &'static str, rule: Rule, handler: H) -> Routes
+    pub(crate) fn get<H, T>(mut self, path: &'static str, rule: Rule, handler: H) -> Routes
     where
         H: Handler<T, AppState>,
         T: 'static,
@@ -85,7 +85,7 @@ impl Routes {
         self
     }
 
-    pub fn post<H, T>(mut self, path: &'static str, rule: Rule, handler: H) -> Routes
+    pub(crate) fn post<H, T>(mut self, path: &'static str, rule: Rule, handler: H) -> Routes
     where
         H: Handler<T, AppState>,
         T: 'static,
@@ -108,7 +108,7 @@ impl Routes {
     }
 
     /// A folder of files answering every GET under `prefix` (`static_dir`).
-    pub fn service(mut self, prefix: &'static str, rule: Rule, folder: ServeDir) -> Routes {
+    pub(crate) fn service(mut self, prefix: &'static str, rule: Rule, folder: ServeDir) -> Routes {
         let entry = Entry {
             method: Method::GET,
             path: prefix,
@@ -119,7 +119,7 @@ impl Routes {
         self
     }
 
-    pub fn merge(mut self, other: Routes) -> Routes {
+    pub(crate) fn merge(mut self, other: Routes) -> Routes {
         self.routes.extend(other.routes);
         self
     }
@@ -130,7 +130,7 @@ impl Routes {
     }
 
     /// The router, each route behind the layer that enforces its rule.
-    pub fn into_router(self, state: &AppState) -> Router<AppState> {
+    pub(crate) fn into_router(self, state: &AppState) -> Router<AppState> {
         self.routes
             .into_iter()
             .fold(Router::new(), |router, (entry, answer)| {

@@ -12,14 +12,15 @@ use serde_json::json;
 use super::listing::{self, FilterParams, Filters, RunSummary};
 use super::runs;
 use crate::auth::role::Role;
-use crate::cell::history::RunReview;
 use crate::core::job::ActorKind;
+use crate::db::states::{ExecutionOutcome, FailureKind};
+use crate::review::history::RunReview;
 use crate::web::AppState;
 use crate::web::error::WebError;
 use crate::web::identity::rules::{Routes, Rule};
 use crate::web::paths::RunId;
 
-pub fn routes() -> Routes {
+pub(crate) fn routes() -> Routes {
     Routes::new()
         .get("/runs.csv", Rule::Export(Role::Supervisor), runs_csv)
         .get(
@@ -37,7 +38,7 @@ pub fn routes() -> Routes {
 
 /// One task execution in the exports; times in seconds from the run's start.
 #[derive(Debug, Clone, Serialize, PartialEq)]
-pub struct TaskExport {
+pub(crate) struct TaskExport {
     pub run: i64,
     pub instruction_id: String,
     pub task: String,
@@ -49,12 +50,12 @@ pub struct TaskExport {
     pub end_s: Option<f64>,
     pub duration_s: Option<f64>,
     pub nominal_s: f64,
-    pub outcome: String,
-    pub error: Option<String>,
+    pub outcome: ExecutionOutcome,
+    pub error: Option<FailureKind>,
     pub note: Option<String>,
 }
 
-pub const RUN_COLUMNS: [&str; 21] = [
+pub(crate) const RUN_COLUMNS: [&str; 21] = [
     "run",
     "cell",
     "job",
@@ -78,7 +79,7 @@ pub const RUN_COLUMNS: [&str; 21] = [
     "f_del",
 ];
 
-pub const TASK_COLUMNS: [&str; 14] = [
+pub(crate) const TASK_COLUMNS: [&str; 14] = [
     "run",
     "instruction_id",
     "task",
@@ -112,15 +113,15 @@ fn tasks_of(review: &RunReview) -> Vec<TaskExport> {
             end_s: t.end.map(round),
             duration_s: t.end.map(|e| round(e - t.start)),
             nominal_s: t.nominal,
-            outcome: t.outcome.clone(),
-            error: t.error.clone(),
+            outcome: t.outcome,
+            error: t.error,
             note: t.note.clone(),
         })
         .collect()
 }
 
 /// Rows as CSV (RFC 4180): a header of `columns`, then each row's fields by those names.
-pub fn csv<T: Serialize>(columns: &[&str], rows: &[T]) -> String {
+pub(crate) fn csv<T: Serialize>(columns: &[&str], rows: &[T]) -> String {
     let mut out = columns.join(",") + "\r\n";
     for row in rows {
         let value = serde_json::to_value(row).unwrap_or_default();
@@ -157,7 +158,7 @@ fn quote(field: &str) -> String {
     }
 }
 
-pub fn csv_response(name: &str, body: String) -> Response {
+pub(crate) fn csv_response(name: &str, body: String) -> Response {
     (
         [
             (header::CONTENT_TYPE, "text/csv; charset=utf-8".to_string()),

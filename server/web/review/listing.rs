@@ -5,16 +5,18 @@
 use serde::{Deserialize, Serialize};
 
 use super::dates;
-use crate::cell::history::{self, RunReview};
+use crate::core::policy::Policy;
+use crate::core::status::{InstructionKind, RunStatus};
 use crate::db::Db;
 use crate::db::review::RunQuery;
+use crate::review::history::{self, RunReview};
 use crate::web::error::WebError;
 
-pub const PAGE_SIZE: i64 = 25;
+pub(crate) const PAGE_SIZE: i64 = 25;
 
 /// The query string as typed; every field optional and checked by [`Filters::parse`].
 #[derive(Debug, Clone, Default, Deserialize)]
-pub struct FilterParams {
+pub(crate) struct FilterParams {
     pub cell: Option<String>,
     pub job: Option<String>,
     pub operator: Option<String>,
@@ -26,17 +28,16 @@ pub struct FilterParams {
 
 /// The filters, checked.
 #[derive(Debug, Clone, Default, PartialEq)]
-pub struct Filters {
+pub(crate) struct Filters {
     pub query: RunQuery,
-    /// "finished", "blocked", "aborted" or "running".
-    pub status: Option<&'static str>,
+    pub status: Option<RunStatus>,
     pub page: i64,
     /// As typed, to fill the form again.
     pub params: Echo,
 }
 
 #[derive(Debug, Clone, Default, PartialEq)]
-pub struct Echo {
+pub(crate) struct Echo {
     pub cell: String,
     pub job: String,
     pub operator: String,
@@ -44,8 +45,6 @@ pub struct Echo {
     pub from: String,
     pub to: String,
 }
-
-const STATUSES: [&str; 4] = ["finished", "blocked", "aborted", "running"];
 
 fn given(value: &Option<String>) -> Option<&str> {
     value.as_deref().map(str::trim).filter(|v| !v.is_empty())
@@ -74,12 +73,14 @@ fn date(field: &str, value: &Option<String>) -> Result<Option<i64>, WebError> {
 }
 
 impl Filters {
-    pub fn parse(p: &FilterParams) -> Result<Filters, WebError> {
+    pub(crate) fn parse(p: &FilterParams) -> Result<Filters, WebError> {
         let status = match given(&p.outcome) {
             None => None,
-            Some(v) => Some(STATUSES.into_iter().find(|s| *s == v).ok_or_else(|| {
+            Some(v) => Some(RunStatus::named(v).ok_or_else(|| {
+                let [first @ .., last] = RunStatus::ALL.map(RunStatus::as_str);
                 WebError::BadRequest(format!(
-                    "The outcome filter must be one of finished, blocked, aborted or running, not '{v}'."
+                    "The outcome filter must be one of {} or {last}, not '{v}'.",
+                    first.join(", ")
                 ))
             })?),
         };
@@ -99,17 +100,13 @@ impl Filters {
                 WebError::BadRequest(format!("The page must be a number from 1, not '{v}'."))
             })?,
         };
-        let stored = status.map(|s| match s {
-            "blocked" | "running" => "open",
-            other => other,
-        });
         let echo = |v: &Option<String>| given(v).unwrap_or_default().to_string();
         Ok(Filters {
             query: RunQuery {
                 cell: id("cell", &p.cell)?,
                 job: id("job", &p.job)?,
                 operator: id("operator", &p.operator)?,
-                outcome: stored,
+                outcome: status.map(Into::into),
                 from,
                 until,
             },
@@ -127,7 +124,7 @@ impl Filters {
     }
 
     /// The filters as a query string (without the page), for links and exports.
-    pub fn query_string(&self) -> String {
+    pub(crate) fn query_string(&self) -> String {
         let e = &self.params;
         [
             ("cell", &e.cell),
@@ -157,7 +154,7 @@ fn encode(value: &str) -> String {
 
 /// One run in a list, in the words of the exports (docs/review.md names each field).
 #[derive(Debug, Clone, Serialize, PartialEq)]
-pub struct RunSummary {
+pub(crate) struct RunSummary {
     pub run: i64,
     pub cell: String,
     pub job: String,
@@ -165,11 +162,11 @@ pub struct RunSummary {
     pub operator: String,
     pub operator_id: i64,
     pub level: i64,
-    /// "merged" when the operator got an instruction above level 1, else "step".
-    pub instructions: &'static str,
-    /// How ready tasks were picked: "paper" or "fastest".
-    pub policy: &'static str,
-    pub outcome: String,
+    /// Merged when the operator got a merged instruction, else step.
+    pub instructions: InstructionKind,
+    /// How ready tasks were picked.
+    pub policy: Policy,
+    pub outcome: RunStatus,
     pub reason: Option<String>,
     pub started_at: String,
     pub ended_at: Option<String>,
@@ -184,7 +181,7 @@ pub struct RunSummary {
 }
 
 impl RunSummary {
-    pub fn of(review: &RunReview) -> RunSummary {
+    pub(crate) fn of(review: &RunReview) -> RunSummary {
         let (row, m) = (&review.row, &review.fluency);
         let round = |x: f64| (x * 10_000.0).round() / 10_000.0;
         RunSummary {
@@ -195,9 +192,9 @@ impl RunSummary {
             operator: row.operator.clone(),
             operator_id: row.operator_id,
             level: row.level,
-            instructions: if review.merged { "merged" } else { "step" },
-            policy: row.setup().policy.name(),
-            outcome: review.status.clone(),
+            instructions: review.instructions,
+            policy: row.policy,
+            outcome: review.status,
             reason: review.reason.clone(),
             started_at: dates::moment(row.started_at),
             ended_at: row.ended_at.map(dates::moment),
@@ -214,17 +211,17 @@ impl RunSummary {
 }
 
 /// A page of runs (or all of them, for the exports).
-pub struct Listing {
+pub(crate) struct Listing {
     pub runs: Vec<RunReview>,
     pub total: i64,
 }
 
 /// The runs `filters` select, newest first: one page, or all when `all`.
-pub async fn list(db: &Db, filters: &Filters, all: bool) -> Result<Listing, WebError> {
+pub(crate) async fn list(db: &Db, filters: &Filters, all: bool) -> Result<Listing, WebError> {
     let offset = (filters.page - 1).saturating_mul(PAGE_SIZE);
     match filters.status {
         // Blocked or running is the open runs a replay says so of: few, one per cell at most.
-        Some(status @ ("blocked" | "running")) => {
+        Some(status) if status.is_open() => {
             let mut runs = Vec::new();
             for row in db.review_runs(&filters.query, None).await? {
                 let review = history::review_row(db, row).await?;

@@ -11,20 +11,21 @@ use serde::Deserialize;
 
 use super::{dates, percent, seconds};
 use crate::auth::role::Role;
-use crate::cell::history::{self, median};
-use crate::cell::levels::top_level;
+use crate::core::status::RunStatus;
 use crate::db::audit::{Action, Record};
 use crate::db::levels::{LevelChangeRow, NewLevelChange, RULE};
 use crate::db::now_ms;
 use crate::db::review::RunQuery;
 use crate::export::escape;
+use crate::review::history::{self, median};
+use crate::review::levels::top_level;
 use crate::web::AppState;
 use crate::web::error::WebError;
 use crate::web::identity::access::Person;
 use crate::web::identity::rules::{Routes, Rule};
 use crate::web::paths::OperatorId;
 
-pub fn routes() -> Routes {
+pub(crate) fn routes() -> Routes {
     Routes::new()
         .get(
             "/operators/{operator}",
@@ -38,7 +39,7 @@ pub fn routes() -> Routes {
         )
 }
 
-pub struct ChangeLine {
+pub(crate) struct ChangeLine {
     pub at: String,
     pub from: i64,
     pub to: i64,
@@ -47,7 +48,7 @@ pub struct ChangeLine {
     pub runs: Vec<i64>,
 }
 
-pub struct JobHistory {
+pub(crate) struct JobHistory {
     pub job_id: i64,
     pub job: String,
     pub level: u32,
@@ -92,7 +93,10 @@ async fn operator(State(state): State<AppState>, id: OperatorId) -> Result<Html<
         let mine: Vec<&LevelChangeRow> = changes.iter().filter(|c| c.job_id == job.id).collect();
         let level = state.db.level(number, job.id).await?;
         let top = top_level(&state.db, job.id).await?;
-        let finished: Vec<_> = reviews.iter().filter(|r| r.status == "finished").collect();
+        let finished: Vec<_> = reviews
+            .iter()
+            .filter(|r| r.status == RunStatus::Finished)
+            .collect();
         let mut cycles: Vec<f64> = finished.iter().map(|r| r.fluency.makespan).collect();
         let mut delays: Vec<f64> = finished.iter().map(|r| r.fluency.f_del).collect();
         let first = reviews.iter().map(|r| r.row.started_at).min();
@@ -143,7 +147,7 @@ fn evidence_runs(evidence: &str) -> Vec<i64> {
 
 /// The level over time as a step line: from the first run (or change) to now, a dot at
 /// each change with its reason as a tooltip.
-pub fn level_plot(
+pub(crate) fn level_plot(
     changes: &[&LevelChangeRow],
     level: u32,
     top: u32,
@@ -208,7 +212,7 @@ pub fn level_plot(
 }
 
 #[derive(Debug, Deserialize)]
-pub struct OverrideForm {
+pub(crate) struct OverrideForm {
     pub job: String,
     pub level: String,
     pub reason: String,
@@ -232,7 +236,7 @@ async fn override_level(
         .trim()
         .parse::<i64>()
         .map_err(|_| WebError::BadRequest(format!("There is no job '{}'.", form.job)))?;
-    if !state.db.jobs().await?.iter().any(|j| j.id == job) {
+    if state.db.job(job).await?.is_none() {
         return Err(WebError::BadRequest(format!("There is no job '{job}'.")));
     }
     let top = top_level(&state.db, job).await?;

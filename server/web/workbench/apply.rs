@@ -22,7 +22,7 @@ use crate::web::identity::access::Person;
 
 /// Checks and stores one edit of the job's working version (see the module comment).
 /// `subject` is the task or template the form is about, to place its problems.
-pub async fn apply(
+pub(crate) async fn apply(
     state: &AppState,
     (by, what): (&Person, &str),
     job_id: i64,
@@ -68,7 +68,7 @@ pub async fn apply(
     let audit = edited(by, &w, what);
     match state
         .db
-        .save_draft(job_id, (w.row.id, w.row.revision), &source, &job, &audit)
+        .save_draft(job_id, (w.row.id, w.row.revision), &source, &audit)
         .await?
     {
         Saved::Saved { .. } => Ok(to_job_page(job_id)),
@@ -80,7 +80,7 @@ pub async fn apply(
 }
 
 /// The audit row of an edit of the working version `w`.
-pub fn edited(by: &Person, w: &Working, what: &str) -> Record {
+pub(crate) fn edited(by: &Person, w: &Working, what: &str) -> Record {
     Record::new(&by.author(), Action::JobEdited, &w.job.name).with(serde_json::json!({
         "job": w.job_id,
         "version": w.row.version,
@@ -90,7 +90,7 @@ pub fn edited(by: &Person, w: &Working, what: &str) -> Record {
 
 /// The refusal of a save over someone else's: what they changed since `opened`, with the
 /// refused form filled in again to resubmit on the new revision.
-pub async fn conflict(
+pub(crate) async fn conflict(
     state: &AppState,
     w: &Working,
     opened: &str,
@@ -111,7 +111,7 @@ pub async fn conflict(
     page(state, w, extras, StatusCode::CONFLICT).await
 }
 
-pub async fn page(
+pub(crate) async fn page(
     state: &AppState,
     w: &Working,
     extras: Extras,

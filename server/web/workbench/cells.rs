@@ -16,6 +16,7 @@ use serde::Deserialize;
 
 use crate::auth::role::Role;
 use crate::auth::secret::{new_token, token_hash};
+use crate::core::job::ActorKind;
 use crate::core::policy::Policy;
 use crate::db::audit::{Action, Record};
 use crate::db::workbench_cells::ActorRow;
@@ -26,7 +27,7 @@ use crate::web::identity::rules::{Routes, Rule};
 use crate::web::paths::{ActorId, KnownCell};
 use crate::web::review::dates;
 
-pub fn routes() -> Routes {
+pub(crate) fn routes() -> Routes {
     Routes::new()
         .get("/cells", Rule::Role(Role::Engineer), list)
         .post("/cells", Rule::Role(Role::Engineer), create)
@@ -48,31 +49,31 @@ pub fn routes() -> Routes {
         )
 }
 
-pub struct Offer {
+pub(crate) struct Offer {
     pub id: i64,
     pub name: String,
     pub offered: bool,
 }
 
-pub struct ActorView {
+pub(crate) struct ActorView {
     pub actor: String,
-    pub kind: String,
+    pub kind: ActorKind,
     pub name: String,
     /// For a robot: "token made 2026-12-16 18:00:00", "no token: connects without one (demo
     /// cell)" or "no token: cannot connect yet".
     pub credential: String,
 }
 
-pub struct StationView {
+pub(crate) struct StationView {
     pub id: i64,
     pub enrolled: String,
     pub last_seen: String,
 }
 
-pub struct CellView {
+pub(crate) struct CellView {
     pub id: i64,
     pub name: String,
-    pub policy: String,
+    pub policy: Policy,
     pub offers: Vec<Offer>,
     pub actors: Vec<ActorView>,
     pub stations: Vec<StationView>,
@@ -90,11 +91,13 @@ struct CellsPage {
 
 /// What the page shows of a robot's credential.
 fn credential(actor: &ActorRow, demo: bool) -> String {
-    match (actor.kind.as_str(), actor.token_set_at) {
-        ("robot", Some(at)) => format!("token made {}", dates::moment(at)),
-        ("robot", None) if demo => "no token: connects without one (demo cell)".to_string(),
-        ("robot", None) => "no token: cannot connect yet".to_string(),
-        _ => String::new(),
+    match (actor.kind, actor.token_set_at) {
+        (ActorKind::Robot, Some(at)) => format!("token made {}", dates::moment(at)),
+        (ActorKind::Robot, None) if demo => {
+            "no token: connects without one (demo cell)".to_string()
+        }
+        (ActorKind::Robot, None) => "no token: cannot connect yet".to_string(),
+        (ActorKind::Human, _) => String::new(),
     }
 }
 
@@ -263,16 +266,14 @@ async fn put_actor(
 ) -> Result<Response, WebError> {
     let cell = cell.id;
     let actor = input.actor.trim().to_string();
-    let error = if actor.is_empty() || actor.contains(char::is_whitespace) {
-        "actor: give the actor an id without spaces, as the jobs name it (e.g. panda)"
-    } else if input.kind != "human" && input.kind != "robot" {
-        "kind: an actor is human or robot"
-    } else {
-        ""
-    };
-    if !error.is_empty() {
+    if actor.is_empty() || actor.contains(char::is_whitespace) {
+        let error = "actor: give the actor an id without spaces, as the jobs name it (e.g. panda)";
         return page(&state, error.into(), StatusCode::UNPROCESSABLE_ENTITY).await;
     }
+    let Some(kind) = ActorKind::named(&input.kind) else {
+        let error = "kind: an actor is human or robot";
+        return page(&state, error.into(), StatusCode::UNPROCESSABLE_ENTITY).await;
+    };
     let name = match input.name.trim() {
         "" => actor.clone(),
         name => name.to_string(),
@@ -282,10 +283,10 @@ async fn put_actor(
         Action::ActorPut,
         format!("cell {cell} {actor}"),
     )
-    .with(serde_json::json!({ "cell": cell, "actor": actor, "kind": input.kind, "name": name }));
+    .with(serde_json::json!({ "cell": cell, "actor": actor, "kind": kind.as_str(), "name": name }));
     state
         .db
-        .put_cell_actor(cell, (&actor, &input.kind, &name), &audit)
+        .put_cell_actor(cell, (&actor, kind, &name), &audit)
         .await?;
     state.cells.reload(cell).await;
     Ok(back())

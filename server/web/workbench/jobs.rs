@@ -26,7 +26,7 @@ use crate::web::identity::access::Person;
 use crate::web::identity::rules::{Routes, Rule};
 use crate::web::paths::JobId;
 
-pub fn routes() -> Routes {
+pub(crate) fn routes() -> Routes {
     Routes::new()
         .get("/jobs", Rule::Role(Role::Engineer), list)
         .post("/jobs", Rule::Role(Role::Engineer), create)
@@ -34,7 +34,7 @@ pub fn routes() -> Routes {
         .get("/jobs/{job}", Rule::Role(Role::Engineer), show)
 }
 
-pub struct JobItem {
+pub(crate) struct JobItem {
     pub id: i64,
     pub name: String,
     pub versions: String,
@@ -204,12 +204,7 @@ async fn import(
         Err(problems) => return refuse_import(&state, problem_lines(&problems)).await,
     };
     let imported = Record::new(&person.author(), Action::JobImported, &job.name);
-    let existing = state
-        .db
-        .job_names()
-        .await?
-        .into_iter()
-        .find(|j| j.name == job.name);
+    let existing = state.db.job_named(&job.name).await?;
     let id = match existing {
         None => match state.db.create_job(&source, &job, &imported).await? {
             Some(id) => id,
@@ -225,13 +220,7 @@ async fn import(
             let w = working(&state, existing.id).await?;
             match state
                 .db
-                .save_draft(
-                    existing.id,
-                    (w.row.id, w.row.revision),
-                    &source,
-                    &job,
-                    &imported,
-                )
+                .save_draft(existing.id, (w.row.id, w.row.revision), &source, &imported)
                 .await?
             {
                 Saved::Saved { .. } => existing.id,

@@ -19,7 +19,7 @@ use crate::web::identity::access::Person;
 use crate::web::identity::rules::{Routes, Rule};
 use crate::web::paths::OperatorId;
 
-pub fn routes() -> Routes {
+pub(crate) fn routes() -> Routes {
     Routes::new()
         .get("/operators", Rule::Role(Role::Engineer), list)
         .post("/operators", Rule::Role(Role::Admin), create)
@@ -30,7 +30,7 @@ pub fn routes() -> Routes {
         )
 }
 
-pub struct OperatorView {
+pub(crate) struct OperatorView {
     pub id: i64,
     pub name: String,
     /// (job, level) for every job.

@@ -9,7 +9,6 @@ use axum::response::{IntoResponse, Redirect, Response};
 use super::apply::{conflict, page};
 use super::edits::OpenedInput;
 use super::page::Extras;
-use super::versions::find;
 use super::{parse_opened, working};
 use crate::core::jobfile;
 use crate::core::validate;
@@ -19,7 +18,7 @@ use crate::web::error::WebError;
 use crate::web::identity::access::Person;
 use crate::web::paths::{JobId, VersionNo};
 
-pub async fn release(
+pub(crate) async fn release(
     State(state): State<AppState>,
     person: Person,
     JobId(job_id): JobId,
@@ -61,13 +60,19 @@ pub async fn release(
 
 /// `POST /jobs/{job}/versions/{version}/retire`: a released version no longer offered to
 /// cells.
-pub async fn retire(
+pub(crate) async fn retire(
     State(state): State<AppState>,
     person: Person,
     job: JobId,
     version: VersionNo,
 ) -> Result<Response, WebError> {
-    let (_, row) = find(&state, &job, &version).await?;
+    let row = state
+        .db
+        .numbered_version(job.0, version.0)
+        .await?
+        .ok_or_else(|| {
+            WebError::NotFound(format!("Job {} has no version {}.", job.0, version.0))
+        })?;
     let name = state
         .db
         .job_name(job.0)

@@ -1,6 +1,6 @@
 //! A version's page (its status, its tasks, its drawing and what changed since the previous
 //! version) and its downloads: the job file as stored (which reads back as the same job),
-//! the graph as Graphviz DOT and as SVG, and the planner's JSON instance (planning.md).
+//! the graph as Graphviz DOT and as SVG, and the planner's JSON instance (docs/planner.md).
 
 use askama::Template;
 use axum::extract::State;
@@ -12,6 +12,7 @@ use super::read_version;
 use crate::auth::role::Role;
 use crate::core::diff::diff;
 use crate::core::planning;
+use crate::db::states::VersionStatus;
 use crate::db::versions::VersionRow;
 use crate::export;
 use crate::web::AppState;
@@ -19,7 +20,7 @@ use crate::web::error::WebError;
 use crate::web::identity::rules::{Routes, Rule};
 use crate::web::paths::{JobId, VersionNo};
 
-pub fn routes() -> Routes {
+pub(crate) fn routes() -> Routes {
     Routes::new()
         .get(
             "/jobs/{job}/versions/{version}",
@@ -59,7 +60,7 @@ struct VersionPage {
     job_id: i64,
     name: String,
     version: i64,
-    status: String,
+    status: VersionStatus,
     previous: i64,
     changes: Vec<String>,
     tasks: Vec<(String, String, String, String)>,
@@ -105,7 +106,7 @@ async fn show(
         job_id: row.job_id,
         name: job.name.clone(),
         version: row.version,
-        status: row.status.clone(),
+        status: row.status,
         previous: previous.map_or(0, |p| p.version),
         changes,
         tasks: job
