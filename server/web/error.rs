@@ -18,8 +18,7 @@ use serde_json::json;
     not(test),
     expect(
         dead_code,
-        reason = "401 and 403 wait for sign-in (the identity extractors); 409 and 422 are \
-                  answered as the workbench's own pages so far"
+        reason = "409 is answered as the workbench's own page so far"
     )
 )]
 pub(crate) enum WebError {
