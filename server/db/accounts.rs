@@ -1,7 +1,7 @@
-//! Accounts: a name, roles, a password hash, an operator's badge and PIN (as keyed hashes,
-//! `sign_in_codes`), and the operator profile (`operators`) an account with the role
-//! operator has, which runs and levels hang off. Every change writes its audit row in the
-//! same transaction.
+//! Accounts: a name, roles, whether it is disabled, and the operator profile (`operators`)
+//! an account with the role operator has, which runs and levels hang off. What an account
+//! signs in with is `credentials`'. Every change writes its audit row in the same
+//! transaction.
 
 use sqlx::{AssertSqlSafe, FromRow, SqliteConnection};
 
@@ -28,7 +28,7 @@ pub struct Account {
 }
 
 #[derive(FromRow)]
-struct AccountRow {
+pub(super) struct AccountRow {
     id: i64,
     name: String,
     password_hash: Option<String>,
@@ -41,7 +41,7 @@ struct AccountRow {
 }
 
 impl AccountRow {
-    fn account(self) -> (Account, Option<String>) {
+    pub(super) fn account(self) -> (Account, Option<String>) {
         let account = Account {
             id: self.id,
             name: self.name,
@@ -58,7 +58,7 @@ impl AccountRow {
 }
 
 // Joined with constant tails only (`AssertSqlSafe`); every value is bound.
-const SELECT: &str = "SELECT a.id, a.name, a.password_hash, a.disabled_at, a.created_at,
+pub(super) const SELECT: &str = "SELECT a.id, a.name, a.password_hash, a.disabled_at, a.created_at,
     (SELECT group_concat(role) FROM account_roles r WHERE r.account_id = a.id) AS roles,
     EXISTS (SELECT 1 FROM sign_in_codes c WHERE c.account_id = a.id AND c.kind = 'badge')
         AS has_badge,
@@ -88,7 +88,7 @@ pub enum AccountError {
     Database(#[from] sqlx::Error),
 }
 
-fn unique_violation(err: &sqlx::Error) -> bool {
+pub(super) fn unique_violation(err: &sqlx::Error) -> bool {
     err.as_database_error()
         .is_some_and(|e| e.is_unique_violation())
 }
@@ -124,20 +124,6 @@ impl Db {
         Ok(row.map(AccountRow::account))
     }
 
-    /// The enabled operator whose badge or PIN hashes to `code_hash`.
-    pub async fn operator_by_code(&self, code_hash: &[u8]) -> Result<Option<Account>, sqlx::Error> {
-        let row: Option<AccountRow> = sqlx::query_as(AssertSqlSafe(format!(
-            "{SELECT} JOIN sign_in_codes k ON k.account_id = a.id
-             WHERE k.code_hash = ? AND a.disabled_at IS NULL"
-        )))
-        .bind(code_hash)
-        .fetch_optional(&self.pool)
-        .await?;
-        Ok(row
-            .map(|r| r.account().0)
-            .filter(|a| a.roles.holds(Role::Operator) && a.operator.is_some()))
-    }
-
     /// Adds an account (with its operator profile when it is an operator); its id.
     pub async fn add_account(&self, new: &NewAccount, by: &Author) -> Result<i64, AccountError> {
         if new.roles.is_empty() {
@@ -169,7 +155,7 @@ impl Db {
         write_roles(&mut tx, id, name, new.roles).await?;
         for (code, kind) in [(&new.badge, CodeKind::Badge), (&new.pin, CodeKind::Pin)] {
             if let Some(hash) = code {
-                write_code(&mut tx, id, kind, hash).await?;
+                super::credentials::write_code(&mut tx, id, kind, hash).await?;
             }
         }
         let details = serde_json::json!({
@@ -205,39 +191,6 @@ impl Db {
         Ok(())
     }
 
-    /// Sets a new password hash and ends the account's other sessions (all but `keep`, the
-    /// session of the person changing their own password).
-    pub async fn set_password(
-        &self,
-        id: i64,
-        hash: &str,
-        keep: Option<&[u8]>,
-        by: &Author,
-    ) -> Result<(), AccountError> {
-        let mut tx = self.pool.begin().await?;
-        let name = account_name(&mut tx, id).await?;
-        sqlx::query("UPDATE accounts SET password_hash = ? WHERE id = ?")
-            .bind(hash)
-            .bind(id)
-            .execute(&mut *tx)
-            .await?;
-        sqlx::query("DELETE FROM sessions WHERE account_id = ? AND token_hash IS NOT ?")
-            .bind(id)
-            .bind(keep)
-            .execute(&mut *tx)
-            .await?;
-        audit::record(
-            &mut tx,
-            by,
-            Action::AccountPassword,
-            &name,
-            serde_json::json!({}),
-        )
-        .await?;
-        tx.commit().await?;
-        Ok(())
-    }
-
     /// Disables (its sessions end at once) or enables an account; the last admin stays.
     pub async fn set_disabled(
         &self,
@@ -268,43 +221,12 @@ impl Db {
         tx.commit().await?;
         Ok(())
     }
-
-    /// Sets (or with `None` removes) an operator's badge or PIN.
-    pub async fn set_code(
-        &self,
-        id: i64,
-        kind: CodeKind,
-        hash: Option<&[u8]>,
-        by: &Author,
-    ) -> Result<(), AccountError> {
-        let account = self
-            .account(id)
-            .await?
-            .ok_or(AccountError::NoSuchAccount(id))?;
-        if hash.is_some() && !account.roles.holds(Role::Operator) {
-            return Err(AccountError::NotAnOperator(kind));
-        }
-        let mut tx = self.pool.begin().await?;
-        sqlx::query("DELETE FROM sign_in_codes WHERE account_id = ? AND kind = ?")
-            .bind(id)
-            .bind(kind.name())
-            .execute(&mut *tx)
-            .await?;
-        if let Some(hash) = hash {
-            write_code(&mut tx, id, kind, hash).await?;
-        }
-        let action = match kind {
-            CodeKind::Badge => Action::AccountBadge,
-            CodeKind::Pin => Action::AccountPin,
-        };
-        let details = serde_json::json!({ "removed": hash.is_none() });
-        audit::record(&mut tx, by, action, &account.name, details).await?;
-        tx.commit().await?;
-        Ok(())
-    }
 }
 
-async fn account_name(conn: &mut SqliteConnection, id: i64) -> Result<String, AccountError> {
+pub(super) async fn account_name(
+    conn: &mut SqliteConnection,
+    id: i64,
+) -> Result<String, AccountError> {
     let row: Option<(String,)> = sqlx::query_as("SELECT name FROM accounts WHERE id = ?")
         .bind(id)
         .fetch_optional(&mut *conn)
@@ -372,26 +294,4 @@ async fn write_roles(
         }
     }
     Ok(())
-}
-
-async fn write_code(
-    conn: &mut SqliteConnection,
-    id: i64,
-    kind: CodeKind,
-    hash: &[u8],
-) -> Result<(), AccountError> {
-    let inserted = sqlx::query(
-        "INSERT INTO sign_in_codes (code_hash, account_id, kind, set_at) VALUES (?, ?, ?, ?)",
-    )
-    .bind(hash)
-    .bind(id)
-    .bind(kind.name())
-    .bind(now_ms())
-    .execute(&mut *conn)
-    .await;
-    match inserted {
-        Ok(_) => Ok(()),
-        Err(err) if unique_violation(&err) => Err(AccountError::CodeTaken(kind)),
-        Err(err) => Err(err.into()),
-    }
 }

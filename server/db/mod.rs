@@ -6,14 +6,15 @@
 //! [`levels`] (changes of level and their audit rows), [`versions`] (drafts, releases,
 //! revisions) and [`workbench_cells`] (what cells offer, levels set by hand);
 //! [`states`]: the states stored as text, as types.
-//! Who may do what (docs/security.md): [`accounts`] (names, roles, passwords, badges and
-//! PINs, operator profiles), [`sessions`], [`stations`], [`robot_credentials`],
+//! Who may do what (docs/security.md): [`accounts`] (names, roles, operator profiles),
+//! [`credentials`] (password hashes, badges and PINs), [`sessions`], [`stations`], [`robot_credentials`],
 //! [`api_tokens`], [`secrets`] (the server's own keys) and [`audit`] (who changed what).
 
 pub mod accounts;
 pub mod api_tokens;
 pub mod audit;
 pub(crate) mod cells;
+pub(crate) mod credentials;
 pub(crate) mod events;
 pub(crate) mod jobs;
 pub mod levels;

@@ -15,11 +15,9 @@ use axum::response::{Html, IntoResponse, Redirect, Response};
 use serde::Deserialize;
 
 use crate::auth::role::Role;
-use crate::auth::secret::{new_token, token_hash};
 use crate::core::job::ActorKind;
 use crate::core::policy::Policy;
 use crate::db::audit::{Action, Record};
-use crate::db::workbench_cells::ActorRow;
 use crate::web::AppState;
 use crate::web::error::WebError;
 use crate::web::identity::access::Person;
@@ -41,11 +39,6 @@ pub(crate) fn routes() -> Routes {
             "/cells/{cell}/actors/{actor}/delete",
             Rule::Role(Role::Engineer),
             remove_actor,
-        )
-        .post(
-            "/cells/{cell}/actors/{actor}/token",
-            Rule::Role(Role::Admin),
-            new_robot_token,
         )
 }
 
@@ -89,23 +82,11 @@ struct CellsPage {
     new_token: Option<(i64, String, String)>,
 }
 
-/// What the page shows of a robot's credential.
-fn credential(actor: &ActorRow, demo: bool) -> String {
-    match (actor.kind, actor.token_set_at) {
-        (ActorKind::Robot, Some(at)) => format!("token made {}", dates::moment(at)),
-        (ActorKind::Robot, None) if demo => {
-            "no token: connects without one (demo cell)".to_string()
-        }
-        (ActorKind::Robot, None) => "no token: cannot connect yet".to_string(),
-        (ActorKind::Human, _) => String::new(),
-    }
-}
-
 async fn page(state: &AppState, error: String, status: StatusCode) -> Result<Response, WebError> {
     render(state, None, error, None, status).await
 }
 
-async fn render(
+pub(super) async fn render(
     state: &AppState,
     person: Option<&Person>,
     error: String,
@@ -140,7 +121,7 @@ async fn render(
                 .await?
                 .into_iter()
                 .map(|a| ActorView {
-                    credential: credential(&a, cell.demo),
+                    credential: super::robot_tokens::credential(&a, cell.demo),
                     actor: a.actor,
                     kind: a.kind,
                     name: a.name,
@@ -308,26 +289,4 @@ async fn remove_actor(
     state.db.remove_cell_actor(cell, &actor, &audit).await?;
     state.cells.reload(cell).await;
     Ok(back())
-}
-
-/// A robot's new token (the old one stops working at its next hello), shown this once.
-async fn new_robot_token(
-    State(state): State<AppState>,
-    person: Person,
-    KnownCell(cell): KnownCell,
-    ActorId(actor): ActorId,
-) -> Result<Response, WebError> {
-    let token = new_token();
-    let made = state
-        .db
-        .set_robot_token(cell.id, &actor, &token_hash(&token), &person.author())
-        .await?;
-    if !made {
-        return Err(WebError::NotFound(format!(
-            "{} has no robot '{actor}'.",
-            cell.name()
-        )));
-    }
-    let shown = Some((cell.id, actor, token));
-    render(&state, Some(&person), String::new(), shown, StatusCode::OK).await
 }

@@ -11,7 +11,8 @@
 //!   [`apply`], which checks the revision the engineer opened and the job's rules before
 //!   anything is stored. [`release`]: releasing a draft, retiring a version.
 //! - [`versions`]: a version's page (what changed since the previous) and its downloads.
-//! - [`trial`]: the "try it" simulation. [`cells`], [`operators`]: management pages.
+//! - [`trial`]: the "try it" simulation. [`cells`], [`operators`]: management pages;
+//!   [`robot_tokens`]: a robot's credential on `/cells`.
 //! - [`capabilities`]: the capability-aware cost table of a pasted capability file.
 
 pub(crate) mod apply;
@@ -23,6 +24,7 @@ pub(crate) mod jobs;
 pub(crate) mod operators;
 pub(crate) mod page;
 pub(crate) mod release;
+pub(crate) mod robot_tokens;
 pub(crate) mod trial;
 pub(crate) mod versions;
 
@@ -42,6 +44,7 @@ pub(crate) fn routes() -> Routes {
         .merge(edits::routes())
         .merge(versions::routes())
         .merge(cells::routes())
+        .merge(robot_tokens::routes())
         .merge(operators::routes())
         .merge(capabilities::routes())
 }

@@ -1,0 +1,61 @@
+//! A robot's credential on `/cells`: what the page says of it (only whether a token is set
+//! and when), and an admin's new token, shown once on the page that made it; the previous
+//! token stops working at the robot's next hello. `tandem robots token` does the same.
+
+use axum::extract::State;
+use axum::http::StatusCode;
+use axum::response::Response;
+
+use super::cells::render;
+use crate::auth::role::Role;
+use crate::auth::secret::{new_token, token_hash};
+use crate::core::job::ActorKind;
+use crate::db::workbench_cells::ActorRow;
+use crate::web::AppState;
+use crate::web::error::WebError;
+use crate::web::identity::access::Person;
+use crate::web::identity::rules::{Routes, Rule};
+use crate::web::paths::{ActorId, KnownCell};
+use crate::web::review::dates;
+
+pub(crate) fn routes() -> Routes {
+    Routes::new().post(
+        "/cells/{cell}/actors/{actor}/token",
+        Rule::Role(Role::Admin),
+        new_robot_token,
+    )
+}
+
+/// What the page shows of a robot's credential.
+pub(super) fn credential(actor: &ActorRow, demo: bool) -> String {
+    match (actor.kind, actor.token_set_at) {
+        (ActorKind::Robot, Some(at)) => format!("token made {}", dates::moment(at)),
+        (ActorKind::Robot, None) if demo => {
+            "no token: connects without one (demo cell)".to_string()
+        }
+        (ActorKind::Robot, None) => "no token: cannot connect yet".to_string(),
+        (ActorKind::Human, _) => String::new(),
+    }
+}
+
+/// A robot's new token (the old one stops working at its next hello), shown this once.
+async fn new_robot_token(
+    State(state): State<AppState>,
+    person: Person,
+    KnownCell(cell): KnownCell,
+    ActorId(actor): ActorId,
+) -> Result<Response, WebError> {
+    let token = new_token();
+    let made = state
+        .db
+        .set_robot_token(cell.id, &actor, &token_hash(&token), &person.author())
+        .await?;
+    if !made {
+        return Err(WebError::NotFound(format!(
+            "{} has no robot '{actor}'.",
+            cell.name()
+        )));
+    }
+    let shown = Some((cell.id, actor, token));
+    render(&state, Some(&person), String::new(), shown, StatusCode::OK).await
+}
