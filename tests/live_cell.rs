@@ -4,6 +4,8 @@
 //! database would not take.
 
 use crate::common::{Hmi, Robot, do_t1_and_t2, spawn_app, tasks};
+use tandem::core::status::RunStatus;
+use tandem::db::states::{ExecutionOutcome, RunOutcome};
 use tandem::protocol::{FromHmi, RobotError, ToHmi, ToRobot};
 
 const FAST: f64 = 0.005;
@@ -12,7 +14,7 @@ const FAST: f64 = 0.005;
 async fn a_novice_runs_the_reference_job_over_both_websockets_to_the_end() {
     let app = spawn_app().await;
     let _panda = app.panda(FAST, &[]);
-    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    let mut hmi = Hmi::connect(&app, 1).await;
     hmi.wait_for_robot().await;
     hmi.start_run(&app, "Nora Novice", "Connector box").await;
     let shown = hmi.done_to_the_end().await;
@@ -22,7 +24,7 @@ async fn a_novice_runs_the_reference_job_over_both_websockets_to_the_end() {
     );
     assert!(shown.iter().all(|(_, kind)| kind == "step"));
     let run = hmi.last.run.clone().expect("a run");
-    assert_eq!(run.status, "finished");
+    assert_eq!(run.status, RunStatus::Finished);
 
     let executions = app.db.executions(run.id).await.expect("executions");
     let done: Vec<&str> = executions.iter().map(|e| e.task.as_str()).collect();
@@ -32,7 +34,11 @@ async fn a_novice_runs_the_reference_job_over_both_websockets_to_the_end() {
             "T1", "T2", "T3", "T4", "T5", "T6", "T10", "T11", "T12", "T13", "T15"
         ]
     );
-    assert!(executions.iter().all(|e| e.outcome == "done"));
+    assert!(
+        executions
+            .iter()
+            .all(|e| e.outcome == ExecutionOutcome::Done)
+    );
     let robot: Vec<&str> = executions
         .iter()
         .filter(|e| e.actor == "panda")
@@ -45,7 +51,7 @@ async fn a_novice_runs_the_reference_job_over_both_websockets_to_the_end() {
 async fn the_expert_gets_the_merged_wiring_task() {
     let app = spawn_app().await;
     let _panda = app.panda(FAST, &[]);
-    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    let mut hmi = Hmi::connect(&app, 1).await;
     hmi.wait_for_robot().await;
     hmi.start_run(&app, "Erik Expert", "Connector box").await;
     let shown = hmi.done_to_the_end().await;
@@ -62,7 +68,7 @@ async fn a_robot_failure_shows_the_recovery_path_to_the_operator_and_the_run_fin
         ("T4", RobotError::Restorable),
     ];
     let _panda = app.panda(FAST, &fails);
-    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    let mut hmi = Hmi::connect(&app, 1).await;
     hmi.wait_for_robot().await;
     hmi.start_run(&app, "Nora Novice", "Connector box").await;
     let mut recovery = Vec::new();
@@ -71,17 +77,23 @@ async fn a_robot_failure_shows_the_recovery_path_to_the_operator_and_the_run_fin
         let s = hmi
             .wait_for("a new instruction or the end", |s| {
                 s.run.as_ref().is_some_and(|r| {
-                    r.status == "finished"
+                    r.status == RunStatus::Finished
                         || r.instruction.as_ref().is_some_and(|i| i.id != last_id)
                 })
             })
             .await;
         let run = s.run.expect("a run");
-        let Some(instruction) = run.instruction.filter(|_| run.status != "finished") else {
+        let Some(instruction) = run
+            .instruction
+            .filter(|_| run.status != RunStatus::Finished)
+        else {
             break;
         };
         if let Some(of) = &instruction.recovery_of {
-            let kind = instruction.recovery_kind.clone().unwrap_or_default();
+            let kind = instruction
+                .recovery_kind
+                .map(|k| k.as_str().to_string())
+                .unwrap_or_default();
             recovery.push((instruction.task.clone(), of.clone(), kind));
         }
         last_id = instruction.id.clone();
@@ -103,25 +115,25 @@ async fn a_robot_failure_shows_the_recovery_path_to_the_operator_and_the_run_fin
         ]
     );
     let run = hmi.last.run.clone().expect("a run");
-    assert_eq!(run.status, "finished");
+    assert_eq!(run.status, RunStatus::Finished);
     let executions = app.db.executions(run.id).await.expect("executions");
     let failed: Vec<&str> = executions
         .iter()
-        .filter(|e| e.outcome == "failed")
+        .filter(|e| e.outcome == ExecutionOutcome::Failed)
         .map(|e| e.task.as_str())
         .collect();
     assert_eq!(failed, ["T4", "T4"]);
     assert!(
         executions
             .iter()
-            .any(|e| e.task == "T5" && e.outcome == "done")
+            .any(|e| e.task == "T5" && e.outcome == ExecutionOutcome::Done)
     );
 }
 
 #[tokio::test]
 async fn a_done_pressed_twice_counts_once() {
     let app = spawn_app().await;
-    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    let mut hmi = Hmi::connect(&app, 1).await;
     hmi.start_run(&app, "Nora Novice", "Connector box").await;
     let id = hmi
         .last
@@ -156,7 +168,7 @@ async fn an_aborted_run_is_logged_with_its_reason_and_cancels_the_robot_goal() {
     let app = spawn_app().await;
     let mut robot = Robot::connect(&app).await;
     robot.hello().await;
-    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    let mut hmi = Hmi::connect(&app, 1).await;
     hmi.start_run(&app, "Nora Novice", "Connector box").await;
     do_t1_and_t2(&mut hmi).await;
     let (goal, _) = robot.goal().await;
@@ -166,20 +178,22 @@ async fn an_aborted_run_is_logged_with_its_reason_and_cancels_the_robot_goal() {
     .await;
     let s = hmi
         .wait_for("the run to be aborted", |s| {
-            s.run.as_ref().is_some_and(|r| r.status == "aborted")
+            s.run
+                .as_ref()
+                .is_some_and(|r| r.status == RunStatus::Aborted)
         })
         .await;
     assert_eq!(s.run.and_then(|r| r.reason).as_deref(), Some("safety stop"));
     assert_eq!(robot.next().await, Some(ToRobot::Cancel { goal_id: goal }));
     let row = app.db.last_run(1).await.expect("a run").expect("the run");
-    assert_eq!(row.outcome, "aborted");
+    assert_eq!(row.outcome, RunOutcome::Aborted);
     assert_eq!(row.reason.as_deref(), Some("safety stop"));
 }
 
 #[tokio::test]
 async fn the_station_hears_heartbeats_while_the_cell_waits_on_the_database_then_the_refusal() {
     let app = spawn_app().await;
-    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    let mut hmi = Hmi::connect(&app, 1).await;
     hmi.start_run(&app, "Nora Novice", "Connector box").await;
     let instruction = hmi.last.run.clone().and_then(|r| r.instruction);
     let instruction_id = instruction.expect("T1 shown").id;
@@ -194,7 +208,7 @@ async fn the_station_hears_heartbeats_while_the_cell_waits_on_the_database_then_
         match hmi.next().await.expect("the connection stays open") {
             ToHmi::Heartbeat => beats += 1,
             ToHmi::Error { message } => break message,
-            ToHmi::Snapshot(_) => {}
+            ToHmi::Snapshot(_) | ToHmi::IdleWarning { .. } | ToHmi::SignedOut { .. } => {}
         }
     };
     assert_eq!(refusal, "the change could not be saved; try again");

@@ -1,11 +1,12 @@
 //! The cell's policy over real WebSockets: a cell set to "fastest" plans with the median
 //! times of its own logged runs (a robot slow in the logs loses the connectors to the
 //! operator), each run keeps the policy and the times it planned with, a failed robot task
-//! is still repaired as scheduling.md says, and a restart rebuilds the same run from the log.
+//! is still repaired as docs/scheduling.md says, and a restart rebuilds the same run from the log.
 
 use crate::common::logged::{DAY, Goes, HOUR, log_run};
 use crate::common::{Hmi, TestApp, settings, spawn_app, start, tasks};
 use tandem::core::policy::Policy;
+use tandem::db::states::{ExecutionOutcome, RunOutcome};
 use tandem::protocol::{FromHmi, RobotError};
 
 const FAST: f64 = 0.005;
@@ -29,7 +30,7 @@ async fn fastest_cell() -> TestApp {
 }
 
 async fn station(app: &TestApp) -> Hmi {
-    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    let mut hmi = Hmi::connect(app, 1).await;
     hmi.wait_for_robot().await;
     hmi
 }
@@ -51,7 +52,7 @@ async fn a_fastest_cell_with_a_slow_robot_in_its_logs_gives_the_connectors_to_th
         ]
     );
     let run = app.db.last_run(1).await.expect("read").expect("a run");
-    assert_eq!(run.outcome, "finished");
+    assert_eq!(run.outcome, RunOutcome::Finished);
     let setup = run.setup();
     assert_eq!(setup.policy, Policy::Fastest);
     let job = app
@@ -68,7 +69,7 @@ async fn a_fastest_cell_with_a_slow_robot_in_its_logs_gives_the_connectors_to_th
     );
     let executions = app.db.executions(run.id).await.expect("executions");
     assert!(executions.iter().all(|e| e.actor == "operator"));
-    let page = app.http.get(&format!("/runs/{}", run.id)).await.body;
+    let page = app.supervisor.get(&format!("/runs/{}", run.id)).await.body;
     assert!(
         page.contains(r#"<span id="policy">fastest policy</span>"#),
         "{page}"
@@ -144,10 +145,12 @@ async fn a_fastest_run_is_rebuilt_after_a_restart_and_goes_on_where_it_was() {
         s.robots.iter().all(|r| !r.connected)
     })
     .await;
+    let key = hmi.key.clone();
     let dir = app.stop().await;
 
     let app = start(dir, &s).await;
-    let mut hmi = Hmi::connect_retrying(&app.ws("/ws/hmi/1")).await;
+    // The station and its operator's session outlive the restart.
+    let mut hmi = Hmi::connect_retrying(&app.ws("/ws/hmi/1"), &app.db, key).await;
     let snapshot = hmi
         .wait_for("the rebuilt run", |s| {
             s.run.as_ref().is_some_and(|r| r.instruction.is_some())
@@ -200,8 +203,8 @@ async fn a_fastest_cell_still_repairs_a_failed_robot_task_by_restoring_then_corr
         ]
     );
     let run = app.db.last_run(1).await.expect("read").expect("a run");
-    assert_eq!(run.outcome, "finished");
-    let robot: Vec<(String, String)> = app
+    assert_eq!(run.outcome, RunOutcome::Finished);
+    let robot: Vec<(String, ExecutionOutcome)> = app
         .db
         .executions(run.id)
         .await

@@ -6,8 +6,11 @@ use std::collections::HashMap;
 use std::process::{Child, Command, Stdio};
 use std::time::Duration;
 
+use crate::common::people::{enrol, sign_in_at};
 use crate::common::{Hmi, free_port, tasks};
+use tandem::core::status::RunStatus;
 use tandem::db::Db;
+use tandem::db::states::ExecutionOutcome;
 use tandem::panda::{self, PandaSettings};
 use tandem::protocol::FromHmi;
 
@@ -38,6 +41,23 @@ fn serve(port: u16, database: &str) -> Server {
     Server(child)
 }
 
+/// The database of the server on `port`, once the server has made it (it migrates and
+/// seeds first; a second process opening it meanwhile would race it).
+async fn ready(port: u16, database: &str) -> Db {
+    let deadline = tokio::time::Instant::now() + crate::common::WAIT;
+    while tokio::net::TcpStream::connect(("127.0.0.1", port))
+        .await
+        .is_err()
+    {
+        assert!(
+            tokio::time::Instant::now() < deadline,
+            "the server did not start"
+        );
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+    Db::open(database).await.expect("the database opens")
+}
+
 #[tokio::test]
 async fn a_run_killed_with_sigkill_continues_after_a_restart_and_logs_each_task_once() {
     let dir = tempfile::tempdir().expect("a temp dir");
@@ -51,14 +71,13 @@ async fn a_run_killed_with_sigkill_continues_after_a_restart_and_logs_each_task_
         ..PandaSettings::default()
     }));
     let hmi_url = format!("ws://127.0.0.1:{port}/ws/hmi/1");
-    let mut hmi = Hmi::connect_retrying(&hmi_url).await;
+    let db = ready(port, &database).await;
+    let mut key = enrol(&db, 1).await;
+    sign_in_at(&db, &mut key, "Nora Novice").await;
+    let mut hmi = Hmi::connect_retrying(&hmi_url, &db, key.clone()).await;
     hmi.wait_for_robot().await;
-    // The seed's first operator and first job: Nora Novice, Connector box.
-    hmi.send(&FromHmi::StartRun {
-        operator: 1,
-        job: 1,
-    })
-    .await;
+    // The seed's first job: Connector box.
+    hmi.send(&FromHmi::StartRun { job: 1 }).await;
     let mut shown = Vec::new();
     for n in 1..=2 {
         let s = hmi
@@ -84,25 +103,31 @@ async fn a_run_killed_with_sigkill_continues_after_a_restart_and_logs_each_task_
     server.kill();
 
     let mut server = serve(port, &database);
-    let mut hmi = Hmi::connect_retrying(&hmi_url).await;
+    let mut hmi = Hmi::connect_retrying(&hmi_url, &db, key).await;
     let s = hmi
         .wait_for("the run to be back", |s| s.run.is_some())
         .await;
     let run = s.run.expect("the run");
-    assert_eq!(run.status, "running");
+    assert_eq!(run.status, RunStatus::Running);
     assert_eq!(run.done[..2], ["T1", "T2"]);
     let rest = hmi.done_to_the_end().await;
     shown.extend(tasks(&rest).iter().map(|t| t.to_string()));
     assert_eq!(shown, ["T1", "T2", "T10", "T11", "T12", "T13", "T15"]);
     let run = hmi.last.run.clone().expect("the run");
-    assert_eq!(run.status, "finished");
+    assert_eq!(run.status, RunStatus::Finished);
 
     let db = Db::open(&database).await.expect("the database opens");
     let executions = db.executions(run.id).await.expect("executions");
     let mut count: HashMap<&str, usize> = HashMap::new();
     for e in &executions {
         *count.entry(e.task.as_str()).or_default() += 1;
-        assert_eq!(e.outcome, "done", "{} ended {}", e.task, e.outcome);
+        assert_eq!(
+            e.outcome,
+            ExecutionOutcome::Done,
+            "{} ended {}",
+            e.task,
+            e.outcome
+        );
     }
     let mut logged: Vec<&str> = count.keys().copied().collect();
     logged.sort_by_key(|t| t[1..].parse::<u32>().unwrap_or(0));
@@ -128,4 +153,43 @@ async fn a_run_killed_with_sigkill_continues_after_a_restart_and_logs_each_task_
         "the restart shows in the log as the panda leaving and coming back"
     );
     server.kill();
+}
+
+/// `tandem serve --with-panda` on `database`, its robot connecting as cell 1's panda.
+fn serve_with_panda(port: u16, database: &str) -> Server {
+    let child = Command::new(env!("CARGO_BIN_EXE_tandem"))
+        .args([
+            "serve",
+            "--with-panda",
+            "--bind",
+            &format!("127.0.0.1:{port}"),
+        ])
+        .args(["--database", database])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("tandem serve starts");
+    Server(child)
+}
+
+#[tokio::test]
+async fn the_in_process_panda_connects_in_the_demo_and_after_its_robot_was_given_a_token() {
+    let dir = tempfile::tempdir().expect("a temp dir");
+    let database = format!("sqlite://{}", dir.path().join("tandem.db").display());
+    let port = free_port();
+    let hmi_url = format!("ws://127.0.0.1:{port}/ws/hmi/1");
+    let mut server = serve_with_panda(port, &database);
+    let db = ready(port, &database).await;
+    let key = enrol(&db, 1).await;
+    let mut hmi = Hmi::connect_retrying(&hmi_url, &db, key.clone()).await;
+    hmi.wait_for_robot().await;
+    let demo = db.robot_credential(1, "panda").await.unwrap().unwrap();
+    assert_eq!(demo.token_hash, None, "the demo's panda needs no token");
+    server.kill();
+
+    // Someone gave the robot a token: the in-process Panda gets a new one of its own.
+    crate::common::people::robot_token(&db, 1, "panda").await;
+    let _server = serve_with_panda(port, &database);
+    let mut hmi = Hmi::connect_retrying(&hmi_url, &db, key).await;
+    hmi.wait_for_robot().await;
 }

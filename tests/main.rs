@@ -2,8 +2,16 @@
 //! clean test build small (each binary carries the whole server) and quick to link. Each
 //! module is one area, as its own file says; `common` is what they share.
 
+// A test binary has no public surface: its modules' `pub` says "for the other tests".
+#![allow(unreachable_pub)]
+
 mod common;
 
+mod access;
+mod accounts_cli;
+mod accounts_web;
+mod audit;
+mod browser_access;
 mod browser_hmi;
 mod browser_review;
 mod browser_workbench;
@@ -20,5 +28,6 @@ mod properties;
 mod review;
 mod scenarios;
 mod settings;
+mod stations;
 mod web_errors;
 mod workbench;

@@ -1,4 +1,4 @@
-//! Minimal ways of finishing (scheduling.md section 3): redundant alternatives, implied
+//! Minimal ways of finishing (docs/scheduling.md, ways of finishing): redundant alternatives, implied
 //! alternatives, duplicated alternatives and dead-end tasks are never dispatched; the level
 //! rule compares the first tasks of competing minimal ways; discards do not flap; and
 //! `tandem check` warns about each of them with its place. Every job here has an operator

@@ -8,30 +8,34 @@
 //!   minimal way of finishing needs, its alternatives and equivalent tasks, and which tasks
 //!   a way of finishing still needs.
 //! - [`scheduler`], [`recovery`], [`policy`]: the online scheduler, event in, decisions
-//!   out; which ready task goes first.
+//!   out; which ready task goes first. [`status`]: a run's status and an instruction's
+//!   kind as the screen and the review name them. [`presence`]: the grace period of an
+//!   actor that leaves while its task runs, a timer the shell is asked to keep.
 //! - [`sim`]: a discrete-event run on nominal durations; [`replay`]: a logged run replayed
 //!   for review (when each task became ready); [`generate`]: jobs of any size.
 //! - [`fluency`]: the fluency metrics of a run; [`expertise`]: the rule that moves an
 //!   operator's level from their logged runs.
 
-pub mod analysis;
-pub mod diff;
+pub(crate) mod analysis;
+pub(crate) mod diff;
 pub mod expertise;
 pub mod fluency;
 pub mod generate;
-pub mod graph;
+pub(crate) mod graph;
 pub mod job;
 pub mod jobfile;
-pub mod minimal;
-pub mod planning;
+pub(crate) mod minimal;
+pub(crate) mod planning;
 pub mod policy;
 pub mod precedence;
+pub(crate) mod presence;
 pub mod recovery;
-pub mod replay;
+pub(crate) mod replay;
 pub mod scheduler;
 pub mod sim;
+pub mod status;
 pub mod timings;
 pub mod validate;
-pub mod warnings;
-pub mod ways;
+pub(crate) mod warnings;
+pub(crate) mod ways;
 mod ways_exact;

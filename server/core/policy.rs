@@ -1,8 +1,8 @@
-//! Which ready task goes first (scheduling.md section 7). `Paper`: definition order, the
-//! paper's rule. `Fastest`: ask the planner (planning.md section 6) for the quickest way
+//! Which ready task goes first (docs/scheduling.md, the policy). `Paper`: definition order, the
+//! paper's rule. `Fastest`: ask the planner (docs/planner.md) for the quickest way
 //! to finish the rest of the run from now, and start only what that plan starts now; it
 //! may leave an actor waiting when waiting is quicker. Either way the scheduler still checks
-//! every rule of scheduling.md (needed, compatible, ready, the level rule) before a task
+//! every rule of docs/scheduling.md (needed, compatible, ready, the level rule) before a task
 //! starts.
 
 use super::graph::TaskIx;
@@ -11,7 +11,8 @@ use super::planning::{self, Progress};
 use super::scheduler::TaskState;
 use crate::planner::{self, Objective, Options, Plan, Problem};
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Policy {
     #[default]
     Paper,
@@ -35,6 +36,12 @@ impl Policy {
     }
 }
 
+impl std::fmt::Display for Policy {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// How many states the planner may expand per decision; past it, the best plan found so
 /// far. A count, not a time, so that replaying a run's log decides exactly as the run did
 /// however busy the machine is. The policy benchmark's jobs need at most 13,523 (a line of
@@ -42,7 +49,7 @@ impl Policy {
 const THINKING: u64 = 50_000;
 
 /// What the planner sees of a run.
-pub struct Situation<'a> {
+pub(crate) struct Situation<'a> {
     pub agents: &'a [String],
     pub tasks: &'a [Task],
     pub states: &'a [TaskState],
@@ -55,7 +62,7 @@ pub struct Situation<'a> {
 /// The tasks the quickest plan starts now, in its order, then each agent's first task of
 /// the plan (the scheduler starts it if it is ready and its actor free); `None` when the
 /// planner finds no plan (the caller then keeps to definition order).
-pub fn start_now(situation: &Situation<'_>) -> Option<Vec<TaskIx>> {
+pub(crate) fn start_now(situation: &Situation<'_>) -> Option<Vec<TaskIx>> {
     let progress: Vec<Progress> = situation
         .states
         .iter()

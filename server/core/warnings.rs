@@ -1,4 +1,4 @@
-//! The warnings of a job check (scheduling.md section 3): every alternative no minimal way
+//! The warnings of a job check (docs/scheduling.md, ways of finishing): every alternative no minimal way
 //! of finishing needs, and every task no final task can be reached from, each saying why,
 //! in the engineer's words. They never make a job invalid: the scheduler simply never
 //! gives that work (`minimal` takes it out of the graph). Placing them in the file is the
@@ -10,7 +10,7 @@ use super::precedence::Formula;
 use super::validate::Problem;
 
 /// The warnings about a valid job, in definition order.
-pub fn of(job: &Job) -> Vec<Problem> {
+pub(crate) fn of(job: &Job) -> Vec<Problem> {
     let ids: Vec<&str> = job.tasks.iter().map(|t| t.id.as_str()).collect();
     let formulas: Vec<&Formula> = job.tasks.iter().map(|t| &t.precedence).collect();
     let finals: Vec<bool> = job.tasks.iter().map(|t| t.is_final).collect();

@@ -1,4 +1,4 @@
-//! Which tasks some way of finishing the job still needs (scheduling.md section 3).
+//! Which tasks some way of finishing the job still needs (docs/scheduling.md).
 //!
 //! A *way of finishing* is a minimal set of tasks that finishes the job: every formula of
 //! its tasks holds over it and the done tasks, it has a final task, and taking out any one
@@ -29,7 +29,7 @@ use super::ways_exact::Search;
 
 /// What a task is to the search.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Class {
+pub(crate) enum Class {
     /// Done: needs nothing, counts as holding.
     Done,
     /// Running: every way must use it.
@@ -49,7 +49,7 @@ const BUDGET: usize = 200_000;
 /// A set of subsets of the running tasks (bit `s` set: subset `s` can be reached).
 type Family = u64;
 
-pub struct Ways<'g> {
+pub(crate) struct Ways<'g> {
     graph: &'g Graph,
     class: &'g [Class],
     feasible: Vec<bool>,
@@ -66,7 +66,7 @@ pub struct Ways<'g> {
 }
 
 impl<'g> Ways<'g> {
-    pub fn new(graph: &'g Graph, class: &'g [Class]) -> Ways<'g> {
+    pub(crate) fn new(graph: &'g Graph, class: &'g [Class]) -> Ways<'g> {
         let running: Vec<TaskIx> = (0..class.len())
             .filter(|&t| class[t] == Class::Running)
             .take(MAX_RUNNING)
@@ -98,7 +98,7 @@ impl<'g> Ways<'g> {
 
     /// The open tasks some way of finishing needs, or `None` when no way uses every
     /// running task (or no way is left at all).
-    pub fn needed(&self) -> Option<&[bool]> {
+    pub(crate) fn needed(&self) -> Option<&[bool]> {
         self.needed.as_deref()
     }
 
@@ -192,7 +192,7 @@ impl<'g> Ways<'g> {
     }
 
     /// Whether a way of finishing contains every running task and also `t`.
-    pub fn compatible(&self, t: TaskIx) -> bool {
+    pub(crate) fn compatible(&self, t: TaskIx) -> bool {
         if let Some(known) = self.compatible.borrow()[t] {
             return known;
         }

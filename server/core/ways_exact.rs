@@ -30,7 +30,7 @@ struct Choice {
     mark: usize,
 }
 
-pub struct Search<'a> {
+pub(super) struct Search<'a> {
     graph: &'a Graph,
     class: &'a [Class],
     feasible: &'a [bool],
@@ -55,7 +55,7 @@ pub struct Search<'a> {
 
 impl<'a> Search<'a> {
     /// `None` when there are too many targets, or one cannot reach the end at all.
-    pub fn new(
+    pub(super) fn new(
         graph: &'a Graph,
         class: &'a [Class],
         feasible: &'a [bool],
@@ -119,7 +119,7 @@ impl<'a> Search<'a> {
     }
 
     /// True when a way contains every target; false when none does or the budget ran out.
-    pub fn run(&mut self, budget: usize) -> bool {
+    pub(super) fn run(&mut self, budget: usize) -> bool {
         loop {
             self.steps += 1;
             if self.steps > budget {

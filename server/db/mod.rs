@@ -4,25 +4,40 @@
 //! task executions derived from it), [`seed`] (the demo on an empty database), [`writer`]
 //! (group commit of the event log), [`review`] (runs as a supervisor reads them),
 //! [`levels`] (changes of level and their audit rows), [`versions`] (drafts, releases,
-//! revisions) and [`workbench_cells`] (what cells offer, robot tokens, levels set by hand).
+//! revisions) and [`workbench_cells`] (what cells offer, levels set by hand);
+//! [`states`]: the states stored as text, as types.
+//! Who may do what (docs/security.md): [`accounts`] (names, roles, operator profiles),
+//! [`credentials`] (password hashes, badges and PINs), [`sessions`], [`stations`], [`robot_credentials`],
+//! [`api_tokens`], [`secrets`] (the server's own keys) and [`audit`] (who changed what).
 
-pub mod cells;
-pub mod jobs;
+pub mod accounts;
+pub mod api_tokens;
+pub mod audit;
+pub(crate) mod cells;
+pub(crate) mod credentials;
+pub(crate) mod events;
+pub(crate) mod jobs;
 pub mod levels;
-pub mod review;
+pub(crate) mod review;
+pub mod robot_credentials;
 pub mod runs;
-pub mod seed;
-pub mod versions;
+pub(crate) mod secrets;
+pub(crate) mod seed;
+pub mod sessions;
+pub mod states;
+pub mod stations;
+pub(crate) mod versions;
 pub mod workbench_cells;
-pub mod writer;
+pub(crate) mod writer;
+
+#[cfg(test)]
+mod auth_tests;
 
 use std::str::FromStr;
 use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
 use sqlx::SqlitePool;
 use sqlx::sqlite::{SqliteConnectOptions, SqliteJournalMode, SqlitePoolOptions, SqliteSynchronous};
-
-pub use sqlx::Error;
 
 /// A handle on the database, cheap to clone.
 #[derive(Clone, Debug)]
@@ -53,7 +68,19 @@ impl Db {
             .await
             .map_err(OpenError::Migrate)?;
         let writer = writer::Writer::start(pool.clone());
-        Ok(Db { pool, writer })
+        let db = Db { pool, writer };
+        // Robot tokens kept in plain text before the accounts migration: hashed once.
+        let moved = db
+            .hash_plain_robot_tokens()
+            .await
+            .map_err(|err| OpenError::Connect(url.to_string(), err))?;
+        if moved > 0 {
+            tracing::info!(
+                robots = moved,
+                "robot tokens stored in plain text are now stored hashed"
+            );
+        }
+        Ok(db)
     }
 
     pub fn pool(&self) -> &SqlitePool {
@@ -61,7 +88,7 @@ impl Db {
     }
 
     /// Appends one run event with all it changes; returns once it is committed.
-    pub async fn append_event(&self, record: &runs::EventRecord) -> Result<(), String> {
+    pub async fn append_event(&self, record: &runs::EventRecord) -> Result<(), writer::WriteError> {
         self.writer.append(record.clone()).await
     }
 }

@@ -5,7 +5,8 @@
 
 use sqlx::FromRow;
 
-use super::jobs::insert_rows;
+use super::audit::Record;
+use super::states::VersionStatus;
 use super::{Db, now_ms};
 use crate::core::job::Job;
 
@@ -20,8 +21,7 @@ pub struct VersionRow {
     pub id: i64,
     pub job_id: i64,
     pub version: i64,
-    /// draft, released or retired.
-    pub status: String,
+    pub status: VersionStatus,
     pub revision: i64,
     pub source: String,
     pub created_at: i64,
@@ -30,7 +30,7 @@ pub struct VersionRow {
 
 impl VersionRow {
     pub fn is_draft(&self) -> bool {
-        self.status == "draft"
+        self.status == VersionStatus::Draft
     }
 }
 
@@ -62,6 +62,13 @@ impl Db {
             .await
     }
 
+    pub async fn job_named(&self, name: &str) -> Result<Option<JobName>, sqlx::Error> {
+        sqlx::query_as("SELECT id, name FROM jobs WHERE name = ?")
+            .bind(name)
+            .fetch_optional(&self.pool)
+            .await
+    }
+
     pub async fn job_name(&self, job: i64) -> Result<Option<JobName>, sqlx::Error> {
         sqlx::query_as("SELECT id, name FROM jobs WHERE id = ?")
             .bind(job)
@@ -84,12 +91,22 @@ impl Db {
             .await
     }
 
+    /// Version number `version` of a job.
+    pub async fn numbered_version(
+        &self,
+        job: i64,
+        version: i64,
+    ) -> Result<Option<VersionRow>, sqlx::Error> {
+        sqlx::query_as(version_sql!("WHERE job_id = ? AND version = ?"))
+            .bind(job)
+            .bind(version)
+            .fetch_optional(&self.pool)
+            .await
+    }
+
     /// The version the job page edits: its draft if it has one, else its newest version.
     pub async fn working_version(&self, job: i64) -> Result<Option<VersionRow>, sqlx::Error> {
-        Ok(self.versions(job).await?.into_iter().min_by_key(|v| {
-            // Drafts first, then newest.
-            (!v.is_draft(), -v.version)
-        }))
+        working(&self.pool, job).await
     }
 
     /// The job file text of a version as it was at a revision (0: as created or released).
@@ -112,7 +129,12 @@ impl Db {
     }
 
     /// A new job whose first version is a draft; `None` when the name is taken.
-    pub async fn create_job(&self, source: &str, job: &Job) -> Result<Option<i64>, sqlx::Error> {
+    pub async fn create_job(
+        &self,
+        source: &str,
+        job: &Job,
+        audit: &Record,
+    ) -> Result<Option<i64>, sqlx::Error> {
         let mut tx = self.pool.begin().await?;
         let created: Option<(i64,)> = sqlx::query_as(
             "INSERT INTO jobs (name) VALUES (?) ON CONFLICT (name) DO NOTHING RETURNING id",
@@ -133,7 +155,7 @@ impl Db {
         .fetch_one(&mut *tx)
         .await?;
         keep_revision(&mut tx, version_id, 1, source).await?;
-        insert_rows(&mut tx, version_id, job).await?;
+        audit.write(&mut tx).await?;
         tx.commit().await?;
         Ok(Some(job_id))
     }
@@ -145,15 +167,10 @@ impl Db {
         job_id: i64,
         opened: (i64, i64),
         source: &str,
-        job: &Job,
+        audit: &Record,
     ) -> Result<Saved, sqlx::Error> {
         let mut tx = self.pool.begin().await?;
-        let versions: Vec<VersionRow> =
-            sqlx::query_as(version_sql!("WHERE job_id = ? ORDER BY version DESC"))
-                .bind(job_id)
-                .fetch_all(&mut *tx)
-                .await?;
-        let working = versions.iter().min_by_key(|v| (!v.is_draft(), -v.version));
+        let working = working(&mut *tx, job_id).await?;
         let Some(working) = working.filter(|w| (w.id, w.revision) == opened) else {
             return Ok(Saved::Conflict);
         };
@@ -192,7 +209,7 @@ impl Db {
             }
         };
         keep_revision(&mut tx, version_id, revision, source).await?;
-        insert_rows(&mut tx, version_id, job).await?;
+        audit.write(&mut tx).await?;
         tx.commit().await?;
         Ok(Saved::Saved {
             version_id,
@@ -202,7 +219,12 @@ impl Db {
 
     /// Releases a draft opened at `revision`; false when it changed or is not a draft. The
     /// caller has validated the whole job.
-    pub async fn release(&self, version_id: i64, revision: i64) -> Result<bool, sqlx::Error> {
+    pub async fn release(
+        &self,
+        version_id: i64,
+        revision: i64,
+        audit: &Record,
+    ) -> Result<bool, sqlx::Error> {
         let mut tx = self.pool.begin().await?;
         let done = sqlx::query(
             "UPDATE job_versions SET status = 'released', released_at = ?
@@ -213,20 +235,43 @@ impl Db {
         .bind(revision)
         .execute(&mut *tx)
         .await?;
+        if done.rows_affected() != 1 {
+            return Ok(false);
+        }
+        audit.write(&mut tx).await?;
         tx.commit().await?;
-        Ok(done.rows_affected() == 1)
+        Ok(true)
     }
 
     /// Retires a released version: cells no longer start it (runs on it keep it).
-    pub async fn retire(&self, version_id: i64) -> Result<bool, sqlx::Error> {
+    pub async fn retire(&self, version_id: i64, audit: &Record) -> Result<bool, sqlx::Error> {
+        let mut tx = self.pool.begin().await?;
         let done = sqlx::query(
             "UPDATE job_versions SET status = 'retired' WHERE id = ? AND status = 'released'",
         )
         .bind(version_id)
-        .execute(&self.pool)
+        .execute(&mut *tx)
         .await?;
-        Ok(done.rows_affected() == 1)
+        if done.rows_affected() != 1 {
+            return Ok(false);
+        }
+        audit.write(&mut tx).await?;
+        tx.commit().await?;
+        Ok(true)
     }
+}
+
+/// The version a job page edits: its draft if it has one, else its newest version.
+async fn working<'e>(
+    executor: impl sqlx::SqliteExecutor<'e>,
+    job: i64,
+) -> Result<Option<VersionRow>, sqlx::Error> {
+    sqlx::query_as(version_sql!(
+        "WHERE job_id = ? ORDER BY status = 'draft' DESC, version DESC LIMIT 1"
+    ))
+    .bind(job)
+    .fetch_optional(executor)
+    .await
 }
 
 async fn keep_revision(

@@ -1,19 +1,24 @@
 //! What the workbench manages around jobs: which released jobs a cell offers, its policy, its actors
-//! with the token a robot driver connects with, operators' levels set by hand (each change
+//! (a robot's token is `robot_credentials`'), operators' levels set by hand (each change
 //! recorded with who and why), and the "who runs it, when last" facts of the job list.
 
-use sqlx::FromRow;
+use sqlx::{FromRow, SqliteConnection};
 
+use super::audit::Record;
 use super::levels::NewLevelChange;
+use super::states::RunOutcome;
 use super::{Db, now_ms};
+use crate::core::job::ActorKind;
 use crate::core::policy::Policy;
 
+/// An actor of a cell as `/cells` shows it: a robot's token only as when it was made.
 #[derive(Debug, Clone, FromRow)]
-pub struct ActorTokenRow {
+pub struct ActorRow {
     pub actor: String,
-    pub kind: String,
+    pub kind: ActorKind,
     pub name: String,
-    pub token: Option<String>,
+    /// ms; `None` for a robot never given a token (and for operator slots).
+    pub token_set_at: Option<i64>,
 }
 
 #[derive(Debug, Clone, FromRow)]
@@ -23,12 +28,11 @@ pub struct LevelRow {
 }
 
 #[derive(Debug, Clone, FromRow)]
-pub struct LastRunRow {
+pub(crate) struct LastRunRow {
     pub job_id: i64,
     pub version: i64,
     pub cell: String,
-    pub started_at: i64,
-    pub outcome: String,
+    pub outcome: RunOutcome,
 }
 
 impl Db {
@@ -41,25 +45,37 @@ impl Db {
         Ok(rows.into_iter().map(|(id,)| id).collect())
     }
 
-    /// Replaces the jobs a cell offers.
-    pub async fn set_offered_jobs(&self, cell: i64, jobs: &[i64]) -> Result<(), sqlx::Error> {
+    /// Saves a cell's form: its name, the jobs it offers, its policy, in one transaction
+    /// with the audit row.
+    pub async fn save_cell(
+        &self,
+        cell: i64,
+        name: &str,
+        jobs: &[i64],
+        policy: Policy,
+        audit: &Record,
+    ) -> Result<(), sqlx::Error> {
         let mut tx = self.pool.begin().await?;
-        sqlx::query("DELETE FROM cell_jobs WHERE cell_id = ?")
+        sqlx::query("UPDATE cells SET name = ?, policy = ? WHERE id = ?")
+            .bind(name)
+            .bind(policy.name())
             .bind(cell)
             .execute(&mut *tx)
             .await?;
-        for job in jobs {
-            sqlx::query("INSERT INTO cell_jobs (cell_id, job_id) VALUES (?, ?)")
-                .bind(cell)
-                .bind(job)
-                .execute(&mut *tx)
-                .await?;
-        }
+        offer(&mut tx, cell, jobs).await?;
+        audit.write(&mut tx).await?;
+        tx.commit().await
+    }
+
+    /// Replaces the jobs a cell offers.
+    pub async fn set_offered_jobs(&self, cell: i64, jobs: &[i64]) -> Result<(), sqlx::Error> {
+        let mut tx = self.pool.begin().await?;
+        offer(&mut tx, cell, jobs).await?;
         tx.commit().await
     }
 
     /// The names of the cells that offer a job.
-    pub async fn cells_offering(&self, job: i64) -> Result<Vec<String>, sqlx::Error> {
+    pub(crate) async fn cells_offering(&self, job: i64) -> Result<Vec<String>, sqlx::Error> {
         let rows: Vec<(String,)> = sqlx::query_as(
             "SELECT c.name FROM cells c JOIN cell_jobs o ON o.cell_id = c.id
              WHERE o.job_id = ? ORDER BY c.id",
@@ -70,72 +86,83 @@ impl Db {
         Ok(rows.into_iter().map(|(name,)| name).collect())
     }
 
-    pub async fn rename_cell(&self, cell: i64, name: &str) -> Result<(), sqlx::Error> {
-        sqlx::query("UPDATE cells SET name = ? WHERE id = ?")
-            .bind(name)
-            .bind(cell)
-            .execute(&self.pool)
-            .await?;
-        Ok(())
-    }
-
     /// How the cell picks among ready tasks; paper for a cell that is not there.
     pub async fn cell_policy(&self, cell: i64) -> Result<Policy, sqlx::Error> {
-        let row: Option<(String,)> = sqlx::query_as("SELECT policy FROM cells WHERE id = ?")
+        let row: Option<(Policy,)> = sqlx::query_as("SELECT policy FROM cells WHERE id = ?")
             .bind(cell)
             .fetch_optional(&self.pool)
             .await?;
-        Ok(row
-            .and_then(|(name,)| Policy::named(&name))
-            .unwrap_or_default())
+        Ok(row.map(|(policy,)| policy).unwrap_or_default())
     }
 
     pub async fn set_cell_policy(&self, cell: i64, policy: Policy) -> Result<(), sqlx::Error> {
         sqlx::query("UPDATE cells SET policy = ? WHERE id = ?")
-            .bind(policy.name())
+            .bind(policy)
             .bind(cell)
             .execute(&self.pool)
             .await?;
         Ok(())
     }
 
-    pub async fn actors_with_tokens(&self, cell: i64) -> Result<Vec<ActorTokenRow>, sqlx::Error> {
+    /// A cell's actors, robots with when their token was made.
+    pub async fn actors(&self, cell: i64) -> Result<Vec<ActorRow>, sqlx::Error> {
         sqlx::query_as(
-            "SELECT actor, kind, name, token FROM cell_actors WHERE cell_id = ? ORDER BY actor",
+            "SELECT actor, kind, name, token_set_at FROM cell_actors
+             WHERE cell_id = ? ORDER BY actor",
         )
         .bind(cell)
         .fetch_all(&self.pool)
         .await
     }
 
-    /// Adds or replaces a cell's actor (the token only matters for robots).
+    /// Adds a cell; its id.
+    pub async fn create_cell(&self, name: &str, audit: &Record) -> Result<i64, sqlx::Error> {
+        let mut tx = self.pool.begin().await?;
+        let (id,): (i64,) = sqlx::query_as("INSERT INTO cells (name) VALUES (?) RETURNING id")
+            .bind(name)
+            .fetch_one(&mut *tx)
+            .await?;
+        audit.write(&mut tx).await?;
+        tx.commit().await?;
+        Ok(id)
+    }
+
+    /// Adds or changes a cell's actor; a robot keeps its token.
     pub async fn put_cell_actor(
         &self,
         cell: i64,
-        actor: &ActorTokenRow,
+        (actor, kind, name): (&str, ActorKind, &str),
+        audit: &Record,
     ) -> Result<(), sqlx::Error> {
+        let mut tx = self.pool.begin().await?;
         sqlx::query(
-            "INSERT INTO cell_actors (cell_id, actor, kind, name, token) VALUES (?, ?, ?, ?, ?)
-             ON CONFLICT (cell_id, actor) DO UPDATE
-             SET kind = excluded.kind, name = excluded.name, token = excluded.token",
+            "INSERT INTO cell_actors (cell_id, actor, kind, name) VALUES (?, ?, ?, ?)
+             ON CONFLICT (cell_id, actor) DO UPDATE SET kind = excluded.kind, name = excluded.name",
         )
         .bind(cell)
-        .bind(&actor.actor)
-        .bind(&actor.kind)
-        .bind(&actor.name)
-        .bind(&actor.token)
-        .execute(&self.pool)
+        .bind(actor)
+        .bind(kind)
+        .bind(name)
+        .execute(&mut *tx)
         .await?;
-        Ok(())
+        audit.write(&mut tx).await?;
+        tx.commit().await
     }
 
-    pub async fn remove_cell_actor(&self, cell: i64, actor: &str) -> Result<(), sqlx::Error> {
+    pub(crate) async fn remove_cell_actor(
+        &self,
+        cell: i64,
+        actor: &str,
+        audit: &Record,
+    ) -> Result<(), sqlx::Error> {
+        let mut tx = self.pool.begin().await?;
         sqlx::query("DELETE FROM cell_actors WHERE cell_id = ? AND actor = ?")
             .bind(cell)
             .bind(actor)
-            .execute(&self.pool)
+            .execute(&mut *tx)
             .await?;
-        Ok(())
+        audit.write(&mut tx).await?;
+        tx.commit().await
     }
 
     pub async fn levels(&self, operator: i64) -> Result<Vec<LevelRow>, sqlx::Error> {
@@ -147,13 +174,13 @@ impl Db {
 
     /// Sets an operator's level for a job by hand, recording who and why in the same audit
     /// trail as the expertise rule (so the rule treats it as an override).
-    pub async fn set_level_by_hand(
+    pub(crate) async fn set_level_by_hand(
         &self,
         operator: i64,
         job: i64,
         level: u32,
-        by: &str,
         why: &str,
+        audit: &Record,
     ) -> Result<(), sqlx::Error> {
         let from = self.level(operator, job).await?;
         let change = NewLevelChange {
@@ -163,16 +190,16 @@ impl Db {
             to: level,
             reason: why.to_string(),
             evidence: "{}".to_string(),
-            who: by.to_string(),
+            who: audit.by.name.clone(),
             at: now_ms(),
         };
-        self.change_level(&change).await.map(|_| ())
+        self.change_level(&change, Some(audit)).await.map(|_| ())
     }
 
-    /// The newest run of each job: which version, where, when, how it ended.
-    pub async fn last_runs(&self) -> Result<Vec<LastRunRow>, sqlx::Error> {
+    /// The newest run of each job: which version, where, how it ended.
+    pub(crate) async fn last_runs(&self) -> Result<Vec<LastRunRow>, sqlx::Error> {
         sqlx::query_as(
-            "SELECT v.job_id, v.version, c.name AS cell, r.started_at, r.outcome
+            "SELECT v.job_id, v.version, c.name AS cell, r.outcome
              FROM runs r JOIN job_versions v ON v.id = r.job_version_id
              JOIN cells c ON c.id = r.cell_id
              WHERE r.id = (SELECT MAX(r2.id) FROM runs r2
@@ -182,4 +209,19 @@ impl Db {
         .fetch_all(&self.pool)
         .await
     }
+}
+
+async fn offer(conn: &mut SqliteConnection, cell: i64, jobs: &[i64]) -> Result<(), sqlx::Error> {
+    sqlx::query("DELETE FROM cell_jobs WHERE cell_id = ?")
+        .bind(cell)
+        .execute(&mut *conn)
+        .await?;
+    for job in jobs {
+        sqlx::query("INSERT INTO cell_jobs (cell_id, job_id) VALUES (?, ?)")
+            .bind(cell)
+            .bind(job)
+            .execute(&mut *conn)
+            .await?;
+    }
+    Ok(())
 }

@@ -1,4 +1,4 @@
-//! The team-level planner (planning.md): given an AND/OR graph of an assembly, a team of
+//! The team-level planner (docs/planner.md): given an AND/OR graph of an assembly, a team of
 //! agents and their costs, it finds the allocation and order that is optimal for an
 //! objective, and proves it. Pure and synchronous: no I/O and no clock except the optional
 //! search deadline.
@@ -11,29 +11,29 @@
 //! through time (`makespan`); [`astar`] is the engine both
 //! run on; [`baseline`] is the paper's textbook A*, kept for the benchmark [`bench`].
 
-pub mod assignment;
+pub(crate) mod assignment;
 pub mod astar;
-pub mod baseline;
+pub(crate) mod baseline;
 pub mod bench;
 pub mod bounds;
-pub mod flexhrc;
+pub(crate) mod flexhrc;
 pub mod generate;
 pub mod instance;
 pub mod makespan;
-pub mod packing;
-pub mod plan;
-pub mod problem;
+pub(crate) mod packing;
+pub(crate) mod plan;
+pub(crate) mod problem;
 pub mod steps;
 
 use std::fmt;
 use std::str::FromStr;
 use std::time::{Duration, Instant};
 
-pub use instance::{Instance, InstanceError};
-pub use plan::{Entry, Plan, PlanError};
+pub use instance::Instance;
+pub use plan::Plan;
 pub use problem::Problem;
 
-/// The cost function a plan is optimal for (planning.md section 2).
+/// The cost function a plan is optimal for (docs/planner.md, the model: the objectives).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Objective {
     /// Steps of simultaneous actions by distinct agents; a step costs its longest action.

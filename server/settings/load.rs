@@ -10,10 +10,10 @@ use std::path::{Path, PathBuf};
 use super::{KEYS, Settings, key};
 
 /// The environment variable that names the settings file.
-pub const CONFIG_ENV: &str = "TANDEM_CONFIG";
+pub(super) const CONFIG_ENV: &str = "TANDEM_CONFIG";
 
 /// The settings file read when none is named, if it exists.
-pub const DEFAULT_FILE: &str = "tandem.toml";
+pub(super) const DEFAULT_FILE: &str = "tandem.toml";
 
 /// A setting given on the command line.
 #[derive(Debug, Clone, PartialEq)]
@@ -289,16 +289,19 @@ mod tests {
                 _ => written.push(name),
             }
         }
-        // static_dir's default is no folder: the example shows it commented out.
+        // The settings whose default is none are shown commented out.
+        let unset = ["static_dir", "access.public_url", "access.trusted_proxy"];
         let mut expected: Vec<String> = KEYS
             .iter()
             .map(|k| k.name.to_string())
-            .filter(|k| k != "static_dir")
+            .filter(|k| !unset.contains(&k.as_str()))
             .collect();
         written.sort();
         expected.sort();
         assert_eq!(written, expected);
-        assert!(text.contains("# static_dir = "), "static_dir is shown");
+        for key in ["static_dir", "public_url", "trusted_proxy"] {
+            assert!(text.contains(&format!("# {key} = ")), "{key} is shown");
+        }
     }
 
     #[test]

@@ -14,7 +14,14 @@ use axum::response::{Html, IntoResponse, Response};
 use serde_json::json;
 
 #[derive(Debug, thiserror::Error)]
-pub enum WebError {
+#[cfg_attr(
+    not(test),
+    expect(
+        dead_code,
+        reason = "409 is answered as the workbench's own page so far"
+    )
+)]
+pub(crate) enum WebError {
     /// 400: a request that cannot be answered as asked (a bad filter, a refused command).
     #[error("{0}")]
     BadRequest(String),
@@ -24,6 +31,11 @@ pub enum WebError {
     /// 403: signed in, but without the role this needs.
     #[error("this needs the {role} role")]
     Forbidden { role: &'static str },
+    /// 403: another site's page made this request; nothing was done.
+    #[error(
+        "This request came from another site's page and was refused: {0}. Nothing was changed."
+    )]
+    CrossSite(String),
     /// 404: what the path names is not there.
     #[error("{0}")]
     NotFound(String),
@@ -42,12 +54,27 @@ pub enum WebError {
     Blocking(#[from] tokio::task::JoinError),
 }
 
+impl From<crate::db::accounts::AccountError> for WebError {
+    /// A refused change of an account: what is not there is a 404, a database failure a
+    /// 500, anything else a 422 with the field named.
+    fn from(err: crate::db::accounts::AccountError) -> Self {
+        use crate::db::accounts::AccountError;
+        match err {
+            AccountError::Database(err) => WebError::Database(err),
+            AccountError::NoSuchAccount(_) | AccountError::NoSuchName(_) => {
+                WebError::NotFound(err.to_string())
+            }
+            other => WebError::Unprocessable(other.to_string()),
+        }
+    }
+}
+
 impl WebError {
-    pub fn status(&self) -> StatusCode {
+    pub(crate) fn status(&self) -> StatusCode {
         match self {
             WebError::BadRequest(_) => StatusCode::BAD_REQUEST,
             WebError::SignInFirst => StatusCode::UNAUTHORIZED,
-            WebError::Forbidden { .. } => StatusCode::FORBIDDEN,
+            WebError::Forbidden { .. } | WebError::CrossSite(_) => StatusCode::FORBIDDEN,
             WebError::NotFound(_) => StatusCode::NOT_FOUND,
             WebError::Conflict(_) => StatusCode::CONFLICT,
             WebError::Unprocessable(_) => StatusCode::UNPROCESSABLE_ENTITY,
@@ -148,7 +175,7 @@ impl Failure {
 /// The layer that gives an error the face its request wants: JSON under `/api/`, the page
 /// everywhere else. Knowing the request, it is also where a page's 401 can become a
 /// redirect to a sign-in page that comes back to the same path.
-pub async fn faces(request: Request, next: Next) -> Response {
+pub(crate) async fn faces(request: Request, next: Next) -> Response {
     let api = request.uri().path().starts_with("/api/");
     let response = next.run(request).await;
     match response.extensions().get::<Failure>() {

@@ -1,5 +1,5 @@
 //! What no minimal way of finishing can need, seen from the job's structure alone
-//! (scheduling.md section 3). A way of finishing is a minimal set of tasks that finishes
+//! (docs/scheduling.md, ways of finishing). A way of finishing is a minimal set of tasks that finishes
 //! the job; this module takes out of each formula the alternatives no minimal way needs,
 //! and finds the tasks from which no final task can be reached. The graph the scheduler
 //! walks is laid out from the formulas it returns, so none of those is ever dispatched, and
@@ -25,7 +25,7 @@ use tasks::Tasks;
 
 /// The job's formulas without what no minimal way needs, and what was taken out.
 #[derive(Debug, Clone)]
-pub struct Reduced {
+pub(crate) struct Reduced {
     /// Per task, its precedence without the alternatives that are never needed.
     pub formulas: Vec<Formula>,
     /// The final tasks a way of finishing can end with: not those every way to which
@@ -38,7 +38,7 @@ pub struct Reduced {
 }
 
 #[derive(Debug, Clone)]
-pub struct Redundant {
+pub(crate) struct Redundant {
     /// The task whose precedence has the alternative.
     pub task: TaskIx,
     /// The alternative, as written.
@@ -50,7 +50,7 @@ pub struct Redundant {
 
 /// Why an alternative is never needed; each names the alternative that holds instead.
 #[derive(Debug, Clone, PartialEq)]
-pub enum Why {
+pub(crate) enum Why {
     /// The same alternative is written before it.
     Repeated,
     /// The other alternative needs only tasks this one names: `(a & b) | a`.
@@ -62,13 +62,13 @@ pub enum Why {
 }
 
 #[derive(Debug, Clone)]
-pub struct DeadEnd {
+pub(crate) struct DeadEnd {
     pub task: TaskIx,
     pub why: DeadWhy,
 }
 
 #[derive(Debug, Clone, PartialEq)]
-pub enum DeadWhy {
+pub(crate) enum DeadWhy {
     /// No task waits for it, and it is not final.
     Unused,
     /// It is final, but every way to it passes through this final task, which ends the
@@ -81,7 +81,7 @@ pub enum DeadWhy {
 
 /// Reduces the formulas of a job (ids known or not, cycles or not: what cannot be ordered
 /// is left as it is).
-pub fn reduce(ids: &[&str], formulas: &[&Formula], finals: &[bool]) -> Reduced {
+pub(crate) fn reduce(ids: &[&str], formulas: &[&Formula], finals: &[bool]) -> Reduced {
     let n = ids.len();
     let index: HashMap<&str, TaskIx> = ids.iter().enumerate().map(|(i, id)| (*id, i)).collect();
     let mut reducer = Reducer::new(index, n);

@@ -13,7 +13,7 @@ use crate::core::precedence::Formula;
 /// single-task ones, which keeps a huge formula cheap (leaving more in is always safe).
 const MAX_COMPARED: usize = 64;
 
-pub struct Reducer<'a> {
+pub(super) struct Reducer<'a> {
     pub index: HashMap<&'a str, TaskIx>,
     /// Per task reduced so far, its necessary tasks (itself included).
     pub necessary: Vec<Tasks>,
@@ -22,7 +22,7 @@ pub struct Reducer<'a> {
 }
 
 impl<'a> Reducer<'a> {
-    pub fn new(index: HashMap<&'a str, TaskIx>, n: usize) -> Reducer<'a> {
+    pub(super) fn new(index: HashMap<&'a str, TaskIx>, n: usize) -> Reducer<'a> {
         Reducer {
             index,
             necessary: (0..n).map(|t| Tasks::one(n, t)).collect(),
@@ -33,7 +33,7 @@ impl<'a> Reducer<'a> {
 
     /// The formula without its redundant alternatives, and the tasks it necessarily needs.
     /// `around`: tasks the rest of the task's formula needs whenever this part matters.
-    pub fn formula(
+    pub(super) fn formula(
         &mut self,
         f: &Formula,
         around: &Tasks,

@@ -4,29 +4,29 @@
 use crate::core::graph::TaskIx;
 
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Tasks(Vec<u64>);
+pub(super) struct Tasks(Vec<u64>);
 
 impl Tasks {
-    pub fn none(n: usize) -> Tasks {
+    pub(super) fn none(n: usize) -> Tasks {
         Tasks(vec![0; n.div_ceil(64)])
     }
 
-    pub fn one(n: usize, t: TaskIx) -> Tasks {
+    pub(super) fn one(n: usize, t: TaskIx) -> Tasks {
         let mut set = Tasks::none(n);
         set.insert(t);
         set
     }
 
-    pub fn insert(&mut self, t: TaskIx) {
+    pub(super) fn insert(&mut self, t: TaskIx) {
         self.0[t / 64] |= 1 << (t % 64);
     }
 
-    pub fn remove(&mut self, t: TaskIx) {
+    pub(super) fn remove(&mut self, t: TaskIx) {
         self.0[t / 64] &= !(1 << (t % 64));
     }
 
     /// The tasks in the set, in order.
-    pub fn members(&self) -> impl Iterator<Item = TaskIx> + '_ {
+    pub(super) fn members(&self) -> impl Iterator<Item = TaskIx> + '_ {
         self.0.iter().enumerate().flat_map(|(w, &word)| {
             let mut rest = word;
             std::iter::from_fn(move || {
@@ -39,15 +39,15 @@ impl Tasks {
         })
     }
 
-    pub fn contains(&self, t: TaskIx) -> bool {
+    pub(super) fn contains(&self, t: TaskIx) -> bool {
         self.0[t / 64] & (1 << (t % 64)) != 0
     }
 
-    pub fn union_with(&mut self, other: &Tasks) {
+    pub(super) fn union_with(&mut self, other: &Tasks) {
         self.0.iter_mut().zip(&other.0).for_each(|(a, b)| *a |= b);
     }
 
-    pub fn intersect_with(&mut self, other: &Tasks) {
+    pub(super) fn intersect_with(&mut self, other: &Tasks) {
         self.0.iter_mut().zip(&other.0).for_each(|(a, b)| *a &= b);
     }
 }

@@ -1,38 +1,36 @@
 //! The supervisor's review: completion logs (`/runs`, `/runs/{id}`), their CSV and JSON
 //! exports, an operator's history (`/operators/{id}`) and the shift view (`/shifts`).
 //! This module owns how the pages write figures; the filters the lists share are
-//! [`listing`]'s, the figures come from `cell::history`, the SQL from `db::review` and
+//! [`listing`]'s, the figures come from `review::history`, the SQL from `db::review` and
 //! `db::levels`.
 //!
 //! - [`listing`]: the filters and a page of run summaries. [`runs`]: the pages of runs.
 //! - [`api`]: the same data as CSV and JSON. [`operators`]: history, level plot, override.
 //! - [`shifts`]: a day per cell. [`dates`]: UTC days and moments.
 
-pub mod api;
-pub mod dates;
-pub mod listing;
-pub mod operators;
-pub mod runs;
-pub mod shifts;
+pub(crate) mod api;
+pub(crate) mod dates;
+pub(crate) mod listing;
+pub(crate) mod operators;
+pub(crate) mod runs;
+pub(crate) mod shifts;
 
-use axum::Router;
+use crate::web::identity::rules::Routes;
 
-use super::AppState;
-
-pub fn router() -> Router<AppState> {
-    Router::new()
-        .merge(runs::router())
-        .merge(api::router())
-        .merge(operators::router())
-        .merge(shifts::router())
+pub(crate) fn routes() -> Routes {
+    Routes::new()
+        .merge(runs::routes())
+        .merge(api::routes())
+        .merge(operators::routes())
+        .merge(shifts::routes())
 }
 
 /// A share as a percentage with one decimal.
-pub fn percent(share: f64) -> String {
+pub(crate) fn percent(share: f64) -> String {
     format!("{:.1}%", share * 100.0)
 }
 
 /// Seconds with one decimal.
-pub fn seconds(s: f64) -> String {
+pub(crate) fn seconds(s: f64) -> String {
     format!("{s:.1} s")
 }

@@ -4,40 +4,67 @@
 //! half-written on bad input.
 
 use axum::Form;
-use axum::Router;
 use axum::extract::State;
 use axum::http::StatusCode;
 use axum::response::Response;
-use axum::routing::post;
 use serde::Deserialize;
 
 use super::apply::{apply, page};
 use super::forms::{self, FieldError, JobInput, TaskInput, TemplateInput, field_error};
 use super::page::Extras;
 use super::working;
+use crate::auth::role::Role;
 use crate::core::job::Job;
 use crate::core::precedence::Formula;
 use crate::web::AppState;
 use crate::web::error::WebError;
+use crate::web::identity::access::Person;
+use crate::web::identity::rules::{Routes, Rule};
 use crate::web::paths::{JobId, TaskId, TemplateId};
 
-pub fn router() -> Router<AppState> {
-    Router::new()
-        .route("/jobs/{job}/tasks", post(save_task))
-        .route("/jobs/{job}/tasks/{task}/move", post(move_task))
-        .route("/jobs/{job}/tasks/{task}/duplicate", post(duplicate_task))
-        .route("/jobs/{job}/tasks/{task}/delete", post(delete_task))
-        .route("/jobs/{job}/templates", post(save_template))
-        .route(
-            "/jobs/{job}/templates/{template}/delete",
-            post(delete_template),
+pub(crate) fn routes() -> Routes {
+    Routes::new()
+        .post("/jobs/{job}/tasks", Rule::Role(Role::Engineer), save_task)
+        .post(
+            "/jobs/{job}/tasks/{task}/move",
+            Rule::Role(Role::Engineer),
+            move_task,
         )
-        .route("/jobs/{job}/job", post(save_job_fields))
-        .route("/jobs/{job}/release", post(super::release::release))
+        .post(
+            "/jobs/{job}/tasks/{task}/duplicate",
+            Rule::Role(Role::Engineer),
+            duplicate_task,
+        )
+        .post(
+            "/jobs/{job}/tasks/{task}/delete",
+            Rule::Role(Role::Engineer),
+            delete_task,
+        )
+        .post(
+            "/jobs/{job}/templates",
+            Rule::Role(Role::Engineer),
+            save_template,
+        )
+        .post(
+            "/jobs/{job}/templates/{template}/delete",
+            Rule::Role(Role::Engineer),
+            delete_template,
+        )
+        .post(
+            "/jobs/{job}/job",
+            Rule::Role(Role::Engineer),
+            save_job_fields,
+        )
+        .post(
+            "/jobs/{job}/release",
+            Rule::Role(Role::Engineer),
+            super::release::release,
+        )
 }
 
 async fn save_task(
     State(state): State<AppState>,
+    person: Person,
     JobId(job): JobId,
     Form(input): Form<TaskInput>,
 ) -> Result<Response, WebError> {
@@ -50,40 +77,49 @@ async fn save_task(
         errors_in: "task",
         ..Extras::default()
     };
-    apply(&state, job, &opened, Some(&subject), extras, move |job| {
-        let task = parsed?;
-        if original.is_empty() {
-            if job.task(&task.id).is_some() {
+    let what = format!("task {subject} saved");
+    apply(
+        &state,
+        (&person, &what),
+        job,
+        &opened,
+        Some(&subject),
+        extras,
+        move |job| {
+            let task = parsed?;
+            if original.is_empty() {
+                if job.task(&task.id).is_some() {
+                    return Err(vec![field_error(
+                        "id",
+                        format!("there is already a task '{}'", task.id),
+                    )]);
+                }
+                job.tasks.push(task);
+                return Ok(());
+            }
+            let Some(at) = job.tasks.iter().position(|t| t.id == original) else {
                 return Err(vec![field_error(
                     "id",
-                    format!("there is already a task '{}'", task.id),
+                    format!("task '{original}' was deleted meanwhile; add it as a new task"),
                 )]);
+            };
+            if task.id != original {
+                if job.task(&task.id).is_some() {
+                    return Err(vec![field_error(
+                        "id",
+                        format!("there is already a task '{}'", task.id),
+                    )]);
+                }
+                // A renamed task keeps the tasks that wait for it waiting for it.
+                let renamed = Formula::Task(task.id.clone());
+                for other in &mut job.tasks {
+                    other.precedence.replace_task(&original, &renamed);
+                }
             }
-            job.tasks.push(task);
-            return Ok(());
-        }
-        let Some(at) = job.tasks.iter().position(|t| t.id == original) else {
-            return Err(vec![field_error(
-                "id",
-                format!("task '{original}' was deleted meanwhile; add it as a new task"),
-            )]);
-        };
-        if task.id != original {
-            if job.task(&task.id).is_some() {
-                return Err(vec![field_error(
-                    "id",
-                    format!("there is already a task '{}'", task.id),
-                )]);
-            }
-            // A renamed task keeps the tasks that wait for it waiting for it.
-            let renamed = Formula::Task(task.id.clone());
-            for other in &mut job.tasks {
-                other.precedence.replace_task(&original, &renamed);
-            }
-        }
-        job.tasks[at] = task;
-        Ok(())
-    })
+            job.tasks[at] = task;
+            Ok(())
+        },
+    )
     .await
 }
 
@@ -97,28 +133,38 @@ struct MoveInput {
 
 async fn move_task(
     State(state): State<AppState>,
+    person: Person,
     JobId(job): JobId,
     TaskId(task): TaskId,
     Form(input): Form<MoveInput>,
 ) -> Result<Response, WebError> {
-    apply(&state, job, &input.opened, None, Extras::default(), |job| {
-        let at = position(job, &task)?;
-        let to = match input.dir.as_str() {
-            "up" => at.checked_sub(1),
-            _ => Some(at + 1).filter(|&i| i < job.tasks.len()),
-        };
-        if let Some(to) = to {
-            job.tasks.swap(at, to);
-        }
-        Ok(())
-    })
+    let what = format!("task {task} moved {}", input.dir);
+    apply(
+        &state,
+        (&person, &what),
+        job,
+        &input.opened,
+        None,
+        Extras::default(),
+        |job| {
+            let at = position(job, &task)?;
+            let to = match input.dir.as_str() {
+                "up" => at.checked_sub(1),
+                _ => Some(at + 1).filter(|&i| i < job.tasks.len()),
+            };
+            if let Some(to) = to {
+                job.tasks.swap(at, to);
+            }
+            Ok(())
+        },
+    )
     .await
 }
 
 /// A form that only says which revision it was opened at.
 #[derive(Debug, Default, Deserialize)]
 #[serde(default)]
-pub struct OpenedInput {
+pub(crate) struct OpenedInput {
     pub opened: String,
     /// For a delete that others depend on: "remove" takes it out of their precedence.
     pub then: String,
@@ -126,25 +172,36 @@ pub struct OpenedInput {
 
 async fn duplicate_task(
     State(state): State<AppState>,
+    person: Person,
     JobId(job): JobId,
     TaskId(task): TaskId,
     Form(input): Form<OpenedInput>,
 ) -> Result<Response, WebError> {
-    apply(&state, job, &input.opened, None, Extras::default(), |job| {
-        let at = position(job, &task)?;
-        let mut copy = job.tasks[at].clone();
-        copy.id = (2..)
-            .map(|n| format!("{task}_{n}"))
-            .find(|id| job.task(id).is_none())
-            .unwrap_or_default();
-        job.tasks.insert(at + 1, copy);
-        Ok(())
-    })
+    let what = format!("task {task} duplicated");
+    apply(
+        &state,
+        (&person, &what),
+        job,
+        &input.opened,
+        None,
+        Extras::default(),
+        |job| {
+            let at = position(job, &task)?;
+            let mut copy = job.tasks[at].clone();
+            copy.id = (2..)
+                .map(|n| format!("{task}_{n}"))
+                .find(|id| job.task(id).is_none())
+                .unwrap_or_default();
+            job.tasks.insert(at + 1, copy);
+            Ok(())
+        },
+    )
     .await
 }
 
 async fn delete_task(
     State(state): State<AppState>,
+    person: Person,
     JobId(job): JobId,
     TaskId(task): TaskId,
     Form(input): Form<OpenedInput>,
@@ -163,7 +220,7 @@ async fn delete_task(
             .iter()
             .filter_map(|d| w.job.task(d))
             .map(|t| {
-                let after = without(&t.precedence, &task).unwrap_or(Formula::True);
+                let after = t.precedence.without_task(&task);
                 let after = match after.to_string() {
                     text if text.is_empty() => "no precedence: it could start at once".to_string(),
                     text => format!("'{text}'"),
@@ -177,8 +234,10 @@ async fn delete_task(
         };
         return page(&state, &w, extras, StatusCode::OK).await;
     }
+    let what = format!("task {task} deleted");
     apply(
         &state,
+        (&person, &what),
         job,
         &input.opened,
         Some(&task),
@@ -187,37 +246,12 @@ async fn delete_task(
             let at = position(job, &task)?;
             job.tasks.remove(at);
             for other in &mut job.tasks {
-                other.precedence = without(&other.precedence, &task).unwrap_or(Formula::True);
+                other.precedence = other.precedence.without_task(&task);
             }
             Ok(())
         },
     )
     .await
-}
-
-/// The formula with a task taken out: from an AND it is dropped, from an OR its
-/// alternative goes. `None` when nothing is left.
-pub fn without(formula: &Formula, id: &str) -> Option<Formula> {
-    match formula {
-        Formula::Task(t) if t == id => None,
-        Formula::True | Formula::Task(_) => Some(formula.clone()),
-        Formula::And(parts) => {
-            let kept: Vec<Formula> = parts.iter().filter_map(|p| without(p, id)).collect();
-            Some(match kept.len() {
-                0 => Formula::True,
-                1 => kept.into_iter().next().unwrap_or(Formula::True),
-                _ => Formula::And(kept),
-            })
-        }
-        Formula::Or(parts) => {
-            let kept: Vec<Formula> = parts.iter().filter_map(|p| without(p, id)).collect();
-            match kept.len() {
-                0 => None,
-                1 => kept.into_iter().next(),
-                _ => Some(Formula::Or(kept)),
-            }
-        }
-    }
 }
 
 fn position(job: &Job, task: &str) -> Result<usize, Vec<FieldError>> {
@@ -231,6 +265,7 @@ fn position(job: &Job, task: &str) -> Result<usize, Vec<FieldError>> {
 
 async fn save_template(
     State(state): State<AppState>,
+    person: Person,
     JobId(job): JobId,
     Form(input): Form<TemplateInput>,
 ) -> Result<Response, WebError> {
@@ -243,42 +278,63 @@ async fn save_template(
         errors_in: "template",
         ..Extras::default()
     };
-    apply(&state, job, &opened, Some(&subject), extras, move |job| {
-        let template = parsed?;
-        let taken =
-            |job: &Job| job.template(&template.id).is_some() || job.task(&template.id).is_some();
-        if original.is_empty() || template.id != original {
-            if taken(job) {
-                return Err(vec![field_error(
-                    "id",
-                    format!("the id '{}' is already used", template.id),
-                )]);
+    let what = format!("recovery template {subject} saved");
+    apply(
+        &state,
+        (&person, &what),
+        job,
+        &opened,
+        Some(&subject),
+        extras,
+        move |job| {
+            let template = parsed?;
+            let taken = |job: &Job| {
+                job.template(&template.id).is_some() || job.task(&template.id).is_some()
+            };
+            if original.is_empty() || template.id != original {
+                if taken(job) {
+                    return Err(vec![field_error(
+                        "id",
+                        format!("the id '{}' is already used", template.id),
+                    )]);
+                }
             }
-        }
-        match job.recovery_tasks.iter().position(|t| t.id == original) {
-            Some(at) if !original.is_empty() => job.recovery_tasks[at] = template,
-            _ => job.recovery_tasks.push(template),
-        }
-        Ok(())
-    })
+            match job.recovery_tasks.iter().position(|t| t.id == original) {
+                Some(at) if !original.is_empty() => job.recovery_tasks[at] = template,
+                _ => job.recovery_tasks.push(template),
+            }
+            Ok(())
+        },
+    )
     .await
 }
 
 async fn delete_template(
     State(state): State<AppState>,
+    person: Person,
     JobId(job): JobId,
     TemplateId(template): TemplateId,
     Form(input): Form<OpenedInput>,
 ) -> Result<Response, WebError> {
-    apply(&state, job, &input.opened, None, Extras::default(), |job| {
-        job.recovery_tasks.retain(|t| t.id != template);
-        Ok(())
-    })
+    let what = format!("recovery template {template} deleted");
+    apply(
+        &state,
+        (&person, &what),
+        job,
+        &input.opened,
+        None,
+        Extras::default(),
+        |job| {
+            job.recovery_tasks.retain(|t| t.id != template);
+            Ok(())
+        },
+    )
     .await
 }
 
 async fn save_job_fields(
     State(state): State<AppState>,
+    person: Person,
     JobId(job): JobId,
     Form(input): Form<JobInput>,
 ) -> Result<Response, WebError> {
@@ -290,31 +346,19 @@ async fn save_job_fields(
         errors_in: "job",
         ..Extras::default()
     };
-    apply(&state, job, &opened, None, extras, move |job| {
-        job.actors = actors?;
-        job.description = (!description.is_empty()).then_some(description);
-        Ok(())
-    })
+    let what = "description and actors saved".to_string();
+    apply(
+        &state,
+        (&person, &what),
+        job,
+        &opened,
+        None,
+        extras,
+        move |job| {
+            job.actors = actors?;
+            job.description = (!description.is_empty()).then_some(description);
+            Ok(())
+        },
+    )
     .await
-}
-
-#[cfg(test)]
-mod tests {
-    use super::without;
-    use crate::core::precedence::Formula;
-
-    fn minus(text: &str, id: &str) -> String {
-        let formula = Formula::parse(text).expect("a formula");
-        without(&formula, id).map_or("(nothing)".to_string(), |f| f.to_string())
-    }
-
-    #[test]
-    fn a_deleted_task_leaves_an_and_as_a_part_and_an_or_as_an_alternative() {
-        assert_eq!(minus("(T3 & T4) | T5", "T3"), "T4 | T5");
-        assert_eq!(minus("(T3 & T4) | T5", "T5"), "T3 & T4");
-        assert_eq!(minus("T6 | T9", "T9"), "T6");
-        assert_eq!(minus("T9", "T9"), "(nothing)");
-        assert_eq!(minus("T1 & T9", "T9"), "T1");
-        assert_eq!(minus("T1 & (T8 | T9)", "T2"), "T1 & (T8 | T9)");
-    }
 }

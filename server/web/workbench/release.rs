@@ -9,16 +9,18 @@ use axum::response::{IntoResponse, Redirect, Response};
 use super::apply::{conflict, page};
 use super::edits::OpenedInput;
 use super::page::Extras;
-use super::versions::find;
 use super::{parse_opened, working};
 use crate::core::jobfile;
 use crate::core::validate;
+use crate::db::audit::{Action, Record};
 use crate::web::AppState;
 use crate::web::error::WebError;
+use crate::web::identity::access::Person;
 use crate::web::paths::{JobId, VersionNo};
 
-pub async fn release(
+pub(crate) async fn release(
     State(state): State<AppState>,
+    person: Person,
     JobId(job_id): JobId,
     Form(input): Form<OpenedInput>,
 ) -> Result<Response, WebError> {
@@ -47,7 +49,9 @@ pub async fn release(
         };
         return page(&state, &w, extras, StatusCode::UNPROCESSABLE_ENTITY).await;
     }
-    if !state.db.release(w.row.id, w.row.revision).await? {
+    let audit = Record::new(&person.author(), Action::JobReleased, &w.job.name)
+        .with(serde_json::json!({ "job": job_id, "version": w.row.version }));
+    if !state.db.release(w.row.id, w.row.revision, &audit).await? {
         let w = working(&state, job_id).await?;
         return conflict(&state, &w, &input.opened, Extras::default()).await;
     }
@@ -56,12 +60,26 @@ pub async fn release(
 
 /// `POST /jobs/{job}/versions/{version}/retire`: a released version no longer offered to
 /// cells.
-pub async fn retire(
+pub(crate) async fn retire(
     State(state): State<AppState>,
+    person: Person,
     job: JobId,
     version: VersionNo,
 ) -> Result<Response, WebError> {
-    let (_, row) = find(&state, &job, &version).await?;
-    state.db.retire(row.id).await?;
+    let row = state
+        .db
+        .numbered_version(job.0, version.0)
+        .await?
+        .ok_or_else(|| {
+            WebError::NotFound(format!("Job {} has no version {}.", job.0, version.0))
+        })?;
+    let name = state
+        .db
+        .job_name(job.0)
+        .await?
+        .map_or_else(|| format!("job {}", job.0), |j| j.name);
+    let audit = Record::new(&person.author(), Action::VersionRetired, name)
+        .with(serde_json::json!({ "job": job.0, "version": row.version }));
+    state.db.retire(row.id, &audit).await?;
     Ok(Redirect::to(&format!("/jobs/{}/versions/{}", job.0, row.version)).into_response())
 }
