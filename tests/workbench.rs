@@ -1157,7 +1157,7 @@ async fn an_upload_nested_4000_parentheses_deep_is_refused_by_name_and_the_serve
     );
     assert!(reply.body.contains(&expected), "{expected}: {}", reply.body);
     // The server is still there for everyone else, and takes the same job nested sanely.
-    assert_eq!(app.http.get("/").await.status, 200);
+    assert_eq!(app.engineer.get("/").await.status, 200);
     assert_eq!(upload(&app, &deeply_nested_job(3)).await.status, 303);
 }
 
@@ -1186,7 +1186,7 @@ async fn a_task_form_nested_4000_parentheses_deep_is_refused_next_to_its_field()
         working_job(&app, job).await.task("B").is_none(),
         "nothing stored"
     );
-    assert_eq!(app.http.get(&format!("/jobs/{job}")).await.status, 200);
+    assert_eq!(app.engineer.get(&format!("/jobs/{job}")).await.status, 200);
 }
 
 // ---- warnings ----
@@ -1201,7 +1201,7 @@ async fn the_job_page_warns_about_an_alternative_never_needed_and_the_job_still_
         precedence = \"(k5 & k3) | k5\"\n";
     assert_eq!(upload(&app, text).await.status, 303);
     let job = job_named(&app, "Warned").await;
-    let page = app.http.get(&format!("/jobs/{job}")).await.body;
+    let page = app.engineer.get(&format!("/jobs/{job}")).await.body;
     let (line, column) = jobfile::line_column(text, text.find("k5 & k3").expect("there"));
     for warning in [
         format!(
@@ -1214,7 +1214,7 @@ async fn the_job_page_warns_about_an_alternative_never_needed_and_the_job_still_
     assert!(page.contains("This draft is complete."), "{page}");
     let opened = opened(&app, job).await;
     let reply = app
-        .http
+        .engineer
         .post_form(&format!("/jobs/{job}/release"), &[("opened", &opened)])
         .await;
     assert_eq!(
@@ -1246,7 +1246,7 @@ async fn a_planning_instance_of_a_task_with_too_many_alternatives_is_refused_by_
     assert_eq!(upload(&app, &text).await.status, 303);
     let job = job_named(&app, "Many ways").await;
     let reply = app
-        .http
+        .engineer
         .get(&format!("/jobs/{job}/versions/1/planner.json"))
         .await;
     assert_eq!(reply.status, 422);
