@@ -1,16 +1,24 @@
 //! Hostile text: markup (`<script>`, `"><img onerror=...>`, `]]>`, `&`, quotes) typed into
-//! every text field of a job, a cell, an operator, a note and a reason comes back as text on
-//! every page and drawing, and no script runs in the browser; a stored job whose actor id
-//! holds markup (saved before ids were checked) still opens, runs its trial and is escaped;
-//! and a spreadsheet formula in a name or a note is written to the CSV exports as text.
+//! every text field of a job, a cell, an operator, a person's account, a note and a reason
+//! comes back as text on every page and drawing (the workbench, the review, the users and
+//! the audit trail, the account page, the station and its sign-in, the sign-in page and an
+//! enrolment link), and no script runs in the browser nor breaks the content security
+//! policy; a stored job whose actor id holds markup (saved before ids were checked) still
+//! opens, runs its trial and is escaped; and a spreadsheet formula in a name, a note or a
+//! reason is written to every CSV export (runs, tasks, audit) as text.
 
 use fantoccini::Client;
 use tandem::core::jobfile;
 use tandem::core::status::RunStatus;
 use tandem::protocol::{FromHmi, Phase};
 
-use crate::common::browser::{browser, csp_violations, watch_csp};
-use crate::common::{Hmi, TestApp, spawn_app};
+use tandem::auth::role::Role;
+use tandem::auth::secret::{new_token, token_hash};
+use tandem::db::audit::Author;
+
+use crate::common::browser::{self, csp_violations, watch_csp};
+use crate::common::http::Http;
+use crate::common::{Hmi, people, spawn_app};
 
 /// What each field holds: a script, an attribute break-out with an event handler, a CDATA
 /// end, an ampersand and both quotes.
@@ -114,10 +122,11 @@ fn assert_escaped(path: &str, body: &str) {
     );
 }
 
-async fn check_pages(app: &TestApp, paths: &[String]) {
+/// Each page of `paths` answers `status` to `http` and holds the marks as text.
+async fn check_pages(http: &Http, status: u16, paths: &[String]) {
     for path in paths {
-        let reply = app.http.get(path).await;
-        assert_eq!(reply.status, 200, "{path}: {}", reply.body);
+        let reply = http.get(path).await;
+        assert_eq!(reply.status, status, "{path}: {}", reply.body);
         assert_escaped(path, &reply.body);
     }
 }
@@ -141,8 +150,12 @@ async fn markup_in_every_text_field_is_shown_as_text_on_every_page_and_no_script
     let app = spawn_app().await;
     let job_name = format!("Box {MARK}");
     let operator = format!("Op {MARK}");
+    // A supervisor whose account's name is markup: aborts, overrides and the audit trail
+    // name them.
+    let sue_name = format!("Sue {MARK}");
+    let sue = people::signed_in_as(&app.db, app.address, &sue_name, &[Role::Supervisor]).await;
     let reply = app
-        .http
+        .engineer
         .post_multipart(
             "/jobs/import",
             &[("file", "box.toml", &hostile_job(&job_name))],
@@ -166,12 +179,12 @@ async fn markup_in_every_text_field_is_shown_as_text_on_every_page_and_no_script
         .expect("a draft");
     let opened = format!("{}:{}", draft.id, draft.revision);
     let reply = app
-        .http
+        .engineer
         .post_form(&format!("/jobs/{job}/release"), &[("opened", &opened)])
         .await;
     assert_eq!(reply.status, 303, "{}", reply.body);
     let reply = app
-        .http
+        .admin
         .post_form("/operators", &[("name", &operator)])
         .await;
     assert_eq!(reply.status, 303, "{}", reply.body);
@@ -186,11 +199,14 @@ async fn markup_in_every_text_field_is_shown_as_text_on_every_page_and_no_script
         .iter()
         .map(|(k, v)| (k.as_str(), v.as_str()))
         .collect();
-    assert_eq!(app.http.post_form("/cells/1", &fields).await.status, 303);
+    assert_eq!(
+        app.engineer.post_form("/cells/1", &fields).await.status,
+        303
+    );
 
     // A run with a problem noted in markup, then one aborted for a reason in markup.
     let _panda = app.panda(0.05, &[]);
-    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    let mut hmi = Hmi::connect(&app, 1).await;
     hmi.wait_for_robot().await;
     hmi.start_run(&app, &operator, &job_name).await;
     let first = hmi
@@ -230,27 +246,16 @@ async fn markup_in_every_text_field_is_shown_as_text_on_every_page_and_no_script
     let finished = run.id;
     hmi.start_run(&app, &operator, &job_name).await;
     let aborted = hmi.last.run.as_ref().expect("the second run").id;
-    let signed = format!("Sue {MARK}");
-    let reply = app
-        .http
-        .post_form(
-            &format!("/runs/{aborted}/abort"),
-            &[("reason", MARK), ("name", &signed)],
-        )
+    let reply = sue
+        .post_form(&format!("/runs/{aborted}/abort"), &[("reason", MARK)])
         .await;
     assert_eq!(reply.status, 303, "{}", reply.body);
     let person = app.operator_id(&operator).await;
     let job_text = job.to_string();
-    let reply = app
-        .http
+    let reply = sue
         .post_form(
             &format!("/operators/{person}/override"),
-            &[
-                ("job", &job_text),
-                ("level", "1"),
-                ("reason", MARK),
-                ("name", &signed),
-            ],
+            &[("job", &job_text), ("level", "1"), ("reason", MARK)],
         )
         .await;
     assert_eq!(reply.status, 303, "{}", reply.body);
@@ -265,10 +270,10 @@ async fn markup_in_every_text_field_is_shown_as_text_on_every_page_and_no_script
     app.db.save_job(&source, &stored).await.expect("stored");
     let legacy = app.job_id("Legacy box").await;
 
+    let sue_filter = format!("/audit?account={}", encoded(&sue_name));
     let paths: Vec<String> = [
         "/".to_string(),
         "/cells".to_string(),
-        "/cells/1/hmi".to_string(),
         "/jobs".to_string(),
         format!("/jobs/{job}"),
         format!("/jobs/{job}?edit=T2"),
@@ -282,9 +287,48 @@ async fn markup_in_every_text_field_is_shown_as_text_on_every_page_and_no_script
         "/operators".to_string(),
         format!("/operators/{person}"),
         "/shifts".to_string(),
+        "/users".to_string(),
+        "/audit".to_string(),
+        sue_filter.clone(),
     ]
     .into();
-    check_pages(&app, &paths).await;
+    check_pages(&app.admin, 200, &paths).await;
+    check_pages(&sue, 200, &["/account".to_string()]).await;
+    // The station, with the operator signed in at it and with nobody (its sign-in); any
+    // other browser is told it is not a station, naming the cell.
+    let at_work = Http::with_cookie(app.address, &hmi.key.cookie());
+    check_pages(&at_work, 200, &["/cells/1/hmi".to_string()]).await;
+    let free = people::station(&app.db, app.address, 1).await;
+    check_pages(&free, 200, &["/cells/1/hmi".to_string()]).await;
+    check_pages(&app.http, 403, &["/cells/1/hmi".to_string()]).await;
+    // A station's one-time enrolment link names the cell; the sign-in page keeps a `next`
+    // and a name typed into it.
+    let code = new_token();
+    app.db
+        .create_enrolment(
+            1,
+            &token_hash(&code),
+            tandem::db::now_ms() + 60_000,
+            &Author::command_line(),
+        )
+        .await
+        .expect("a link");
+    let next = format!("/sign-in?next={}", encoded(&format!("/jobs?x={MARK}")));
+    check_pages(
+        &app.http,
+        200,
+        &[format!("/stations/enrol/{code}"), next.clone()],
+    )
+    .await;
+    let refused = app
+        .http
+        .post_form(
+            "/sign-in",
+            &[("name", MARK), ("password", "wrong"), ("next", MARK)],
+        )
+        .await;
+    assert_escaped("a refused sign-in", &refused.body);
+
     let legacy_paths: Vec<String> = [
         format!("/jobs/{legacy}"),
         format!("/jobs/{legacy}?try=1&level=1&robot=present"),
@@ -293,18 +337,18 @@ async fn markup_in_every_text_field_is_shown_as_text_on_every_page_and_no_script
     ]
     .into();
     for path in &legacy_paths {
-        let reply = app.http.get(path).await;
+        let reply = app.engineer.get(path).await;
         assert_eq!(reply.status, 200, "{path}: {}", reply.body);
         assert!(!reply.body.contains("<img"), "{path}:\n{}", reply.body);
         assert!(reply.body.contains("pwned=3"), "{path} shows the actor");
     }
-    let trial = app.http.get(&legacy_paths[1]).await.body;
+    let trial = app.engineer.get(&legacy_paths[1]).await.body;
     assert!(
         trial.contains("&lt;img src=x onerror=window.pwned=3&gt; waits 5.0 s for T2"),
         "the waiting bar names the actor as text: {trial}"
     );
 
-    let b = browser().await;
+    let b = browser::signed_in(&app, Role::Admin).await;
     watch_csp(&b.client).await;
     for path in [
         legacy_paths[1].clone(),
@@ -312,6 +356,9 @@ async fn markup_in_every_text_field_is_shown_as_text_on_every_page_and_no_script
         format!("/runs/{finished}"),
         format!("/runs/{aborted}"),
         format!("/operators/{person}"),
+        "/users".to_string(),
+        sue_filter,
+        next,
     ] {
         b.client
             .goto(&app.url(&path))
@@ -319,20 +366,27 @@ async fn markup_in_every_text_field_is_shown_as_text_on_every_page_and_no_script
             .expect("the page opens");
         assert_inert(&b.client, &path).await;
     }
-    b.client
+    let station = browser::station_with(&app, 1, Some(&operator)).await;
+    watch_csp(&station.client).await;
+    station
+        .client
         .goto(&app.url("/cells/1/hmi"))
         .await
         .expect("the station opens");
-    let outcome =
-        crate::common::browser::wait_text(&b.client, "last-outcome", "the aborted run", |t| {
-            t.contains("was aborted")
-        })
-        .await;
+    let outcome = browser::wait_text(&station.client, "last-outcome", "the aborted run", |t| {
+        t.contains("was aborted")
+    })
+    .await;
     assert!(
         outcome.contains(MARK),
         "the reason shows as text: {outcome}"
     );
-    assert_inert(&b.client, "the station").await;
+    assert_inert(&station.client, "the station").await;
+}
+
+/// `text` as a query's value.
+fn encoded(text: &str) -> String {
+    url::form_urlencoded::byte_serialize(text.as_bytes()).collect()
 }
 
 /// The fields of one CSV line (RFC 4180: quoted fields may hold commas and quotes).
@@ -355,12 +409,26 @@ fn csv_fields(line: &str) -> Vec<String> {
 }
 
 #[tokio::test]
-async fn a_formula_in_an_operators_name_or_a_note_is_written_to_the_csv_as_text() {
+async fn a_formula_in_a_name_a_note_or_a_reason_is_written_to_every_csv_as_text() {
     let app = spawn_app().await;
     let formula = r#"=HYPERLINK("http://evil.example/?"&A1,"click")"#;
-    let reply = app.http.post_form("/operators", &[("name", formula)]).await;
+    let reply = app
+        .admin
+        .post_form("/operators", &[("name", formula)])
+        .await;
     assert_eq!(reply.status, 303, "{}", reply.body);
-    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    // A supervisor whose account's name is a formula changes the operator's level.
+    let boss = people::signed_in_as(&app.db, app.address, "@boss", &[Role::Supervisor]).await;
+    let person = app.operator_id(formula).await;
+    let job = app.job_id("Connector box").await.to_string();
+    let reply = boss
+        .post_form(
+            &format!("/operators/{person}/override"),
+            &[("job", &job), ("level", "2"), ("reason", "-1 for now")],
+        )
+        .await;
+    assert_eq!(reply.status, 303, "{}", reply.body);
+    let mut hmi = Hmi::connect(&app, 1).await;
     hmi.start_run(&app, formula, "Connector box").await;
     let first = hmi
         .wait_for("the first task", |s| {
@@ -392,14 +460,15 @@ async fn a_formula_in_an_operators_name_or_a_note_is_written_to_the_csv_as_text(
     })
     .await;
 
-    let runs = app.http.get("/runs.csv").await.body;
+    let runs = app.supervisor.get("/runs.csv").await.body;
     let tasks = app
-        .http
+        .supervisor
         .get(&format!("/runs/{}/tasks.csv", run.id))
         .await
         .body;
+    let audit = app.supervisor.get("/audit.csv").await.body;
     let mut seen = Vec::new();
-    for line in runs.lines().chain(tasks.lines()) {
+    for line in runs.lines().chain(tasks.lines()).chain(audit.lines()) {
         for field in csv_fields(line) {
             assert!(
                 !field.starts_with(['=', '+', '-', '@', '\t', '\r'])
@@ -409,7 +478,12 @@ async fn a_formula_in_an_operators_name_or_a_note_is_written_to_the_csv_as_text(
             seen.push(field);
         }
     }
-    for text in [format!("'{formula}"), "'@SUM(1)".into(), "'+1 more".into()] {
+    for text in [
+        format!("'{formula}"),
+        "'@SUM(1)".into(),
+        "'+1 more".into(),
+        "'@boss".into(),
+    ] {
         assert!(seen.contains(&text), "{text} is kept as text: {seen:?}");
     }
 }

@@ -1,14 +1,14 @@
 //! Robots coming and going: leaving mid-run (its work goes to the operator), coming back
-//! within the grace period, missing heartbeats, a run blocked until the robot connects, and
-//! a robot whose token is set connecting only with it.
+//! within the grace period, missing heartbeats (and not counted as missing them while the
+//! cell waits on the database), a run blocked until the robot connects, and a robot whose
+//! token is set connecting only with it.
 
 use std::time::Duration;
 
+use crate::common::people::robot_token;
 use crate::common::{Hmi, Robot, do_t1_and_t2, spawn_app, spawn_app_with_grace, tasks};
-use tandem::core::job::ActorKind;
 use tandem::core::status::RunStatus;
 use tandem::db::states::{ExecutionOutcome, FailureKind};
-use tandem::db::workbench_cells::ActorTokenRow;
 use tandem::panda::{self, PandaSettings};
 use tandem::protocol::{FromHmi, FromRobot, GoalStatus, ToRobot};
 
@@ -23,7 +23,7 @@ async fn the_robot_disconnecting_mid_run_sends_its_work_to_the_operator() {
         })
         .await;
     assert!(matches!(robot.next().await, Some(ToRobot::Welcome { .. })));
-    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    let mut hmi = Hmi::connect(&app, 1).await;
     hmi.start_run(&app, "Nora Novice", "Connector box").await;
     for n in 1..=2 {
         let s = hmi
@@ -84,7 +84,7 @@ async fn a_robot_that_comes_back_within_the_grace_period_reports_its_goal_once()
     let app = spawn_app_with_grace(Duration::from_secs(20)).await;
     let mut robot = Robot::connect(&app).await;
     robot.hello().await;
-    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    let mut hmi = Hmi::connect(&app, 1).await;
     hmi.start_run(&app, "Nora Novice", "Connector box").await;
     do_t1_and_t2(&mut hmi).await;
     let (goal, task) = robot.goal().await;
@@ -123,7 +123,7 @@ async fn a_robot_that_comes_back_within_the_grace_period_reports_its_goal_once()
 #[tokio::test]
 async fn a_robot_that_stops_sending_heartbeats_is_taken_as_gone() {
     let app = spawn_app().await;
-    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    let mut hmi = Hmi::connect(&app, 1).await;
     let mut robot = Robot::connect(&app).await;
     robot.hello().await;
     hmi.wait_for("the panda to connect", |s| {
@@ -142,9 +142,49 @@ async fn a_robot_that_stops_sending_heartbeats_is_taken_as_gone() {
 }
 
 #[tokio::test]
+async fn a_robot_hears_heartbeats_while_the_cell_waits_on_the_database_and_keeps_its_connection() {
+    let app = spawn_app_with_grace(Duration::from_secs(30)).await;
+    let mut robot = Robot::connect(&app).await;
+    robot.hello().await;
+    let mut hmi = Hmi::connect(&app, 1).await;
+    hmi.start_run(&app, "Nora Novice", "Connector box").await;
+    do_t1_and_t2(&mut hmi).await;
+    let (goal, task) = robot.goal().await;
+    assert_eq!(task, "T3");
+    let lock = app.lock_writes().await;
+    let result = FromRobot::Result {
+        goal_id: goal,
+        status: GoalStatus::Succeeded,
+        error: None,
+        message: None,
+    };
+    robot.send(&result).await;
+    // The app's heartbeat is 1 s and a robot silent for 3 s is gone; SQLite waits 5 s. The
+    // test robot sends no heartbeat: the wait is the server's, not the robot's silence.
+    let mut beats = 0;
+    let refusal = loop {
+        match robot
+            .next_message()
+            .await
+            .expect("the connection stays open")
+        {
+            ToRobot::Heartbeat => beats += 1,
+            ToRobot::Error { message } => break message,
+            _ => {}
+        }
+    };
+    assert!(refusal.contains("could not be saved"), "{refusal}");
+    assert!(beats >= 3, "{beats} heartbeats while the cell waited");
+    lock.release().await;
+    robot.send(&result).await;
+    let (_, next) = robot.goal().await;
+    assert_eq!(next, "T4", "the report sent again counts");
+}
+
+#[tokio::test]
 async fn a_run_that_needs_the_absent_robot_is_blocked_and_resumes_when_it_connects() {
     let app = spawn_app().await;
-    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    let mut hmi = Hmi::connect(&app, 1).await;
     hmi.start_run(&app, "Erik Expert", "Connector box x2").await;
     let s = hmi
         .wait_for("the run to be blocked", |s| {
@@ -173,16 +213,7 @@ async fn a_run_that_needs_the_absent_robot_is_blocked_and_resumes_when_it_connec
 #[tokio::test]
 async fn a_robot_with_a_token_set_connects_only_when_its_hello_gives_it() {
     let app = spawn_app().await;
-    let panda = ActorTokenRow {
-        actor: "panda".into(),
-        kind: ActorKind::Robot,
-        name: "Franka Panda".into(),
-        token: Some("s3cret".into()),
-    };
-    app.db
-        .put_cell_actor(1, &panda)
-        .await
-        .expect("the token is set");
+    let token = robot_token(&app.db, 1, "panda").await;
     let mut robot = Robot::connect(&app).await;
     for (token, refusal) in [
         (None, "robot 'panda' needs its token in hello"),
@@ -199,7 +230,7 @@ async fn a_robot_with_a_token_set_connects_only_when_its_hello_gives_it() {
         };
         assert_eq!(message, refusal);
     }
-    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    let mut hmi = Hmi::connect(&app, 1).await;
     assert!(
         hmi.last.robots.iter().all(|r| !r.connected),
         "still not connected"
@@ -207,7 +238,7 @@ async fn a_robot_with_a_token_set_connects_only_when_its_hello_gives_it() {
     robot
         .send(&FromRobot::Hello {
             actor: "panda".into(),
-            token: Some("s3cret".into()),
+            token: Some(token.clone()),
         })
         .await;
     assert!(matches!(robot.next().await, Some(ToRobot::Welcome { .. })));
@@ -218,7 +249,7 @@ async fn a_robot_with_a_token_set_connects_only_when_its_hello_gives_it() {
     let _panda = tokio::spawn(panda::run(PandaSettings {
         url: format!("ws://{}", app.address),
         speed: 0.005,
-        token: Some("s3cret".into()),
+        token: Some(token),
         ..PandaSettings::default()
     }));
     hmi.wait_for_robot().await;

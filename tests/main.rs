@@ -7,11 +7,17 @@
 
 mod common;
 
+mod access;
+mod accounts_cli;
+mod accounts_web;
+mod audit;
 mod big_jobs;
+mod browser_access;
 mod browser_hmi;
 mod browser_review;
 mod browser_workbench;
 mod escaping;
+mod formula_input;
 mod fuzz;
 mod jobfile;
 mod live_bad_input;
@@ -19,11 +25,13 @@ mod live_cell;
 mod live_policy;
 mod live_restart;
 mod live_robot;
+mod minimal_ways;
 mod planner;
 mod properties;
 mod review;
 mod scenarios;
 mod settings;
+mod stations;
 mod web_errors;
 mod web_hardening;
 mod workbench;

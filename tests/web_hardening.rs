@@ -5,29 +5,43 @@
 
 use tandem::web::headers::CONTENT_SECURITY_POLICY;
 
-use crate::common::spawn_app;
+use crate::common::{people, spawn_app};
 
 #[tokio::test]
 async fn every_response_carries_the_security_headers_the_station_included() {
     let app = spawn_app().await;
-    for path in [
-        "/",
-        "/cells/1/hmi",
-        "/jobs",
-        "/static/hmi.js",
-        "/runs.csv",
-        "/api/runs",
-        "/jobs/1/versions/1/drawing.svg",
-        "/no/such/page",
-    ] {
-        let reply = app.http.get(path).await;
-        assert_eq!(reply.header("x-content-type-options"), "nosniff", "{path}");
-        assert_eq!(reply.header("x-frame-options"), "SAMEORIGIN", "{path}");
-        assert_eq!(reply.header("referrer-policy"), "same-origin", "{path}");
-        let policy = reply.header("content-security-policy");
-        assert_eq!(policy, CONTENT_SECURITY_POLICY, "{path}");
-        assert!(policy.contains("frame-ancestors 'self'"), "{path}");
-        assert!(policy.contains("script-src 'self'"), "{path}");
+    let station = people::station(&app.db, app.address, 1).await;
+    let callers = [
+        ("nobody", &app.http),
+        ("an admin", &app.admin),
+        ("a station", &station),
+    ];
+    for (who, http) in callers {
+        for path in [
+            "/",
+            "/sign-in",
+            "/account",
+            "/users",
+            "/audit",
+            "/audit.csv",
+            "/cells/1/hmi",
+            "/jobs",
+            "/static/hmi.js",
+            "/runs.csv",
+            "/api/runs",
+            "/jobs/1/versions/1/drawing.svg",
+            "/no/such/page",
+        ] {
+            let reply = http.get(path).await;
+            let what = format!("{path} as {who} ({})", reply.status);
+            assert_eq!(reply.header("x-content-type-options"), "nosniff", "{what}");
+            assert_eq!(reply.header("x-frame-options"), "SAMEORIGIN", "{what}");
+            assert_eq!(reply.header("referrer-policy"), "same-origin", "{what}");
+            let policy = reply.header("content-security-policy");
+            assert_eq!(policy, CONTENT_SECURITY_POLICY, "{what}");
+            assert!(policy.contains("frame-ancestors 'self'"), "{what}");
+            assert!(policy.contains("script-src 'self'"), "{what}");
+        }
     }
 }
 
@@ -37,7 +51,7 @@ async fn an_upload_over_the_limit_is_refused_as_too_large_naming_the_limit() {
     let before = app.db.job_names().await.expect("jobs").len();
     let big = format!("name = \"Big\"\n# {}\n", "x".repeat(2 * 1024 * 1024));
     let reply = app
-        .http
+        .engineer
         .post_file("/jobs/import", "file", big.into_bytes())
         .await;
     assert_eq!(reply.status, 413, "{}", reply.body);
@@ -52,7 +66,7 @@ async fn an_upload_over_the_limit_is_refused_as_too_large_naming_the_limit() {
     // Under the body limit but over the file's: the reader names the size.
     let over = format!("name = \"Big\"\n# {}\n", "x".repeat(1024 * 1024));
     let reply = app
-        .http
+        .engineer
         .post_file("/jobs/import", "file", over.into_bytes())
         .await;
     assert_eq!(reply.status, 422, "{}", reply.body);
@@ -65,26 +79,65 @@ async fn an_upload_over_the_limit_is_refused_as_too_large_naming_the_limit() {
 }
 
 #[tokio::test]
-async fn an_upload_that_cannot_be_read_says_the_connection_closes_and_the_next_request_is_answered()
-{
+async fn a_request_answered_before_its_body_is_read_says_the_connection_closes_and_the_next_is_answered()
+ {
     // Found by the fuzzer: the refusal left the rest of the body unread, the server closed
     // the connection without saying so, and the client's next request on it failed.
     let app = spawn_app().await;
     let body = b"--a\r\nContent-Disposition: form-data; name=\"file\"\r\n\r\nname = ".repeat(4_000);
-    for kind in [
-        "multipart/form-data; boundary=?(bad)",
-        "multipart/form-data; boundary=other",
-    ] {
-        let reply = app.http.post_raw("/jobs/import", kind, body.clone()).await;
-        assert_eq!(reply.status, 400, "{kind}: {}", reply.body);
-        assert!(
-            reply.body.contains("the upload could not be read"),
-            "{}",
-            reply.body
-        );
-        assert_eq!(reply.header("connection"), "close", "{kind}");
-        assert_eq!(app.http.get("/jobs").await.status, 200, "{kind}");
+    // (who, where, what it says it is, the answer, whether the body is left unread)
+    let cases = [
+        (
+            &app.engineer,
+            "/jobs/import",
+            "multipart/form-data; boundary=?(bad)",
+            400,
+            true,
+        ),
+        (
+            &app.engineer,
+            "/capabilities",
+            "multipart/form-data; boundary=a",
+            415,
+            true,
+        ),
+        (
+            &app.http,
+            "/jobs/import",
+            "multipart/form-data; boundary=a",
+            303,
+            true,
+        ),
+        // Read to its end in search of the boundary: the connection can go on.
+        (
+            &app.engineer,
+            "/jobs/import",
+            "multipart/form-data; boundary=other",
+            400,
+            false,
+        ),
+    ];
+    for (http, path, kind, status, unread) in cases {
+        let reply = http.post_raw(path, kind, body.clone()).await;
+        let what = format!("{path} ({kind})");
+        assert_eq!(reply.status, status, "{what}: {}", reply.body);
+        if path == "/jobs/import" && status == 400 {
+            assert!(
+                reply.body.contains("the upload could not be read"),
+                "{}",
+                reply.body
+            );
+        }
+        let closes = if unread { "close" } else { "" };
+        assert_eq!(reply.header("connection"), closes, "{what}");
+        assert_eq!(http.get("/sign-in").await.status, 200, "{what}");
     }
+    let reply = app
+        .engineer
+        .post_form("/jobs", &[("name", "Read whole")])
+        .await;
+    assert_eq!(reply.status, 303, "{}", reply.body);
+    assert_eq!(reply.header("connection"), "", "a form read whole");
 }
 
 #[tokio::test]
@@ -97,7 +150,7 @@ async fn an_upload_that_is_not_utf8_or_names_a_job_with_a_nul_is_refused_and_sto
             .split_at(22)
             .1,
     );
-    let reply = app.http.post_file("/jobs/import", "file", latin1).await;
+    let reply = app.engineer.post_file("/jobs/import", "file", latin1).await;
     assert_eq!(reply.status, 422, "{}", reply.body);
     assert!(
         reply
@@ -117,7 +170,7 @@ async fn an_upload_that_is_not_utf8_or_names_a_job_with_a_nul_is_refused_and_sto
         .expect("the name")
         + 1;
     let reply = app
-        .http
+        .engineer
         .post_file("/jobs/import", "file", nul.into_bytes())
         .await;
     assert_eq!(reply.status, 422, "{}", reply.body);
@@ -131,11 +184,12 @@ async fn an_upload_that_is_not_utf8_or_names_a_job_with_a_nul_is_refused_and_sto
     assert_eq!(app.db.job_names().await.expect("jobs").len(), before);
 
     for (path, field) in [
+        ("/users", "name"),
         ("/operators", "name"),
         ("/cells", "name"),
         ("/jobs", "name"),
     ] {
-        let reply = app.http.post_form(path, &[(field, "Nora\0Novice")]).await;
+        let reply = app.admin.post_form(path, &[(field, "Nora\0Novice")]).await;
         assert_eq!(reply.status, 422, "{path}: {}", reply.body);
         assert!(
             reply
@@ -160,7 +214,7 @@ async fn an_actor_id_outside_the_id_set_is_refused_in_the_file_with_its_place_an
         .expect("the actor")
         + 1;
     let reply = app
-        .http
+        .engineer
         .post_file("/jobs/import", "file", text.into_bytes())
         .await;
     assert_eq!(reply.status, 422, "{}", reply.body);
@@ -173,7 +227,7 @@ async fn an_actor_id_outside_the_id_set_is_refused_in_the_file_with_its_place_an
     );
 
     let job = app.job_id("Connector box").await;
-    let page = app.http.get(&format!("/jobs/{job}")).await.body;
+    let page = app.engineer.get(&format!("/jobs/{job}")).await.body;
     let opened = page
         .split("name=\"opened\" value=\"")
         .nth(1)
@@ -181,7 +235,7 @@ async fn an_actor_id_outside_the_id_set_is_refused_in_the_file_with_its_place_an
         .expect("the page's revision")
         .to_string();
     let reply = app
-        .http
+        .engineer
         .post_form(
             &format!("/jobs/{job}/job"),
             &[

@@ -43,6 +43,11 @@ pub enum CellError {
     },
     #[error("robot '{0}' needs its token in hello")]
     TokenMissing(String),
+    /// A robot never given a token, outside the demo cell (docs/security.md).
+    #[error(
+        "robot '{actor}' has no token yet: make one with `tandem robots token --cell {cell} --actor {actor}` or on /cells"
+    )]
+    NoToken { actor: String, cell: i64 },
     #[error("wrong token for robot '{0}'")]
     WrongToken(String),
     /// A newer connection said hello as the same robot.

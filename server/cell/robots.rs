@@ -12,6 +12,7 @@ use tokio::time::Instant;
 
 use super::CellError;
 use super::runtime::{Cell, Link};
+use crate::auth::secret::token_hash;
 use crate::core::recovery::ErrorKind;
 use crate::core::scheduler::Event;
 use crate::db::now_ms;
@@ -33,16 +34,24 @@ impl Cell {
                 robots: self.robots.clone(),
             });
         }
-        // Read at each hello, so a token set on /cells holds from the next connection on.
-        if let Some(expected) = self.db.robot_token(self.id, &actor).await? {
-            match token {
-                None => return Err(CellError::TokenMissing(actor)),
-                Some(given) if given != expected => {
-                    tracing::warn!(cell = self.id, %actor, "a robot gave a wrong token");
-                    return Err(CellError::WrongToken(actor));
-                }
-                Some(_) => {}
+        // Read at each hello, so a new token holds from the next connection on. A robot
+        // never given one may connect only in a demo cell (docs/security.md).
+        let credential = self.db.robot_credential(self.id, &actor).await?;
+        let expected = credential.as_ref().and_then(|c| c.token_hash.clone());
+        match (expected, token) {
+            (None, _) if credential.is_some_and(|c| c.demo) => {}
+            (None, _) => {
+                return Err(CellError::NoToken {
+                    actor,
+                    cell: self.id,
+                });
             }
+            (Some(_), None) => return Err(CellError::TokenMissing(actor)),
+            (Some(expected), Some(given)) if token_hash(&given) != expected => {
+                tracing::warn!(cell = self.id, %actor, "a robot gave a wrong token");
+                return Err(CellError::WrongToken(actor));
+            }
+            (Some(_), Some(_)) => {}
         }
         let _ = tx.send(ToRobot::Welcome {
             actor: actor.clone(),

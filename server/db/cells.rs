@@ -10,6 +10,8 @@ use crate::core::policy::Policy;
 pub struct CellRow {
     pub id: i64,
     pub name: String,
+    /// A demo cell: a robot never given a token may connect.
+    pub demo: bool,
     pub policy: Policy,
 }
 
@@ -28,13 +30,13 @@ pub struct OperatorRow {
 
 impl Db {
     pub async fn cells(&self) -> Result<Vec<CellRow>, sqlx::Error> {
-        sqlx::query_as("SELECT id, name, policy FROM cells ORDER BY id")
+        sqlx::query_as("SELECT id, name, demo, policy FROM cells ORDER BY id")
             .fetch_all(&self.pool)
             .await
     }
 
     pub async fn cell(&self, id: i64) -> Result<Option<CellRow>, sqlx::Error> {
-        sqlx::query_as("SELECT id, name, policy FROM cells WHERE id = ?")
+        sqlx::query_as("SELECT id, name, demo, policy FROM cells WHERE id = ?")
             .bind(id)
             .fetch_optional(&self.pool)
             .await
@@ -90,14 +92,6 @@ impl Db {
             .bind(name)
             .fetch_optional(&self.pool)
             .await
-    }
-
-    pub async fn add_operator(&self, name: &str) -> Result<i64, sqlx::Error> {
-        let (id,): (i64,) = sqlx::query_as("INSERT INTO operators (name) VALUES (?) RETURNING id")
-            .bind(name)
-            .fetch_one(&self.pool)
-            .await?;
-        Ok(id)
     }
 
     pub async fn set_level(&self, operator: i64, job: i64, level: u32) -> Result<(), sqlx::Error> {

@@ -5,13 +5,18 @@
 //! ([`load`] reads them). [`KEYS`] is the list of them all, with how each value is read and
 //! checked; docs/settings.md documents each one (a test holds the two together).
 
+mod access;
 mod load;
+mod values;
 
 use std::path::PathBuf;
 use std::time::Duration;
 
 pub use load::{Flag, Sources, load};
 
+use values::{count, number, seconds, text, yes_or_no};
+
+use crate::auth::settings::AccessSettings;
 use crate::cell::CellSettings;
 use crate::core::expertise::Rule;
 
@@ -32,6 +37,8 @@ pub struct Settings {
     pub panda_speed: f64,
     pub cell: CellSettings,
     pub heavy_work: HeavyWork,
+    /// Sessions, stations, cookies, the proxy in front, sign-in limits (docs/security.md).
+    pub access: AccessSettings,
 }
 
 /// How the pages' heavy work (a drawing's layout, a trial, a diff, a run's replay, a cost
@@ -61,6 +68,7 @@ impl Default for Settings {
                 at_once: 2,
                 wait: Duration::from_secs(10),
             },
+            access: AccessSettings::default(),
         }
     }
 }
@@ -209,45 +217,15 @@ pub(crate) const KEYS: &[Key] = &[
             Ok(())
         },
     },
+    access::SESSION_IDLE,
+    access::STATION_IDLE,
+    access::STATION_WARNING,
+    access::SECURE_COOKIES,
+    access::PUBLIC_URL,
+    access::TRUSTED_PROXY,
+    access::ENROLMENT_LINK,
+    access::ACCOUNT_FAILURES,
+    access::ADDRESS_FAILURES,
+    access::STATION_FAILURES,
+    access::FAILURE_WINDOW,
 ];
-
-fn text(value: &str) -> Result<String, String> {
-    if value.is_empty() {
-        return Err("give a value, it may not be empty".to_string());
-    }
-    Ok(value.to_string())
-}
-
-fn number(value: &str, min: f64, max: f64) -> Result<f64, String> {
-    match value.parse::<f64>() {
-        Ok(n) if n.is_finite() && (min..=max).contains(&n) => Ok(n),
-        _ => Err(format!("'{value}' is not a number of {min} or more")),
-    }
-}
-
-/// Seconds of at least `min`.
-fn seconds(value: &str, min: f64) -> Result<Duration, String> {
-    match value.parse::<f64>() {
-        // Up to a week: a longer heartbeat or grace period is a typing mistake.
-        Ok(n) if n.is_finite() && n >= min && n <= 7.0 * 86_400.0 => Ok(Duration::from_secs_f64(n)),
-        _ => Err(format!(
-            "'{value}' is not a number of seconds from {min} to 604800 (a week)"
-        )),
-    }
-}
-
-/// A whole number from 1.
-fn count(value: &str) -> Result<usize, String> {
-    match value.parse::<usize>() {
-        Ok(n) if n >= 1 => Ok(n),
-        _ => Err(format!("'{value}' is not a whole number from 1")),
-    }
-}
-
-fn yes_or_no(value: &str) -> Result<bool, String> {
-    match value {
-        "true" | "1" | "yes" | "on" => Ok(true),
-        "false" | "0" | "no" | "off" => Ok(false),
-        _ => Err(format!("'{value}' is neither true nor false")),
-    }
-}

@@ -11,6 +11,7 @@ use tower_http::trace::{DefaultMakeSpan, DefaultOnResponse, TraceLayer};
 use tracing::Level;
 
 use super::heavy::Heavy;
+use super::identity::gate::Gate;
 use super::{AppState, router};
 use crate::cell::Cells;
 use crate::db::{Db, OpenError};
@@ -22,6 +23,8 @@ pub enum BuildError {
     Database(#[from] OpenError),
     #[error("cannot prepare the database: {0}")]
     Prepare(#[from] sqlx::Error),
+    #[error("cannot seed the demo: {0}")]
+    Seed(#[from] crate::db::seed::SeedError),
     #[error("cannot listen on {0}: {1}")]
     Bind(String, std::io::Error),
 }
@@ -36,10 +39,17 @@ pub struct Application {
 impl Application {
     pub async fn build(settings: &Settings) -> Result<Application, BuildError> {
         let db = Db::open(&settings.database).await?;
-        if db.seed_demo_if_empty().await? {
-            tracing::info!("seeded the demo: Cell 1, the example jobs, two operators");
+        let demo = db.seed_demo_if_empty().await?;
+        if !demo.is_empty() {
+            tracing::info!(
+                "seeded the demo: Cell 1, the example jobs, and these accounts (their passwords, badges and PINs are shown only now):"
+            );
+            for account in &demo {
+                tracing::info!("demo account {account}");
+            }
         }
         let cells = Cells::start(&db, &settings.cell).await?;
+        let gate = Gate::new(&db, &settings.access).await?;
         let listener = TcpListener::bind(&settings.bind)
             .await
             .map_err(|err| BuildError::Bind(settings.bind.clone(), err))?;
@@ -60,6 +70,7 @@ impl Application {
                 closing: closing_rx,
                 reach: Default::default(),
                 heavy: Heavy::new(&settings.heavy_work),
+                gate,
             },
         })
     }
@@ -95,6 +106,8 @@ impl Application {
         let listener = self.listener.tap_io(|tcp| {
             let _ = tcp.set_nodelay(true);
         });
+        // The peer's address is the client a sign-in's limits count (identity::access).
+        let app = app.into_make_service_with_connect_info::<SocketAddr>();
         axum::serve(listener, app)
             .with_graceful_shutdown(signal)
             .await

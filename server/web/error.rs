@@ -18,8 +18,7 @@ use serde_json::json;
     not(test),
     expect(
         dead_code,
-        reason = "401 and 403 wait for sign-in (the identity extractors); 409 and 422 are \
-                  answered as the workbench's own pages so far"
+        reason = "409 is answered as the workbench's own page so far"
     )
 )]
 pub(crate) enum WebError {
@@ -32,6 +31,11 @@ pub(crate) enum WebError {
     /// 403: signed in, but without the role this needs.
     #[error("this needs the {role} role")]
     Forbidden { role: &'static str },
+    /// 403: another site's page made this request; nothing was done.
+    #[error(
+        "This request came from another site's page and was refused: {0}. Nothing was changed."
+    )]
+    CrossSite(String),
     /// 404: what the path names is not there.
     #[error("{0}")]
     NotFound(String),
@@ -53,12 +57,27 @@ pub(crate) enum WebError {
     Blocking(#[from] tokio::task::JoinError),
 }
 
+impl From<crate::db::accounts::AccountError> for WebError {
+    /// A refused change of an account: what is not there is a 404, a database failure a
+    /// 500, anything else a 422 with the field named.
+    fn from(err: crate::db::accounts::AccountError) -> Self {
+        use crate::db::accounts::AccountError;
+        match err {
+            AccountError::Database(err) => WebError::Database(err),
+            AccountError::NoSuchAccount(_) | AccountError::NoSuchName(_) => {
+                WebError::NotFound(err.to_string())
+            }
+            other => WebError::Unprocessable(other.to_string()),
+        }
+    }
+}
+
 impl WebError {
     pub(crate) fn status(&self) -> StatusCode {
         match self {
             WebError::BadRequest(_) => StatusCode::BAD_REQUEST,
             WebError::SignInFirst => StatusCode::UNAUTHORIZED,
-            WebError::Forbidden { .. } => StatusCode::FORBIDDEN,
+            WebError::Forbidden { .. } | WebError::CrossSite(_) => StatusCode::FORBIDDEN,
             WebError::NotFound(_) => StatusCode::NOT_FOUND,
             WebError::Conflict(_) => StatusCode::CONFLICT,
             WebError::Unprocessable(_) => StatusCode::UNPROCESSABLE_ENTITY,

@@ -9,23 +9,32 @@
 //! - [`review`]: the supervisor's review: runs, their exports, operators' history, shifts.
 //! - [`error`]: the one error type, a page or JSON for each status, 5xx details logged.
 //!   [`headers`]: the security headers on every response. [`heavy`]: the pages' heavy work,
-//!   off the sockets' threads and bounded.
+//!   off the sockets' threads and bounded. [`unread_body`]: `Connection: close` on an
+//!   answer that left the request's body unread.
 //! - [`paths`]: what a path names (a job, a run, a cell, ...), as extractors.
 
+pub(crate) mod account;
 pub mod app;
 pub(crate) mod assets;
+pub(crate) mod audit;
 pub(crate) mod error;
 pub mod headers;
 pub(crate) mod heavy;
 pub(crate) mod hmi;
+pub mod identity;
 pub(crate) mod pages;
 pub(crate) mod paths;
 pub(crate) mod review;
 pub(crate) mod robot;
+pub(crate) mod sign_in;
 pub(crate) mod socket;
+pub(crate) mod station_actions;
+pub(crate) mod stations;
+pub(crate) mod unread_body;
+pub(crate) mod users;
 pub(crate) mod workbench;
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
@@ -33,6 +42,7 @@ use axum::Router;
 use axum::middleware;
 use tokio::sync::watch;
 
+use self::identity::rules::Routes;
 use crate::capability::ReachCache;
 use crate::cell::Cells;
 use crate::db::Db;
@@ -57,21 +67,36 @@ pub(crate) struct AppState {
     pub reach: Arc<Mutex<ReachCache>>,
     /// The bound on the pages' heavy work, shared by every page.
     pub heavy: Heavy,
+    /// Sign-ins and the sessions they leave (identity::gate).
+    pub gate: identity::gate::Gate,
 }
 
-/// Every route of the server.
+/// Every route of the server with its rule: the table docs/security.md lists.
+pub fn routes(static_dir: Option<&Path>) -> Routes {
+    Routes::new()
+        .merge(pages::routes())
+        .merge(assets::routes(static_dir))
+        .merge(sign_in::routes())
+        .merge(account::routes())
+        .merge(users::routes())
+        .merge(audit::routes())
+        .merge(stations::routes())
+        .merge(hmi::routes())
+        .merge(robot::routes())
+        .merge(review::routes().heavy())
+        .merge(workbench::routes())
+}
+
+/// The server: every route behind its rule, the cross-site check in front of them all.
 pub(crate) fn router(state: AppState) -> Router {
-    let router = Router::new()
-        .merge(pages::router())
-        .merge(assets::router(state.static_dir.as_deref()))
-        .merge(hmi::router())
-        .merge(robot::router())
-        .merge(review::router().route_layer(middleware::from_fn_with_state(
-            state.clone(),
-            heavy::whole_pages,
-        )))
-        .merge(workbench::router())
+    let router = routes(state.static_dir.as_deref())
+        .into_router(&state)
         .fallback(pages::not_found)
-        .layer(middleware::from_fn(error::faces));
+        .layer(middleware::from_fn_with_state(
+            state.clone(),
+            identity::cross_site::refuse_foreign,
+        ))
+        .layer(middleware::from_fn(error::faces))
+        .layer(middleware::from_fn(unread_body::close_when_unread));
     headers::secured(router).with_state(state)
 }

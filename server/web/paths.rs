@@ -84,6 +84,19 @@ path_id!(
     ActorId(String), "actor", "actor"
 );
 
+path_id!(
+    /// `{account}`: an account's id.
+    AccountId(i64), "account", "account"
+);
+path_id!(
+    /// `{station}`: an enrolled station's id.
+    StationId(i64), "station", "station"
+);
+path_id!(
+    /// `{token}`: one of an account's API tokens, by id.
+    TokenId(i64), "token", "API token"
+);
+
 impl RunId {
     /// The 404 for a run id that names no run.
     pub(crate) fn missing(&self) -> WebError {

@@ -1,15 +1,16 @@
 //! `/ws/robot/{cell}`: a robot driver's connection. It must first say `hello` with its
 //! actor id; then goals go down and goal reports come up (see docs/protocol.md). A bad
 //! message gets an `error` back and the connection stays open; a robot silent for three
-//! heartbeats is taken as gone.
+//! heartbeats is taken as gone. While the cell answers a message (a slow disk may keep it
+//! seconds) heartbeats and goals still go down, and the robot's silence is not counted:
+//! what it sent meanwhile is read once the answer is in.
 
 use std::sync::atomic::{AtomicU64, Ordering};
 
-use axum::Router;
 use axum::extract::State;
 use axum::extract::ws::{Message, WebSocket, WebSocketUpgrade};
 use axum::response::Response;
-use axum::routing::get;
+use futures_util::future::BoxFuture;
 use futures_util::{SinkExt, StreamExt};
 use tokio::sync::mpsc;
 use tokio::time::{Instant, interval};
@@ -19,9 +20,10 @@ use super::paths::KnownCell;
 use super::socket::close_for;
 use crate::cell::{CellHandle, Command};
 use crate::protocol::{self, FromRobot, MAX_MESSAGE_BYTES, READ_BUFFER_BYTES, ToRobot};
+use crate::web::identity::rules::{Routes, Rule};
 
-pub(crate) fn router() -> Router<AppState> {
-    Router::new().route("/ws/robot/{cell}", get(upgrade))
+pub(crate) fn routes() -> Routes {
+    Routes::new().get("/ws/robot/{cell}", Rule::Robot, upgrade)
 }
 
 static CONNECTIONS: AtomicU64 = AtomicU64::new(1);
@@ -47,13 +49,16 @@ async fn serve(socket: WebSocket, cell: CellHandle, state: AppState) {
     let mut beat = interval(state.heartbeat);
     let mut heard = Instant::now();
     let mut closing = state.closing.clone();
+    // The message the cell is answering; the next is read once it has.
+    let mut answering: Option<BoxFuture<'static, Answer>> = None;
     loop {
         let mut reply = None;
         tokio::select! {
-            incoming = stream.next() => match incoming {
+            incoming = stream.next(), if answering.is_none() => match incoming {
                 Some(Ok(Message::Text(text))) => {
                     heard = Instant::now();
-                    reply = handle(&cell, conn, &mut actor, &mut outbox, &text).await;
+                    let message = handle(cell.clone(), conn, actor.clone(), text.to_string());
+                    answering = Some(Box::pin(message));
                 }
                 Some(Ok(Message::Binary(_))) => {
                     reply = Some("send JSON text frames, not binary ones".to_string());
@@ -68,6 +73,19 @@ async fn serve(socket: WebSocket, cell: CellHandle, state: AppState) {
                     break;
                 }
             },
+            answer = answer(&mut answering) => {
+                answering = None;
+                // What the robot sent meanwhile is still unread: its silence counts from now.
+                heard = Instant::now();
+                match answer {
+                    Answer::Welcomed(name, rx) => {
+                        actor = Some(name);
+                        outbox = Some(rx);
+                    }
+                    Answer::Taken => {}
+                    Answer::Refused(message) => reply = Some(message),
+                }
+            }
             out = next_out(&mut outbox) => match out {
                 Some(message) => {
                     if send(&mut sink, &message).await.is_err() { break; }
@@ -75,7 +93,7 @@ async fn serve(socket: WebSocket, cell: CellHandle, state: AppState) {
                 None => break, // another connection took over this robot
             },
             _ = beat.tick() => {
-                if heard.elapsed() > state.silence {
+                if answering.is_none() && heard.elapsed() > state.silence {
                     tracing::warn!(conn, ?actor, "robot missed its heartbeats");
                     break;
                 }
@@ -94,20 +112,25 @@ async fn serve(socket: WebSocket, cell: CellHandle, state: AppState) {
     }
 }
 
-/// Handles one text frame; returns the error to send back, if any.
-async fn handle(
-    cell: &CellHandle,
-    conn: u64,
-    actor: &mut Option<String>,
-    outbox: &mut Option<mpsc::UnboundedReceiver<ToRobot>>,
-    text: &str,
-) -> Option<String> {
-    let message = match protocol::parse::<FromRobot>(text) {
+/// What the cell made of one text frame.
+enum Answer {
+    /// The hello was taken: the connection is this actor's, its messages come on `rx`.
+    Welcomed(String, mpsc::UnboundedReceiver<ToRobot>),
+    Taken,
+    /// The error to send back.
+    Refused(String),
+}
+
+/// Hands one text frame from the connection of `actor` (`None` before its hello) to the
+/// cell. While the cell answers (a slow disk may keep it seconds) the connection goes on
+/// sending heartbeats and goals, or the robot would take it for a dead one.
+async fn handle(cell: CellHandle, conn: u64, actor: Option<String>, text: String) -> Answer {
+    let message = match protocol::parse::<FromRobot>(&text) {
         Ok(message) => message,
-        Err(err) => return Some(err),
+        Err(err) => return Answer::Refused(err),
     };
-    match (message, actor.as_ref()) {
-        (FromRobot::Heartbeat, _) => None,
+    match (message, actor) {
+        (FromRobot::Heartbeat, _) => Answer::Taken,
         (FromRobot::Hello { actor: name, token }, None) => {
             let (tx, rx) = mpsc::unbounded_channel();
             let answer = cell
@@ -120,25 +143,31 @@ async fn handle(
                 })
                 .await;
             match answer {
-                Ok(()) => {
-                    *actor = Some(name);
-                    *outbox = Some(rx);
-                    None
-                }
-                Err(err) => Some(err.to_string()),
+                Ok(()) => Answer::Welcomed(name, rx),
+                Err(err) => Answer::Refused(err.to_string()),
             }
         }
-        (_, None) => Some("say hello with your actor id first".to_string()),
-        (message, Some(name)) => cell
+        (_, None) => Answer::Refused("say hello with your actor id first".to_string()),
+        (message, Some(name)) => match cell
             .ask(|reply| Command::RobotMessage {
-                actor: name.clone(),
+                actor: name,
                 conn,
                 message,
                 reply,
             })
             .await
-            .err()
-            .map(|err| err.to_string()),
+        {
+            Ok(()) => Answer::Taken,
+            Err(err) => Answer::Refused(err.to_string()),
+        },
+    }
+}
+
+/// The answer to the message being answered; never, when there is none.
+async fn answer(answering: &mut Option<BoxFuture<'static, Answer>>) -> Answer {
+    match answering {
+        Some(answer) => answer.await,
+        None => std::future::pending().await,
     }
 }
 

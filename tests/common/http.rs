@@ -59,6 +59,25 @@ impl Http {
         }
     }
 
+    /// A client whose every request carries `cookie` (a signed-in browser).
+    pub fn with_cookie(address: SocketAddr, cookie: &str) -> Http {
+        let mut headers = HeaderMap::new();
+        headers.insert(
+            reqwest::header::COOKIE,
+            cookie.parse().expect("a cookie header"),
+        );
+        let client = reqwest::Client::builder()
+            .redirect(Policy::none())
+            .timeout(WAIT)
+            .default_headers(headers)
+            .build()
+            .expect("an HTTP client");
+        Http {
+            client,
+            base: format!("http://{address}"),
+        }
+    }
+
     pub async fn get(&self, path: &str) -> Reply {
         self.get_with(path, &[]).await
     }
@@ -78,6 +97,20 @@ impl Http {
             .await
     }
 
+    /// A form posted with request headers, e.g. another site's `Origin`.
+    pub async fn post_form_with(
+        &self,
+        path: &str,
+        fields: &[(&str, &str)],
+        headers: &[(&str, &str)],
+    ) -> Reply {
+        let mut request = self.client.post(self.url(path)).form(fields);
+        for (name, value) in headers {
+            request = request.header(*name, *value);
+        }
+        self.send(request).await
+    }
+
     /// A form with files (`multipart/form-data`): each part is (field, file name, text).
     pub async fn post_multipart(&self, path: &str, parts: &[(&str, &str, &str)]) -> Reply {
         let mut form = multipart::Form::new();
@@ -94,9 +127,21 @@ impl Http {
 
     /// A body of any bytes, as `content_type` says it is.
     pub async fn post_raw(&self, path: &str, content_type: &str, body: Vec<u8>) -> Reply {
-        let request = self.client.post(self.url(path));
-        self.send(request.header("content-type", content_type).body(body))
+        self.try_post_raw(path, content_type, body)
             .await
+            .expect("the server answers")
+    }
+
+    /// [`Http::post_raw`], or the client's error: a server that refuses a body over its
+    /// limit may close the connection before the client has sent it all.
+    pub async fn try_post_raw(
+        &self,
+        path: &str,
+        content_type: &str,
+        body: Vec<u8>,
+    ) -> Result<Reply, reqwest::Error> {
+        let request = self.client.post(self.url(path));
+        Self::try_send(request.header("content-type", content_type).body(body)).await
     }
 
     /// A file of any bytes in field `field` of a multipart form.
@@ -115,14 +160,18 @@ impl Http {
     }
 
     async fn send(&self, request: reqwest::RequestBuilder) -> Reply {
-        let response = request.send().await.expect("the server answers");
+        Self::try_send(request).await.expect("the server answers")
+    }
+
+    async fn try_send(request: reqwest::RequestBuilder) -> Result<Reply, reqwest::Error> {
+        let response = request.send().await?;
         let status = response.status().as_u16();
         let headers = response.headers().clone();
-        let body = response.text().await.expect("the answer is read");
-        Reply {
+        let body = response.text().await?;
+        Ok(Reply {
             status,
             headers,
             body,
-        }
+        })
     }
 }

@@ -1,6 +1,7 @@
 //! The handlers behind the readers, against a live server: generated station and robot
 //! messages (well-formed commands with odd values, some naming the instruction or goal the
-//! cell has open, so runs really move; and malformed text) sent over real WebSockets, and
+//! cell has open, so runs really move; and malformed text) sent over real WebSockets (as an
+//! enrolled station with an operator signed in, and as the demo cell's robot), and
 //! generated upload bodies posted to `/jobs/import` and `/capabilities`. After each input
 //! the server must still answer: the socket a probe, the site its front page; no 5xx.
 
@@ -17,7 +18,8 @@ use tokio_tungstenite::tungstenite::Message;
 use super::documents::{odd_text, raw_text, toml_file};
 use super::fuzz;
 use super::readers::{hmi_message, robot_message};
-use crate::common::{TestApp, WAIT, spawn_app};
+use crate::common::people::{enrol, sign_in_at};
+use crate::common::{Socket, TestApp, WAIT, spawn_app, ws_request};
 
 /// Stands for the id of what the cell has open now (the instruction, the goal).
 const OPEN: &str = "<open>";
@@ -28,8 +30,7 @@ fn id() -> impl Strategy<Value = String> {
 
 fn station_command() -> impl Strategy<Value = String> {
     let command = prop_oneof![
-        1 => (prop_oneof![1i64..4, any::<i64>()], prop_oneof![1i64..6, any::<i64>()])
-            .prop_map(|(operator, job)| FromHmi::StartRun { operator, job }),
+        1 => prop_oneof![1i64..6, any::<i64>()].prop_map(|job| FromHmi::StartRun { job }),
         4 => id().prop_map(|instruction_id| FromHmi::Done { instruction_id }),
         1 => (id(), any::<bool>(), proptest::option::of(odd_text())).prop_map(
             |(instruction_id, retry, note)| FromHmi::Problem { instruction_id, retry, note }
@@ -60,24 +61,26 @@ fn robot_command() -> impl Strategy<Value = String> {
     prop_oneof![3 => command.prop_map(|c| protocol::encode(&c)), 1 => robot_message()]
 }
 
-type Socket =
-    tokio_tungstenite::WebSocketStream<tokio_tungstenite::MaybeTlsStream<tokio::net::TcpStream>>;
-
 /// One end of a socket the fuzzer drives, with what the cell last said is open.
 struct Peer {
     path: String,
+    /// The `Cookie` header it connects with: an enrolled station's, with its operator's.
+    cookie: Option<String>,
     socket: Option<Socket>,
     open: String,
+    /// The last input the server answered, to name when the connection is found gone.
+    last: String,
 }
 
-/// The socket to `path`, connected first if it is not.
+/// The socket to `path`, connected first (with `cookie`) if it is not.
 async fn connected<'s>(
     socket: &'s mut Option<Socket>,
     app: &TestApp,
     path: &str,
+    cookie: Option<&str>,
 ) -> &'s mut Socket {
     if socket.is_none() {
-        let (new, _) = tokio_tungstenite::connect_async(app.ws(path))
+        let (new, _) = tokio_tungstenite::connect_async(ws_request(&app.ws(path), cookie))
             .await
             .expect("the fuzzer connects");
         *socket = Some(new);
@@ -90,11 +93,15 @@ impl Peer {
     /// an error: the answer shows the input was handled and the connection lives.
     async fn exchange(&mut self, app: &TestApp, text: &str, probe: &str) {
         let text = text.replace(OPEN, &self.open);
-        let socket = connected(&mut self.socket, app, &self.path).await;
-        socket
-            .send(Message::Text(text.clone().into()))
-            .await
-            .expect("the input is sent");
+        let cookie = self.cookie.as_deref();
+        let socket = connected(&mut self.socket, app, &self.path, cookie).await;
+        if let Err(err) = socket.send(Message::Text(text.clone().into())).await {
+            panic!(
+                "{}: the server closed the connection ({err}) after {:?}",
+                self.path, self.last
+            );
+        }
+        self.last = text.clone();
         if text.len() > MAX_MESSAGE_BYTES {
             // Too big: the server closes the connection (with 1009); a new one goes on.
             self.socket = None;
@@ -139,16 +146,18 @@ impl Peer {
 fn the_station_and_robot_sockets_handle_every_message_and_stay_up() {
     let runtime = Runtime::new().expect("a runtime");
     let app = runtime.block_on(spawn_app());
+    // An enrolled station of cell 1, an operator signed in at it.
+    let mut key = runtime.block_on(enrol(&app.db, 1));
+    runtime.block_on(sign_in_at(&app.db, &mut key, "Nora Novice"));
     let station = Mutex::new(Peer {
         path: "/ws/hmi/1".into(),
+        cookie: Some(key.cookie()),
         socket: None,
         open: String::new(),
+        last: String::new(),
     });
     // Each input is a few messages: a run started, then what the fuzzer says.
-    let start = protocol::encode(&FromHmi::StartRun {
-        operator: 1,
-        job: 1,
-    });
+    let start = protocol::encode(&FromHmi::StartRun { job: 1 });
     // A message of no known type: refused at once, naming its type, in any state.
     let probe = r#"{"type":"probe"}"#;
     fuzz(
@@ -165,10 +174,13 @@ fn the_station_and_robot_sockets_handle_every_message_and_stay_up() {
             });
         },
     );
+    // Cell 1 is the demo's: its robot connects without a token.
     let robot = Mutex::new(Peer {
         path: "/ws/robot/1".into(),
+        cookie: None,
         socket: None,
         open: String::new(),
+        last: String::new(),
     });
     let hello = protocol::encode(&FromRobot::Hello {
         actor: "panda".into(),
@@ -188,7 +200,7 @@ fn the_station_and_robot_sockets_handle_every_message_and_stay_up() {
         },
     );
     runtime.block_on(async {
-        assert_eq!(app.http.get("/").await.status, 200);
+        assert_eq!(app.engineer.get("/").await.status, 200);
     });
 }
 
@@ -239,15 +251,18 @@ fn the_uploads_answer_every_body_without_a_server_error() {
     let app = runtime.block_on(spawn_app());
     let post = |path: &str, (kind, body): &(String, Vec<u8>)| {
         runtime.block_on(async {
-            let reply = app.http.post_raw(path, kind, body.clone()).await;
-            assert!(
-                reply.status < 500,
-                "{path}: {} {}",
-                reply.status,
-                reply.body
-            );
+            match app.engineer.try_post_raw(path, kind, body.clone()).await {
+                Ok(reply) => assert!(
+                    reply.status < 500,
+                    "{path}: {} {}",
+                    reply.status,
+                    reply.body
+                ),
+                // A body over the server's limit may be cut off by its 413 before it is sent.
+                Err(err) => assert!(body.len() > 1 << 20, "{path}: {err}"),
+            }
             assert_eq!(
-                app.http.get("/").await.status,
+                app.engineer.get("/").await.status,
                 200,
                 "the site still answers"
             );

@@ -3,30 +3,38 @@
 //! JSON field names, documented in docs/review.md; keep the three in step.
 
 use axum::Json;
-use axum::Router;
 use axum::extract::{Query, State};
 use axum::http::header;
 use axum::response::{IntoResponse, Response};
-use axum::routing::get;
 use serde::Serialize;
 use serde_json::json;
 
 use super::listing::{self, FilterParams, Filters, RunSummary};
 use super::runs;
+use crate::auth::role::Role;
 use crate::core::job::ActorKind;
 use crate::db::states::{ExecutionOutcome, FailureKind};
 use crate::export::csv;
 use crate::review::history::RunReview;
 use crate::web::AppState;
 use crate::web::error::WebError;
+use crate::web::identity::rules::{Routes, Rule};
 use crate::web::paths::RunId;
 
-pub(crate) fn router() -> Router<AppState> {
-    Router::new()
-        .route("/runs.csv", get(runs_csv))
-        .route("/runs/{run}/tasks.csv", get(tasks_csv))
-        .route("/api/runs", get(runs_json))
-        .route("/api/runs/{run}/tasks", get(tasks_json))
+pub(crate) fn routes() -> Routes {
+    Routes::new()
+        .get("/runs.csv", Rule::Export(Role::Supervisor), runs_csv)
+        .get(
+            "/runs/{run}/tasks.csv",
+            Rule::Export(Role::Supervisor),
+            tasks_csv,
+        )
+        .get("/api/runs", Rule::Api(Role::Supervisor), runs_json)
+        .get(
+            "/api/runs/{run}/tasks",
+            Rule::Api(Role::Supervisor),
+            tasks_json,
+        )
 }
 
 /// One task execution in the exports; times in seconds from the run's start.
@@ -113,7 +121,7 @@ fn tasks_of(review: &RunReview) -> Vec<TaskExport> {
         .collect()
 }
 
-fn csv_response(name: &str, body: String) -> Response {
+pub(crate) fn csv_response(name: &str, body: String) -> Response {
     (
         [
             (header::CONTENT_TYPE, "text/csv; charset=utf-8".to_string()),
@@ -163,4 +171,31 @@ async fn tasks_json(State(state): State<AppState>, id: RunId) -> Result<Response
     let review = runs::find(&state, &id).await?;
     let tasks = tasks_of(&review);
     Ok(Json(json!({ "run": review.row.id, "tasks": tasks })).into_response())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(Serialize)]
+    struct Row {
+        who: String,
+        note: String,
+        delta: f64,
+    }
+
+    #[test]
+    fn a_field_a_spreadsheet_would_run_as_a_formula_stays_text() {
+        let rows = [Row {
+            who: "=HYPERLINK(\"http://evil\",\"x\")".into(),
+            note: "@SUM(A1), +1, -2".into(),
+            delta: -0.5,
+        }];
+        let text = csv(&["who", "note", "delta"], &rows);
+        let line = text.lines().nth(1).unwrap();
+        assert_eq!(
+            line,
+            "\"'=HYPERLINK(\"\"http://evil\"\",\"\"x\"\")\",\"'@SUM(A1), +1, -2\",-0.5"
+        );
+    }
 }

@@ -15,16 +15,14 @@ pub(crate) mod operators;
 pub(crate) mod runs;
 pub(crate) mod shifts;
 
-use axum::Router;
+use crate::web::identity::rules::Routes;
 
-use super::AppState;
-
-pub(crate) fn router() -> Router<AppState> {
-    Router::new()
-        .merge(runs::router())
-        .merge(api::router())
-        .merge(operators::router())
-        .merge(shifts::router())
+pub(crate) fn routes() -> Routes {
+    Routes::new()
+        .merge(runs::routes())
+        .merge(api::routes())
+        .merge(operators::routes())
+        .merge(shifts::routes())
 }
 
 /// A share as a percentage with one decimal.

@@ -3,55 +3,55 @@
 //! the task executions and the full event log).
 
 use askama::Template;
+use axum::Form;
 use axum::extract::{Query, State};
 use axum::response::{Html, IntoResponse, Redirect, Response};
-use axum::routing::{get, post};
-use axum::{Form, Router};
 use serde::Deserialize;
 
 use super::listing::{self, FilterParams, Filters, PAGE_SIZE, RunSummary};
 use super::{dates, percent, seconds};
+use crate::auth::role::Role;
 use crate::cell::Command;
 use crate::core::status::RunStatus;
+use crate::db::audit::{Action, Record};
 use crate::db::states::ExecutionOutcome;
 use crate::export::{self, Markup};
 use crate::review::history::{self, RunReview};
 use crate::web::AppState;
 use crate::web::error::WebError;
+use crate::web::identity::access::Person;
+use crate::web::identity::rules::{Routes, Rule};
 use crate::web::paths::RunId;
 
-pub(crate) fn router() -> Router<AppState> {
-    Router::new()
-        .route("/runs", get(runs))
-        .route("/runs/{run}", get(run))
-        .route("/runs/{run}/abort", post(abort))
+pub(crate) fn routes() -> Routes {
+    Routes::new()
+        .get("/runs", Rule::Role(Role::Supervisor), runs)
+        .get("/runs/{run}", Rule::Role(Role::Supervisor), run)
+        .post("/runs/{run}/abort", Rule::Role(Role::Supervisor), abort)
 }
 
 #[derive(Debug, Default, Deserialize)]
 #[serde(default)]
 struct AbortForm {
     reason: String,
-    name: String,
 }
 
 /// The supervisor's abort (docs/scheduling.md, aborting: a run that needs the job reset):
-/// signed, with a reason, logged like the station's abort; the station shows it at once.
+/// by the signed-in account, with a reason, logged like the station's abort; the station
+/// shows it at once.
 #[tracing::instrument(skip_all)]
 async fn abort(
     State(state): State<AppState>,
+    person: Person,
     id: RunId,
     Form(form): Form<AbortForm>,
 ) -> Result<Response, WebError> {
     let review = find(&state, &id).await?;
-    let (reason, name) = (form.reason.trim(), form.name.trim());
+    let reason = form.reason.trim();
     if reason.is_empty() {
         return Err(WebError::BadRequest("Say why the run is aborted.".into()));
     }
-    if name.is_empty() {
-        return Err(WebError::BadRequest(
-            "Give your name: an abort is signed by the supervisor who makes it.".into(),
-        ));
-    }
+    let name = &person.0.name;
     let run = review.row.id;
     let open = review.status.is_open();
     let cell = state.cells.get(review.row.cell_id);
@@ -61,10 +61,17 @@ async fn abort(
             review.status
         )));
     };
-    let reason = format!("aborted by {name}: {reason}");
-    cell.ask(|reply| Command::Abort { reason, reply })
-        .await
-        .map_err(|err| WebError::BadRequest(err.to_string()))?;
+    let logged = format!("aborted by {name}: {reason}");
+    cell.ask(|reply| Command::Abort {
+        reason: logged,
+        reply,
+    })
+    .await
+    .map_err(|err| WebError::BadRequest(err.to_string()))?;
+    // The abort is in the run's own log, committed by the cell; the trail's row follows it.
+    let audit = Record::new(&person.author(), Action::RunAborted, format!("run {run}"))
+        .with(serde_json::json!({ "run": run, "cell": review.row.cell_id, "reason": reason }));
+    state.db.record(&audit).await?;
     Ok(Redirect::to(&format!("/runs/{run}")).into_response())
 }
 

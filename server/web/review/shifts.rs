@@ -3,22 +3,22 @@
 //! aborted, with their reasons. A run belongs to the day it started.
 
 use askama::Template;
-use axum::Router;
 use axum::extract::{Query, State};
 use axum::response::Html;
-use axum::routing::get;
 use serde::Deserialize;
 
 use super::{dates, seconds};
+use crate::auth::role::Role;
 use crate::core::status::RunStatus;
 use crate::db::now_ms;
 use crate::db::review::RunQuery;
 use crate::review::history::{self, median};
 use crate::web::AppState;
 use crate::web::error::WebError;
+use crate::web::identity::rules::{Routes, Rule};
 
-pub(crate) fn router() -> Router<AppState> {
-    Router::new().route("/shifts", get(shift))
+pub(crate) fn routes() -> Routes {
+    Routes::new().get("/shifts", Rule::Role(Role::Supervisor), shift)
 }
 
 #[derive(Debug, Deserialize)]

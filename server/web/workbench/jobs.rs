@@ -4,12 +4,11 @@
 
 use askama::Template;
 use axum::Form;
-use axum::Router;
 use axum::extract::multipart::{MultipartError, MultipartRejection};
 use axum::extract::{DefaultBodyLimit, Multipart, Query, State};
-use axum::http::{HeaderValue, StatusCode, header};
+use axum::handler::Handler;
+use axum::http::StatusCode;
 use axum::response::{Html, IntoResponse, Response};
-use axum::routing::{get, post};
 use serde::Deserialize;
 
 use super::apply::page;
@@ -18,24 +17,27 @@ use super::forms::TemplateInput;
 use super::page::Extras;
 use super::trial::{self, TrialInput};
 use super::{problem_lines, to_job_page, working};
+use crate::auth::role::Role;
 use crate::core::intake::{self, name_problem};
 use crate::core::job::{Actor, ActorKind, Job};
 use crate::core::jobfile;
+use crate::db::audit::{Action, Record};
 use crate::db::versions::Saved;
 use crate::web::AppState;
 use crate::web::error::WebError;
+use crate::web::identity::access::Person;
+use crate::web::identity::rules::{Routes, Rule};
 use crate::web::paths::JobId;
 
-pub(crate) fn router() -> Router<AppState> {
-    Router::new()
-        .route("/jobs", get(list).post(create))
-        // Room for a job file at its limit and the form around it; past this the upload is
-        // refused as too large, by name.
-        .route(
-            "/jobs/import",
-            post(import).layer(DefaultBodyLimit::max(intake::MAX_FILE_BYTES + 64 * 1024)),
-        )
-        .route("/jobs/{job}", get(show))
+pub(crate) fn routes() -> Routes {
+    // Room for a job file at its limit and the form around it; past this the upload is
+    // refused as too large, by name.
+    let import = import.layer(DefaultBodyLimit::max(intake::MAX_FILE_BYTES + 64 * 1024));
+    Routes::new()
+        .get("/jobs", Rule::Role(Role::Engineer), list)
+        .post("/jobs", Rule::Role(Role::Engineer), create)
+        .post("/jobs/import", Rule::Role(Role::Engineer), import)
+        .get("/jobs/{job}", Rule::Role(Role::Engineer), show)
 }
 
 pub(crate) struct JobItem {
@@ -119,6 +121,7 @@ struct NewJob {
 /// A new job: a draft with an operator slot and a Panda, and no task yet.
 async fn create(
     State(state): State<AppState>,
+    person: Person,
     Form(input): Form<NewJob>,
 ) -> Result<Response, WebError> {
     let name = input.name.trim().to_string();
@@ -153,7 +156,12 @@ async fn create(
         tasks: Vec::new(),
         recovery_tasks: Vec::new(),
     };
-    match state.db.create_job(&jobfile::write(&job), &job).await? {
+    let audit = Record::new(&person.author(), Action::JobCreated, &name);
+    match state
+        .db
+        .create_job(&jobfile::write(&job), &job, &audit)
+        .await?
+    {
         Some(id) => Ok(to_job_page(id)),
         None => {
             let error = format!("name: there is already a job named '{name}'");
@@ -173,6 +181,7 @@ async fn create(
 /// becomes a new job's first draft, or the next draft of the job with its name.
 async fn import(
     State(state): State<AppState>,
+    person: Person,
     multipart: Result<Multipart, MultipartRejection>,
 ) -> Result<Response, WebError> {
     let read = match multipart {
@@ -184,14 +193,7 @@ async fn import(
     };
     let source = match read {
         Ok(source) => source,
-        Err((status, problem)) => {
-            let mut refused = refuse_import(&state, vec![problem], status).await?;
-            // The rest of the body may be unread, so the server closes the connection: say
-            // so, or a client that sends its next request on it finds it gone.
-            let close = HeaderValue::from_static("close");
-            refused.headers_mut().insert(header::CONNECTION, close);
-            return Ok(refused);
-        }
+        Err((status, problem)) => return refuse_import(&state, vec![problem], status).await,
     };
     if source.trim().is_empty() {
         let problem = "choose a job file to upload".to_string();
@@ -211,9 +213,10 @@ async fn import(
             return refuse_import(&state, problems, StatusCode::UNPROCESSABLE_ENTITY).await;
         }
     };
+    let imported = Record::new(&person.author(), Action::JobImported, &job.name);
     let existing = state.db.job_named(&job.name).await?;
     let id = match existing {
-        None => match state.db.create_job(&source, &job).await? {
+        None => match state.db.create_job(&source, &job, &imported).await? {
             Some(id) => id,
             None => {
                 let problem = "the job was just created by someone else; upload again";
@@ -224,7 +227,7 @@ async fn import(
             let w = working(&state, existing.id).await?;
             match state
                 .db
-                .save_draft(existing.id, (w.row.id, w.row.revision), &source)
+                .save_draft(existing.id, (w.row.id, w.row.revision), &source, &imported)
                 .await?
             {
                 Saved::Saved { .. } => existing.id,

@@ -11,7 +11,8 @@
 //!   [`apply`], which checks the revision the engineer opened and the job's rules before
 //!   anything is stored. [`release`]: releasing a draft, retiring a version.
 //! - [`versions`]: a version's page (what changed since the previous) and its downloads.
-//! - [`trial`]: the "try it" simulation. [`cells`], [`operators`]: management pages.
+//! - [`trial`]: the "try it" simulation. [`cells`], [`operators`]: management pages;
+//!   [`robot_tokens`]: a robot's credential on `/cells`.
 //! - [`capabilities`]: the capability-aware cost table of a pasted capability file.
 
 pub(crate) mod apply;
@@ -23,10 +24,10 @@ pub(crate) mod jobs;
 pub(crate) mod operators;
 pub(crate) mod page;
 pub(crate) mod release;
+pub(crate) mod robot_tokens;
 pub(crate) mod trial;
 pub(crate) mod versions;
 
-use axum::Router;
 use axum::response::{IntoResponse, Redirect, Response};
 
 use super::AppState;
@@ -35,15 +36,17 @@ use crate::core::job::Job;
 use crate::core::jobfile;
 use crate::core::validate::Problem;
 use crate::db::versions::VersionRow;
+use crate::web::identity::rules::Routes;
 
-pub(crate) fn router() -> Router<AppState> {
-    Router::new()
-        .merge(jobs::router())
-        .merge(edits::router())
-        .merge(versions::router())
-        .merge(cells::router())
-        .merge(operators::router())
-        .merge(capabilities::router())
+pub(crate) fn routes() -> Routes {
+    Routes::new()
+        .merge(jobs::routes())
+        .merge(edits::routes())
+        .merge(versions::routes())
+        .merge(cells::routes())
+        .merge(robot_tokens::routes())
+        .merge(operators::routes())
+        .merge(capabilities::routes())
 }
 
 /// The version a job page edits, read into the job model.

@@ -12,12 +12,15 @@ use super::page::Extras;
 use super::{parse_opened, working};
 use crate::core::jobfile;
 use crate::core::validate;
+use crate::db::audit::{Action, Record};
 use crate::web::AppState;
 use crate::web::error::WebError;
+use crate::web::identity::access::Person;
 use crate::web::paths::{JobId, VersionNo};
 
 pub(crate) async fn release(
     State(state): State<AppState>,
+    person: Person,
     JobId(job_id): JobId,
     Form(input): Form<OpenedInput>,
 ) -> Result<Response, WebError> {
@@ -51,7 +54,9 @@ pub(crate) async fn release(
         };
         return page(&state, &w, extras, StatusCode::UNPROCESSABLE_ENTITY).await;
     }
-    if !state.db.release(w.row.id, w.row.revision).await? {
+    let audit = Record::new(&person.author(), Action::JobReleased, &w.job.name)
+        .with(serde_json::json!({ "job": job_id, "version": w.row.version }));
+    if !state.db.release(w.row.id, w.row.revision, &audit).await? {
         let w = working(&state, job_id).await?;
         return conflict(&state, &w, &input.opened, Extras::default()).await;
     }
@@ -62,6 +67,7 @@ pub(crate) async fn release(
 /// cells.
 pub(crate) async fn retire(
     State(state): State<AppState>,
+    person: Person,
     job: JobId,
     version: VersionNo,
 ) -> Result<Response, WebError> {
@@ -72,6 +78,13 @@ pub(crate) async fn retire(
         .ok_or_else(|| {
             WebError::NotFound(format!("Job {} has no version {}.", job.0, version.0))
         })?;
-    state.db.retire(row.id).await?;
+    let name = state
+        .db
+        .job_name(job.0)
+        .await?
+        .map_or_else(|| format!("job {}", job.0), |j| j.name);
+    let audit = Record::new(&person.author(), Action::VersionRetired, name)
+        .with(serde_json::json!({ "job": job.0, "version": row.version }));
+    state.db.retire(row.id, &audit).await?;
     Ok(Redirect::to(&format!("/jobs/{}/versions/{}", job.0, row.version)).into_response())
 }
