@@ -28,6 +28,16 @@ pub struct Frames {
     pub end: Pose,
 }
 
+impl Frames {
+    /// Room for a chain of `joints` joints, to be placed.
+    fn room(joints: usize) -> Frames {
+        Frames {
+            joints: Vec::with_capacity(joints),
+            end: Pose::IDENTITY,
+        }
+    }
+}
+
 /// What a tool must match: a position, and optionally the whole orientation.
 #[derive(Clone, Copy)]
 pub struct Target {
@@ -37,18 +47,24 @@ pub struct Target {
 
 impl Arm<'_> {
     pub fn frames(&self, q: &[f64]) -> Frames {
+        let mut frames = Frames::room(q.len());
+        self.place(q, &mut frames);
+        frames
+    }
+
+    /// [`Arm::frames`] into `frames`, reusing its storage: the inverse kinematics does this
+    /// at every iteration.
+    fn place(&self, q: &[f64], frames: &mut Frames) {
         let mut pose = self.base;
-        let mut joints = Vec::with_capacity(q.len());
+        frames.joints.clear();
         for (joint, &angle) in self.chain.joints.iter().zip(q) {
             pose = pose.then(&joint.origin);
             let axis = pose.rotation.apply(joint.axis);
-            joints.push((pose.translation, axis));
-            pose = pose.then(&Pose::new([0.0; 3], Rot::about(joint.axis, angle)));
+            frames.joints.push((pose.translation, axis));
+            // The joint turns its frame about its origin: the translation stays.
+            pose.rotation = pose.rotation.then(&Rot::about(joint.axis, angle));
         }
-        Frames {
-            joints,
-            end: pose.then(&self.chain.tip),
-        }
+        frames.end = pose.then(&self.chain.tip);
     }
 
     /// Where the chain's first joint sits in the cell: no point farther from it than the
@@ -73,14 +89,26 @@ impl Arm<'_> {
 
     /// Joint angles that put the end on `target`, trying each seed in turn.
     pub fn solve(&self, target: Target, seeds: &[&[f64]]) -> Option<Vec<f64>> {
-        seeds.iter().find_map(|seed| self.descend(target, seed))
+        // The whole pose is six rows of the Jacobian, the position alone three.
+        match target.rotation {
+            Some(_) => seeds
+                .iter()
+                .find_map(|seed| self.descend::<6>(target, seed)),
+            None => seeds
+                .iter()
+                .find_map(|seed| self.descend::<3>(target, seed)),
+        }
     }
 
-    fn descend(&self, target: Target, seed: &[f64]) -> Option<Vec<f64>> {
+    /// Damped least squares from `seed` on the first `N` rows of the pose error (position,
+    /// then orientation). What it allocates, it allocates once, not per iteration.
+    fn descend<const N: usize>(&self, target: Target, seed: &[f64]) -> Option<Vec<f64>> {
         let mut q = seed.to_vec();
+        let mut frames = Frames::room(q.len());
+        let mut jacobian: Vec<[f64; N]> = Vec::with_capacity(q.len());
         let mut best = (f64::INFINITY, 0);
         for iteration in 0..ITERATIONS {
-            let frames = self.frames(&q);
+            self.place(&q, &mut frames);
             let dp = sub(target.position, frames.end.translation);
             let dw = target
                 .rotation
@@ -100,19 +128,23 @@ impl Arm<'_> {
                 return None;
             }
             // Long errors are walked in bounded steps, where the linearisation holds.
-            let dp = clamp_length(dp, 0.1);
-            let step = match dw {
-                Some(w) => step::<6>(
-                    &frames,
-                    |c| [c.0[0], c.0[1], c.0[2], c.1[0], c.1[1], c.1[2]],
-                    {
-                        let w = clamp_length(w, 0.5);
-                        [dp[0], dp[1], dp[2], w[0], w[1], w[2]]
-                    },
-                ),
-                None => step::<3>(&frames, |c| c.0, dp),
-            }?;
-            for ((angle, delta), joint) in q.iter_mut().zip(step).zip(&self.chain.joints) {
+            let mut e = [0.0; N];
+            e[..3].copy_from_slice(&clamp_length(dp, 0.1));
+            if let Some(w) = dw {
+                e[3..].copy_from_slice(&clamp_length(w, 0.5));
+            }
+            jacobian.clear();
+            jacobian.extend(columns(&frames).map(|(linear, angular)| {
+                let mut row = [0.0; N];
+                row[..3].copy_from_slice(&linear);
+                row[3..].copy_from_slice(&angular[..N - 3]);
+                row
+            }));
+            if !step(&jacobian, &mut e) {
+                return None;
+            }
+            for ((angle, c), joint) in q.iter_mut().zip(&jacobian).zip(&self.chain.joints) {
+                let delta: f64 = c.iter().zip(&e).map(|(a, b)| a * b).sum();
                 *angle = (*angle + delta).clamp(joint.lower, joint.upper);
             }
         }
@@ -129,28 +161,23 @@ pub fn columns(frames: &Frames) -> impl Iterator<Item = (Vec3, Vec3)> + '_ {
         .map(|&(origin, axis)| (cross(axis, sub(frames.end.translation, origin)), axis))
 }
 
-/// One damped least-squares step: dq = J^T (J J^T + damping I)^-1 e, with J's rows taken
-/// from each column by `rows`.
-fn step<const N: usize>(
-    frames: &Frames,
-    rows: impl Fn(&(Vec3, Vec3)) -> [f64; N],
-    error: [f64; N],
-) -> Option<Vec<f64>> {
-    let jacobian: Vec<[f64; N]> = columns(frames).map(|c| rows(&c)).collect();
-    let mut a = [[0.0; N]; N];
-    for (i, row) in a.iter_mut().enumerate() {
-        for (k, cell) in row.iter_mut().enumerate() {
-            *cell = jacobian.iter().map(|c| c[i] * c[k]).sum();
+/// One damped least-squares step: y = (J J^T + damping I)^-1 e in place of `error`, so that
+/// dq = J^T y; `jacobian` holds each joint's column. False where the system is singular.
+fn step<const N: usize>(jacobian: &[[f64; N]], error: &mut [f64; N]) -> bool {
+    // Each entry sums over the joints in their order (as an iterator's sum would, from
+    // -0.0), one joint at a time, which the compiler turns into vector arithmetic.
+    let mut a = [[-0.0; N]; N];
+    for c in jacobian {
+        for (row, ci) in a.iter_mut().zip(c) {
+            for (cell, ck) in row.iter_mut().zip(c) {
+                *cell += ci * ck;
+            }
         }
+    }
+    for (i, row) in a.iter_mut().enumerate() {
         row[i] += DAMPING;
     }
-    let mut y = error;
-    solve_spd(a, &mut y).then(|| {
-        jacobian
-            .iter()
-            .map(|c| c.iter().zip(&y).map(|(a, b)| a * b).sum())
-            .collect()
-    })
+    solve_spd(a, error)
 }
 
 fn clamp_length(v: Vec3, most: f64) -> Vec3 {

@@ -76,6 +76,7 @@ impl Rot {
         [self.0[0][j], self.0[1][j], self.0[2][j]]
     }
 
+    #[inline]
     pub fn apply(&self, v: Vec3) -> Vec3 {
         let m = &self.0;
         [
@@ -85,14 +86,12 @@ impl Rot {
         ]
     }
 
+    #[inline]
     pub fn then(&self, other: &Rot) -> Rot {
-        let mut out = [[0.0; 3]; 3];
-        for (i, row) in out.iter_mut().enumerate() {
-            for (j, cell) in row.iter_mut().enumerate() {
-                *cell = (0..3).map(|k| self.0[i][k] * other.0[k][j]).sum();
-            }
-        }
-        Rot(out)
+        let (a, b) = (&self.0, &other.0);
+        Rot(std::array::from_fn(|i| {
+            std::array::from_fn(|j| a[i][0] * b[0][j] + a[i][1] * b[1][j] + a[i][2] * b[2][j])
+        }))
     }
 
     pub fn transpose(&self) -> Rot {
@@ -154,6 +153,7 @@ impl Pose {
     }
 
     /// This pose followed by `child`, expressed in this pose's parent frame.
+    #[inline]
     pub fn then(&self, child: &Pose) -> Pose {
         Pose {
             rotation: self.rotation.then(&child.rotation),
