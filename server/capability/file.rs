@@ -35,8 +35,11 @@ pub fn built_in(name: &str) -> Option<&'static str> {
         .map(|(_, text)| *text)
 }
 
-const MOST_AGENTS: usize = 16;
-const MOST_ACTIONS: usize = 500;
+pub const MOST_AGENTS: usize = 16;
+pub const MOST_ACTIONS: usize = 500;
+/// Agents times the distinct places the actions name: each such reach is a few hundred
+/// inverse-kinematics solves, some milliseconds (docs/capabilities.md gives the figures).
+pub const MOST_REACHES: usize = 1000;
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -154,6 +157,7 @@ pub fn read(
         .map(|raw| action(raw, &mut report))
         .collect();
     let mut problems = report.problems;
+    problems.extend(too_many_reaches(agents.len(), &actions));
     if agents.is_empty() && problems.is_empty() {
         problems.push(Problem::new(
             None,
@@ -174,6 +178,27 @@ pub fn read(
         problems.sort_by_key(|p| p.at.unwrap_or((usize::MAX, 0)));
         Err(problems)
     }
+}
+
+/// The problem of a file that asks for more reaches than are worked out, if it does.
+fn too_many_reaches(agents: usize, actions: &[Action]) -> Option<Problem> {
+    let mut places: Vec<[u64; 3]> = actions
+        .iter()
+        .flat_map(|a| [Some(a.position), a.from])
+        .flatten()
+        .map(|p| p.map(f64::to_bits))
+        .collect();
+    places.sort_unstable();
+    places.dedup();
+    let reaches = agents * places.len();
+    (reaches > MOST_REACHES).then(|| {
+        let message = format!(
+            "{agents} agents at {} distinct places are {reaches} reaches; at most \
+             {MOST_REACHES} are worked out (let actions share places, or split the file)",
+            places.len()
+        );
+        Problem::new(None, Some("reaches"), message)
+    })
 }
 
 /// The problems found so far, and the ids of the current section.

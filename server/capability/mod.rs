@@ -8,10 +8,12 @@
 //!   index, cached; [`effort`]: the fatigue-recovery model.
 //! - [`cost`]: the indices, the cost, and the table with its allocation; [`instance`]: the
 //!   table as a planning instance, for the planner to allocate from.
+//! - [`generate`]: the costliest capability file within the limits, for benchmarks and tests.
 
 pub mod cost;
 pub mod effort;
 pub mod file;
+pub mod generate;
 pub mod instance;
 pub mod kinematics;
 pub mod math;
