@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 use super::effort::{Endurance, Fatigue};
 use super::kinematics::{Arm, static_torques};
 use super::math::{Pose, Vec3};
-use super::reach::ReachCache;
+use super::reach::{Asked, Reach, ReachCache};
 use super::urdf::Model;
 
 const GRAVITY: f64 = 9.81;
@@ -144,8 +144,31 @@ pub struct Table {
     pub rows: Vec<Row>,
 }
 
-/// The cost table, allocating along the way.
-pub fn table(capabilities: &Capabilities, cache: &mut ReachCache) -> Table {
+/// The cost table, allocating along the way, with as many threads as the machine has
+/// cores for its reachability.
+pub fn table(capabilities: &Capabilities, cache: &ReachCache) -> Table {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    table_on(capabilities, cache, cores)
+}
+
+/// The cost table, its reachability worked out on `threads` threads: all of it first
+/// (nearly all the work, and the same whatever the order), then the fatigue along the
+/// actions in their order.
+pub fn table_on(capabilities: &Capabilities, cache: &ReachCache, threads: usize) -> Table {
+    // Two places per action and agent: the action's position, and where the part is
+    // fetched from (the position again when there is none, which is worked out once).
+    let asked: Vec<Asked> = capabilities
+        .actions
+        .iter()
+        .flat_map(|action| {
+            let fetch = action.from.unwrap_or(action.position);
+            capabilities.agents.iter().flat_map(move |agent| {
+                [action.position, fetch].map(|place| (&agent.model, &agent.base, place))
+            })
+        })
+        .collect();
+    let reached = cache.reach_all(&asked, threads);
+    let mut pairs = reached.chunks_exact(2);
     let mut fatigue: Vec<Fatigue> = capabilities
         .agents
         .iter()
@@ -158,7 +181,8 @@ pub fn table(capabilities: &Capabilities, cache: &mut ReachCache) -> Table {
             .agents
             .iter()
             .zip(&mut after)
-            .map(|(agent, state)| entry(agent, action, state, cache))
+            .zip(pairs.by_ref().take(capabilities.agents.len()))
+            .map(|((agent, state), pair)| entry(agent, action, &pair[0], &pair[1], state))
             .collect();
         let agent = entries
             .iter()
@@ -185,20 +209,21 @@ pub fn table(capabilities: &Capabilities, cache: &mut ReachCache) -> Table {
     }
 }
 
-/// An agent's indices for an action; `fatigue` becomes the agent's fatigue had it done it.
-fn entry(agent: &Agent, action: &Action, fatigue: &mut Fatigue, cache: &mut ReachCache) -> Entry {
+/// An agent's indices for an action, from its reach at the action's position and where it
+/// fetches the part; `fatigue` becomes the agent's fatigue had it done it.
+fn entry(
+    agent: &Agent,
+    action: &Action,
+    reach: &Reach,
+    fetch: &Reach,
+    fatigue: &mut Fatigue,
+) -> Entry {
     let complexity = if agent.skills.contains(&action.skill) {
         0.0
     } else {
         f64::INFINITY
     };
-    let reach = cache.reach(&agent.model, &agent.base, action.position);
-    let dexterity = match action.from {
-        Some(from) => reach
-            .dexterity
-            .min(cache.reach(&agent.model, &agent.base, from).dexterity),
-        None => reach.dexterity,
-    };
+    let dexterity = reach.dexterity.min(fetch.dexterity);
     if complexity.is_infinite() || dexterity == 0.0 {
         return Entry {
             complexity,
@@ -235,7 +260,7 @@ fn entry(agent: &Agent, action: &Action, fatigue: &mut Fatigue, cache: &mut Reac
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::capability::file::{built_in, default_endurance};
+    use crate::capability::file::{self, built_in, default_endurance};
     use crate::capability::urdf;
 
     fn panda(id: &str, skills: &[Skill]) -> Agent {
@@ -261,6 +286,36 @@ mod tests {
         }
     }
 
+    /// Agent `which` of the file at the limits and its first two actions.
+    fn sample(which: usize) -> Capabilities {
+        let text = crate::capability::generate::at_the_limits();
+        let mut cell = file::read(&text, |name| Err(name.into())).expect("within the limits");
+        cell.agents = vec![cell.agents.swap_remove(which)];
+        cell.actions.truncate(2);
+        cell
+    }
+
+    #[test]
+    fn tables_worked_out_at_once_on_several_threads_and_one_cache_are_those_of_one_thread_alone() {
+        let cells = [sample(1), sample(6)];
+        let alone = cells
+            .each_ref()
+            .map(|cell| table_on(cell, &ReachCache::default(), 1));
+        let shared = ReachCache::default();
+        let together = std::thread::scope(|s| {
+            cells
+                .each_ref()
+                .map(|cell| s.spawn(|| table_on(cell, &shared, 3)))
+                .map(|worker| worker.join().expect("no panic"))
+        });
+        assert_eq!(together, alone);
+        assert!(
+            alone
+                .iter()
+                .all(|t| t.rows.iter().all(|r| r.agent.is_some()))
+        );
+    }
+
     #[test]
     fn fatigue_carries_over_so_the_next_heavy_hold_goes_to_the_rested_agent() {
         let capabilities = Capabilities {
@@ -269,7 +324,7 @@ mod tests {
                 .map(|i| hold(&format!("h{i}"), [0.5, 0.0, 0.3], 3.0))
                 .collect(),
         };
-        let table = table(&capabilities, &mut ReachCache::default());
+        let table = table(&capabilities, &ReachCache::default());
         let agents: Vec<Option<usize>> = table.rows.iter().map(|r| r.agent).collect();
         assert_eq!(
             agents[..2],
@@ -301,7 +356,7 @@ mod tests {
                 hold("far", [2.0, 0.0, 0.3], 0.1),
             ],
         };
-        let table = table(&capabilities, &mut ReachCache::default());
+        let table = table(&capabilities, &ReachCache::default());
         let near = &table.rows[0];
         assert_eq!(near.agent, Some(0));
         assert_eq!(near.entries[1].complexity, f64::INFINITY);
@@ -329,7 +384,7 @@ mod tests {
             agents: vec![panda("plain", &[Skill::Hold]), heavy],
             actions: vec![hold("h", [0.5, 0.0, 0.3], 3.0)],
         };
-        let table = table(&capabilities, &mut ReachCache::default());
+        let table = table(&capabilities, &ReachCache::default());
         let [plain, heavy] = &table.rows[0].entries[..] else {
             panic!("two entries")
         };

@@ -20,5 +20,5 @@ pub mod math;
 pub mod reach;
 pub mod urdf;
 
-pub use cost::{Capabilities, Table, table};
+pub use cost::{Capabilities, Table, table, table_on};
 pub use reach::ReachCache;

@@ -4,6 +4,8 @@
 //! about its axis. A model with several end links (a human's two hands) keeps the best.
 
 use std::collections::HashMap;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex, OnceLock, PoisonError};
 
 use super::kinematics::{Arm, Target};
 use super::math::{Pose, Rot, Vec3, add, cross, norm, scale, sub, unit};
@@ -12,6 +14,8 @@ use super::urdf::Model;
 pub const POINTS: usize = 100;
 pub const RADIUS: f64 = 0.025;
 const TRIES: usize = 6;
+/// The most places a cache keeps (some hundreds of bytes each): a full cache starts again.
+const MOST_KNOWN: usize = 20_000;
 
 /// How well one agent reaches one position, and with which end link.
 #[derive(Clone, Debug, PartialEq)]
@@ -25,28 +29,99 @@ pub struct Reach {
     pub posture: Option<Vec<f64>>,
 }
 
+/// The model's name and the bits of its base and of the point.
+type Key = (String, [u64; 15]);
+
+/// What one agent is asked to reach: its model, where the model stands, the point.
+pub type Asked<'a> = (&'a Model, &'a Pose, Vec3);
+
 /// Reachability is a property of the model, its base and the point, and it is expensive:
-/// each is worked out once per cache.
+/// each is worked out once per cache. One cache serves several tables at once, from several
+/// threads: the map is locked only to find or add a place's cell, and the first that needs
+/// a cell works it out outside the lock while another that needs the same one waits for
+/// it, and only for it.
 #[derive(Default)]
 pub struct ReachCache {
-    known: HashMap<(String, Vec<u64>), Reach>,
+    known: Mutex<HashMap<Key, Arc<OnceLock<Reach>>>>,
 }
 
 impl ReachCache {
-    pub fn reach(&mut self, model: &Model, base: &Pose, position: Vec3) -> Reach {
-        let numbers = base
-            .rotation
-            .0
-            .iter()
-            .flatten()
-            .chain(&base.translation)
-            .chain(&position);
-        let key = (model.name.clone(), numbers.map(|x| x.to_bits()).collect());
-        self.known
-            .entry(key)
-            .or_insert_with(|| reach(model, base, position))
+    pub fn reach(&self, model: &Model, base: &Pose, position: Vec3) -> Reach {
+        self.cell(key(model, base, position))
+            .get_or_init(|| reach(model, base, position))
             .clone()
     }
+
+    /// The reach of each of `asked`, in its order, worked out on up to `threads` threads
+    /// (this one among them): each is independent of the others, and together they are
+    /// nearly all of a table's work. A place asked twice is worked out once.
+    pub fn reach_all(&self, asked: &[Asked], threads: usize) -> Vec<Reach> {
+        let mut first: HashMap<Key, usize> = HashMap::new();
+        let mut distinct = Vec::new();
+        let which: Vec<usize> = asked
+            .iter()
+            .map(|&(model, base, position)| {
+                *first.entry(key(model, base, position)).or_insert_with(|| {
+                    distinct.push((model, base, position));
+                    distinct.len() - 1
+                })
+            })
+            .collect();
+        let next = AtomicUsize::new(0);
+        let work = || {
+            let mut done = Vec::new();
+            loop {
+                let i = next.fetch_add(1, Ordering::Relaxed);
+                let Some(&(model, base, position)) = distinct.get(i) else {
+                    return done;
+                };
+                done.push((i, self.reach(model, base, position)));
+            }
+        };
+        let mut found = std::thread::scope(|scope| {
+            let helpers: Vec<_> = (1..threads.min(distinct.len()))
+                .map(|_| scope.spawn(work))
+                .collect();
+            let mut found = work();
+            for helper in helpers {
+                let theirs = helper
+                    .join()
+                    .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+                found.extend(theirs);
+            }
+            found
+        });
+        // Each index was taken by exactly one thread.
+        found.sort_unstable_by_key(|(i, _)| *i);
+        which.into_iter().map(|i| found[i].1.clone()).collect()
+    }
+
+    /// The place's cell, added empty if it is new.
+    fn cell(&self, key: Key) -> Arc<OnceLock<Reach>> {
+        // Nothing under the lock can panic half way through (a panicking reach does so in
+        // its cell, outside it), so a poisoned lock still holds a sound map.
+        let mut known = self.known.lock().unwrap_or_else(PoisonError::into_inner);
+        if known.len() >= MOST_KNOWN && !known.contains_key(&key) {
+            // Tables being worked out keep the cells they hold.
+            known.clear();
+        }
+        known.entry(key).or_default().clone()
+    }
+}
+
+fn key(model: &Model, base: &Pose, position: Vec3) -> Key {
+    let mut bits = base
+        .rotation
+        .0
+        .iter()
+        .flatten()
+        .chain(&base.translation)
+        .chain(&position)
+        .map(|x| x.to_bits());
+    (
+        model.name.clone(),
+        std::array::from_fn(|_| bits.next().unwrap_or(0)),
+    )
 }
 
 /// Works out the reach of every end link of `model` at `position` and keeps the best (the
@@ -201,16 +276,73 @@ mod tests {
     #[test]
     fn the_cache_answers_a_second_time_without_working_it_out_again() {
         let panda = urdf::read(built_in("panda").expect("built in")).expect("panda");
-        let mut cache = ReachCache::default();
+        let cache = ReachCache::default();
+        let known = || cache.known.lock().expect("not poisoned").len();
         let first = cache.reach(&panda, &Pose::IDENTITY, [0.4, 0.1, 0.3]);
         let again = cache.reach(&panda, &Pose::IDENTITY, [0.4, 0.1, 0.3]);
         assert_eq!(first, again);
-        assert_eq!(cache.known.len(), 1);
+        assert_eq!(known(), 1);
         cache.reach(
             &panda,
             &Pose::new([0.1, 0.0, 0.0], Rot::IDENTITY),
             [0.4, 0.1, 0.3],
         );
-        assert_eq!(cache.known.len(), 2, "another base is another entry");
+        assert_eq!(known(), 2, "another base is another entry");
+    }
+
+    #[test]
+    fn many_reaches_on_several_threads_are_each_what_one_thread_works_out() {
+        let panda = urdf::read(built_in("panda").expect("built in")).expect("panda");
+        let moved = Pose::new([0.1, 0.0, 0.0], Rot::about([0.0, 0.0, 1.0], 0.5));
+        let places = [
+            [0.5, 0.0, 0.2],
+            [0.4, 0.2, 0.3],
+            [0.5, 0.0, 0.2],
+            [2.0, 0.0, 0.0],
+        ];
+        let asked: Vec<Asked> = places
+            .iter()
+            .flat_map(|&p| [(&panda, &Pose::IDENTITY, p), (&panda, &moved, p)])
+            .collect();
+        let cache = ReachCache::default();
+        let together = cache.reach_all(&asked, 3);
+        let alone: Vec<Reach> = asked.iter().map(|&(m, b, p)| reach(m, b, p)).collect();
+        assert_eq!(together, alone);
+        assert_ne!(together[0], together[1], "the base matters");
+        let known = cache.known.lock().expect("not poisoned").len();
+        assert_eq!(known, 6, "a place asked twice is worked out once");
+    }
+
+    #[test]
+    fn a_full_cache_starts_again_so_a_server_keeps_it_bounded() {
+        let panda = urdf::read(built_in("panda").expect("built in")).expect("panda");
+        let cache = ReachCache::default();
+        // Out of reach, so each is quick to work out.
+        let far = |i: usize| [10.0 + i as f64, 0.0, 0.0];
+        for i in 0..MOST_KNOWN {
+            cache.reach(&panda, &Pose::IDENTITY, far(i));
+        }
+        let known = || cache.known.lock().expect("not poisoned").len();
+        assert_eq!(known(), MOST_KNOWN);
+        cache.reach(&panda, &Pose::IDENTITY, far(0));
+        assert_eq!(known(), MOST_KNOWN, "one already known is kept");
+        cache.reach(&panda, &Pose::IDENTITY, far(MOST_KNOWN));
+        assert_eq!(known(), 1, "a new one starts the cache again");
+    }
+
+    #[test]
+    fn a_cache_whose_lock_was_poisoned_still_answers() {
+        let panda = urdf::read(built_in("panda").expect("built in")).expect("panda");
+        let cache = ReachCache::default();
+        let panicked = std::thread::scope(|s| {
+            s.spawn(|| {
+                let _known = cache.known.lock();
+                panic!("a thread panics while holding the cache's lock");
+            })
+            .join()
+        });
+        assert!(panicked.is_err() && cache.known.is_poisoned());
+        let got = cache.reach(&panda, &Pose::IDENTITY, [0.5, 0.0, 0.2]);
+        assert_eq!(got, reach(&panda, &Pose::IDENTITY, [0.5, 0.0, 0.2]));
     }
 }

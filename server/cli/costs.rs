@@ -56,7 +56,7 @@ pub fn run(path: &Path, format: Format, into: Option<&Path>) -> ExitCode {
             return ExitCode::from(1);
         }
     };
-    let table = capability::table(&capabilities, &mut ReachCache::default());
+    let table = capability::table(&capabilities, &ReachCache::default());
     if let (Some(graph), Some(path)) = (graph, into) {
         return match capability::instance::costed(&table, graph) {
             Ok(instance) => {
