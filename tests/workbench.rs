@@ -6,6 +6,7 @@ use std::net::SocketAddr;
 
 use crate::common;
 use crate::common::{Hmi, Robot, http_get, spawn_app};
+use tandem::capability::generate;
 use tandem::core::jobfile;
 use tandem::core::policy::Policy;
 use tandem::planner::{Instance, Objective, Options, solve};
@@ -928,6 +929,48 @@ async fn an_over_long_capability_file_is_refused_with_a_message() {
     let reply = post(app.address, "/capabilities", &[("text", &text)]).await;
     assert_eq!(reply.status, 413);
     assert!(reply.body.contains("longer than 256 KiB"), "{}", reply.body);
+    assert!(!reply.body.contains("id=\"cost-table\""), "no table");
+}
+
+/// One robot, one action: a table that is quick to work out.
+const ONE_PLACE: &str = "[[agent]]\nid = \"panda\"\nkind = \"robot\"\nmodel = \"panda\"\nbase = [0.0, 0.0, 0.9]\nskills = [\"place\"]\n\n[[action]]\nid = \"place\"\nskill = \"place\"\nposition = [0.5, 0.0, 1.0]\ntime = 10\n";
+
+#[tokio::test]
+async fn a_quick_cost_table_asked_while_a_long_one_is_worked_out_answers_first_and_both_answer() {
+    let app = spawn_app().await;
+    let address = app.address;
+    let long = tokio::spawn(async move {
+        let text = generate::worst_case(2, 3, 3);
+        post(address, "/capabilities", &[("text", &text)]).await
+    });
+    // Let the long one begin (it takes seconds in a debug build) before the quick one is
+    // asked: tables worked out one at a time would have the quick one wait for it.
+    tokio::time::sleep(std::time::Duration::from_millis(300)).await;
+    let quick = post(address, "/capabilities", &[("text", ONE_PLACE)]).await;
+    assert_eq!(quick.status, 200, "{}", quick.body);
+    assert!(quick.body.contains("id=\"action-place\""), "{}", quick.body);
+    assert!(
+        !long.is_finished(),
+        "the quick table did not wait for the long one"
+    );
+    let long = long.await.expect("the long request");
+    assert_eq!(long.status, 200, "{}", long.body);
+    assert!(long.body.contains("id=\"action-a2\""), "{}", long.body);
+}
+
+#[tokio::test]
+async fn a_capability_file_beyond_the_limits_is_refused_naming_what_is_too_many() {
+    let app = spawn_app().await;
+    let text = generate::worst_case(16, 500, 63);
+    let reply = post(app.address, "/capabilities", &[("text", &text)]).await;
+    assert_eq!(reply.status, 422);
+    assert!(
+        reply
+            .body
+            .contains("16 agents at 63 distinct places are 1008 reaches; at most 1000"),
+        "{}",
+        reply.body
+    );
     assert!(!reply.body.contains("id=\"cost-table\""), "no table");
 }
 

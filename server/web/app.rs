@@ -82,7 +82,7 @@ impl Application {
                 cells,
                 heartbeat: settings.heartbeat,
                 closing: closing_rx,
-                reach: Default::default(),
+                cost_tables: Default::default(),
             },
             static_dir: settings.static_dir.clone(),
         })

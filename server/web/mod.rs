@@ -15,13 +15,12 @@ pub mod review;
 pub mod robot;
 pub mod workbench;
 
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 use std::time::Duration;
 
 use axum::Router;
 use tokio::sync::watch;
 
-use crate::capability::ReachCache;
 use crate::cell::Cells;
 use crate::db::Db;
 
@@ -34,10 +33,8 @@ pub struct AppState {
     pub heartbeat: Duration,
     /// Turns true when the server shuts down, so open WebSockets close.
     pub closing: watch::Receiver<bool>,
-    /// Reachability worked out for the cost tables, kept for the server's life: a second
-    /// table of the same cell reuses it (it costs seconds in a debug build). A std mutex,
-    /// held only on a blocking thread while a table is worked out.
-    pub reach: Arc<Mutex<ReachCache>>,
+    /// The cost tables' reachability, kept for the server's life, and their bound.
+    pub cost_tables: Arc<workbench::capabilities::CostTables>,
 }
 
 /// Every route of the server.

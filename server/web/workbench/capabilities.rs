@@ -1,19 +1,21 @@
 //! `/capabilities`: the capability-aware cost table (capabilities.md) for a capability file
 //! pasted into a form, prefilled with the reference cell. Each action's T, D, V and cost per
 //! agent, its cheapest agent, or every problem of the file with its line. Models must be
-//! built in: the page reads no files from the server's disk.
+//! built in: the page reads no files from the server's disk. Tables are worked out off the
+//! async threads, a few at once ([`CostTables`]); beyond that the page says to try again.
 
-use std::sync::Mutex;
+use std::sync::Arc;
 
 use askama::Template;
 use axum::Form;
 use axum::Router;
 use axum::extract::State;
 use axum::extract::rejection::FormRejection;
-use axum::http::StatusCode;
+use axum::http::{StatusCode, header};
 use axum::response::{Html, IntoResponse, Response};
 use axum::routing::{get, post};
 use serde::Deserialize;
+use tokio::sync::Semaphore;
 
 use super::problem_lines;
 use super::versions::download;
@@ -27,6 +29,55 @@ const EXAMPLE: &str = include_str!("../../../examples/aluminium-structure.capabi
 
 /// The longest text worked out; the reference file is under 3 KiB.
 const MAX_TEXT: usize = 256 * 1024;
+
+/// Tables worked out at once at most. One at the file limits keeps every core busy for
+/// seconds, and the cells' stations and robots are served from those cores; a burst of
+/// requests is told to come back rather than queued, so it cannot line up minutes of work.
+const TABLES_AT_ONCE: usize = 2;
+
+/// What the cost tables share for the server's life: the reachability worked out (a
+/// second table of the same cell reuses it; it costs seconds), and the permits to work one
+/// out.
+pub struct CostTables {
+    reach: ReachCache,
+    permits: Arc<Semaphore>,
+}
+
+impl Default for CostTables {
+    fn default() -> CostTables {
+        CostTables {
+            reach: ReachCache::default(),
+            permits: Arc::new(Semaphore::new(TABLES_AT_ONCE)),
+        }
+    }
+}
+
+/// How a request for a table ended.
+enum Outcome {
+    Table(Table),
+    Refused(Vec<Problem>),
+    /// As many tables as allowed are being worked out.
+    Busy,
+}
+
+impl CostTables {
+    /// Reads `text` and works out its table on a blocking thread, holding a permit until
+    /// it is done (even if the browser has gone meanwhile).
+    async fn work_out(self: &Arc<CostTables>, text: String) -> Result<Outcome, WebError> {
+        let Ok(permit) = self.permits.clone().try_acquire_owned() else {
+            return Ok(Outcome::Busy);
+        };
+        let tables = self.clone();
+        let outcome = tokio::task::spawn_blocking(move || {
+            let _permit = permit;
+            match file::read(&text, not_built_in) {
+                Ok(capabilities) => Outcome::Table(capability::table(&capabilities, &tables.reach)),
+                Err(problems) => Outcome::Refused(problems),
+            }
+        });
+        Ok(outcome.await?)
+    }
+}
 
 pub fn router() -> Router<AppState> {
     Router::new()
@@ -62,6 +113,8 @@ struct CapabilitiesPage {
     text: String,
     problems: Vec<String>,
     table: Option<TableView>,
+    /// As many tables as allowed are being worked out: try again.
+    busy: bool,
 }
 
 impl CapabilitiesPage {
@@ -71,6 +124,7 @@ impl CapabilitiesPage {
             text,
             problems: Vec::new(),
             table: None,
+            busy: false,
         }
     }
 
@@ -160,35 +214,27 @@ async fn table_of(
             .respond(StatusCode::PAYLOAD_TOO_LARGE)
             .map(Err);
     }
-    let reach = state.reach.clone();
-    let input = text.clone();
     // Reachability is inverse kinematics at hundreds of poses: seconds of CPU that must
     // not stall the runtime's threads, which also serve the stations.
-    match tokio::task::spawn_blocking(move || costs(&input, &reach)).await? {
-        Ok(table) => Ok(Ok((text, table))),
-        Err(problems) => CapabilitiesPage::refused(text, problem_lines(&problems))
+    match state.cost_tables.work_out(text.clone()).await? {
+        Outcome::Table(table) => Ok(Ok((text, table))),
+        Outcome::Refused(problems) => CapabilitiesPage::refused(text, problem_lines(&problems))
             .respond(StatusCode::UNPROCESSABLE_ENTITY)
             .map(Err),
-    }
-}
-
-/// Reads the file and works out its table with the server's reach cache (one table at a
-/// time: they share it).
-fn costs(text: &str, reach: &Mutex<ReachCache>) -> Result<Table, Vec<Problem>> {
-    let capabilities = file::read(text, not_built_in)?;
-    let mut cache = match reach.lock() {
-        Ok(cache) => cache,
-        // A table that panicked half way may have left the cache half filled. It is only a
-        // cache: start it again rather than refuse every table until a restart.
-        Err(poisoned) => {
-            tracing::warn!("a cost table panicked earlier; the reach cache starts again");
-            reach.clear_poison();
-            let mut cache = poisoned.into_inner();
-            *cache = ReachCache::default();
-            cache
+        Outcome::Busy => {
+            let page = CapabilitiesPage {
+                busy: true,
+                ..CapabilitiesPage::new(text)
+            };
+            let retry = [(header::RETRY_AFTER, "5")];
+            Ok(Err((
+                StatusCode::SERVICE_UNAVAILABLE,
+                retry,
+                Html(page.render()?),
+            )
+                .into_response()))
         }
-    };
-    Ok(capability::table(&capabilities, &mut cache))
+    }
 }
 
 /// The page's answer for a model that is not built in. The cache is keyed by model name,
@@ -235,19 +281,25 @@ mod tests {
 
     const ONE_ACTION: &str = "[[agent]]\nid = \"panda\"\nkind = \"robot\"\nmodel = \"panda\"\nbase = [0.0, 0.0, 0.9]\nskills = [\"place\"]\n\n[[action]]\nid = \"place\"\nskill = \"place\"\nposition = [0.5, 0.0, 1.0]\ntime = 10\n";
 
-    #[test]
-    fn a_table_after_one_that_panicked_is_worked_out_with_a_fresh_cache() {
-        let reach = Mutex::new(ReachCache::default());
-        let panicked = std::thread::scope(|s| {
-            s.spawn(|| {
-                let _cache = reach.lock();
-                panic!("a table panics while holding the cache");
-            })
-            .join()
-        });
-        assert!(panicked.is_err() && reach.is_poisoned());
-        let table = costs(ONE_ACTION, &reach).expect("a table");
-        assert_eq!(table.rows[0].agent, Some(0));
-        assert!(!reach.is_poisoned());
+    #[tokio::test]
+    async fn a_table_beyond_those_being_worked_out_is_told_to_wait_and_then_is_worked_out() {
+        let tables = Arc::new(CostTables::default());
+        let held = tables
+            .permits
+            .clone()
+            .try_acquire_many_owned(TABLES_AT_ONCE as u32)
+            .expect("every permit");
+        let busy = tables.work_out(ONE_ACTION.into()).await.expect("an answer");
+        assert!(matches!(busy, Outcome::Busy));
+        drop(held);
+        match tables.work_out(ONE_ACTION.into()).await.expect("an answer") {
+            Outcome::Table(table) => assert_eq!(table.rows[0].agent, Some(0)),
+            _ => panic!("a table once a permit is free"),
+        }
+        assert_eq!(
+            tables.permits.available_permits(),
+            TABLES_AT_ONCE,
+            "the permit goes back"
+        );
     }
 }
