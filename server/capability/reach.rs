@@ -5,7 +5,7 @@
 
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::{Arc, Mutex, OnceLock, PoisonError};
+use std::sync::{Arc, Mutex, MutexGuard, OnceLock, PoisonError};
 
 use super::kinematics::{Arm, Target};
 use super::math::{Pose, Rot, Vec3, add, cross, norm, scale, sub, unit};
@@ -42,71 +42,78 @@ pub type Asked<'a> = (&'a Model, &'a Pose, Vec3);
 /// it, and only for it.
 #[derive(Default)]
 pub struct ReachCache {
-    known: Mutex<HashMap<Key, Arc<OnceLock<Reach>>>>,
+    known: Mutex<Known>,
 }
+
+/// Each place's cell, worked out or not yet.
+type Known = HashMap<Key, Arc<OnceLock<Reach>>>;
 
 impl ReachCache {
     pub fn reach(&self, model: &Model, base: &Pose, position: Vec3) -> Reach {
-        self.cell(key(model, base, position))
-            .get_or_init(|| reach(model, base, position))
-            .clone()
+        let place = cell(&mut self.known(), key(model, base, position));
+        place.get_or_init(|| reach(model, base, position)).clone()
     }
 
-    /// The reach of each of `asked`, in its order, worked out on up to `threads` threads
-    /// (this one among them): each is independent of the others, and together they are
-    /// nearly all of a table's work. A place asked twice is worked out once.
+    /// The reach of each of `asked`, in its order. Those not known yet are worked out on
+    /// up to `threads` threads (this one among them): each is independent of the others,
+    /// and together they are nearly all of a table's work. A place asked twice is worked
+    /// out once.
     pub fn reach_all(&self, asked: &[Asked], threads: usize) -> Vec<Reach> {
         let mut first: HashMap<Key, usize> = HashMap::new();
         let mut distinct = Vec::new();
         let which: Vec<usize> = asked
             .iter()
             .map(|&(model, base, position)| {
-                *first.entry(key(model, base, position)).or_insert_with(|| {
-                    distinct.push((model, base, position));
+                let key = key(model, base, position);
+                *first.entry(key).or_insert_with_key(|key| {
+                    distinct.push((model, base, position, key.clone()));
                     distinct.len() - 1
                 })
             })
             .collect();
+        let cells: Vec<_> = {
+            let mut known = self.known();
+            distinct
+                .iter()
+                .map(|d| cell(&mut known, d.3.clone()))
+                .collect()
+        };
+        let work_out = |i: usize| {
+            let (model, base, position, _) = distinct[i];
+            cells[i].get_or_init(|| reach(model, base, position))
+        };
+        let missing: Vec<usize> = (0..cells.len())
+            .filter(|&i| cells[i].get().is_none())
+            .collect();
         let next = AtomicUsize::new(0);
         let work = || {
-            let mut done = Vec::new();
-            loop {
-                let i = next.fetch_add(1, Ordering::Relaxed);
-                let Some(&(model, base, position)) = distinct.get(i) else {
-                    return done;
-                };
-                done.push((i, self.reach(model, base, position)));
+            while let Some(&i) = missing.get(next.fetch_add(1, Ordering::Relaxed)) {
+                work_out(i);
             }
         };
-        let mut found = std::thread::scope(|scope| {
-            let helpers: Vec<_> = (1..threads.min(distinct.len()))
-                .map(|_| scope.spawn(work))
-                .collect();
-            let mut found = work();
-            for helper in helpers {
-                let theirs = helper
-                    .join()
-                    .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
-                found.extend(theirs);
+        std::thread::scope(|scope| {
+            for _ in 1..threads.min(missing.len()) {
+                scope.spawn(work);
             }
-            found
+            work();
         });
-        // Each index was taken by exactly one thread.
-        found.sort_unstable_by_key(|(i, _)| *i);
-        which.into_iter().map(|i| found[i].1.clone()).collect()
+        which.into_iter().map(|i| work_out(i).clone()).collect()
     }
 
-    /// The place's cell, added empty if it is new.
-    fn cell(&self, key: Key) -> Arc<OnceLock<Reach>> {
+    fn known(&self) -> MutexGuard<'_, Known> {
         // Nothing under the lock can panic half way through (a panicking reach does so in
         // its cell, outside it), so a poisoned lock still holds a sound map.
-        let mut known = self.known.lock().unwrap_or_else(PoisonError::into_inner);
-        if known.len() >= MOST_KNOWN && !known.contains_key(&key) {
-            // Tables being worked out keep the cells they hold.
-            known.clear();
-        }
-        known.entry(key).or_default().clone()
+        self.known.lock().unwrap_or_else(PoisonError::into_inner)
     }
+}
+
+/// The place's cell in `known`, added empty if it is new.
+fn cell(known: &mut Known, key: Key) -> Arc<OnceLock<Reach>> {
+    if known.len() >= MOST_KNOWN && !known.contains_key(&key) {
+        // Tables being worked out keep the cells they hold.
+        known.clear();
+    }
+    known.entry(key).or_default().clone()
 }
 
 fn key(model: &Model, base: &Pose, position: Vec3) -> Key {
@@ -277,7 +284,7 @@ mod tests {
     fn the_cache_answers_a_second_time_without_working_it_out_again() {
         let panda = urdf::read(built_in("panda").expect("built in")).expect("panda");
         let cache = ReachCache::default();
-        let known = || cache.known.lock().expect("not poisoned").len();
+        let known = || cache.known().len();
         let first = cache.reach(&panda, &Pose::IDENTITY, [0.4, 0.1, 0.3]);
         let again = cache.reach(&panda, &Pose::IDENTITY, [0.4, 0.1, 0.3]);
         assert_eq!(first, again);
@@ -309,7 +316,7 @@ mod tests {
         let alone: Vec<Reach> = asked.iter().map(|&(m, b, p)| reach(m, b, p)).collect();
         assert_eq!(together, alone);
         assert_ne!(together[0], together[1], "the base matters");
-        let known = cache.known.lock().expect("not poisoned").len();
+        let known = cache.known().len();
         assert_eq!(known, 6, "a place asked twice is worked out once");
     }
 
@@ -322,7 +329,7 @@ mod tests {
         for i in 0..MOST_KNOWN {
             cache.reach(&panda, &Pose::IDENTITY, far(i));
         }
-        let known = || cache.known.lock().expect("not poisoned").len();
+        let known = || cache.known().len();
         assert_eq!(known(), MOST_KNOWN);
         cache.reach(&panda, &Pose::IDENTITY, far(0));
         assert_eq!(known(), MOST_KNOWN, "one already known is kept");

@@ -2,6 +2,7 @@
 //! (capabilities.md section 4), and the planner allocating from it.
 
 use crate::common::cli::tandem;
+use tandem::capability::{ReachCache, file, table};
 
 const REFERENCE: &str = "examples/aluminium-structure.capabilities.toml";
 
@@ -244,4 +245,43 @@ fn a_urdf_beside_the_capability_file_is_the_agents_model() {
         err.contains("joint panda_joint2: limit lower must be a finite number"),
         "{err}"
     );
+}
+
+#[test]
+fn the_reference_table_shows_the_figures_the_documentation_gives() {
+    let docs = std::fs::read_to_string("docs/capabilities.md").expect("the docs");
+    let text = std::fs::read_to_string(REFERENCE).expect("the example");
+    let cell = file::read(&text, |name| Err(format!("no model {name}"))).expect("valid");
+    let table = table(&cell, &ReachCache::default());
+    let shown: Vec<String> = table
+        .rows
+        .iter()
+        .map(|row| {
+            let entries: Vec<String> = row
+                .entries
+                .iter()
+                .map(|entry| {
+                    let s = entry.shown();
+                    let effort = s.effort.unwrap_or_else(|| "-".into());
+                    format!("{} / {} / {effort} / {}", s.complexity, s.dexterity, s.cost)
+                })
+                .collect();
+            let agent = row.agent.map_or("nobody", |i| table.agents[i].as_str());
+            format!("| {} | {} | {agent} |", row.action, entries.join(" | "))
+        })
+        .collect();
+    // The documentation's rows, without the paper's column.
+    let documented: Vec<String> = docs
+        .lines()
+        .filter(|line| {
+            cell.actions
+                .iter()
+                .any(|a| line.starts_with(&format!("| {} |", a.id)))
+        })
+        .map(|line| {
+            let cut = line.trim_end_matches(" |").rfind(" | ").expect("columns");
+            format!("{} |", &line[..cut])
+        })
+        .collect();
+    assert_eq!(shown, documented);
 }
