@@ -1,7 +1,7 @@
-//! `cargo bench --bench costs`: cost tables (capabilities.md), old path and new side by
+//! `cargo bench --bench costs`: cost tables (docs/capabilities.md), old path and new side by
 //! side in one run, with the ratios.
 //!
-//! - The reference case (section 4) with a cold reachability cache, as a first look does,
+//! - The reference case (docs/capabilities.md, the reference case) with a cold reachability cache, as a first look does,
 //!   and a warm one, as the server's next look at the same cell does.
 //! - The costliest file within the documented limits (`generate::at_the_limits`), worked
 //!   out the old way, on one thread, and the new way, on every core.

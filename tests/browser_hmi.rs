@@ -1,22 +1,33 @@
 //! The station screen in a real headless Chromium (Debian's chromium and chromium-driver),
 //! driven over WebDriver: what an operator sees and presses.
 
-use crate::common::browser::{
-    browser, click, done_to_the_end, free_port, screenshot, text, wait_text,
-};
-use crate::common::{settings, spawn_app, start};
+use crate::common::browser::Browser;
+use crate::common::browser::{click, done_to_the_end, screenshot, station_with, text, wait_text};
+use crate::common::{TestApp, free_port, settings, spawn_app, start};
 use fantoccini::Locator;
+use tandem::db::states::{ExecutionOutcome, FailureKind};
+
+/// A browser that is cell 1's station with `operator` signed in, on its screen, online.
+async fn station(app: &TestApp, operator: &str) -> Browser {
+    station_with(app, 1, Some(operator)).await
+}
+
+/// How each execution of `task` in cell 1's last run ended.
+async fn outcomes(app: &TestApp, task: &str) -> Vec<ExecutionOutcome> {
+    let run = app.db.last_run(1).await.expect("a run").expect("the run");
+    let executions = app.db.executions(run.id).await.expect("executions");
+    executions
+        .into_iter()
+        .filter(|e| e.task == task)
+        .map(|e| e.outcome)
+        .collect()
+}
 
 #[tokio::test]
 async fn an_operator_presses_done_through_the_reference_job_while_the_panda_works() {
     let app = spawn_app().await;
     let _panda = app.panda(0.005, &[]);
-    let b = browser().await;
-    b.client
-        .goto(&app.url("/cells/1/hmi"))
-        .await
-        .expect("the page opens");
-    wait_text(&b.client, "connection", "online", |t| t == "Online").await;
+    let b = station(&app, "Nora Novice").await;
     wait_text(&b.client, "robot-status", "the panda", |t| {
         t.contains("panda: idle")
     })
@@ -48,12 +59,7 @@ async fn an_operator_presses_done_through_the_reference_job_while_the_panda_work
 #[tokio::test]
 async fn reporting_a_problem_asks_whether_it_can_be_retried_and_shows_the_recovery_path() {
     let app = spawn_app().await;
-    let b = browser().await;
-    b.client
-        .goto(&app.url("/cells/1/hmi"))
-        .await
-        .expect("the page opens");
-    wait_text(&b.client, "connection", "online", |t| t == "Online").await;
+    let b = station(&app, "Nora Novice").await;
     click(&b.client, "start-run").await;
     wait_text(&b.client, "title", "the first task", |t| {
         t == "Start the job"
@@ -100,8 +106,8 @@ async fn reporting_a_problem_asks_whether_it_can_be_retried_and_shows_the_recove
     let executions = app.db.executions(run.id).await.expect("executions");
     let failed: Vec<(&str, Option<&str>)> = executions
         .iter()
-        .filter(|e| e.outcome == "failed")
-        .map(|e| (e.task.as_str(), e.error.as_deref()))
+        .filter(|e| e.outcome == ExecutionOutcome::Failed)
+        .map(|e| (e.task.as_str(), e.error.map(FailureKind::as_str)))
         .collect();
     assert_eq!(
         failed,
@@ -117,12 +123,7 @@ async fn the_page_recovers_from_a_server_restart_and_sends_a_done_pressed_while_
     let s = settings(&dir, &bind);
     let mut app = start(dir, &s).await;
 
-    let b = browser().await;
-    b.client
-        .goto(&app.url("/cells/1/hmi"))
-        .await
-        .expect("the page opens");
-    wait_text(&b.client, "connection", "online", |t| t == "Online").await;
+    let b = station(&app, "Nora Novice").await;
     click(&b.client, "start-run").await;
     wait_text(&b.client, "title", "the first task", |t| {
         t == "Start the job"
@@ -151,28 +152,14 @@ async fn the_page_recovers_from_a_server_restart_and_sends_a_done_pressed_while_
         |t| t == "Operator picks and places connector 1",
     )
     .await;
-    let run = app.db.last_run(1).await.expect("a run").expect("the run");
-    let executions = app.db.executions(run.id).await.expect("executions");
-    let t2: Vec<&str> = executions
-        .iter()
-        .filter(|e| e.task == "T2")
-        .map(|e| e.outcome.as_str())
-        .collect();
-    assert_eq!(t2, ["done"]);
+    assert_eq!(outcomes(&app, "T2").await, [ExecutionOutcome::Done]);
     let _ = b.client.clone().close().await;
 }
 
 #[tokio::test]
 async fn a_blocked_run_shows_why_and_goes_on_when_the_robot_connects() {
     let app = spawn_app().await;
-    let b = browser().await;
-    b.client
-        .goto(&app.url("/cells/1/hmi"))
-        .await
-        .expect("the page opens");
-    wait_text(&b.client, "connection", "online", |t| t == "Online").await;
-    let operator = b.client.find(Locator::Id("operator")).await.expect("who");
-    operator.select_by_label("Erik Expert").await.expect("Erik");
+    let b = station(&app, "Erik Expert").await;
     let job = b.client.find(Locator::Id("job")).await.expect("which job");
     job.select_by_label("Connector box x2")
         .await
@@ -187,5 +174,38 @@ async fn a_blocked_run_shows_why_and_goes_on_when_the_robot_connects() {
     wait_text(&b.client, "title", "an instruction", |t| !t.is_empty()).await;
     assert_eq!(text(&b.client, "blocked-reason").await, "");
     assert_eq!(text(&b.client, "phase").await, "Your turn");
+    let _ = b.client.clone().close().await;
+}
+
+#[tokio::test]
+async fn a_done_the_server_could_not_save_can_be_pressed_again_and_counts_once() {
+    let app = spawn_app().await;
+    let b = station(&app, "Nora Novice").await;
+    click(&b.client, "start-run").await;
+    wait_text(&b.client, "title", "the first task", |t| {
+        t == "Start the job"
+    })
+    .await;
+
+    // Another program holds the database's write lock: the cell cannot log the Done, and
+    // says so once SQLite stops waiting.
+    let lock = app.lock_writes().await;
+    click(&b.client, "done").await;
+    wait_text(&b.client, "message", "the refusal", |t| {
+        t.contains("could not be saved")
+    })
+    .await;
+    assert_eq!(text(&b.client, "title").await, "Start the job");
+    lock.release().await;
+
+    click(&b.client, "done").await;
+    wait_text(
+        &b.client,
+        "title",
+        "the next task after the second Done",
+        |t| t == "Pick and place casing",
+    )
+    .await;
+    assert_eq!(outcomes(&app, "T1").await, [ExecutionOutcome::Done]);
     let _ = b.client.clone().close().await;
 }

@@ -1,23 +1,21 @@
 //! Bad input from peers: malformed and unknown messages, oversized frames, results for
 //! goals never given, a job the cell does not offer, unknown cells.
 
-use crate::common::{Hmi, Robot, http_get, spawn_app};
+use crate::common::http::Reply;
+use crate::common::{Hmi, Robot, spawn_app};
 use tandem::protocol::{FromHmi, FromRobot, GoalStatus, ToRobot};
 
 #[tokio::test]
 async fn a_malformed_message_gets_an_error_and_the_connection_stays_open() {
     let app = spawn_app().await;
-    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    let mut hmi = Hmi::connect(&app, 1).await;
     hmi.send_text("this is not json").await;
     assert!(hmi.error().await.contains("cannot read the message"));
     hmi.send_text(r#"{"type":"dance"}"#).await;
     assert!(hmi.error().await.contains("dance"));
-    hmi.send(&FromHmi::StartRun {
-        operator: 99,
-        job: 1,
-    })
-    .await;
-    assert!(hmi.error().await.contains("no operator 99"));
+    // Nobody is signed in at the station yet.
+    hmi.send(&FromHmi::StartRun { job: 1 }).await;
+    assert_eq!(hmi.error().await, "sign in with your badge or PIN first");
     hmi.start_run(&app, "Nora Novice", "Connector box").await;
 
     let mut robot = Robot::connect(&app).await;
@@ -55,13 +53,8 @@ async fn a_job_the_cell_does_not_offer_is_refused_and_nothing_starts() {
         .filter(|&j| j != gearbox)
         .collect();
     app.db.set_offered_jobs(1, &others).await.expect("set");
-    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
-    let operator = app.operator_id("Nora Novice").await;
-    hmi.send(&FromHmi::StartRun {
-        operator,
-        job: gearbox,
-    })
-    .await;
+    let mut hmi = Hmi::connect_as(&app, 1, "Nora Novice").await;
+    hmi.send(&FromHmi::StartRun { job: gearbox }).await;
     let message = hmi.error().await;
     assert_eq!(message, "Gearbox cover is not offered in this cell");
     assert!(app.db.last_run(1).await.expect("read").is_none());
@@ -71,7 +64,7 @@ async fn a_job_the_cell_does_not_offer_is_refused_and_nothing_starts() {
 #[tokio::test]
 async fn a_result_for_a_goal_never_given_is_refused() {
     let app = spawn_app().await;
-    let mut hmi = Hmi::connect(&app.ws("/ws/hmi/1")).await;
+    let mut hmi = Hmi::connect(&app, 1).await;
     hmi.start_run(&app, "Nora Novice", "Connector box").await;
     let mut robot = Robot::connect(&app).await;
     robot
@@ -117,12 +110,44 @@ async fn a_message_over_64_kib_is_refused() {
 #[tokio::test]
 async fn an_unknown_cell_is_a_404_page() {
     let app = spawn_app().await;
-    let (status, body) = http_get(app.address, "/cells/42/hmi").await;
+    let Reply { status, body, .. } = app.http.get("/cells/42/hmi").await;
     assert_eq!(status, 404);
     assert!(body.contains("There is no cell"), "{body}");
-    let (status, _) = http_get(app.address, "/cells/abc/hmi").await;
+    let status = app.http.get("/cells/abc/hmi").await.status;
     assert_eq!(status, 404);
-    let (status, body) = http_get(app.address, "/").await;
+    let Reply { status, body, .. } = app.engineer.get("/").await;
     assert_eq!(status, 200);
     assert!(body.contains("Cell 1"));
+}
+
+#[tokio::test]
+async fn an_idle_operator_is_warned_then_signed_out_and_their_session_ends() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut s = crate::common::settings(&dir, "127.0.0.1:0");
+    s.access.station_idle.sign_out_after = std::time::Duration::from_millis(1500);
+    s.access.station_idle.warn_before = std::time::Duration::from_millis(1000);
+    let app = crate::common::start(dir, &s).await;
+    let mut hmi = Hmi::connect_as(&app, 1, "Nora Novice").await;
+    let mut seen = Vec::new();
+    while let Some(message) = hmi.next().await {
+        match message {
+            tandem::protocol::ToHmi::IdleWarning { seconds } => {
+                seen.push(format!("warned {seconds}"))
+            }
+            tandem::protocol::ToHmi::SignedOut { reason } => {
+                seen.push(reason);
+                break;
+            }
+            _ => {}
+        }
+    }
+    assert_eq!(
+        seen,
+        ["warned 1", "Signed out after 1 second without activity."]
+    );
+    // The session has ended: an action now is refused, and the station shows the sign-in.
+    let mut again =
+        crate::common::Hmi::connect_with(&app.ws("/ws/hmi/1"), &app.db, hmi.key.clone()).await;
+    again.send(&FromHmi::StartRun { job: 1 }).await;
+    assert_eq!(again.error().await, "sign in with your badge or PIN first");
 }

@@ -21,7 +21,7 @@ pub struct ParseError {
 }
 
 /// The characters a task id may contain; recovery tasks add `/` and `-` (`T4/restore-1/1`).
-pub fn is_id_char(c: char) -> bool {
+pub(crate) fn is_id_char(c: char) -> bool {
     c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.' | '/' | ':')
 }
 
@@ -43,7 +43,7 @@ impl Formula {
     }
 
     /// Every task id the formula names, in order of appearance (with repeats).
-    pub fn task_ids(&self) -> Vec<&str> {
+    pub(crate) fn task_ids(&self) -> Vec<&str> {
         let mut ids = Vec::new();
         self.collect_ids(&mut ids);
         ids
@@ -143,12 +143,42 @@ impl Formula {
     }
 
     /// Replaces every occurrence of task `id` with `by`.
-    pub fn replace_task(&mut self, id: &str, by: &Formula) {
+    pub(crate) fn replace_task(&mut self, id: &str, by: &Formula) {
         match self {
             Formula::Task(t) if t == id => *self = by.clone(),
             Formula::True | Formula::Task(_) => {}
             Formula::And(parts) | Formula::Or(parts) => {
                 parts.iter_mut().for_each(|p| p.replace_task(id, by))
+            }
+        }
+    }
+
+    /// The formula with task `id` taken out (the task was deleted): from an AND it is
+    /// dropped, from an OR its alternative goes. Nothing left is no precedence (`True`).
+    pub(crate) fn without_task(&self, id: &str) -> Formula {
+        self.without(id).unwrap_or(Formula::True)
+    }
+
+    /// `None` when nothing is left, so that an OR loses the alternative.
+    fn without(&self, id: &str) -> Option<Formula> {
+        match self {
+            Formula::Task(t) if t == id => None,
+            Formula::True | Formula::Task(_) => Some(self.clone()),
+            Formula::And(parts) => {
+                let mut kept: Vec<Formula> = parts.iter().filter_map(|p| p.without(id)).collect();
+                Some(match kept.len() {
+                    0 => Formula::True,
+                    1 => kept.remove(0),
+                    _ => Formula::And(kept),
+                })
+            }
+            Formula::Or(parts) => {
+                let mut kept: Vec<Formula> = parts.iter().filter_map(|p| p.without(id)).collect();
+                match kept.len() {
+                    0 => None,
+                    1 => Some(kept.remove(0)),
+                    _ => Some(Formula::Or(kept)),
+                }
             }
         }
     }
@@ -281,6 +311,24 @@ mod tests {
 
     fn t(id: &str) -> Formula {
         Formula::Task(id.to_string())
+    }
+
+    fn minus(text: &str, id: &str) -> String {
+        let formula = Formula::parse(text).expect("a formula");
+        match formula.without_task(id) {
+            Formula::True => "(nothing)".to_string(),
+            left => left.to_string(),
+        }
+    }
+
+    #[test]
+    fn a_deleted_task_leaves_an_and_as_a_part_and_an_or_as_an_alternative() {
+        assert_eq!(minus("(T3 & T4) | T5", "T3"), "T4 | T5");
+        assert_eq!(minus("(T3 & T4) | T5", "T5"), "T3 & T4");
+        assert_eq!(minus("T6 | T9", "T9"), "T6");
+        assert_eq!(minus("T9", "T9"), "(nothing)");
+        assert_eq!(minus("T1 & T9", "T9"), "T1");
+        assert_eq!(minus("T1 & (T8 | T9)", "T2"), "T1 & (T8 | T9)");
     }
 
     #[test]

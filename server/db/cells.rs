@@ -3,19 +3,22 @@
 use sqlx::FromRow;
 
 use super::Db;
+use crate::core::job::ActorKind;
+use crate::core::policy::Policy;
 
 #[derive(Debug, Clone, FromRow)]
 pub struct CellRow {
     pub id: i64,
     pub name: String,
-    /// 'paper' or 'fastest' (`Policy::name`).
-    pub policy: String,
+    /// A demo cell: a robot never given a token may connect.
+    pub demo: bool,
+    pub policy: Policy,
 }
 
 #[derive(Debug, Clone, FromRow)]
 pub struct CellActorRow {
     pub actor: String,
-    pub kind: String,
+    pub kind: ActorKind,
     pub name: String,
 }
 
@@ -27,8 +30,15 @@ pub struct OperatorRow {
 
 impl Db {
     pub async fn cells(&self) -> Result<Vec<CellRow>, sqlx::Error> {
-        sqlx::query_as("SELECT id, name, policy FROM cells ORDER BY id")
+        sqlx::query_as("SELECT id, name, demo, policy FROM cells ORDER BY id")
             .fetch_all(&self.pool)
+            .await
+    }
+
+    pub async fn cell(&self, id: i64) -> Result<Option<CellRow>, sqlx::Error> {
+        sqlx::query_as("SELECT id, name, demo, policy FROM cells WHERE id = ?")
+            .bind(id)
+            .fetch_optional(&self.pool)
             .await
     }
 
@@ -44,7 +54,7 @@ impl Db {
         &self,
         cell: i64,
         actor: &str,
-        kind: &str,
+        kind: ActorKind,
         name: &str,
     ) -> Result<(), sqlx::Error> {
         sqlx::query("INSERT INTO cell_actors (cell_id, actor, kind, name) VALUES (?, ?, ?, ?)")
@@ -77,12 +87,11 @@ impl Db {
             .await
     }
 
-    pub async fn add_operator(&self, name: &str) -> Result<i64, sqlx::Error> {
-        let (id,): (i64,) = sqlx::query_as("INSERT INTO operators (name) VALUES (?) RETURNING id")
+    pub async fn operator_named(&self, name: &str) -> Result<Option<OperatorRow>, sqlx::Error> {
+        sqlx::query_as("SELECT id, name FROM operators WHERE name = ?")
             .bind(name)
-            .fetch_one(&self.pool)
-            .await?;
-        Ok(id)
+            .fetch_optional(&self.pool)
+            .await
     }
 
     pub async fn set_level(&self, operator: i64, job: i64, level: u32) -> Result<(), sqlx::Error> {

@@ -5,9 +5,10 @@
 use sqlx::FromRow;
 
 use super::Db;
+use super::audit::Record;
 
 /// Who changes a level: the expertise rule's audit rows say `RULE`.
-pub const RULE: &str = "rule";
+pub(crate) const RULE: &str = "rule";
 
 /// A change about to be made.
 #[derive(Debug, Clone, PartialEq)]
@@ -19,7 +20,7 @@ pub struct NewLevelChange {
     pub reason: String,
     /// JSON.
     pub evidence: String,
-    /// [`RULE`] or the supervisor's name.
+    /// [`RULE`] or the name of the account that made it.
     pub who: String,
     /// ms.
     pub at: i64,
@@ -41,8 +42,13 @@ pub struct LevelChangeRow {
 }
 
 impl Db {
-    /// Sets the level and writes its audit row, atomically; returns the row's id.
-    pub async fn change_level(&self, change: &NewLevelChange) -> Result<i64, sqlx::Error> {
+    /// Sets the level and writes its audit row, atomically; returns the row's id. A change
+    /// a person made also gets its row in the audit trail (`audit`), in the same commit.
+    pub async fn change_level(
+        &self,
+        change: &NewLevelChange,
+        audit: Option<&Record>,
+    ) -> Result<i64, sqlx::Error> {
         let mut tx = self.pool.begin().await?;
         sqlx::query(
             "INSERT INTO operator_levels (operator_id, job_id, level) VALUES (?, ?, ?)
@@ -68,6 +74,9 @@ impl Db {
         .bind(change.at)
         .fetch_one(&mut *tx)
         .await?;
+        if let Some(audit) = audit {
+            audit.write(&mut tx).await?;
+        }
         tx.commit().await?;
         Ok(id)
     }
@@ -86,7 +95,7 @@ impl Db {
     }
 
     /// When the operator's level for the job last changed (ms), by anyone.
-    pub async fn last_level_change(
+    pub(crate) async fn last_level_change(
         &self,
         operator: i64,
         job: i64,

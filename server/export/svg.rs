@@ -6,6 +6,7 @@
 
 use std::fmt::Write;
 
+use super::escape;
 use super::layout::{Layout, layout};
 use crate::core::analysis;
 use crate::core::graph::Graph;
@@ -22,7 +23,7 @@ const HUMAN_COLOURS: [&str; 4] = ["#4e79a7", "#59a14f", "#76b7b2", "#b07aa1"];
 const ROBOT_COLOURS: [&str; 4] = ["#f28e2b", "#e15759", "#edc948", "#9c755f"];
 
 /// The drawing of a job, a standalone SVG document.
-pub fn draw(job: &Job) -> String {
+pub(crate) fn draw(job: &Job) -> String {
     let l = layout(job);
     let width = MARGIN * 2.0 + COL_W * l.columns.max(1) as f64 - (COL_W - NODE_W);
     let height = MARGIN * 2.0 + HEADER + ROW_H * l.rows.max(1) as f64 + LEGEND;
@@ -59,15 +60,15 @@ pub fn draw(job: &Job) -> String {
             svg,
             r#"<g class="task{}" data-id="{}" data-actor="{}">"#,
             if task.is_final { " final" } else { "" },
-            esc(&task.id),
-            esc(&task.actor)
+            escape(&task.id),
+            escape(&task.actor)
         );
         let _ = write!(
             svg,
             r#"<title>{}: {} ({}, {} s)</title>"#,
-            esc(&task.id),
-            esc(&task.description),
-            esc(&task.actor),
+            escape(&task.id),
+            escape(&task.description),
+            escape(&task.actor),
             task.duration
         );
         if task.is_final {
@@ -89,14 +90,14 @@ pub fn draw(job: &Job) -> String {
             r##"<text x="{:.1}" y="{:.1}" fill="#fff" font-weight="bold">{}</text>"##,
             x + 8.0,
             y + 18.0,
-            esc(&task.id)
+            escape(&task.id)
         );
         let _ = write!(
             svg,
             r##"<text x="{:.1}" y="{:.1}" fill="#fff">{}</text>"##,
             x + 8.0,
             y + 36.0,
-            esc(&short(&task.description, 22))
+            escape(&short(&task.description, 22))
         );
         if task.level > 1
             && job
@@ -220,7 +221,7 @@ fn groups(svg: &mut String, job: &Job, l: &Layout) {
         let _ = write!(
             svg,
             r##"<g class="choice" data-tasks="{}"><rect x="{x0:.1}" y="{y0:.1}" width="{:.1}" height="{:.1}" rx="10" fill="#fff8e0" stroke="#c9a227" stroke-dasharray="6 4"/><text x="{:.1}" y="{:.1}" fill="#9a7a10" font-size="10">choice {}</text></g>"##,
-            esc(&ids.join(" ")),
+            escape(&ids.join(" ")),
             x1 - x0,
             y1 - y0,
             x0 + 4.0,
@@ -240,7 +241,7 @@ fn legend(svg: &mut String, job: &Job, top: f64) {
             y - 11.0,
             colour(job, &actor.id),
             x + 18.0,
-            esc(&actor.id),
+            escape(&actor.id),
             actor.kind.as_str()
         );
         x += 30.0 + 8.0 * (actor.id.len() + actor.kind.as_str().len()) as f64;
@@ -273,14 +274,6 @@ fn short(text: &str, max: usize) -> String {
     } else {
         text.chars().take(max - 1).collect::<String>() + "…"
     }
-}
-
-/// Escapes text for SVG.
-fn esc(text: &str) -> String {
-    text.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
 }
 
 #[cfg(test)]

@@ -2,7 +2,6 @@
 //! the same `LiveRun` the cell uses, on the simulator's times (nominal unless `Goes` says), each event written to the
 //! log as the cell writes it; then the expertise rule looks at the run, as the cell does.
 
-use tandem::cell::levels;
 use tandem::cell::live::LiveRun;
 use tandem::core::expertise::Rule;
 use tandem::core::recovery::ErrorKind;
@@ -10,6 +9,7 @@ use tandem::core::scheduler::{Event, Run, Setup};
 use tandem::core::sim::{self, Scenario, What};
 use tandem::core::timings::Timings;
 use tandem::db::runs::NewRun;
+use tandem::review::levels;
 
 use crate::common::TestApp;
 
@@ -44,11 +44,9 @@ pub async fn log_run(app: &TestApp, operator: &str, goes: Goes, at: i64) -> (i64
     );
     let version = app
         .db
-        .jobs()
+        .job(job_id)
         .await
-        .expect("jobs")
-        .into_iter()
-        .find(|j| j.id == job_id)
+        .expect("read")
         .expect("the job")
         .version_id;
     let job = app

@@ -3,74 +3,85 @@
 //! the task executions and the full event log).
 
 use askama::Template;
-use axum::extract::{Path, Query, State};
+use axum::Form;
+use axum::extract::{Query, State};
 use axum::response::{Html, IntoResponse, Redirect, Response};
-use axum::routing::{get, post};
-use axum::{Form, Router};
 use serde::Deserialize;
 
 use super::listing::{self, FilterParams, Filters, PAGE_SIZE, RunSummary};
-use super::{ReviewError, dates, percent, seconds};
+use super::{dates, percent, seconds};
+use crate::auth::role::Role;
 use crate::cell::Command;
-use crate::cell::history::{self, RunReview};
+use crate::core::status::RunStatus;
+use crate::db::audit::{Action, Record};
+use crate::db::states::ExecutionOutcome;
 use crate::export;
+use crate::review::history::{self, RunReview};
 use crate::web::AppState;
+use crate::web::error::WebError;
+use crate::web::identity::access::Person;
+use crate::web::identity::rules::{Routes, Rule};
+use crate::web::paths::RunId;
 
-pub fn router() -> Router<AppState> {
-    Router::new()
-        .route("/runs", get(runs))
-        .route("/runs/{id}", get(run))
-        .route("/runs/{id}/abort", post(abort))
+pub(crate) fn routes() -> Routes {
+    Routes::new()
+        .get("/runs", Rule::Role(Role::Supervisor), runs)
+        .get("/runs/{run}", Rule::Role(Role::Supervisor), run)
+        .post("/runs/{run}/abort", Rule::Role(Role::Supervisor), abort)
 }
 
 #[derive(Debug, Default, Deserialize)]
 #[serde(default)]
 struct AbortForm {
     reason: String,
-    name: String,
 }
 
-/// The supervisor's abort (scheduling.md section 5: a run that needs a reset of the job):
-/// signed, with a reason, logged like the station's abort; the station shows it at once.
+/// The supervisor's abort (docs/scheduling.md, aborting: a run that needs the job reset):
+/// by the signed-in account, with a reason, logged like the station's abort; the station
+/// shows it at once.
 #[tracing::instrument(skip_all)]
 async fn abort(
     State(state): State<AppState>,
-    Path(id): Path<String>,
+    person: Person,
+    id: RunId,
     Form(form): Form<AbortForm>,
-) -> Result<Response, ReviewError> {
+) -> Result<Response, WebError> {
     let review = find(&state, &id).await?;
-    let (reason, name) = (form.reason.trim(), form.name.trim());
+    let reason = form.reason.trim();
     if reason.is_empty() {
-        return Err(ReviewError::BadInput("Say why the run is aborted.".into()));
+        return Err(WebError::BadRequest("Say why the run is aborted.".into()));
     }
-    if name.is_empty() {
-        return Err(ReviewError::BadInput(
-            "Give your name: an abort is signed by the supervisor who makes it.".into(),
-        ));
-    }
+    let name = &person.0.name;
     let run = review.row.id;
-    let open = matches!(review.status.as_str(), "running" | "blocked");
+    let open = review.status.is_open();
     let cell = state.cells.get(review.row.cell_id);
     let (true, Some(cell)) = (open, cell) else {
-        return Err(ReviewError::BadInput(format!(
+        return Err(WebError::BadRequest(format!(
             "Run {run} is {}; only a running or blocked run can be aborted.",
             review.status
         )));
     };
-    let reason = format!("aborted by {name}: {reason}");
-    cell.ask(|reply| Command::Abort { reason, reply })
-        .await
-        .map_err(ReviewError::BadInput)?;
+    let logged = format!("aborted by {name}: {reason}");
+    cell.ask(|reply| Command::Abort {
+        reason: logged,
+        reply,
+    })
+    .await
+    .map_err(|err| WebError::BadRequest(err.to_string()))?;
+    // The abort is in the run's own log, committed by the cell; the trail's row follows it.
+    let audit = Record::new(&person.author(), Action::RunAborted, format!("run {run}"))
+        .with(serde_json::json!({ "run": run, "cell": review.row.cell_id, "reason": reason }));
+    state.db.record(&audit).await?;
     Ok(Redirect::to(&format!("/runs/{run}")).into_response())
 }
 
-pub struct Choice {
+pub(crate) struct Choice {
     pub value: String,
     pub label: String,
 }
 
 /// A run's line in the list, written out.
-pub struct RunLine {
+pub(crate) struct RunLine {
     pub s: RunSummary,
     pub makespan: String,
     pub h_idle: String,
@@ -112,7 +123,7 @@ struct RunsPage {
 async fn runs(
     State(state): State<AppState>,
     Query(params): Query<FilterParams>,
-) -> Result<Html<String>, ReviewError> {
+) -> Result<Html<String>, WebError> {
     let filters = Filters::parse(&params)?;
     let listing = listing::list(&state.db, &filters, false).await?;
     let choice = |value: i64, label: String| Choice {
@@ -134,7 +145,7 @@ async fn runs(
             .into_iter()
             .map(|o| choice(o.id, o.name))
             .collect(),
-        outcomes: ["finished", "blocked", "aborted", "running"]
+        outcomes: RunStatus::ALL
             .into_iter()
             .map(|o| Choice {
                 value: o.to_string(),
@@ -146,13 +157,13 @@ async fn runs(
     Ok(Html(page.render()?))
 }
 
-pub struct Metric {
+pub(crate) struct Metric {
     pub name: &'static str,
     pub value: String,
     pub meaning: &'static str,
 }
 
-pub struct ActorLine {
+pub(crate) struct ActorLine {
     pub actor: String,
     pub busy: String,
     pub idle: String,
@@ -160,7 +171,7 @@ pub struct ActorLine {
     pub f_del: String,
 }
 
-pub struct TaskLine {
+pub(crate) struct TaskLine {
     pub instruction_id: String,
     pub task: String,
     pub actor: String,
@@ -168,12 +179,12 @@ pub struct TaskLine {
     pub start: String,
     pub end: String,
     pub nominal: String,
-    pub outcome: String,
+    pub outcome: ExecutionOutcome,
     pub recovery: bool,
     pub detail: String,
 }
 
-pub struct EventLine {
+pub(crate) struct EventLine {
     pub seq: i64,
     pub at: String,
     pub event: String,
@@ -191,19 +202,14 @@ struct RunPage {
 }
 
 /// The run `id` names, or a 404 naming it.
-pub async fn find(state: &AppState, id: &str) -> Result<RunReview, ReviewError> {
-    let missing = || ReviewError::not_found(format!("There is no run '{id}'."));
-    let number = id.parse::<i64>().map_err(|_| missing())?;
-    history::review(&state.db, number)
+pub(crate) async fn find(state: &AppState, id: &RunId) -> Result<RunReview, WebError> {
+    history::review(&state.db, id.0)
         .await?
-        .ok_or_else(missing)
+        .ok_or_else(|| id.missing())
 }
 
 #[tracing::instrument(skip_all)]
-async fn run(
-    State(state): State<AppState>,
-    Path(id): Path<String>,
-) -> Result<Html<String>, ReviewError> {
+async fn run(State(state): State<AppState>, id: RunId) -> Result<Html<String>, WebError> {
     let review = find(&state, &id).await?;
     let m = &review.fluency;
     let metrics = vec![
@@ -270,9 +276,9 @@ async fn run(
             start: format!("{:.1}", t.start),
             end: t.end.map_or_else(|| "—".to_string(), |e| format!("{e:.1}")),
             nominal: format!("{:.1}", t.nominal),
-            outcome: t.outcome.clone(),
+            outcome: t.outcome,
             recovery: t.recovery,
-            detail: [t.error.as_deref(), t.note.as_deref()]
+            detail: [t.error.map(|e| e.to_string()), t.note.clone()]
                 .into_iter()
                 .flatten()
                 .collect::<Vec<_>>()

@@ -1,14 +1,12 @@
 //! `/jobs`: every job with its versions and status, the cells that offer it and its last
 //! run; a form for a new job and an upload of a job file (an invalid file shows every
-//! problem with its line and stores nothing). `GET /jobs/{id}` shows the job page.
+//! problem with its line and stores nothing). `GET /jobs/{job}` shows the job page.
 
 use askama::Template;
 use axum::Form;
-use axum::Router;
-use axum::extract::{Multipart, Path, Query, State};
+use axum::extract::{Multipart, Query, State};
 use axum::http::StatusCode;
 use axum::response::{Html, IntoResponse, Response};
-use axum::routing::{get, post};
 use serde::Deserialize;
 
 use super::apply::page;
@@ -16,21 +14,27 @@ use super::forms::TaskInput;
 use super::forms::TemplateInput;
 use super::page::Extras;
 use super::trial::{self, TrialInput};
-use super::{job_id, problem_lines, to_job_page, working};
+use super::{problem_lines, to_job_page, working};
+use crate::auth::role::Role;
 use crate::core::job::{Actor, ActorKind, Job};
 use crate::core::jobfile;
+use crate::db::audit::{Action, Record};
 use crate::db::versions::Saved;
 use crate::web::AppState;
 use crate::web::error::WebError;
+use crate::web::identity::access::Person;
+use crate::web::identity::rules::{Routes, Rule};
+use crate::web::paths::JobId;
 
-pub fn router() -> Router<AppState> {
-    Router::new()
-        .route("/jobs", get(list).post(create))
-        .route("/jobs/import", post(import))
-        .route("/jobs/{id}", get(show))
+pub(crate) fn routes() -> Routes {
+    Routes::new()
+        .get("/jobs", Rule::Role(Role::Engineer), list)
+        .post("/jobs", Rule::Role(Role::Engineer), create)
+        .post("/jobs/import", Rule::Role(Role::Engineer), import)
+        .get("/jobs/{job}", Rule::Role(Role::Engineer), show)
 }
 
-pub struct JobItem {
+pub(crate) struct JobItem {
     pub id: i64,
     pub name: String,
     pub versions: String,
@@ -111,6 +115,7 @@ struct NewJob {
 /// A new job: a draft with an operator slot and a Panda, and no task yet.
 async fn create(
     State(state): State<AppState>,
+    person: Person,
     Form(input): Form<NewJob>,
 ) -> Result<Response, WebError> {
     let name = input.name.trim().to_string();
@@ -141,7 +146,12 @@ async fn create(
         tasks: Vec::new(),
         recovery_tasks: Vec::new(),
     };
-    match state.db.create_job(&jobfile::write(&job), &job).await? {
+    let audit = Record::new(&person.author(), Action::JobCreated, &name);
+    match state
+        .db
+        .create_job(&jobfile::write(&job), &job, &audit)
+        .await?
+    {
         Some(id) => Ok(to_job_page(id)),
         None => {
             let error = format!("name: there is already a job named '{name}'");
@@ -161,6 +171,7 @@ async fn create(
 /// becomes a new job's first draft, or the next draft of the job with its name.
 async fn import(
     State(state): State<AppState>,
+    person: Person,
     mut multipart: Multipart,
 ) -> Result<Response, WebError> {
     let mut source = String::new();
@@ -192,14 +203,10 @@ async fn import(
         Ok(job) => job,
         Err(problems) => return refuse_import(&state, problem_lines(&problems)).await,
     };
-    let existing = state
-        .db
-        .job_names()
-        .await?
-        .into_iter()
-        .find(|j| j.name == job.name);
+    let imported = Record::new(&person.author(), Action::JobImported, &job.name);
+    let existing = state.db.job_named(&job.name).await?;
     let id = match existing {
-        None => match state.db.create_job(&source, &job).await? {
+        None => match state.db.create_job(&source, &job, &imported).await? {
             Some(id) => id,
             None => {
                 return refuse_import(
@@ -213,7 +220,7 @@ async fn import(
             let w = working(&state, existing.id).await?;
             match state
                 .db
-                .save_draft(existing.id, (w.row.id, w.row.revision), &source, &job)
+                .save_draft(existing.id, (w.row.id, w.row.revision), &source, &imported)
                 .await?
             {
                 Saved::Saved { .. } => existing.id,
@@ -254,10 +261,10 @@ struct ShowQuery {
 
 async fn show(
     State(state): State<AppState>,
-    Path(id): Path<String>,
+    JobId(job): JobId,
     Query(query): Query<ShowQuery>,
 ) -> Result<Response, WebError> {
-    let w = working(&state, job_id(&id)?).await?;
+    let w = working(&state, job).await?;
     let mut extras = Extras::default();
     if let Some(task) = query.edit.as_deref().and_then(|t| w.job.task(t)) {
         extras.task_form = Some(TaskInput::of(task));

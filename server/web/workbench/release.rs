@@ -2,25 +2,28 @@
 //! problem) and retiring a released version (cells no longer start it; runs on it keep it).
 
 use axum::Form;
-use axum::extract::{Path, State};
+use axum::extract::State;
 use axum::http::StatusCode;
 use axum::response::{IntoResponse, Redirect, Response};
 
 use super::apply::{conflict, page};
 use super::edits::OpenedInput;
 use super::page::Extras;
-use super::{job_id, parse_opened, working};
+use super::{parse_opened, working};
 use crate::core::jobfile;
 use crate::core::validate;
+use crate::db::audit::{Action, Record};
 use crate::web::AppState;
 use crate::web::error::WebError;
+use crate::web::identity::access::Person;
+use crate::web::paths::{JobId, VersionNo};
 
-pub async fn release(
+pub(crate) async fn release(
     State(state): State<AppState>,
-    Path(id): Path<String>,
+    person: Person,
+    JobId(job_id): JobId,
     Form(input): Form<OpenedInput>,
 ) -> Result<Response, WebError> {
-    let job_id = job_id(&id)?;
     let w = working(&state, job_id).await?;
     if parse_opened(&input.opened) != Some((w.row.id, w.row.revision)) {
         return conflict(&state, &w, &input.opened, Extras::default()).await;
@@ -46,26 +49,37 @@ pub async fn release(
         };
         return page(&state, &w, extras, StatusCode::UNPROCESSABLE_ENTITY).await;
     }
-    if !state.db.release(w.row.id, w.row.revision).await? {
+    let audit = Record::new(&person.author(), Action::JobReleased, &w.job.name)
+        .with(serde_json::json!({ "job": job_id, "version": w.row.version }));
+    if !state.db.release(w.row.id, w.row.revision, &audit).await? {
         let w = working(&state, job_id).await?;
         return conflict(&state, &w, &input.opened, Extras::default()).await;
     }
     Ok(Redirect::to(&format!("/jobs/{job_id}/versions/{}", w.row.version)).into_response())
 }
 
-/// `POST /jobs/{id}/versions/{n}/retire`: a released version no longer offered to cells.
-pub async fn retire(
+/// `POST /jobs/{job}/versions/{version}/retire`: a released version no longer offered to
+/// cells.
+pub(crate) async fn retire(
     State(state): State<AppState>,
-    Path((id, version)): Path<(String, String)>,
+    person: Person,
+    job: JobId,
+    version: VersionNo,
 ) -> Result<Response, WebError> {
-    let job = job_id(&id)?;
     let row = state
         .db
-        .versions(job)
+        .numbered_version(job.0, version.0)
         .await?
-        .into_iter()
-        .find(|v| v.version.to_string() == version)
-        .ok_or_else(|| WebError::NotFound(format!("Job {job} has no version '{version}'.")))?;
-    state.db.retire(row.id).await?;
-    Ok(Redirect::to(&format!("/jobs/{job}/versions/{}", row.version)).into_response())
+        .ok_or_else(|| {
+            WebError::NotFound(format!("Job {} has no version {}.", job.0, version.0))
+        })?;
+    let name = state
+        .db
+        .job_name(job.0)
+        .await?
+        .map_or_else(|| format!("job {}", job.0), |j| j.name);
+    let audit = Record::new(&person.author(), Action::VersionRetired, name)
+        .with(serde_json::json!({ "job": job.0, "version": row.version }));
+    state.db.retire(row.id, &audit).await?;
+    Ok(Redirect::to(&format!("/jobs/{}/versions/{}", job.0, row.version)).into_response())
 }
