@@ -1021,7 +1021,9 @@ async fn a_quick_cost_table_asked_while_a_long_one_is_worked_out_answers_first_a
     let engineer = app.engineer.clone();
     let long = tokio::spawn(async move {
         let text = generate::worst_case(2, 3, 3);
-        engineer.post_form("/capabilities", &[("text", &text)]).await
+        engineer
+            .post_form("/capabilities", &[("text", &text)])
+            .await
     });
     // Let the long one begin (it takes seconds in a debug build) before the quick one is
     // asked: tables worked out one at a time would have the quick one wait for it.
