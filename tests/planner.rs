@@ -9,6 +9,7 @@ mod cli;
 mod costs;
 mod earliest_starts;
 mod exhaustive;
+mod flexhrc;
 mod packing;
 mod validation;
 mod whole_seconds;

@@ -130,7 +130,7 @@ fn importing_a_flexhrc_graph_with_a_subgraph_gives_a_plannable_instance() {
     let dir = scratch("flexhrc");
     std::fs::write(
         dir.join("table.txt"),
-        "table 5 T\nT 1\nL 0\nP 0\nA 2\nB 3\narc1 2 T 4 -\nL\nP\narc2 2 L 5 legs.txt\nA\nB\n",
+        "table 5 T\nT 1\nL 0\nP 0\nA 2\nB 3\narc1 2 T 4 -\nL\nP\narc2 2 L 5 legs\nA\nB\n",
     )
     .expect("written");
     std::fs::write(
@@ -146,10 +146,10 @@ fn importing_a_flexhrc_graph_with_a_subgraph_gives_a_plannable_instance() {
     assert_eq!(code, 0, "{err}");
     let instance = Instance::from_json(&json).expect("an instance");
     let problem = instance.validate().expect("valid");
-    // arc1 costs 4 + T's 1; arc2 expands into s1: 2 + LL's 0, plus arc2's 5 + L's 0.
+    // arc1 costs 4 + T's 1; arc2 stands for its subgraph legs.txt, whose s1 costs 2 + L's 0.
     assert_eq!(
         solve(&problem, Objective::Total, Options::default()).cost,
-        Some(12.0)
+        Some(7.0)
     );
 }
 
