@@ -10,6 +10,7 @@ mod costs;
 mod earliest_starts;
 mod exhaustive;
 mod flexhrc;
+mod loads;
 mod packing;
 mod validation;
 mod whole_seconds;
@@ -19,7 +20,9 @@ use exhaustive::{Brute, roughen, shared_instance};
 use proptest::prelude::*;
 use tandem::planner::astar::{Refined, Space};
 use tandem::planner::bounds::{Bounds, Guide};
+use tandem::planner::first::descend;
 use tandem::planner::generate::{Family, generate};
+use tandem::planner::improve::Improver;
 use tandem::planner::makespan::TimeSpace;
 use tandem::planner::steps::StepSpace;
 use tandem::planner::{Instance, Objective, Options, Problem, solve};
@@ -47,6 +50,7 @@ fn assert_planner_matches_brute_force(instance: &Instance) -> Result<(), TestCas
         if objective == Objective::Makespan {
             assert_cut_bounds_hold(&problem, expected, instance)?;
         }
+        assert_first_plans_are_valid(&problem, objective, expected, instance)?;
         for baseline in [false, true] {
             let outcome = solve(
                 &problem,
@@ -88,6 +92,50 @@ fn start_bound(problem: &Problem, objective: Objective, guide: Guide) -> f64 {
     }
 }
 
+/// The first plans the search starts from (the greedy descent, and for `makespan` the
+/// improved list schedules) are valid and never cheaper than the optimum; the start's
+/// bound refined through the loads test is never above it.
+fn assert_first_plans_are_valid(
+    problem: &Problem,
+    objective: Objective,
+    optimum: f64,
+    instance: &Instance,
+) -> Result<(), TestCaseError> {
+    let table = Bounds::new(problem);
+    let mut plans = Vec::new();
+    if objective == Objective::Makespan {
+        let space = TimeSpace::new(problem, &table, Guide::Ours);
+        let floor = space.start_bound();
+        prop_assert!(
+            floor <= optimum + 1e-9,
+            "start bound {} above {} on {}",
+            floor,
+            optimum,
+            instance.to_json()
+        );
+        plans.extend(descend(&space).map(|(moves, _)| space.plan(&moves)));
+        plans.extend(Improver::new(problem, &table, &plans, floor).map(|i| i.plan()));
+    } else {
+        let space = StepSpace::new(problem, &table, objective, Guide::Ours);
+        plans.extend(descend(&space).map(|(moves, _)| space.plan(&moves)));
+    }
+    for plan in plans {
+        prop_assert_eq!(
+            plan.check(problem, objective),
+            Ok(()),
+            "{}",
+            instance.to_json()
+        );
+        prop_assert!(
+            plan.cost(objective) >= optimum - 1e-9,
+            "{} on {}",
+            objective,
+            instance.to_json()
+        );
+    }
+    Ok(())
+}
+
 /// The makespan bound asked only whether it passes some cost still to pay (`above`, as
 /// the search asks at the front): never above the optimum, a stop short only past what was
 /// asked, and the full bound whenever that is what was asked about.
@@ -124,6 +172,7 @@ fn small_family() -> impl Strategy<Value = (Family, usize, usize)> {
     prop_oneof![
         (3usize..=5, 1usize..=3).prop_map(|(n, k)| (Family::StronglyConnected, n, k)),
         (prop_oneof![Just(2usize), Just(4)], 1usize..=3).prop_map(|(n, k)| (Family::Binary, n, k)),
+        (Just(8usize), 1usize..=2).prop_map(|(n, k)| (Family::Binary, n, k)),
         (3usize..=5, 1usize..=3).prop_map(|(n, k)| (Family::Chain, n, k)),
     ]
 }

@@ -1,6 +1,7 @@
 //! `tandem plan`: solve an instance file, generate a benchmark instance, import a FlexHRC
 //! graph, or run the planner benchmark. Exit codes: 0 done, 1 bad file or flags, 4 timeout
-//! (the best plan found so far is still printed, with `"optimal": false`).
+//! (the best plan found so far is still printed, with `"optimal": false` and its gap to
+//! the best bound).
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -28,8 +29,8 @@ pub struct PlanArgs {
     #[arg(long)]
     baseline: bool,
     /// Give up after this many seconds with the best plan so far (exit 4).
-    #[arg(long, value_parser = parse_seconds)]
-    timeout: Option<Duration>,
+    #[arg(long, default_value = "60", value_parser = parse_seconds)]
+    timeout: Duration,
 }
 
 #[derive(Subcommand)]
@@ -87,6 +88,10 @@ struct Answer<'a> {
     objective: &'a str,
     cost: Option<f64>,
     optimal: bool,
+    /// No plan costs less: the cost itself when optimal.
+    bound: f64,
+    /// (cost - bound) / cost: how far above the optimum the plan may be.
+    gap: Option<f64>,
     expanded: u64,
     millis: f64,
     plan: Vec<EntryJson<'a>>,
@@ -124,7 +129,7 @@ pub fn run(args: PlanArgs) -> ExitCode {
                     objective,
                     Options {
                         baseline: args.baseline,
-                        timeout: args.timeout,
+                        timeout: Some(args.timeout),
                         ..Options::default()
                     },
                 );
@@ -142,18 +147,17 @@ pub fn run(args: PlanArgs) -> ExitCode {
 }
 
 fn solve(file: &Path, objective: Objective, options: Options) -> ExitCode {
-    let problem = std::fs::read_to_string(file)
-        .map_err(|e| format!("cannot read {}: {e}", file.display()))
-        .and_then(|text| Instance::from_json(&text).map_err(|e| format!("{}: {e}", file.display())))
-        .and_then(|instance| {
-            instance
-                .validate()
-                .map_err(|e| format!("{}: {e}", file.display()))
-        });
-    let problem = match problem {
+    let text = match std::fs::read_to_string(file) {
+        Ok(text) => text,
+        Err(e) => {
+            eprintln!("error: cannot read {}: {e}", file.display());
+            return ExitCode::from(1);
+        }
+    };
+    let problem = match Instance::problem_from_json(&text) {
         Ok(problem) => problem,
-        Err(message) => {
-            eprintln!("error: {message}");
+        Err(e) => {
+            eprintln!("error: {}: {e}", file.display());
             return ExitCode::from(1);
         }
     };
@@ -162,6 +166,8 @@ fn solve(file: &Path, objective: Objective, options: Options) -> ExitCode {
         objective: objective.name(),
         cost: outcome.cost,
         optimal: outcome.optimal,
+        bound: outcome.bound,
+        gap: outcome.gap().map(|g| (g * 1e4).round() / 1e4),
         expanded: outcome.expanded,
         millis: (outcome.elapsed.as_secs_f64() * 1e6).round() / 1e3,
         plan: outcome.plan.to_json(&problem),
@@ -170,7 +176,12 @@ fn solve(file: &Path, objective: Objective, options: Options) -> ExitCode {
         Ok(json) => super::emit(&format!("{json}\n")),
         Err(e) => eprintln!("error: cannot write the answer: {e}"),
     }
-    if outcome.optimal {
+    drop(answer);
+    let optimal = outcome.optimal;
+    // The process ends here: freeing a large instance's text and tables piece by piece
+    // would take longer than the search (a third of the whole run on 28,501 actions).
+    std::mem::forget((text, problem, outcome));
+    if optimal {
         ExitCode::SUCCESS
     } else {
         ExitCode::from(4)

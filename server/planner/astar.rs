@@ -1,8 +1,9 @@
 //! The A* engine shared by every search: open list with deterministic tie-breaking,
 //! duplicate detection with re-opening, deferred (and, where a space allows, stepwise)
-//! heuristic refinement, a timeout that
-//! returns the best plan found so far, and the count of nodes expanded. It knows nothing
-//! of assembly; a [`Space`] supplies states, moves and bounds.
+//! heuristic refinement, pruning by the best plan at hand (an [`Incumbent`]'s or the
+//! search's own), a limit that returns the best plan found so far with the best lower
+//! bound, and the count of nodes expanded. It knows nothing of assembly; a [`Space`]
+//! supplies states, moves and bounds.
 
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
@@ -10,6 +11,8 @@ use std::hash::{BuildHasher, BuildHasherDefault, Hash, Hasher};
 use std::time::Instant;
 
 use hashbrown::HashTable;
+
+use super::first::Incumbent;
 
 /// A search space: states, moves with non-negative costs, and admissible bounds.
 pub trait Space {
@@ -28,6 +31,11 @@ pub trait Space {
         Refined::Exact(self.quick_bound(state))
     }
 }
+
+/// Expansions between two calls of [`Incumbent::improve`], and its tries each time:
+/// on binary 64/3 an expansion costs about as much as four tries.
+const IMPROVE_EVERY: u64 = 32;
+const TRIES_PER_EXPANSION: usize = 4;
 
 /// A refined bound on the cost to go.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -81,9 +89,15 @@ impl Hasher for QuickHasher {
 
 /// What a search returns: the moves from the start, their cost, and how it went.
 pub struct Found<M> {
+    /// The best plan the search found, if it beats the incumbent's.
     pub moves: Option<(Vec<M>, f64)>,
+    /// True when no plan is better than the one returned (or, with `moves` empty, than
+    /// the incumbent's; or no plan exists at all).
     pub optimal: bool,
     pub expanded: u64,
+    /// A lower bound on every plan's cost: the least f still open when the search
+    /// stopped, or the optimum itself when proved.
+    pub bound: f64,
 }
 
 struct Record<S, M> {
@@ -141,8 +155,11 @@ impl Limit {
     }
 }
 
-/// Runs A* until the goal is proved optimal or the `limit` is reached.
-pub fn search<S: Space>(space: &S, limit: Limit) -> Found<S::Move> {
+/// Runs A* until the goal is proved optimal or the `limit` is reached. The `incumbent`
+/// holds a plan found elsewhere: the search only looks for better ones, asks it to
+/// improve every few expansions, and stops with `optimal` and no moves once nothing open
+/// could beat it.
+pub fn search<S: Space>(space: &S, limit: Limit, incumbent: &mut dyn Incumbent) -> Found<S::Move> {
     // Each state is stored once, in `records`; the index holds record numbers.
     let mut records: Vec<Record<S::State, S::Move>> = Vec::new();
     let mut index: HashTable<u32> = HashTable::new();
@@ -168,10 +185,24 @@ pub fn search<S: Space>(space: &S, limit: Limit) -> Found<S::Move> {
         index: 0,
         refined: false,
     });
-    let mut incumbent: Option<(u32, f64)> = None;
+    // The best goal generated so far; any plan worth finding costs less than `upper`.
+    let mut own: Option<(u32, f64)> = None;
+    let mut upper = incumbent.cost().unwrap_or(f64::INFINITY);
     let mut expanded = 0u64;
     let mut children = Vec::new();
+    // The search's own goal, when it is the best plan at hand.
+    let best_own = |own: Option<(u32, f64)>, upper: f64| own.filter(|o| o.1 <= upper);
+    let proved = |own: Option<(u32, f64)>, records: &[Record<_, _>], expanded, bound| Found {
+        moves: own.map(|(i, _)| path(records, i)),
+        optimal: true,
+        expanded,
+        bound,
+    };
     while let Some(top) = open.pop() {
+        if top.f >= upper {
+            // Nothing open can beat the best plan at hand.
+            return proved(best_own(own, upper), &records, expanded, upper);
+        }
         let rec = &records[top.index as usize];
         if rec.closed || top.g > rec.g {
             continue;
@@ -186,29 +217,39 @@ pub fn search<S: Space>(space: &S, limit: Limit) -> Found<S::Move> {
             }
         }
         if space.is_goal(&rec.state) {
-            return Found {
-                moves: Some(path(&records, top.index)),
-                optimal: true,
-                expanded,
-            };
+            let cost = rec.g;
+            return proved(Some((top.index, cost)), &records, expanded, cost);
         }
         if limit.reached(expanded) {
-            let best = incumbent
-                .map(|(i, _)| i)
-                .or_else(|| dive(space, &mut records, top.index));
+            let best = match best_own(own, upper) {
+                Some((i, _)) => Some(i),
+                None if upper.is_infinite() => dive(space, &mut records, top.index),
+                None => None,
+            };
             return Found {
                 moves: best.map(|i| path(&records, i)),
                 optimal: false,
                 expanded,
+                bound: top.f.min(upper),
             };
         }
         expanded += 1;
+        if expanded.is_multiple_of(IMPROVE_EVERY) {
+            if let Some(cost) = incumbent.improve(IMPROVE_EVERY as usize * TRIES_PER_EXPANSION) {
+                upper = upper.min(cost);
+            }
+        }
         records[top.index as usize].closed = true;
         let (g, f_parent) = (records[top.index as usize].g, top.f);
         children.clear();
         space.successors(&records[top.index as usize].state, &mut children);
         for (child, mv, cost) in children.drain(..) {
             let g_child = g + cost;
+            // Pathmax: a child's f is never below its parent's, which keeps it admissible.
+            let f = f_parent.max(g_child + space.quick_bound(&child));
+            if f >= upper {
+                continue;
+            }
             let hash = hasher.hash_one(&child);
             let seen = index.find(hash, |&i| records[i as usize].state == child);
             let i = match seen.copied() {
@@ -234,12 +275,10 @@ pub fn search<S: Space>(space: &S, limit: Limit) -> Found<S::Move> {
                     i
                 }
             };
-            let rec = &records[i as usize];
-            if space.is_goal(&rec.state) && incumbent.is_none_or(|(_, c)| g_child < c) {
-                incumbent = Some((i, g_child));
+            if space.is_goal(&records[i as usize].state) && g_child < upper {
+                own = Some((i, g_child));
+                upper = g_child;
             }
-            // Pathmax: a child's f is never below its parent's, which keeps it admissible.
-            let f = f_parent.max(g_child + space.quick_bound(&rec.state));
             seq += 1;
             open.push(Open {
                 f,
@@ -250,11 +289,8 @@ pub fn search<S: Space>(space: &S, limit: Limit) -> Found<S::Move> {
             });
         }
     }
-    Found {
-        moves: None,
-        optimal: true,
-        expanded,
-    }
+    // Nothing left open: the best plan at hand is optimal, or there is none.
+    proved(best_own(own, upper), &records, expanded, upper)
 }
 
 /// After a timeout without a plan: completes the most promising open state greedily.

@@ -2,6 +2,7 @@
 //! Each table is a relaxation of the real problem; docs/planner.md says why each is a
 //! lower bound. It owns the numbers, not the search that uses them.
 
+use super::loads::Loads;
 use super::packing::AgentPacking;
 use super::problem::Problem;
 
@@ -79,6 +80,8 @@ pub struct Bounds {
     /// `makespan`: the least sum of durations from a subassembly up to the root, when it
     /// is certainly needed (else 0; see `to_root`).
     pub to_root: Vec<f64>,
+    /// `makespan`, tree-like only: the agents' loads on the actions certainly still to do.
+    pub loads: Option<Loads>,
 }
 
 impl Bounds {
@@ -116,6 +119,7 @@ impl Bounds {
             forced: vec![None; n],
             whole_seconds: whole_seconds(problem),
             to_root: vec![f64::INFINITY; n],
+            loads: None,
             by_rank: Vec::new(),
             after_input: vec![(0, 0); n],
             node_at_rank: order.iter().map(|&v| v as u32).collect(),
@@ -212,6 +216,7 @@ impl Bounds {
             }
         }
         b.to_root = to_root(problem, &b.action_duration);
+        b.loads = Loads::new(problem, &b.action_duration);
         b
     }
 

@@ -5,10 +5,13 @@
 //! moment, so the search is exact. Our search (not the baseline) also skips a start that
 //! could have happened at an earlier moment: some optimal schedule has none.
 
+use std::cell::RefCell;
+
 use super::assignment::Assignment;
 use super::astar::{Refined, Space};
 use super::baseline;
 use super::bounds::{Bounds, Cut, Guide};
+use super::loads::Scratch;
 use super::plan::Plan;
 use super::problem::Problem;
 
@@ -119,6 +122,8 @@ pub struct TimeSpace<'a> {
     problem: &'a Problem,
     bounds: &'a Bounds,
     guide: Guide,
+    /// The loads test's tables, reused from one bound to the next.
+    scratch: RefCell<Scratch>,
 }
 
 fn t(bits: u64) -> f64 {
@@ -131,6 +136,19 @@ impl<'a> TimeSpace<'a> {
             problem,
             bounds,
             guide,
+            scratch: RefCell::default(),
+        }
+    }
+
+    /// The start's bound, refined until the loads admit it: no plan costs less.
+    pub fn start_bound(&self) -> f64 {
+        let start = self.start();
+        let mut above = self.quick_bound(&start);
+        loop {
+            match self.bound(&start, above) {
+                Refined::AtLeast(more) => above = more,
+                Refined::Exact(bound) => return bound.max(above),
+            }
         }
     }
 
@@ -442,11 +460,29 @@ impl Space for TimeSpace<'_> {
         let (finish, cut) =
             self.bounds
                 .earliest_finish(self.problem, &free, running.chain(have), cutoff);
-        let lower = finish.max(now + self.quick_bound(state));
+        let base = finish.max(now + self.quick_bound(state));
+        if cut == Cut::Some && base >= cutoff {
+            return Refined::AtLeast(self.bounds.whole(cutoff) - now);
+        }
+        // The front's f as a time: whether the agents' loads can make it at all.
+        let front = now + above;
+        if let Some(loads) = self.bounds.loads.as_ref().filter(|_| base <= front) {
+            let is_piece = |v: usize| {
+                state.have().binary_search(&(v as u64)).is_ok()
+                    || (state.running()).any(|(_, a)| self.problem.actions[a as usize].output == v)
+            };
+            if let Some(todo) = loads.todo(self.problem, is_piece) {
+                if !loads.fits(&todo, &free, front, &mut self.scratch.borrow_mut()) {
+                    let next = ((front / loads.unit + 1e-9).floor() + 1.0) * loads.unit;
+                    return Refined::AtLeast(self.bounds.whole(next) - now);
+                }
+            }
+        }
         // The moment's time is whole when every cost is, so the end's bound may round up.
-        match cut {
-            Cut::Some if lower >= cutoff => Refined::AtLeast(self.bounds.whole(cutoff) - now),
-            _ => Refined::Exact(self.bounds.whole(lower) - now),
+        match self.bounds.loads {
+            // Above the front, the loads are asked again when the state gets there.
+            Some(_) if base > front => Refined::AtLeast(self.bounds.whole(base) - now),
+            _ => Refined::Exact(self.bounds.whole(base) - now),
         }
     }
 }

@@ -16,14 +16,19 @@ pub mod astar;
 pub mod baseline;
 pub mod bench;
 pub mod bounds;
+pub mod first;
 pub mod flexhrc;
 pub mod generate;
+pub mod improve;
 pub mod instance;
+pub mod listing;
+pub mod loads;
 pub mod makespan;
 pub mod packing;
 pub mod plan;
 pub mod problem;
 pub mod steps;
+pub mod view;
 
 use std::fmt;
 use std::str::FromStr;
@@ -92,16 +97,35 @@ pub struct Outcome {
     pub cost: Option<f64>,
     /// True when the search proved the plan optimal.
     pub optimal: bool,
+    /// A lower bound on every plan's cost: the cost itself when optimal, else the best
+    /// bound the search had proved when it stopped.
+    pub bound: f64,
     pub expanded: u64,
     pub elapsed: Duration,
     pub plan: Plan,
 }
 
-/// Finds an optimal plan for `objective`, or the best found within the limits.
+impl Outcome {
+    /// How far the plan may be above the optimum, as a share of its cost: 0 when optimal.
+    pub fn gap(&self) -> Option<f64> {
+        let cost = self.cost?;
+        Some(if cost > 0.0 {
+            ((cost - self.bound) / cost).max(0.0)
+        } else {
+            0.0
+        })
+    }
+}
+
+/// Finds an optimal plan for `objective`, or the best found within the limits. Our
+/// search starts from a constructive plan (a greedy descent, and for `makespan` list
+/// schedules improved while the search runs) and looks only for better ones; the
+/// baseline starts bare.
 pub fn solve(problem: &Problem, objective: Objective, options: Options) -> Outcome {
     let began = Instant::now();
+    let deadline = options.timeout.map(|t| began + t);
     let limit = astar::Limit {
-        deadline: options.timeout.map(|t| began + t),
+        deadline,
         expansions: options.expansions,
     };
     let table = bounds::Bounds::new(problem);
@@ -110,31 +134,49 @@ pub fn solve(problem: &Problem, objective: Objective, options: Options) -> Outco
     } else {
         bounds::Guide::Ours
     };
-    let (plan, found) = match objective {
+    let ours = guide == bounds::Guide::Ours;
+    let found = match objective {
         Objective::StepMax | Objective::Total => {
             let space = steps::StepSpace::new(problem, &table, objective, guide);
-            let found = astar::search(&space, limit);
-            (
-                found.moves.as_ref().map(|(m, _)| space.plan(m)),
-                (found.optimal, found.expanded),
-            )
+            let first = ours.then(|| first::descend(&space)).flatten();
+            let first = first.map(|(moves, _)| space.plan(&moves));
+            let mut known = first::Known(first.as_ref().map(|p| p.cost(objective)));
+            let found = astar::search(&space, limit, &mut known);
+            let plan = found.moves.as_ref().map(|(m, _)| space.plan(m)).or(first);
+            (plan, found.optimal, found.expanded, found.bound)
         }
         Objective::Makespan => {
             let space = makespan::TimeSpace::new(problem, &table, guide);
-            let found = astar::search(&space, limit);
-            (
-                found.moves.as_ref().map(|(m, _)| space.plan(m)),
-                (found.optimal, found.expanded),
-            )
+            let seeds: Vec<Plan> = (ours.then(|| first::descend(&space)).flatten())
+                .map(|(moves, _)| space.plan(&moves))
+                .into_iter()
+                .collect();
+            let improver = ours
+                .then(|| improve::Improver::new(problem, &table, &seeds, space.start_bound()))
+                .flatten();
+            let (found, first) = match improver {
+                Some(mut improver) => {
+                    let found = astar::search(&space, limit, &mut improver);
+                    (found, Some(improver.plan()))
+                }
+                None => (astar::search(&space, limit, &mut first::Known(None)), None),
+            };
+            let plan = found.moves.as_ref().map(|(m, _)| space.plan(m)).or(first);
+            (plan, found.optimal, found.expanded, found.bound)
         }
     };
-    let (optimal, expanded) = found;
+    let (plan, optimal, expanded, bound) = found;
     let cost = plan.as_ref().map(|p| p.cost(objective));
     let plan = plan.unwrap_or_default().sorted();
     Outcome {
         objective,
         cost,
         optimal,
+        bound: if optimal {
+            cost.unwrap_or(bound)
+        } else {
+            bound
+        },
         expanded,
         elapsed: began.elapsed(),
         plan,

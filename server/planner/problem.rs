@@ -1,6 +1,9 @@
 //! The validated planning problem: agents, subassemblies and actions by index, with the
-//! derived tables every search needs (producers, consumers, topological rank, durations).
-//! It owns no search and no I/O; `instance` is the only way to build one.
+//! derived tables every search needs (producers, consumers, topological rank, durations)
+//! and the graph checks validation asks of it (a cycle, where an unbuildable root's
+//! trouble starts). It owns no search and no I/O; `view` is the only way to build one.
+
+use super::instance::InstanceError;
 
 /// A subassembly (an OR node). Atomic subassemblies have one part.
 #[derive(Debug, Clone)]
@@ -136,5 +139,78 @@ impl Problem {
                 });
         }
         can
+    }
+
+    /// Where an unbuildable root's trouble starts: walking down from the root through the
+    /// inputs that cannot be built, the first subassembly no action with an able agent makes
+    /// (there is one: atomic subassemblies are always there, and the graph has no cycle).
+    pub fn dead_end(&self, buildable: &[bool]) -> (usize, &'static str) {
+        let problem = self;
+        let mut queue = std::collections::VecDeque::from([problem.root]);
+        let mut seen = vec![false; buildable.len()];
+        while let Some(v) = queue.pop_front() {
+            let able: Vec<usize> = problem.producers[v]
+                .iter()
+                .copied()
+                .filter(|&a| problem.least_duration(a).is_finite())
+                .collect();
+            if problem.producers[v].is_empty() {
+                return (v, "is made by no action");
+            }
+            if able.is_empty() {
+                return (v, "is made only by actions no agent can do");
+            }
+            for a in able {
+                for &u in &problem.actions[a].inputs {
+                    if !buildable[u] && !std::mem::replace(&mut seen[u], true) {
+                        queue.push_back(u);
+                    }
+                }
+            }
+        }
+        (problem.root, "cannot be built")
+    }
+
+    /// Kahn's algorithm over input -> output edges; a leftover node lies on or after a cycle.
+    pub fn topological_rank(&self) -> Result<Vec<usize>, InstanceError> {
+        let problem = self;
+        let n = problem.subassemblies.len();
+        let mut waiting: Vec<usize> = problem.actions.iter().map(|a| a.inputs.len()).collect();
+        let mut pending_producers: Vec<usize> = problem.producers.iter().map(Vec::len).collect();
+        let mut ready: Vec<usize> = (0..n).filter(|&v| pending_producers[v] == 0).collect();
+        let mut rank = vec![usize::MAX; n];
+        let mut next = 0;
+        while let Some(v) = ready.pop() {
+            rank[v] = next;
+            next += 1;
+            for &a in &problem.consumers[v] {
+                waiting[a] -= 1;
+                if waiting[a] == 0 {
+                    let out = problem.actions[a].output;
+                    pending_producers[out] -= 1;
+                    if pending_producers[out] == 0 {
+                        ready.push(out);
+                    }
+                }
+            }
+        }
+        let Some(mut v) = (0..n).find(|&v| rank[v] == usize::MAX) else {
+            return Ok(rank);
+        };
+        // An unranked node has a producer with an unranked input; following such inputs
+        // must come back to a node already seen, and that node lies on a cycle.
+        let mut seen = vec![false; n];
+        while !seen[v] {
+            seen[v] = true;
+            let unranked_input = problem.producers[v]
+                .iter()
+                .flat_map(|&a| problem.actions[a].inputs.iter().copied())
+                .find(|&u| rank[u] == usize::MAX);
+            match unranked_input {
+                Some(u) => v = u,
+                None => break,
+            }
+        }
+        Err(InstanceError::Cycle(problem.subassemblies[v].id.clone()))
     }
 }

@@ -6,7 +6,7 @@ use tandem::planner::{Objective, Options, solve};
 
 #[test]
 fn a_search_stopped_by_its_expansion_budget_answers_the_same_every_time() {
-    let problem = generate(Family::Chain, 14, 3, 2)
+    let problem = generate(Family::Chain, 14, 3, 1)
         .expect("generated")
         .validate()
         .expect("a valid instance");
