@@ -197,6 +197,16 @@ proptest! {
     }
 }
 
+/// Caught the loads table clipping an agent's room (its load plus a tail) by its total
+/// load: with leaves of cost 0 and a hand-over at the root it claimed 27 where 26 is
+/// the optimum.
+#[test]
+fn the_loads_bound_stays_below_the_optimum_with_free_leaves_and_a_hand_over_at_the_root() {
+    let instance = generate(Family::Binary, 8, 2, 1890652634966712335).expect("generated");
+    let instance = roughen(instance, 1811946947957259061);
+    assert_planner_matches_brute_force(&instance).expect("matches");
+}
+
 #[test]
 fn binary_eight_parts_with_three_agents_matches_the_exhaustive_optimum() {
     for seed in 1..=2 {
