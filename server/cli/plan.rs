@@ -73,6 +73,13 @@ struct BenchArgs {
     /// Only the cases of this family.
     #[arg(long)]
     family: Option<Family>,
+    /// Instead, how close our plan is when a timeout of 0.01, 0.1 or 1 s ends the search.
+    #[arg(long)]
+    anytime: bool,
+    /// Instead, reading strongly connected 10/2 through an instance and through the
+    /// borrowed view, side by side.
+    #[arg(long, conflicts_with = "anytime")]
+    reading: bool,
 }
 
 fn parse_seconds(text: &str) -> Result<Duration, String> {
@@ -116,7 +123,14 @@ pub fn run(args: PlanArgs) -> ExitCode {
                 .filter(|c| bench_args.family.is_none_or(|f| f == c.family))
                 .collect();
             let timeout = Some(bench_args.baseline_timeout).filter(|t| !t.is_zero());
-            super::emit(&bench::report(&cases, bench_args.seeds, timeout));
+            let table = if bench_args.reading {
+                bench::reading_report(10, 2, 21)
+            } else if bench_args.anytime {
+                bench::anytime_report(&cases, bench_args.seeds, &bench::ANYTIME_TIMEOUTS)
+            } else {
+                bench::report(&cases, bench_args.seeds, timeout)
+            };
+            super::emit(&table);
             Ok(())
         }
         Some(PlanCommand::Costs { file, format, into }) => {

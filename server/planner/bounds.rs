@@ -126,7 +126,7 @@ impl Bounds {
             ranked_inputs: Vec::new(),
             ranked_efforts: Vec::new(),
         };
-        let mut ranked: Vec<usize> = (0..problem.actions.len())
+        let ranked: Vec<usize> = (0..problem.actions.len())
             .filter(|&a| b.action_duration[a].is_finite())
             .collect();
         // Worked out once: strongly connected problems have 3^N actions to sort.
@@ -136,7 +136,21 @@ impl Bounds {
                 inputs.max_by_key(|&u| problem.rank[u]).unwrap_or(0)
             })
             .collect();
-        ranked.sort_unstable_by_key(|&a| (problem.rank[last_input[a]], a));
+        // By rank of the last input, then by action: a counting sort (ranks are few).
+        let mut starts = vec![0usize; n + 1];
+        for &a in &ranked {
+            starts[problem.rank[last_input[a]] + 1] += 1;
+        }
+        for r in 0..n {
+            starts[r + 1] += starts[r];
+        }
+        let mut sorted = vec![0; ranked.len()];
+        for &a in &ranked {
+            let slot = &mut starts[problem.rank[last_input[a]]];
+            sorted[*slot] = a;
+            *slot += 1;
+        }
+        let ranked = sorted;
         for a in ranked {
             let run = &mut b.after_input[last_input[a]];
             if run.0 == run.1 {

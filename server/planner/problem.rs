@@ -21,25 +21,40 @@ pub struct Action {
     pub inputs: Vec<usize>,
     /// Seconds per agent; `None` means the agent cannot do it.
     pub cost: Vec<Option<f64>>,
-    /// Seconds of hand-over another agent must give first, per agent doing the action.
+    /// Seconds of hand-over another agent must give first, per agent doing the action;
+    /// empty when no agent needs one (most actions: nothing to allocate then).
     pub handover: Vec<Option<f64>>,
 }
 
 impl Action {
     /// Whether the action's inputs have pairwise disjoint parts, all within the output's.
+    /// Part lists are sorted, so each check is a walk, with nothing allocated (it runs
+    /// once per action of files of hundreds of thousands).
     pub fn splits_parts(&self, subassemblies: &[Subassembly]) -> bool {
         let output = &subassemblies[self.output].parts;
-        let mut seen: Vec<u32> = Vec::new();
-        for &input in &self.inputs {
-            for part in &subassemblies[input].parts {
-                if output.binary_search(part).is_err() || seen.contains(part) {
-                    return false;
-                }
-                seen.push(*part);
-            }
-        }
-        true
+        let parts = |u: usize| subassemblies[u].parts.as_slice();
+        let within =
+            (self.inputs.iter()).all(|&u| parts(u).iter().all(|p| output.binary_search(p).is_ok()));
+        within
+            && (self.inputs.iter().enumerate()).all(|(i, &u)| {
+                self.inputs[..i]
+                    .iter()
+                    .all(|&v| disjoint(parts(u), parts(v)))
+            })
     }
+}
+
+/// Whether two sorted lists share no item.
+fn disjoint(a: &[u32], b: &[u32]) -> bool {
+    let (mut i, mut j) = (0, 0);
+    while i < a.len() && j < b.len() {
+        match a[i].cmp(&b[j]) {
+            std::cmp::Ordering::Less => i += 1,
+            std::cmp::Ordering::Greater => j += 1,
+            std::cmp::Ordering::Equal => return false,
+        }
+    }
+    true
 }
 
 /// How an agent does an action: its own time and the hand-over it needs first.
@@ -91,7 +106,7 @@ impl Problem {
     pub fn effort(&self, action: usize, agent: usize) -> Option<Effort> {
         let act = &self.actions[action];
         let cost = act.cost[agent]?;
-        match act.handover[agent] {
+        match act.handover.get(agent).copied().flatten() {
             Some(_) if self.agents.len() < 2 => None,
             handover => Some(Effort {
                 duration: cost + handover.unwrap_or(0.0),

@@ -9,7 +9,7 @@ use std::collections::{HashMap, HashSet};
 use std::fmt;
 
 use serde::Deserialize;
-use serde::de::{MapAccess, Visitor};
+use serde::de::{MapAccess, SeqAccess, Visitor};
 
 use super::instance::{Instance, InstanceError};
 use super::problem::{Action, Problem, Subassembly};
@@ -47,20 +47,88 @@ pub struct ActionView<'a> {
     #[serde(borrow)]
     pub output: Cow<'a, str>,
     #[serde(borrow)]
-    pub inputs: Vec<Cow<'a, str>>,
+    pub inputs: Few<Borrowed<'a>>,
     #[serde(borrow)]
     pub cost: Pairs<'a, Option<f64>>,
     #[serde(borrow, default)]
     pub handover: Pairs<'a, f64>,
 }
 
+/// Up to three items in place, any more on the heap: an action's inputs and costs are
+/// short, and 28,501 actions should not mean 57,002 allocations to read and free (nor
+/// should each action be so large that moving it costs more than they would).
+pub struct Few<T> {
+    inline: [Option<T>; 3],
+    rest: Vec<T>,
+}
+
+impl<T> Default for Few<T> {
+    fn default() -> Self {
+        Few {
+            inline: [const { None }; 3],
+            rest: Vec::new(),
+        }
+    }
+}
+
+impl<T> Few<T> {
+    fn push(&mut self, item: T) {
+        match self.inline.iter_mut().find(|slot| slot.is_none()) {
+            Some(slot) => *slot = Some(item),
+            None => self.rest.push(item),
+        }
+    }
+
+    pub fn iter(&self) -> impl Iterator<Item = &T> {
+        self.inline.iter().flatten().chain(&self.rest)
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.inline[0].is_none()
+    }
+}
+
+impl<T> FromIterator<T> for Few<T> {
+    fn from_iter<I: IntoIterator<Item = T>>(items: I) -> Self {
+        let mut few = Few::default();
+        items.into_iter().for_each(|item| few.push(item));
+        few
+    }
+}
+
+impl<'de, T: Deserialize<'de>> Deserialize<'de> for Few<T> {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct FewVisitor<T>(std::marker::PhantomData<T>);
+        impl<'de, T: Deserialize<'de>> Visitor<'de> for FewVisitor<T> {
+            type Value = Few<T>;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a list")
+            }
+            fn visit_seq<S: SeqAccess<'de>>(self, mut seq: S) -> Result<Few<T>, S::Error> {
+                let mut few = Few::default();
+                while let Some(item) = seq.next_element()? {
+                    few.push(item);
+                }
+                Ok(few)
+            }
+        }
+        deserializer.deserialize_seq(FewVisitor(std::marker::PhantomData))
+    }
+}
+
 /// A JSON object of names to values, as its pairs in the order written (a name written
 /// twice counts as its last value, as a map would have it).
-pub struct Pairs<'a, V>(pub Vec<(Cow<'a, str>, V)>);
+pub struct Pairs<'a, V>(pub Few<(Borrowed<'a>, V)>);
+
+impl<V> Pairs<'_, V> {
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+}
 
 impl<V> Default for Pairs<'_, V> {
     fn default() -> Self {
-        Pairs(Vec::new())
+        Pairs(Few::default())
     }
 }
 
@@ -73,9 +141,9 @@ impl<'de: 'a, 'a, V: Deserialize<'de>> Deserialize<'de> for Pairs<'a, V> {
                 f.write_str("a map of agent names to numbers")
             }
             fn visit_map<M: MapAccess<'de>>(self, mut map: M) -> Result<Self::Value, M::Error> {
-                let mut pairs = Vec::with_capacity(map.size_hint().unwrap_or(4));
-                while let Some((key, value)) = map.next_entry::<Borrowed<'de>, V>()? {
-                    pairs.push((key.0, value));
+                let mut pairs = Few::default();
+                while let Some(pair) = map.next_entry::<Borrowed<'de>, V>()? {
+                    pairs.push(pair);
                 }
                 Ok(Pairs(pairs))
             }
@@ -85,7 +153,7 @@ impl<'de: 'a, 'a, V: Deserialize<'de>> Deserialize<'de> for Pairs<'a, V> {
 }
 
 /// A name borrowed from the text where it has no escapes.
-struct Borrowed<'a>(Cow<'a, str>);
+pub struct Borrowed<'a>(pub Cow<'a, str>);
 
 impl<'de: 'a, 'a> Deserialize<'de> for Borrowed<'a> {
     fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
@@ -103,6 +171,7 @@ impl<'a> InstanceView<'a> {
     /// A view of a parsed instance, borrowing its names.
     pub fn of(instance: &'a Instance) -> InstanceView<'a> {
         let name = |s: &'a String| Cow::Borrowed(s.as_str());
+        let borrowed = |s: &'a String| Borrowed(Cow::Borrowed(s.as_str()));
         InstanceView {
             agents: instance.agents.iter().map(name).collect(),
             nodes: (instance.nodes.iter())
@@ -116,14 +185,14 @@ impl<'a> InstanceView<'a> {
                 .map(|a| ActionView {
                     id: name(&a.id),
                     output: name(&a.output),
-                    inputs: a.inputs.iter().map(name).collect(),
-                    cost: Pairs(a.cost.iter().map(|(w, &c)| (name(w), c)).collect()),
-                    handover: Pairs(a.handover.iter().map(|(w, &h)| (name(w), h)).collect()),
+                    inputs: a.inputs.iter().map(borrowed).collect(),
+                    cost: Pairs(a.cost.iter().map(|(w, &c)| (borrowed(w), c)).collect()),
+                    handover: Pairs(a.handover.iter().map(|(w, &h)| (borrowed(w), h)).collect()),
                 })
                 .collect(),
             release: Pairs(
                 (instance.release.iter())
-                    .map(|(w, &r)| (name(w), r))
+                    .map(|(w, &r)| (borrowed(w), r))
                     .collect(),
             ),
         }
@@ -137,7 +206,14 @@ impl<'a> InstanceView<'a> {
         if self.agents.len() > 64 {
             return Err(InstanceError::TooManyAgents(self.agents.len()));
         }
-        let agent_index = index_of(self.agents.iter(), InstanceError::DuplicateAgent)?;
+        // At most 64 agents: a scan finds one faster than hashing its name.
+        if let Some(twice) = (self.agents.iter().enumerate())
+            .find(|(i, a)| self.agents[..*i].contains(a))
+            .map(|(_, a)| a)
+        {
+            return Err(InstanceError::DuplicateAgent(twice.to_string()));
+        }
+        let agent_index = Agents(&self.agents);
         let node_index = index_of(
             self.nodes.iter().map(|n| &n.id),
             InstanceError::DuplicateNode,
@@ -151,9 +227,9 @@ impl<'a> InstanceView<'a> {
             .get(&*self.root)
             .ok_or_else(|| InstanceError::UnknownRoot(self.root.to_string()))?;
         let mut release = vec![0.0; self.agents.len()];
-        for (agent, time) in &self.release.0 {
-            let w = *agent_index
-                .get(&**agent)
+        for (Borrowed(agent), time) in self.release.0.iter() {
+            let w = agent_index
+                .get(agent)
                 .ok_or_else(|| InstanceError::UnknownReleaseAgent(agent.to_string()))?;
             if *time < 0.0 {
                 return Err(InstanceError::NegativeRelease(agent.to_string()));
@@ -224,7 +300,7 @@ impl ActionView<'_> {
     fn resolve(
         &self,
         nodes: &HashMap<&str, usize>,
-        agents: &HashMap<&str, usize>,
+        agents: &Agents,
         subassemblies: &[Subassembly],
     ) -> Result<Action, InstanceError> {
         let node = |id: &Cow<str>| {
@@ -246,16 +322,14 @@ impl ActionView<'_> {
         if self.inputs.is_empty() {
             return Err(InstanceError::NoInputs(self.id.to_string()));
         }
-        let inputs = self
-            .inputs
-            .iter()
-            .map(node)
+        let inputs = (self.inputs.iter())
+            .map(|input| node(&input.0))
             .collect::<Result<Vec<_>, _>>()?;
         let per_agent = |pairs: &mut dyn Iterator<Item = (&Cow<str>, Option<f64>)>| {
-            let mut times = vec![None; agents.len()];
+            let mut times = vec![None; agents.0.len()];
             for (agent, time) in pairs {
-                let w = *agents
-                    .get(&**agent)
+                let w = agents
+                    .get(agent)
                     .ok_or_else(|| InstanceError::UnknownAgent {
                         action: self.id.to_string(),
                         agent: agent.to_string(),
@@ -270,11 +344,14 @@ impl ActionView<'_> {
             }
             Ok(times)
         };
-        let cost = per_agent(&mut self.cost.0.iter().map(|(w, c)| (w, *c)))?;
-        let handover = per_agent(&mut self.handover.0.iter().map(|(w, h)| (w, Some(*h))))?;
+        let cost = per_agent(&mut self.cost.0.iter().map(|(w, c)| (&w.0, *c)))?;
+        let handover = match self.handover.is_empty() {
+            true => Vec::new(),
+            false => per_agent(&mut self.handover.0.iter().map(|(w, h)| (&w.0, Some(*h))))?,
+        };
         // A real hand-over takes time; one of none would free its helper at the moment it
         // began, which the makespan search's order of starts does not provide for.
-        if let Some((agent, _)) = self.handover.0.iter().find(|(_, h)| *h == 0.0) {
+        if let Some((Borrowed(agent), _)) = self.handover.0.iter().find(|(_, h)| *h == 0.0) {
             return Err(InstanceError::InstantHandover {
                 action: self.id.to_string(),
                 agent: agent.to_string(),
@@ -287,6 +364,15 @@ impl ActionView<'_> {
             cost,
             handover,
         })
+    }
+}
+
+/// The agents' names, found by a scan.
+struct Agents<'v, 'a>(&'v [Cow<'a, str>]);
+
+impl Agents<'_, '_> {
+    fn get(&self, name: &str) -> Option<usize> {
+        self.0.iter().position(|a| a == name)
     }
 }
 
