@@ -4,6 +4,7 @@
 //! `tandem plan` command line behaves as issue 6 describes, its capability-aware cost table
 //! included (capabilities.md).
 
+mod anytime;
 mod budget;
 mod cli;
 mod costs;

@@ -74,6 +74,16 @@ fn a_timeout_prints_the_best_plan_so_far_and_exits_4() {
         Some(15),
         "a plan is still printed"
     );
+    // With how far above the optimum it may be.
+    let (cost, bound) = (answer["cost"].as_f64(), answer["bound"].as_f64());
+    let (Some(cost), Some(bound)) = (cost, bound) else {
+        panic!("cost and bound in {out}");
+    };
+    assert!(bound > 0.0 && bound < cost, "{out}");
+    assert_eq!(
+        answer["gap"].as_f64(),
+        Some(((cost - bound) / cost * 1e4).round() / 1e4)
+    );
 }
 
 #[test]
