@@ -1,4 +1,4 @@
-"""Solves a planning instance (docs/planner.md, planning.md section 3) for `makespan` with
+"""Solves a planning instance (docs/planner.md, the instance file) for `makespan` with
 OR-Tools CP-SAT, the comparison for `benches/cpsat.sh`. Run alone, prints one line of
 JSON: {"cost": ..., "optimal": ..., "bound": ..., "millis": ..., "build_millis": ...}
 (`millis` is building the model and solving it; `build_millis` the building alone).

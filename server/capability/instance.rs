@@ -1,10 +1,10 @@
-//! The cost table as a planning instance (planning.md section 3), so the planner allocates
-//! from it: either the actions in their planned order as a chain (each joins what the ones
-//! before built with its own part), or a given AND/OR graph whose actions carry the table's
-//! ids; each agent's cost its cost in the table, `null` where infinite. Meant for the
-//! `total` objective, the sum of the costs. The effort index in the table was
-//! worked out along the table's own allocation, so the fatigue the planner sees is that of
-//! the cheapest-first order.
+//! The cost table as a planning instance (docs/planner.md, the instance file), so the
+//! planner allocates from it: either the actions in their planned order as a chain (each
+//! joins what the ones before built with its own part), or a given AND/OR graph whose
+//! actions carry the table's ids; each agent's cost its cost in the table, `null` where
+//! infinite. Meant for the `total` objective, the sum of the costs. The effort index in the
+//! table was worked out along the table's own allocation, so the fatigue the planner sees
+//! is that of the cheapest-first order.
 
 use std::collections::BTreeMap;
 
@@ -14,7 +14,7 @@ use crate::planner::instance::{ActionSpec, Instance, NodeSpec};
 /// The part every chain starts from: the fixture, or the first piece on it.
 const BASE: &str = "base";
 
-pub fn instance(table: &Table) -> Instance {
+pub(crate) fn instance(table: &Table) -> Instance {
     let mut nodes = vec![NodeSpec {
         id: BASE.into(),
         parts: vec![BASE.into()],
@@ -61,7 +61,7 @@ pub fn instance(table: &Table) -> Instance {
 /// An instance's AND/OR graph (an assembly's, a FlexHRC import, a stored job's) with its
 /// costs replaced by the table's: each action by the table's action of the same id, each
 /// agent by the file's agent of the same id. Hand-overs and release times are kept.
-pub fn costed(table: &Table, mut instance: Instance) -> Result<Instance, String> {
+pub(crate) fn costed(table: &Table, mut instance: Instance) -> Result<Instance, String> {
     let column = |agent: &str| table.agents.iter().position(|a| a == agent);
     if let Some(agent) = instance.agents.iter().find(|a| column(a).is_none()) {
         return Err(format!(

@@ -7,19 +7,17 @@
 //!   connections and goals.
 //! - [`live`]: a run plus the shell's bookkeeping (instruction ids), planned then committed;
 //!   [`tally`]: the operator's executions weighed for the expertise rule as they end.
-//! - [`event`]: the logged form of an event. [`view`]: what the station screen shows.
-//! - [`history`]: a logged run made reviewable (ready times, metrics); [`levels`]: the
-//!   operator's level re-estimated from their runs when a run ends or starts.
+//! - [`view`]: what the station screen shows. [`error`]: what a command can fail with.
+//!
+//! The operator's level is re-estimated when a run ends or starts by `review::levels`.
 
-pub mod event;
-pub mod history;
-pub mod levels;
+pub(crate) mod error;
 pub mod live;
-pub mod operator;
-pub mod robots;
-pub mod runtime;
-pub mod tally;
-pub mod view;
+pub(crate) mod operator;
+pub(crate) mod robots;
+pub(crate) mod runtime;
+pub(crate) mod tally;
+pub(crate) mod view;
 
 use std::collections::BTreeMap;
 use std::sync::{Arc, RwLock, RwLockReadGuard, RwLockWriteGuard};
@@ -27,27 +25,23 @@ use std::time::Duration;
 
 use tokio::sync::{mpsc, oneshot, watch};
 
+pub(crate) use self::error::CellError;
+use crate::core::expertise::Rule;
 use crate::db::Db;
 use crate::protocol::{FromRobot, Snapshot, ToRobot};
 
-/// How a cell behaves.
+/// How a cell behaves; the defaults are the server's settings' (`crate::settings`).
 #[derive(Debug, Clone)]
 pub struct CellSettings {
     /// How long a robot that left may take to come back and report a running goal before
     /// the goal counts as a restorable failure.
     pub robot_grace: Duration,
+    /// The expertise rule's numbers, used when a run starts and when it ends.
+    pub rule: Rule,
 }
 
-impl Default for CellSettings {
-    fn default() -> Self {
-        CellSettings {
-            robot_grace: Duration::from_secs(10),
-        }
-    }
-}
-
-/// The answer to a command: `Err` carries a message for the person or robot that sent it.
-pub type Reply = oneshot::Sender<Result<(), String>>;
+/// The answer to a command: `Err` says the person or robot that sent it why it failed.
+pub type Reply = oneshot::Sender<Result<(), CellError>>;
 
 /// What the web side asks of a cell.
 #[derive(Debug)]
@@ -93,23 +87,17 @@ pub enum Command {
         conn: u64,
     },
     /// An operator's level for a job was set by hand: their open run of that job, if any,
-    /// takes it at once (scheduling.md: a level change is an event of the run).
+    /// takes it at once (docs/scheduling.md: a level change is an event of the run).
     LevelSet {
         operator: i64,
         job: i64,
         level: u32,
     },
-    /// The grace period of a goal whose robot left is over.
-    GraceOver {
-        actor: String,
-        goal_id: String,
-        generation: u64,
-    },
 }
 
 /// The way to one cell's task.
 #[derive(Debug, Clone)]
-pub struct CellHandle {
+pub(crate) struct CellHandle {
     pub id: i64,
     tx: mpsc::Sender<Command>,
     snapshot: watch::Receiver<Snapshot>,
@@ -117,36 +105,37 @@ pub struct CellHandle {
 
 impl CellHandle {
     /// Sends a command and waits for its answer.
-    pub async fn ask(&self, command: impl FnOnce(Reply) -> Command) -> Result<(), String> {
+    pub(crate) async fn ask(
+        &self,
+        command: impl FnOnce(Reply) -> Command,
+    ) -> Result<(), CellError> {
         let (reply, answer) = oneshot::channel();
         self.tx
             .send(command(reply))
             .await
-            .map_err(|_| "the cell is shutting down".to_string())?;
-        answer
-            .await
-            .unwrap_or_else(|_| Err("the cell is shutting down".to_string()))
+            .map_err(|_| CellError::ShuttingDown)?;
+        answer.await.unwrap_or(Err(CellError::ShuttingDown))
     }
 
     /// Sends a command that has no answer.
-    pub async fn tell(&self, command: Command) {
+    pub(crate) async fn tell(&self, command: Command) {
         let _ = self.tx.send(command).await;
     }
 
     /// The station's state now and from now on.
-    pub fn watch(&self) -> watch::Receiver<Snapshot> {
+    pub(crate) fn watch(&self) -> watch::Receiver<Snapshot> {
         self.snapshot.clone()
     }
 
     /// The cell's name as its task knows it.
-    pub fn name(&self) -> String {
+    pub(crate) fn name(&self) -> String {
         self.snapshot.borrow().cell_name.clone()
     }
 }
 
 /// Every cell of the server, by id; cells added on `/cells` join while it runs.
 #[derive(Debug, Clone)]
-pub struct Cells {
+pub(crate) struct Cells {
     cells: Arc<RwLock<BTreeMap<i64, CellHandle>>>,
     db: Db,
     settings: CellSettings,
@@ -154,7 +143,7 @@ pub struct Cells {
 
 impl Cells {
     /// Starts one task per cell in the database; each rebuilds its open run from the log.
-    pub async fn start(db: &Db, settings: &CellSettings) -> Result<Cells, sqlx::Error> {
+    pub(crate) async fn start(db: &Db, settings: &CellSettings) -> Result<Cells, sqlx::Error> {
         let cells = Cells {
             cells: Arc::default(),
             db: db.clone(),
@@ -167,14 +156,14 @@ impl Cells {
     }
 
     /// Starts the task of a cell just added to the database.
-    pub async fn open(&self, id: i64) -> Result<(), sqlx::Error> {
+    pub(crate) async fn open(&self, id: i64) -> Result<(), sqlx::Error> {
         let handle = runtime::spawn(self.db.clone(), self.settings.clone(), id).await?;
         self.write().insert(id, handle);
         Ok(())
     }
 
     /// Tells a cell its name or actors changed on `/cells`.
-    pub async fn reload(&self, id: i64) {
+    pub(crate) async fn reload(&self, id: i64) {
         if let Some(cell) = self.get(id) {
             cell.tell(Command::Reload).await;
         }
@@ -182,7 +171,7 @@ impl Cells {
 
     /// Tells every cell that an operator's level for a job is now `level`; the cell running
     /// that operator on that job applies it.
-    pub async fn level_set(&self, operator: i64, job: i64, level: u32) {
+    pub(crate) async fn level_set(&self, operator: i64, job: i64, level: u32) {
         for cell in self.all() {
             cell.tell(Command::LevelSet {
                 operator,
@@ -193,11 +182,11 @@ impl Cells {
         }
     }
 
-    pub fn get(&self, id: i64) -> Option<CellHandle> {
+    pub(crate) fn get(&self, id: i64) -> Option<CellHandle> {
         self.read().get(&id).cloned()
     }
 
-    pub fn all(&self) -> Vec<CellHandle> {
+    pub(crate) fn all(&self) -> Vec<CellHandle> {
         self.read().values().cloned().collect()
     }
 

@@ -1,15 +1,21 @@
 //! The robot side of a cell: connections coming and going (an actor joining or leaving the
 //! run), goals sent and sent again after a reconnect, and the goal messages coming back.
-//! A goal whose robot left becomes a restorable failure after the grace period, unless the
-//! robot returns and reports first. Reports are matched by goal id, so a result that comes
-//! twice counts once, and a result for a goal never given is refused.
+//! A goal whose robot left becomes a restorable failure when the grace period the core's
+//! `Presence` keeps ends (the one timer the cell's task sleeps on, worked out here),
+//! unless the robot returns and reports first. Reports are matched by goal id, so a result
+//! that comes twice counts once, and a result for a goal never given is refused.
+
+use std::time::Duration;
 
 use tokio::sync::mpsc;
+use tokio::time::Instant;
 
-use super::Command;
+use super::CellError;
 use super::runtime::{Cell, Link};
+use crate::auth::secret::token_hash;
 use crate::core::recovery::ErrorKind;
 use crate::core::scheduler::Event;
+use crate::db::now_ms;
 use crate::db::runs::Started;
 use crate::protocol::{FromRobot, GoalStatus, RobotError, ToRobot};
 
@@ -20,32 +26,32 @@ impl Cell {
         token: Option<String>,
         conn: u64,
         tx: mpsc::UnboundedSender<ToRobot>,
-    ) -> Result<(), String> {
+    ) -> Result<(), CellError> {
         if !self.robots.contains(&actor) {
-            return Err(format!(
-                "'{actor}' is not a robot of cell {}; its robots are: {}",
-                self.id,
-                self.robots.join(", ")
-            ));
+            return Err(CellError::NotARobot {
+                actor,
+                cell: self.id,
+                robots: self.robots.clone(),
+            });
         }
-        // Read at each hello, so a token set on /cells holds from the next connection on.
-        let expected = self
-            .db
-            .actors_with_tokens(self.id)
-            .await
-            .map_err(super::runtime::db_error)?
-            .into_iter()
-            .find(|a| a.actor == actor)
-            .and_then(|a| a.token);
-        if let Some(expected) = expected {
-            match token {
-                None => return Err(format!("robot '{actor}' needs its token in hello")),
-                Some(given) if given != expected => {
-                    tracing::warn!(cell = self.id, %actor, "a robot gave a wrong token");
-                    return Err(format!("wrong token for robot '{actor}'"));
-                }
-                Some(_) => {}
+        // Read at each hello, so a new token holds from the next connection on. A robot
+        // never given one may connect only in a demo cell (docs/security.md).
+        let credential = self.db.robot_credential(self.id, &actor).await?;
+        let expected = credential.as_ref().and_then(|c| c.token_hash.clone());
+        match (expected, token) {
+            (None, _) if credential.is_some_and(|c| c.demo) => {}
+            (None, _) => {
+                return Err(CellError::NoToken {
+                    actor,
+                    cell: self.id,
+                });
             }
+            (Some(_), None) => return Err(CellError::TokenMissing(actor)),
+            (Some(expected), Some(given)) if token_hash(&given) != expected => {
+                tracing::warn!(cell = self.id, %actor, "a robot gave a wrong token");
+                return Err(CellError::WrongToken(actor));
+            }
+            (Some(_), Some(_)) => {}
         }
         let _ = tx.send(ToRobot::Welcome {
             actor: actor.clone(),
@@ -58,7 +64,6 @@ impl Cell {
         {
             tracing::warn!(cell = self.id, %actor, "a second connection took over the robot");
         }
-        *self.generation.entry(actor.clone()).or_default() += 1;
         tracing::info!(cell = self.id, %actor, "robot connected");
         let away = self.live.as_ref().is_some_and(|l| {
             l.is_open()
@@ -107,13 +112,9 @@ impl Cell {
         self.robot_left(actor).await;
     }
 
-    /// The robot is away: the run learns it left, and its goals get the grace period.
+    /// The robot is away: the run learns it left, and its running goal gets the grace
+    /// period (again, from now, if the run knew it was away: after a restart).
     pub(super) async fn robot_left(&mut self, actor: &str) {
-        let generation = {
-            let g = self.generation.entry(actor.to_string()).or_default();
-            *g += 1;
-            *g
-        };
         let present = self.live.as_ref().is_some_and(|l| {
             l.is_open()
                 && l.run
@@ -128,40 +129,32 @@ impl Cell {
             if let Err(err) = self.apply(left, None).await {
                 tracing::error!(cell = self.id, %actor, %err, "the robot's leaving was not logged");
             }
-        }
-        for (_, goal_id) in self.robot_goals().into_iter().filter(|(a, _)| a == actor) {
-            let me = self.me.clone();
-            let grace = self.settings.robot_grace;
-            let actor = actor.to_string();
-            tokio::spawn(async move {
-                tokio::time::sleep(grace).await;
-                if let Some(tx) = me.upgrade() {
-                    let _ = tx
-                        .send(Command::GraceOver {
-                            actor,
-                            goal_id,
-                            generation,
-                        })
-                        .await;
-                }
-            });
+        } else if let Some(live) = &self.live {
+            self.presence.left(&live.run, actor, live.seconds(now_ms()));
         }
     }
 
-    pub(super) async fn grace_over(&mut self, actor: &str, goal_id: &str, generation: u64) {
-        if self.generation.get(actor) != Some(&generation) || self.links.contains_key(actor) {
-            return; // the robot came back in time
-        }
-        let Some(task) = self.live.as_ref().and_then(|l| l.running_task(goal_id)) else {
-            return;
-        };
-        let event = Event::Failed {
-            task: task.to_string(),
-            error: Some(ErrorKind::Restorable),
-        };
-        let note = Some(format!("{actor} left and did not come back in time"));
-        if let Err(err) = self.apply(event, note).await {
-            tracing::error!(cell = self.id, %actor, %err, "the lost goal was not logged");
+    /// When the next grace period ends, on the tokio clock.
+    pub(super) fn grace_deadline(&self) -> Option<Instant> {
+        let live = self.live.as_ref()?;
+        let at = live.moment(self.presence.poll_timeout()?);
+        let wait = u64::try_from(at - now_ms()).unwrap_or(0);
+        Some(Instant::now() + Duration::from_millis(wait))
+    }
+
+    /// The robots whose grace has ended lose their goal: a restorable failure, logged with
+    /// a note saying why.
+    pub(super) async fn grace_over(&mut self) {
+        let Some(live) = &self.live else { return };
+        let now = live.seconds(now_ms());
+        for lapse in self.presence.handle_timeout(&live.run, now) {
+            let note = Some(format!(
+                "{} left and did not come back in time",
+                lapse.actor
+            ));
+            if let Err(err) = self.apply(lapse.event(), note).await {
+                tracing::error!(cell = self.id, actor = %lapse.actor, %err, "the lost goal was not logged");
+            }
         }
     }
 
@@ -170,19 +163,19 @@ impl Cell {
         actor: &str,
         conn: u64,
         message: FromRobot,
-    ) -> Result<(), String> {
+    ) -> Result<(), CellError> {
         if self.links.get(actor).is_none_or(|l| l.conn != conn) {
-            return Err("this connection no longer speaks for the robot".to_string());
+            return Err(CellError::Replaced);
         }
         let goal_id = match &message {
-            FromRobot::Hello { .. } => return Err("this robot has already said hello".into()),
+            FromRobot::Hello { .. } => return Err(CellError::AlreadyHello),
             FromRobot::Heartbeat => return Ok(()),
             FromRobot::Accepted { goal_id }
             | FromRobot::Rejected { goal_id, .. }
             | FromRobot::Feedback { goal_id, .. }
             | FromRobot::Result { goal_id, .. } => goal_id.clone(),
         };
-        let live = self.live.as_ref().ok_or("there is no run in this cell")?;
+        let live = self.live.as_ref().ok_or(CellError::NoRun)?;
         if live.ended.contains(&goal_id) {
             return Ok(()); // already counted: a repeated or late report
         }
@@ -192,9 +185,10 @@ impl Cell {
             .map(str::to_string);
         let Some(task) = task else {
             tracing::warn!(cell = self.id, %actor, %goal_id, "refused a report for a goal not given");
-            return Err(format!(
-                "goal '{goal_id}' was not given to {actor}; report refused"
-            ));
+            return Err(CellError::GoalNotGiven {
+                goal: goal_id,
+                actor: actor.to_string(),
+            });
         };
         match message {
             FromRobot::Accepted { .. } => Ok(()),
@@ -247,5 +241,13 @@ impl Cell {
                 nominal_duration: Some(rt.task.duration),
             });
         }
+    }
+}
+
+/// Waits until `deadline`; forever without one.
+pub(super) async fn sleep_until(deadline: Option<Instant>) {
+    match deadline {
+        Some(deadline) => tokio::time::sleep_until(deadline).await,
+        None => std::future::pending().await,
     }
 }

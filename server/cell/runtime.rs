@@ -1,21 +1,23 @@
 //! The task that owns one cell: it handles the cell's commands one at a time, asks the core
 //! what an event means, commits the event to the log, and only then tells the screen and the
 //! robots. At start it rebuilds the cell's last run by replaying its log. Robot connections
-//! are handled in [`super::robots`], the operator side in [`super::operator`].
+//! are handled in [`super::robots`], the operator side in [`super::operator`]. Besides its
+//! commands it keeps one timer: the next end of a robot's grace period, which the core's
+//! [`Presence`] asks for (`robots` works the timer out and handles its end).
 
 use std::collections::HashMap;
 
 use tokio::sync::{mpsc, watch};
 
-use super::levels;
 use super::live::LiveRun;
-use super::{CellHandle, CellSettings, Command, view};
-use crate::core::expertise::Rule;
+use super::{CellError, CellHandle, CellSettings, Command, view};
 use crate::core::job::ActorKind;
 use crate::core::policy::Policy;
+use crate::core::presence::Presence;
 use crate::core::scheduler::Event;
-use crate::db::{Db, now_ms};
+use crate::db::{Db, events, now_ms};
 use crate::protocol::{Snapshot, ToRobot};
+use crate::review::levels;
 
 /// A connected robot.
 pub(super) struct Link {
@@ -31,19 +33,23 @@ pub(super) struct Cell {
     /// The robot actors of the cell.
     pub robots: Vec<String>,
     pub links: HashMap<String, Link>,
-    /// Bumped on every connect or disconnect of a robot, to tell stale timers.
-    pub generation: HashMap<String, u64>,
     pub live: Option<LiveRun>,
+    /// The grace periods of the robots away with a goal of the live run running.
+    pub presence: Presence,
     /// Goal id -> last feedback.
     pub progress: HashMap<String, f64>,
     pub snapshot: watch::Sender<Snapshot>,
-    pub me: mpsc::WeakSender<Command>,
 }
 
 /// Loads a cell, rebuilds its last run and starts its task.
-pub async fn spawn(db: Db, settings: CellSettings, id: i64) -> Result<CellHandle, sqlx::Error> {
+pub(crate) async fn spawn(
+    db: Db,
+    settings: CellSettings,
+    id: i64,
+) -> Result<CellHandle, sqlx::Error> {
     let (tx, rx) = mpsc::channel(256);
     let (snapshot, watcher) = watch::channel(Snapshot::default());
+    let presence = Presence::new(settings.robot_grace.as_secs_f64());
     let mut cell = Cell {
         id,
         name: String::new(),
@@ -51,11 +57,10 @@ pub async fn spawn(db: Db, settings: CellSettings, id: i64) -> Result<CellHandle
         settings,
         robots: Vec::new(),
         links: HashMap::new(),
-        generation: HashMap::new(),
         live: None,
+        presence,
         progress: HashMap::new(),
         snapshot,
-        me: tx.downgrade(),
     };
     cell.reload().await?;
     cell.restore().await?;
@@ -70,8 +75,15 @@ pub async fn spawn(db: Db, settings: CellSettings, id: i64) -> Result<CellHandle
 
 impl Cell {
     async fn serve(mut self, mut rx: mpsc::Receiver<Command>) {
-        while let Some(command) = rx.recv().await {
-            self.handle(command).await;
+        loop {
+            let deadline = self.grace_deadline();
+            tokio::select! {
+                command = rx.recv() => match command {
+                    Some(command) => self.handle(command).await,
+                    None => break,
+                },
+                () = super::robots::sleep_until(deadline) => self.grace_over().await,
+            }
             self.publish();
         }
     }
@@ -79,7 +91,7 @@ impl Cell {
     /// Reads the cell's name and robots (changed on `/cells`). A robot taken out stays
     /// connected until it goes; it gets no new goals once no job of the cell names it.
     async fn reload(&mut self) -> Result<(), sqlx::Error> {
-        if let Some(row) = self.db.cells().await?.into_iter().find(|c| c.id == self.id) {
+        if let Some(row) = self.db.cell(self.id).await? {
             self.name = row.name;
         }
         self.robots = self
@@ -87,7 +99,7 @@ impl Cell {
             .cell_actors(self.id)
             .await?
             .into_iter()
-            .filter(|a| a.kind == ActorKind::Robot.as_str())
+            .filter(|a| a.kind == ActorKind::Robot)
             .map(|a| a.actor)
             .collect();
         Ok(())
@@ -155,11 +167,6 @@ impl Cell {
                 let _ = reply.send(self.robot_message(&actor, conn, message).await);
             }
             Command::RobotGone { actor, conn } => self.robot_gone(&actor, conn).await,
-            Command::GraceOver {
-                actor,
-                goal_id,
-                generation,
-            } => self.grace_over(&actor, &goal_id, generation).await,
         }
     }
 
@@ -177,7 +184,7 @@ impl Cell {
         let operator = self.operator_name(row.operator_id).await?;
         let mut events = Vec::new();
         for e in self.db.run_events(row.id).await? {
-            match super::event::decode(&e.event) {
+            match events::decode(&e.event) {
                 Ok(event) => events.push((e.at, event)),
                 Err(err) => {
                     tracing::error!(run = row.id, seq = e.seq, %err, "a logged event cannot be read");
@@ -217,18 +224,19 @@ impl Cell {
     }
 
     /// Logs an event, then makes it the state, then sends the robots their new goals.
-    pub(super) async fn apply(&mut self, event: Event, note: Option<String>) -> Result<(), String> {
-        let live = self.live.as_ref().ok_or("there is no run in this cell")?;
+    pub(super) async fn apply(
+        &mut self,
+        event: Event,
+        note: Option<String>,
+    ) -> Result<(), CellError> {
+        let live = self.live.as_ref().ok_or(CellError::NoRun)?;
         let at = now_ms();
+        let taken = event.clone();
         let planned = thinking(live.run.policy(), live, move |live| {
             live.plan(event, note, at)
         })
-        .await
-        .map_err(|e| e.to_string())?;
-        self.db.append_event(&planned.record).await.map_err(|err| {
-            tracing::error!(%err, "the event could not be logged");
-            "the change could not be saved; try again".to_string()
-        })?;
+        .await?;
+        self.db.append_event(&planned.record).await?;
         tracing::info!(
             cell = self.id,
             run = planned.record.run,
@@ -237,6 +245,8 @@ impl Cell {
             decisions = ?planned.decisions,
             "run event"
         );
+        self.presence
+            .observe(&planned.next.run, &taken, planned.next.seconds(at));
         self.live = Some(planned.next);
         self.send_goals(&planned.record.started);
         let running: Vec<&String> = self.live.iter().flat_map(|l| l.running.values()).collect();
@@ -248,7 +258,8 @@ impl Cell {
             // starts at the new level.
             self.publish();
             let run = planned.record.run;
-            if let Err(err) = levels::after_run(&self.db, &Rule::default(), run, now_ms()).await {
+            if let Err(err) = levels::after_run(&self.db, &self.settings.rule, run, now_ms()).await
+            {
                 tracing::error!(%err, run, "the level could not be re-estimated");
             }
         }
@@ -310,9 +321,4 @@ pub(super) async fn thinking<S: Clone + Send + 'static, T: Send + 'static>(
             }
         }
     }
-}
-
-pub(super) fn db_error(err: impl std::fmt::Display) -> String {
-    tracing::error!(%err, "database error");
-    "the change could not be saved; try again".to_string()
 }

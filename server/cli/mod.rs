@@ -5,16 +5,22 @@ mod check;
 mod costs;
 mod panda;
 mod plan;
+mod robots;
 mod serve;
 mod simulate;
+mod stations;
+mod users;
 
+use std::future::Future;
 use std::path::Path;
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand};
+use clap::{Args, Parser, Subcommand};
 
 use crate::core::job::Job;
 use crate::core::jobfile;
+use crate::db::Db;
+use crate::settings::{self, Flag, Settings, Sources};
 
 #[derive(Parser)]
 #[command(
@@ -34,12 +40,18 @@ enum Command {
     Check(check::CheckArgs),
     /// Simulate a run of a job on nominal durations.
     Simulate(simulate::SimulateArgs),
-    /// Find the optimal allocation of agents over an AND/OR graph (planning.md).
+    /// Find the optimal allocation of agents over an AND/OR graph (docs/planner.md).
     Plan(plan::PlanArgs),
     /// Serve the operator HMI and the robot WebSocket (the default).
     Serve(serve::ServeArgs),
     /// Run the simulated Franka Panda against a server.
     Panda(panda::PandaArgs),
+    /// Accounts: add, list, disable, enable, set a password (docs/security.md).
+    Users(users::UsersArgs),
+    /// Stations: print a one-time link that enrols a browser as a cell's station.
+    Stations(stations::StationsArgs),
+    /// Robots: make a robot's token.
+    Robots(robots::RobotsArgs),
 }
 
 /// Parses the process arguments and runs the chosen subcommand.
@@ -59,6 +71,9 @@ pub fn run() -> ExitCode {
         Some(Command::Plan(args)) => plan::run(args),
         Some(Command::Serve(args)) => serve::run(&args),
         Some(Command::Panda(args)) => panda::run(&args),
+        Some(Command::Users(args)) => users::run(&args),
+        Some(Command::Stations(args)) => stations::run(&args),
+        Some(Command::Robots(args)) => robots::run(&args),
         None => serve::run(&serve::ServeArgs::default()),
     }
 }
@@ -103,5 +118,75 @@ fn load_job(path: &Path) -> Result<Job, ExitCode> {
             problems.len()
         );
         ExitCode::from(1)
+    })
+}
+
+/// The database a command works on: the server's, as its settings name it (the settings
+/// file, `DATABASE_URL`, `--database`); the server may be running, SQLite lets both in.
+#[derive(Args, Debug, Clone)]
+struct Database {
+    /// The settings file (default: ./tandem.toml when there is one). Also TANDEM_CONFIG.
+    #[arg(long, value_name = "FILE")]
+    config: Option<std::path::PathBuf>,
+    /// The SQLite database (created and migrated if missing; setting `database`).
+    #[arg(long, value_name = "URL")]
+    database: Option<String>,
+}
+
+/// Reads the settings and opens the database, then runs `work` on them: its answer on
+/// stdout (exit 0), or its problem on stderr (exit 1); exit 2 when the database cannot be
+/// opened, 1 for bad settings.
+fn with_db<F, Fut>(database: &Database, work: F) -> ExitCode
+where
+    F: FnOnce(Db, Settings) -> Fut,
+    Fut: Future<Output = Result<String, String>>,
+{
+    let flags = database
+        .database
+        .iter()
+        .map(|value| Flag {
+            written: "--database".to_string(),
+            key: "database".to_string(),
+            value: value.clone(),
+        })
+        .collect();
+    let env = |name: &str| std::env::var(name).ok();
+    let sources = Sources {
+        config: database.config.clone(),
+        env: &env,
+        flags,
+    };
+    let settings = match settings::load(&sources) {
+        Ok(settings) => settings,
+        Err(err) => {
+            eprintln!("tandem: {err}");
+            return ExitCode::from(1);
+        }
+    };
+    let runtime = match tokio::runtime::Runtime::new() {
+        Ok(runtime) => runtime,
+        Err(err) => {
+            eprintln!("cannot start the runtime: {err}");
+            return ExitCode::from(2);
+        }
+    };
+    runtime.block_on(async {
+        let db = match Db::open(&settings.database).await {
+            Ok(db) => db,
+            Err(err) => {
+                eprintln!("tandem: {err}");
+                return ExitCode::from(2);
+            }
+        };
+        match work(db, settings).await {
+            Ok(answer) => {
+                emit(&answer);
+                ExitCode::SUCCESS
+            }
+            Err(problem) => {
+                eprintln!("{problem}");
+                ExitCode::from(1)
+            }
+        }
     })
 }

@@ -1,8 +1,9 @@
-//! A job as a planning instance (planning.md section 3), so the team-level planner serves
-//! the cell: each task a node, each alternative of its precedence an action producing it,
-//! done by the task's actor in the task's duration. Also the rest of a running job
-//! (planning.md section 6): done tasks exist from the start, running tasks are ready when
-//! their actor is free again, absent actors and tasks above the level cannot be planned.
+//! A job as a planning instance (docs/planner.md, the instance file), so the team-level
+//! planner serves the cell: each task a node, each alternative of its precedence an action
+//! producing it, done by the task's actor in the task's duration. Also the rest of a
+//! running job (docs/scheduling.md, the policy): done tasks exist from the start, running
+//! tasks are ready when their actor is free again, absent actors and tasks above the level
+//! cannot be planned.
 
 use std::collections::BTreeMap;
 
@@ -19,7 +20,7 @@ const FINISHED: &str = "finished";
 
 /// How far a run has come, for planning the rest of it.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Progress {
+pub(crate) enum Progress {
     /// Not started (or not needed any more): planned from scratch.
     Open,
     Done,
@@ -31,10 +32,10 @@ pub enum Progress {
 
 /// Who can do what now: `None` when the task cannot be planned now (actor absent, or above
 /// the operator's level); otherwise its duration for its actor.
-pub type Durations<'a> = &'a dyn Fn(&Task) -> Option<f64>;
+pub(crate) type Durations<'a> = &'a dyn Fn(&Task) -> Option<f64>;
 
 /// The whole job, from scratch, with nominal durations.
-pub fn instance(job: &Job) -> Instance {
+pub(crate) fn instance(job: &Job) -> Instance {
     let open = vec![Progress::Open; job.tasks.len()];
     let agents: Vec<String> = job.actors.iter().map(|a| a.id.clone()).collect();
     remaining(&agents, &job.tasks, &open, &|t: &Task| Some(t.duration))
@@ -42,7 +43,7 @@ pub fn instance(job: &Job) -> Instance {
 
 /// The rest of a run: `tasks` (the job's, with inserted recovery tasks) in `progress`, for
 /// the team of `agents` (the job's actors).
-pub fn remaining(
+pub(crate) fn remaining(
     agents: &[String],
     tasks: &[Task],
     progress: &[Progress],
@@ -140,7 +141,7 @@ pub fn remaining(
 }
 
 /// The task an action of an instance made here does (`None` for the finishing actions).
-pub fn task_of(action: &str) -> Option<&str> {
+pub(crate) fn task_of(action: &str) -> Option<&str> {
     if action.starts_with(FINISHED) && action.contains('#') {
         return None;
     }

@@ -1,5 +1,5 @@
-//! The instance file (planning.md section 3): its JSON model, written and read, and
-//! the refusals validation gives (`view` validates). It owns no search.
+//! The instance file (docs/planner.md, the instance file): its JSON model, written and
+//! read, and the refusals validation gives (`view` validates). It owns no search.
 
 use std::collections::BTreeMap;
 

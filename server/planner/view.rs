@@ -1,4 +1,4 @@
-//! The one validation of an instance (planning.md section 3) into a [`Problem`], over a
+//! The one validation of an instance (docs/planner.md, the instance file) into a [`Problem`], over a
 //! borrowed view of it: read straight from JSON text (names borrowed from the text, each
 //! object of costs as its pairs, so a file of 28,501 actions is read without a map or a
 //! string per cost) or taken from a parsed [`Instance`]. Every refusal names the
@@ -17,7 +17,7 @@ use super::problem::{Action, Problem, Subassembly};
 /// An instance as validation reads it.
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct InstanceView<'a> {
+pub(crate) struct InstanceView<'a> {
     #[serde(borrow)]
     pub agents: Vec<Cow<'a, str>>,
     #[serde(borrow)]
@@ -32,7 +32,7 @@ pub struct InstanceView<'a> {
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct NodeView<'a> {
+pub(crate) struct NodeView<'a> {
     #[serde(borrow)]
     pub id: Cow<'a, str>,
     #[serde(borrow)]
@@ -41,7 +41,7 @@ pub struct NodeView<'a> {
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct ActionView<'a> {
+pub(crate) struct ActionView<'a> {
     #[serde(borrow)]
     pub id: Cow<'a, str>,
     #[serde(borrow)]
@@ -57,7 +57,7 @@ pub struct ActionView<'a> {
 /// Up to three items in place, any more on the heap: an action's inputs and costs are
 /// short, and 28,501 actions should not mean 57,002 allocations to read and free (nor
 /// should each action be so large that moving it costs more than they would).
-pub struct Few<T> {
+pub(crate) struct Few<T> {
     inline: [Option<T>; 3],
     rest: Vec<T>,
 }
@@ -79,11 +79,11 @@ impl<T> Few<T> {
         }
     }
 
-    pub fn iter(&self) -> impl Iterator<Item = &T> {
+    pub(crate) fn iter(&self) -> impl Iterator<Item = &T> {
         self.inline.iter().flatten().chain(&self.rest)
     }
 
-    pub fn is_empty(&self) -> bool {
+    pub(crate) fn is_empty(&self) -> bool {
         self.inline[0].is_none()
     }
 }
@@ -118,10 +118,10 @@ impl<'de, T: Deserialize<'de>> Deserialize<'de> for Few<T> {
 
 /// A JSON object of names to values, as its pairs in the order written (a name written
 /// twice counts as its last value, as a map would have it).
-pub struct Pairs<'a, V>(pub Few<(Borrowed<'a>, V)>);
+pub(crate) struct Pairs<'a, V>(pub Few<(Borrowed<'a>, V)>);
 
 impl<V> Pairs<'_, V> {
-    pub fn is_empty(&self) -> bool {
+    pub(crate) fn is_empty(&self) -> bool {
         self.0.is_empty()
     }
 }
@@ -153,7 +153,7 @@ impl<'de: 'a, 'a, V: Deserialize<'de>> Deserialize<'de> for Pairs<'a, V> {
 }
 
 /// A name borrowed from the text where it has no escapes.
-pub struct Borrowed<'a>(pub Cow<'a, str>);
+pub(crate) struct Borrowed<'a>(pub Cow<'a, str>);
 
 impl<'de: 'a, 'a> Deserialize<'de> for Borrowed<'a> {
     fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
@@ -164,12 +164,12 @@ impl<'de: 'a, 'a> Deserialize<'de> for Borrowed<'a> {
 }
 
 impl<'a> InstanceView<'a> {
-    pub fn from_json(text: &'a str) -> Result<InstanceView<'a>, InstanceError> {
+    pub(crate) fn from_json(text: &'a str) -> Result<InstanceView<'a>, InstanceError> {
         serde_json::from_str(text).map_err(|e| InstanceError::Json(e.to_string()))
     }
 
     /// A view of a parsed instance, borrowing its names.
-    pub fn of(instance: &'a Instance) -> InstanceView<'a> {
+    pub(crate) fn of(instance: &'a Instance) -> InstanceView<'a> {
         let name = |s: &'a String| Cow::Borrowed(s.as_str());
         let borrowed = |s: &'a String| Borrowed(Cow::Borrowed(s.as_str()));
         InstanceView {
@@ -199,7 +199,7 @@ impl<'a> InstanceView<'a> {
     }
 
     /// Checks the instance and builds the indexed problem the searches use.
-    pub fn validate(&self) -> Result<Problem, InstanceError> {
+    pub(crate) fn validate(&self) -> Result<Problem, InstanceError> {
         if self.agents.is_empty() {
             return Err(InstanceError::NoAgents);
         }

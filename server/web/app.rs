@@ -3,43 +3,18 @@
 
 use std::future::Future;
 use std::net::SocketAddr;
-use std::path::PathBuf;
-use std::time::Duration;
 
 use axum::serve::ListenerExt;
 use tokio::net::TcpListener;
 use tokio::sync::watch;
-use tower_http::services::ServeDir;
 use tower_http::trace::{DefaultMakeSpan, DefaultOnResponse, TraceLayer};
 use tracing::Level;
 
+use super::identity::gate::Gate;
 use super::{AppState, router};
-use crate::cell::{CellSettings, Cells};
+use crate::cell::Cells;
 use crate::db::{Db, OpenError};
-
-#[derive(Debug, Clone)]
-pub struct Settings {
-    /// Address to listen on, e.g. 127.0.0.1:8080 (port 0: any free port).
-    pub bind: String,
-    /// sqlx SQLite URL, e.g. sqlite://tandem.db.
-    pub database: String,
-    pub cell: CellSettings,
-    pub heartbeat: Duration,
-    /// Where static/ is.
-    pub static_dir: PathBuf,
-}
-
-impl Default for Settings {
-    fn default() -> Self {
-        Settings {
-            bind: "127.0.0.1:8080".to_string(),
-            database: "sqlite://tandem.db".to_string(),
-            cell: CellSettings::default(),
-            heartbeat: Duration::from_secs(5),
-            static_dir: PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/static")),
-        }
-    }
-}
+use crate::settings::Settings;
 
 #[derive(Debug, thiserror::Error)]
 pub enum BuildError {
@@ -47,6 +22,8 @@ pub enum BuildError {
     Database(#[from] OpenError),
     #[error("cannot prepare the database: {0}")]
     Prepare(#[from] sqlx::Error),
+    #[error("cannot seed the demo: {0}")]
+    Seed(#[from] crate::db::seed::SeedError),
     #[error("cannot listen on {0}: {1}")]
     Bind(String, std::io::Error),
 }
@@ -55,17 +32,23 @@ pub struct Application {
     listener: TcpListener,
     address: SocketAddr,
     state: AppState,
-    static_dir: PathBuf,
     closing: watch::Sender<bool>,
 }
 
 impl Application {
     pub async fn build(settings: &Settings) -> Result<Application, BuildError> {
         let db = Db::open(&settings.database).await?;
-        if db.seed_demo_if_empty().await? {
-            tracing::info!("seeded the demo: Cell 1, the example jobs, two operators");
+        let demo = db.seed_demo_if_empty().await?;
+        if !demo.is_empty() {
+            tracing::info!(
+                "seeded the demo: Cell 1, the example jobs, and these accounts (their passwords, badges and PINs are shown only now):"
+            );
+            for account in &demo {
+                tracing::info!("demo account {account}");
+            }
         }
         let cells = Cells::start(&db, &settings.cell).await?;
+        let gate = Gate::new(&db, &settings.access).await?;
         let listener = TcpListener::bind(&settings.bind)
             .await
             .map_err(|err| BuildError::Bind(settings.bind.clone(), err))?;
@@ -81,10 +64,12 @@ impl Application {
                 db,
                 cells,
                 heartbeat: settings.heartbeat,
+                silence: settings.silence(),
+                static_dir: settings.static_dir.clone(),
                 closing: closing_rx,
                 reach: Default::default(),
+                gate,
             },
-            static_dir: settings.static_dir.clone(),
         })
     }
 
@@ -101,13 +86,11 @@ impl Application {
         self,
         shutdown: impl Future<Output = ()> + Send + 'static,
     ) -> std::io::Result<()> {
-        let app = router(self.state)
-            .nest_service("/static", ServeDir::new(self.static_dir))
-            .layer(
-                TraceLayer::new_for_http()
-                    .make_span_with(DefaultMakeSpan::new().level(Level::INFO))
-                    .on_response(DefaultOnResponse::new().level(Level::INFO)),
-            );
+        let app = router(self.state).layer(
+            TraceLayer::new_for_http()
+                .make_span_with(DefaultMakeSpan::new().level(Level::INFO))
+                .on_response(DefaultOnResponse::new().level(Level::INFO)),
+        );
         tracing::info!(address = %self.address, "serving");
         let closing = self.closing;
         // WebSockets never end by themselves: they are told to close, or graceful shutdown
@@ -121,6 +104,8 @@ impl Application {
         let listener = self.listener.tap_io(|tcp| {
             let _ = tcp.set_nodelay(true);
         });
+        // The peer's address is the client a sign-in's limits count (identity::access).
+        let app = app.into_make_service_with_connect_info::<SocketAddr>();
         axum::serve(listener, app)
             .with_graceful_shutdown(signal)
             .await

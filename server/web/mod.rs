@@ -1,53 +1,90 @@
 //! The HTTP side: one router per feature merged here, the state they share, and the
 //! [`app::Application`] that binds a listener and serves them.
 //!
-//! - [`pages`]: the cell list and the station screen (askama templates).
+//! - [`pages`]: the cell list and the station screen (askama templates); [`assets`]: the
+//!   static files, built in.
 //! - [`hmi`]: the station's WebSocket. [`robot`]: the robots' WebSocket.
 //! - [`workbench`]: the engineer's pages: jobs, versions, cells, operators, cost tables.
-//! - [`error`]: the one error type, a 404 page or a 500 that hides its details.
 //! - [`review`]: the supervisor's review: runs, their exports, operators' history, shifts.
+//! - [`error`]: the one error type, a page or JSON for each status, 5xx details logged.
+//! - [`paths`]: what a path names (a job, a run, a cell, ...), as extractors.
 
+pub(crate) mod account;
 pub mod app;
-pub mod error;
-pub mod hmi;
-pub mod pages;
-pub mod review;
-pub mod robot;
-pub mod workbench;
+pub(crate) mod assets;
+pub(crate) mod audit;
+pub(crate) mod error;
+pub(crate) mod hmi;
+pub mod identity;
+pub(crate) mod pages;
+pub(crate) mod paths;
+pub(crate) mod review;
+pub(crate) mod robot;
+pub(crate) mod sign_in;
+pub(crate) mod station_actions;
+pub(crate) mod stations;
+pub(crate) mod users;
+pub(crate) mod workbench;
 
+use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use axum::Router;
+use axum::middleware;
 use tokio::sync::watch;
 
+use self::identity::rules::Routes;
 use crate::capability::ReachCache;
 use crate::cell::Cells;
 use crate::db::Db;
 
 /// What every handler can reach.
 #[derive(Clone)]
-pub struct AppState {
+pub(crate) struct AppState {
     pub db: Db,
     pub cells: Cells,
-    /// How often heartbeats go out; a robot silent for three of them has left.
+    /// How often heartbeats go out to stations and robots.
     pub heartbeat: Duration,
+    /// How long a robot or station may be silent before its connection counts as gone.
+    pub silence: Duration,
+    /// Where `/static/` is served from; `None`: the files built into the binary.
+    pub static_dir: Option<PathBuf>,
     /// Turns true when the server shuts down, so open WebSockets close.
     pub closing: watch::Receiver<bool>,
     /// Reachability worked out for the cost tables, kept for the server's life: a second
     /// table of the same cell reuses it (it costs seconds in a debug build). A std mutex,
     /// held only on a blocking thread while a table is worked out.
     pub reach: Arc<Mutex<ReachCache>>,
+    /// Sign-ins and the sessions they leave (identity::gate).
+    pub gate: identity::gate::Gate,
 }
 
-/// Every route of the server.
-pub fn router(state: AppState) -> Router {
-    Router::new()
-        .merge(pages::router())
-        .merge(hmi::router())
-        .merge(robot::router())
-        .merge(review::router())
-        .merge(workbench::router())
+/// Every route of the server with its rule: the table docs/security.md lists.
+pub fn routes(static_dir: Option<&Path>) -> Routes {
+    Routes::new()
+        .merge(pages::routes())
+        .merge(assets::routes(static_dir))
+        .merge(sign_in::routes())
+        .merge(account::routes())
+        .merge(users::routes())
+        .merge(audit::routes())
+        .merge(stations::routes())
+        .merge(hmi::routes())
+        .merge(robot::routes())
+        .merge(review::routes())
+        .merge(workbench::routes())
+}
+
+/// The server: every route behind its rule, the cross-site check in front of them all.
+pub(crate) fn router(state: AppState) -> Router {
+    routes(state.static_dir.as_deref())
+        .into_router(&state)
         .fallback(pages::not_found)
+        .layer(middleware::from_fn_with_state(
+            state.clone(),
+            identity::cross_site::refuse_foreign,
+        ))
+        .layer(middleware::from_fn(error::faces))
         .with_state(state)
 }

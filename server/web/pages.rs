@@ -1,23 +1,25 @@
-//! The pages: `/` lists the cells, `/cells/{id}/hmi` is the station screen (its live part
-//! comes from static/hmi.js over the HMI WebSocket), and the 404 page.
+//! The pages: `/` lists the cells, `/cells/{cell}/hmi` is the station screen (its live part
+//! comes from static/hmi.js over the HMI WebSocket), and the 404 of a path no route has.
 
 use askama::Template;
-use axum::Router;
-use axum::extract::{Path, State};
-use axum::response::{Html, IntoResponse};
-use axum::routing::get;
+use axum::extract::{Query, State};
+use axum::response::Html;
+use serde::Deserialize;
 
 use super::AppState;
 use super::error::WebError;
-use super::hmi::find_cell;
+use super::identity::access::Station;
+use super::identity::gate::Refusal;
+use super::paths::KnownCell;
+use crate::web::identity::rules::{Routes, Rule};
 
-pub fn router() -> Router<AppState> {
-    Router::new()
-        .route("/", get(index))
-        .route("/cells/{id}/hmi", get(hmi))
+pub(crate) fn routes() -> Routes {
+    Routes::new()
+        .get("/", Rule::Person, index)
+        .get("/cells/{cell}/hmi", Rule::Station, hmi)
 }
 
-pub struct CellItem {
+pub(crate) struct CellItem {
     pub id: i64,
     pub name: String,
     pub status: String,
@@ -51,7 +53,7 @@ async fn index(State(state): State<AppState>) -> Result<Html<String>, WebError> 
     Ok(Html(IndexPage { cells }.render()?))
 }
 
-pub struct Choice {
+pub(crate) struct Choice {
     pub id: i64,
     pub name: String,
 }
@@ -61,26 +63,34 @@ pub struct Choice {
 struct HmiPage {
     cell: i64,
     name: String,
-    operators: Vec<Choice>,
+    /// The station's timings, the server's: how often it sends a heartbeat, and how long a
+    /// silent connection lasts before it makes a new one.
+    heartbeat_ms: u128,
+    silence_ms: u128,
+    /// The operator signed in at this station; "" for none (the sign-in shows).
+    operator: String,
+    /// Why the last sign-in was refused, if it was.
+    refused: String,
     jobs: Vec<Choice>,
 }
 
+#[derive(Debug, Default, Deserialize)]
+#[serde(default)]
+struct HmiQuery {
+    /// `unknown` or `wait`, after a refused sign-in (with `minutes` to wait).
+    refused: String,
+    minutes: u64,
+}
+
+/// The station screen: the badge or PIN sign-in when nobody is signed in here, else the
+/// operator's work.
 #[tracing::instrument(skip_all)]
 async fn hmi(
     State(state): State<AppState>,
-    Path(id): Path<String>,
+    KnownCell(cell): KnownCell,
+    station: Station,
+    Query(query): Query<HmiQuery>,
 ) -> Result<Html<String>, WebError> {
-    let cell = find_cell(&state, &id)?;
-    let operators = state
-        .db
-        .operators()
-        .await?
-        .into_iter()
-        .map(|o| Choice {
-            id: o.id,
-            name: o.name,
-        })
-        .collect();
     let jobs = state
         .db
         .offered_jobs(cell.id)
@@ -91,28 +101,23 @@ async fn hmi(
             name: j.name,
         })
         .collect();
+    let refused = match query.refused.as_str() {
+        "" => String::new(),
+        "wait" => Refusal::TooMany(query.minutes.max(1)).to_string(),
+        _ => Refusal::Code.to_string(),
+    };
     let page = HmiPage {
         cell: cell.id,
         name: cell.name(),
-        operators,
+        heartbeat_ms: state.heartbeat.as_millis(),
+        silence_ms: state.silence.as_millis(),
+        operator: station.operator.map(|o| o.name).unwrap_or_default(),
+        refused,
         jobs,
     };
     Ok(Html(page.render()?))
 }
 
-#[derive(Template)]
-#[template(path = "not_found.html")]
-struct NotFoundPage<'a> {
-    what: &'a str,
-}
-
-/// The 404 page's HTML; a plain line should its template ever fail.
-pub fn not_found_page(what: &str) -> String {
-    NotFoundPage { what }
-        .render()
-        .unwrap_or_else(|_| format!("Not found: {what}"))
-}
-
-pub async fn not_found() -> impl IntoResponse {
+pub(crate) async fn not_found() -> WebError {
     WebError::NotFound("There is no such page.".to_string())
 }

@@ -5,22 +5,21 @@
 
 use std::sync::atomic::{AtomicU64, Ordering};
 
-use axum::Router;
+use axum::extract::State;
 use axum::extract::ws::{Message, WebSocket, WebSocketUpgrade};
-use axum::extract::{Path, State};
 use axum::response::Response;
-use axum::routing::get;
 use futures_util::{SinkExt, StreamExt};
 use tokio::sync::mpsc;
 use tokio::time::{Instant, interval};
 
 use super::AppState;
-use super::error::WebError;
+use super::paths::KnownCell;
 use crate::cell::{CellHandle, Command};
 use crate::protocol::{self, FromRobot, MAX_MESSAGE_BYTES, READ_BUFFER_BYTES, ToRobot};
+use crate::web::identity::rules::{Routes, Rule};
 
-pub fn router() -> Router<AppState> {
-    Router::new().route("/ws/robot/{cell}", get(upgrade))
+pub(crate) fn routes() -> Routes {
+    Routes::new().get("/ws/robot/{cell}", Rule::Robot, upgrade)
 }
 
 static CONNECTIONS: AtomicU64 = AtomicU64::new(1);
@@ -28,16 +27,14 @@ static CONNECTIONS: AtomicU64 = AtomicU64::new(1);
 #[tracing::instrument(skip_all)]
 async fn upgrade(
     State(state): State<AppState>,
-    Path(cell): Path<String>,
+    KnownCell(cell): KnownCell,
     ws: WebSocketUpgrade,
-) -> Result<Response, WebError> {
-    let handle = super::hmi::find_cell(&state, &cell)?;
-    Ok(ws
-        .max_message_size(MAX_MESSAGE_BYTES)
+) -> Response {
+    ws.max_message_size(MAX_MESSAGE_BYTES)
         .max_frame_size(MAX_MESSAGE_BYTES)
         // tungstenite zeroes its whole read buffer on reads: keep it small.
         .read_buffer_size(READ_BUFFER_BYTES)
-        .on_upgrade(move |socket| serve(socket, handle, state)))
+        .on_upgrade(move |socket| serve(socket, cell, state))
 }
 
 async fn serve(socket: WebSocket, cell: CellHandle, state: AppState) {
@@ -73,7 +70,7 @@ async fn serve(socket: WebSocket, cell: CellHandle, state: AppState) {
                 None => break, // another connection took over this robot
             },
             _ = beat.tick() => {
-                if heard.elapsed() > state.heartbeat * 3 {
+                if heard.elapsed() > state.silence {
                     tracing::warn!(conn, ?actor, "robot missed its heartbeats");
                     break;
                 }
@@ -123,7 +120,7 @@ async fn handle(
                     *outbox = Some(rx);
                     None
                 }
-                Err(err) => Some(err),
+                Err(err) => Some(err.to_string()),
             }
         }
         (_, None) => Some("say hello with your actor id first".to_string()),
@@ -135,7 +132,8 @@ async fn handle(
                 reply,
             })
             .await
-            .err(),
+            .err()
+            .map(|err| err.to_string()),
     }
 }
 

@@ -10,7 +10,7 @@ use super::FlexError;
 
 /// A file's graph as written, in the order of its lines.
 #[derive(Debug)]
-pub struct FileGraph {
+pub(crate) struct FileGraph {
     pub root: String,
     /// Nodes with their costs, in the order listed.
     pub nodes: Vec<(String, f64)>,
@@ -18,7 +18,7 @@ pub struct FileGraph {
 }
 
 #[derive(Debug)]
-pub struct HyperArc {
+pub(crate) struct HyperArc {
     /// The line of the hyper-arc's own line, for errors about it.
     pub line: usize,
     pub name: String,
@@ -32,18 +32,12 @@ pub struct HyperArc {
 impl FileGraph {
     /// The nodes no hyper-arc of this file builds, other than the root, in listed order:
     /// what a subgraph's hyper-arc children stand for.
-    pub fn leaves(&self) -> Vec<&str> {
+    pub(crate) fn leaves(&self) -> Vec<&str> {
         let built: HashSet<&str> = self.arcs.iter().map(|a| a.parent.as_str()).collect();
         (self.nodes.iter())
             .map(|(n, _)| n.as_str())
             .filter(|n| !built.contains(n) && *n != self.root)
             .collect()
-    }
-
-    pub fn cost_of(&self, node: &str) -> f64 {
-        (self.nodes.iter())
-            .find(|(n, _)| n == node)
-            .map_or(0.0, |&(_, c)| c)
     }
 }
 
@@ -97,7 +91,7 @@ impl<'t> Lines<'t> {
 }
 
 /// Reads the text of `file` (its name, for errors).
-pub fn parse(file: &str, text: &str) -> Result<FileGraph, FlexError> {
+pub(crate) fn parse(file: &str, text: &str) -> Result<FileGraph, FlexError> {
     let mut lines = Lines {
         file,
         lines: text.lines().enumerate().peekable(),

@@ -3,32 +3,42 @@
 //! JSON field names, documented in docs/review.md; keep the three in step.
 
 use axum::Json;
-use axum::Router;
-use axum::extract::{Path, Query, State};
-use axum::http::{StatusCode, header};
+use axum::extract::{Query, State};
+use axum::http::header;
 use axum::response::{IntoResponse, Response};
-use axum::routing::get;
 use serde::Serialize;
 use serde_json::json;
 
 use super::listing::{self, FilterParams, Filters, RunSummary};
-use super::{ReviewError, runs};
-use crate::cell::history::RunReview;
+use super::runs;
+use crate::auth::role::Role;
 use crate::core::job::ActorKind;
+use crate::db::states::{ExecutionOutcome, FailureKind};
+use crate::review::history::RunReview;
 use crate::web::AppState;
 use crate::web::error::WebError;
+use crate::web::identity::rules::{Routes, Rule};
+use crate::web::paths::RunId;
 
-pub fn router() -> Router<AppState> {
-    Router::new()
-        .route("/runs.csv", get(runs_csv))
-        .route("/runs/{id}/tasks.csv", get(tasks_csv))
-        .route("/api/runs", get(runs_json))
-        .route("/api/runs/{id}/tasks", get(tasks_json))
+pub(crate) fn routes() -> Routes {
+    Routes::new()
+        .get("/runs.csv", Rule::Export(Role::Supervisor), runs_csv)
+        .get(
+            "/runs/{run}/tasks.csv",
+            Rule::Export(Role::Supervisor),
+            tasks_csv,
+        )
+        .get("/api/runs", Rule::Api(Role::Supervisor), runs_json)
+        .get(
+            "/api/runs/{run}/tasks",
+            Rule::Api(Role::Supervisor),
+            tasks_json,
+        )
 }
 
 /// One task execution in the exports; times in seconds from the run's start.
 #[derive(Debug, Clone, Serialize, PartialEq)]
-pub struct TaskExport {
+pub(crate) struct TaskExport {
     pub run: i64,
     pub instruction_id: String,
     pub task: String,
@@ -40,12 +50,12 @@ pub struct TaskExport {
     pub end_s: Option<f64>,
     pub duration_s: Option<f64>,
     pub nominal_s: f64,
-    pub outcome: String,
-    pub error: Option<String>,
+    pub outcome: ExecutionOutcome,
+    pub error: Option<FailureKind>,
     pub note: Option<String>,
 }
 
-pub const RUN_COLUMNS: [&str; 21] = [
+pub(crate) const RUN_COLUMNS: [&str; 21] = [
     "run",
     "cell",
     "job",
@@ -69,7 +79,7 @@ pub const RUN_COLUMNS: [&str; 21] = [
     "f_del",
 ];
 
-pub const TASK_COLUMNS: [&str; 14] = [
+pub(crate) const TASK_COLUMNS: [&str; 14] = [
     "run",
     "instruction_id",
     "task",
@@ -103,15 +113,15 @@ fn tasks_of(review: &RunReview) -> Vec<TaskExport> {
             end_s: t.end.map(round),
             duration_s: t.end.map(|e| round(e - t.start)),
             nominal_s: t.nominal,
-            outcome: t.outcome.clone(),
-            error: t.error.clone(),
+            outcome: t.outcome,
+            error: t.error,
             note: t.note.clone(),
         })
         .collect()
 }
 
 /// Rows as CSV (RFC 4180): a header of `columns`, then each row's fields by those names.
-pub fn csv<T: Serialize>(columns: &[&str], rows: &[T]) -> String {
+pub(crate) fn csv<T: Serialize>(columns: &[&str], rows: &[T]) -> String {
     let mut out = columns.join(",") + "\r\n";
     for row in rows {
         let value = serde_json::to_value(row).unwrap_or_default();
@@ -119,7 +129,7 @@ pub fn csv<T: Serialize>(columns: &[&str], rows: &[T]) -> String {
             .iter()
             .map(|c| match value.get(c) {
                 None | Some(serde_json::Value::Null) => String::new(),
-                Some(serde_json::Value::String(s)) => quote(s),
+                Some(serde_json::Value::String(s)) => quote(&neutralise(s)),
                 Some(other) => quote(&other.to_string()),
             })
             .collect();
@@ -127,6 +137,17 @@ pub fn csv<T: Serialize>(columns: &[&str], rows: &[T]) -> String {
         out += "\r\n";
     }
     out
+}
+
+/// Text a spreadsheet would take for a formula (=, +, -, @, a tab or a carriage return
+/// first) gets a leading apostrophe, as OWASP's CSV injection advice has it: a note or a
+/// name typed as `=HYPERLINK(...)` stays text when a supervisor opens the file.
+fn neutralise(text: &str) -> std::borrow::Cow<'_, str> {
+    if text.starts_with(['=', '+', '-', '@', '\t', '\r']) {
+        format!("'{text}").into()
+    } else {
+        text.into()
+    }
 }
 
 fn quote(field: &str) -> String {
@@ -137,7 +158,7 @@ fn quote(field: &str) -> String {
     }
 }
 
-fn csv_response(name: &str, body: String) -> Response {
+pub(crate) fn csv_response(name: &str, body: String) -> Response {
     (
         [
             (header::CONTENT_TYPE, "text/csv; charset=utf-8".to_string()),
@@ -151,36 +172,7 @@ fn csv_response(name: &str, body: String) -> Response {
         .into_response()
 }
 
-/// The API's face of an error: JSON with a message; 5xx details stay in the log.
-pub struct ApiError(ReviewError);
-
-impl From<ReviewError> for ApiError {
-    fn from(err: ReviewError) -> Self {
-        ApiError(err)
-    }
-}
-
-impl IntoResponse for ApiError {
-    fn into_response(self) -> Response {
-        let (status, message) = match self.0 {
-            ReviewError::BadInput(message) => (StatusCode::BAD_REQUEST, message),
-            ReviewError::Web(WebError::NotFound(message)) => (StatusCode::NOT_FOUND, message),
-            ReviewError::Web(other) => {
-                tracing::error!(error = %other, "request failed");
-                (
-                    StatusCode::INTERNAL_SERVER_ERROR,
-                    "something went wrong; it was logged".to_string(),
-                )
-            }
-        };
-        (status, Json(json!({ "error": message }))).into_response()
-    }
-}
-
-async fn summaries(
-    state: &AppState,
-    params: &FilterParams,
-) -> Result<Vec<RunSummary>, ReviewError> {
+async fn summaries(state: &AppState, params: &FilterParams) -> Result<Vec<RunSummary>, WebError> {
     let filters = Filters::parse(params)?;
     let listing = listing::list(&state.db, &filters, true).await?;
     Ok(listing.runs.iter().map(RunSummary::of).collect())
@@ -190,7 +182,7 @@ async fn summaries(
 async fn runs_csv(
     State(state): State<AppState>,
     Query(params): Query<FilterParams>,
-) -> Result<Response, ReviewError> {
+) -> Result<Response, WebError> {
     let rows = summaries(&state, &params).await?;
     Ok(csv_response("runs.csv", csv(&RUN_COLUMNS, &rows)))
 }
@@ -199,27 +191,48 @@ async fn runs_csv(
 async fn runs_json(
     State(state): State<AppState>,
     Query(params): Query<FilterParams>,
-) -> Result<Response, ApiError> {
+) -> Result<Response, WebError> {
     let rows = summaries(&state, &params).await?;
     Ok(Json(json!({ "total": rows.len(), "runs": rows })).into_response())
 }
 
 #[tracing::instrument(skip_all)]
-async fn tasks_csv(
-    State(state): State<AppState>,
-    Path(id): Path<String>,
-) -> Result<Response, ReviewError> {
+async fn tasks_csv(State(state): State<AppState>, id: RunId) -> Result<Response, WebError> {
     let review = runs::find(&state, &id).await?;
     let name = format!("run-{}-tasks.csv", review.row.id);
     Ok(csv_response(&name, csv(&TASK_COLUMNS, &tasks_of(&review))))
 }
 
 #[tracing::instrument(skip_all)]
-async fn tasks_json(
-    State(state): State<AppState>,
-    Path(id): Path<String>,
-) -> Result<Response, ApiError> {
+async fn tasks_json(State(state): State<AppState>, id: RunId) -> Result<Response, WebError> {
     let review = runs::find(&state, &id).await?;
     let tasks = tasks_of(&review);
     Ok(Json(json!({ "run": review.row.id, "tasks": tasks })).into_response())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(Serialize)]
+    struct Row {
+        who: String,
+        note: String,
+        delta: f64,
+    }
+
+    #[test]
+    fn a_field_a_spreadsheet_would_run_as_a_formula_stays_text() {
+        let rows = [Row {
+            who: "=HYPERLINK(\"http://evil\",\"x\")".into(),
+            note: "@SUM(A1), +1, -2".into(),
+            delta: -0.5,
+        }];
+        let text = csv(&["who", "note", "delta"], &rows);
+        let line = text.lines().nth(1).unwrap();
+        assert_eq!(
+            line,
+            "\"'=HYPERLINK(\"\"http://evil\"\",\"\"x\"\")\",\"'@SUM(A1), +1, -2\",-0.5"
+        );
+    }
 }

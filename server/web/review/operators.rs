@@ -1,31 +1,45 @@
-//! `/operators/{id}`: an operator's history per job (runs, median cycle time, failures,
+//! `/operators/{operator}`: an operator's history per job (runs, median cycle time, failures,
 //! functional delay), their level over time as a small server-made SVG plot with the reason
-//! of every change, and the supervisor's override form (`POST /operators/{id}/override`),
+//! of every change, and the supervisor's override form (`POST /operators/{operator}/override`),
 //! which writes its audit row like the rule does. The operator list and the engineer's level
 //! form are the workbench's, not this module's.
 
 use askama::Template;
-use axum::Router;
-use axum::extract::{Form, Path, State};
+use axum::extract::{Form, State};
 use axum::response::{Html, IntoResponse, Redirect, Response};
-use axum::routing::{get, post};
 use serde::Deserialize;
 
-use super::{ReviewError, dates, escape, percent, seconds};
-use crate::cell::history::{self, median};
-use crate::cell::levels::top_level;
+use super::{dates, percent, seconds};
+use crate::auth::role::Role;
+use crate::core::status::RunStatus;
+use crate::db::audit::{Action, Record};
 use crate::db::levels::{LevelChangeRow, NewLevelChange, RULE};
 use crate::db::now_ms;
 use crate::db::review::RunQuery;
+use crate::export::escape;
+use crate::review::history::{self, median};
+use crate::review::levels::top_level;
 use crate::web::AppState;
+use crate::web::error::WebError;
+use crate::web::identity::access::Person;
+use crate::web::identity::rules::{Routes, Rule};
+use crate::web::paths::OperatorId;
 
-pub fn router() -> Router<AppState> {
-    Router::new()
-        .route("/operators/{id}", get(operator))
-        .route("/operators/{id}/override", post(override_level))
+pub(crate) fn routes() -> Routes {
+    Routes::new()
+        .get(
+            "/operators/{operator}",
+            Rule::Role(Role::Supervisor),
+            operator,
+        )
+        .post(
+            "/operators/{operator}/override",
+            Rule::Role(Role::Supervisor),
+            override_level,
+        )
 }
 
-pub struct ChangeLine {
+pub(crate) struct ChangeLine {
     pub at: String,
     pub from: i64,
     pub to: i64,
@@ -34,7 +48,7 @@ pub struct ChangeLine {
     pub runs: Vec<i64>,
 }
 
-pub struct JobHistory {
+pub(crate) struct JobHistory {
     pub job_id: i64,
     pub job: String,
     pub level: u32,
@@ -57,13 +71,13 @@ struct OperatorPage {
     jobs: Vec<JobHistory>,
 }
 
-async fn operator(
-    State(state): State<AppState>,
-    Path(id): Path<String>,
-) -> Result<Html<String>, ReviewError> {
-    let missing = || ReviewError::not_found(format!("There is no operator '{id}'."));
-    let number = id.parse::<i64>().map_err(|_| missing())?;
-    let person = state.db.operator(number).await?.ok_or_else(missing)?;
+async fn operator(State(state): State<AppState>, id: OperatorId) -> Result<Html<String>, WebError> {
+    let number = id.0;
+    let person = state
+        .db
+        .operator(number)
+        .await?
+        .ok_or_else(|| id.missing())?;
     let changes = state.db.level_changes(number).await?;
     let mut jobs = Vec::new();
     for job in state.db.jobs().await? {
@@ -79,7 +93,10 @@ async fn operator(
         let mine: Vec<&LevelChangeRow> = changes.iter().filter(|c| c.job_id == job.id).collect();
         let level = state.db.level(number, job.id).await?;
         let top = top_level(&state.db, job.id).await?;
-        let finished: Vec<_> = reviews.iter().filter(|r| r.status == "finished").collect();
+        let finished: Vec<_> = reviews
+            .iter()
+            .filter(|r| r.status == RunStatus::Finished)
+            .collect();
         let mut cycles: Vec<f64> = finished.iter().map(|r| r.fluency.makespan).collect();
         let mut delays: Vec<f64> = finished.iter().map(|r| r.fluency.f_del).collect();
         let first = reviews.iter().map(|r| r.row.started_at).min();
@@ -130,7 +147,7 @@ fn evidence_runs(evidence: &str) -> Vec<i64> {
 
 /// The level over time as a step line: from the first run (or change) to now, a dot at
 /// each change with its reason as a tooltip.
-pub fn level_plot(
+pub(crate) fn level_plot(
     changes: &[&LevelChangeRow],
     level: u32,
     top: u32,
@@ -195,28 +212,32 @@ pub fn level_plot(
 }
 
 #[derive(Debug, Deserialize)]
-pub struct OverrideForm {
+pub(crate) struct OverrideForm {
     pub job: String,
     pub level: String,
     pub reason: String,
-    pub name: String,
 }
 
+/// A supervisor's override, signed by the account that makes it.
 async fn override_level(
     State(state): State<AppState>,
-    Path(id): Path<String>,
+    person: Person,
+    id: OperatorId,
     Form(form): Form<OverrideForm>,
-) -> Result<Response, ReviewError> {
-    let missing = || ReviewError::not_found(format!("There is no operator '{id}'."));
-    let operator = id.parse::<i64>().map_err(|_| missing())?;
-    state.db.operator(operator).await?.ok_or_else(missing)?;
+) -> Result<Response, WebError> {
+    let operator = id.0;
+    state
+        .db
+        .operator(operator)
+        .await?
+        .ok_or_else(|| id.missing())?;
     let job = form
         .job
         .trim()
         .parse::<i64>()
-        .map_err(|_| ReviewError::BadInput(format!("There is no job '{}'.", form.job)))?;
-    if !state.db.jobs().await?.iter().any(|j| j.id == job) {
-        return Err(ReviewError::BadInput(format!("There is no job '{job}'.")));
+        .map_err(|_| WebError::BadRequest(format!("There is no job '{}'.", form.job)))?;
+    if state.db.job(job).await?.is_none() {
+        return Err(WebError::BadRequest(format!("There is no job '{job}'.")));
     }
     let top = top_level(&state.db, job).await?;
     let level = form
@@ -226,35 +247,48 @@ async fn override_level(
         .ok()
         .filter(|l| (1..=top).contains(l))
         .ok_or_else(|| {
-            ReviewError::BadInput(format!(
+            WebError::BadRequest(format!(
                 "The level must be a number from 1 to {top}, not '{}'.",
                 form.level
             ))
         })?;
-    let (reason, name) = (form.reason.trim(), form.name.trim());
+    let reason = form.reason.trim();
     if reason.is_empty() {
-        return Err(ReviewError::BadInput(
+        return Err(WebError::BadRequest(
             "Say why the level is changed.".to_string(),
         ));
     }
-    if name.is_empty() || name.eq_ignore_ascii_case(RULE) {
-        return Err(ReviewError::BadInput(
-            "Give your name: an override is signed by the supervisor who makes it.".to_string(),
-        ));
-    }
+    let name = person.0.name.as_str();
     let from = state.db.level(operator, job).await?;
+    let profile = state
+        .db
+        .operator(operator)
+        .await?
+        .map(|o| o.name)
+        .unwrap_or_default();
+    let audit =
+        Record::new(&person.author(), Action::LevelOverridden, profile).with(serde_json::json!({
+            "operator": operator,
+            "job": job,
+            "from": from,
+            "to": level,
+            "reason": reason,
+        }));
     state
         .db
-        .change_level(&NewLevelChange {
-            operator,
-            job,
-            from,
-            to: level,
-            reason: reason.to_string(),
-            evidence: serde_json::json!({ "runs": [], "override": true }).to_string(),
-            who: name.to_string(),
-            at: now_ms(),
-        })
+        .change_level(
+            &NewLevelChange {
+                operator,
+                job,
+                from,
+                to: level,
+                reason: reason.to_string(),
+                evidence: serde_json::json!({ "runs": [], "override": true }).to_string(),
+                who: name.to_string(),
+                at: now_ms(),
+            },
+            Some(&audit),
+        )
         .await?;
     state.cells.level_set(operator, job, level).await;
     tracing::info!(

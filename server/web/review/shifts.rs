@@ -3,36 +3,38 @@
 //! aborted, with their reasons. A run belongs to the day it started.
 
 use askama::Template;
-use axum::Router;
 use axum::extract::{Query, State};
 use axum::response::Html;
-use axum::routing::get;
 use serde::Deserialize;
 
-use super::{ReviewError, dates, seconds};
-use crate::cell::history::{self, median};
+use super::{dates, seconds};
+use crate::auth::role::Role;
+use crate::core::status::RunStatus;
 use crate::db::now_ms;
 use crate::db::review::RunQuery;
+use crate::review::history::{self, median};
 use crate::web::AppState;
+use crate::web::error::WebError;
+use crate::web::identity::rules::{Routes, Rule};
 
-pub fn router() -> Router<AppState> {
-    Router::new().route("/shifts", get(shift))
+pub(crate) fn routes() -> Routes {
+    Routes::new().get("/shifts", Rule::Role(Role::Supervisor), shift)
 }
 
 #[derive(Debug, Deserialize)]
-pub struct ShiftParams {
+pub(crate) struct ShiftParams {
     pub date: Option<String>,
 }
 
-pub struct Stopped {
+pub(crate) struct Stopped {
     pub run: i64,
-    pub status: String,
+    pub status: RunStatus,
     pub reason: String,
     pub operator: String,
     pub job: String,
 }
 
-pub struct CellShift {
+pub(crate) struct CellShift {
     pub id: i64,
     pub name: String,
     pub runs: usize,
@@ -54,7 +56,7 @@ struct ShiftPage {
 async fn shift(
     State(state): State<AppState>,
     Query(params): Query<ShiftParams>,
-) -> Result<Html<String>, ReviewError> {
+) -> Result<Html<String>, WebError> {
     let day = match params
         .date
         .as_deref()
@@ -63,7 +65,7 @@ async fn shift(
     {
         None => dates::parse_day(&dates::day(now_ms())).unwrap_or(0),
         Some(text) => dates::parse_day(text).ok_or_else(|| {
-            ReviewError::BadInput(format!(
+            WebError::BadRequest(format!(
                 "The date must be a day written YYYY-MM-DD, not '{text}'."
             ))
         })?,
@@ -80,7 +82,10 @@ async fn shift(
         for row in state.db.review_runs(&query, None).await? {
             reviews.push(history::review_row(&state.db, row).await?);
         }
-        let finished: Vec<_> = reviews.iter().filter(|r| r.status == "finished").collect();
+        let finished: Vec<_> = reviews
+            .iter()
+            .filter(|r| r.status == RunStatus::Finished)
+            .collect();
         let mut cycles: Vec<f64> = finished.iter().map(|r| r.fluency.makespan).collect();
         cells.push(CellShift {
             id: cell.id,
@@ -91,10 +96,10 @@ async fn shift(
             failures: reviews.iter().map(|r| r.fluency.failures).sum(),
             stopped: reviews
                 .iter()
-                .filter(|r| r.status == "blocked" || r.status == "aborted")
+                .filter(|r| matches!(r.status, RunStatus::Blocked | RunStatus::Aborted))
                 .map(|r| Stopped {
                     run: r.row.id,
-                    status: r.status.clone(),
+                    status: r.status,
                     reason: r
                         .reason
                         .clone()

@@ -1,4 +1,4 @@
-//! `/capabilities`: the capability-aware cost table (capabilities.md) for a capability file
+//! `/capabilities`: the capability-aware cost table (docs/capabilities.md) for a capability file
 //! pasted into a form, prefilled with the reference cell. Each action's T, D, V and cost per
 //! agent, its cheapest agent, or every problem of the file with its line. Models must be
 //! built in: the page reads no files from the server's disk.
@@ -7,20 +7,20 @@ use std::sync::Mutex;
 
 use askama::Template;
 use axum::Form;
-use axum::Router;
 use axum::extract::State;
 use axum::extract::rejection::FormRejection;
 use axum::http::StatusCode;
 use axum::response::{Html, IntoResponse, Response};
-use axum::routing::{get, post};
 use serde::Deserialize;
 
 use super::problem_lines;
 use super::versions::download;
+use crate::auth::role::Role;
 use crate::capability::{self, ReachCache, Table, file};
 use crate::core::validate::Problem;
 use crate::web::AppState;
 use crate::web::error::WebError;
+use crate::web::identity::rules::{Routes, Rule};
 
 /// The reference cell, what the form holds when it opens.
 const EXAMPLE: &str = include_str!("../../../examples/aluminium-structure.capabilities.toml");
@@ -28,13 +28,18 @@ const EXAMPLE: &str = include_str!("../../../examples/aluminium-structure.capabi
 /// The longest text worked out; the reference file is under 3 KiB.
 const MAX_TEXT: usize = 256 * 1024;
 
-pub fn router() -> Router<AppState> {
-    Router::new()
-        .route("/capabilities", get(show).post(work_out))
-        .route("/capabilities/instance", post(download_instance))
+pub(crate) fn routes() -> Routes {
+    Routes::new()
+        .get("/capabilities", Rule::Role(Role::Engineer), show)
+        .post("/capabilities", Rule::Role(Role::Engineer), work_out)
+        .post(
+            "/capabilities/instance",
+            Rule::Role(Role::Engineer),
+            download_instance,
+        )
 }
 
-pub struct EntryView {
+pub(crate) struct EntryView {
     pub complexity: &'static str,
     pub dexterity: String,
     /// "–" where V is not defined (the agent cannot do the action).
@@ -43,14 +48,14 @@ pub struct EntryView {
     pub cheapest: bool,
 }
 
-pub struct RowView {
+pub(crate) struct RowView {
     pub action: String,
     pub entries: Vec<EntryView>,
     /// The cheapest agent's id; None when no agent can do the action.
     pub agent: Option<String>,
 }
 
-pub struct TableView {
+pub(crate) struct TableView {
     pub agents: Vec<String>,
     pub rows: Vec<RowView>,
 }
