@@ -2,9 +2,11 @@
 //! The shell (command line, later the server) stamps time, persists and sends.
 //!
 //! - [`job`], [`precedence`], [`jobfile`], [`validate`]: what a job is, how it is written,
-//!   and the rules a valid one obeys; [`diff`]: what changed between two versions.
-//! - [`graph`], [`analysis`], [`ways`]: the AND/OR graph, its alternatives and equivalent
-//!   tasks, and which tasks a way of finishing still needs.
+//!   and the rules a valid one obeys; [`warnings`]: what in it does nothing; [`diff`]: what
+//!   changed between two versions.
+//! - [`graph`], [`minimal`], [`analysis`], [`ways`]: the AND/OR graph without what no
+//!   minimal way of finishing needs, its alternatives and equivalent tasks, and which tasks
+//!   a way of finishing still needs.
 //! - [`scheduler`], [`recovery`], [`policy`]: the online scheduler, event in, decisions
 //!   out; which ready task goes first. [`status`]: a run's status and an instruction's
 //!   kind as the screen and the review name them. [`presence`]: the grace period of an
@@ -22,6 +24,7 @@ pub mod generate;
 pub(crate) mod graph;
 pub mod job;
 pub mod jobfile;
+pub(crate) mod minimal;
 pub(crate) mod planning;
 pub mod policy;
 pub mod precedence;
@@ -33,5 +36,6 @@ pub mod sim;
 pub mod status;
 pub mod timings;
 pub mod validate;
+pub(crate) mod warnings;
 pub(crate) mod ways;
 mod ways_exact;
