@@ -8,15 +8,17 @@
 //!   index, cached; [`effort`]: the fatigue-recovery model.
 //! - [`cost`]: the indices, the cost, and the table with its allocation; [`instance`]: the
 //!   table as a planning instance, for the planner to allocate from.
+//! - [`generate`]: the costliest capability file within the limits, for benchmarks and tests.
 
 pub(crate) mod cost;
 pub(crate) mod effort;
 pub mod file;
+pub mod generate;
 pub(crate) mod instance;
 pub(crate) mod kinematics;
 pub(crate) mod math;
-pub(crate) mod reach;
+pub mod reach;
 pub(crate) mod urdf;
 
-pub use cost::{Table, table};
+pub use cost::{Capabilities, Table, table, table_on};
 pub use reach::ReachCache;

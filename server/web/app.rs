@@ -68,7 +68,7 @@ impl Application {
                 silence: settings.silence(),
                 static_dir: settings.static_dir.clone(),
                 closing: closing_rx,
-                reach: Default::default(),
+                cost_tables: Default::default(),
                 heavy: Heavy::new(&settings.heavy_work),
                 gate,
             },

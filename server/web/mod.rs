@@ -35,7 +35,7 @@ pub(crate) mod users;
 pub(crate) mod workbench;
 
 use std::path::{Path, PathBuf};
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 use std::time::Duration;
 
 use axum::Router;
@@ -43,7 +43,6 @@ use axum::middleware;
 use tokio::sync::watch;
 
 use self::identity::rules::Routes;
-use crate::capability::ReachCache;
 use crate::cell::Cells;
 use crate::db::Db;
 use heavy::Heavy;
@@ -61,10 +60,8 @@ pub(crate) struct AppState {
     pub static_dir: Option<PathBuf>,
     /// Turns true when the server shuts down, so open WebSockets close.
     pub closing: watch::Receiver<bool>,
-    /// Reachability worked out for the cost tables, kept for the server's life: a second
-    /// table of the same cell reuses it (it costs seconds in a debug build). A std mutex,
-    /// held only on a blocking thread while a table is worked out.
-    pub reach: Arc<Mutex<ReachCache>>,
+    /// The cost tables' reachability, kept for the server's life, and their bound.
+    pub cost_tables: Arc<workbench::capabilities::CostTables>,
     /// The bound on the pages' heavy work, shared by every page.
     pub heavy: Heavy,
     /// Sign-ins and the sessions they leave (identity::gate).
