@@ -175,10 +175,8 @@ mod tests {
         assert!(named > MAX_PRECEDENCE_IDS * 9 / 10, "{named}");
     }
 
-    // Since main's minimal ways (merged into harden) the scheduler blocks a dense job at
-    // once, "no way to finish the job is left", from dense(19, 5) on, although doing every
-    // task in order finishes it. Run it with --ignored once that is mended.
-    #[ignore = "the scheduler finds no way to finish a dense job (see the comment)"]
+    // Nearly every derivation of a dense job holds a task another route makes up for: the
+    // exact search once gave up on all of them and blocked the job at once.
     #[test]
     fn a_small_dense_job_runs_to_the_end() {
         let small = dense(60, 8);

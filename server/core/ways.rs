@@ -43,8 +43,10 @@ pub(crate) enum Class {
 /// Running tasks tracked one bit each; a cell has fewer actors than this.
 const MAX_RUNNING: usize = 6;
 
-/// Steps of the exact search before it gives up (and answers no).
-const BUDGET: usize = 200_000;
+/// Steps of the exact search before it gives up (and answers no). A search that ends in
+/// no may spend all of it, once per task asked about: at 200,000 a run of the densest
+/// 400-task job took 8 s of scheduling, at 20,000 it takes 2.7 s (release build).
+const BUDGET: usize = 20_000;
 
 /// A set of subsets of the running tasks (bit `s` set: subset `s` can be reached).
 type Family = u64;

@@ -2,9 +2,9 @@
 //! tasks that finishes the job, that contains every task of a given set? A depth-first
 //! search from the end over derivations (one alternative at each OR it meets), with its
 //! choices on an explicit stack and its moves on a trail that backtracking undoes. A
-//! derivation that reaches every wanted task is a set of tasks that finishes the job; it is
-//! a way when it is also minimal, which one pass over its formulas tells. See `ways` for
-//! the model.
+//! derivation that reaches every wanted task is a set of tasks that finishes the job; the
+//! tasks in it that are not wanted and that others make up for are taken out, and what is
+//! left is a way when no wanted task can be taken out either. See `ways` for the model.
 //!
 //! Finding such a set is hard in general (it contains the question whether a task is in
 //! some minimal hitting set), so the search has a budget of steps. It tries first the
@@ -128,7 +128,7 @@ impl<'a> Search<'a> {
             let Some(n) = self.pop() else {
                 // The check reads every formula of the derivation: it counts as that many steps.
                 self.steps += self.way.len();
-                if self.covered == self.all && self.minimal() {
+                if self.covered == self.all && self.shrinks_to_way() {
                     return true;
                 }
                 if !self.backtrack() {
@@ -272,47 +272,71 @@ impl<'a> Search<'a> {
 
     /// Whether a node holds over the done tasks and the tasks chosen so far.
     fn holds_now(&self, n: NodeIx) -> bool {
+        self.holds_over(n, &self.in_way)
+    }
+
+    /// Whether the derivation, with the tasks that are not wanted taken out while it still
+    /// finishes, is a way. On a dense graph nearly every derivation holds a task some other
+    /// route makes up for, so backtracking until one is minimal as it stands can take
+    /// exponentially long; taking such tasks out finds the way inside it. Tasks are tried
+    /// from the end down, so each is weighed after every task whose formula names it, and
+    /// one pass leaves every task not wanted needed. The result is a way when no wanted
+    /// task can be taken out either.
+    fn shrinks_to_way(&mut self) -> bool {
+        let mut kept = self.in_way.clone();
+        // Each task weighed reads the formulas that name it: they count as steps.
+        let mut read = 0;
+        for &x in self.graph.topo.iter().rev() {
+            if kept[x] && !self.wanted(x) {
+                read += self.graph.uses[x].len();
+                self.removable(x, &mut kept);
+            }
+        }
+        let way = self.way.iter().filter(|&&x| kept[x] && self.wanted(x));
+        let minimal = way.clone().all(|&x| {
+            read += self.graph.uses[x].len();
+            !self.removable(x, &mut kept.clone())
+        });
+        self.steps += read;
+        minimal
+    }
+
+    fn wanted(&self, x: TaskIx) -> bool {
+        self.bit[x] != 0
+    }
+
+    /// Takes `x` out of `kept` when every formula of a kept task that names it, and the
+    /// end, still hold without it; leaves `kept` as it was otherwise.
+    fn removable(&self, x: TaskIx, kept: &mut [bool]) -> bool {
+        kept[x] = false;
+        let holds = self.graph.uses[x].iter().all(|&atom| {
+            let root = self.top(atom);
+            match self.graph.owner[root] {
+                Owner::Task(o) if !kept[o] => true,
+                _ => self.holds_over(root, kept),
+            }
+        });
+        if !holds {
+            kept[x] = true;
+        }
+        holds
+    }
+
+    /// The top node of the formula a node is part of.
+    fn top(&self, mut n: NodeIx) -> NodeIx {
+        while let Some(p) = self.graph.parent[n] {
+            n = p;
+        }
+        n
+    }
+
+    /// Whether a node holds over the done tasks and the tasks in `kept`.
+    fn holds_over(&self, n: NodeIx, kept: &[bool]) -> bool {
         match &self.graph.nodes[n] {
             Node::True => true,
-            Node::Atom(u) => self.class[*u] == Class::Done || self.in_way[*u],
-            Node::And(cs) => cs.iter().all(|&c| self.holds_now(c)),
-            Node::Or(cs) => cs.iter().any(|&c| self.holds_now(c)),
-        }
-    }
-
-    /// Whether every task of the derivation is needed: taking it out makes the formula of
-    /// another of its tasks, or the end, fail.
-    fn minimal(&self) -> bool {
-        let mut needed = vec![false; self.class.len()];
-        let formulas = self.way.iter().map(|&y| self.graph.roots[y]);
-        for root in formulas.chain([self.graph.end]) {
-            for x in self.critical(root).unwrap_or_default() {
-                needed[x] = true;
-            }
-        }
-        self.way.iter().all(|&x| needed[x])
-    }
-
-    /// `None` when the node does not hold over the derivation and the done tasks;
-    /// otherwise the tasks of the derivation without any one of which it would not.
-    fn critical(&self, n: NodeIx) -> Option<Vec<TaskIx>> {
-        match &self.graph.nodes[n] {
-            Node::True => Some(Vec::new()),
-            Node::Atom(u) if self.class[*u] == Class::Done => Some(Vec::new()),
-            Node::Atom(u) => self.in_way[*u].then(|| vec![*u]),
-            Node::And(cs) => {
-                let mut all = Vec::new();
-                for &c in cs {
-                    all.extend(self.critical(c)?);
-                }
-                all.sort_unstable();
-                all.dedup();
-                Some(all)
-            }
-            Node::Or(cs) => cs
-                .iter()
-                .filter_map(|&c| self.critical(c))
-                .reduce(|a, b| a.into_iter().filter(|x| b.contains(x)).collect()),
+            Node::Atom(u) => self.class[*u] == Class::Done || kept[*u],
+            Node::And(cs) => cs.iter().all(|&c| self.holds_over(c, kept)),
+            Node::Or(cs) => cs.iter().any(|&c| self.holds_over(c, kept)),
         }
     }
 }
