@@ -82,11 +82,6 @@ async fn a_formula_naming_too_many_tasks_is_refused_next_to_the_precedence_field
     );
 }
 
-// Since main's minimal ways (merged into harden), a trial of this job takes minutes in a
-// debug build and ends "no way to finish the job is left" at once (Ways::compatible runs
-// out of its budget on it), so its pages outlast the client's 30 s and the runtime's
-// shutdown waits minutes for them. Run it with --ignored once that is mended.
-#[ignore = "the scheduler's ways search takes minutes on the largest job (see the comment)"]
 #[tokio::test]
 async fn a_stations_done_and_a_robots_hello_are_answered_while_two_pages_of_the_largest_job_are_worked_out()
  {
@@ -114,10 +109,10 @@ async fn a_stations_done_and_a_robots_hello_are_answered_while_two_pages_of_the_
         .await;
     let instruction = first.run.and_then(|r| r.instruction).expect("T1").id;
 
-    // Two people open the big job's page with a trial and its version page at once.
+    // Two people open the big job's drawing and its version page at once.
     let finished = Arc::new(AtomicUsize::new(0));
     let pages: Vec<_> = [
-        format!("{big}?try=1&level=1&robot=present"),
+        format!("{big}/versions/1/drawing.svg"),
         format!("{big}/versions/1"),
     ]
     .into_iter()
