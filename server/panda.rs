@@ -3,13 +3,14 @@
 //! some jitter), sends feedback, and reports the result, failing where told. It remembers
 //! its goals across connections: a goal sent again after a reconnect is not run twice, and
 //! if it had finished, its result is sent again. It reconnects with backoff when the
-//! server goes away.
+//! server goes away or refuses its hello, with the token it has then (an in-process Panda
+//! follows its robot's token as an admin changes it: `tokens`).
 
 use std::collections::{HashMap, VecDeque};
 use std::time::Duration;
 
 use futures_util::{SinkExt, StreamExt};
-use tokio::sync::mpsc;
+use tokio::sync::{mpsc, watch};
 use tokio::task::JoinHandle;
 use tokio::time::{Instant, interval, sleep};
 use tokio_tungstenite::tungstenite::Message;
@@ -24,6 +25,9 @@ pub struct PandaSettings {
     pub actor: String,
     /// The token set for the robot on `/cells`, if any.
     pub token: Option<String>,
+    /// Where the current token comes from, when it may change while the Panda runs (the
+    /// in-process Panda's: `Application::in_process_robot`); it wins over `token`.
+    pub tokens: Option<watch::Receiver<Option<String>>>,
     /// Factor on nominal durations: 1.0 real time, 0.01 a hundred times faster.
     pub speed: f64,
     /// Fail the next attempt of each task listed (repeat a task to fail later attempts).
@@ -41,6 +45,7 @@ impl Default for PandaSettings {
             cell: 1,
             actor: "panda".to_string(),
             token: None,
+            tokens: None,
             speed: 1.0,
             fail: Vec::new(),
             fail_rate: 0.0,
@@ -75,6 +80,8 @@ struct Panda {
     goals: HashMap<String, Goal>,
     /// Messages from running goals (feedback, results) to send.
     reports: mpsc::UnboundedSender<FromRobot>,
+    /// The server welcomed this connection's hello.
+    welcomed: bool,
 }
 
 /// Runs the simulated Panda until the task is dropped or aborted.
@@ -90,6 +97,7 @@ pub async fn run(settings: PandaSettings) {
         failures,
         goals: HashMap::new(),
         reports,
+        welcomed: false,
     };
     let address = format!(
         "{}/ws/robot/{}",
@@ -98,6 +106,9 @@ pub async fn run(settings: PandaSettings) {
     );
     let mut backoff = Duration::from_millis(100);
     loop {
+        if let Some(tokens) = &panda.settings.tokens {
+            panda.settings.token = tokens.borrow().clone();
+        }
         match tokio_tungstenite::connect_async_with_config(
             address.as_str(),
             Some(client_config()),
@@ -107,8 +118,10 @@ pub async fn run(settings: PandaSettings) {
         {
             Ok((socket, _)) => {
                 tracing::info!(%address, "panda connected");
-                backoff = Duration::from_millis(100);
-                panda.session(socket, &mut incoming).await;
+                // A hello refused again and again waits the longer backoff between tries.
+                if panda.session(socket, &mut incoming).await {
+                    backoff = Duration::from_millis(100);
+                }
                 tracing::warn!(%address, "panda disconnected; reconnecting");
             }
             Err(err) => tracing::debug!(%address, %err, "panda cannot connect yet"),
@@ -119,8 +132,14 @@ pub async fn run(settings: PandaSettings) {
 }
 
 impl Panda {
-    /// One connection: hello, then goals in and reports out until it breaks.
-    async fn session<S>(&mut self, socket: S, incoming: &mut mpsc::UnboundedReceiver<FromRobot>)
+    /// One connection: hello, then goals in and reports out until it breaks, or until the
+    /// server refuses the hello (an error before the welcome: a wrong or old token) or
+    /// closes it. Whether the server welcomed it.
+    async fn session<S>(
+        &mut self,
+        socket: S,
+        incoming: &mut mpsc::UnboundedReceiver<FromRobot>,
+    ) -> bool
     where
         S: StreamExt<Item = Result<Message, tokio_tungstenite::tungstenite::Error>>
             + SinkExt<Message>
@@ -131,8 +150,9 @@ impl Panda {
             actor: self.settings.actor.clone(),
             token: self.settings.token.clone(),
         };
+        self.welcomed = false;
         if send(&mut sink, &hello).await.is_err() {
-            return;
+            return false;
         }
         // Results the server may have missed go again when it sends their goals again.
         let mut beat = interval(self.settings.heartbeat);
@@ -142,29 +162,34 @@ impl Panda {
                 message = stream.next() => match message {
                     Some(Ok(Message::Text(text))) => {
                         heard = Instant::now();
-                        for answer in self.on_message(text.as_str()) {
-                            if send(&mut sink, &answer).await.is_err() { return; }
+                        let answers = match self.on_message(text.as_str()) {
+                            Some(answers) => answers,
+                            None => return false,
+                        };
+                        for answer in answers {
+                            if send(&mut sink, &answer).await.is_err() { return self.welcomed; }
                         }
                     }
-                    Some(Ok(Message::Close(_))) | None | Some(Err(_)) => return,
+                    Some(Ok(Message::Close(_))) | None | Some(Err(_)) => return self.welcomed,
                     Some(Ok(_)) => heard = Instant::now(),
                 },
                 Some(report) = incoming.recv() => {
                     if let FromRobot::Result { goal_id, .. } = &report {
                         self.goals.insert(goal_id.clone(), Goal::Finished(report.clone()));
                     }
-                    if send(&mut sink, &report).await.is_err() { return; }
+                    if send(&mut sink, &report).await.is_err() { return self.welcomed; }
                 }
                 _ = beat.tick() => {
-                    if heard.elapsed() > self.settings.heartbeat * 3 { return; }
-                    if send(&mut sink, &FromRobot::Heartbeat).await.is_err() { return; }
+                    if heard.elapsed() > self.settings.heartbeat * 3 { return self.welcomed; }
+                    if send(&mut sink, &FromRobot::Heartbeat).await.is_err() { return self.welcomed; }
                 }
             }
         }
     }
 
-    fn on_message(&mut self, text: &str) -> Vec<FromRobot> {
-        match protocol::parse::<ToRobot>(text) {
+    /// The answers to a server message; `None` when it refused the hello.
+    fn on_message(&mut self, text: &str) -> Option<Vec<FromRobot>> {
+        Some(match protocol::parse::<ToRobot>(text) {
             Ok(ToRobot::Goal {
                 goal_id,
                 task,
@@ -184,16 +209,24 @@ impl Panda {
                 }
                 Vec::new()
             }
+            Ok(ToRobot::Error { message }) if !self.welcomed => {
+                tracing::warn!(%message, "the server refused the panda's hello");
+                return None;
+            }
             Ok(ToRobot::Error { message }) => {
                 tracing::warn!(%message, "the server refused a panda message");
                 Vec::new()
             }
-            Ok(ToRobot::Welcome { .. } | ToRobot::Heartbeat) => Vec::new(),
+            Ok(ToRobot::Welcome { .. }) => {
+                self.welcomed = true;
+                Vec::new()
+            }
+            Ok(ToRobot::Heartbeat) => Vec::new(),
             Err(err) => {
                 tracing::warn!(%err, "the panda cannot read a server message");
                 Vec::new()
             }
-        }
+        })
     }
 
     fn start(&mut self, goal_id: String, task: &str, nominal: f64) {
@@ -268,6 +301,7 @@ mod tests {
             failures,
             goals: HashMap::new(),
             reports,
+            welcomed: true,
         };
         (panda, incoming)
     }
@@ -293,8 +327,11 @@ mod tests {
         let accepted = FromRobot::Accepted {
             goal_id: "g1".into(),
         };
-        assert_eq!(panda.on_message(&goal("g1", "T4")), vec![accepted.clone()]);
-        assert_eq!(panda.on_message(&goal("g1", "T4")), vec![accepted]);
+        assert_eq!(
+            panda.on_message(&goal("g1", "T4")),
+            Some(vec![accepted.clone()])
+        );
+        assert_eq!(panda.on_message(&goal("g1", "T4")), Some(vec![accepted]));
         let result = loop {
             match incoming.recv().await {
                 Some(r @ FromRobot::Result { .. }) => break r,
@@ -313,7 +350,7 @@ mod tests {
         panda
             .goals
             .insert("g1".into(), Goal::Finished(result.clone()));
-        assert_eq!(panda.on_message(&goal("g1", "T4")), [result]);
+        assert_eq!(panda.on_message(&goal("g1", "T4")), Some(vec![result]));
         assert_eq!(panda.goals.len(), 1);
     }
 

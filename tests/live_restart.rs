@@ -3,10 +3,10 @@
 //! was, the HMI and the Panda reconnect, and each task execution is logged exactly once.
 
 use std::collections::HashMap;
-use std::process::{Child, Command, Stdio};
 use std::time::Duration;
 
 use crate::common::people::{enrol, sign_in_at};
+use crate::common::server::Server;
 use crate::common::{Hmi, free_port, tasks};
 use tandem::core::status::RunStatus;
 use tandem::db::Db;
@@ -14,48 +14,8 @@ use tandem::db::states::ExecutionOutcome;
 use tandem::panda::{self, PandaSettings};
 use tandem::protocol::FromHmi;
 
-/// The server process; killed when dropped, so a failing test leaves nothing behind.
-struct Server(Child);
-
-impl Server {
-    fn kill(&mut self) {
-        let _ = self.0.kill(); // SIGKILL on Unix
-        let _ = self.0.wait();
-    }
-}
-
-impl Drop for Server {
-    fn drop(&mut self) {
-        self.kill();
-    }
-}
-
 fn serve(port: u16, database: &str) -> Server {
-    let child = Command::new(env!("CARGO_BIN_EXE_tandem"))
-        .args(["serve", "--bind", &format!("127.0.0.1:{port}")])
-        .args(["--database", database, "--robot-grace", "10"])
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .expect("tandem serve starts");
-    Server(child)
-}
-
-/// The database of the server on `port`, once the server has made it (it migrates and
-/// seeds first; a second process opening it meanwhile would race it).
-async fn ready(port: u16, database: &str) -> Db {
-    let deadline = tokio::time::Instant::now() + crate::common::WAIT;
-    while tokio::net::TcpStream::connect(("127.0.0.1", port))
-        .await
-        .is_err()
-    {
-        assert!(
-            tokio::time::Instant::now() < deadline,
-            "the server did not start"
-        );
-        tokio::time::sleep(Duration::from_millis(50)).await;
-    }
-    Db::open(database).await.expect("the database opens")
+    Server::start(port, database, &["--robot-grace", "10"])
 }
 
 #[tokio::test]
@@ -71,7 +31,7 @@ async fn a_run_killed_with_sigkill_continues_after_a_restart_and_logs_each_task_
         ..PandaSettings::default()
     }));
     let hmi_url = format!("ws://127.0.0.1:{port}/ws/hmi/1");
-    let db = ready(port, &database).await;
+    let db = server.ready_db().await;
     let mut key = enrol(&db, 1).await;
     sign_in_at(&db, &mut key, "Nora Novice").await;
     let mut hmi = Hmi::connect_retrying(&hmi_url, &db, key.clone()).await;
@@ -139,37 +99,16 @@ async fn a_run_killed_with_sigkill_continues_after_a_restart_and_logs_each_task_
     );
     assert!(count.values().all(|&n| n == 1), "{count:?}");
     let events = db.run_events(run.id).await.expect("events");
-    let kinds: Vec<&str> = events
-        .iter()
-        .filter(|e| e.event.contains("actor_"))
-        .map(|e| e.event.as_str())
-        .collect();
-    assert_eq!(
-        kinds,
-        [
-            r#"{"type":"actor_left","actor":"panda"}"#,
-            r#"{"type":"actor_joined","actor":"panda"}"#
-        ],
-        "the restart shows in the log as the panda leaving and coming back"
+    assert!(
+        events.iter().all(|e| !e.event.contains("actor_")),
+        "the panda was back within its grace: the restart is no leaving of the robot"
     );
     server.kill();
 }
 
 /// `tandem serve --with-panda` on `database`, its robot connecting as cell 1's panda.
-fn serve_with_panda(port: u16, database: &str) -> Server {
-    let child = Command::new(env!("CARGO_BIN_EXE_tandem"))
-        .args([
-            "serve",
-            "--with-panda",
-            "--bind",
-            &format!("127.0.0.1:{port}"),
-        ])
-        .args(["--database", database])
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .expect("tandem serve starts");
-    Server(child)
+pub fn serve_with_panda(port: u16, database: &str) -> Server {
+    Server::start(port, database, &["--with-panda"])
 }
 
 #[tokio::test]
@@ -179,7 +118,7 @@ async fn the_in_process_panda_connects_in_the_demo_and_after_its_robot_was_given
     let port = free_port();
     let hmi_url = format!("ws://127.0.0.1:{port}/ws/hmi/1");
     let mut server = serve_with_panda(port, &database);
-    let db = ready(port, &database).await;
+    let db = server.ready_db().await;
     let key = enrol(&db, 1).await;
     let mut hmi = Hmi::connect_retrying(&hmi_url, &db, key.clone()).await;
     hmi.wait_for_robot().await;

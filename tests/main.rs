@@ -19,6 +19,7 @@ mod jobfile;
 mod live_bad_input;
 mod live_cell;
 mod live_policy;
+mod live_presence;
 mod live_restart;
 mod live_robot;
 mod planner;

@@ -20,7 +20,7 @@ pub(crate) mod tally;
 pub(crate) mod view;
 
 use std::collections::BTreeMap;
-use std::sync::{Arc, RwLock, RwLockReadGuard, RwLockWriteGuard};
+use std::sync::{Arc, Mutex, RwLock, RwLockReadGuard, RwLockWriteGuard};
 use std::time::Duration;
 
 use tokio::sync::{mpsc, oneshot, watch};
@@ -86,6 +86,11 @@ pub enum Command {
         actor: String,
         conn: u64,
     },
+    /// A new token was made for the robot `actor`: its connection, made with the old one,
+    /// is closed.
+    NewToken {
+        actor: String,
+    },
     /// An operator's level for a job was set by hand: their open run of that job, if any,
     /// takes it at once (docs/scheduling.md: a level change is an event of the run).
     LevelSet {
@@ -139,6 +144,10 @@ pub(crate) struct Cells {
     cells: Arc<RwLock<BTreeMap<i64, CellHandle>>>,
     db: Db,
     settings: CellSettings,
+    /// The current token of each robot driven from inside this process (the simulated
+    /// Panda of `serve --with-panda`), by (cell, actor): a token made on `/cells` reaches
+    /// it here, as only the token's hash is stored.
+    in_process: Arc<Mutex<BTreeMap<(i64, String), watch::Sender<Option<String>>>>>,
 }
 
 impl Cells {
@@ -148,6 +157,7 @@ impl Cells {
             cells: Arc::default(),
             db: db.clone(),
             settings: settings.clone(),
+            in_process: Arc::default(),
         };
         for row in db.cells().await? {
             cells.open(row.id).await?;
@@ -179,6 +189,43 @@ impl Cells {
                 level,
             })
             .await;
+        }
+    }
+
+    /// The token of a robot this process drives, `token` now and each new one made on
+    /// `/cells` from now on.
+    pub(crate) fn in_process_robot(
+        &self,
+        cell: i64,
+        actor: &str,
+        token: Option<String>,
+    ) -> watch::Receiver<Option<String>> {
+        let (feed, current) = watch::channel(token);
+        self.in_process
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .insert((cell, actor.to_string()), feed);
+        current
+    }
+
+    /// A robot of a cell has the new `token`: a robot this process drives learns it, and
+    /// the connection made with the old one is closed (the robot has the grace period to
+    /// come back with the new one before its run learns it left).
+    pub(crate) async fn new_token(&self, cell: i64, actor: &str, token: &str) {
+        if let Some(feed) = self
+            .in_process
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .get(&(cell, actor.to_string()))
+        {
+            feed.send_replace(Some(token.to_string()));
+        }
+        if let Some(handle) = self.get(cell) {
+            handle
+                .tell(Command::NewToken {
+                    actor: actor.to_string(),
+                })
+                .await;
         }
     }
 

@@ -65,6 +65,7 @@ impl Cell {
             tracing::warn!(cell = self.id, %actor, "a second connection took over the robot");
         }
         tracing::info!(cell = self.id, %actor, "robot connected");
+        self.presence.back(&actor);
         let away = self.live.as_ref().is_some_and(|l| {
             l.is_open()
                 && l.run
@@ -113,25 +114,53 @@ impl Cell {
     }
 
     /// The robot is away: the run learns it left, and its running goal gets the grace
-    /// period (again, from now, if the run knew it was away: after a restart).
+    /// period.
     pub(super) async fn robot_left(&mut self, actor: &str) {
-        let present = self.live.as_ref().is_some_and(|l| {
-            l.is_open()
-                && l.run
-                    .actors()
-                    .iter()
-                    .any(|a| a.actor.id == actor && a.available)
-        });
-        if present {
+        if self.counts_as_here(actor) {
             let left = Event::ActorLeft {
                 actor: actor.to_string(),
             };
             if let Err(err) = self.apply(left, None).await {
                 tracing::error!(cell = self.id, %actor, %err, "the robot's leaving was not logged");
             }
-        } else if let Some(live) = &self.live {
-            self.presence.left(&live.run, actor, live.seconds(now_ms()));
         }
+    }
+
+    /// A new token was made for `actor`: the connection made with the old one is told why
+    /// and closed (dropping its sender ends it), and the robot is missing.
+    pub(super) fn new_token(&mut self, actor: &str) {
+        if let Some(link) = self.links.remove(actor) {
+            let message = format!("a new token was made for {actor}: connect again with it");
+            let _ = link.tx.send(ToRobot::Error { message });
+            tracing::info!(cell = self.id, %actor, "a new token closed the robot's connection");
+            self.robot_dropped(actor);
+        }
+    }
+
+    /// The server dropped the robot's connection (it restarted, or made the robot a new
+    /// token): a robot the run counts as here is missing, with the grace period to come
+    /// back before the run learns it left; one the run knew was away gets its whole grace
+    /// again, from now.
+    pub(super) fn robot_dropped(&mut self, actor: &str) {
+        let here = self.counts_as_here(actor);
+        let Some(live) = &self.live else { return };
+        let now = live.seconds(now_ms());
+        if here {
+            self.presence.missing(&live.run, actor, now);
+        } else {
+            self.presence.left(&live.run, actor, now);
+        }
+    }
+
+    /// The open run counts `actor` as here (it has not logged it leaving).
+    fn counts_as_here(&self, actor: &str) -> bool {
+        self.live.as_ref().is_some_and(|l| {
+            l.is_open()
+                && l.run
+                    .actors()
+                    .iter()
+                    .any(|a| a.actor.id == actor && a.available)
+        })
     }
 
     /// When the next grace period ends, on the tokio clock.
@@ -142,11 +171,24 @@ impl Cell {
         Some(Instant::now() + Duration::from_millis(wait))
     }
 
-    /// The robots whose grace has ended lose their goal: a restorable failure, logged with
-    /// a note saying why.
+    /// A missing robot whose grace has ended is logged as having left; a robot away whose
+    /// grace has ended loses its goal: a restorable failure. Each is logged with a note
+    /// saying why.
     pub(super) async fn grace_over(&mut self) {
         let Some(live) = &self.live else { return };
         let now = live.seconds(now_ms());
+        for actor in self.presence.not_back(now) {
+            let left = Event::ActorLeft {
+                actor: actor.clone(),
+            };
+            let note = Some(format!(
+                "{actor} did not connect again in time after the server dropped its connection"
+            ));
+            if let Err(err) = self.apply(left, note).await {
+                tracing::error!(cell = self.id, %actor, %err, "the robot's leaving was not logged");
+            }
+        }
+        let Some(live) = &self.live else { return };
         for lapse in self.presence.handle_timeout(&live.run, now) {
             let note = Some(format!(
                 "{} left and did not come back in time",

@@ -167,11 +167,13 @@ impl Cell {
                 let _ = reply.send(self.robot_message(&actor, conn, message).await);
             }
             Command::RobotGone { actor, conn } => self.robot_gone(&actor, conn).await,
+            Command::NewToken { actor } => self.new_token(&actor),
         }
     }
 
-    /// Rebuilds the cell's last run from the log; robots are not connected yet, so an open
-    /// run learns that they left (and their running goals get the grace period to return).
+    /// Rebuilds the cell's last run from the log. Robots are not connected yet: each gets
+    /// the grace period to come back before an open run learns it left (a restart is no
+    /// robot's leaving), and one the log has away gets its whole grace again.
     async fn restore(&mut self) -> Result<(), sqlx::Error> {
         let Some(row) = self.db.last_run(self.id).await? else {
             return Ok(());
@@ -206,7 +208,7 @@ impl Cell {
             Err(err) => tracing::error!(run = row.id, %err, "the run cannot be replayed"),
         }
         for robot in self.robots.clone() {
-            self.robot_left(&robot).await;
+            self.robot_dropped(&robot);
         }
         Ok(())
     }

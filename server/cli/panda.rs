@@ -69,6 +69,7 @@ pub(super) fn run(args: &PandaArgs) -> ExitCode {
         cell: args.cell,
         actor: args.actor.clone(),
         token: args.token.clone(),
+        tokens: None,
         speed: args.speed,
         fail: args.fail.clone(),
         fail_rate: args.fail_rate,

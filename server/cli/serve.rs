@@ -129,11 +129,12 @@ async fn serve(settings: &Settings) -> ExitCode {
     if settings.with_panda {
         let defaults = PandaSettings::default();
         let token = panda_token(app.db(), defaults.cell, &defaults.actor).await;
+        let tokens = app.in_process_robot(defaults.cell, &defaults.actor, token);
         let panda = PandaSettings {
             url: format!("ws://{address}"),
             speed: settings.panda_speed,
             heartbeat: settings.heartbeat,
-            token,
+            tokens: Some(tokens),
             ..defaults
         };
         tokio::spawn(panda::run(panda));
@@ -147,7 +148,8 @@ async fn serve(settings: &Settings) -> ExitCode {
     }
 }
 
-/// The token the in-process Panda connects with. In the demo cell a robot never given a
+/// The token the in-process Panda connects with at start (one an admin makes on `/cells`
+/// later reaches it through `Application::in_process_robot`). In the demo cell a robot never given a
 /// token needs none, so a separate `tandem panda` can join the demo as well; otherwise (a
 /// token was made, or the cell is no demo) the Panda gets a new one at every start, as only
 /// a hash of the old one is kept, and the old one stops working.

@@ -6,6 +6,12 @@
 //! in time, each to be failed as restorable. The caller sleeps until the deadline (the cell
 //! runtime on the wall clock, the simulator on its own) and logs the failure as an event,
 //! so a replay of the log rebuilds the same run. Times are seconds on the run's clock.
+//!
+//! A connection the server itself dropped (a restart, a new token) is no leaving: the
+//! actor is *missing* ([`Presence::missing`]), the run still counts it as here, and only
+//! when it has not come back by the end of its grace does the run learn that it left
+//! ([`Presence::not_back`]); the task it ran has waited that grace already and fails at
+//! once.
 
 use std::collections::BTreeMap;
 
@@ -36,6 +42,9 @@ pub(crate) struct Presence {
     grace: f64,
     /// Each actor away with a task running, and when its grace ends.
     away: BTreeMap<String, f64>,
+    /// Each actor the run counts as here whose connection the server dropped, and when
+    /// its grace to come back ends.
+    missing: BTreeMap<String, f64>,
 }
 
 impl Presence {
@@ -45,17 +54,53 @@ impl Presence {
         Presence {
             grace: grace.max(0.0),
             away: BTreeMap::new(),
+            missing: BTreeMap::new(),
         }
     }
 
     /// Follows an event the run has just handled at `now`: an actor that left with a task
-    /// running starts its grace; one that came back, or whose task ended, is done with it.
+    /// running starts its grace (unless it was missing: that grace is spent); one that
+    /// came back, or whose task ended, is done with it.
     pub(crate) fn observe(&mut self, run: &Run, event: &Event, now: f64) {
         if let Event::ActorLeft { actor } = event {
-            self.left(run, actor, now);
+            if running_task(run, actor).is_some() {
+                self.away.entry(actor.clone()).or_insert(now + self.grace);
+            }
         }
         self.away
             .retain(|actor, _| running_task(run, actor).is_some());
+    }
+
+    /// The server dropped `actor`'s connection at `now` (it restarted, or the actor's token
+    /// changed) while the run counts it as here: it has the grace to come back before the
+    /// run learns it left. Nothing for a run that has ended.
+    pub(crate) fn missing(&mut self, run: &Run, actor: &str, now: f64) {
+        if run.status().kind().is_open() {
+            self.missing.insert(actor.to_string(), now + self.grace);
+        }
+    }
+
+    /// `actor` connected again: if it was missing, the run never learns it was gone.
+    pub(crate) fn back(&mut self, actor: &str) {
+        self.missing.remove(actor);
+    }
+
+    /// The missing actors whose grace has ended by `now`, in the order of their ids: the
+    /// run is to learn that each left (`Event::ActorLeft`). The task each ran is then due
+    /// to fail at once, by [`Presence::handle_timeout`]. Each is named once.
+    pub(crate) fn not_back(&mut self, now: f64) -> Vec<String> {
+        let ended: Vec<String> = self
+            .missing
+            .iter()
+            .filter(|(_, deadline)| **deadline <= now)
+            .map(|(actor, _)| actor.clone())
+            .collect();
+        for actor in &ended {
+            if let Some(deadline) = self.missing.remove(actor) {
+                self.away.insert(actor.clone(), deadline);
+            }
+        }
+        ended
     }
 
     /// (Re)starts the grace of `actor`, away with a task running, from `now`: when it left,
@@ -67,9 +112,13 @@ impl Presence {
         }
     }
 
-    /// When the next grace ends, if any actor is away with a task running.
+    /// When the next grace ends, if any actor is away with a task running or missing.
     pub(crate) fn poll_timeout(&self) -> Option<f64> {
-        self.away.values().copied().reduce(f64::min)
+        self.away
+            .values()
+            .chain(self.missing.values())
+            .copied()
+            .reduce(f64::min)
     }
 
     /// The graces that have ended by `now`, in the order of the actors' ids: each its
@@ -190,6 +239,36 @@ mod tests {
         let (mut run, _) = Run::start(&reference(), 1, &[]).expect("a start");
         let mut presence = Presence::new(10.0);
         handle(&mut run, &mut presence, left(), 1.0);
+        assert_eq!(presence.poll_timeout(), None);
+    }
+
+    #[test]
+    fn a_missing_robot_back_in_time_never_left_the_run() {
+        let (run, mut presence) = (robot_on_t3(), Presence::new(10.0));
+        presence.missing(&run, "panda", 12.0);
+        assert_eq!(presence.poll_timeout(), Some(22.0));
+        presence.back("panda");
+        assert_eq!(presence.poll_timeout(), None);
+        assert!(presence.not_back(30.0).is_empty());
+    }
+
+    #[test]
+    fn a_missing_robot_not_back_in_time_leaves_and_loses_its_task_at_once() {
+        let (mut run, mut presence) = (robot_on_t3(), Presence::new(10.0));
+        presence.missing(&run, "panda", 12.0);
+        assert!(presence.not_back(21.9).is_empty());
+        assert!(presence.handle_timeout(&run, 21.9).is_empty());
+        assert_eq!(presence.not_back(22.0), ["panda"]);
+        handle(&mut run, &mut presence, left(), 22.0);
+        assert_eq!(presence.poll_timeout(), Some(22.0), "its grace is spent");
+        let lapses = presence.handle_timeout(&run, 22.0);
+        assert_eq!(
+            lapses,
+            [Lapse {
+                actor: "panda".into(),
+                task: "T3".into()
+            }]
+        );
         assert_eq!(presence.poll_timeout(), None);
     }
 

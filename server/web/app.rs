@@ -81,6 +81,18 @@ impl Application {
         &self.state.db
     }
 
+    /// The token a robot driven from inside this process (the simulated Panda of
+    /// `serve --with-panda`) connects with: `token` now, and each new one an admin makes on
+    /// `/cells` from then on.
+    pub fn in_process_robot(
+        &self,
+        cell: i64,
+        actor: &str,
+        token: Option<String>,
+    ) -> watch::Receiver<Option<String>> {
+        self.state.cells.in_process_robot(cell, actor, token)
+    }
+
     /// Serves until `shutdown` completes.
     pub async fn run_until(
         self,

@@ -76,7 +76,9 @@ async fn serve(socket: WebSocket, cell: CellHandle, state: AppState) {
                 }
                 if send(&mut sink, &ToRobot::Heartbeat).await.is_err() { break; }
             }
-            _ = closing.changed() => break,
+            // A shutdown is no robot's leaving: the run is not told, and at the next start
+            // the robot has its grace period to come back (cell::robots).
+            _ = closing.changed() => return,
         }
         if let Some(message) = reply {
             if send(&mut sink, &ToRobot::Error { message }).await.is_err() {

@@ -11,6 +11,7 @@ pub mod hmi;
 pub mod http;
 pub mod logged;
 pub mod people;
+pub mod server;
 
 use std::net::SocketAddr;
 use std::time::Duration;

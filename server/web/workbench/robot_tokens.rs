@@ -1,6 +1,7 @@
 //! A robot's credential on `/cells`: what the page says of it (only whether a token is set
-//! and when), and an admin's new token, shown once on the page that made it; the previous
-//! token stops working at the robot's next hello. `tandem robots token` does the same.
+//! and when), and an admin's new token, shown once on the page that made it; the robot's
+//! connection made with the previous token is closed at once. `tandem robots token` does the
+//! same from another process, where the old token stops working at the robot's next hello.
 
 use axum::extract::State;
 use axum::http::StatusCode;
@@ -38,7 +39,7 @@ pub(super) fn credential(actor: &ActorRow, demo: bool) -> String {
     }
 }
 
-/// A robot's new token (the old one stops working at its next hello), shown this once.
+/// A robot's new token (the connection made with the old one closes), shown this once.
 async fn new_robot_token(
     State(state): State<AppState>,
     person: Person,
@@ -56,6 +57,7 @@ async fn new_robot_token(
             cell.name()
         )));
     }
+    state.cells.new_token(cell.id, &actor, &token).await;
     let shown = Some((cell.id, actor, token));
     render(&state, Some(&person), String::new(), shown, StatusCode::OK).await
 }
