@@ -55,11 +55,18 @@ impl Default for PandaSettings {
     }
 }
 
-/// A small deterministic random source (xorshift64*), enough for jitter and failure draws.
-struct Dice(u64);
+/// A small deterministic random source (xorshift64*), enough for jitter and failure draws
+/// (and for the test harness's random moments).
+#[derive(Debug, Clone)]
+pub struct Dice(u64);
 
 impl Dice {
-    fn unit(&mut self) -> f64 {
+    pub fn new(seed: u64) -> Dice {
+        Dice(seed.max(1))
+    }
+
+    /// A draw in [0, 1).
+    pub fn unit(&mut self) -> f64 {
         self.0 ^= self.0 >> 12;
         self.0 ^= self.0 << 25;
         self.0 ^= self.0 >> 27;
@@ -92,7 +99,7 @@ pub async fn run(settings: PandaSettings) {
         failures.entry(task.clone()).or_default().push_back(*kind);
     }
     let mut panda = Panda {
-        dice: Dice(settings.seed.max(1)),
+        dice: Dice::new(settings.seed),
         settings,
         failures,
         goals: HashMap::new(),

@@ -15,6 +15,7 @@ mod browser_access;
 mod browser_hmi;
 mod browser_review;
 mod browser_workbench;
+mod crash_loop;
 mod jobfile;
 mod live_bad_input;
 mod live_cell;

@@ -147,8 +147,11 @@ pub(crate) struct Cells {
     /// The current token of each robot driven from inside this process (the simulated
     /// Panda of `serve --with-panda`), by (cell, actor): a token made on `/cells` reaches
     /// it here, as only the token's hash is stored.
-    in_process: Arc<Mutex<BTreeMap<(i64, String), watch::Sender<Option<String>>>>>,
+    in_process: Arc<Mutex<TokenFeeds>>,
 }
+
+/// The current token of each in-process robot, by (cell, actor).
+type TokenFeeds = BTreeMap<(i64, String), watch::Sender<Option<String>>>;
 
 impl Cells {
     /// Starts one task per cell in the database; each rebuilds its open run from the log.

@@ -87,6 +87,15 @@ impl Db {
         &self.pool
     }
 
+    /// SQLite's own check of the whole file (`PRAGMA integrity_check`): `["ok"]` when the
+    /// file is sound, else each problem it found.
+    pub async fn integrity_check(&self) -> Result<Vec<String>, sqlx::Error> {
+        let rows: Vec<(String,)> = sqlx::query_as("PRAGMA integrity_check")
+            .fetch_all(&self.pool)
+            .await?;
+        Ok(rows.into_iter().map(|(line,)| line).collect())
+    }
+
     /// Appends one run event with all it changes; returns once it is committed.
     pub async fn append_event(&self, record: &runs::EventRecord) -> Result<(), writer::WriteError> {
         self.writer.append(record.clone()).await

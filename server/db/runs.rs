@@ -148,6 +148,18 @@ impl Db {
         .await
     }
 
+    /// Every run of a cell, oldest first.
+    pub async fn runs_of_cell(&self, cell: i64) -> Result<Vec<RunRow>, sqlx::Error> {
+        sqlx::query_as(
+            "SELECT id, cell_id, job_version_id, operator_id, level, absent, outcome, reason,
+                 policy, timings, started_at
+             FROM runs WHERE cell_id = ? ORDER BY id",
+        )
+        .bind(cell)
+        .fetch_all(&self.pool)
+        .await
+    }
+
     /// What the cell has logged of `job` (any version): the median time of each task's
     /// actor on it, over the executions done in the cell's ended runs.
     pub(crate) async fn logged_timings(

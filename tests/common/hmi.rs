@@ -25,10 +25,11 @@ pub struct Hmi {
     pub key: StationKey,
 }
 
-/// Opens the station's socket with its cookies; `None` while the server is not there.
-async fn open(url: &str, key: &StationKey) -> Option<Socket> {
+/// Opens a station's socket with its browser's `cookie`; `None` while the server is not
+/// there.
+pub async fn open(url: &str, cookie: &str) -> Option<Socket> {
     let mut request = url.into_client_request().expect("a WebSocket address");
-    let cookie = key.cookie().parse().expect("a cookie header");
+    let cookie = cookie.parse().expect("a cookie header");
     request.headers_mut().insert("cookie", cookie);
     match tokio::time::timeout(
         Duration::from_secs(2),
@@ -57,7 +58,7 @@ impl Hmi {
 
     /// The station of `key` connecting to `url`.
     pub async fn connect_with(url: &str, db: &Db, key: StationKey) -> Hmi {
-        let socket = open(url, &key).await.expect("the HMI connects");
+        let socket = open(url, &key.cookie()).await.expect("the HMI connects");
         let mut hmi = Hmi {
             socket,
             last: Snapshot::default(),
@@ -74,7 +75,7 @@ impl Hmi {
     pub async fn connect_retrying(url: &str, db: &Db, key: StationKey) -> Hmi {
         let deadline = tokio::time::Instant::now() + WAIT;
         loop {
-            if open(url, &key).await.is_some() {
+            if open(url, &key.cookie()).await.is_some() {
                 return Hmi::connect_with(url, db, key).await;
             }
             assert!(
@@ -89,7 +90,7 @@ impl Hmi {
     /// again, as the page does after a sign-in.
     pub async fn sign_in(&mut self, operator: &str) {
         sign_in_at(&self.db, &mut self.key, operator).await;
-        self.socket = open(&self.url, &self.key)
+        self.socket = open(&self.url, &self.key.cookie())
             .await
             .expect("the HMI connects again");
         self.wait_for("the first snapshot", |_| true).await;

@@ -7,11 +7,13 @@
 
 pub mod browser;
 pub mod cli;
+pub mod durability;
 pub mod hmi;
 pub mod http;
 pub mod logged;
 pub mod people;
 pub mod server;
+pub mod station;
 
 use std::net::SocketAddr;
 use std::time::Duration;

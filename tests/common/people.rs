@@ -103,18 +103,23 @@ pub async fn sign_in_at(db: &Db, key: &mut StationKey, name: &str) {
 
 /// Gives the operator `name` a PIN of their own (made from their account's id); the PIN.
 pub async fn give_pin(db: &Db, name: &str) -> String {
+    give_code(db, name, CodeKind::Pin, |id| format!("{:06}", 424_200 + id)).await
+}
+
+/// Gives the operator `name` (made if there is none) a badge of their own, as a badge
+/// scanner types it; the badge.
+pub async fn give_badge(db: &Db, name: &str) -> String {
+    give_code(db, name, CodeKind::Badge, |id| format!("BADGE-{id:06}")).await
+}
+
+async fn give_code(db: &Db, name: &str, kind: CodeKind, code: impl Fn(i64) -> String) -> String {
     let id = account(db, name, &[Role::Operator]).await;
-    let pin = format!("{:06}", 424_200 + id);
+    let code = code(id);
     let key = db.sign_in_key().await.expect("the key");
-    db.set_code(
-        id,
-        CodeKind::Pin,
-        Some(&key.hash(&pin)),
-        &Author::command_line(),
-    )
-    .await
-    .expect("the PIN is set");
-    pin
+    db.set_code(id, kind, Some(&key.hash(&code)), &Author::command_line())
+        .await
+        .expect("the code is set");
+    code
 }
 
 /// A client that is a new enrolled station of `cell`, nobody signed in at it.
