@@ -28,6 +28,7 @@ mod properties;
 mod review;
 mod scenarios;
 mod settings;
+mod soak;
 mod stations;
 mod web_errors;
 mod workbench;

@@ -148,6 +148,14 @@ impl Db {
         .await
     }
 
+    /// How many run events the log holds, over all runs.
+    pub async fn events_logged(&self) -> Result<i64, sqlx::Error> {
+        let (n,): (i64,) = sqlx::query_as("SELECT COUNT(*) FROM run_events")
+            .fetch_one(&self.pool)
+            .await?;
+        Ok(n)
+    }
+
     /// Every run of a cell, oldest first.
     pub async fn runs_of_cell(&self, cell: i64) -> Result<Vec<RunRow>, sqlx::Error> {
         sqlx::query_as(
