@@ -8,10 +8,11 @@
 use std::time::{Duration, Instant};
 
 use crate::common::durability::Durability;
+use crate::common::enrolment;
 use crate::common::free_port;
 use crate::common::people::give_badge;
 use crate::common::server::Server;
-use crate::common::station::{self, Mode, Script, Station};
+use crate::common::station::{Mode, Script, Station};
 use tandem::panda::{self, Dice, PandaSettings};
 use tokio::sync::watch;
 
@@ -53,7 +54,7 @@ async fn crash_loop(kills: usize, seed: u64) -> CrashLoop {
     let mut server = Server::start(port, &database, &[]);
     let db = server.ready_db().await;
     let badge = give_badge(&db, "Crash Loop Operator").await;
-    let cookie = station::sign_in(&db, address, 1, &badge).await;
+    let cookie = enrolment::sign_in(&db, address, 1, &badge).await;
     let jobs = db.jobs().await.expect("jobs");
     let job = jobs
         .iter()

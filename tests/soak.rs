@@ -10,10 +10,11 @@
 use std::time::{Duration, Instant};
 
 use crate::common::durability::Durability;
+use crate::common::enrolment;
 use crate::common::free_port;
 use crate::common::people::give_badge;
 use crate::common::server::Server;
-use crate::common::station::{self, Mode, Script, Station, Tally};
+use crate::common::station::{Mode, Script, Station, Tally};
 use tandem::core::job::ActorKind;
 use tandem::db::Db;
 use tandem::panda::{self, PandaSettings};
@@ -129,7 +130,7 @@ async fn many_cells_for_minutes_stay_flat_and_lose_nothing() {
             ..PandaSettings::default()
         })));
         let badge = give_badge(&db, &format!("Soak Operator {cell}")).await;
-        let cookie = station::sign_in(&db, address, cell, &badge).await;
+        let cookie = enrolment::sign_in(&db, address, cell, &badge).await;
         let script = Script {
             job: job.id,
             think,

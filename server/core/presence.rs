@@ -103,9 +103,9 @@ impl Presence {
         ended
     }
 
-    /// (Re)starts the grace of `actor`, away with a task running, from `now`: when it left,
-    /// or when the server restarted and its connection is gone (it gets the whole period to
-    /// come back). Nothing for an actor that is here or idle.
+    /// Starts the grace of `actor`, away with a task running, again from `now`: the run
+    /// knew it was away when the server restarted, and it gets the whole period to come
+    /// back. Nothing for an actor that is here or idle.
     pub(crate) fn left(&mut self, run: &Run, actor: &str, now: f64) {
         if running_task(run, actor).is_some() {
             self.away.insert(actor.to_string(), now + self.grace);

@@ -8,6 +8,7 @@
 pub mod browser;
 pub mod cli;
 pub mod durability;
+pub mod enrolment;
 pub mod hmi;
 pub mod http;
 pub mod logged;

@@ -1,6 +1,6 @@
 //! A scripted station: what an operator at an enrolled station does, as a program. It is
 //! enrolled by a one-time link and its operator signs in by badge, over HTTP as a browser
-//! does ([`sign_in`]); then it works runs of a job over the station's socket: starts one,
+//! does (`enrolment::sign_in`); then it works runs of a job over the station's socket: starts one,
 //! presses Done on each instruction twice (a double press must count once), now and then
 //! reports a problem ("retry possible") instead, and starts the next run when one ends.
 //! When the connection breaks (the server was killed) it connects again and goes on from
@@ -14,11 +14,8 @@ use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use futures_util::{SinkExt, StreamExt};
-use tandem::auth::secret::{new_token, token_hash};
 use tandem::core::status::RunStatus;
-use tandem::db::audit::Author;
 use tandem::db::states::ExecutionOutcome;
-use tandem::db::{Db, now_ms};
 use tandem::protocol::{self, FromHmi, Snapshot, ToHmi};
 use tokio::sync::watch;
 use tokio::time::{Instant, sleep, sleep_until};
@@ -26,39 +23,6 @@ use tokio_tungstenite::tungstenite::Message;
 
 use super::Socket;
 use super::hmi::open;
-use super::http::{Http, Reply};
-
-/// Enrols a station of `cell` by a one-time link (made as `tandem stations enrol` makes
-/// it), opens the link as the station's browser does, and signs the operator in there with
-/// `badge`: the `Cookie` header the station's browser then sends.
-pub async fn sign_in(db: &Db, address: SocketAddr, cell: i64, badge: &str) -> String {
-    let code = new_token();
-    let expires = now_ms() + 10 * 60 * 1000;
-    db.create_enrolment(cell, &token_hash(&code), expires, &Author::command_line())
-        .await
-        .expect("the link is made");
-    let enrolled = Http::new(address)
-        .post_form(&format!("/stations/enrol/{code}"), &[])
-        .await;
-    let station = cookie(&enrolled, "tandem_station");
-    let signed = Http::with_cookie(address, &station)
-        .post_form(&format!("/cells/{cell}/hmi/sign-in"), &[("code", badge)])
-        .await;
-    format!("{station}; {}", cookie(&signed, "tandem_session"))
-}
-
-/// The `name=value` of the cookie `name` a reply sets.
-fn cookie(reply: &Reply, name: &str) -> String {
-    reply
-        .headers
-        .get_all("set-cookie")
-        .iter()
-        .filter_map(|v| v.to_str().ok())
-        .filter_map(|v| v.split(';').next())
-        .find(|v| v.starts_with(&format!("{name}=")))
-        .unwrap_or_else(|| panic!("no {name} cookie: {} {}", reply.status, reply.body))
-        .to_string()
-}
 
 /// What the station does.
 #[derive(Debug, Clone)]
@@ -224,7 +188,9 @@ impl Station {
                     };
                     if !going { return false; }
                 }
-                _ = mode.changed() => {
+                changed = mode.changed() => {
+                    // Nobody left to tell the station anything: the work is over.
+                    if changed.is_err() { return true; }
                     let now = *mode.borrow();
                     if last.as_ref().is_some_and(|s| self.seen(s, now)) { return true; }
                 }
