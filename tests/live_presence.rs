@@ -4,13 +4,15 @@
 
 use std::time::Duration;
 
-use crate::common::people::session;
+use crate::common::people::{robot_token, session};
 use crate::common::server::Server;
-use crate::common::{Hmi, Robot, do_t1_and_t2, free_port, settings, start, tasks};
+use crate::common::{Hmi, Robot, do_t1_and_t2, free_port, settings, spawn_app, start, tasks};
 use crate::live_restart::serve_with_panda;
 use tandem::auth::role::Role;
 use tandem::db::states::{ExecutionOutcome, FailureKind};
+use tandem::panda::{self, PandaSettings};
 use tandem::protocol::{FromRobot, GoalStatus};
+use tokio::sync::watch;
 
 use crate::common::http::Http;
 
@@ -121,4 +123,25 @@ async fn the_in_process_panda_connects_again_with_the_token_an_admin_makes_on_ce
     })
     .await;
     drop(server);
+}
+
+#[tokio::test]
+async fn a_panda_refused_at_hello_tries_again_with_the_token_it_has_then() {
+    let app = spawn_app().await;
+    let token = robot_token(&app.db, 1, "panda").await;
+    let (feed, tokens) = watch::channel(Some("an old token".to_string()));
+    let _panda = tokio::spawn(panda::run(PandaSettings {
+        url: format!("ws://{}", app.address),
+        tokens: Some(tokens),
+        heartbeat: Duration::from_secs(1),
+        ..PandaSettings::default()
+    }));
+    let mut hmi = Hmi::connect(&app, 1).await;
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    assert!(
+        hmi.last.robots.iter().all(|r| !r.connected),
+        "a wrong token is refused"
+    );
+    feed.send_replace(Some(token));
+    hmi.wait_for_robot().await;
 }
