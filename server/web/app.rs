@@ -67,7 +67,7 @@ impl Application {
                 silence: settings.silence(),
                 static_dir: settings.static_dir.clone(),
                 closing: closing_rx,
-                reach: Default::default(),
+                cost_tables: Default::default(),
                 gate,
             },
         })
