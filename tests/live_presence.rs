@@ -8,8 +8,8 @@ use crate::common::people::{robot_token, session};
 use crate::common::server::Server;
 use crate::common::{Hmi, Robot, do_t1_and_t2, free_port, settings, spawn_app, start, tasks};
 use crate::live_restart::serve_with_panda;
+use crate::live_robot::the_operator_gets_the_connectors_as_t3_is_lost;
 use tandem::auth::role::Role;
-use tandem::db::states::{ExecutionOutcome, FailureKind};
 use tandem::panda::{self, PandaSettings};
 use tandem::protocol::{FromRobot, GoalStatus};
 use tokio::sync::watch;
@@ -63,24 +63,7 @@ async fn a_robot_back_within_its_grace_after_a_restart_never_left_its_run() {
 async fn a_robot_not_back_within_its_grace_after_a_restart_leaves_and_its_goal_fails() {
     let (app, _) = restarted_with_the_robot_on_t3(Duration::from_millis(300)).await;
     let mut hmi = Hmi::connect_as(&app, 1, "Nora Novice").await;
-    hmi.wait_for("the operator to get the connectors", |s| {
-        s.run
-            .as_ref()
-            .and_then(|r| r.instruction.as_ref())
-            .is_some_and(|i| i.task == "T7")
-    })
-    .await;
-    let run = hmi.last.run.as_ref().map_or(0, |r| r.id);
-    let executions = app.db.executions(run).await.expect("executions");
-    let t3 = executions.iter().find(|e| e.task == "T3").expect("T3 ran");
-    assert_eq!(
-        (t3.outcome, t3.error, t3.note.as_deref()),
-        (
-            ExecutionOutcome::Failed,
-            Some(FailureKind::Restorable),
-            Some("panda left and did not come back in time")
-        )
-    );
+    let run = the_operator_gets_the_connectors_as_t3_is_lost(&app, &mut hmi).await;
     let events = app.db.run_events(run).await.expect("events");
     let left: Vec<&str> = events
         .iter()

@@ -5,11 +5,35 @@
 use std::time::Duration;
 
 use crate::common::people::robot_token;
-use crate::common::{Hmi, Robot, do_t1_and_t2, spawn_app, spawn_app_with_grace, tasks};
+use crate::common::{Hmi, Robot, TestApp, do_t1_and_t2, spawn_app, spawn_app_with_grace, tasks};
 use tandem::core::status::RunStatus;
 use tandem::db::states::{ExecutionOutcome, FailureKind};
 use tandem::panda::{self, PandaSettings};
 use tandem::protocol::{FromHmi, FromRobot, GoalStatus, ToRobot};
+
+/// Waits until the operator of the reference run gets the connectors (T7) because the
+/// robot's T3 failed when its grace ran out, logged with why; the run's id.
+pub async fn the_operator_gets_the_connectors_as_t3_is_lost(app: &TestApp, hmi: &mut Hmi) -> i64 {
+    hmi.wait_for("the operator to get the connectors", |s| {
+        s.run
+            .as_ref()
+            .and_then(|r| r.instruction.as_ref())
+            .is_some_and(|i| i.task == "T7")
+    })
+    .await;
+    let run = hmi.last.run.as_ref().map_or(0, |r| r.id);
+    let executions = app.db.executions(run).await.expect("executions");
+    let t3 = executions.iter().find(|e| e.task == "T3").expect("T3 ran");
+    assert_eq!(
+        (t3.outcome, t3.error, t3.note.as_deref()),
+        (
+            ExecutionOutcome::Failed,
+            Some(FailureKind::Restorable),
+            Some("panda left and did not come back in time")
+        )
+    );
+    run
+}
 
 #[tokio::test]
 async fn the_robot_disconnecting_mid_run_sends_its_work_to_the_operator() {
@@ -47,26 +71,8 @@ async fn the_robot_disconnecting_mid_run_sends_its_work_to_the_operator() {
     assert_eq!(task, "T3");
     robot.close().await;
 
-    hmi.wait_for("the operator to get the connectors", |s| {
-        s.run
-            .as_ref()
-            .and_then(|r| r.instruction.as_ref())
-            .is_some_and(|i| i.task == "T7")
-    })
-    .await;
+    the_operator_gets_the_connectors_as_t3_is_lost(&app, &mut hmi).await;
     assert!(hmi.last.robots.iter().all(|r| !r.connected));
-    // The goal the robot took away failed when its grace ended, logged with why.
-    let run = hmi.last.run.as_ref().map_or(0, |r| r.id);
-    let executions = app.db.executions(run).await.expect("executions");
-    let t3 = executions.iter().find(|e| e.task == "T3").expect("T3 ran");
-    assert_eq!(
-        (t3.outcome, t3.error, t3.note.as_deref()),
-        (
-            ExecutionOutcome::Failed,
-            Some(FailureKind::Restorable),
-            Some("panda left and did not come back in time")
-        )
-    );
     let shown = hmi.done_to_the_end().await;
     assert_eq!(
         tasks(&shown),

@@ -172,8 +172,7 @@ impl Cell {
     }
 
     /// A missing robot whose grace has ended is logged as having left; a robot away whose
-    /// grace has ended loses its goal: a restorable failure. Each is logged with a note
-    /// saying why.
+    /// grace has ended loses its goal: a restorable failure, with a note saying why.
     pub(super) async fn grace_over(&mut self) {
         let Some(live) = &self.live else { return };
         let now = live.seconds(now_ms());
@@ -181,10 +180,12 @@ impl Cell {
             let left = Event::ActorLeft {
                 actor: actor.clone(),
             };
-            let note = Some(format!(
-                "{actor} did not connect again in time after the server dropped its connection"
-            ));
-            if let Err(err) = self.apply(left, note).await {
+            tracing::warn!(
+                cell = self.id,
+                %actor,
+                "the robot did not connect again in time after the server dropped its connection"
+            );
+            if let Err(err) = self.apply(left, None).await {
                 tracing::error!(cell = self.id, %actor, %err, "the robot's leaving was not logged");
             }
         }

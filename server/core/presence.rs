@@ -89,18 +89,11 @@ impl Presence {
     /// run is to learn that each left (`Event::ActorLeft`). The task each ran is then due
     /// to fail at once, by [`Presence::handle_timeout`]. Each is named once.
     pub(crate) fn not_back(&mut self, now: f64) -> Vec<String> {
-        let ended: Vec<String> = self
-            .missing
-            .iter()
-            .filter(|(_, deadline)| **deadline <= now)
-            .map(|(actor, _)| actor.clone())
-            .collect();
-        for actor in &ended {
-            if let Some(deadline) = self.missing.remove(actor) {
-                self.away.insert(actor.clone(), deadline);
-            }
+        let ended = take_ended(&mut self.missing, now);
+        for (actor, deadline) in &ended {
+            self.away.insert(actor.clone(), *deadline);
         }
-        ended
+        ended.into_iter().map(|(actor, _)| actor).collect()
     }
 
     /// Starts the grace of `actor`, away with a task running, again from `now`: the run
@@ -124,21 +117,28 @@ impl Presence {
     /// The graces that have ended by `now`, in the order of the actors' ids: each its
     /// actor's running task, to fail. They are forgotten here, so they are named once.
     pub(crate) fn handle_timeout(&mut self, run: &Run, now: f64) -> Vec<Lapse> {
-        let ended: Vec<String> = self
-            .away
-            .iter()
-            .filter(|(_, deadline)| **deadline <= now)
-            .map(|(actor, _)| actor.clone())
-            .collect();
-        ended
+        take_ended(&mut self.away, now)
             .into_iter()
-            .filter_map(|actor| {
-                self.away.remove(&actor);
+            .filter_map(|(actor, _)| {
                 let task = running_task(run, &actor)?.to_string();
                 Some(Lapse { actor, task })
             })
             .collect()
     }
+}
+
+/// Takes the actors whose deadline has come by `now` out of `graces`, in the order of
+/// their ids, with their deadlines.
+fn take_ended(graces: &mut BTreeMap<String, f64>, now: f64) -> Vec<(String, f64)> {
+    let ended: Vec<(String, f64)> = graces
+        .iter()
+        .filter(|(_, deadline)| **deadline <= now)
+        .map(|(actor, deadline)| (actor.clone(), *deadline))
+        .collect();
+    for (actor, _) in &ended {
+        graces.remove(actor);
+    }
+    ended
 }
 
 /// The task `actor` is running while it is away, if any (none once the run has ended).
