@@ -24,9 +24,10 @@ pub struct Hmi {
     pub key: StationKey,
 }
 
-/// Opens the station's socket with its cookies; `None` while the server is not there.
-async fn open(url: &str, key: &StationKey) -> Option<Socket> {
-    let request = ws_request(url, Some(&key.cookie()));
+/// Opens a station's socket with its browser's `cookie`; `None` while the server is not
+/// there.
+pub async fn open(url: &str, cookie: &str) -> Option<Socket> {
+    let request = ws_request(url, Some(cookie));
     match tokio::time::timeout(
         Duration::from_secs(2),
         tokio_tungstenite::connect_async(request),
@@ -54,7 +55,7 @@ impl Hmi {
 
     /// The station of `key` connecting to `url`.
     pub async fn connect_with(url: &str, db: &Db, key: StationKey) -> Hmi {
-        let socket = open(url, &key).await.expect("the HMI connects");
+        let socket = open(url, &key.cookie()).await.expect("the HMI connects");
         let mut hmi = Hmi {
             socket,
             last: Snapshot::default(),
@@ -71,7 +72,7 @@ impl Hmi {
     pub async fn connect_retrying(url: &str, db: &Db, key: StationKey) -> Hmi {
         let deadline = tokio::time::Instant::now() + WAIT;
         loop {
-            if open(url, &key).await.is_some() {
+            if open(url, &key.cookie()).await.is_some() {
                 return Hmi::connect_with(url, db, key).await;
             }
             assert!(
@@ -86,7 +87,7 @@ impl Hmi {
     /// again, as the page does after a sign-in.
     pub async fn sign_in(&mut self, operator: &str) {
         sign_in_at(&self.db, &mut self.key, operator).await;
-        self.socket = open(&self.url, &self.key)
+        self.socket = open(&self.url, &self.key.cookie())
             .await
             .expect("the HMI connects again");
         self.wait_for("the first snapshot", |_| true).await;

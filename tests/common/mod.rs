@@ -7,10 +7,14 @@
 
 pub mod browser;
 pub mod cli;
+pub mod durability;
+pub mod enrolment;
 pub mod hmi;
 pub mod http;
 pub mod logged;
 pub mod people;
+pub mod server;
+pub mod station;
 
 use std::net::SocketAddr;
 use std::time::Duration;
