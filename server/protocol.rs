@@ -144,6 +144,11 @@ pub enum ToHmi {
     SignedOut {
         reason: String,
     },
+    /// Whether this screen confirms the cell's steps; `false`: another station of the cell
+    /// does, and this one only shows the cell.
+    Confirms {
+        confirms: bool,
+    },
 }
 
 /// What the station screen shows.
@@ -155,14 +160,23 @@ pub struct Snapshot {
     pub robots: Vec<RobotView>,
     /// The current or last run of the cell; `None` before the first.
     pub run: Option<RunView>,
+    /// The station connection that confirms steps (an opaque number), if one does.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub confirmer: Option<u64>,
 }
 
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct RobotView {
     pub actor: String,
     pub connected: bool,
-    /// What it is doing now.
+    /// What it is doing now (while offline: what it was doing when it went).
     pub doing: Option<RobotWork>,
+    /// Offline with a task: whole seconds left until the task counts as not done.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub grace_left_s: Option<u64>,
+    /// Offline, its grace over: the title of the task it did not finish.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lost: Option<String>,
 }
 
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -189,6 +203,18 @@ pub struct RunView {
     pub steps: usize,
     /// Ids of the tasks done, in the order they were done.
     pub done: Vec<String>,
+    /// While the run waits for a supervisor: what for, and who was told.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub held: Option<Held>,
+}
+
+/// A run waiting for a supervisor (its `reason` says why).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Held {
+    /// The task held, in the operator's words.
+    pub title: String,
+    /// The supervisors told, by name.
+    pub told: Vec<String>,
 }
 
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -217,6 +243,8 @@ pub enum Phase {
     #[default]
     Waiting,
     Blocked,
+    /// The run waits for a supervisor to resume it.
+    Supervisor,
     Finished,
     Aborted,
 }

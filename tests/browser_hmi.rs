@@ -166,7 +166,10 @@ async fn a_blocked_run_shows_why_and_goes_on_when_the_robot_connects() {
         .expect("the job");
     click(&b.client, "start-run").await;
     let reason = wait_text(&b.client, "blocked-reason", "the reason", |t| !t.is_empty()).await;
-    assert_eq!(reason, "A3 needs panda, which is absent");
+    assert_eq!(
+        reason,
+        "“Move to home” needs the robot panda, which is not connected, and no other way of finishing the job does without it. Check that the robot is switched on and connected; the run goes on by itself as soon as it is back."
+    );
     assert_eq!(text(&b.client, "phase").await, "Blocked");
     assert_eq!(text(&b.client, "done").await, "", "no Done while blocked");
 

@@ -155,7 +155,9 @@ async fn a_run_that_needs_the_absent_robot_is_blocked_and_resumes_when_it_connec
     let run = s.run.expect("a run");
     assert_eq!(
         run.reason.as_deref(),
-        Some("A3 needs panda, which is absent")
+        Some(
+            "“Move to home” needs the robot panda, which is not connected, and no other way of finishing the job does without it. Check that the robot is switched on and connected; the run goes on by itself as soon as it is back."
+        )
     );
     assert!(run.instruction.is_none());
 

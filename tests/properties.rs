@@ -18,7 +18,7 @@ use tandem::core::job::{Actor, ActorKind, Job, Task};
 use tandem::core::policy::Policy;
 use tandem::core::precedence::Formula;
 use tandem::core::recovery::ErrorKind;
-use tandem::core::scheduler::{Decision, Event, Run, RunTask, TaskState};
+use tandem::core::scheduler::{Decision, Event, Run, RunTask, Status, TaskState};
 use tandem::core::sim::{self, Ending, Scenario, What};
 use tandem::core::validate;
 
@@ -436,8 +436,10 @@ impl Checker<'_> {
                 }
             }
         }
-        // Nobody idles while a needed, ready task they may do waits.
-        if decisions.contains(&Decision::Finished) || self.may_wait {
+        // Nobody idles while a needed, ready task they may do waits (unless the run waits
+        // for a supervisor: then nothing new starts).
+        let held = matches!(run.status(), Status::Held { .. });
+        if decisions.contains(&Decision::Finished) || self.may_wait || held {
             return Ok(());
         }
         for a in run
@@ -522,6 +524,18 @@ fn check(job: &Job, scenario: &Scenario) -> Result<(), TestCaseError> {
                 run.tasks()
                     .iter()
                     .any(|t| t.task.is_final && t.state == TaskState::Done)
+            );
+        }
+        Ending::Held { task, reason } => {
+            prop_assert!(!reason.is_empty());
+            let held = run.task(task).map(|t| (t.state, t.recovery_of.is_some()));
+            let failed_before = outcome
+                .trace
+                .iter()
+                .any(|l| matches!(&l.what, What::Failed { task: f, .. } if f == task));
+            prop_assert!(
+                matches!(held, Some((TaskState::Pending, _))) && failed_before,
+                "held on {task}, which did not fail or is not pending: {held:?}"
             );
         }
         Ending::Blocked(reason) => {

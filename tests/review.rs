@@ -411,7 +411,7 @@ async fn bad_filters_and_unknown_runs_get_a_clear_answer() {
     assert_eq!(status, 400);
     assert!(
         page.contains(
-            "The outcome filter must be one of finished, blocked, aborted or running, not &#39;lost&#39;."
+            "The outcome filter must be one of finished, blocked, waiting_for_supervisor, aborted or running, not &#39;lost&#39;."
         ),
         "{page}"
     );

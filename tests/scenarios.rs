@@ -392,8 +392,8 @@ fn a_robot_leaving_with_no_alternative_blocks_the_run_until_it_returns() {
     );
     match &blocked.ending {
         Ending::Blocked(reason) => assert!(
-            reason.contains("panda") && reason.contains("absent"),
-            "{reason}"
+            reason.starts_with("“Screw the cover down” needs the robot panda"),
+            "the task nothing else can do is named: {reason}"
         ),
         other => panic!("expected blocked, got {other:?}"),
     }
@@ -549,7 +549,7 @@ fn a_blocked_run_exits_3_with_its_reason_and_leave_and_return_lines() {
     );
     assert_eq!(
         events(&lines, "blocked")[0]["reason"],
-        "K3 needs panda, which is absent"
+        "“Screw the cover down” needs the robot panda, which is not connected, and no other way of finishing the job does without it. Check that the robot is switched on and connected; the run goes on by itself as soon as it is back."
     );
 
     let (code, stdout, _) = tandem(&[

@@ -1101,7 +1101,10 @@ async fn a_level_raised_by_hand_unblocks_the_operators_run_at_once() {
         })
         .await;
     let reason = blocked.run.and_then(|r| r.reason).unwrap_or_default();
-    assert_eq!(reason, "E needs level 2; the operator has level 1");
+    assert_eq!(
+        reason,
+        "“Seal it as an expert” needs level 2; the operator has level 1 on this job. A supervisor can set the level; the run goes on by itself once it is set."
+    );
 
     let fields = [
         ("job", job_id.to_string()),

@@ -28,6 +28,8 @@ pub enum CellError {
     NotCurrent(String),
     #[error("say why the run is aborted")]
     NoReason,
+    #[error("run {0} is not waiting for a supervisor")]
+    NotWaiting(i64),
     /// The database refused or failed the write (or a read it needed); the details are in
     /// the log, the sender may try again.
     #[error("the change could not be saved; try again")]

@@ -216,8 +216,10 @@ impl LiveRun {
                     .actor(actor)
                     .is_none_or(|a| a.kind == ActorKind::Human);
                 if human {
-                    let nominal = self.run.task(task).map_or(0.0, |t| t.task.duration);
-                    self.tally.started(&id, self.seconds(at), nominal);
+                    let known = self.run.task(task);
+                    let nominal = known.map_or(0.0, |t| t.task.duration);
+                    let recovery = known.is_some_and(|t| t.recovery_of.is_some());
+                    self.tally.started(&id, self.seconds(at), nominal, recovery);
                 }
                 self.running.insert(task.clone(), id.clone());
                 started.push(Started {

@@ -4,18 +4,21 @@
 //!
 //! - [`runtime`]: the task itself: asks the core, logs the event, then tells people.
 //! - [`operator`]: starting runs, Done and problem reports, aborts. [`robots`]: robot
-//!   connections and goals.
+//!   connections and goals. [`supervisor`]: a run waiting for a supervisor, resumed.
 //! - [`live`]: a run plus the shell's bookkeeping (instruction ids), planned then committed;
 //!   [`tally`]: the operator's executions weighed for the expertise rule as they end.
 //! - [`view`]: what the station screen shows. [`error`]: what a command can fail with.
+//!   [`confirmer`]: the one station connection that confirms steps.
 //!
 //! The operator's level is re-estimated when a run ends or starts by `review::levels`.
 
+pub(crate) mod confirmer;
 pub(crate) mod error;
 pub mod live;
 pub(crate) mod operator;
 pub(crate) mod robots;
 pub(crate) mod runtime;
+pub(crate) mod supervisor;
 pub(crate) mod tally;
 pub(crate) mod view;
 
@@ -27,6 +30,7 @@ use tokio::sync::{mpsc, oneshot, watch};
 
 pub(crate) use self::error::CellError;
 use crate::core::expertise::Rule;
+use crate::core::hold::Resume;
 use crate::db::Db;
 use crate::protocol::{FromRobot, Snapshot, ToRobot};
 
@@ -66,6 +70,22 @@ pub enum Command {
     Abort {
         reason: String,
         reply: Reply,
+    },
+    /// A supervisor resumes run `run`, waiting for them (core::hold).
+    Resume {
+        run: i64,
+        how: Resume,
+        reply: Reply,
+    },
+    /// A station's connection `conn` asks to be the one that confirms the cell's steps.
+    Claim {
+        station: i64,
+        conn: u64,
+        reply: oneshot::Sender<bool>,
+    },
+    /// A station's connection closed.
+    Release {
+        conn: u64,
     },
     /// A robot connection introduced itself as `actor`; the cell sends to it through `tx`.
     RobotHello {

@@ -106,6 +106,7 @@ impl Cell {
         self.live = Some(live);
         self.presence = Presence::new(self.settings.robot_grace.as_secs_f64());
         self.progress.clear();
+        self.lost.clear();
         self.send_goals(&started);
         Ok(())
     }

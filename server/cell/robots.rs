@@ -65,6 +65,7 @@ impl Cell {
             tracing::warn!(cell = self.id, %actor, "a second connection took over the robot");
         }
         tracing::info!(cell = self.id, %actor, "robot connected");
+        self.lost.remove(&actor);
         let away = self.live.as_ref().is_some_and(|l| {
             l.is_open()
                 && l.run
@@ -152,6 +153,11 @@ impl Cell {
                 "{} left and did not come back in time",
                 lapse.actor
             ));
+            let title = self.live.as_ref().and_then(|l| l.run.task(&lapse.task));
+            if let Some(rt) = title {
+                let title = rt.task.description.clone();
+                self.lost.insert(lapse.actor.clone(), title);
+            }
             if let Err(err) = self.apply(lapse.event(), note).await {
                 tracing::error!(cell = self.id, actor = %lapse.actor, %err, "the lost goal was not logged");
             }

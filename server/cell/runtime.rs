@@ -38,6 +38,12 @@ pub(super) struct Cell {
     pub presence: Presence,
     /// Goal id -> last feedback.
     pub progress: HashMap<String, f64>,
+    /// The station connection that confirms steps.
+    pub confirmer: Option<super::confirmer::Confirmer>,
+    /// Robot -> the title of the task it lost when its grace ran out, until it is back.
+    pub lost: HashMap<String, String>,
+    /// The supervisors told that the live run waits for one (empty while it does not).
+    pub told: Vec<String>,
     pub snapshot: watch::Sender<Snapshot>,
 }
 
@@ -60,6 +66,9 @@ pub(crate) async fn spawn(
         live: None,
         presence,
         progress: HashMap::new(),
+        told: Vec::new(),
+        lost: HashMap::new(),
+        confirmer: None,
         snapshot,
     };
     cell.reload().await?;
@@ -144,6 +153,17 @@ impl Cell {
             Command::Abort { reason, reply } => {
                 let _ = reply.send(self.abort(reason).await);
             }
+            Command::Claim {
+                station,
+                conn,
+                reply,
+            } => {
+                let _ = reply.send(self.claim(station, conn));
+            }
+            Command::Release { conn } => self.release(conn),
+            Command::Resume { run, how, reply } => {
+                let _ = reply.send(self.resume(run, how).await);
+            }
             Command::LevelSet {
                 operator,
                 job,
@@ -202,6 +222,7 @@ impl Cell {
                     "run rebuilt from its log"
                 );
                 self.live = Some(live);
+                self.tell_supervisors().await;
             }
             Err(err) => tracing::error!(run = row.id, %err, "the run cannot be replayed"),
         }
@@ -249,6 +270,7 @@ impl Cell {
             .observe(&planned.next.run, &taken, planned.next.seconds(at));
         self.live = Some(planned.next);
         self.send_goals(&planned.record.started);
+        self.tell_supervisors().await;
         let running: Vec<&String> = self.live.iter().flat_map(|l| l.running.values()).collect();
         let keep: std::collections::HashSet<String> = running.into_iter().cloned().collect();
         self.progress.retain(|goal, _| keep.contains(goal));
@@ -288,9 +310,19 @@ impl Cell {
             robots: self
                 .robots
                 .iter()
-                .map(|r| view::robot_view(live, r, self.links.contains_key(r), &self.progress))
+                .map(|r| {
+                    let link = view::RobotLink {
+                        connected: self.links.contains_key(r),
+                        grace_left: live
+                            .and_then(|l| Some(self.presence.grace_ends(r)? - l.seconds(now_ms()))),
+                        lost: self.lost.get(r).map(String::as_str),
+                        progress: &self.progress,
+                    };
+                    view::robot_view(live, r, link)
+                })
                 .collect(),
-            run: live.map(view::run_view),
+            run: live.map(|l| view::run_view(l, &self.told)),
+            confirmer: self.confirmer.map(|c| c.conn),
         };
         self.snapshot.send_if_modified(|now| {
             let changed = *now != next;

@@ -5,12 +5,12 @@ use std::collections::HashMap;
 
 use super::live::LiveRun;
 use crate::core::job::ActorKind;
-use crate::core::scheduler::{RunTask, TaskState};
+use crate::core::scheduler::{RunTask, Status, TaskState};
 use crate::core::status::{InstructionKind, RunStatus};
-use crate::protocol::{Instruction, Phase, RobotView, RobotWork, RunView};
+use crate::protocol::{Held, Instruction, Phase, RobotView, RobotWork, RunView};
 
-/// The run as the screen shows it.
-pub(crate) fn run_view(live: &LiveRun) -> RunView {
+/// The run as the screen shows it; `told`: the supervisors told that it waits for one.
+pub(crate) fn run_view(live: &LiveRun, told: &[String]) -> RunView {
     let run = &live.run;
     let status = run.status().kind();
     let steps = run
@@ -50,6 +50,7 @@ pub(crate) fn run_view(live: &LiveRun) -> RunView {
         (RunStatus::Running, None) if !running.is_empty() => Phase::Robot,
         (RunStatus::Running, None) => Phase::Waiting,
         (RunStatus::Blocked, _) => Phase::Blocked,
+        (RunStatus::WaitingForSupervisor, _) => Phase::Supervisor,
         (RunStatus::Finished, _) => Phase::Finished,
         (RunStatus::Aborted, _) => Phase::Aborted,
     };
@@ -65,16 +66,36 @@ pub(crate) fn run_view(live: &LiveRun) -> RunView {
         step: (live.done.len() + 1).min(steps.max(1)),
         steps,
         done: live.done.clone(),
+        held: match run.status() {
+            Status::Held { task, .. } => Some(Held {
+                title: run
+                    .task(task)
+                    .map_or_else(|| task.clone(), |t| t.task.description.clone()),
+                told: told.to_vec(),
+            }),
+            _ => None,
+        },
     }
 }
 
+/// How a robot of the cell stands, besides its run's tasks: connected, the grace it has
+/// left while it is away with a task (s, on the run's clock), the task it lost when it ran
+/// out, and the feedback of goals.
+pub(crate) struct RobotLink<'a> {
+    pub connected: bool,
+    pub grace_left: Option<f64>,
+    pub lost: Option<&'a str>,
+    pub progress: &'a HashMap<String, f64>,
+}
+
 /// A robot of the cell as the screen shows it.
-pub(crate) fn robot_view(
-    live: Option<&LiveRun>,
-    actor: &str,
-    connected: bool,
-    progress: &HashMap<String, f64>,
-) -> RobotView {
+pub(crate) fn robot_view(live: Option<&LiveRun>, actor: &str, link: RobotLink<'_>) -> RobotView {
+    let RobotLink {
+        connected,
+        grace_left,
+        lost,
+        progress,
+    } = link;
     let doing = live.filter(|l| l.is_open()).and_then(|l| {
         l.run
             .tasks()
@@ -94,6 +115,10 @@ pub(crate) fn robot_view(
     RobotView {
         actor: actor.to_string(),
         connected,
+        grace_left_s: grace_left
+            .filter(|_| !connected && doing.is_some())
+            .map(|s| s.max(0.0).ceil() as u64),
+        lost: lost.filter(|_| !connected).map(str::to_string),
         doing,
     }
 }

@@ -135,7 +135,7 @@ pub(super) fn run(args: &SimulateArgs) -> ExitCode {
     }
     match outcome.ending {
         Ending::Finished => ExitCode::SUCCESS,
-        Ending::Blocked(_) => ExitCode::from(3),
+        Ending::Blocked(_) | Ending::Held { .. } => ExitCode::from(3),
     }
 }
 
@@ -213,6 +213,10 @@ fn table(job: &Job, outcome: &Outcome) -> String {
                 format!("{} path for {task}: {}", kind.as_str(), inserted.join(" ")),
             ),
             What::Blocked { reason } => (None, format!("BLOCKED: {reason}")),
+            What::Held { task, reason } => (
+                None,
+                format!("WAITING FOR A SUPERVISOR on {task}: {reason}"),
+            ),
             What::Finished => (None, "FINISHED".to_string()),
             What::Aborted { reason } => (None, format!("ABORTED: {reason}")),
         };
@@ -237,6 +241,12 @@ fn table(job: &Job, outcome: &Outcome) -> String {
     match &outcome.ending {
         Ending::Finished => out += &format!("  finished, makespan {:.1} s\n", m.makespan),
         Ending::Blocked(reason) => out += &format!("  blocked at {:.1} s: {reason}\n", m.makespan),
+        Ending::Held { reason, .. } => {
+            out += &format!(
+                "  waiting for a supervisor at {:.1} s: {reason}\n",
+                m.makespan
+            );
+        }
     }
     for actor in &actors {
         let done = outcome

@@ -6,7 +6,7 @@
 //! - [`graph`], [`analysis`], [`ways`]: the AND/OR graph, its alternatives and equivalent
 //!   tasks, and which tasks a way of finishing still needs.
 //! - [`scheduler`], [`recovery`], [`policy`]: the online scheduler, event in, decisions
-//!   out; which ready task goes first. [`status`]: a run's status and an instruction's
+//!   out; which ready task goes first; [`hold`]: a run waiting for a supervisor. [`status`]: a run's status and an instruction's
 //!   kind as the screen and the review name them. [`presence`]: the grace period of an
 //!   actor that leaves while its task runs, a timer the shell is asked to keep.
 //! - [`sim`]: a discrete-event run on nominal durations; [`replay`]: a logged run replayed
@@ -20,6 +20,7 @@ pub mod expertise;
 pub mod fluency;
 pub mod generate;
 pub(crate) mod graph;
+pub mod hold;
 pub mod job;
 pub mod jobfile;
 pub(crate) mod planning;

@@ -67,6 +67,11 @@ impl Presence {
         }
     }
 
+    /// When the grace of `actor` ends, while it is away with a task running.
+    pub(crate) fn grace_ends(&self, actor: &str) -> Option<f64> {
+        self.away.get(actor).copied()
+    }
+
     /// When the next grace ends, if any actor is away with a task running.
     pub(crate) fn poll_timeout(&self) -> Option<f64> {
         self.away.values().copied().reduce(f64::min)
@@ -139,6 +144,7 @@ mod tests {
         let (mut run, mut presence) = (robot_on_t3(), Presence::new(10.0));
         handle(&mut run, &mut presence, left(), 12.0);
         assert_eq!(presence.poll_timeout(), Some(22.0));
+        assert_eq!(presence.grace_ends("panda"), Some(22.0));
         assert!(presence.handle_timeout(&run, 21.9).is_empty());
         let lapses = presence.handle_timeout(&run, 22.0);
         assert_eq!(

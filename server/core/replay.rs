@@ -7,6 +7,7 @@
 use std::collections::HashMap;
 
 use super::fluency::ready_time;
+use super::hold::Resume;
 use super::job::{ActorKind, Job};
 use super::scheduler::{Decision, Event, Run, RunError, Setup, Status};
 use super::status::InstructionKind;
@@ -72,7 +73,11 @@ pub(crate) fn replay(
     stamp(&run, &first, 0.0, (&ended, &joined), &mut out);
     for (at, event) in events {
         match &event {
-            Event::Done { task } => {
+            Event::Done { task }
+            | Event::Resume {
+                task,
+                how: Resume::DoneByHand { .. },
+            } => {
                 ended.insert(task.clone(), at);
             }
             Event::ActorJoined { actor } => {

@@ -8,6 +8,7 @@ use thiserror::Error;
 
 use super::analysis;
 use super::graph::{Graph, TaskIx};
+use super::hold::{self, Resume};
 use super::job::{Actor, ActorKind, Job, RecoveryTemplate, Task};
 use super::policy::{self, Policy, Situation};
 use super::recovery::{self, ErrorKind, RecoveryKind};
@@ -47,6 +48,11 @@ pub struct ActorState {
 pub enum Status {
     Running,
     Blocked(String),
+    /// Waiting for a supervisor to resume `task` (core::hold), for `reason`.
+    Held {
+        task: String,
+        reason: String,
+    },
     Finished,
     Aborted(String),
 }
@@ -73,6 +79,11 @@ pub enum Event {
     Abort {
         reason: String,
     },
+    /// A supervisor resumes the run held on `task`.
+    Resume {
+        task: String,
+        how: Resume,
+    },
 }
 
 /// What the scheduler decided; the shell persists it and tells the actors.
@@ -97,6 +108,11 @@ pub enum Decision {
     Blocked {
         reason: String,
     },
+    /// The run waits for a supervisor to resume `task`.
+    Held {
+        task: String,
+        reason: String,
+    },
     Finished,
     Aborted {
         reason: String,
@@ -113,6 +129,8 @@ pub enum RunError {
     NotRunning(String),
     #[error("the run has ended")]
     Ended,
+    #[error("the run is not waiting for a supervisor on '{0}'")]
+    NotHeld(String),
 }
 
 /// How a run starts: the operator's level, the actors away, how ready tasks are picked and
@@ -284,6 +302,16 @@ impl Run {
                     } else {
                         RecoveryKind::Restore
                     };
+                if hold::holds(rt, kind, &self.actors) {
+                    let reason = hold::reason(rt, &self.tasks);
+                    self.tasks[t].state = TaskState::Pending;
+                    self.status = Status::Held {
+                        task: task.clone(),
+                        reason: reason.clone(),
+                    };
+                    out.push(Decision::Held { task, reason });
+                    return Ok(out);
+                }
                 let inserted = recovery::insert(
                     &mut self.tasks,
                     t,
@@ -306,6 +334,22 @@ impl Run {
                 self.status = Status::Aborted(reason.clone());
                 out.push(Decision::Aborted { reason });
                 return Ok(out);
+            }
+            Event::Resume { task, how } => {
+                let held = matches!(&self.status, Status::Held { task: h, .. } if *h == task);
+                let t = match self.index.get(&task) {
+                    Some(&t) if held => t,
+                    _ => return Err(RunError::NotHeld(task)),
+                };
+                self.status = Status::Running;
+                if let Resume::DoneByHand { .. } = how {
+                    self.tasks[t].state = TaskState::Done;
+                    if self.tasks[t].task.is_final {
+                        self.status = Status::Finished;
+                        out.push(Decision::Finished);
+                        return Ok(out);
+                    }
+                }
             }
         }
         self.decide(&mut out);
@@ -411,6 +455,9 @@ impl Run {
 
     /// The scheduling loop: dispatch in definition order until nothing more can start.
     fn decide(&mut self, out: &mut Vec<Decision>) {
+        if matches!(self.status, Status::Held { .. }) {
+            return; // nothing new starts until a supervisor resumes the run
+        }
         loop {
             let classes = self.classes(true, false);
             let ways = Ways::new(&self.graph, &classes);
@@ -552,44 +599,77 @@ impl Run {
         }
     }
 
-    /// Why no way is left: the first task a way would need that cannot be done now.
+    /// Why no way is left, in the operator's words: the task every remaining way needs
+    /// that cannot be done now (closing it alone leaves no way), else the first task a way
+    /// would need that cannot be done now; what to do; that the run goes on by itself.
     fn blocked_reason(&self) -> String {
         let classes = self.classes(false, true);
+        let undoable: Vec<TaskIx> = (0..self.tasks.len())
+            .filter(|&t| {
+                matches!(
+                    self.tasks[t].state,
+                    TaskState::Pending | TaskState::Discarded
+                ) && !self.doable(t)
+            })
+            .collect();
+        let on_every_way = undoable.iter().copied().find(|&t| {
+            let mut without = classes.clone();
+            without[t] = Class::Closed;
+            Ways::new(&self.graph, &without).needed().is_none()
+        });
         let structural = Ways::new(&self.graph, &classes)
             .needed()
             .map(<[bool]>::to_vec)
             .unwrap_or_default();
-        for (t, rt) in self.tasks.iter().enumerate() {
-            if !structural.get(t).copied().unwrap_or(false) {
-                continue;
-            }
-            let task = &rt.task;
-            match self.actor_state(&task.actor) {
-                Some(a) if !a.available => {
-                    return format!("{} needs {}, which is absent", task.id, a.actor.id);
-                }
-                Some(a) if a.actor.kind == ActorKind::Human && task.level > self.level => {
-                    return format!(
-                        "{} needs level {}; the operator has level {}",
-                        task.id, task.level, self.level
-                    );
-                }
-                _ => {}
-            }
+        let first_needed = || {
+            undoable
+                .iter()
+                .copied()
+                .find(|&t| structural.get(t).copied().unwrap_or(false))
+        };
+        if let Some(why) = on_every_way
+            .or_else(first_needed)
+            .and_then(|t| self.why_not(t))
+        {
+            return why;
         }
         let failed: Vec<&str> = self
             .tasks
             .iter()
             .filter(|t| t.state == TaskState::Failed)
-            .map(|t| t.task.id.as_str())
+            .map(|t| t.task.description.as_str())
             .collect();
         if failed.is_empty() {
-            "no way to finish the job is left".to_string()
+            "No way to finish the job is left.".to_string()
         } else {
             format!(
-                "no way to finish the job is left after {} failed",
-                failed.join(", ")
+                "No way to finish the job is left after “{}” failed.",
+                failed.join("”, “")
             )
+        }
+    }
+
+    /// Why task `t` cannot be done now, and what makes it possible.
+    fn why_not(&self, t: TaskIx) -> Option<String> {
+        let task = &self.tasks[t].task;
+        let a = self.actor_state(&task.actor)?;
+        match a.actor.kind {
+            ActorKind::Robot if !a.available => Some(format!(
+                "“{}” needs the robot {}, which is not connected, and no other way of \
+                 finishing the job does without it. Check that the robot is switched on and \
+                 connected; the run goes on by itself as soon as it is back.",
+                task.description, a.actor.id
+            )),
+            ActorKind::Human if !a.available => Some(format!(
+                "“{}” needs {}, who is not here; the run goes on by itself when they are.",
+                task.description, a.actor.id
+            )),
+            ActorKind::Human if task.level > self.level => Some(format!(
+                "“{}” needs level {}; the operator has level {} on this job. A supervisor can \
+                 set the level; the run goes on by itself once it is set.",
+                task.description, task.level, self.level
+            )),
+            _ => None,
         }
     }
 }

@@ -92,6 +92,11 @@ pub enum What {
     Blocked {
         reason: String,
     },
+    /// Waiting for a supervisor, who never comes in a simulation.
+    Held {
+        task: String,
+        reason: String,
+    },
     Finished,
     Aborted {
         reason: String,
@@ -102,6 +107,11 @@ pub enum What {
 pub enum Ending {
     Finished,
     Blocked(String),
+    /// Waiting for a supervisor on a task, for a reason.
+    Held {
+        task: String,
+        reason: String,
+    },
 }
 
 #[derive(Debug, Clone)]
@@ -185,6 +195,10 @@ pub fn simulate(job: &Job, scenario: &Scenario) -> Result<Outcome, RunError> {
     let ending = match sim.run.status() {
         Status::Finished => Ending::Finished,
         Status::Blocked(reason) => Ending::Blocked(reason.clone()),
+        Status::Held { task, reason } => Ending::Held {
+            task: task.clone(),
+            reason: reason.clone(),
+        },
         _ => Ending::Blocked("the run stopped with nothing left to wait for".to_string()),
     };
     Ok(Outcome {
@@ -371,7 +385,8 @@ impl Sim {
                         Decision::Recovery { kind, .. } => Some(kind.error()),
                         _ => None,
                     })
-                    .unwrap_or(ErrorKind::Restorable);
+                    // Held for a supervisor: no path says the kind; the report does.
+                    .unwrap_or(error.unwrap_or(ErrorKind::Restorable));
                 self.log(What::Failed { task, actor, error });
                 decisions
             }
@@ -432,6 +447,7 @@ impl From<Decision> for What {
                 inserted,
             },
             Decision::Blocked { reason } => What::Blocked { reason },
+            Decision::Held { task, reason } => What::Held { task, reason },
             Decision::Finished => What::Finished,
             Decision::Aborted { reason } => What::Aborted { reason },
         }

@@ -17,15 +17,19 @@ pub enum RunStatus {
     #[default]
     Running,
     Blocked,
+    /// Held until a supervisor resumes it (core::hold).
+    #[serde(rename = "waiting_for_supervisor")]
+    WaitingForSupervisor,
     Finished,
     Aborted,
 }
 
 impl RunStatus {
     /// In the order the review's filter offers them.
-    pub const ALL: [RunStatus; 4] = [
+    pub const ALL: [RunStatus; 5] = [
         RunStatus::Finished,
         RunStatus::Blocked,
+        RunStatus::WaitingForSupervisor,
         RunStatus::Aborted,
         RunStatus::Running,
     ];
@@ -34,6 +38,7 @@ impl RunStatus {
         match self {
             RunStatus::Running => "running",
             RunStatus::Blocked => "blocked",
+            RunStatus::WaitingForSupervisor => "waiting_for_supervisor",
             RunStatus::Finished => "finished",
             RunStatus::Aborted => "aborted",
         }
@@ -44,9 +49,20 @@ impl RunStatus {
         RunStatus::ALL.into_iter().find(|s| s.as_str() == name)
     }
 
-    /// Running or blocked: the run has not ended.
+    /// Running, blocked or waiting for a supervisor: the run has not ended.
     pub(crate) fn is_open(self) -> bool {
-        matches!(self, RunStatus::Running | RunStatus::Blocked)
+        matches!(
+            self,
+            RunStatus::Running | RunStatus::Blocked | RunStatus::WaitingForSupervisor
+        )
+    }
+
+    /// The status in a person's words, for the pages.
+    pub fn words(self) -> &'static str {
+        match self {
+            RunStatus::WaitingForSupervisor => "waiting for a supervisor",
+            other => other.as_str(),
+        }
     }
 }
 
@@ -61,15 +77,18 @@ impl Status {
         match self {
             Status::Running => RunStatus::Running,
             Status::Blocked(_) => RunStatus::Blocked,
+            Status::Held { .. } => RunStatus::WaitingForSupervisor,
             Status::Finished => RunStatus::Finished,
             Status::Aborted(_) => RunStatus::Aborted,
         }
     }
 
-    /// Why the run is blocked or was aborted.
+    /// Why the run is blocked, waits for a supervisor or was aborted.
     pub fn reason(&self) -> Option<&str> {
         match self {
-            Status::Blocked(why) | Status::Aborted(why) => Some(why),
+            Status::Blocked(why) | Status::Aborted(why) | Status::Held { reason: why, .. } => {
+                Some(why)
+            }
             Status::Running | Status::Finished => None,
         }
     }

@@ -49,6 +49,7 @@ pub enum Action {
     LevelSet,
     LevelOverridden,
     RunAborted,
+    RunResumed,
     CellCreated,
     CellChanged,
     ActorPut,
@@ -69,7 +70,7 @@ pub enum Action {
 }
 
 impl Action {
-    pub const ALL: [Action; 25] = [
+    pub const ALL: [Action; 26] = [
         Action::JobCreated,
         Action::JobImported,
         Action::JobEdited,
@@ -78,6 +79,7 @@ impl Action {
         Action::LevelSet,
         Action::LevelOverridden,
         Action::RunAborted,
+        Action::RunResumed,
         Action::CellCreated,
         Action::CellChanged,
         Action::ActorPut,
@@ -107,6 +109,7 @@ impl Action {
             Action::LevelSet => "level set",
             Action::LevelOverridden => "level overridden",
             Action::RunAborted => "run aborted",
+            Action::RunResumed => "run resumed",
             Action::CellCreated => "cell created",
             Action::CellChanged => "cell changed",
             Action::ActorPut => "actor added or changed",

@@ -3,6 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::core::hold::Resume;
 use crate::core::recovery::ErrorKind;
 use crate::core::scheduler::Event;
 
@@ -29,6 +30,11 @@ pub enum LoggedEvent {
     Abort {
         reason: String,
     },
+    Resume {
+        task: String,
+        #[serde(flatten)]
+        how: Resume,
+    },
 }
 
 impl From<&Event> for LoggedEvent {
@@ -40,6 +46,7 @@ impl From<&Event> for LoggedEvent {
             Event::ActorJoined { actor } => LoggedEvent::ActorJoined { actor },
             Event::LevelChanged { level } => LoggedEvent::LevelChanged { level },
             Event::Abort { reason } => LoggedEvent::Abort { reason },
+            Event::Resume { task, how } => LoggedEvent::Resume { task, how },
         }
     }
 }
@@ -53,6 +60,7 @@ impl From<LoggedEvent> for Event {
             LoggedEvent::ActorJoined { actor } => Event::ActorJoined { actor },
             LoggedEvent::LevelChanged { level } => Event::LevelChanged { level },
             LoggedEvent::Abort { reason } => Event::Abort { reason },
+            LoggedEvent::Resume { task, how } => Event::Resume { task, how },
         }
     }
 }
@@ -84,6 +92,16 @@ mod tests {
             },
             Event::Abort {
                 reason: "safety".into(),
+            },
+            Event::Resume {
+                task: "T4/correct-1/3".into(),
+                how: Resume::DoneByHand {
+                    note: "fitted by the supervisor".into(),
+                },
+            },
+            Event::Resume {
+                task: "T2".into(),
+                how: Resume::Retry,
             },
         ];
         for event in events {

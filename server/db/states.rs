@@ -45,7 +45,9 @@ impl fmt::Display for RunOutcome {
 impl From<RunStatus> for RunOutcome {
     fn from(status: RunStatus) -> RunOutcome {
         match status {
-            RunStatus::Running | RunStatus::Blocked => RunOutcome::Open,
+            RunStatus::Running | RunStatus::Blocked | RunStatus::WaitingForSupervisor => {
+                RunOutcome::Open
+            }
             RunStatus::Finished => RunOutcome::Finished,
             RunStatus::Aborted => RunOutcome::Aborted,
         }

@@ -68,7 +68,8 @@ impl RunReview {
             .iter()
             .filter(|t| t.kind == ActorKind::Human)
             .map(|t| match (t.outcome, t.end) {
-                (ExecutionOutcome::Failed, _) => Attempt::Failed,
+                // As the live tally weighs it: a recovery task's failure is not the operator's.
+                (ExecutionOutcome::Failed, _) if !t.recovery => Attempt::Failed,
                 (ExecutionOutcome::Done, Some(end)) => Attempt::Done {
                     actual: end - t.start,
                     nominal: t.nominal,
@@ -179,6 +180,9 @@ pub(crate) async fn review_row(db: &Db, row: ReviewRow) -> Result<RunReview, sql
         (RunOutcome::Finished, _) => (RunStatus::Finished, None),
         (RunOutcome::Aborted, _) => (RunStatus::Aborted, row.reason.clone()),
         (RunOutcome::Open, Some(Status::Blocked(why))) => (RunStatus::Blocked, Some(why.clone())),
+        (RunOutcome::Open, Some(held @ Status::Held { reason, .. })) => {
+            (held.kind(), Some(reason.clone()))
+        }
         (RunOutcome::Open, _) => (RunStatus::Running, None),
     };
     let merged = dispatches

@@ -35,6 +35,9 @@ pub struct Settings {
     pub with_panda: bool,
     /// Factor on the in-process Panda's nominal durations.
     pub panda_speed: f64,
+    /// How long a new instruction shows on the station before its Done counts (a double
+    /// tap must not confirm a step nobody saw).
+    pub confirm_after: Duration,
     pub cell: CellSettings,
     /// Sessions, stations, cookies, the proxy in front, sign-in limits (docs/security.md).
     pub access: AccessSettings,
@@ -49,6 +52,7 @@ impl Default for Settings {
             heartbeat: Duration::from_secs(5),
             with_panda: false,
             panda_speed: 1.0,
+            confirm_after: Duration::from_millis(700),
             cell: CellSettings {
                 robot_grace: Duration::from_secs(10),
                 // The rule's numbers are the core's, where docs/expertise.md explains them.
@@ -136,6 +140,14 @@ pub(crate) const KEYS: &[Key] = &[
         env: "TANDEM_PANDA_SPEED",
         set: |s, v| {
             s.panda_speed = number(v, 0.0, f64::MAX)?;
+            Ok(())
+        },
+    },
+    Key {
+        name: "station.confirm_after_s",
+        env: "TANDEM_STATION_CONFIRM_AFTER_S",
+        set: |s, v| {
+            s.confirm_after = seconds(v, 0.0)?;
             Ok(())
         },
     },

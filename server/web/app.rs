@@ -65,6 +65,7 @@ impl Application {
                 cells,
                 heartbeat: settings.heartbeat,
                 silence: settings.silence(),
+                confirm_after: settings.confirm_after,
                 static_dir: settings.static_dir.clone(),
                 closing: closing_rx,
                 reach: Default::default(),

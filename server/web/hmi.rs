@@ -6,10 +6,15 @@
 //! disk may keep it seconds) heartbeats and snapshots still go down, or the screen would
 //! take the quiet connection for a dead one and lose the answer with it.
 //!
+//! One station connection of a cell confirms its steps (`cell::confirmer`); it asks on
+//! connect and whenever nobody holds it. Any other connection is told it only shows the
+//! cell (`confirms`), and its operator's actions are refused with a message.
+//!
 //! The operator's inactivity clock runs here (`auth::idle`): anything they do, and each
 //! new instruction given to them, starts it again; before it runs out the screen is warned,
 //! then the operator is signed out (`signed_out`) and the screen shows the sign-in again.
 
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
 use axum::extract::State;
@@ -24,7 +29,7 @@ use super::identity::access::Station;
 use super::paths::KnownCell;
 use super::station_actions::{Operator, Refused, act};
 use crate::auth::idle::{Idle, IdleClock};
-use crate::cell::CellHandle;
+use crate::cell::{CellHandle, Command};
 use crate::db::audit::Author;
 use crate::protocol::{self, MAX_MESSAGE_BYTES, READ_BUFFER_BYTES, Snapshot, ToHmi};
 use crate::web::identity::rules::{Routes, Rule};
@@ -40,6 +45,7 @@ async fn upgrade(
     station: Station,
     ws: WebSocketUpgrade,
 ) -> Response {
+    let station_id = station.station.id;
     let operator = match (station.operator, station.session) {
         (Some(signed), Some(token)) => signed.operator.map(|profile| Operator {
             profile,
@@ -52,7 +58,7 @@ async fn upgrade(
         .max_frame_size(MAX_MESSAGE_BYTES)
         // tungstenite zeroes its whole read buffer on reads: keep it small.
         .read_buffer_size(READ_BUFFER_BYTES)
-        .on_upgrade(move |socket| serve(socket, cell, state, operator))
+        .on_upgrade(move |socket| serve(socket, cell, state, Screen { station: station_id, operator }))
 }
 
 /// The instruction on screen, to tell new work from a repeated snapshot.
@@ -65,14 +71,55 @@ fn instruction(snapshot: &Snapshot) -> Option<String> {
         .map(|i| i.id.clone())
 }
 
-async fn serve(socket: WebSocket, cell: CellHandle, state: AppState, operator: Option<Operator>) {
+/// Station connections, numbered for `cell::confirmer`.
+static CONNECTIONS: AtomicU64 = AtomicU64::new(1);
+
+/// Who is at the other end: the station, and the operator signed in at it.
+struct Screen {
+    station: i64,
+    operator: Option<Operator>,
+}
+
+/// Asks the cell whether connection `conn` may confirm steps; only with an operator
+/// signed in, who could confirm any.
+async fn claim(cell: &CellHandle, screen: &Screen, conn: u64) -> bool {
+    if screen.operator.is_none() {
+        return false;
+    }
+    let (reply, answer) = tokio::sync::oneshot::channel();
+    cell.tell(Command::Claim {
+        station: screen.station,
+        conn,
+        reply,
+    })
+    .await;
+    answer.await.unwrap_or(false)
+}
+
+async fn serve(socket: WebSocket, cell: CellHandle, state: AppState, screen: Screen) {
+    let conn = CONNECTIONS.fetch_add(1, Ordering::Relaxed);
+    serve_screen(socket, &cell, state, &screen, conn).await;
+    cell.tell(Command::Release { conn }).await;
+}
+
+async fn serve_screen(
+    socket: WebSocket,
+    cell: &CellHandle,
+    state: AppState,
+    screen: &Screen,
+    conn: u64,
+) {
+    let operator = screen.operator.clone();
     let (mut sink, mut stream) = socket.split();
+    let mut confirms = claim(cell, screen, conn).await;
     let mut snapshots = cell.watch();
     let first = snapshots.borrow_and_update().clone();
     let mut shown = instruction(&first);
-    if send(&mut sink, &ToHmi::Snapshot(Box::new(first)))
-        .await
-        .is_err()
+    let told = ToHmi::Confirms { confirms };
+    if send(&mut sink, &told).await.is_err()
+        || send(&mut sink, &ToHmi::Snapshot(Box::new(first)))
+            .await
+            .is_err()
     {
         return;
     }
@@ -93,7 +140,7 @@ async fn serve(socket: WebSocket, cell: CellHandle, state: AppState, operator: O
         tokio::select! {
             incoming = stream.next(), if answering.is_none() => match incoming {
                 Some(Ok(Message::Text(text))) => {
-                    let action = act(state.clone(), cell.clone(), operator.clone(), text.to_string());
+                    let action = act(state.clone(), cell.clone(), operator.clone(), text.to_string(), confirms);
                     answering = Some(Box::pin(action));
                 }
                 Some(Ok(Message::Binary(_))) => {
@@ -122,6 +169,14 @@ async fn serve(socket: WebSocket, cell: CellHandle, state: AppState, operator: O
             changed = snapshots.changed() => {
                 if changed.is_err() { break; }
                 let now = snapshots.borrow_and_update().clone();
+                let holds = match now.confirmer {
+                    Some(c) => c == conn,
+                    None => claim(cell, screen, conn).await,
+                };
+                if holds != confirms {
+                    confirms = holds;
+                    if send(&mut sink, &ToHmi::Confirms { confirms }).await.is_err() { break; }
+                }
                 let given = instruction(&now);
                 if given.is_some() && given != shown {
                     // New work for the operator: waiting for the robot was not idling.

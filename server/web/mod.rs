@@ -48,6 +48,8 @@ pub(crate) struct AppState {
     pub heartbeat: Duration,
     /// How long a robot or station may be silent before its connection counts as gone.
     pub silence: Duration,
+    /// How long a new instruction shows on the station before its Done counts.
+    pub confirm_after: Duration,
     /// Where `/static/` is served from; `None`: the files built into the binary.
     pub static_dir: Option<PathBuf>,
     /// Turns true when the server shuts down, so open WebSockets close.

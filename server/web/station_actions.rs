@@ -25,16 +25,24 @@ pub(crate) enum Refused {
     SignedOut,
 }
 
-/// Handles one text frame of the station.
+/// Handles one text frame of the station; `confirms`: whether this screen confirms the
+/// cell's steps (else another station does, and this one's actions are refused).
 pub(crate) async fn act(
     state: AppState,
     cell: CellHandle,
     operator: Option<Operator>,
     text: String,
+    confirms: bool,
 ) -> Result<bool, Refused> {
     let message = protocol::parse::<FromHmi>(&text).map_err(Refused::Message)?;
     if message == FromHmi::Heartbeat {
         return Ok(false);
+    }
+    if !confirms && operator.is_some() && message != FromHmi::StillHere {
+        return Err(Refused::Message(
+            "another station confirms this cell's steps; this screen only shows them"
+                .to_string(),
+        ));
     }
     let Some(operator) = operator else {
         return Err(Refused::Message(

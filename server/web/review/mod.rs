@@ -4,7 +4,8 @@
 //! [`listing`]'s, the figures come from `review::history`, the SQL from `db::review` and
 //! `db::levels`.
 //!
-//! - [`listing`]: the filters and a page of run summaries. [`runs`]: the pages of runs.
+//! - [`listing`]: the filters and a page of run summaries. [`runs`]: the pages of runs;
+//!   [`resume`]: a run waiting for a supervisor, resumed from its page.
 //! - [`api`]: the same data as CSV and JSON. [`operators`]: history, level plot, override.
 //! - [`shifts`]: a day per cell. [`dates`]: UTC days and moments.
 
@@ -12,6 +13,7 @@ pub(crate) mod api;
 pub(crate) mod dates;
 pub(crate) mod listing;
 pub(crate) mod operators;
+pub(crate) mod resume;
 pub(crate) mod runs;
 pub(crate) mod shifts;
 
@@ -20,6 +22,7 @@ use crate::web::identity::rules::Routes;
 pub(crate) fn routes() -> Routes {
     Routes::new()
         .merge(runs::routes())
+        .merge(resume::routes())
         .merge(api::routes())
         .merge(operators::routes())
         .merge(shifts::routes())

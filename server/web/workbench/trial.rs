@@ -119,6 +119,7 @@ fn simulate(job: &Job, scenario: &Scenario) -> Result<TrialView, String> {
         ending: match outcome.ending {
             Ending::Finished => "finished".to_string(),
             Ending::Blocked(why) => format!("blocked: {why}"),
+            Ending::Held { reason, .. } => format!("waiting for a supervisor: {reason}"),
         },
         error: String::new(),
     })
