@@ -230,6 +230,9 @@ pub struct Instruction {
     /// For a recovery task: the failed task and the kind of path.
     pub recovery_of: Option<String>,
     pub recovery_kind: Option<RecoveryKind>,
+    /// For a recovery task: the failed task's title, to tell the operator what it is for.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub recovery_title: Option<String>,
 }
 
 /// Whose move it is: the operator's, the robot's (the operator waits), a recovery task's,

@@ -1,18 +1,24 @@
-// The station screen: shows the snapshot the server sends over /ws/hmi/{cell} and sends
-// the operator's actions back. Reconnects by itself with backoff and shows when it is
-// offline; an action pressed while offline is sent once the connection is back (the
-// server counts each instruction once, so a resend is harmless). A Done or problem report
-// is sent once per instruction, unless the server refused it or the connection it went
-// out on closed: then pressing again sends it again.
+// The station screen: keeps the connection to /ws/hmi/{cell} (hmi-view.js draws what it
+// sends) and sends the operator's actions back. Reconnects by itself with backoff and
+// shows when it is offline; an action pressed while offline is queued, visibly, and sent
+// once the connection is back (the server counts each instruction once, so a resend is
+// harmless).
+//
+// Done is guarded: it names the instruction it confirms, and takes effect only once that
+// instruction has been on screen for the server's confirm time (a double tap, or a press
+// meant for the step before, does nothing). The keyboard's Enter or Space count as Done
+// only when no field or button has the focus, and not at the end of a scanner's burst of
+// keys. Only the station that confirms the cell's steps may act; another shows them.
 (function () {
   "use strict";
   const root = document.getElementById("hmi");
   const cell = root.dataset.cell;
   // The operator signed in at this station ("" for nobody: the page shows the sign-in).
   const signedIn = root.dataset.operator !== "";
-  // The server's timings (its heartbeat setting), written on the page.
+  // The server's timings, written on the page.
   const heartbeatMs = Number(root.dataset.heartbeatMs);
   const silenceMs = Number(root.dataset.silenceMs);
+  const confirmMs = Number(root.dataset.confirmMs);
   const $ = (id) => document.getElementById(id);
   let socket = null;
   let backoff = 250;
@@ -20,6 +26,9 @@
   let snapshot = null;
   let pending = null; // an action waiting for the connection
   let sentFor = null; // the instruction id a Done or problem was sent for
+  let confirms = false; // this screen confirms the cell's steps
+  let shownAt = 0; // when the instruction on screen appeared
+  let lastKey = 0; // when a key other than Enter was last typed (a scanner types fast)
 
   function connect() {
     const scheme = location.protocol === "https:" ? "wss" : "ws";
@@ -32,8 +41,12 @@
       sentFor = null;
       if (pending) {
         socket.send(JSON.stringify(pending));
+        if (pending.instruction_id) {
+          sentFor = pending.instruction_id;
+        }
         pending = null;
       }
+      doneButton();
     };
     socket.onmessage = function (event) {
       heard = Date.now();
@@ -45,11 +58,15 @@
       }
       if (message.type === "snapshot") {
         snapshot = message;
-        render(message);
+        render();
+      } else if (message.type === "confirms") {
+        confirms = message.confirms;
+        render();
       } else if (message.type === "error") {
         // Refused (e.g. "the change could not be saved; try again"): what was sent did not
         // count, so the same instruction's Done may be pressed again.
         sentFor = null;
+        doneButton();
         showMessage(message.message);
       } else if (message.type === "idle_warning") {
         warnIdle(message.seconds);
@@ -125,106 +142,76 @@
     send({ type: "still_here" });
   }
 
-  function render(snap) {
-    const run = snap.run;
-    const open = run && (run.status === "running" || run.status === "blocked");
-    $("start").hidden = open || !signedIn;
-    $("work").hidden = !open || !signedIn;
-    $("run-line").textContent = run ? run.job + " · " + run.operator + " (level " + run.level + ")" : "";
-    const outcome = $("last-outcome");
-    if (run && run.status === "finished") {
-      outcome.textContent = "Run " + run.id + " finished: " + run.job + " is complete.";
-      outcome.hidden = false;
-      $("start-title").textContent = "Start the next run";
-    } else if (run && run.status === "aborted") {
-      outcome.textContent = "Run " + run.id + " was aborted: " + (run.reason || "");
-      outcome.hidden = false;
-      $("start-title").textContent = "Start the next run";
-    } else {
-      outcome.hidden = true;
-    }
-    if (open) {
-      renderWork(run);
-    }
-    renderRobots(snap.robots);
-  }
-
-  const PHASES = {
-    operator: "Your turn",
-    robot: "Robot working",
-    recovery: "Recovery",
-    waiting: "Waiting",
-    blocked: "Blocked",
-  };
-
-  function renderWork(run) {
-    const ins = run.instruction;
-    $("phase").textContent = PHASES[run.phase] || run.phase;
-    $("phase").className = "phase phase-" + run.phase;
-    $("progress").textContent = "Step " + run.step + " of " + run.steps;
-    $("instruction").hidden = !ins;
-    $("buttons").hidden = !ins;
-    $("blocked").hidden = !(run.status === "blocked" && !ins);
-    $("waiting").hidden = !!ins || run.status === "blocked";
-    $("blocked-reason").textContent = run.reason || "";
-    if (!ins) {
-      $("kind").textContent = "";
-      $("recovery").hidden = true;
-      $("problem-dialog").hidden = true;
-      return;
-    }
-    if (ins.id !== root.dataset.instruction) {
-      root.dataset.instruction = ins.id;
-      $("problem-dialog").hidden = true;
-      $("note").value = "";
-    }
-    $("title").textContent = ins.title;
-    // The default recovery tasks have no text of their own: the title says it all.
-    $("text").textContent = ins.text === ins.title ? "" : ins.text;
-    const image = $("image");
-    if (ins.image) {
-      image.src = "/static/" + ins.image;
-      image.hidden = false;
-    } else {
-      image.hidden = true;
-    }
-    $("kind").textContent = ins.kind === "merged" ? "Merged instruction" : "Step by step";
-    const recovery = $("recovery");
-    if (ins.recovery_of) {
-      recovery.textContent = "Recovery for " + ins.recovery_of +
-        (ins.recovery_kind === "correct" ? " (corrective path)" : " (restoring path)");
-      recovery.hidden = false;
-    } else {
-      recovery.hidden = true;
-    }
-  }
-
-  function renderRobots(robots) {
-    const parts = (robots || []).map(function (r) {
-      const name = "Robot " + r.actor;
-      if (!r.connected) {
-        return name + ": offline";
-      }
-      if (r.doing) {
-        return name + ": " + r.doing.title + " (" + Math.round(r.doing.progress * 100) + "%)";
-      }
-      return name + ": idle";
-    });
-    $("robot-status").textContent = parts.length ? parts.join(" · ") : "none";
-  }
-
   function current() {
     const run = snapshot && snapshot.run;
     return run && run.instruction ? run.instruction : null;
   }
 
-  function done() {
-    const ins = current();
-    if (!ins || sentFor === ins.id || !$("problem-dialog").hidden) {
+  function dialogOpen() {
+    return !$("problem-dialog").hidden || !$("abort-dialog").hidden;
+  }
+
+  function render() {
+    if (!snapshot) {
       return;
     }
-    sentFor = ins.id;
+    const open = window.TandemView.render(snapshot, signedIn);
+    const acting = signedIn && confirms;
+    $("read-only").hidden = !signedIn || confirms;
+    $("abort").hidden = !(open && acting);
+    $("start-run").disabled = !acting;
+    startWarning();
+    const ins = current();
+    if (!open) {
+      $("problem-dialog").hidden = true;
+      $("abort-dialog").hidden = true;
+    }
+    if (!ins || ins.id !== root.dataset.instruction) {
+      root.dataset.instruction = ins ? ins.id : "";
+      $("problem-dialog").hidden = true;
+      $("note").value = "";
+      shownAt = Date.now();
+      arm();
+    }
+    $("buttons").hidden = !ins || !acting;
+    doneButton();
+  }
+
+  // A new instruction: Done fills up over the confirm time, then counts.
+  function arm() {
+    const fill = $("done-fill");
+    fill.style.transitionDuration = "0ms";
+    fill.style.width = "0%";
+    void fill.offsetWidth; // start the fill from empty
+    fill.style.transitionDuration = confirmMs + "ms";
+    fill.style.width = "100%";
+    clearTimeout(arm.timer);
+    arm.timer = setTimeout(doneButton, confirmMs);
+  }
+
+  function armed() {
+    return Date.now() - shownAt >= confirmMs;
+  }
+
+  function doneButton() {
+    const ins = current();
+    const button = $("done");
+    const queued = !!ins && !!pending && pending.instruction_id === ins.id;
+    button.disabled = !ins || !confirms || !armed() || sentFor === ins.id || queued || dialogOpen();
+    button.className = "done" + (queued ? " queued" : "");
+    $("done-label").textContent = queued ? "Done: sent when the connection is back" : "Done";
+  }
+
+  function done() {
+    const ins = current();
+    if (!ins || !confirms || !armed() || sentFor === ins.id || dialogOpen()) {
+      return;
+    }
+    if (socket && socket.readyState === WebSocket.OPEN) {
+      sentFor = ins.id;
+    }
     send({ type: "done", instruction_id: ins.id });
+    doneButton();
   }
 
   function problem(retry) {
@@ -240,38 +227,83 @@
     }
     send(message);
     $("problem-dialog").hidden = true;
+    doneButton();
   }
+
+  // The start form warns ahead of a run that cannot finish without a robot that is away.
+  function startWarning() {
+    const option = $("job").selectedOptions[0];
+    const needs = option && option.dataset.needs ? option.dataset.needs.split(" ") : [];
+    const away = needs.filter(function (robot) {
+      const r = ((snapshot && snapshot.robots) || []).find(function (x) { return x.actor === robot; });
+      return !r || !r.connected;
+    });
+    const box = $("start-warning");
+    box.hidden = away.length === 0;
+    box.textContent = away.length
+      ? option.textContent + " cannot be finished without the robot " + away.join(", ") +
+        ", which is not connected. A run started now stops where it needs the robot, and goes on when it is back."
+      : "";
+  }
+
+  // Abort: a confirmation with preset reasons, never without one.
+  let abortReason = "";
+  function openAbort() {
+    abortReason = "";
+    $("abort-other").value = "";
+    $("abort-needs").hidden = true;
+    document.querySelectorAll("#abort-reasons .reason").forEach(function (b) { b.classList.remove("chosen"); });
+    $("abort-dialog").hidden = false;
+    doneButton();
+  }
+  document.querySelectorAll("#abort-reasons .reason").forEach(function (b) {
+    b.addEventListener("click", function () {
+      abortReason = b.dataset.reason;
+      $("abort-other").value = "";
+      document.querySelectorAll("#abort-reasons .reason").forEach(function (x) { x.classList.toggle("chosen", x === b); });
+      $("abort-needs").hidden = true;
+    });
+  });
+  $("abort-confirm").addEventListener("click", function () {
+    const reason = $("abort-other").value.trim() || abortReason;
+    if (!reason) {
+      $("abort-needs").hidden = false;
+      return;
+    }
+    send({ type: "abort", reason: reason });
+    $("abort-dialog").hidden = true;
+    doneButton();
+  });
+  $("abort-cancel").addEventListener("click", function () { $("abort-dialog").hidden = true; doneButton(); });
+  $("abort").addEventListener("click", openAbort);
 
   $("done").addEventListener("click", done);
   $("problem").addEventListener("click", function () {
     if (current()) {
       $("problem-dialog").hidden = false;
+      doneButton();
     }
   });
   $("retry").addEventListener("click", function () { problem(true); });
   $("cannot").addEventListener("click", function () { problem(false); });
-  $("cancel-problem").addEventListener("click", function () { $("problem-dialog").hidden = true; });
-  $("abort").addEventListener("click", function () {
-    const reason = window.prompt("Why is the run aborted?");
-    if (reason && reason.trim()) {
-      send({ type: "abort", reason: reason.trim() });
-    }
-  });
+  $("cancel-problem").addEventListener("click", function () { $("problem-dialog").hidden = true; doneButton(); });
   $("start-run").addEventListener("click", function () {
     send({ type: "start_run", job: Number($("job").value) });
   });
+  $("job").addEventListener("change", startWarning);
   $("still-here").addEventListener("click", stillHere);
   document.addEventListener("pointerdown", stillHere, true);
   document.addEventListener("keydown", function (event) {
     stillHere();
     if (event.key !== " " && event.key !== "Enter") {
+      lastKey = Date.now();
       return;
     }
-    const tag = event.target && event.target.tagName;
-    if (tag === "INPUT" || tag === "SELECT" || tag === "TEXTAREA") {
-      return;
-    }
-    if ($("work").hidden || !$("problem-dialog").hidden) {
+    const target = event.target;
+    const inControl = target && target !== document.body && /^(INPUT|SELECT|TEXTAREA|BUTTON)$/.test(target.tagName);
+    // A badge scanner types its code then Enter within milliseconds: that Enter is not Done.
+    const scanned = event.key === "Enter" && Date.now() - lastKey < 100;
+    if (inControl || scanned || $("work").hidden || dialogOpen()) {
       return;
     }
     event.preventDefault();

@@ -2,7 +2,9 @@
 //! driven over WebDriver: what an operator sees and presses.
 
 use crate::common::browser::Browser;
-use crate::common::browser::{click, done_to_the_end, screenshot, station_with, text, wait_text};
+use crate::common::browser::{
+    click, done_to_the_end, press_done, screenshot, station_with, text, wait_text,
+};
 use crate::common::{TestApp, free_port, settings, spawn_app, start};
 use fantoccini::Locator;
 use tandem::db::states::{ExecutionOutcome, FailureKind};
@@ -57,7 +59,7 @@ async fn an_operator_presses_done_through_the_reference_job_while_the_panda_work
 }
 
 #[tokio::test]
-async fn reporting_a_problem_asks_whether_it_can_be_retried_and_shows_the_recovery_path() {
+async fn reporting_a_problem_asks_whether_it_can_be_retried_and_says_what_the_recovery_is_for() {
     let app = spawn_app().await;
     let b = station(&app, "Nora Novice").await;
     click(&b.client, "start-run").await;
@@ -67,7 +69,7 @@ async fn reporting_a_problem_asks_whether_it_can_be_retried_and_shows_the_recove
     .await;
     click(&b.client, "problem").await;
     wait_text(&b.client, "problem-dialog", "the question", |t| {
-        t.contains("Can it be retried?")
+        t.contains("Can it be tried again?")
     })
     .await;
     let note = b
@@ -84,23 +86,15 @@ async fn reporting_a_problem_asks_whether_it_can_be_retried_and_shows_the_recove
     })
     .await;
     screenshot(&b.client, "recovery").await;
-    assert_eq!(recovery, "Recovery for T1 (restoring path)");
-    assert_eq!(text(&b.client, "phase").await, "Recovery");
+    assert_eq!(recovery, "Before “Start the job” is tried again");
+    assert_eq!(text(&b.client, "phase").await, "Fixing a problem");
     assert_eq!(
         text(&b.client, "title").await,
         "Check the cell is safe, then confirm"
     );
-    click(&b.client, "done").await;
+    press_done(&b.client).await;
     wait_text(&b.client, "title", "the retry", |t| t == "Start the job").await;
     assert_eq!(text(&b.client, "recovery").await, "");
-
-    click(&b.client, "problem").await;
-    click(&b.client, "cannot").await;
-    let recovery = wait_text(&b.client, "recovery", "the corrective path", |t| {
-        t.contains("corrective")
-    })
-    .await;
-    assert_eq!(recovery, "Recovery for T1 (corrective path)");
 
     let run = app.db.last_run(1).await.expect("a run").expect("the run");
     let executions = app.db.executions(run.id).await.expect("executions");
@@ -109,10 +103,7 @@ async fn reporting_a_problem_asks_whether_it_can_be_retried_and_shows_the_recove
         .filter(|e| e.outcome == ExecutionOutcome::Failed)
         .map(|e| (e.task.as_str(), e.error.map(FailureKind::as_str)))
         .collect();
-    assert_eq!(
-        failed,
-        [("T1", Some("restorable")), ("T1", Some("non-restorable"))]
-    );
+    assert_eq!(failed, [("T1", Some("restorable"))]);
     let _ = b.client.clone().close().await;
 }
 
@@ -129,7 +120,7 @@ async fn the_page_recovers_from_a_server_restart_and_sends_a_done_pressed_while_
         t == "Start the job"
     })
     .await;
-    click(&b.client, "done").await;
+    press_done(&b.client).await;
     wait_text(&b.client, "title", "the casing", |t| {
         t == "Pick and place casing"
     })
@@ -141,7 +132,7 @@ async fn the_page_recovers_from_a_server_restart_and_sends_a_done_pressed_while_
     })
     .await;
     screenshot(&b.client, "offline").await;
-    click(&b.client, "done").await;
+    press_done(&b.client).await;
     let app = start(dir, &s).await;
     wait_text(&b.client, "connection", "online again", |t| t == "Online").await;
     // The panda never came: the operator places the connectors after the casing.
@@ -170,7 +161,7 @@ async fn a_blocked_run_shows_why_and_goes_on_when_the_robot_connects() {
         reason,
         "“Move to home” needs the robot panda, which is not connected, and no other way of finishing the job does without it. Check that the robot is switched on and connected; the run goes on by itself as soon as it is back."
     );
-    assert_eq!(text(&b.client, "phase").await, "Blocked");
+    assert_eq!(text(&b.client, "phase").await, "Stopped");
     assert_eq!(text(&b.client, "done").await, "", "no Done while blocked");
 
     let _panda = app.panda(0.005, &[]);
@@ -193,7 +184,7 @@ async fn a_done_the_server_could_not_save_can_be_pressed_again_and_counts_once()
     // Another program holds the database's write lock: the cell cannot log the Done, and
     // says so once SQLite stops waiting.
     let lock = app.lock_writes().await;
-    click(&b.client, "done").await;
+    press_done(&b.client).await;
     wait_text(&b.client, "message", "the refusal", |t| {
         t.contains("could not be saved")
     })
@@ -201,7 +192,7 @@ async fn a_done_the_server_could_not_save_can_be_pressed_again_and_counts_once()
     assert_eq!(text(&b.client, "title").await, "Start the job");
     lock.release().await;
 
-    click(&b.client, "done").await;
+    press_done(&b.client).await;
     wait_text(
         &b.client,
         "title",

@@ -208,7 +208,10 @@ async fn the_station_hears_heartbeats_while_the_cell_waits_on_the_database_then_
         match hmi.next().await.expect("the connection stays open") {
             ToHmi::Heartbeat => beats += 1,
             ToHmi::Error { message } => break message,
-            ToHmi::Snapshot(_) | ToHmi::IdleWarning { .. } | ToHmi::SignedOut { .. } => {}
+            ToHmi::Snapshot(_)
+            | ToHmi::IdleWarning { .. }
+            | ToHmi::SignedOut { .. }
+            | ToHmi::Confirms { .. } => {}
         }
     };
     assert_eq!(refusal, "the change could not be saved; try again");

@@ -14,6 +14,7 @@ mod audit;
 mod browser_access;
 mod browser_hmi;
 mod browser_review;
+mod browser_station;
 mod browser_workbench;
 mod jobfile;
 mod live_bad_input;

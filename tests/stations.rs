@@ -63,3 +63,54 @@ async fn a_stations_link_asks_first_enrols_one_browser_once_and_is_spent() {
     );
     assert_eq!(station.get("/cells/1/hmi").await.status, 403);
 }
+
+#[tokio::test]
+async fn a_second_station_of_a_cell_only_shows_it_until_the_first_goes() {
+    use crate::common::hmi::Hmi;
+    use tandem::protocol::FromHmi;
+
+    let app = spawn_app().await;
+    let mut first = Hmi::connect_as(&app, 1, "Nora Novice").await;
+    assert!(first.confirming().await);
+    let mut second = Hmi::connect_as(&app, 1, "Erik Expert").await;
+    assert!(!second.confirming().await, "one confirmer per cell");
+
+    let job = app.job_id("Connector box").await;
+    second.send(&FromHmi::StartRun { job }).await;
+    assert_eq!(
+        second.error().await,
+        "another station confirms this cell's steps; this screen only shows them"
+    );
+    first.start_run(&app, "Nora Novice", "Connector box").await;
+    let id = first
+        .wait_for("the first instruction", |s| {
+            s.run.as_ref().is_some_and(|r| r.instruction.is_some())
+        })
+        .await
+        .run
+        .and_then(|r| r.instruction)
+        .map(|i| i.id)
+        .unwrap_or_default();
+    second
+        .send(&FromHmi::Done {
+            instruction_id: id.clone(),
+        })
+        .await;
+    assert!(second.error().await.starts_with("another station confirms"));
+
+    drop(first);
+    let deadline = tokio::time::Instant::now() + crate::common::WAIT;
+    while second.confirms != Some(true) {
+        assert!(
+            tokio::time::Instant::now() < deadline,
+            "the second station never took over"
+        );
+        second.next().await;
+    }
+    second.send(&FromHmi::Done { instruction_id: id }).await;
+    second
+        .wait_for("T1 done from the second station", |s| {
+            s.run.as_ref().is_some_and(|r| r.done == ["T1"])
+        })
+        .await;
+}

@@ -34,6 +34,11 @@ pub(crate) fn run_view(live: &LiveRun, told: &[String]) -> RunView {
                 kind: InstructionKind::of(run, &t.task.id),
                 recovery_of: t.recovery_of.as_ref().map(|(of, _)| of.clone()),
                 recovery_kind: t.recovery_of.as_ref().map(|(_, k)| *k),
+                recovery_title: t
+                    .recovery_of
+                    .as_ref()
+                    .and_then(|(of, _)| run.task(of))
+                    .map(|of| of.task.description.clone()),
             })
         });
     let running: Vec<&RunTask> = run

@@ -274,6 +274,27 @@ impl Run {
         })
     }
 
+    /// Whether some way of finishing is left with who is here now (discarded work may
+    /// come back); the start form asks it of a run started without a robot.
+    pub fn can_finish(&self) -> bool {
+        let classes = self.classes(true, true);
+        Ways::new(&self.graph, &classes).needed().is_some()
+    }
+
+    /// The robots of `job` it cannot be finished without (at any level).
+    pub fn robots_needed(job: &Job) -> Vec<String> {
+        let top = job.top_level();
+        job.actors
+            .iter()
+            .filter(|a| a.kind == ActorKind::Robot)
+            .filter(|a| {
+                Run::start(job, top, std::slice::from_ref(&a.id))
+                    .is_ok_and(|(run, _)| !run.can_finish())
+            })
+            .map(|a| a.id.clone())
+            .collect()
+    }
+
     /// Handles one event and returns the decisions it leads to.
     pub fn handle(&mut self, event: Event) -> Result<Vec<Decision>, RunError> {
         if matches!(self.status, Status::Finished | Status::Aborted(_)) {

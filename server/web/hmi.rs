@@ -58,7 +58,17 @@ async fn upgrade(
         .max_frame_size(MAX_MESSAGE_BYTES)
         // tungstenite zeroes its whole read buffer on reads: keep it small.
         .read_buffer_size(READ_BUFFER_BYTES)
-        .on_upgrade(move |socket| serve(socket, cell, state, Screen { station: station_id, operator }))
+        .on_upgrade(move |socket| {
+            serve(
+                socket,
+                cell,
+                state,
+                Screen {
+                    station: station_id,
+                    operator,
+                },
+            )
+        })
 }
 
 /// The instruction on screen, to tell new work from a repeated snapshot.

@@ -11,6 +11,7 @@ use super::error::WebError;
 use super::identity::access::Station;
 use super::identity::gate::Refusal;
 use super::paths::KnownCell;
+use crate::core::scheduler::Run;
 use crate::web::identity::rules::{Routes, Rule};
 
 pub(crate) fn routes() -> Routes {
@@ -56,6 +57,9 @@ async fn index(State(state): State<AppState>) -> Result<Html<String>, WebError> 
 pub(crate) struct Choice {
     pub id: i64,
     pub name: String,
+    /// The robots the job cannot be finished without, space-separated: the start form
+    /// warns when one of them is not connected.
+    pub needs: String,
 }
 
 #[derive(Template)]
@@ -67,6 +71,8 @@ struct HmiPage {
     /// silent connection lasts before it makes a new one.
     heartbeat_ms: u128,
     silence_ms: u128,
+    /// How long a new instruction shows before its Done counts.
+    confirm_ms: u128,
     /// The operator signed in at this station; "" for none (the sign-in shows).
     operator: String,
     /// Why the last sign-in was refused, if it was.
@@ -91,16 +97,17 @@ async fn hmi(
     station: Station,
     Query(query): Query<HmiQuery>,
 ) -> Result<Html<String>, WebError> {
-    let jobs = state
-        .db
-        .offered_jobs(cell.id)
-        .await?
-        .into_iter()
-        .map(|j| Choice {
+    let mut jobs = Vec::new();
+    for j in state.db.offered_jobs(cell.id).await? {
+        let job = state.db.job_version(j.version_id).await?;
+        jobs.push(Choice {
             id: j.id,
             name: j.name,
-        })
-        .collect();
+            needs: job
+                .map(|job| Run::robots_needed(&job).join(" "))
+                .unwrap_or_default(),
+        });
+    }
     let refused = match query.refused.as_str() {
         "" => String::new(),
         "wait" => Refusal::TooMany(query.minutes.max(1)).to_string(),
@@ -111,6 +118,7 @@ async fn hmi(
         name: cell.name(),
         heartbeat_ms: state.heartbeat.as_millis(),
         silence_ms: state.silence.as_millis(),
+        confirm_ms: state.confirm_after.as_millis(),
         operator: station.operator.map(|o| o.name).unwrap_or_default(),
         refused,
         jobs,

@@ -40,8 +40,7 @@ pub(crate) async fn act(
     }
     if !confirms && operator.is_some() && message != FromHmi::StillHere {
         return Err(Refused::Message(
-            "another station confirms this cell's steps; this screen only shows them"
-                .to_string(),
+            "another station confirms this cell's steps; this screen only shows them".to_string(),
         ));
     }
     let Some(operator) = operator else {

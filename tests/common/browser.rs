@@ -193,6 +193,29 @@ pub async fn click(client: &Client, id: &str) {
         .unwrap_or_else(|err| panic!("#{id} can be clicked: {err}"));
 }
 
+/// Presses Done once it takes effect: a new instruction shows for the server's confirm
+/// time first (the button fills up and is disabled meanwhile).
+pub async fn press_done(client: &Client) {
+    wait_done_enabled(client).await;
+    click(client, "done").await;
+}
+
+/// Waits until Done can be pressed.
+pub async fn wait_done_enabled(client: &Client) {
+    let deadline = tokio::time::Instant::now() + WAIT;
+    loop {
+        let done = client.find(Locator::Id("done")).await.expect("#done");
+        if done.is_enabled().await.unwrap_or(false) && done.is_displayed().await.unwrap_or(false) {
+            return;
+        }
+        assert!(
+            tokio::time::Instant::now() < deadline,
+            "Done never became pressable"
+        );
+        tokio::time::sleep(Duration::from_millis(30)).await;
+    }
+}
+
 /// The id of the instruction on screen.
 pub async fn instruction_id(client: &Client) -> String {
     client
@@ -241,10 +264,11 @@ pub async fn done_to_the_end(client: &Client) -> Vec<String> {
         titles.push(text(client, "title").await);
         screenshot(client, &format!("step-{}", titles.len())).await;
         if titles.len() % 3 == 0 {
+            wait_done_enabled(client).await;
             let body = client.find(Locator::Css("body")).await.expect("a body");
             body.send_keys(" ").await.expect("Space is pressed");
         } else {
-            click(client, "done").await;
+            press_done(client).await;
         }
     }
 }

@@ -19,6 +19,8 @@ pub struct Hmi {
     socket: Socket,
     pub last: Snapshot,
     pub errors: Vec<String>,
+    /// Whether this screen confirms the cell's steps, as the server last said.
+    pub confirms: Option<bool>,
     url: String,
     db: Db,
     /// The station's credential and the operator signed in at it, as its browser holds them.
@@ -62,6 +64,7 @@ impl Hmi {
             socket,
             last: Snapshot::default(),
             errors: Vec::new(),
+            confirms: None,
             url: url.to_string(),
             db: db.clone(),
             key,
@@ -118,6 +121,7 @@ impl Hmi {
                     match &message {
                         ToHmi::Snapshot(s) => self.last = (**s).clone(),
                         ToHmi::Error { message } => self.errors.push(message.clone()),
+                        ToHmi::Confirms { confirms } => self.confirms = Some(*confirms),
                         ToHmi::Heartbeat | ToHmi::IdleWarning { .. } | ToHmi::SignedOut { .. } => {}
                     }
                     return Some(message);
@@ -126,6 +130,14 @@ impl Hmi {
                 Some(Ok(_)) => {}
             }
         }
+    }
+
+    /// Whether this screen confirms the cell's steps (read from the server if not yet).
+    pub async fn confirming(&mut self) -> bool {
+        while self.confirms.is_none() {
+            self.next().await.expect("the connection stays open");
+        }
+        self.confirms == Some(true)
     }
 
     /// Waits until a robot of the station's cell is connected.
