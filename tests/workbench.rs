@@ -271,7 +271,9 @@ async fn form_mistakes_are_shown_in_words_next_to_the_field_and_nothing_is_store
         reply.body
     );
     assert!(
-        reply.body.contains("does not parse at character 5"),
+        reply
+            .body
+            .contains("the precedence of B does not parse at line 1, column 5"),
         "{}",
         reply.body
     );
@@ -1127,5 +1129,135 @@ async fn a_level_raised_by_hand_unblocks_the_operators_run_at_once() {
     assert_eq!(
         hmi.done_to_the_end().await,
         [("A".into(), "step".into()), ("E".into(), "step".into())]
+    );
+}
+
+// ---- formulas nested too deep ----
+
+/// A job whose task B waits for A inside `depth` parentheses.
+fn deeply_nested_job(depth: usize) -> String {
+    format!(
+        "name = \"Deep\"\n\n[[actors]]\nid = \"operator\"\nkind = \"human\"\n\n\
+         [[tasks]]\nid = \"A\"\ndescription = \"a\"\nactor = \"operator\"\n\n\
+         [[tasks]]\nid = \"B\"\ndescription = \"b\"\nactor = \"operator\"\nfinal = true\n\
+         precedence = \"{}A{}\"\n",
+        "(".repeat(depth),
+        ")".repeat(depth)
+    )
+}
+
+#[tokio::test]
+async fn an_upload_nested_4000_parentheses_deep_is_refused_by_name_and_the_server_goes_on() {
+    let app = spawn_app().await;
+    let text = deeply_nested_job(4_000);
+    assert!(text.len() < 8_300, "an 8 KB file: {}", text.len());
+    let reply = upload(&app, &text).await;
+    assert_eq!(reply.status, 422, "{}", reply.body);
+    let at = text.find("precedence = \"").expect("the formula") + 14 + 32;
+    let (line, column) = jobfile::line_column(&text, at);
+    let expected = format!(
+        "line {line}, column {column}: B: precedence: parentheses nested deeper than 32 levels"
+    );
+    assert!(reply.body.contains(&expected), "{expected}: {}", reply.body);
+    // The server is still there for everyone else, and takes the same job nested sanely.
+    assert_eq!(app.engineer.get("/").await.status, 200);
+    assert_eq!(upload(&app, &deeply_nested_job(3)).await.status, 303);
+}
+
+#[tokio::test]
+async fn a_task_form_nested_4000_parentheses_deep_is_refused_next_to_its_field() {
+    let app = spawn_app().await;
+    let job = new_job(&app, "Deep in the form").await;
+    assert_eq!(
+        add_task(&app, job, &task("A", "operator", "")).await.status,
+        303
+    );
+    let deep = format!("{}A{}", "(".repeat(4_000), ")".repeat(4_000));
+    let reply = add_task(&app, job, &task("B", "operator", &deep)).await;
+    assert_eq!(reply.status, 422);
+    assert!(reply.body.contains("id=\"error-task-precedence\""));
+    assert!(
+        reply.body.contains(
+            "the precedence of B does not parse at line 1, column 33 (after &#39;((((((((((((((((((((((((&#39;): parentheses nested deeper than 32 levels"
+        ) || reply.body.contains(
+            "the precedence of B does not parse at line 1, column 33 (after '(((((((((((((((((((((((('): parentheses nested deeper than 32 levels"
+        ),
+        "{}",
+        reply.body
+    );
+    assert!(
+        working_job(&app, job).await.task("B").is_none(),
+        "nothing stored"
+    );
+    assert_eq!(app.engineer.get(&format!("/jobs/{job}")).await.status, 200);
+}
+
+// ---- warnings ----
+
+#[tokio::test]
+async fn the_job_page_warns_about_an_alternative_never_needed_and_the_job_still_releases() {
+    let app = spawn_app().await;
+    let text = "name = \"Warned\"\n\n[[actors]]\nid = \"operator\"\nkind = \"human\"\n\n\
+        [[tasks]]\nid = \"k3\"\ndescription = \"spacer\"\nactor = \"operator\"\n\n\
+        [[tasks]]\nid = \"k5\"\ndescription = \"plate\"\nactor = \"operator\"\n\n\
+        [[tasks]]\nid = \"k6\"\ndescription = \"screw\"\nactor = \"operator\"\nfinal = true\n\
+        precedence = \"(k5 & k3) | k5\"\n";
+    assert_eq!(upload(&app, text).await.status, 303);
+    let job = job_named(&app, "Warned").await;
+    let page = app.engineer.get(&format!("/jobs/{job}")).await.body;
+    let (line, column) = jobfile::line_column(text, text.find("k5 & k3").expect("there"));
+    for warning in [
+        format!(
+            "<li class=\"warning\">{line}:{column}: warning: k6: precedence: the alternative (k5 &#38; k3) is never needed: k5 alone suffices</li>"
+        ),
+        "warning: k3: leads to no final task".to_string(),
+    ] {
+        assert!(page.contains(&warning), "{warning}: {page}");
+    }
+    assert!(page.contains("This draft is complete."), "{page}");
+    let opened = opened(&app, job).await;
+    let reply = app
+        .engineer
+        .post_form(&format!("/jobs/{job}/release"), &[("opened", &opened)])
+        .await;
+    assert_eq!(
+        reply.status, 303,
+        "warnings do not stop a release: {}",
+        reply.body
+    );
+    assert_eq!(
+        app.db.versions(job).await.expect("v")[0].status,
+        VersionStatus::Released
+    );
+}
+
+#[tokio::test]
+async fn a_planning_instance_of_a_task_with_too_many_alternatives_is_refused_by_name() {
+    let app = spawn_app().await;
+    let mut text =
+        "name = \"Many ways\"\n\n[[actors]]\nid = \"operator\"\nkind = \"human\"\n".to_string();
+    for i in 1..=14 {
+        text += &format!("\n[[tasks]]\nid = \"A{i}\"\ndescription = \"a\"\nactor = \"operator\"\n");
+    }
+    let pairs: Vec<String> = (0..7)
+        .map(|i| format!("(A{} | A{})", 2 * i + 1, 2 * i + 2))
+        .collect();
+    text += &format!(
+        "\n[[tasks]]\nid = \"F\"\ndescription = \"f\"\nactor = \"operator\"\nfinal = true\nprecedence = \"{}\"\n",
+        pairs.join(" & ")
+    );
+    assert_eq!(upload(&app, &text).await.status, 303);
+    let job = job_named(&app, "Many ways").await;
+    let reply = app
+        .engineer
+        .get(&format!("/jobs/{job}/versions/1/planner.json"))
+        .await;
+    assert_eq!(reply.status, 422);
+    assert!(
+        reply.body.contains(
+            "F: precedence: written out as an OR of ANDs it has more than 64 alternatives"
+        ),
+        "{}",
+        reply.body
     );
 }

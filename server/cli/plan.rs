@@ -1,6 +1,7 @@
 //! `tandem plan`: solve an instance file, generate a benchmark instance, import a FlexHRC
 //! graph, or run the planner benchmark. Exit codes: 0 done, 1 bad file or flags, 4 timeout
-//! (the best plan found so far is still printed, with `"optimal": false`).
+//! (the best plan found so far is still printed, with `"optimal": false` and its gap to
+//! the best bound).
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -28,8 +29,8 @@ pub(super) struct PlanArgs {
     #[arg(long)]
     baseline: bool,
     /// Give up after this many seconds with the best plan so far (exit 4).
-    #[arg(long, value_parser = parse_seconds)]
-    timeout: Option<Duration>,
+    #[arg(long, default_value = "60", value_parser = parse_seconds)]
+    timeout: Duration,
 }
 
 #[derive(Subcommand)]
@@ -72,6 +73,13 @@ struct BenchArgs {
     /// Only the cases of this family.
     #[arg(long)]
     family: Option<Family>,
+    /// Instead, how close our plan is when a timeout of 0.01, 0.1 or 1 s ends the search.
+    #[arg(long)]
+    anytime: bool,
+    /// Instead, reading strongly connected 10/2 through an instance and through the
+    /// borrowed view, side by side.
+    #[arg(long, conflicts_with = "anytime")]
+    reading: bool,
 }
 
 fn parse_seconds(text: &str) -> Result<Duration, String> {
@@ -87,6 +95,10 @@ struct Answer<'a> {
     objective: &'a str,
     cost: Option<f64>,
     optimal: bool,
+    /// No plan costs less: the cost itself when optimal.
+    bound: f64,
+    /// (cost - bound) / cost: how far above the optimum the plan may be.
+    gap: Option<f64>,
     expanded: u64,
     millis: f64,
     plan: Vec<EntryJson<'a>>,
@@ -111,7 +123,14 @@ pub(super) fn run(args: PlanArgs) -> ExitCode {
                 .filter(|c| bench_args.family.is_none_or(|f| f == c.family))
                 .collect();
             let timeout = Some(bench_args.baseline_timeout).filter(|t| !t.is_zero());
-            super::emit(&bench::report(&cases, bench_args.seeds, timeout));
+            let table = if bench_args.reading {
+                bench::reading_report(10, 2, 21)
+            } else if bench_args.anytime {
+                bench::anytime_report(&cases, bench_args.seeds, &bench::ANYTIME_TIMEOUTS)
+            } else {
+                bench::report(&cases, bench_args.seeds, timeout)
+            };
+            super::emit(&table);
             Ok(())
         }
         Some(PlanCommand::Costs { file, format, into }) => {
@@ -124,7 +143,7 @@ pub(super) fn run(args: PlanArgs) -> ExitCode {
                     objective,
                     Options {
                         baseline: args.baseline,
-                        timeout: args.timeout,
+                        timeout: Some(args.timeout),
                         ..Options::default()
                     },
                 );
@@ -142,18 +161,17 @@ pub(super) fn run(args: PlanArgs) -> ExitCode {
 }
 
 fn solve(file: &Path, objective: Objective, options: Options) -> ExitCode {
-    let problem = std::fs::read_to_string(file)
-        .map_err(|e| format!("cannot read {}: {e}", file.display()))
-        .and_then(|text| Instance::from_json(&text).map_err(|e| format!("{}: {e}", file.display())))
-        .and_then(|instance| {
-            instance
-                .validate()
-                .map_err(|e| format!("{}: {e}", file.display()))
-        });
-    let problem = match problem {
+    let text = match std::fs::read_to_string(file) {
+        Ok(text) => text,
+        Err(e) => {
+            eprintln!("error: cannot read {}: {e}", file.display());
+            return ExitCode::from(1);
+        }
+    };
+    let problem = match Instance::problem_from_json(&text) {
         Ok(problem) => problem,
-        Err(message) => {
-            eprintln!("error: {message}");
+        Err(e) => {
+            eprintln!("error: {}: {e}", file.display());
             return ExitCode::from(1);
         }
     };
@@ -162,6 +180,8 @@ fn solve(file: &Path, objective: Objective, options: Options) -> ExitCode {
         objective: objective.name(),
         cost: outcome.cost,
         optimal: outcome.optimal,
+        bound: outcome.bound,
+        gap: outcome.gap().map(|g| (g * 1e4).round() / 1e4),
         expanded: outcome.expanded,
         millis: (outcome.elapsed.as_secs_f64() * 1e6).round() / 1e3,
         plan: outcome.plan.to_json(&problem),
@@ -170,7 +190,12 @@ fn solve(file: &Path, objective: Objective, options: Options) -> ExitCode {
         Ok(json) => super::emit(&format!("{json}\n")),
         Err(e) => eprintln!("error: cannot write the answer: {e}"),
     }
-    if outcome.optimal {
+    drop(answer);
+    let optimal = outcome.optimal;
+    // The process ends here: freeing a large instance's text and tables piece by piece
+    // would take longer than the search (a third of the whole run on 28,501 actions).
+    std::mem::forget((text, problem, outcome));
+    if optimal {
         ExitCode::SUCCESS
     } else {
         ExitCode::from(4)
