@@ -39,6 +39,18 @@ impl Drop for Browser {
 }
 
 pub async fn browser() -> Browser {
+    browser_with(json!({})).await
+}
+
+/// A browser whose page is exactly `width` x `height` CSS pixels, as on a tablet or a phone
+/// (Chromium's device emulation: its windows are never narrower than 500 pixels).
+pub async fn browser_sized(width: u32, height: u32) -> Browser {
+    let metrics = json!({ "width": width, "height": height, "pixelRatio": 1.0, "touch": true });
+    browser_with(json!({ "mobileEmulation": { "deviceMetrics": metrics } })).await
+}
+
+/// A browser with `options` added to its Chromium options.
+async fn browser_with(options: serde_json::Value) -> Browser {
     let port = free_port();
     let driver = Command::new(CHROMEDRIVER)
         .arg(format!("--port={port}"))
@@ -61,7 +73,11 @@ pub async fn browser() -> Browser {
         "--window-size=1280,800",
         &format!("--user-data-dir={}", profile.path().display()),
     ];
-    let capabilities = json!({ "goog:chromeOptions": { "binary": CHROMIUM, "args": args } });
+    let mut chrome = json!({ "binary": CHROMIUM, "args": args });
+    if let (Some(chrome), Some(options)) = (chrome.as_object_mut(), options.as_object()) {
+        chrome.extend(options.clone());
+    }
+    let capabilities = json!({ "goog:chromeOptions": chrome });
     let capabilities = capabilities.as_object().cloned().unwrap_or_default();
     let deadline = tokio::time::Instant::now() + WAIT;
     let client = loop {
@@ -112,13 +128,17 @@ pub async fn signed_in(app: &TestApp, role: Role) -> Browser {
 /// A browser made an enrolled station of `cell` by opening a one-time link, as
 /// `tandem stations enrol` prints it, with `operator` signed in at it by PIN.
 pub async fn station_with(app: &TestApp, cell: i64, operator: Option<&str>) -> Browser {
+    station_on(browser().await, app, cell, operator).await
+}
+
+/// The browser `b` made an enrolled station of `cell`, as `station_with` does.
+pub async fn station_on(b: Browser, app: &TestApp, cell: i64, operator: Option<&str>) -> Browser {
     let code = new_token();
     let expires = tandem::db::now_ms() + 60_000;
     app.db
         .create_enrolment(cell, &token_hash(&code), expires, &Author::command_line())
         .await
         .expect("a link");
-    let b = browser().await;
     b.client
         .goto(&app.url(&format!("/stations/enrol/{code}")))
         .await
