@@ -87,7 +87,7 @@
   function media(ins) {
     const image = $("image");
     const video = $("video");
-    const src = ins.image ? (ins.image.indexOf("/") === 0 ? ins.image : "/static/" + ins.image) : "";
+    const src = ins.image ? "/media/" + encodeURIComponent(ins.image) : "";
     const isVideo = /\.(mp4|webm)$/i.test(src);
     show("media", !!src);
     show("media-missing", false);

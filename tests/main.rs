@@ -24,6 +24,7 @@ mod live_cell;
 mod live_policy;
 mod live_restart;
 mod live_robot;
+mod media;
 mod minimal_ways;
 mod planner;
 mod properties;

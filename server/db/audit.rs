@@ -67,10 +67,11 @@ pub enum Action {
     AccountPin,
     ApiTokenCreated,
     ApiTokenRevoked,
+    MediaUploaded,
 }
 
 impl Action {
-    pub const ALL: [Action; 26] = [
+    pub const ALL: [Action; 27] = [
         Action::JobCreated,
         Action::JobImported,
         Action::JobEdited,
@@ -97,6 +98,7 @@ impl Action {
         Action::AccountPin,
         Action::ApiTokenCreated,
         Action::ApiTokenRevoked,
+        Action::MediaUploaded,
     ];
 
     pub fn name(self) -> &'static str {
@@ -127,6 +129,7 @@ impl Action {
             Action::AccountPin => "PIN set",
             Action::ApiTokenCreated => "API token created",
             Action::ApiTokenRevoked => "API token revoked",
+            Action::MediaUploaded => "picture or video uploaded",
         }
     }
 

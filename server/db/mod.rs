@@ -5,7 +5,8 @@
 //! (group commit of the event log), [`review`] (runs as a supervisor reads them),
 //! [`levels`] (changes of level and their audit rows), [`versions`] (drafts, releases,
 //! revisions) and [`workbench_cells`] (what cells offer, levels set by hand);
-//! [`states`]: the states stored as text, as types.
+//! [`states`]: the states stored as text, as types; [`media`]: the station's pictures and
+//! videos.
 //! Who may do what (docs/security.md): [`accounts`] (names, roles, operator profiles),
 //! [`credentials`] (password hashes, badges and PINs), [`sessions`], [`stations`], [`robot_credentials`],
 //! [`api_tokens`], [`secrets`] (the server's own keys) and [`audit`] (who changed what).
@@ -18,6 +19,7 @@ pub(crate) mod credentials;
 pub(crate) mod events;
 pub(crate) mod jobs;
 pub mod levels;
+pub mod media;
 pub(crate) mod review;
 pub mod robot_credentials;
 pub mod runs;

@@ -3,7 +3,8 @@
 //!
 //! - [`pages`]: the cell list and the station screen (askama templates); [`assets`]: the
 //!   static files, built in.
-//! - [`hmi`]: the station's WebSocket. [`robot`]: the robots' WebSocket.
+//! - [`hmi`]: the station's WebSocket. [`robot`]: the robots' WebSocket. [`media`]: the
+//!   station's pictures and videos, uploaded and served.
 //! - [`workbench`]: the engineer's pages: jobs, versions, cells, operators, cost tables.
 //! - [`review`]: the supervisor's review: runs, their exports, operators' history, shifts.
 //! - [`error`]: the one error type, a page or JSON for each status, 5xx details logged.
@@ -16,6 +17,7 @@ pub(crate) mod audit;
 pub(crate) mod error;
 pub(crate) mod hmi;
 pub mod identity;
+pub(crate) mod media;
 pub(crate) mod pages;
 pub(crate) mod paths;
 pub(crate) mod review;
@@ -73,6 +75,7 @@ pub fn routes(static_dir: Option<&Path>) -> Routes {
         .merge(audit::routes())
         .merge(stations::routes())
         .merge(hmi::routes())
+        .merge(media::routes())
         .merge(robot::routes())
         .merge(review::routes())
         .merge(workbench::routes())

@@ -125,6 +125,31 @@ impl Http {
             .await
     }
 
+    /// A file upload (`multipart/form-data`, field `file`) of `bytes` named `file`.
+    pub async fn post_file(&self, path: &str, file: &str, bytes: &[u8]) -> Reply {
+        let part = multipart::Part::bytes(bytes.to_vec()).file_name(file.to_string());
+        let form = multipart::Form::new().part("file", part);
+        self.send(self.client.post(self.url(path)).multipart(form))
+            .await
+    }
+
+    /// A GET answered with bytes: (status, headers, body).
+    pub async fn get_bytes(
+        &self,
+        path: &str,
+        headers: &[(&str, &str)],
+    ) -> (u16, reqwest::header::HeaderMap, Vec<u8>) {
+        let mut request = self.client.get(self.url(path));
+        for (name, value) in headers {
+            request = request.header(*name, *value);
+        }
+        let response = request.send().await.expect("the server answers");
+        let status = response.status().as_u16();
+        let headers = response.headers().clone();
+        let body = response.bytes().await.expect("the answer is read").to_vec();
+        (status, headers, body)
+    }
+
     fn url(&self, path: &str) -> String {
         format!("{}{path}", self.base)
     }

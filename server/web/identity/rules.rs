@@ -94,6 +94,23 @@ impl Routes {
         self
     }
 
+    /// A POST whose body may be up to `limit` bytes (uploads); others keep axum's 2 MB.
+    pub(crate) fn post_upload<H, T>(
+        mut self,
+        path: &'static str,
+        rule: Rule,
+        handler: H,
+        limit: usize,
+    ) -> Routes
+    where
+        H: Handler<T, AppState>,
+        T: 'static,
+    {
+        let route = post(handler).layer(axum::extract::DefaultBodyLimit::max(limit));
+        self.push(Method::POST, path, rule, route);
+        self
+    }
+
     fn push(
         &mut self,
         method: Method,

@@ -10,6 +10,7 @@ use super::apply::{conflict, page};
 use super::edits::OpenedInput;
 use super::page::Extras;
 use super::{parse_opened, working};
+use crate::core::job::Job;
 use crate::core::jobfile;
 use crate::core::validate;
 use crate::db::audit::{Action, Record};
@@ -36,10 +37,14 @@ pub(crate) async fn release(
         return page(&state, &w, extras, StatusCode::UNPROCESSABLE_ENTITY).await;
     }
     let problems: Vec<String> = match jobfile::read(&w.row.source) {
-        Ok(job) => validate::check(&job)
-            .iter()
-            .map(ToString::to_string)
-            .collect(),
+        Ok(job) => {
+            let mut problems: Vec<String> = validate::check(&job)
+                .iter()
+                .map(ToString::to_string)
+                .collect();
+            problems.extend(missing_media(&state, &job).await?);
+            problems
+        }
         Err(problems) => problems.iter().map(ToString::to_string).collect(),
     };
     if !problems.is_empty() {
@@ -56,6 +61,29 @@ pub(crate) async fn release(
         return conflict(&state, &w, &input.opened, Extras::default()).await;
     }
     Ok(Redirect::to(&format!("/jobs/{job_id}/versions/{}", w.row.version)).into_response())
+}
+
+/// The tasks whose picture or video is not uploaded (`/media`): the station could not
+/// show it.
+async fn missing_media(state: &AppState, job: &Job) -> Result<Vec<String>, WebError> {
+    let named: Vec<&str> = job
+        .tasks
+        .iter()
+        .filter_map(|t| t.image.as_deref())
+        .collect();
+    let stored = state.db.media_named(&named).await?;
+    Ok(job
+        .tasks
+        .iter()
+        .filter_map(|t| Some((t, t.image.as_deref()?)))
+        .filter(|(_, image)| !stored.iter().any(|s| s == image))
+        .map(|(t, image)| {
+            format!(
+                "task {}: image '{image}' is not uploaded; upload it on Pictures and videos (/media)",
+                t.id
+            )
+        })
+        .collect())
 }
 
 /// `POST /jobs/{job}/versions/{version}/retire`: a released version no longer offered to
