@@ -34,7 +34,11 @@ async fn import_and_release(app: &TestApp) -> (i64, Reply) {
         .await;
     assert_eq!(imported.status, 303, "{}", imported.body);
     let jobs = app.db.job_names().await.expect("jobs");
-    let job = jobs.iter().find(|j| j.name == "Bracket").expect("the job").id;
+    let job = jobs
+        .iter()
+        .find(|j| j.name == "Bracket")
+        .expect("the job")
+        .id;
     (job, release(app, job).await)
 }
 

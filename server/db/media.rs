@@ -18,6 +18,14 @@ pub struct MediaRow {
     pub created_by: String,
 }
 
+/// A stored picture or video with its bytes, as read.
+#[derive(sqlx::FromRow)]
+struct Stored {
+    #[sqlx(flatten)]
+    row: MediaRow,
+    bytes: Vec<u8>,
+}
+
 /// A picture or video to store.
 #[derive(Debug, Clone)]
 pub struct NewMedia<'a> {
@@ -80,25 +88,13 @@ impl Db {
 
     /// A stored picture or video with its bytes.
     pub async fn media(&self, name: &str) -> Result<Option<(MediaRow, Vec<u8>)>, sqlx::Error> {
-        let row: Option<(String, String, String, i64, i64, String, Vec<u8>)> = sqlx::query_as(
+        let stored: Option<Stored> = sqlx::query_as(
             "SELECT name, content_type, sha256, size, created_at, created_by, bytes
              FROM media WHERE name = ?",
         )
         .bind(name)
         .fetch_optional(&self.pool)
         .await?;
-        Ok(row.map(
-            |(name, content_type, sha256, size, created_at, created_by, bytes)| {
-                let row = MediaRow {
-                    name,
-                    content_type,
-                    sha256,
-                    size,
-                    created_at,
-                    created_by,
-                };
-                (row, bytes)
-            },
-        ))
+        Ok(stored.map(|s| (s.row, s.bytes)))
     }
 }
