@@ -884,3 +884,37 @@ fn the_command_line_runs_the_fastest_policy_and_refuses_an_unknown_one() {
     assert_eq!(code, 1);
     assert!(stderr.contains("slowest"), "{stderr}");
 }
+
+#[test]
+fn the_step_total_counts_the_way_followed_and_holds_while_nothing_changes_it() {
+    use tandem::core::scheduler::{Event, Run, TaskState};
+    let job = example("connector-box.toml");
+    let (mut run, _) = Run::start(&job, 1, &[]).expect("a start");
+    let total = run.steps_left();
+    // A novice with the robot: the casing, the robot's home and three connectors, the four
+    // wires one by one, the start and the end; not the expert's all-wires task nor the
+    // operator's connectors.
+    assert_eq!(total, 11, "not all {} tasks of the job", job.tasks.len());
+    let mut done = 0;
+    while let Some(task) = run
+        .tasks()
+        .iter()
+        .find(|t| t.state == TaskState::Running)
+        .map(|t| t.task.id.clone())
+    {
+        run.handle(Event::Done { task }).expect("done");
+        done += 1;
+        if done < total {
+            assert_eq!(done + run.steps_left(), total, "after {done} tasks");
+        }
+    }
+    assert_eq!(done, total);
+
+    // The robot leaving changes the way: the total says so.
+    let (mut run, _) = Run::start(&job, 1, &[]).expect("a start");
+    run.handle(Event::ActorLeft {
+        actor: "panda".into(),
+    })
+    .expect("left");
+    assert_ne!(run.steps_left(), total);
+}

@@ -33,6 +33,9 @@ pub struct LiveRun {
     attempts: HashMap<String, u32>,
     /// Tasks done, in order.
     pub done: Vec<String>,
+    /// The tasks the way being followed still needs (`Run::steps_left`), as of the last
+    /// event: worked out once per event, not per snapshot.
+    pub steps_left: usize,
     /// The operator's executions, for the rule's figures when the run ends.
     tally: Tally,
 }
@@ -67,8 +70,10 @@ impl LiveRun {
             ended: HashSet::new(),
             attempts: HashMap::new(),
             done: Vec::new(),
+            steps_left: 0,
             tally: Tally::default(),
         };
+        live.steps_left = live.run.steps_left();
         let started = live.dispatched(first, started_at);
         (live, started)
     }
@@ -138,6 +143,7 @@ impl LiveRun {
             next.tally.ended(&e.instruction_id, e.outcome, clock);
         }
         let started = next.dispatched(&decisions, at);
+        next.steps_left = next.run.steps_left();
         next.seq += 1;
         let status = next.run.status();
         let outcome = (!status.kind().is_open()).then(|| RunEnd {

@@ -13,11 +13,8 @@ use crate::protocol::{Held, Instruction, Phase, RobotView, RobotWork, RunView};
 pub(crate) fn run_view(live: &LiveRun, told: &[String]) -> RunView {
     let run = &live.run;
     let status = run.status().kind();
-    let steps = run
-        .tasks()
-        .iter()
-        .filter(|t| !matches!(t.state, TaskState::Discarded | TaskState::Failed))
-        .count();
+    // The tasks done and those the way being followed still needs.
+    let steps = live.done.len() + live.steps_left;
     let instruction = run
         .tasks()
         .iter()

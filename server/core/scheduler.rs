@@ -281,6 +281,19 @@ impl Run {
         Ways::new(&self.graph, &classes).needed().is_some()
     }
 
+    /// How many tasks the way being followed still needs, the running ones included: one
+    /// way with who is here now, else (blocked) one of the job's structure. The station's
+    /// "step n of m" counts the tasks done and these.
+    pub fn steps_left(&self) -> usize {
+        [(true, false), (false, true)]
+            .into_iter()
+            .find_map(|(feasible, with_discarded)| {
+                let classes = self.classes(feasible, with_discarded);
+                Ways::new(&self.graph, &classes).one_way()
+            })
+            .map_or(0, |way| way.len())
+    }
+
     /// The robots of `job` it cannot be finished without (at any level).
     pub fn robots_needed(job: &Job) -> Vec<String> {
         let top = job.top_level();

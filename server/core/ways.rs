@@ -191,6 +191,24 @@ impl<'g> Ways<'g> {
         needed
     }
 
+    /// The tasks still to do (open or running) of one way of finishing that uses every
+    /// running task: the first the exact search finds. `None` when no way is left or the
+    /// search ran out of its budget.
+    pub(crate) fn one_way(&self) -> Option<Vec<TaskIx>> {
+        self.needed.as_ref()?;
+        let targets: Vec<TaskIx> = (0..self.class.len())
+            .filter(|&r| self.class[r] == Class::Running)
+            .collect();
+        let mut search = Search::new(
+            self.graph,
+            self.class,
+            &self.feasible,
+            &self.holds,
+            &targets,
+        )?;
+        search.run(BUDGET).then(|| search.way().to_vec())
+    }
+
     /// Whether a way of finishing contains every running task and also `t`.
     pub(crate) fn compatible(&self, t: TaskIx) -> bool {
         if let Some(known) = self.compatible.borrow()[t] {

@@ -118,6 +118,11 @@ impl<'a> Search<'a> {
         Some(search)
     }
 
+    /// The open and running tasks of the way the last successful `run` found.
+    pub(super) fn way(&self) -> &[TaskIx] {
+        &self.way
+    }
+
     /// True when a way contains every target; false when none does or the budget ran out.
     pub(super) fn run(&mut self, budget: usize) -> bool {
         loop {
