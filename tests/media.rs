@@ -180,3 +180,71 @@ async fn an_uploaded_picture_shows_large_on_the_station_with_its_instruction() {
     );
     let _ = b.client.clone().close().await;
 }
+
+#[tokio::test]
+async fn a_jobs_archive_carries_its_pictures_to_another_server_and_a_bad_one_stores_nothing() {
+    let app = spawn_app().await;
+    app.engineer
+        .post_file("/media", "bracket-on-pins.png", PNG)
+        .await;
+    let (job, released) = import_and_release(&app).await;
+    assert_eq!(released.status, 303, "{}", released.body);
+    let (status, headers, archive) = app
+        .engineer
+        .get_bytes(&format!("/jobs/{job}/versions/1/job.tar"), &[])
+        .await;
+    assert_eq!(status, 200);
+    assert_eq!(headers["content-type"], "application/x-tar");
+
+    let other = spawn_app().await;
+    let imported = other
+        .engineer
+        .post_file("/jobs/import", "bracket-v1.tar", &archive)
+        .await;
+    assert_eq!(imported.status, 303, "{}", imported.body);
+    let (status, _, picture) = other
+        .http
+        .get_bytes("/media/bracket-on-pins.png", &[])
+        .await;
+    assert_eq!((status, picture.as_slice()), (200, PNG));
+    let jobs = other.db.job_names().await.expect("jobs");
+    let there = jobs
+        .iter()
+        .find(|j| j.name == "Bracket")
+        .expect("imported")
+        .id;
+    assert_eq!(
+        release(&other, there).await.status,
+        303,
+        "it releases there"
+    );
+
+    // An archive with a file that is no picture: refused by name, nothing stored.
+    let mut bad = tar::Builder::new(Vec::new());
+    for (path, data) in [
+        ("job.toml", BRACKET.as_bytes()),
+        ("media/bracket-on-pins.png", b"GIF89a".as_slice()),
+    ] {
+        let mut header = tar::Header::new_ustar();
+        header.set_size(data.len() as u64);
+        header.set_cksum();
+        bad.append_data(&mut header, path, data).expect("written");
+    }
+    let bad = bad.into_inner().expect("an archive");
+    let third = spawn_app().await;
+    let refused = third
+        .engineer
+        .post_file("/jobs/import", "bad.tar", &bad)
+        .await;
+    assert_eq!(refused.status, 422);
+    assert!(
+        refused.body.contains(
+            "media/bracket-on-pins.png: file: &#39;bracket-on-pins.png&#39; is not a PNG"
+        ),
+        "{}",
+        refused.body
+    );
+    assert!(third.db.media_list().await.expect("media").is_empty());
+    let names = third.db.job_names().await.expect("jobs");
+    assert!(!names.iter().any(|j| j.name == "Bracket"));
+}

@@ -1,7 +1,9 @@
 //! Views of a job and of a run for people and other tools: the server-made SVG drawing of
 //! a job's AND/OR graph (with its layered layout), Graphviz DOT, and a run's Gantt
-//! timeline. The job file itself is written by `core::jobfile::write`.
+//! timeline; [`archive`]: a job file with its pictures and videos as one tar. The job file
+//! itself is written by `core::jobfile::write`.
 
+pub(crate) mod archive;
 mod dot;
 mod gantt;
 mod layout;

@@ -20,7 +20,7 @@ use crate::db::media::{MediaRow, NewMedia};
 
 /// The largest picture, and the largest video, in bytes.
 const MAX_PICTURE: usize = 5 * 1024 * 1024;
-const MAX_VIDEO: usize = 20 * 1024 * 1024;
+pub(crate) const MAX_VIDEO: usize = 20 * 1024 * 1024;
 
 pub(crate) fn routes() -> Routes {
     let engineer = Rule::Role(Role::Engineer);
@@ -59,6 +59,30 @@ fn checked_name(name: &str) -> Result<&str, String> {
         ));
     }
     Ok(name)
+}
+
+/// What a picture or video named `name` is (its content type), or what is wrong with it,
+/// the field named: as uploaded here, or in a job's archive.
+pub(crate) fn check(name: &str, bytes: &[u8]) -> Result<&'static str, String> {
+    let name = checked_name(name)?;
+    let Some((content_type, limit)) = kind_of(bytes) else {
+        return Err(format!(
+            "file: '{name}' is not a PNG, JPEG or WebP picture nor an MP4 or WebM video"
+        ));
+    };
+    if bytes.len() > limit {
+        let kind = if limit == MAX_VIDEO {
+            "video"
+        } else {
+            "picture"
+        };
+        return Err(format!(
+            "file: '{name}' has {:.1} MB; a {kind} may have up to {} MB",
+            bytes.len() as f64 / 1_048_576.0,
+            limit / 1_048_576
+        ));
+    }
+    Ok(content_type)
 }
 
 #[derive(Template)]
@@ -116,30 +140,13 @@ async fn upload(
     } else {
         given
     };
-    let name = match checked_name(&wanted) {
-        Ok(name) => name.to_string(),
+    let name = wanted.trim();
+    let content_type = match check(name, &bytes) {
+        Ok(content_type) => content_type,
         Err(problem) => return page(&state, problem, StatusCode::BAD_REQUEST).await,
     };
-    let Some((content_type, limit)) = kind_of(&bytes) else {
-        let problem =
-            format!("file: '{name}' is not a PNG, JPEG or WebP picture nor an MP4 or WebM video");
-        return page(&state, problem, StatusCode::BAD_REQUEST).await;
-    };
-    if bytes.len() > limit {
-        let problem = format!(
-            "file: '{name}' has {:.1} MB; a {} may have up to {} MB",
-            bytes.len() as f64 / 1_048_576.0,
-            if limit == MAX_VIDEO {
-                "video"
-            } else {
-                "picture"
-            },
-            limit / 1_048_576
-        );
-        return page(&state, problem, StatusCode::BAD_REQUEST).await;
-    }
     let media = NewMedia {
-        name: &name,
+        name,
         content_type,
         bytes: &bytes,
     };

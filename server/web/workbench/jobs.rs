@@ -1,6 +1,7 @@
 //! `/jobs`: every job with its versions and status, the cells that offer it and its last
-//! run; a form for a new job and an upload of a job file (an invalid file shows every
-//! problem with its line and stores nothing). `GET /jobs/{job}` shows the job page.
+//! run; a form for a new job and an upload of a job file or a job's archive (with its
+//! pictures and videos; an invalid file shows every problem with its line and stores
+//! nothing). `GET /jobs/{job}` shows the job page.
 
 use askama::Template;
 use axum::Form;
@@ -10,6 +11,7 @@ use axum::response::{Html, IntoResponse, Response};
 use serde::Deserialize;
 
 use super::apply::page;
+use super::bundle;
 use super::forms::TaskInput;
 use super::forms::TemplateInput;
 use super::page::Extras;
@@ -20,6 +22,7 @@ use crate::core::job::{Actor, ActorKind, Job};
 use crate::core::jobfile;
 use crate::db::audit::{Action, Record};
 use crate::db::versions::Saved;
+use crate::export::archive;
 use crate::web::AppState;
 use crate::web::error::WebError;
 use crate::web::identity::access::Person;
@@ -30,9 +33,18 @@ pub(crate) fn routes() -> Routes {
     Routes::new()
         .get("/jobs", Rule::Role(Role::Engineer), list)
         .post("/jobs", Rule::Role(Role::Engineer), create)
-        .post("/jobs/import", Rule::Role(Role::Engineer), import)
+        // Room for an archive with its pictures and videos.
+        .post_upload(
+            "/jobs/import",
+            Rule::Role(Role::Engineer),
+            import,
+            IMPORT_LIMIT,
+        )
         .get("/jobs/{job}", Rule::Role(Role::Engineer), show)
 }
+
+/// The largest job file or archive an import takes, in bytes.
+const IMPORT_LIMIT: usize = 64 * 1024 * 1024;
 
 pub(crate) struct JobItem {
     pub id: i64,
@@ -185,11 +197,26 @@ async fn import(
             }
         };
         let name = field.name().unwrap_or_default().to_string();
-        let text = match field.text().await {
-            Ok(text) => text,
+        let bytes = match field.bytes().await {
+            Ok(bytes) => bytes,
             Err(err) => {
-                let problem = format!("the file is not text (UTF-8): {err}");
+                let problem = format!("the upload could not be read: {err}");
                 return refuse_import(&state, vec![problem]).await;
+            }
+        };
+        // A job's archive brings its pictures and videos with it (`bundle`).
+        let text = if archive::is_archive(&bytes) {
+            match bundle::unpack(&state, &person, &bytes).await? {
+                Ok(text) => text,
+                Err(problems) => return refuse_import(&state, problems).await,
+            }
+        } else {
+            match String::from_utf8(bytes.to_vec()) {
+                Ok(text) => text,
+                Err(_) => {
+                    let problem = "the file is not text (UTF-8) nor a job archive".to_string();
+                    return refuse_import(&state, vec![problem]).await;
+                }
             }
         };
         if (name == "file" || name == "source") && !text.trim().is_empty() {

@@ -10,12 +10,14 @@
 //! - [`edits`]: the edits themselves (add, change, move, duplicate, delete), all through
 //!   [`apply`], which checks the revision the engineer opened and the job's rules before
 //!   anything is stored. [`release`]: releasing a draft, retiring a version.
-//! - [`versions`]: a version's page (what changed since the previous) and its downloads.
+//! - [`versions`]: a version's page (what changed since the previous) and its downloads;
+//!   [`bundle`]: a version with its pictures and videos as one archive, and its import.
 //! - [`trial`]: the "try it" simulation. [`cells`], [`operators`]: management pages;
 //!   [`robot_tokens`]: a robot's credential on `/cells`.
 //! - [`capabilities`]: the capability-aware cost table of a pasted capability file.
 
 pub(crate) mod apply;
+pub(crate) mod bundle;
 pub(crate) mod capabilities;
 pub(crate) mod cells;
 pub(crate) mod edits;
@@ -43,6 +45,7 @@ pub(crate) fn routes() -> Routes {
         .merge(jobs::routes())
         .merge(edits::routes())
         .merge(versions::routes())
+        .merge(bundle::routes())
         .merge(cells::routes())
         .merge(robot_tokens::routes())
         .merge(operators::routes())

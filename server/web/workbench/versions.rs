@@ -131,7 +131,11 @@ async fn show(
 }
 
 /// A file the browser saves rather than shows.
-pub(super) fn download(kind: &'static str, name: String, body: String) -> Response {
+pub(super) fn download(
+    kind: &'static str,
+    name: String,
+    body: impl Into<axum::body::Body>,
+) -> Response {
     (
         [
             (header::CONTENT_TYPE, kind.to_string()),
@@ -140,12 +144,12 @@ pub(super) fn download(kind: &'static str, name: String, body: String) -> Respon
                 format!("attachment; filename=\"{name}\""),
             ),
         ],
-        body,
+        body.into(),
     )
         .into_response()
 }
 
-fn file_name(row: &VersionRow, name: &str, ext: &str) -> String {
+pub(super) fn file_name(row: &VersionRow, name: &str, ext: &str) -> String {
     let stem: String = name
         .chars()
         .map(|c| {
