@@ -68,7 +68,7 @@ impl Application {
                 confirm_after: settings.confirm_after,
                 static_dir: settings.static_dir.clone(),
                 closing: closing_rx,
-                reach: Default::default(),
+                cost_tables: Default::default(),
                 gate,
             },
         })
