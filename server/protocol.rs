@@ -144,6 +144,11 @@ pub enum ToHmi {
     SignedOut {
         reason: String,
     },
+    /// Whether this screen confirms the cell's steps; `false`: another station of the cell
+    /// does, and this one only shows the cell.
+    Confirms {
+        confirms: bool,
+    },
 }
 
 /// What the station screen shows.
@@ -155,14 +160,23 @@ pub struct Snapshot {
     pub robots: Vec<RobotView>,
     /// The current or last run of the cell; `None` before the first.
     pub run: Option<RunView>,
+    /// The station connection that confirms steps (an opaque number), if one does.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub confirmer: Option<u64>,
 }
 
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct RobotView {
     pub actor: String,
     pub connected: bool,
-    /// What it is doing now.
+    /// What it is doing now (while offline: what it was doing when it went).
     pub doing: Option<RobotWork>,
+    /// Offline with a task: whole seconds left until the task counts as not done.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub grace_left_s: Option<u64>,
+    /// Offline, its grace over: the title of the task it did not finish.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lost: Option<String>,
 }
 
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -189,6 +203,18 @@ pub struct RunView {
     pub steps: usize,
     /// Ids of the tasks done, in the order they were done.
     pub done: Vec<String>,
+    /// While the run waits for a supervisor: what for, and who was told.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub held: Option<Held>,
+}
+
+/// A run waiting for a supervisor (its `reason` says why).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Held {
+    /// The task held, in the operator's words.
+    pub title: String,
+    /// The supervisors told, by name.
+    pub told: Vec<String>,
 }
 
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -204,6 +230,9 @@ pub struct Instruction {
     /// For a recovery task: the failed task and the kind of path.
     pub recovery_of: Option<String>,
     pub recovery_kind: Option<RecoveryKind>,
+    /// For a recovery task: the failed task's title, to tell the operator what it is for.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub recovery_title: Option<String>,
 }
 
 /// Whose move it is: the operator's, the robot's (the operator waits), a recovery task's,
@@ -217,6 +246,8 @@ pub enum Phase {
     #[default]
     Waiting,
     Blocked,
+    /// The run waits for a supervisor to resume it.
+    Supervisor,
     Finished,
     Aborted,
 }

@@ -392,8 +392,8 @@ fn a_robot_leaving_with_no_alternative_blocks_the_run_until_it_returns() {
     );
     match &blocked.ending {
         Ending::Blocked(reason) => assert!(
-            reason.contains("panda") && reason.contains("absent"),
-            "{reason}"
+            reason.starts_with("“Screw the cover down” needs the robot panda"),
+            "the task nothing else can do is named: {reason}"
         ),
         other => panic!("expected blocked, got {other:?}"),
     }
@@ -549,7 +549,7 @@ fn a_blocked_run_exits_3_with_its_reason_and_leave_and_return_lines() {
     );
     assert_eq!(
         events(&lines, "blocked")[0]["reason"],
-        "K3 needs panda, which is absent"
+        "“Screw the cover down” needs the robot panda, which is not connected, and no other way of finishing the job does without it. Check that the robot is switched on and connected; the run goes on by itself as soon as it is back."
     );
 
     let (code, stdout, _) = tandem(&[
@@ -883,4 +883,38 @@ fn the_command_line_runs_the_fastest_policy_and_refuses_an_unknown_one() {
     ]);
     assert_eq!(code, 1);
     assert!(stderr.contains("slowest"), "{stderr}");
+}
+
+#[test]
+fn the_step_total_counts_the_way_followed_and_holds_while_nothing_changes_it() {
+    use tandem::core::scheduler::{Event, Run, TaskState};
+    let job = example("connector-box.toml");
+    let (mut run, _) = Run::start(&job, 1, &[]).expect("a start");
+    let total = run.steps_left();
+    // A novice with the robot: the casing, the robot's home and three connectors, the four
+    // wires one by one, the start and the end; not the expert's all-wires task nor the
+    // operator's connectors.
+    assert_eq!(total, 11, "not all {} tasks of the job", job.tasks.len());
+    let mut done = 0;
+    while let Some(task) = run
+        .tasks()
+        .iter()
+        .find(|t| t.state == TaskState::Running)
+        .map(|t| t.task.id.clone())
+    {
+        run.handle(Event::Done { task }).expect("done");
+        done += 1;
+        if done < total {
+            assert_eq!(done + run.steps_left(), total, "after {done} tasks");
+        }
+    }
+    assert_eq!(done, total);
+
+    // The robot leaving changes the way: the total says so.
+    let (mut run, _) = Run::start(&job, 1, &[]).expect("a start");
+    run.handle(Event::ActorLeft {
+        actor: "panda".into(),
+    })
+    .expect("left");
+    assert_ne!(run.steps_left(), total);
 }

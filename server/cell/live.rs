@@ -33,6 +33,9 @@ pub struct LiveRun {
     attempts: HashMap<String, u32>,
     /// Tasks done, in order.
     pub done: Vec<String>,
+    /// The tasks the way being followed still needs (`Run::steps_left`), as of the last
+    /// event: worked out once per event, not per snapshot.
+    pub steps_left: usize,
     /// The operator's executions, for the rule's figures when the run ends.
     tally: Tally,
 }
@@ -67,8 +70,10 @@ impl LiveRun {
             ended: HashSet::new(),
             attempts: HashMap::new(),
             done: Vec::new(),
+            steps_left: 0,
             tally: Tally::default(),
         };
+        live.steps_left = live.run.steps_left();
         let started = live.dispatched(first, started_at);
         (live, started)
     }
@@ -138,6 +143,7 @@ impl LiveRun {
             next.tally.ended(&e.instruction_id, e.outcome, clock);
         }
         let started = next.dispatched(&decisions, at);
+        next.steps_left = next.run.steps_left();
         next.seq += 1;
         let status = next.run.status();
         let outcome = (!status.kind().is_open()).then(|| RunEnd {
@@ -216,8 +222,10 @@ impl LiveRun {
                     .actor(actor)
                     .is_none_or(|a| a.kind == ActorKind::Human);
                 if human {
-                    let nominal = self.run.task(task).map_or(0.0, |t| t.task.duration);
-                    self.tally.started(&id, self.seconds(at), nominal);
+                    let known = self.run.task(task);
+                    let nominal = known.map_or(0.0, |t| t.task.duration);
+                    let recovery = known.is_some_and(|t| t.recovery_of.is_some());
+                    self.tally.started(&id, self.seconds(at), nominal, recovery);
                 }
                 self.running.insert(task.clone(), id.clone());
                 started.push(Started {

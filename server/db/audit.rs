@@ -49,6 +49,7 @@ pub enum Action {
     LevelSet,
     LevelOverridden,
     RunAborted,
+    RunResumed,
     CellCreated,
     CellChanged,
     ActorPut,
@@ -66,10 +67,11 @@ pub enum Action {
     AccountPin,
     ApiTokenCreated,
     ApiTokenRevoked,
+    MediaUploaded,
 }
 
 impl Action {
-    pub const ALL: [Action; 25] = [
+    pub const ALL: [Action; 27] = [
         Action::JobCreated,
         Action::JobImported,
         Action::JobEdited,
@@ -78,6 +80,7 @@ impl Action {
         Action::LevelSet,
         Action::LevelOverridden,
         Action::RunAborted,
+        Action::RunResumed,
         Action::CellCreated,
         Action::CellChanged,
         Action::ActorPut,
@@ -95,6 +98,7 @@ impl Action {
         Action::AccountPin,
         Action::ApiTokenCreated,
         Action::ApiTokenRevoked,
+        Action::MediaUploaded,
     ];
 
     pub fn name(self) -> &'static str {
@@ -107,6 +111,7 @@ impl Action {
             Action::LevelSet => "level set",
             Action::LevelOverridden => "level overridden",
             Action::RunAborted => "run aborted",
+            Action::RunResumed => "run resumed",
             Action::CellCreated => "cell created",
             Action::CellChanged => "cell changed",
             Action::ActorPut => "actor added or changed",
@@ -124,6 +129,7 @@ impl Action {
             Action::AccountPin => "PIN set",
             Action::ApiTokenCreated => "API token created",
             Action::ApiTokenRevoked => "API token revoked",
+            Action::MediaUploaded => "picture or video uploaded",
         }
     }
 

@@ -1,8 +1,10 @@
 //! Views of a job and of a run for people and other tools: the server-made SVG drawing of
 //! a job's AND/OR graph (with its layered layout), Graphviz DOT, and a run's Gantt
-//! timeline, and CSV for spreadsheets. Every drawing is written through [`markup::Svg`], which
-//! escapes all text it is given. The job file itself is written by `core::jobfile::write`.
+//! timeline, and CSV for spreadsheets; [`archive`]: a job file with its pictures and videos
+//! as one tar. Every drawing is written through [`markup::Svg`], which escapes all text it
+//! is given. The job file itself is written by `core::jobfile::write`.
 
+pub(crate) mod archive;
 mod csv;
 mod dot;
 mod gantt;

@@ -66,6 +66,7 @@ impl Application {
                 cells,
                 heartbeat: settings.heartbeat,
                 silence: settings.silence(),
+                confirm_after: settings.confirm_after,
                 static_dir: settings.static_dir.clone(),
                 closing: closing_rx,
                 cost_tables: Default::default(),

@@ -4,7 +4,8 @@
 //! - [`pages`]: the cell list and the station screen (askama templates); [`assets`]: the
 //!   static files, built in.
 //! - [`hmi`]: the station's WebSocket. [`robot`]: the robots' WebSocket. [`socket`]: the
-//!   close codes both send a peer that breaks the socket's rules.
+//!   close codes both send a peer that breaks the socket's rules. [`media`]: the station's
+//!   pictures and videos, uploaded and served.
 //! - [`workbench`]: the engineer's pages: jobs, versions, cells, operators, cost tables.
 //! - [`review`]: the supervisor's review: runs, their exports, operators' history, shifts.
 //! - [`error`]: the one error type, a page or JSON for each status, 5xx details logged.
@@ -22,6 +23,7 @@ pub mod headers;
 pub(crate) mod heavy;
 pub(crate) mod hmi;
 pub mod identity;
+pub(crate) mod media;
 pub(crate) mod pages;
 pub(crate) mod paths;
 pub(crate) mod review;
@@ -56,6 +58,8 @@ pub(crate) struct AppState {
     pub heartbeat: Duration,
     /// How long a robot or station may be silent before its connection counts as gone.
     pub silence: Duration,
+    /// How long a new instruction shows on the station before its Done counts.
+    pub confirm_after: Duration,
     /// Where `/static/` is served from; `None`: the files built into the binary.
     pub static_dir: Option<PathBuf>,
     /// Turns true when the server shuts down, so open WebSockets close.
@@ -79,6 +83,7 @@ pub fn routes(static_dir: Option<&Path>) -> Routes {
         .merge(audit::routes())
         .merge(stations::routes())
         .merge(hmi::routes())
+        .merge(media::routes())
         .merge(robot::routes())
         .merge(review::routes().heavy())
         .merge(workbench::routes())

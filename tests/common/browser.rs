@@ -42,6 +42,18 @@ impl Drop for Browser {
 }
 
 pub async fn browser() -> Browser {
+    browser_with(json!({})).await
+}
+
+/// A browser whose page is exactly `width` x `height` CSS pixels, as on a tablet or a phone
+/// (Chromium's device emulation: its windows are never narrower than 500 pixels).
+pub async fn browser_sized(width: u32, height: u32) -> Browser {
+    let metrics = json!({ "width": width, "height": height, "pixelRatio": 1.0, "touch": true });
+    browser_with(json!({ "mobileEmulation": { "deviceMetrics": metrics } })).await
+}
+
+/// A browser with `options` added to its Chromium options.
+async fn browser_with(options: serde_json::Value) -> Browser {
     let port = free_port();
     let driver = Command::new(CHROMEDRIVER)
         .arg(format!("--port={port}"))
@@ -64,7 +76,11 @@ pub async fn browser() -> Browser {
         "--window-size=1280,800",
         &format!("--user-data-dir={}", profile.path().display()),
     ];
-    let capabilities = json!({ "goog:chromeOptions": { "binary": CHROMIUM, "args": args } });
+    let mut chrome = json!({ "binary": CHROMIUM, "args": args });
+    if let (Some(chrome), Some(options)) = (chrome.as_object_mut(), options.as_object()) {
+        chrome.extend(options.clone());
+    }
+    let capabilities = json!({ "goog:chromeOptions": chrome });
     let capabilities = capabilities.as_object().cloned().unwrap_or_default();
     let deadline = tokio::time::Instant::now() + WAIT;
     let client = loop {
@@ -115,13 +131,17 @@ pub async fn signed_in(app: &TestApp, role: Role) -> Browser {
 /// A browser made an enrolled station of `cell` by opening a one-time link, as
 /// `tandem stations enrol` prints it, with `operator` signed in at it by PIN.
 pub async fn station_with(app: &TestApp, cell: i64, operator: Option<&str>) -> Browser {
+    station_on(browser().await, app, cell, operator).await
+}
+
+/// The browser `b` made an enrolled station of `cell`, as `station_with` does.
+pub async fn station_on(b: Browser, app: &TestApp, cell: i64, operator: Option<&str>) -> Browser {
     let code = new_token();
     let expires = tandem::db::now_ms() + 60_000;
     app.db
         .create_enrolment(cell, &token_hash(&code), expires, &Author::command_line())
         .await
         .expect("a link");
-    let b = browser().await;
     b.client
         .goto(&app.url(&format!("/stations/enrol/{code}")))
         .await
@@ -196,6 +216,29 @@ pub async fn click(client: &Client, id: &str) {
         .unwrap_or_else(|err| panic!("#{id} can be clicked: {err}"));
 }
 
+/// Presses Done once it takes effect: a new instruction shows for the server's confirm
+/// time first (the button fills up and is disabled meanwhile).
+pub async fn press_done(client: &Client) {
+    wait_done_enabled(client).await;
+    click(client, "done").await;
+}
+
+/// Waits until Done can be pressed.
+pub async fn wait_done_enabled(client: &Client) {
+    let deadline = tokio::time::Instant::now() + WAIT;
+    loop {
+        let done = client.find(Locator::Id("done")).await.expect("#done");
+        if done.is_enabled().await.unwrap_or(false) && done.is_displayed().await.unwrap_or(false) {
+            return;
+        }
+        assert!(
+            tokio::time::Instant::now() < deadline,
+            "Done never became pressable"
+        );
+        tokio::time::sleep(Duration::from_millis(30)).await;
+    }
+}
+
 /// The id of the instruction on screen.
 pub async fn instruction_id(client: &Client) -> String {
     client
@@ -244,10 +287,11 @@ pub async fn done_to_the_end(client: &Client) -> Vec<String> {
         titles.push(text(client, "title").await);
         screenshot(client, &format!("step-{}", titles.len())).await;
         if titles.len() % 3 == 0 {
+            wait_done_enabled(client).await;
             let body = client.find(Locator::Css("body")).await.expect("a body");
             body.send_keys(" ").await.expect("Space is pressed");
         } else {
-            click(client, "done").await;
+            press_done(client).await;
         }
     }
 }

@@ -1,17 +1,18 @@
 //! `/jobs`: every job with its versions and status, the cells that offer it and its last
-//! run; a form for a new job and an upload of a job file (an invalid file shows every
-//! problem with its line and stores nothing). `GET /jobs/{job}` shows the job page.
+//! run; a form for a new job and an upload of a job file or a job's archive (with its
+//! pictures and videos; an invalid file shows every problem with its line and stores
+//! nothing). `GET /jobs/{job}` shows the job page.
 
 use askama::Template;
 use axum::Form;
 use axum::extract::multipart::{MultipartError, MultipartRejection};
-use axum::extract::{DefaultBodyLimit, Multipart, Query, State};
-use axum::handler::Handler;
+use axum::extract::{Multipart, Query, State};
 use axum::http::StatusCode;
 use axum::response::{Html, IntoResponse, Response};
 use serde::Deserialize;
 
 use super::apply::page;
+use super::bundle;
 use super::forms::TaskInput;
 use super::forms::TemplateInput;
 use super::page::Extras;
@@ -23,6 +24,7 @@ use crate::core::job::{Actor, ActorKind, Job};
 use crate::core::jobfile;
 use crate::db::audit::{Action, Record};
 use crate::db::versions::Saved;
+use crate::export::archive;
 use crate::web::AppState;
 use crate::web::error::WebError;
 use crate::web::identity::access::Person;
@@ -30,15 +32,21 @@ use crate::web::identity::rules::{Routes, Rule};
 use crate::web::paths::JobId;
 
 pub(crate) fn routes() -> Routes {
-    // Room for a job file at its limit and the form around it; past this the upload is
-    // refused as too large, by name.
-    let import = import.layer(DefaultBodyLimit::max(intake::MAX_FILE_BYTES + 64 * 1024));
     Routes::new()
         .get("/jobs", Rule::Role(Role::Engineer), list)
         .post("/jobs", Rule::Role(Role::Engineer), create)
-        .post("/jobs/import", Rule::Role(Role::Engineer), import)
+        // Room for an archive with its pictures and videos.
+        .post_upload(
+            "/jobs/import",
+            Rule::Role(Role::Engineer),
+            import,
+            IMPORT_LIMIT,
+        )
         .get("/jobs/{job}", Rule::Role(Role::Engineer), show)
 }
+
+/// The largest job file or archive an import takes, in bytes.
+const IMPORT_LIMIT: usize = 64 * 1024 * 1024;
 
 pub(crate) struct JobItem {
     pub id: i64,
@@ -192,7 +200,14 @@ async fn import(
         )),
     };
     let source = match read {
-        Ok(source) => source,
+        Ok(Upload::Text(source)) => source,
+        // A job's archive brings its pictures and videos with it (`bundle`).
+        Ok(Upload::Archive(bytes)) => match bundle::unpack(&state, &person, &bytes).await? {
+            Ok(text) => text,
+            Err(problems) => {
+                return refuse_import(&state, problems, StatusCode::UNPROCESSABLE_ENTITY).await;
+            }
+        },
         Err((status, problem)) => return refuse_import(&state, vec![problem], status).await,
     };
     if source.trim().is_empty() {
@@ -241,22 +256,22 @@ async fn import(
     Ok(to_job_page(id))
 }
 
-/// The job file's text from the upload's `file` or `source` field (the last that is not
-/// blank), or the status and the problem to show: an upload over the limit, a field that
+/// What an import form brought.
+enum Upload {
+    /// A job file's text (empty when no field held one).
+    Text(String),
+    /// A job's archive (`export::archive`).
+    Archive(Vec<u8>),
+}
+
+/// The job file or archive from the upload's `file` or `source` field (the last that is not
+/// blank), or the status and the problem to show: a job file over its limit, a field that
 /// is not UTF-8 (it is refused, not stored with replacement characters).
-async fn upload(mut multipart: Multipart) -> Result<String, (StatusCode, String)> {
-    let mut source = String::new();
+async fn upload(mut multipart: Multipart) -> Result<Upload, (StatusCode, String)> {
+    let mut upload = Upload::Text(String::new());
     let unreadable = |err: MultipartError| {
-        if err.status() == StatusCode::PAYLOAD_TOO_LARGE {
-            let problem = format!(
-                "the upload is too large: a job file may have at most {} bytes (1 MiB)",
-                intake::MAX_FILE_BYTES
-            );
-            (StatusCode::PAYLOAD_TOO_LARGE, problem)
-        } else {
-            let problem = format!("the upload could not be read: {}", err.body_text());
-            (StatusCode::BAD_REQUEST, problem)
-        }
+        let problem = format!("the upload could not be read: {}", err.body_text());
+        (err.status(), problem)
     };
     while let Some(field) = multipart.next_field().await.map_err(unreadable)? {
         let name = field.name().unwrap_or_default().to_string();
@@ -264,16 +279,27 @@ async fn upload(mut multipart: Multipart) -> Result<String, (StatusCode, String)
         if name != "file" && name != "source" {
             continue;
         }
+        if archive::is_archive(&bytes) {
+            upload = Upload::Archive(bytes.to_vec());
+            continue;
+        }
+        if bytes.len() > intake::MAX_FILE_BYTES {
+            let problem = format!(
+                "the upload is too large: a job file may have at most {} bytes (1 MiB)",
+                intake::MAX_FILE_BYTES
+            );
+            return Err((StatusCode::PAYLOAD_TOO_LARGE, problem));
+        }
         let text = String::from_utf8(bytes.to_vec()).map_err(|err| {
             let at = err.utf8_error().valid_up_to();
             let problem = format!("{name}: the file is not text (UTF-8): byte {at} is not");
             (StatusCode::UNPROCESSABLE_ENTITY, problem)
         })?;
         if !text.trim().is_empty() {
-            source = text;
+            upload = Upload::Text(text);
         }
     }
-    Ok(source)
+    Ok(upload)
 }
 
 async fn refuse_import(
