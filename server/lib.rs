@@ -23,6 +23,8 @@
 //! - [`web`] is the HTTP side: pages, WebSockets, the `Application` that serves them.
 //! - [`settings`] is what the server runs with: every setting's default, read over by
 //!   `tandem.toml`, the environment and the flags.
+//! - [`plant`] is Tandem in the plant: work orders, serial numbers, a product's trace, and
+//!   the run events published to the plant's MQTT broker.
 //! - [`panda`] is the simulated Franka Panda, a WebSocket client like a real robot driver.
 //!
 //! The public surface is what the binary, the integration tests and the benches use; the
@@ -38,6 +40,7 @@ pub mod db;
 pub(crate) mod export;
 pub mod panda;
 pub mod planner;
+pub mod plant;
 pub mod protocol;
 pub mod review;
 pub mod settings;

@@ -104,6 +104,15 @@ pub enum FromHmi {
     StartRun {
         job: i64,
     },
+    /// Start a run that builds one product: for a work order (by its number), with the
+    /// product's serial number scanned or typed, or both (docs/plant.md).
+    StartProduct {
+        job: i64,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        order: Option<String>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        serial: Option<String>,
+    },
     /// The current instruction is done. Counted once per `instruction_id`.
     Done {
         instruction_id: String,

@@ -107,6 +107,7 @@ fn random_case(seed: u64, size: usize) -> (Job, Scenario) {
         actors,
         tasks,
         recovery_tasks: Vec::new(),
+        serial: Default::default(),
     };
     let mut scenario = Scenario {
         level: 1 + rng.below(2) as u32,

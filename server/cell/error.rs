@@ -57,6 +57,21 @@ pub enum CellError {
     AlreadyHello,
     #[error("goal '{goal}' was not given to {actor}; report refused")]
     GoalNotGiven { goal: String, actor: String },
+    #[error("there is no work order {0}")]
+    NoOrder(String),
+    #[error("work order {order} is {state}: no more runs for it")]
+    OrderClosed { order: String, state: &'static str },
+    #[error("work order {order} is for {job}")]
+    OrderOfJob { order: String, job: String },
+    /// The job's serial rule refused it (`core::serial` says why).
+    #[error("{0}")]
+    Serial(String),
+    #[error("serial number {serial} is not one of work order {order}'s")]
+    SerialNotListed { serial: String, order: String },
+    #[error("serial number {serial} is being built in cell {cell} now")]
+    SerialInWork { serial: String, cell: i64 },
+    #[error("serial number {serial} was built already (run {run}); only a rework order builds it again")]
+    SerialBuilt { serial: String, run: i64 },
 }
 
 /// A database error becomes the message the sender can act on; what went wrong is logged

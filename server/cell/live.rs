@@ -153,6 +153,8 @@ impl LiveRun {
             started,
             ended,
             outcome,
+            outbox: Vec::new(),
+            response: None,
         };
         Ok(Planned {
             next,

@@ -4,7 +4,8 @@
 //!
 //! - [`runtime`]: the task itself: asks the core, logs the event, then tells people.
 //! - [`operator`]: starting runs, Done and problem reports, aborts. [`robots`]: robot
-//!   connections and goals.
+//!   connections and goals. [`plant`]: a run's work order and serial, and the messages
+//!   for the plant's broker.
 //! - [`live`]: a run plus the shell's bookkeeping (instruction ids), planned then committed;
 //!   [`tally`]: the operator's executions weighed for the expertise rule as they end.
 //! - [`view`]: what the station screen shows. [`error`]: what a command can fail with.
@@ -14,6 +15,7 @@
 pub(crate) mod error;
 pub mod live;
 pub(crate) mod operator;
+pub(crate) mod plant;
 pub(crate) mod robots;
 pub(crate) mod runtime;
 pub(crate) mod tally;
@@ -28,6 +30,7 @@ use tokio::sync::{mpsc, oneshot, watch};
 pub(crate) use self::error::CellError;
 use crate::core::expertise::Rule;
 use crate::db::Db;
+use crate::plant::messages::Topics;
 use crate::protocol::{FromRobot, Snapshot, ToRobot};
 
 /// How a cell behaves; the defaults are the server's settings' (`crate::settings`).
@@ -38,6 +41,9 @@ pub struct CellSettings {
     pub robot_grace: Duration,
     /// The expertise rule's numbers, used when a run starts and when it ends.
     pub rule: Rule,
+    /// Where the run events go when the plant's broker is configured (docs/plant.md);
+    /// `None`: no messages are made.
+    pub topics: Option<Topics>,
 }
 
 /// The answer to a command: `Err` says the person or robot that sent it why it failed.
@@ -51,6 +57,9 @@ pub enum Command {
     StartRun {
         operator: i64,
         job: i64,
+        /// The work order's number and the product's serial (docs/plant.md).
+        order: Option<String>,
+        serial: Option<String>,
         reply: Reply,
     },
     Done {

@@ -14,11 +14,18 @@ use crate::core::timings::Timings;
 use crate::db::jobs::CellJobRow;
 use crate::db::now_ms;
 use crate::db::runs::NewRun;
+use crate::plant::messages::RunTag;
 use crate::protocol::ToRobot;
 use crate::review::levels::{self, Standing};
 
 impl Cell {
-    pub(super) async fn start_run(&mut self, operator: i64, job_id: i64) -> Result<(), CellError> {
+    pub(super) async fn start_run(
+        &mut self,
+        operator: i64,
+        job_id: i64,
+        order: Option<String>,
+        serial: Option<String>,
+    ) -> Result<(), CellError> {
         if self.live.as_ref().is_some_and(LiveRun::is_open) {
             return Err(CellError::AlreadyRunning);
         }
@@ -35,11 +42,17 @@ impl Cell {
             .operator(operator)
             .await?
             .ok_or(CellError::NoOperator(operator))?;
+        // A work order names its job version; a run without one takes the newest released.
+        let order = self.order_for(job_id, order.as_deref()).await?;
+        let (version_id, version) = order
+            .as_ref()
+            .map_or((row.version_id, row.version), |o| (o.job_version_id, o.version));
         let job = self
             .db
-            .job_version(row.version_id)
+            .job_version(version_id)
             .await?
             .ok_or(CellError::UnreadableJob(job_id))?;
+        let serial = self.serial_for(&job, order.as_ref(), serial.as_deref()).await?;
         // A long pause may have cost a level (docs/expertise.md). The job read is the newest
         // released version, whose top level the rule needs.
         let standing = Standing {
@@ -83,16 +96,23 @@ impl Cell {
         let (job, setup) = start;
         let new = NewRun {
             cell: self.id,
-            job_version: row.version_id,
+            job_version: version_id,
             operator,
             setup,
             at: now_ms(),
+            order: order.as_ref().map(|o| o.id),
+            serial: serial.clone(),
         };
+        let tag = self.run_tag(&job, version, order.as_ref(), serial, &person.name, new.at);
         let dispatched = first.clone();
+        let opening = self.opening(&tag);
         let id = self
             .db
-            .create_run(&new, move |id| LiveRun::first_started(id, &dispatched))
+            .create_run_with(&new, move |id| {
+                opening(id, LiveRun::first_started(id, &dispatched))
+            })
             .await?;
+        self.tag = Some(RunTag { run: id, ..tag });
         let (live, started) = LiveRun::new(id, job, job_id, person.name, run, new.at, &first);
         tracing::info!(
             cell = self.id,

@@ -16,6 +16,7 @@ use crate::core::policy::Policy;
 use crate::core::presence::Presence;
 use crate::core::scheduler::Event;
 use crate::db::{Db, events, now_ms};
+use crate::plant::messages::RunTag;
 use crate::protocol::{Snapshot, ToRobot};
 use crate::review::levels;
 
@@ -39,6 +40,8 @@ pub(super) struct Cell {
     /// Goal id -> last feedback.
     pub progress: HashMap<String, f64>,
     pub snapshot: watch::Sender<Snapshot>,
+    /// What the plant's messages name of the live run (docs/plant.md).
+    pub tag: Option<RunTag>,
 }
 
 /// Loads a cell, rebuilds its last run and starts its task.
@@ -61,6 +64,7 @@ pub(crate) async fn spawn(
         presence,
         progress: HashMap::new(),
         snapshot,
+        tag: None,
     };
     cell.reload().await?;
     cell.restore().await?;
@@ -115,9 +119,12 @@ impl Cell {
             Command::StartRun {
                 operator,
                 job,
+                order,
+                serial,
                 reply,
             } => {
-                let _ = reply.send(self.start_run(operator, job).await);
+                let asked = self.start_run(operator, job, order, serial).await;
+                let _ = reply.send(asked);
             }
             Command::Done {
                 instruction_id,
@@ -201,6 +208,7 @@ impl Cell {
                     events = live.seq,
                     "run rebuilt from its log"
                 );
+                self.restore_tag(&live, &row).await;
                 self.live = Some(live);
             }
             Err(err) => tracing::error!(run = row.id, %err, "the run cannot be replayed"),
@@ -232,10 +240,11 @@ impl Cell {
         let live = self.live.as_ref().ok_or(CellError::NoRun)?;
         let at = now_ms();
         let taken = event.clone();
-        let planned = thinking(live.run.policy(), live, move |live| {
+        let mut planned = thinking(live.run.policy(), live, move |live| {
             live.plan(event, note, at)
         })
         .await?;
+        self.tell_plant(live, &mut planned);
         self.db.append_event(&planned.record).await?;
         tracing::info!(
             cell = self.id,

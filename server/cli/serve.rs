@@ -40,6 +40,10 @@ pub(super) struct ServeArgs {
     /// (setting `cell.robot_grace_s`).
     #[arg(long, value_name = "SECONDS")]
     robot_grace: Option<String>,
+    /// Publish run events to the plant's MQTT broker, e.g. mqtt://broker:1883 (setting
+    /// `mqtt.url`; docs/plant.md).
+    #[arg(long, value_name = "URL")]
+    mqtt: Option<String>,
     /// Any setting, as KEY=VALUE (repeatable), e.g. --set expertise.promote_after=3.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
@@ -58,6 +62,7 @@ impl ServeArgs {
                 self.with_panda.then(|| "true".to_string()),
             ),
             ("--panda-speed", "panda_speed", self.panda_speed.clone()),
+            ("--mqtt", "mqtt.url", self.mqtt.clone()),
             (
                 "--robot-grace",
                 "cell.robot_grace_s",

@@ -81,6 +81,7 @@ pub fn assembly_line(stations: usize) -> Job {
         ],
         tasks,
         recovery_tasks: Vec::new(),
+        serial: Default::default(),
     }
 }
 

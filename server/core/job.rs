@@ -5,6 +5,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::precedence::Formula;
+use super::serial::SerialRule;
 
 /// One collaborative cycle: the tasks of one product assembled, and who may do them.
 #[derive(Debug, Clone, PartialEq)]
@@ -15,6 +16,8 @@ pub struct Job {
     /// In definition order: the order decides ties in the scheduler.
     pub tasks: Vec<Task>,
     pub recovery_tasks: Vec<RecoveryTemplate>,
+    /// Whether each product gets a serial number before the first step (docs/plant.md).
+    pub serial: SerialRule,
 }
 
 #[derive(Debug, Clone, PartialEq, Eq)]

@@ -11,6 +11,7 @@
 //!   actor that leaves while its task runs, a timer the shell is asked to keep.
 //! - [`sim`]: a discrete-event run on nominal durations; [`replay`]: a logged run replayed
 //!   for review (when each task became ready); [`generate`]: jobs of any size.
+//! - [`serial`]: the serial number a job asks of each product it builds.
 //! - [`fluency`]: the fluency metrics of a run; [`expertise`]: the rule that moves an
 //!   operator's level from their logged runs.
 
@@ -29,6 +30,7 @@ pub(crate) mod presence;
 pub mod recovery;
 pub(crate) mod replay;
 pub mod scheduler;
+pub mod serial;
 pub mod sim;
 pub mod status;
 pub mod timings;

@@ -66,10 +66,12 @@ pub enum Action {
     AccountPin,
     ApiTokenCreated,
     ApiTokenRevoked,
+    OrderCreated,
+    OrderCancelled,
 }
 
 impl Action {
-    pub const ALL: [Action; 25] = [
+    pub const ALL: [Action; 27] = [
         Action::JobCreated,
         Action::JobImported,
         Action::JobEdited,
@@ -95,6 +97,8 @@ impl Action {
         Action::AccountPin,
         Action::ApiTokenCreated,
         Action::ApiTokenRevoked,
+        Action::OrderCreated,
+        Action::OrderCancelled,
     ];
 
     pub fn name(self) -> &'static str {
@@ -124,6 +128,8 @@ impl Action {
             Action::AccountPin => "PIN set",
             Action::ApiTokenCreated => "API token created",
             Action::ApiTokenRevoked => "API token revoked",
+            Action::OrderCreated => "work order created",
+            Action::OrderCancelled => "work order cancelled",
         }
     }
 

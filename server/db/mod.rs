@@ -9,6 +9,8 @@
 //! Who may do what (docs/security.md): [`accounts`] (names, roles, operator profiles),
 //! [`credentials`] (password hashes, badges and PINs), [`sessions`], [`stations`], [`robot_credentials`],
 //! [`api_tokens`], [`secrets`] (the server's own keys) and [`audit`] (who changed what).
+//! The plant (docs/plant.md): [`orders`] (work orders, serials, a product's trace) and
+//! [`outbox`] (messages for the MQTT broker, written with the events they tell of).
 
 pub mod accounts;
 pub mod api_tokens;
@@ -18,6 +20,8 @@ pub(crate) mod credentials;
 pub(crate) mod events;
 pub(crate) mod jobs;
 pub mod levels;
+pub mod orders;
+pub mod outbox;
 pub(crate) mod review;
 pub mod robot_credentials;
 pub mod runs;

@@ -6,6 +6,7 @@
 use sqlx::{FromRow, QueryBuilder};
 
 use super::Db;
+use super::outbox::{self, Outgoing};
 use super::states::{ExecutionOutcome, FailureKind, RunOutcome};
 use crate::core::expertise::Figures;
 use crate::core::job::Job;
@@ -29,6 +30,9 @@ pub struct RunRow {
     pub timings: String,
     /// ms.
     pub started_at: i64,
+    /// The work order the run builds for, and the product's serial number (docs/plant.md).
+    pub order_id: Option<i64>,
+    pub serial: Option<String>,
 }
 
 impl RunRow {
@@ -99,6 +103,11 @@ pub struct EventRecord {
     pub ended: Vec<Ended>,
     /// The run ended.
     pub outcome: Option<RunEnd>,
+    /// Messages for the plant's broker, written with the event (`outbox`).
+    pub outbox: Vec<Outgoing>,
+    /// The job response of a run that ended: written after `outbox`, with every step of the
+    /// run as its `"steps"` (read inside the transaction, so it has this event's too).
+    pub response: Option<Outgoing>,
 }
 
 /// How a run ended, written with its last event.
@@ -119,10 +128,20 @@ pub struct NewRun {
     pub operator: i64,
     pub setup: Setup,
     pub at: i64,
+    pub order: Option<i64>,
+    pub serial: Option<String>,
 }
 
-/// Names the executions a run's start dispatched, given the new run's id.
-pub(crate) type Naming = Box<dyn Fn(i64) -> Vec<Started> + Send + Sync>;
+/// What a run's start writes besides the run, given the new run's id: the executions it
+/// dispatched, and the messages for the plant's broker that tell of it.
+#[derive(Debug, Clone, Default)]
+pub struct Opening {
+    pub started: Vec<Started>,
+    pub outbox: Vec<Outgoing>,
+}
+
+/// Names what a run's start wrote, given the new run's id.
+pub(crate) type Naming = Box<dyn Fn(i64) -> Opening + Send + Sync>;
 
 impl Db {
     /// Creates a run and the executions its start dispatched, all or nothing, through the
@@ -133,14 +152,27 @@ impl Db {
         run: &NewRun,
         started: impl Fn(i64) -> Vec<Started> + Send + Sync + 'static,
     ) -> Result<i64, super::writer::WriteError> {
-        self.writer.create_run(run.clone(), Box::new(started)).await
+        let opening = move |id| Opening {
+            started: started(id),
+            outbox: Vec::new(),
+        };
+        self.create_run_with(run, opening).await
+    }
+
+    /// Creates a run as [`Db::create_run`] does, with the messages of its start.
+    pub async fn create_run_with(
+        &self,
+        run: &NewRun,
+        opening: impl Fn(i64) -> Opening + Send + Sync + 'static,
+    ) -> Result<i64, super::writer::WriteError> {
+        self.writer.create_run(run.clone(), Box::new(opening)).await
     }
 
     /// The newest run of a cell, open or not.
     pub async fn last_run(&self, cell: i64) -> Result<Option<RunRow>, sqlx::Error> {
         sqlx::query_as(
             "SELECT id, cell_id, job_version_id, operator_id, level, absent, outcome, reason,
-                 policy, timings, started_at
+                 policy, timings, started_at, order_id, serial
              FROM runs WHERE cell_id = ? ORDER BY id DESC LIMIT 1",
         )
         .bind(cell)
@@ -201,8 +233,8 @@ pub(super) async fn insert_run(
 ) -> Result<i64, sqlx::Error> {
     let (id,): (i64,) = sqlx::query_as(
         "INSERT INTO runs (cell_id, job_version_id, operator_id, level, absent, policy, timings,
-             started_at, outcome)
-         VALUES (?, ?, ?, ?, ?, ?, ?, ?, 'open') RETURNING id",
+             started_at, outcome, order_id, serial)
+         VALUES (?, ?, ?, ?, ?, ?, ?, ?, 'open', ?, ?) RETURNING id",
     )
     .bind(run.cell)
     .bind(run.job_version)
@@ -212,11 +244,15 @@ pub(super) async fn insert_run(
     .bind(run.setup.policy)
     .bind(serde_json::to_string(&run.setup.timings).unwrap_or_else(|_| "{}".into()))
     .bind(run.at)
+    .bind(run.order)
+    .bind(&run.serial)
     .fetch_one(&mut **tx)
     .await?;
-    for s in started(id) {
-        insert_started(tx, id, run.at, &s).await?;
+    let opening = started(id);
+    for s in &opening.started {
+        insert_started(tx, id, run.at, s).await?;
     }
+    outbox::insert_all(tx, &opening.outbox, run.at).await?;
     Ok(id)
 }
 
@@ -318,6 +354,45 @@ pub(super) async fn write_events(
             .execute(&mut **tx)
             .await?;
         }
+        outbox::insert_all(tx, &record.outbox, record.at).await?;
+        if let Some(response) = &record.response {
+            let mut response = response.clone();
+            let steps = run_steps(tx, record.run).await?;
+            if let Some(object) = response.payload.as_object_mut() {
+                object.insert("steps".into(), steps);
+            }
+            outbox::insert_all(tx, &[response], record.at).await?;
+        }
     }
     Ok(())
+}
+
+/// Every task execution of a run as the job response lists it (docs/plant.md).
+async fn run_steps(
+    tx: &mut sqlx::Transaction<'_, sqlx::Sqlite>,
+    run: i64,
+) -> Result<serde_json::Value, sqlx::Error> {
+    let rows: Vec<ExecutionRow> = sqlx::query_as(
+        "SELECT instruction_id, task, actor, started_at, ended_at, outcome, error, note
+         FROM task_executions WHERE run_id = ? ORDER BY id",
+    )
+    .bind(run)
+    .fetch_all(&mut **tx)
+    .await?;
+    let steps = rows
+        .iter()
+        .map(|e| {
+            serde_json::json!({
+                "task": e.task,
+                "actor": e.actor,
+                "instruction_id": e.instruction_id,
+                "started_at": e.started_at,
+                "ended_at": e.ended_at,
+                "outcome": e.outcome,
+                "error": e.error,
+                "note": e.note,
+            })
+        })
+        .collect();
+    Ok(serde_json::Value::Array(steps))
 }

@@ -9,7 +9,7 @@
 use std::sync::Arc;
 
 use sqlx::{Acquire, SqlitePool};
-use tokio::sync::{mpsc, oneshot};
+use tokio::sync::{Notify, mpsc, oneshot};
 
 use super::runs::{EventRecord, Naming, NewRun, insert_run, write_events};
 
@@ -36,13 +36,20 @@ enum Job {
 #[derive(Debug, Clone)]
 pub(crate) struct Writer {
     tx: mpsc::Sender<Job>,
+    /// Notified after a commit that put messages in the MQTT outbox.
+    outbox: Arc<Notify>,
 }
 
 impl Writer {
     pub(crate) fn start(pool: SqlitePool) -> Writer {
         let (tx, rx) = mpsc::channel(4096);
-        tokio::spawn(write_all(pool, rx));
-        Writer { tx }
+        let outbox = Arc::new(Notify::new());
+        tokio::spawn(write_all(pool, rx, outbox.clone()));
+        Writer { tx, outbox }
+    }
+
+    pub(crate) fn outbox_signal(&self) -> Arc<Notify> {
+        self.outbox.clone()
     }
 
     /// Appends one event; returns once it is committed.
@@ -64,7 +71,7 @@ impl Writer {
     }
 }
 
-async fn write_all(pool: SqlitePool, mut rx: mpsc::Receiver<Job>) {
+async fn write_all(pool: SqlitePool, mut rx: mpsc::Receiver<Job>, outbox: Arc<Notify>) {
     while let Some(first) = rx.recv().await {
         let mut batch = vec![first];
         while batch.len() < MAX_BATCH {
@@ -73,7 +80,16 @@ async fn write_all(pool: SqlitePool, mut rx: mpsc::Receiver<Job>) {
                 Err(_) => break,
             }
         }
+        let messages = batch.iter().any(|job| match job {
+            Job::Event(record, _) => !record.outbox.is_empty() || record.response.is_some(),
+            // A start's messages are known only inside the commit; a wake-up too many
+            // costs one empty read.
+            Job::Run(..) => true,
+        });
         commit(&pool, batch).await;
+        if messages {
+            outbox.notify_one();
+        }
     }
 }
 

@@ -7,6 +7,7 @@
 
 mod access;
 mod load;
+mod mqtt;
 mod values;
 
 use std::path::PathBuf;
@@ -19,6 +20,7 @@ use values::{count, number, seconds, text, yes_or_no};
 use crate::auth::settings::AccessSettings;
 use crate::cell::CellSettings;
 use crate::core::expertise::Rule;
+use crate::plant::settings::MqttSettings;
 
 /// What the server runs with.
 #[derive(Debug, Clone)]
@@ -38,6 +40,8 @@ pub struct Settings {
     pub cell: CellSettings,
     /// Sessions, stations, cookies, the proxy in front, sign-in limits (docs/security.md).
     pub access: AccessSettings,
+    /// The plant's MQTT broker, off by default (docs/plant.md).
+    pub mqtt: MqttSettings,
 }
 
 impl Default for Settings {
@@ -53,8 +57,10 @@ impl Default for Settings {
                 robot_grace: Duration::from_secs(10),
                 // The rule's numbers are the core's, where docs/expertise.md explains them.
                 rule: Rule::default(),
+                topics: None,
             },
             access: AccessSettings::default(),
+            mqtt: MqttSettings::default(),
         }
     }
 }
@@ -198,4 +204,10 @@ pub(crate) const KEYS: &[Key] = &[
     access::ADDRESS_FAILURES,
     access::STATION_FAILURES,
     access::FAILURE_WINDOW,
+    mqtt::URL,
+    mqtt::PREFIX,
+    mqtt::CLIENT_ID,
+    mqtt::USERNAME,
+    mqtt::PASSWORD,
+    mqtt::RETRY_MAX,
 ];

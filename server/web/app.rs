@@ -56,6 +56,7 @@ impl Application {
             .local_addr()
             .map_err(|err| BuildError::Bind(settings.bind.clone(), err))?;
         let (closing, closing_rx) = watch::channel(false);
+        crate::plant::publisher::start(db.clone(), settings.mqtt.clone(), closing_rx.clone());
         Ok(Application {
             closing,
             listener,

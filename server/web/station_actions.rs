@@ -58,6 +58,18 @@ pub(crate) async fn act(
             cell.ask(|reply| Command::StartRun {
                 operator: operator.profile,
                 job,
+                order: None,
+                serial: None,
+                reply,
+            })
+            .await
+        }
+        FromHmi::StartProduct { job, order, serial } => {
+            cell.ask(|reply| Command::StartRun {
+                operator: operator.profile,
+                job,
+                order,
+                serial,
                 reply,
             })
             .await

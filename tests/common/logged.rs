@@ -98,6 +98,8 @@ pub async fn log_run(app: &TestApp, operator: &str, goes: Goes, at: i64) -> (i64
         operator,
         setup,
         at,
+        order: None,
+        serial: None,
     };
     let id = app
         .db

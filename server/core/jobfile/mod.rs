@@ -14,6 +14,7 @@ use toml::de::{DeTable, DeValue};
 
 use crate::core::job::{Actor, ActorKind, Job, OnFailure, RecoveryTemplate, RobotCommand, Task};
 use crate::core::precedence::{Formula, is_id_char};
+use crate::core::serial::{SerialNeed, SerialRule};
 use crate::core::validate::{self, Problem};
 
 /// Reads a job file. On failure, all problems, in file order.
@@ -174,10 +175,19 @@ impl<'t> Reader<'t> {
     }
 
     fn job(&mut self, root: &DeTable<'_>, span: Range<usize>) -> Job {
-        let known = ["name", "description", "actors", "tasks", "recovery_tasks"];
+        let known = [
+            "name",
+            "description",
+            "serial",
+            "serial_pattern",
+            "actors",
+            "tasks",
+            "recovery_tasks",
+        ];
         let f = self.table_fields(root, span, None, "the job", &known);
         let name = self.string(&f, "name", true).unwrap_or_default();
         let description = self.string(&f, "description", false);
+        let serial = self.serial(&f);
         let actors = self
             .array(&f, "actors")
             .into_iter()
@@ -199,7 +209,34 @@ impl<'t> Reader<'t> {
             actors,
             tasks,
             recovery_tasks,
+            serial,
         }
+    }
+
+    /// `serial = "none" | "optional" | "required"` and `serial_pattern`.
+    fn serial(&mut self, f: &Fields<'_, '_>) -> SerialRule {
+        let mut rule = SerialRule::default();
+        let span = |key| f.get(key).map_or(f.span.clone(), |v| v.span());
+        if let Some(need) = self.string(f, "serial", false) {
+            match SerialNeed::parse(&need) {
+                Some(need) => rule.need = need,
+                None => self.problem(
+                    &f.owner,
+                    Some("serial"),
+                    span("serial"),
+                    format!("serial '{need}' is none of none, optional, required"),
+                ),
+            }
+        }
+        if let Some(pattern) = self.string(f, "serial_pattern", false) {
+            match SerialRule::check_pattern(&pattern) {
+                Ok(()) => rule.pattern = Some(pattern),
+                Err(message) => {
+                    self.problem(&f.owner, Some("serial_pattern"), span("serial_pattern"), message)
+                }
+            }
+        }
+        rule
     }
 
     fn actor(&mut self, value: Value<'_, '_>) -> Option<Actor> {

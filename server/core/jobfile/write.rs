@@ -5,6 +5,7 @@ use toml::Value;
 
 use crate::core::job::{Job, OnFailure, RobotCommand};
 use crate::core::precedence::Formula;
+use crate::core::serial::SerialNeed;
 
 /// The job as TOML text.
 pub fn write(job: &Job) -> String {
@@ -13,6 +14,10 @@ pub fn write(job: &Job) -> String {
     if let Some(description) = &job.description {
         line(&mut out, "description", description);
     }
+    if job.serial.need != SerialNeed::None {
+        line(&mut out, "serial", job.serial.need.name());
+    }
+    optional(&mut out, "serial_pattern", &job.serial.pattern);
     for actor in &job.actors {
         out += "\n[[actors]]\n";
         line(&mut out, "id", &actor.id);

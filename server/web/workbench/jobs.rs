@@ -145,6 +145,7 @@ async fn create(
         ],
         tasks: Vec::new(),
         recovery_tasks: Vec::new(),
+        serial: Default::default(),
     };
     let audit = Record::new(&person.author(), Action::JobCreated, &name);
     match state
