@@ -26,6 +26,8 @@ fn concrete(path: &str) -> String {
         .replace("{station}", "1")
         .replace("{token}", "1")
         .replace("{code}", "not-a-code")
+        .replace("{order}", "4711")
+        .replace("{serial}", "SN-0001")
         .replace("{*file}", "hmi.css")
 }
 
@@ -82,7 +84,7 @@ async fn every_route_refuses_whoever_its_rule_does_not_name_and_lets_in_whom_it_
             Rule::Public | Rule::Robot => {
                 assert!(let_through(&nobody), "{what}: {}", nobody.status)
             }
-            Rule::Person | Rule::Role(_) if entry.method == "GET" => {
+            Rule::Person | Rule::Role(_) | Rule::AnyRole(_) if entry.method == "GET" => {
                 assert!(
                     sent_to_sign_in(&nobody, &path),
                     "{what}: {} {}",
@@ -90,11 +92,13 @@ async fn every_route_refuses_whoever_its_rule_does_not_name_and_lets_in_whom_it_
                     nobody.location()
                 );
             }
-            Rule::Person | Rule::Role(_) => {
+            Rule::Person | Rule::Role(_) | Rule::AnyRole(_) => {
                 assert_eq!(nobody.status, 303, "{what}");
                 assert!(nobody.location().starts_with("/sign-in?next="), "{what}");
             }
-            Rule::Export(_) | Rule::Api(_) => assert_eq!(nobody.status, 401, "{what}"),
+            Rule::Export(_) | Rule::Api(_) | Rule::AnyApi(_) => {
+                assert_eq!(nobody.status, 401, "{what}")
+            }
             Rule::Station => {
                 assert_eq!(nobody.status, 403, "{what}");
                 assert!(
@@ -110,6 +114,9 @@ async fn every_route_refuses_whoever_its_rule_does_not_name_and_lets_in_whom_it_
                 Rule::Public | Rule::Robot | Rule::Person => true,
                 Rule::Role(needed) | Rule::Export(needed) | Rule::Api(needed) => {
                     role == needed || role == Role::Admin
+                }
+                Rule::AnyRole(needs) | Rule::AnyApi(needs) => {
+                    needs.roles.contains(&role) || role == Role::Admin
                 }
                 Rule::Station => false,
             };
@@ -133,9 +140,10 @@ async fn every_route_refuses_whoever_its_rule_does_not_name_and_lets_in_whom_it_
                     "{what} as {role}: {}",
                     reply.status
                 );
-                let (Rule::Role(needed) | Rule::Export(needed) | Rule::Api(needed)) = entry.rule
-                else {
-                    unreachable!("the other rules allow every role or none")
+                let needed = match entry.rule {
+                    Rule::Role(needed) | Rule::Export(needed) | Rule::Api(needed) => needed.name(),
+                    Rule::AnyRole(needs) | Rule::AnyApi(needs) => needs.name,
+                    _ => unreachable!("the other rules allow every role or none"),
                 };
                 let said = format!("needs the {needed} role");
                 assert!(
@@ -208,9 +216,11 @@ async fn an_api_token_opens_the_api_exports_of_its_accounts_role_and_nothing_els
             .get_with(&concrete(entry.path), &headers)
             .await;
         match entry.rule {
-            Rule::Api(_) => assert!(let_through(&reply), "{}: {}", entry.path, reply.status),
+            Rule::Api(_) | Rule::AnyApi(_) => {
+                assert!(let_through(&reply), "{}: {}", entry.path, reply.status)
+            }
             Rule::Export(_) => assert_eq!(reply.status, 401, "{}", entry.path),
-            Rule::Person | Rule::Role(_) => {
+            Rule::Person | Rule::Role(_) | Rule::AnyRole(_) => {
                 assert!(reply.location().starts_with("/sign-in"), "{}", entry.path)
             }
             _ => {}

@@ -22,6 +22,8 @@ mod live_policy;
 mod live_restart;
 mod live_robot;
 mod planner;
+mod plant_mqtt;
+mod plant_orders;
 mod properties;
 mod review;
 mod scenarios;

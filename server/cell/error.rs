@@ -70,7 +70,9 @@ pub enum CellError {
     SerialNotListed { serial: String, order: String },
     #[error("serial number {serial} is being built in cell {cell} now")]
     SerialInWork { serial: String, cell: i64 },
-    #[error("serial number {serial} was built already (run {run}); only a rework order builds it again")]
+    #[error(
+        "serial number {serial} was built already (run {run}); only a rework order builds it again"
+    )]
     SerialBuilt { serial: String, run: i64 },
 }
 

@@ -44,15 +44,17 @@ impl Cell {
             .ok_or(CellError::NoOperator(operator))?;
         // A work order names its job version; a run without one takes the newest released.
         let order = self.order_for(job_id, order.as_deref()).await?;
-        let (version_id, version) = order
-            .as_ref()
-            .map_or((row.version_id, row.version), |o| (o.job_version_id, o.version));
+        let (version_id, version) = order.as_ref().map_or((row.version_id, row.version), |o| {
+            (o.job_version_id, o.version)
+        });
         let job = self
             .db
             .job_version(version_id)
             .await?
             .ok_or(CellError::UnreadableJob(job_id))?;
-        let serial = self.serial_for(&job, order.as_ref(), serial.as_deref()).await?;
+        let serial = self
+            .serial_for(&job, order.as_ref(), serial.as_deref())
+            .await?;
         // A long pause may have cost a level (docs/expertise.md). The job read is the newest
         // released version, whose top level the rule needs.
         let standing = Standing {

@@ -116,7 +116,10 @@ impl Cell {
         let tag = tag.clone();
         move |id, started| {
             let outbox = topics.as_ref().map_or_else(Vec::new, |topics| {
-                let tag = RunTag { run: id, ..tag.clone() };
+                let tag = RunTag {
+                    run: id,
+                    ..tag.clone()
+                };
                 messages::run_started(topics, &tag, &started)
             });
             Opening { started, outbox }
@@ -160,7 +163,14 @@ impl Cell {
             Some(id) => self.db.order(id).await.ok().flatten(),
             None => None,
         };
-        let tag = self.run_tag(&live.job, version, order.as_ref(), row.serial.clone(), &live.operator, row.started_at);
+        let tag = self.run_tag(
+            &live.job,
+            version,
+            order.as_ref(),
+            row.serial.clone(),
+            &live.operator,
+            row.started_at,
+        );
         self.tag = Some(RunTag { run: row.id, ..tag });
     }
 }

@@ -95,11 +95,17 @@ mod tests {
 
     #[test]
     fn a_required_serial_must_be_given_and_match_the_pattern() {
-        assert_eq!(required().accept(Some(" SN-0042 ")), Ok(Some("SN-0042".into())));
+        assert_eq!(
+            required().accept(Some(" SN-0042 ")),
+            Ok(Some("SN-0042".into()))
+        );
         let missing = required().accept(Some("  ")).unwrap_err();
         assert!(missing.contains("needs the product's serial"), "{missing}");
         let wrong = required().accept(Some("SN-42")).unwrap_err();
-        assert!(wrong.contains("'SN-42'") && wrong.contains("^SN-[0-9]{4}$"), "{wrong}");
+        assert!(
+            wrong.contains("'SN-42'") && wrong.contains("^SN-[0-9]{4}$"),
+            "{wrong}"
+        );
     }
 
     #[test]

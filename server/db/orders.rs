@@ -91,13 +91,17 @@ impl Db {
             .await?;
             let Some((version_id, version)) = version else {
                 let which = order.version.map_or(String::new(), |v| format!(" {v}"));
-                refused.push((i, format!("job '{}' has no released version{which}", order.job)));
+                refused.push((
+                    i,
+                    format!("job '{}' has no released version{which}", order.job),
+                ));
                 continue;
             };
-            let taken: Option<(i64,)> = sqlx::query_as("SELECT id FROM work_orders WHERE number = ?")
-                .bind(&order.number)
-                .fetch_optional(&mut *tx)
-                .await?;
+            let taken: Option<(i64,)> =
+                sqlx::query_as("SELECT id FROM work_orders WHERE number = ?")
+                    .bind(&order.number)
+                    .fetch_optional(&mut *tx)
+                    .await?;
             if taken.is_some() {
                 refused.push((i, format!("order {} exists already", order.number)));
                 continue;
@@ -172,7 +176,10 @@ impl Db {
         .bind(cell)
         .fetch_all(&self.pool)
         .await?;
-        Ok(rows.into_iter().filter(|o| o.state().takes_runs()).collect())
+        Ok(rows
+            .into_iter()
+            .filter(|o| o.state().takes_runs())
+            .collect())
     }
 
     /// The serial numbers an order lists, in its order.
@@ -187,18 +194,32 @@ impl Db {
     }
 
     /// Cancels an order that is not cancelled yet; false when it was.
-    pub async fn cancel_order(&self, id: i64, number: &str, by: &Author) -> Result<bool, sqlx::Error> {
+    pub async fn cancel_order(
+        &self,
+        id: i64,
+        number: &str,
+        by: &Author,
+    ) -> Result<bool, sqlx::Error> {
         let mut conn = self.pool.acquire().await?;
         let mut tx = conn.begin().await?;
-        let done = sqlx::query("UPDATE work_orders SET cancelled_at = ? WHERE id = ? AND cancelled_at IS NULL")
-            .bind(now_ms())
-            .bind(id)
-            .execute(&mut *tx)
-            .await?
-            .rows_affected()
+        let done = sqlx::query(
+            "UPDATE work_orders SET cancelled_at = ? WHERE id = ? AND cancelled_at IS NULL",
+        )
+        .bind(now_ms())
+        .bind(id)
+        .execute(&mut *tx)
+        .await?
+        .rows_affected()
             == 1;
         if done {
-            audit::record(&mut tx, by, Action::OrderCancelled, number, serde_json::json!({})).await?;
+            audit::record(
+                &mut tx,
+                by,
+                Action::OrderCancelled,
+                number,
+                serde_json::json!({}),
+            )
+            .await?;
             tx.commit().await?;
         }
         Ok(done)

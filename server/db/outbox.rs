@@ -63,7 +63,11 @@ pub(super) async fn insert_all(
 
 impl Db {
     /// Up to `limit` messages after id `after`, oldest first.
-    pub async fn outbox_after(&self, after: i64, limit: i64) -> Result<Vec<OutboxRow>, sqlx::Error> {
+    pub async fn outbox_after(
+        &self,
+        after: i64,
+        limit: i64,
+    ) -> Result<Vec<OutboxRow>, sqlx::Error> {
         sqlx::query_as(
             "SELECT id, topic, payload, retain FROM mqtt_outbox WHERE id > ? ORDER BY id LIMIT ?",
         )
@@ -78,7 +82,8 @@ impl Db {
         if ids.is_empty() {
             return Ok(());
         }
-        let mut query = sqlx::QueryBuilder::<sqlx::Sqlite>::new("DELETE FROM mqtt_outbox WHERE id IN (");
+        let mut query =
+            sqlx::QueryBuilder::<sqlx::Sqlite>::new("DELETE FROM mqtt_outbox WHERE id IN (");
         let mut list = query.separated(", ");
         for id in ids {
             list.push_bind(*id);

@@ -44,7 +44,9 @@ fn records(text: &str) -> Result<Vec<(usize, Vec<String>)>, String> {
                 line += 1;
                 start = line;
                 if out.len() > MAX_LINES {
-                    return Err(format!("more than {MAX_LINES} lines: upload fewer at a time"));
+                    return Err(format!(
+                        "more than {MAX_LINES} lines: upload fewer at a time"
+                    ));
                 }
             }
             (false, c) => field.push(c),
@@ -67,7 +69,9 @@ pub fn read(text: &str) -> Result<Vec<(usize, NewOrder)>, Vec<String>> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut lines = records(text).map_err(|e| vec![e])?.into_iter();
     let Some((_, header)) = lines.next() else {
-        return Err(vec!["the file is empty: it needs a header line and one order a line".into()]);
+        return Err(vec![
+            "the file is empty: it needs a header line and one order a line".into(),
+        ]);
     };
     let header: Vec<String> = header.iter().map(|h| h.trim().to_lowercase()).collect();
     let mut problems = Vec::new();
@@ -170,8 +174,14 @@ mod tests {
     #[test]
     fn an_unknown_column_or_a_missing_one_is_named() {
         let problems = read("order,jobb\n1,2\n").unwrap_err();
-        assert!(problems[0].contains("unknown column 'order'"), "{problems:?}");
-        assert!(problems.iter().any(|p| p.contains("no 'number' column")), "{problems:?}");
+        assert!(
+            problems[0].contains("unknown column 'order'"),
+            "{problems:?}"
+        );
+        assert!(
+            problems.iter().any(|p| p.contains("no 'number' column")),
+            "{problems:?}"
+        );
         assert!(read("").unwrap_err()[0].contains("empty"));
         assert!(read("number,job\n\"4711,Box\n").unwrap_err()[0].contains("line 2: a quote"));
     }

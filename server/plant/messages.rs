@@ -170,7 +170,11 @@ pub fn run_event(
         .map(|e| on(topics.events(tag.cell), e, false))
         .collect();
     if status != before {
-        out.push(on(topics.state(tag.cell), tag.state(status, at, reason), true));
+        out.push(on(
+            topics.state(tag.cell),
+            tag.state(status, at, reason),
+            true,
+        ));
     }
     let response = record.outcome.as_ref().map(|end| {
         let payload = json!({

@@ -72,7 +72,10 @@ impl OrderInput {
         if number.is_empty() {
             problems.push(problem("number", "give the order's number"));
         } else if number.chars().count() > 64 || number.chars().any(char::is_control) {
-            problems.push(problem("number", "an order number is at most 64 printable characters"));
+            problems.push(problem(
+                "number",
+                "an order number is at most 64 printable characters",
+            ));
         }
         let job = self.job.trim().to_string();
         if job.is_empty() {
@@ -83,7 +86,10 @@ impl OrderInput {
             Some(v) => match v.parse::<i64>() {
                 Ok(n) if n >= 1 => Some(n),
                 _ => {
-                    problems.push(problem("version", format!("version '{v}' is not a version number")));
+                    problems.push(problem(
+                        "version",
+                        format!("version '{v}' is not a version number"),
+                    ));
                     None
                 }
             },
@@ -97,17 +103,26 @@ impl OrderInput {
             })
             .unwrap_or_default();
         if let Some(long) = serials.iter().find(|s| s.chars().count() > MAX_SERIAL) {
-            problems.push(problem("serials", format!("serial '{long}' is longer than {MAX_SERIAL} characters")));
+            problems.push(problem(
+                "serials",
+                format!("serial '{long}' is longer than {MAX_SERIAL} characters"),
+            ));
         }
         let mut seen = std::collections::HashSet::new();
         if let Some(twice) = serials.iter().find(|s| !seen.insert(s.as_str())) {
-            problems.push(problem("serials", format!("serial '{twice}' is listed twice")));
+            problems.push(problem(
+                "serials",
+                format!("serial '{twice}' is listed twice"),
+            ));
         }
         let quantity = match blank(&self.quantity) {
             // The serials listed say how many, when the quantity is left out.
             None if !serials.is_empty() => serials.len() as i64,
             None => {
-                problems.push(problem("quantity", "give how many products the order asks for"));
+                problems.push(problem(
+                    "quantity",
+                    "give how many products the order asks for",
+                ));
                 0
             }
             Some(q) => match q.parse::<i64>() {
@@ -124,13 +139,19 @@ impl OrderInput {
         if !serials.is_empty() && quantity != 0 && serials.len() as i64 != quantity {
             problems.push(problem(
                 "serials",
-                format!("{} serials listed for a quantity of {quantity}", serials.len()),
+                format!(
+                    "{} serials listed for a quantity of {quantity}",
+                    serials.len()
+                ),
             ));
         }
         let due = blank(&self.due).map(str::to_string);
         if let Some(d) = &due {
             if !is_date(d) {
-                problems.push(problem("due", format!("due date '{d}' is not a date like 2026-12-31")));
+                problems.push(problem(
+                    "due",
+                    format!("due date '{d}' is not a date like 2026-12-31"),
+                ));
             }
         }
         let rework = match blank(&self.rework) {
@@ -138,7 +159,10 @@ impl OrderInput {
             Some("yes" | "true" | "on" | "1") => true,
             Some("no" | "false" | "off" | "0") => false,
             Some(other) => {
-                problems.push(problem("rework", format!("rework '{other}' is neither yes nor no")));
+                problems.push(problem(
+                    "rework",
+                    format!("rework '{other}' is neither yes nor no"),
+                ));
                 false
             }
         };
@@ -248,10 +272,20 @@ mod tests {
         let mut order = input("1", "J", "2");
         order.serials = Some("A A".into());
         let problems = order.check().unwrap_err();
-        assert!(problems.iter().any(|p| p.message.contains("'A' is listed twice")), "{problems:?}");
+        assert!(
+            problems
+                .iter()
+                .any(|p| p.message.contains("'A' is listed twice")),
+            "{problems:?}"
+        );
         order.serials = Some("A B C".into());
         let problems = order.check().unwrap_err();
-        assert!(problems[0].message.contains("3 serials listed for a quantity of 2"), "{problems:?}");
+        assert!(
+            problems[0]
+                .message
+                .contains("3 serials listed for a quantity of 2"),
+            "{problems:?}"
+        );
     }
 
     #[test]

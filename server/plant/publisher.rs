@@ -7,14 +7,16 @@
 //!
 //! Each connection is a fresh rumqttc client and event loop: when one fails, it is dropped
 //! with whatever it held, and the next starts again from the outbox, which is the one
-//! record of what is still to be sent. The server's status is published retained as
+//! record of what is still to be sent. The event loop is polled without a pause by a task
+//! of its own (a poll cut short by `select!` would drop a connection being made), which
+//! hands its events over a channel. The server's status is published retained as
 //! `online` on each connection, `offline` when it shuts down, and as the last will.
 
 use std::collections::{HashMap, VecDeque};
 use std::time::Duration;
 
 use rumqttc::{AsyncClient, Event, LastWill, MqttOptions, Outgoing, Packet, QoS};
-use tokio::sync::watch;
+use tokio::sync::{mpsc, watch};
 
 use super::settings::{Broker, MqttSettings};
 use crate::db::Db;
@@ -60,7 +62,8 @@ struct Connection<'a> {
     db: &'a Db,
     broker: &'a Broker,
     client: AsyncClient,
-    events: rumqttc::EventLoop,
+    events: mpsc::Receiver<Result<Event, rumqttc::ConnectionError>>,
+    poller: tokio::task::JoinHandle<()>,
     status: String,
     /// Outbox ids handed to the client, waiting for their packet id (`None`: the status).
     queued: VecDeque<Option<i64>>,
@@ -85,12 +88,23 @@ impl<'a> Connection<'a> {
         if let Some(user) = &settings.username {
             options.set_credentials(user, settings.password.clone().unwrap_or_default());
         }
-        let (client, events) = AsyncClient::new(options, WINDOW + 8);
+        let (client, mut eventloop) = AsyncClient::new(options, WINDOW + 8);
+        let (tx, events) = mpsc::channel(WINDOW);
+        let poller = tokio::spawn(async move {
+            loop {
+                let event = eventloop.poll().await;
+                let failed = event.is_err();
+                if tx.send(event).await.is_err() || failed {
+                    return;
+                }
+            }
+        });
         Connection {
             db,
             broker,
             client,
             events,
+            poller,
             status,
             queued: VecDeque::new(),
             sent: HashMap::new(),
@@ -105,15 +119,16 @@ impl<'a> Connection<'a> {
         let mut flush = tokio::time::interval(Duration::from_millis(100));
         loop {
             tokio::select! {
-                event = self.events.poll() => match event {
-                    Ok(event) => self.handle(event).await,
-                    Err(err) => {
+                event = self.events.recv() => match event {
+                    Some(Ok(event)) => self.handle(event).await,
+                    Some(Err(err)) => {
                         self.forget_acked().await;
                         let how = if self.connected { Ended::Connected } else { Ended::Refused };
                         tracing::warn!(broker = %self.broker.host, port = self.broker.port, %err,
                             "the MQTT broker is away; events wait in the outbox");
                         return how;
                     }
+                    None => return Ended::Refused,
                 },
                 () = signal.notified(), if self.connected => self.send_more().await,
                 _ = flush.tick() => {
@@ -135,7 +150,9 @@ impl<'a> Connection<'a> {
             Event::Incoming(Packet::ConnAck(_)) => {
                 tracing::info!(broker = %self.broker.host, port = self.broker.port, "connected to the MQTT broker");
                 self.connected = true;
-                let online = self.client.try_publish(&self.status, QoS::AtLeastOnce, true, "online");
+                let online =
+                    self.client
+                        .try_publish(&self.status, QoS::AtLeastOnce, true, "online");
                 if online.is_ok() {
                     self.queued.push_back(None);
                 }
@@ -165,7 +182,11 @@ impl<'a> Connection<'a> {
         if waiting >= WINDOW {
             return;
         }
-        let rows = match self.db.outbox_after(self.cursor, (WINDOW - waiting) as i64).await {
+        let rows = match self
+            .db
+            .outbox_after(self.cursor, (WINDOW - waiting) as i64)
+            .await
+        {
             Ok(rows) => rows,
             Err(err) => {
                 tracing::error!(%err, "the MQTT outbox cannot be read");
@@ -173,9 +194,9 @@ impl<'a> Connection<'a> {
             }
         };
         for row in rows {
-            let sent = self
-                .client
-                .try_publish(&row.topic, QoS::AtLeastOnce, row.retain, row.message());
+            let sent =
+                self.client
+                    .try_publish(&row.topic, QoS::AtLeastOnce, row.retain, row.message());
             if let Err(err) = sent {
                 // The request queue holds WINDOW + 8: full means the loop is behind; the
                 // row is sent again from the cursor.
@@ -205,10 +226,12 @@ impl<'a> Connection<'a> {
         if !self.connected {
             return;
         }
-        let _ = self.client.try_publish(&self.status, QoS::AtLeastOnce, true, "offline");
+        let _ = self
+            .client
+            .try_publish(&self.status, QoS::AtLeastOnce, true, "offline");
         let _ = self.client.try_disconnect();
         let drain = async {
-            while let Ok(event) = self.events.poll().await {
+            while let Some(Ok(event)) = self.events.recv().await {
                 if let Event::Incoming(Packet::PubAck(ack)) = &event {
                     if let Some(id) = self.sent.remove(&ack.pkid) {
                         self.acked.push(id);
@@ -221,5 +244,11 @@ impl<'a> Connection<'a> {
         };
         let _ = tokio::time::timeout(Duration::from_secs(1), drain).await;
         self.forget_acked().await;
+    }
+}
+
+impl Drop for Connection<'_> {
+    fn drop(&mut self) {
+        self.poller.abort();
     }
 }

@@ -23,7 +23,11 @@ impl Broker {
                     "'{text}': TLS to the broker is not built in; use mqtt:// to a local bridge"
                 ));
             }
-            _ => return Err(format!("'{text}' is not a broker address like mqtt://host:1883")),
+            _ => {
+                return Err(format!(
+                    "'{text}' is not a broker address like mqtt://host:1883"
+                ));
+            }
         };
         let rest = rest.trim_end_matches('/');
         let (host, port) = match rest.rsplit_once(':') {
@@ -80,7 +84,11 @@ impl MqttSettings {
 
 /// A prefix of topic levels: no wildcards, no empty level, no leading or trailing `/`.
 pub fn check_prefix(text: &str) -> Result<String, String> {
-    if text.is_empty() || text.split('/').any(|l| l.is_empty() || l.contains(['+', '#'])) {
+    if text.is_empty()
+        || text
+            .split('/')
+            .any(|l| l.is_empty() || l.contains(['+', '#']))
+    {
         return Err(format!(
             "'{text}' is not a topic prefix like acme/plant1/assembly/line2 (no +, #, or empty level)"
         ));
@@ -99,7 +107,11 @@ mod tests {
         assert_eq!(Broker::parse("mqtt://10.0.0.5").unwrap().port, 1883);
         assert!(Broker::parse("mqtts://b:8883").unwrap_err().contains("TLS"));
         assert!(Broker::parse("http://b").is_err());
-        assert!(Broker::parse("mqtt://b:x").unwrap_err().contains("'x' is not a port"));
+        assert!(
+            Broker::parse("mqtt://b:x")
+                .unwrap_err()
+                .contains("'x' is not a port")
+        );
     }
 
     #[test]

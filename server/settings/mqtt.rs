@@ -9,7 +9,11 @@ pub(super) const URL: Key = Key {
     name: "mqtt.url",
     env: "TANDEM_MQTT",
     set: |s, v| {
-        s.mqtt.broker = if v.is_empty() { None } else { Some(Broker::parse(v)?) };
+        s.mqtt.broker = if v.is_empty() {
+            None
+        } else {
+            Some(Broker::parse(v)?)
+        };
         s.cell.topics = s.mqtt.topics();
         Ok(())
     },

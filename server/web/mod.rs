@@ -6,6 +6,7 @@
 //! - [`hmi`]: the station's WebSocket. [`robot`]: the robots' WebSocket.
 //! - [`workbench`]: the engineer's pages: jobs, versions, cells, operators, cost tables.
 //! - [`review`]: the supervisor's review: runs, their exports, operators' history, shifts.
+//! - [`orders`]: work orders; [`trace`]: a product's record by its serial (docs/plant.md).
 //! - [`error`]: the one error type, a page or JSON for each status, 5xx details logged.
 //! - [`paths`]: what a path names (a job, a run, a cell, ...), as extractors.
 
@@ -16,6 +17,7 @@ pub(crate) mod audit;
 pub(crate) mod error;
 pub(crate) mod hmi;
 pub mod identity;
+pub(crate) mod orders;
 pub(crate) mod pages;
 pub(crate) mod paths;
 pub(crate) mod review;
@@ -23,6 +25,7 @@ pub(crate) mod robot;
 pub(crate) mod sign_in;
 pub(crate) mod station_actions;
 pub(crate) mod stations;
+pub(crate) mod trace;
 pub(crate) mod users;
 pub(crate) mod workbench;
 
@@ -74,6 +77,8 @@ pub fn routes(static_dir: Option<&Path>) -> Routes {
         .merge(robot::routes())
         .merge(review::routes())
         .merge(workbench::routes())
+        .merge(orders::routes())
+        .merge(trace::routes())
 }
 
 /// The server: every route behind its rule, the cross-site check in front of them all.

@@ -97,6 +97,36 @@ path_id!(
     TokenId(i64), "token", "API token"
 );
 
+path_id!(
+    /// `{order}`: a work order, by the plant's number for it.
+    OrderNumber(String), "order", "work order"
+);
+path_id!(
+    /// `{serial}`: a product's serial number.
+    Serial(String), "serial", "serial number"
+);
+
+impl OrderNumber {
+    /// The order, or the 404 naming its number.
+    pub(crate) async fn find(
+        &self,
+        state: &AppState,
+    ) -> Result<crate::db::orders::OrderRow, WebError> {
+        state
+            .db
+            .order_by_number(&self.0)
+            .await?
+            .ok_or_else(|| no_such("work order", &self.0))
+    }
+}
+
+impl Serial {
+    /// The 404 for a serial no run has built.
+    pub(crate) fn missing(&self) -> WebError {
+        no_such("product with serial number", &self.0)
+    }
+}
+
 impl RunId {
     /// The 404 for a run id that names no run.
     pub(crate) fn missing(&self) -> WebError {

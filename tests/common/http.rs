@@ -111,6 +111,15 @@ impl Http {
         self.send(request).await
     }
 
+    /// A body as it is (e.g. JSON for an API), with request headers.
+    pub async fn post_body(&self, path: &str, body: &str, headers: &[(&str, &str)]) -> Reply {
+        let mut request = self.client.post(self.url(path)).body(body.to_string());
+        for (name, value) in headers {
+            request = request.header(*name, *value);
+        }
+        self.send(request).await
+    }
+
     /// A form with files (`multipart/form-data`): each part is (field, file name, text).
     pub async fn post_multipart(&self, path: &str, parts: &[(&str, &str, &str)]) -> Reply {
         let mut form = multipart::Form::new();

@@ -3,8 +3,9 @@
 //! simulated Panda. Every wait has a timeout so a broken server fails a test, not hangs it.
 //! [`http`]: the one HTTP client; [`browser`]: headless Chromium over WebDriver; [`cli`]:
 //! the binary run as a user runs it; [`logged`]: runs logged straight into a database, for
-//! the review pages.
+//! the review pages. [`broker`]: a real MQTT broker and a subscriber, for the plant tests.
 
+pub mod broker;
 pub mod browser;
 pub mod cli;
 pub mod hmi;

@@ -231,9 +231,12 @@ impl<'t> Reader<'t> {
         if let Some(pattern) = self.string(f, "serial_pattern", false) {
             match SerialRule::check_pattern(&pattern) {
                 Ok(()) => rule.pattern = Some(pattern),
-                Err(message) => {
-                    self.problem(&f.owner, Some("serial_pattern"), span("serial_pattern"), message)
-                }
+                Err(message) => self.problem(
+                    &f.owner,
+                    Some("serial_pattern"),
+                    span("serial_pattern"),
+                    message,
+                ),
             }
         }
         rule

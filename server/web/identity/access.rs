@@ -14,7 +14,7 @@ use axum::middleware::Next;
 use axum::response::{IntoResponse, Redirect, Response};
 
 use super::cookies::{self, SESSION, STATION};
-use super::rules::Rule;
+use super::rules::{Needs, Rule};
 use crate::auth::next::local_path;
 use crate::auth::role::Role;
 use crate::auth::secret::presented_hash;
@@ -78,7 +78,7 @@ async fn find_caller(state: &AppState, parts: &mut Parts, rule: Rule) -> Result<
             }
         }
     }
-    if let (Rule::Api(_), None) = (rule, &caller.person) {
+    if let (Rule::Api(_) | Rule::AnyApi(_), None) = (rule, &caller.person) {
         if let Some(hash) = bearer(&parts.headers).and_then(presented_hash) {
             caller.person = state.db.api_token_account(&hash).await?;
         }
@@ -127,7 +127,14 @@ fn refusal(
     cell: Option<i64>,
 ) -> Option<Response> {
     let has = |role: Role| caller.person.as_ref().is_some_and(|p| p.roles.allow(role));
+    let has_any = |needs: &Needs| needs.roles.iter().any(|r| has(*r));
     match rule {
+        Rule::AnyRole(needs) | Rule::AnyApi(needs) if has_any(needs) => None,
+        Rule::AnyRole(_) if caller.person.is_none() => Some(to_sign_in(parts)),
+        Rule::AnyApi(_) if caller.person.is_none() => Some(WebError::SignInFirst.into_response()),
+        Rule::AnyRole(needs) | Rule::AnyApi(needs) => {
+            Some(WebError::Forbidden { role: needs.name }.into_response())
+        }
         Rule::Public | Rule::Robot => None,
         Rule::Person if caller.person.is_some() => None,
         Rule::Person => Some(to_sign_in(parts)),

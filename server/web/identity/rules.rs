@@ -28,6 +28,10 @@ pub enum Rule {
     /// `/api/`: a session or a bearer API token of an account with the role; anonymous
     /// gets 401 (JSON).
     Api(Role),
+    /// Like `Role`, for a person with any of several roles (or an admin).
+    AnyRole(&'static Needs),
+    /// Like `Api`, for an account with any of several roles.
+    AnyApi(&'static Needs),
     /// An enrolled station of the path's cell: the station screen, its socket, its
     /// sign-in. Any other browser gets the page saying it is not a station.
     Station,
@@ -45,11 +49,26 @@ impl Rule {
             Rule::Role(role) => role.name().into(),
             Rule::Export(role) => format!("{role} (download: 401 when signed out)"),
             Rule::Api(role) => format!("{role}, or an API token of one"),
+            Rule::AnyRole(needs) => needs.name.into(),
+            Rule::AnyApi(needs) => format!("{}, or an API token of one", needs.name),
             Rule::Station => "an enrolled station of the cell".into(),
             Rule::Robot => "a robot, by its token in hello".into(),
         }
     }
 }
+
+/// Several roles, any of which will do, and how a refusal names them.
+#[derive(Debug, PartialEq, Eq)]
+pub struct Needs {
+    pub roles: &'static [Role],
+    pub name: &'static str,
+}
+
+/// Work orders (docs/plant.md): engineers plan them, supervisors run the floor by them.
+pub const PLANNING: Needs = Needs {
+    roles: &[Role::Engineer, Role::Supervisor],
+    name: "engineer or supervisor",
+};
 
 /// One route of the table.
 #[derive(Debug, Clone, PartialEq, Eq)]
