@@ -392,8 +392,8 @@ impl Run {
     }
 
     /// The level rule: a human task waits while an equivalent task that suits this operator
-    /// better (a higher level they have) is still a way to go.
-    fn level_allows(&self, t: TaskIx, needed: &[bool]) -> bool {
+    /// better (a higher level they have) is still on a way of finishing.
+    fn level_allows(&self, t: TaskIx, ways: &Ways) -> bool {
         let task = &self.tasks[t].task;
         let human = |e: TaskIx| {
             self.actor_state(&self.tasks[e].task.actor)
@@ -405,7 +405,10 @@ impl Run {
         task.level <= self.level
             && !self.equivalents[t].iter().any(|&e| {
                 let other = &self.tasks[e].task;
-                human(e) && needed[e] && other.level > task.level && other.level <= self.level
+                human(e)
+                    && other.level > task.level
+                    && other.level <= self.level
+                    && ways.compatible(e)
             })
     }
 
@@ -428,7 +431,7 @@ impl Run {
                 self.block(out);
                 return;
             };
-            let order = self.order(needed);
+            let order = self.order(&ways);
             let next = order.into_iter().find(|&t| {
                 self.tasks[t].state == TaskState::Pending
                     && needed[t]
@@ -436,11 +439,17 @@ impl Run {
                         .actor_state(&self.tasks[t].task.actor)
                         .is_some_and(|a| a.available && a.busy.is_none())
                     && self.ready(t)
-                    && self.level_allows(t, needed)
+                    && self.level_allows(t, &ways)
                     && ways.compatible(t)
             });
             let Some(t) = next else {
                 if !self.tasks.iter().any(|t| t.state == TaskState::Running) {
+                    // No way among the tasks left, although the quick walk saw one: the
+                    // discarded tasks a way needs come back before the run blocks.
+                    if let Some(back) = self.reinstate() {
+                        out.push(Decision::Reinstate { tasks: back });
+                        continue;
+                    }
                     self.block(out);
                 }
                 return;
@@ -455,21 +464,32 @@ impl Run {
     }
 
     /// The pending tasks in the order the policy would start them.
-    fn order(&self, needed: &[bool]) -> Vec<TaskIx> {
+    fn order(&self, ways: &Ways) -> Vec<TaskIx> {
         let in_definition_order = (0..self.tasks.len()).collect();
         if self.policy == Policy::Paper {
             return in_definition_order;
         }
         let agents: Vec<String> = self.actors.iter().map(|a| a.actor.id.clone()).collect();
-        let tasks: Vec<Task> = self.tasks.iter().map(|t| t.task.clone()).collect();
+        // The plan goes the minimal ways only: over the formulas as the graph has them.
+        let tasks: Vec<Task> = self
+            .tasks
+            .iter()
+            .zip(&self.graph.formulas)
+            .map(|(t, formula)| Task {
+                precedence: formula.clone(),
+                ..t.task.clone()
+            })
+            .collect();
         let states: Vec<TaskState> = self.tasks.iter().map(|t| t.state).collect();
         let left = |t: TaskIx| {
             let task = &self.tasks[t].task;
             let since = self.started.get(&task.id).map_or(0.0, |s| self.clock - s);
             (self.timings.of(task) - since).max(0.0)
         };
+        // Only what a way of finishing can use now: a plan through more would be refused
+        // (a quicker set of tasks that is not minimal is not a way).
         let durations = |t: TaskIx| {
-            (self.doable(t) && self.level_allows(t, needed))
+            (self.doable(t) && ways.compatible(t) && self.level_allows(t, ways))
                 .then(|| self.timings.of(&self.tasks[t].task))
         };
         let situation = Situation {
@@ -480,13 +500,14 @@ impl Run {
             durations: &durations,
         };
         match policy::start_now(&situation) {
-            // Nothing running and nothing the plan starts: keep the run going by definition order.
-            Some(now)
-                if !now.is_empty() || self.tasks.iter().any(|t| t.state == TaskState::Running) =>
-            {
+            Some(now) if self.tasks.iter().any(|t| t.state == TaskState::Running) => now,
+            // Nothing running: the plan's tasks first, then definition order, so the run
+            // never stops for want of what the plan starts.
+            Some(mut now) => {
+                now.extend(0..self.tasks.len());
                 now
             }
-            _ => in_definition_order,
+            None => in_definition_order,
         }
     }
 

@@ -2,6 +2,7 @@
 //! Each table is a relaxation of the real problem; docs/planner.md says why each is a
 //! lower bound. It owns the numbers, not the search that uses them.
 
+use super::loads::Loads;
 use super::packing::AgentPacking;
 use super::problem::Problem;
 
@@ -79,6 +80,8 @@ pub struct Bounds {
     /// `makespan`: the least sum of durations from a subassembly up to the root, when it
     /// is certainly needed (else 0; see `to_root`).
     pub to_root: Vec<f64>,
+    /// `makespan`, tree-like only: the agents' loads on the actions certainly still to do.
+    pub loads: Option<Loads>,
 }
 
 impl Bounds {
@@ -116,13 +119,14 @@ impl Bounds {
             forced: vec![None; n],
             whole_seconds: whole_seconds(problem),
             to_root: vec![f64::INFINITY; n],
+            loads: None,
             by_rank: Vec::new(),
             after_input: vec![(0, 0); n],
             node_at_rank: order.iter().map(|&v| v as u32).collect(),
             ranked_inputs: Vec::new(),
             ranked_efforts: Vec::new(),
         };
-        let mut ranked: Vec<usize> = (0..problem.actions.len())
+        let ranked: Vec<usize> = (0..problem.actions.len())
             .filter(|&a| b.action_duration[a].is_finite())
             .collect();
         // Worked out once: strongly connected problems have 3^N actions to sort.
@@ -132,7 +136,21 @@ impl Bounds {
                 inputs.max_by_key(|&u| problem.rank[u]).unwrap_or(0)
             })
             .collect();
-        ranked.sort_unstable_by_key(|&a| (problem.rank[last_input[a]], a));
+        // By rank of the last input, then by action: a counting sort (ranks are few).
+        let mut starts = vec![0usize; n + 1];
+        for &a in &ranked {
+            starts[problem.rank[last_input[a]] + 1] += 1;
+        }
+        for r in 0..n {
+            starts[r + 1] += starts[r];
+        }
+        let mut sorted = vec![0; ranked.len()];
+        for &a in &ranked {
+            let slot = &mut starts[problem.rank[last_input[a]]];
+            sorted[*slot] = a;
+            *slot += 1;
+        }
+        let ranked = sorted;
         for a in ranked {
             let run = &mut b.after_input[last_input[a]];
             if run.0 == run.1 {
@@ -212,6 +230,7 @@ impl Bounds {
             }
         }
         b.to_root = to_root(problem, &b.action_duration);
+        b.loads = Loads::new(problem, &b.action_duration);
         b
     }
 
