@@ -115,6 +115,7 @@ mod tests {
                 })
                 .collect(),
             recovery_tasks: Vec::new(),
+            serial: Default::default(),
         }
     }
 
