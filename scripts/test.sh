@@ -11,6 +11,11 @@ if [ ! -x /usr/bin/chromium ] || [ ! -x /usr/bin/chromedriver ]; then
     apt-get update && apt-get install -y --no-install-recommends chromium chromium-driver
 fi
 
+# The MQTT tests start Debian's mosquitto on a loopback port (docs/plant.md).
+if [ ! -x /usr/sbin/mosquitto ]; then
+    apt-get update && apt-get install -y --no-install-recommends mosquitto
+fi
+
 # A full disk shows up as a linker's bus error; say up front how much room there is.
 echo "disk free for target/: $(df -h . | awk 'NR == 2 {print $4}')"
 

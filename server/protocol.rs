@@ -198,6 +198,11 @@ pub struct RunView {
     pub steps: usize,
     /// Ids of the tasks done, in the order they were done.
     pub done: Vec<String>,
+    /// The work order the run builds for, and the product's serial (docs/plant.md).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub order: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub serial: Option<String>,
 }
 
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]

@@ -130,7 +130,11 @@
     const open = run && (run.status === "running" || run.status === "blocked");
     $("start").hidden = open || !signedIn;
     $("work").hidden = !open || !signedIn;
-    $("run-line").textContent = run ? run.job + " · " + run.operator + " (level " + run.level + ")" : "";
+    if (open) {
+      $("serial").value = ""; // the next product gets its own
+    }
+    const product = run ? [run.order && "order " + run.order, run.serial].filter(Boolean).join(" · ") : "";
+    $("run-line").textContent = run ? run.job + (product ? " · " + product : "") + " · " + run.operator + " (level " + run.level + ")" : "";
     const outcome = $("last-outcome");
     if (run && run.status === "finished") {
       outcome.textContent = "Run " + run.id + " finished: " + run.job + " is complete.";
@@ -258,7 +262,22 @@
     }
   });
   $("start-run").addEventListener("click", function () {
-    send({ type: "start_run", job: Number($("job").value) });
+    // A work order or a serial makes the run one product's (docs/plant.md).
+    const order = $("order") ? $("order").selectedOptions[0] : null;
+    const serial = $("serial").value.trim();
+    if ((order && order.value) || serial) {
+      const job = order && order.value ? Number(order.dataset.job) : Number($("job").value);
+      send({ type: "start_product", job: job, order: order && order.value ? order.value : undefined, serial: serial || undefined });
+    } else {
+      send({ type: "start_run", job: Number($("job").value) });
+    }
+  });
+  // A scanner types the serial and Enter: that starts the run.
+  $("serial").addEventListener("keydown", function (event) {
+    if (event.key === "Enter") {
+      event.preventDefault();
+      $("start-run").click();
+    }
   });
   $("still-here").addEventListener("click", stillHere);
   document.addEventListener("pointerdown", stillHere, true);

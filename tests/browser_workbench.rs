@@ -185,6 +185,19 @@ async fn an_engineer_builds_the_reference_job_in_the_forms_releases_it_and_runs_
         reference.description.as_deref().unwrap_or(""),
     )
     .await;
+    client
+        .find(Locator::Id("job-serial"))
+        .await
+        .expect("the serial rule's field")
+        .select_by_value(reference.serial.need.name())
+        .await
+        .expect("a serial rule to choose");
+    fill(
+        client,
+        "job-serial-pattern",
+        reference.serial.pattern.as_deref().unwrap_or(""),
+    )
+    .await;
     click(client, "save-job").await;
     wait_for(client, "task-form").await;
     build_in_the_forms(client, &reference).await;

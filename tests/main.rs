@@ -13,6 +13,7 @@ mod accounts_web;
 mod audit;
 mod browser_access;
 mod browser_hmi;
+mod browser_plant;
 mod browser_review;
 mod browser_workbench;
 mod formula_input;

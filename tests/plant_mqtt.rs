@@ -63,6 +63,20 @@ fn instruction_ids(events: &[Received], kind: &str) -> Vec<String> {
         .collect()
 }
 
+/// The fields docs/schemas/ says a payload on `topic` always has.
+fn required(topic: &str) -> Vec<String> {
+    let schema = if topic.ends_with("/run/event") {
+        include_str!("../docs/schemas/run-event.schema.json")
+    } else if topic.ends_with("/run/response") {
+        include_str!("../docs/schemas/job-response.schema.json")
+    } else {
+        include_str!("../docs/schemas/cell-state.schema.json")
+    };
+    let schema: serde_json::Value = serde_json::from_str(schema).unwrap();
+    let fields = schema["required"].as_array().unwrap();
+    fields.iter().map(|f| f.as_str().unwrap().to_string()).collect()
+}
+
 /// Drops repeats by id, keeping the first of each.
 fn once_each(messages: Vec<Received>) -> Vec<Received> {
     let mut seen = BTreeSet::new();
@@ -137,6 +151,11 @@ async fn check_whole_run(app: &TestApp, messages: &[Received], serial: &str) {
             .all(|s| s["outcome"] == "done" && s["ended_at"].is_i64())
     );
 
+    for m in messages.iter().filter(|m| m.topic.contains("/cell-1/")) {
+        for field in required(&m.topic) {
+            assert!(m.payload.get(&field).is_some(), "{field} in {m:?}");
+        }
+    }
     let ids: Vec<i64> = messages
         .iter()
         .filter(|m| m.topic.contains("/cell-1/"))

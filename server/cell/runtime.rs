@@ -17,7 +17,7 @@ use crate::core::presence::Presence;
 use crate::core::scheduler::Event;
 use crate::db::{Db, events, now_ms};
 use crate::plant::messages::RunTag;
-use crate::protocol::{Snapshot, ToRobot};
+use crate::protocol::{RunView, Snapshot, ToRobot};
 use crate::review::levels;
 
 /// A connected robot.
@@ -299,7 +299,14 @@ impl Cell {
                 .iter()
                 .map(|r| view::robot_view(live, r, self.links.contains_key(r), &self.progress))
                 .collect(),
-            run: live.map(view::run_view),
+            run: live.map(|live| {
+                let tag = self.tag.as_ref().filter(|t| t.run == live.id);
+                RunView {
+                    order: tag.and_then(|t| t.order.clone()),
+                    serial: tag.and_then(|t| t.serial.clone()),
+                    ..view::run_view(live)
+                }
+            }),
         };
         self.snapshot.send_if_modified(|now| {
             let changed = *now != next;

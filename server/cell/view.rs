@@ -65,6 +65,9 @@ pub(crate) fn run_view(live: &LiveRun) -> RunView {
         step: (live.done.len() + 1).min(steps.max(1)),
         steps,
         done: live.done.clone(),
+        // The run's work order and serial are the cell's to add (`runtime::publish`).
+        order: None,
+        serial: None,
     }
 }
 

@@ -290,7 +290,14 @@ mod tests {
             }
         }
         // The settings whose default is none are shown commented out.
-        let unset = ["static_dir", "access.public_url", "access.trusted_proxy"];
+        let unset = [
+            "static_dir",
+            "access.public_url",
+            "access.trusted_proxy",
+            "mqtt.url",
+            "mqtt.username",
+            "mqtt.password",
+        ];
         let mut expected: Vec<String> = KEYS
             .iter()
             .map(|k| k.name.to_string())

@@ -11,6 +11,7 @@ use super::error::WebError;
 use super::identity::access::Station;
 use super::identity::gate::Refusal;
 use super::paths::KnownCell;
+use crate::db::orders::OrderRow;
 use crate::web::identity::rules::{Routes, Rule};
 
 pub(crate) fn routes() -> Routes {
@@ -72,6 +73,8 @@ struct HmiPage {
     /// Why the last sign-in was refused, if it was.
     refused: String,
     jobs: Vec<Choice>,
+    /// The work orders the station may build for (docs/plant.md).
+    orders: Vec<OrderRow>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -114,6 +117,7 @@ async fn hmi(
         operator: station.operator.map(|o| o.name).unwrap_or_default(),
         refused,
         jobs,
+        orders: state.db.open_orders(cell.id).await?,
     };
     Ok(Html(page.render()?))
 }

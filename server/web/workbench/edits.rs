@@ -341,12 +341,13 @@ async fn save_job_fields(
     let opened = input.opened.clone();
     let description = input.description.trim().to_string();
     let actors = forms::actors(&input.actors);
+    let serial = forms::serial_rule(&input);
     let extras = Extras {
         job_form: Some(input),
         errors_in: "job",
         ..Extras::default()
     };
-    let what = "description and actors saved".to_string();
+    let what = "description, actors and serial numbers saved".to_string();
     apply(
         &state,
         (&person, &what),
@@ -356,6 +357,9 @@ async fn save_job_fields(
         extras,
         move |job| {
             job.actors = actors?;
+            if let Some(serial) = serial? {
+                job.serial = serial;
+            }
             job.description = (!description.is_empty()).then_some(description);
             Ok(())
         },

@@ -7,6 +7,7 @@ use serde::Deserialize;
 use crate::core::job::{Actor, ActorKind, OnFailure, RecoveryTemplate, RobotCommand, Task};
 use crate::core::jobfile;
 use crate::core::precedence::Formula;
+use crate::core::serial::{SerialNeed, SerialRule};
 
 /// A mistake in one field of a form.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -194,13 +195,41 @@ impl TemplateInput {
     }
 }
 
-/// The job's own form: its description and its actors, one `id kind` a line.
+/// The job's own form: its description, its actors, one `id kind` a line, and its serial
+/// rule (docs/plant.md); a form without the serial fields leaves the rule as it is.
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(default)]
 pub(crate) struct JobInput {
     pub opened: String,
     pub description: String,
     pub actors: String,
+    pub serial: Option<String>,
+    pub serial_pattern: Option<String>,
+}
+
+/// The serial rule the job form gives, `None` when it gives none.
+pub(crate) fn serial_rule(input: &JobInput) -> Result<Option<SerialRule>, Vec<FieldError>> {
+    let Some(need) = &input.serial else {
+        return Ok(None);
+    };
+    let need = SerialNeed::parse(need.trim()).ok_or_else(|| {
+        vec![field_error(
+            "serial",
+            format!("'{need}' is none of none, optional, required"),
+        )]
+    })?;
+    let pattern = input
+        .serial_pattern
+        .as_deref()
+        .map(str::trim)
+        .filter(|p| !p.is_empty());
+    if let Some(pattern) = pattern {
+        SerialRule::check_pattern(pattern).map_err(|m| vec![field_error("serial_pattern", m)])?;
+    }
+    Ok(Some(SerialRule {
+        need,
+        pattern: pattern.map(str::to_string),
+    }))
 }
 
 pub(crate) fn actors_text(actors: &[Actor]) -> String {

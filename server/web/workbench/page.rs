@@ -78,6 +78,9 @@ pub(crate) struct JobPage {
     pub templates: Vec<TemplateRow>,
     pub actor_ids: Vec<String>,
     pub actors_text: String,
+    /// The serial rule as the form shows it: none, optional or required, and the pattern.
+    pub serial: String,
+    pub serial_pattern: String,
     pub drawing: String,
     pub task_form: TaskInput,
     pub template_form: TemplateInput,
@@ -148,6 +151,14 @@ pub(crate) fn render(
             })
             .collect(),
         actor_ids: job.actors.iter().map(|a| a.id.clone()).collect(),
+        serial: job_form
+            .as_ref()
+            .and_then(|f| f.serial.clone())
+            .unwrap_or_else(|| job.serial.need.name().to_string()),
+        serial_pattern: job_form
+            .as_ref()
+            .and_then(|f| f.serial_pattern.clone())
+            .unwrap_or_else(|| job.serial.pattern.clone().unwrap_or_default()),
         actors_text: job_form.map_or_else(|| actors_text(&job.actors), |f| f.actors),
         drawing: if job.tasks.is_empty() {
             String::new()
