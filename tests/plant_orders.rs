@@ -258,3 +258,57 @@ async fn an_engineer_makes_orders_on_the_page_and_a_csv_with_a_bad_line_stores_n
     let order = app.db.order_by_number("4714").await.unwrap().unwrap();
     assert_eq!(order.state().name(), "cancelled");
 }
+
+/// The revision the job page was opened at, as its forms send it back.
+async fn opened(app: &TestApp, job: i64) -> String {
+    let page = app.engineer.get(&format!("/jobs/{job}")).await.body;
+    let at = page.find("name=\"opened\" value=\"").expect("a form") + 21;
+    page[at..].split('"').next().unwrap_or_default().to_string()
+}
+
+#[tokio::test]
+async fn a_serial_rule_set_in_the_workbench_makes_the_station_ask_for_the_serial() {
+    let app = spawn_app().await;
+    let job = app.job_id("Connector box").await;
+    let path = format!("/jobs/{job}/job");
+    let form = |opened: String, pattern: &'static str| {
+        vec![
+            ("opened", opened),
+            ("description", "Casing, three connectors, four wires".to_string()),
+            ("actors", "operator human\npanda robot".to_string()),
+            ("serial", "required".to_string()),
+            ("serial_pattern", pattern.to_string()),
+        ]
+    };
+    let fields = form(opened(&app, job).await, "^SN-[0-9");
+    let fields: Vec<(&str, &str)> = fields.iter().map(|(k, v)| (*k, v.as_str())).collect();
+    let bad = app.engineer.post_form(&path, &fields).await;
+    assert_eq!(bad.status, 422);
+    assert!(bad.body.contains("id=\"error-job-serial-pattern\""), "{}", bad.body);
+    let fields = form(opened(&app, job).await, "^BOX-[0-9]+$");
+    let fields: Vec<(&str, &str)> = fields.iter().map(|(k, v)| (*k, v.as_str())).collect();
+    assert_eq!(app.engineer.post_form(&path, &fields).await.status, 303);
+    let opened = opened(&app, job).await;
+    let released = app
+        .engineer
+        .post_form(&format!("/jobs/{job}/release"), &[("opened", &opened)])
+        .await;
+    assert_eq!(released.status, 303, "{}", released.body);
+
+    let mut hmi = Hmi::connect(&app, 1).await;
+    hmi.sign_in("Nora Novice").await;
+    hmi.send(&FromHmi::StartRun { job }).await;
+    let said = hmi.error().await;
+    assert!(said.contains("needs the product's serial number"), "{said}");
+    let product = |serial: &str| FromHmi::StartProduct {
+        job,
+        order: None,
+        serial: Some(serial.into()),
+    };
+    hmi.send(&product("SN-0001")).await;
+    let said = hmi.error().await;
+    assert!(said.contains("^BOX-[0-9]+$"), "{said}");
+    hmi.send(&product("BOX-17")).await;
+    hmi.wait_for("the run", |s| s.run.as_ref().is_some_and(|r| r.serial.as_deref() == Some("BOX-17")))
+        .await;
+}
