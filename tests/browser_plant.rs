@@ -45,7 +45,10 @@ async fn the_station_builds_an_order_by_serial_and_refuses_a_wrong_or_repeated_s
     let serial = b.client.find(Locator::Id("serial")).await.unwrap();
     serial.clear().await.expect("the field is cleared");
     type_into(&b.client, "serial", "SN-0001\u{E007}").await;
-    wait_text(&b.client, "progress", "the run", |t| t.starts_with("Step 1 of")).await;
+    wait_text(&b.client, "progress", "the run", |t| {
+        t.starts_with("Step 1 of")
+    })
+    .await;
     let line = text(&b.client, "run-line").await;
     assert!(line.contains("order 4711 · SN-0001"), "{line}");
     done_to_the_end(&b.client).await;

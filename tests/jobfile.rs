@@ -420,14 +420,25 @@ fn check_refuses_a_formula_nested_100000_parentheses_deep_by_name_with_its_place
 
 #[test]
 fn a_serial_rule_that_is_none_of_the_three_or_a_broken_pattern_is_named_at_its_line() {
-    let text = job(&task("C", "operator", "B", "final = true\n"))
-        .replacen("name = \"Small\"\n", "name = \"Small\"\nserial = \"always\"\nserial_pattern = \"^SN-[\"\n", 1);
+    let text = job(&task("C", "operator", "B", "final = true\n")).replacen(
+        "name = \"Small\"\n",
+        "name = \"Small\"\nserial = \"always\"\nserial_pattern = \"^SN-[\"\n",
+        1,
+    );
     let found = problems(&text);
     assert_eq!(found.len(), 2, "{found:#?}");
     assert_eq!(found[0].field, Some("serial"));
-    assert!(found[0].message.contains("'always' is none of none, optional, required"));
+    assert!(
+        found[0]
+            .message
+            .contains("'always' is none of none, optional, required")
+    );
     assert_eq!(found[0].at, Some(place(&text, "\"always\"")));
     assert_eq!(found[1].field, Some("serial_pattern"));
-    assert!(found[1].message.contains("not a regular expression"), "{}", found[1].message);
+    assert!(
+        found[1].message.contains("not a regular expression"),
+        "{}",
+        found[1].message
+    );
     assert_eq!(found[1].at, Some(place(&text, "\"^SN-[\"")));
 }

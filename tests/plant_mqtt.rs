@@ -74,7 +74,10 @@ fn required(topic: &str) -> Vec<String> {
     };
     let schema: serde_json::Value = serde_json::from_str(schema).unwrap();
     let fields = schema["required"].as_array().unwrap();
-    fields.iter().map(|f| f.as_str().unwrap().to_string()).collect()
+    fields
+        .iter()
+        .map(|f| f.as_str().unwrap().to_string())
+        .collect()
 }
 
 /// Drops repeats by id, keeping the first of each.

@@ -99,6 +99,18 @@ async fn an_order_created_over_the_api_is_built_at_a_station_by_serial_and_trace
         .await;
     assert_eq!(one.json()["state"], "done");
     assert_eq!(one.json()["built"], 2);
+    let api = Http::new(app.address);
+    let of_order = api.get_with("/api/runs?order=4711", &headers).await;
+    assert_eq!(of_order.json()["total"], 2, "{}", of_order.body);
+    let of_serial = api.get_with("/api/runs?serial=SN-0002", &headers).await;
+    assert_eq!(of_serial.json()["total"], 1);
+    let none = api.get_with("/api/runs?order=9999", &headers).await;
+    assert_eq!(none.json()["total"], 0);
+    let listed = app.supervisor.get("/runs?serial=SN-0002").await;
+    assert!(
+        listed.body.contains("value=\"SN-0002\""),
+        "the filter is shown as typed"
+    );
 
     let trace = Http::new(app.address)
         .get_with("/api/trace/SN-0001", &headers)
@@ -274,7 +286,10 @@ async fn a_serial_rule_set_in_the_workbench_makes_the_station_ask_for_the_serial
     let form = |opened: String, pattern: &'static str| {
         vec![
             ("opened", opened),
-            ("description", "Casing, three connectors, four wires".to_string()),
+            (
+                "description",
+                "Casing, three connectors, four wires".to_string(),
+            ),
             ("actors", "operator human\npanda robot".to_string()),
             ("serial", "required".to_string()),
             ("serial_pattern", pattern.to_string()),
@@ -284,7 +299,11 @@ async fn a_serial_rule_set_in_the_workbench_makes_the_station_ask_for_the_serial
     let fields: Vec<(&str, &str)> = fields.iter().map(|(k, v)| (*k, v.as_str())).collect();
     let bad = app.engineer.post_form(&path, &fields).await;
     assert_eq!(bad.status, 422);
-    assert!(bad.body.contains("id=\"error-job-serial-pattern\""), "{}", bad.body);
+    assert!(
+        bad.body.contains("id=\"error-job-serial-pattern\""),
+        "{}",
+        bad.body
+    );
     let fields = form(opened(&app, job).await, "^BOX-[0-9]+$");
     let fields: Vec<(&str, &str)> = fields.iter().map(|(k, v)| (*k, v.as_str())).collect();
     assert_eq!(app.engineer.post_form(&path, &fields).await.status, 303);
@@ -309,6 +328,10 @@ async fn a_serial_rule_set_in_the_workbench_makes_the_station_ask_for_the_serial
     let said = hmi.error().await;
     assert!(said.contains("^BOX-[0-9]+$"), "{said}");
     hmi.send(&product("BOX-17")).await;
-    hmi.wait_for("the run", |s| s.run.as_ref().is_some_and(|r| r.serial.as_deref() == Some("BOX-17")))
-        .await;
+    hmi.wait_for("the run", |s| {
+        s.run
+            .as_ref()
+            .is_some_and(|r| r.serial.as_deref() == Some("BOX-17"))
+    })
+    .await;
 }

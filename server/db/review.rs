@@ -21,6 +21,10 @@ pub struct RunQuery {
     pub from: Option<i64>,
     /// Started before, ms.
     pub until: Option<i64>,
+    /// Built for the work order of this number (docs/plant.md).
+    pub order: Option<String>,
+    /// Built the product of this serial number.
+    pub serial: Option<String>,
 }
 
 /// A run with the names a reader needs.
@@ -88,6 +92,14 @@ fn filtered(head: &str, query: &RunQuery) -> QueryBuilder<Sqlite> {
     }
     if let Some(until) = query.until {
         sql.push(" AND r.started_at < ").push_bind(until);
+    }
+    if let Some(order) = &query.order {
+        sql.push(" AND r.order_id = (SELECT id FROM work_orders WHERE number = ")
+            .push_bind(order.clone())
+            .push(")");
+    }
+    if let Some(serial) = &query.serial {
+        sql.push(" AND r.serial = ").push_bind(serial.clone());
     }
     sql
 }

@@ -1,4 +1,5 @@
-//! The run filters every list shares (cell, job, operator, outcome, date range, page), read
+//! The run filters every list shares (cell, job, operator, outcome, date range, work order,
+//! serial number, page), read
 //! from a query string with a message naming the field that is wrong, and one page of run
 //! summaries: each run with its makespan, failures, recovery paths, level and metrics.
 
@@ -23,6 +24,8 @@ pub(crate) struct FilterParams {
     pub outcome: Option<String>,
     pub from: Option<String>,
     pub to: Option<String>,
+    pub order: Option<String>,
+    pub serial: Option<String>,
     pub page: Option<String>,
 }
 
@@ -44,6 +47,8 @@ pub(crate) struct Echo {
     pub outcome: String,
     pub from: String,
     pub to: String,
+    pub order: String,
+    pub serial: String,
 }
 
 fn given(value: &Option<String>) -> Option<&str> {
@@ -109,6 +114,8 @@ impl Filters {
                 outcome: status.map(Into::into),
                 from,
                 until,
+                order: given(&p.order).map(str::to_string),
+                serial: given(&p.serial).map(str::to_string),
             },
             status,
             page,
@@ -119,6 +126,8 @@ impl Filters {
                 outcome: echo(&p.outcome),
                 from: echo(&p.from),
                 to: echo(&p.to),
+                order: echo(&p.order),
+                serial: echo(&p.serial),
             },
         })
     }
@@ -133,6 +142,8 @@ impl Filters {
             ("outcome", &e.outcome),
             ("from", &e.from),
             ("to", &e.to),
+            ("order", &e.order),
+            ("serial", &e.serial),
         ]
         .iter()
         .filter(|(_, v)| !v.is_empty())
