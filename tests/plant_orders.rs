@@ -282,6 +282,9 @@ async fn opened(app: &TestApp, job: i64) -> String {
 async fn a_serial_rule_set_in_the_workbench_makes_the_station_ask_for_the_serial() {
     let app = spawn_app().await;
     let job = app.job_id("Connector box").await;
+    let bearer = mes_token(&app).await;
+    let on_v1 = json!({"number": "4720", "job": "Connector box", "quantity": 1});
+    assert_eq!(post_orders(&app, &bearer, on_v1).await.status, 201);
     let path = format!("/jobs/{job}/job");
     let form = |opened: String, pattern: &'static str| {
         vec![
@@ -313,9 +316,20 @@ async fn a_serial_rule_set_in_the_workbench_makes_the_station_ask_for_the_serial
         .post_form(&format!("/jobs/{job}/release"), &[("opened", &opened)])
         .await;
     assert_eq!(released.status, 303, "{}", released.body);
+    let retired = app
+        .engineer
+        .post_form(&format!("/jobs/{job}/versions/1/retire"), &[])
+        .await;
+    assert_eq!(retired.status, 303);
 
     let mut hmi = Hmi::connect(&app, 1).await;
     hmi.sign_in("Nora Novice").await;
+    start(&mut hmi, &app, "4720", "BOX-1").await;
+    let said = hmi.error().await;
+    assert!(
+        said.contains("builds version 1 of its job, which is retired"),
+        "{said}"
+    );
     hmi.send(&FromHmi::StartRun { job }).await;
     let said = hmi.error().await;
     assert!(said.contains("needs the product's serial number"), "{said}");

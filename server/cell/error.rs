@@ -61,6 +61,8 @@ pub enum CellError {
     NoOrder(String),
     #[error("work order {order} is {state}: no more runs for it")]
     OrderClosed { order: String, state: &'static str },
+    #[error("work order {order} builds version {version} of its job, which is retired")]
+    OrderRetired { order: String, version: i64 },
     #[error("work order {order} is for {job}")]
     OrderOfJob { order: String, job: String },
     /// The job's serial rule refused it (`core::serial` says why).

@@ -8,6 +8,7 @@ use super::runtime::Cell;
 use crate::core::job::{ActorKind, Job};
 use crate::db::orders::OrderRow;
 use crate::db::runs::{Opening, Started};
+use crate::db::states::VersionStatus;
 use crate::plant::messages::{self, RunTag};
 
 impl Cell {
@@ -29,6 +30,12 @@ impl Cell {
             return Err(CellError::OrderClosed {
                 state: order.state().name(),
                 order: order.number,
+            });
+        }
+        if order.version_status == VersionStatus::Retired {
+            return Err(CellError::OrderRetired {
+                order: order.number,
+                version: order.version,
             });
         }
         if order.job_id != job {

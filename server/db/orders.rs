@@ -5,6 +5,7 @@
 use sqlx::{Acquire, FromRow};
 
 use super::audit::{self, Action, Author};
+use super::states::VersionStatus;
 use super::{Db, now_ms};
 use crate::plant::orders::{NewOrder, OrderState};
 
@@ -17,6 +18,9 @@ pub struct OrderRow {
     pub job: String,
     pub version: i64,
     pub job_version_id: i64,
+    /// Released, or retired since the order was made (then it takes no more runs).
+    #[serde(skip)]
+    pub version_status: VersionStatus,
     pub quantity: i64,
     pub due: Option<String>,
     pub rework: bool,
@@ -45,7 +49,7 @@ macro_rules! order_sql {
     ($rest:literal) => {
         concat!(
             "SELECT o.id, o.number, v.job_id, j.name AS job, v.version,
-        o.job_version_id, o.quantity, o.due, o.rework, o.created_at, o.created_by,
+        o.job_version_id, v.status AS version_status, o.quantity, o.due, o.rework, o.created_at, o.created_by,
         o.cancelled_at,
         (SELECT COUNT(*) FROM runs r WHERE r.order_id = o.id AND r.outcome = 'finished')
             AS built,
