@@ -104,6 +104,15 @@ pub enum FromHmi {
     StartRun {
         job: i64,
     },
+    /// Start a run that builds one product: for a work order (by its number), with the
+    /// product's serial number scanned or typed, or both (docs/plant.md).
+    StartProduct {
+        job: i64,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        order: Option<String>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        serial: Option<String>,
+    },
     /// The current instruction is done. Counted once per `instruction_id`.
     Done {
         instruction_id: String,
@@ -203,6 +212,11 @@ pub struct RunView {
     pub steps: usize,
     /// Ids of the tasks done, in the order they were done.
     pub done: Vec<String>,
+    /// The work order the run builds for, and the product's serial (docs/plant.md).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub order: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub serial: Option<String>,
     /// While the run waits for a supervisor: what for, and who was told.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub held: Option<Held>,

@@ -20,7 +20,11 @@
 
   // The header names the run only while it is open: a finished run is the start form's news.
   function header(run, open) {
-    $("run-line").textContent = open ? run.job + " · " + run.operator + " (level " + run.level + ")" : "";
+    if (open) {
+      $("serial").value = ""; // the next product gets its own
+    }
+    const product = open ? [run.order && "order " + run.order, run.serial].filter(Boolean).join(" · ") : "";
+    $("run-line").textContent = open ? run.job + (product ? " · " + product : "") + " · " + run.operator + " (level " + run.level + ")" : "";
   }
 
   function outcome(run) {

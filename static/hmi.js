@@ -288,7 +288,22 @@
   $("cannot").addEventListener("click", function () { problem(false); });
   $("cancel-problem").addEventListener("click", function () { $("problem-dialog").hidden = true; doneButton(); });
   $("start-run").addEventListener("click", function () {
-    send({ type: "start_run", job: Number($("job").value) });
+    // A work order or a serial makes the run one product's (docs/plant.md).
+    const order = $("order") ? $("order").selectedOptions[0] : null;
+    const serial = $("serial").value.trim();
+    if ((order && order.value) || serial) {
+      const job = order && order.value ? Number(order.dataset.job) : Number($("job").value);
+      send({ type: "start_product", job: job, order: order && order.value ? order.value : undefined, serial: serial || undefined });
+    } else {
+      send({ type: "start_run", job: Number($("job").value) });
+    }
+  });
+  // A scanner types the serial and Enter: that starts the run.
+  $("serial").addEventListener("keydown", function (event) {
+    if (event.key === "Enter") {
+      event.preventDefault();
+      $("start-run").click();
+    }
   });
   $("job").addEventListener("change", startWarning);
   $("still-here").addEventListener("click", stillHere);

@@ -159,6 +159,8 @@ impl LiveRun {
             started,
             ended,
             outcome,
+            outbox: Vec::new(),
+            response: None,
         };
         Ok(Planned {
             next,

@@ -16,7 +16,8 @@ use crate::core::policy::Policy;
 use crate::core::presence::Presence;
 use crate::core::scheduler::Event;
 use crate::db::{Db, events, now_ms};
-use crate::protocol::{Snapshot, ToRobot};
+use crate::plant::messages::RunTag;
+use crate::protocol::{RunView, Snapshot, ToRobot};
 use crate::review::levels;
 
 /// A connected robot.
@@ -45,6 +46,8 @@ pub(super) struct Cell {
     /// The supervisors told that the live run waits for one (empty while it does not).
     pub told: Vec<String>,
     pub snapshot: watch::Sender<Snapshot>,
+    /// What the plant's messages name of the live run (docs/plant.md).
+    pub tag: Option<RunTag>,
 }
 
 /// Loads a cell, rebuilds its last run and starts its task.
@@ -70,6 +73,7 @@ pub(crate) async fn spawn(
         lost: HashMap::new(),
         confirmer: None,
         snapshot,
+        tag: None,
     };
     cell.reload().await?;
     cell.restore().await?;
@@ -124,9 +128,12 @@ impl Cell {
             Command::StartRun {
                 operator,
                 job,
+                order,
+                serial,
                 reply,
             } => {
-                let _ = reply.send(self.start_run(operator, job).await);
+                let asked = self.start_run(operator, job, order, serial).await;
+                let _ = reply.send(asked);
             }
             Command::Done {
                 instruction_id,
@@ -223,6 +230,7 @@ impl Cell {
                     events = live.seq,
                     "run rebuilt from its log"
                 );
+                self.restore_tag(&live, &row).await;
                 self.live = Some(live);
                 self.tell_supervisors().await;
             }
@@ -255,10 +263,11 @@ impl Cell {
         let live = self.live.as_ref().ok_or(CellError::NoRun)?;
         let at = now_ms();
         let taken = event.clone();
-        let planned = thinking(live.run.policy(), live, move |live| {
+        let mut planned = thinking(live.run.policy(), live, move |live| {
             live.plan(event, note, at)
         })
         .await?;
+        self.tell_plant(live, &mut planned);
         self.db.append_event(&planned.record).await?;
         tracing::info!(
             cell = self.id,
@@ -323,7 +332,14 @@ impl Cell {
                     view::robot_view(live, r, link)
                 })
                 .collect(),
-            run: live.map(|l| view::run_view(l, &self.told)),
+            run: live.map(|live| {
+                let tag = self.tag.as_ref().filter(|t| t.run == live.id);
+                RunView {
+                    order: tag.and_then(|t| t.order.clone()),
+                    serial: tag.and_then(|t| t.serial.clone()),
+                    ..view::run_view(live, &self.told)
+                }
+            }),
             confirmer: self.confirmer.map(|c| c.conn),
         };
         self.snapshot.send_if_modified(|now| {

@@ -77,6 +77,9 @@ pub(crate) fn run_view(live: &LiveRun, told: &[String]) -> RunView {
             }),
             _ => None,
         },
+        // The run's work order and serial are the cell's to add (`runtime::publish`).
+        order: None,
+        serial: None,
     }
 }
 

@@ -68,6 +68,8 @@ pub enum Action {
     ApiTokenCreated,
     ApiTokenRevoked,
     MediaUploaded,
+    OrderCreated,
+    OrderCancelled,
 }
 
 impl Action {
@@ -99,6 +101,8 @@ impl Action {
         Action::ApiTokenCreated,
         Action::ApiTokenRevoked,
         Action::MediaUploaded,
+        Action::OrderCreated,
+        Action::OrderCancelled,
     ];
 
     pub fn name(self) -> &'static str {
@@ -130,6 +134,8 @@ impl Action {
             Action::ApiTokenCreated => "API token created",
             Action::ApiTokenRevoked => "API token revoked",
             Action::MediaUploaded => "picture or video uploaded",
+            Action::OrderCreated => "work order created",
+            Action::OrderCancelled => "work order cancelled",
         }
     }
 

@@ -8,6 +8,7 @@
 //!   pictures and videos, uploaded and served.
 //! - [`workbench`]: the engineer's pages: jobs, versions, cells, operators, cost tables.
 //! - [`review`]: the supervisor's review: runs, their exports, operators' history, shifts.
+//! - [`orders`]: work orders; [`trace`]: a product's record by its serial (docs/plant.md).
 //! - [`error`]: the one error type, a page or JSON for each status, 5xx details logged.
 //!   [`headers`]: the security headers on every response. [`heavy`]: the pages' heavy work,
 //!   off the sockets' threads and bounded. [`unread_body`]: `Connection: close` on an
@@ -24,6 +25,7 @@ pub(crate) mod heavy;
 pub(crate) mod hmi;
 pub mod identity;
 pub(crate) mod media;
+pub(crate) mod orders;
 pub(crate) mod pages;
 pub(crate) mod paths;
 pub(crate) mod review;
@@ -33,6 +35,7 @@ pub(crate) mod socket;
 pub(crate) mod station_actions;
 pub(crate) mod stations;
 pub(crate) mod unread_body;
+pub(crate) mod trace;
 pub(crate) mod users;
 pub(crate) mod workbench;
 
@@ -87,6 +90,8 @@ pub fn routes(static_dir: Option<&Path>) -> Routes {
         .merge(robot::routes())
         .merge(review::routes().heavy())
         .merge(workbench::routes())
+        .merge(orders::routes())
+        .merge(trace::routes())
 }
 
 /// The server: every route behind its rule, the cross-site check in front of them all.

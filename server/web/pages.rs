@@ -12,6 +12,7 @@ use super::identity::access::Station;
 use super::identity::gate::Refusal;
 use super::paths::KnownCell;
 use crate::core::scheduler::Run;
+use crate::db::orders::OrderRow;
 use crate::web::identity::rules::{Routes, Rule};
 
 pub(crate) fn routes() -> Routes {
@@ -78,6 +79,8 @@ struct HmiPage {
     /// Why the last sign-in was refused, if it was.
     refused: String,
     jobs: Vec<Choice>,
+    /// The work orders the station may build for (docs/plant.md).
+    orders: Vec<OrderRow>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -122,6 +125,7 @@ async fn hmi(
         operator: station.operator.map(|o| o.name).unwrap_or_default(),
         refused,
         jobs,
+        orders: state.db.open_orders(cell.id).await?,
     };
     Ok(Html(page.render()?))
 }
