@@ -101,7 +101,10 @@ async fn an_upload_that_is_no_picture_or_too_large_is_refused_by_name_and_nothin
     );
     let mut big = PNG.to_vec();
     big.resize(6 * 1024 * 1024, 0);
-    let too_big = app.engineer.post_named_file("/media", "big.png", &big).await;
+    let too_big = app
+        .engineer
+        .post_named_file("/media", "big.png", &big)
+        .await;
     assert_eq!(too_big.status, 400);
     assert!(
         too_big

@@ -172,6 +172,7 @@ mod tests {
             }],
             tasks: all,
             recovery_tasks: Vec::new(),
+            serial: Default::default(),
         }
     }
 

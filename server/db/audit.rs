@@ -73,7 +73,7 @@ pub enum Action {
 }
 
 impl Action {
-    pub const ALL: [Action; 27] = [
+    pub const ALL: [Action; 29] = [
         Action::JobCreated,
         Action::JobImported,
         Action::JobEdited,

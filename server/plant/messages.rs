@@ -79,6 +79,7 @@ impl RunTag {
         let state = match status {
             RunStatus::Running => "running",
             RunStatus::Blocked => "blocked",
+            RunStatus::WaitingForSupervisor => "waiting",
             RunStatus::Finished | RunStatus::Aborted => "idle",
         };
         json!({
@@ -158,6 +159,9 @@ pub fn run_event(
     let (status, reason) = after;
     let end = match status {
         RunStatus::Blocked if before != RunStatus::Blocked => Some("blocked"),
+        RunStatus::WaitingForSupervisor if before != RunStatus::WaitingForSupervisor => {
+            Some("waiting")
+        }
         RunStatus::Finished => Some("finished"),
         RunStatus::Aborted => Some("aborted"),
         _ => None,

@@ -34,8 +34,8 @@ pub(crate) mod sign_in;
 pub(crate) mod socket;
 pub(crate) mod station_actions;
 pub(crate) mod stations;
-pub(crate) mod unread_body;
 pub(crate) mod trace;
+pub(crate) mod unread_body;
 pub(crate) mod users;
 pub(crate) mod workbench;
 

@@ -15,10 +15,11 @@ use super::AppState;
 use super::error::WebError;
 use super::identity::rules::{Routes, Rule};
 use super::paths::Serial;
-use super::review::api::{csv, csv_response};
+use super::review::api::csv_response;
 use super::review::dates::moment;
 use crate::auth::role::Role;
 use crate::core::job::ActorKind;
+use crate::export::csv;
 use crate::review::history::{self, RunReview};
 
 pub(crate) fn routes() -> Routes {

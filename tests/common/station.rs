@@ -173,7 +173,8 @@ impl Station {
                         Ok(ToHmi::SignedOut { .. }) => {
                             self.tally().errors.push("the operator was signed out".into());
                         }
-                        Ok(ToHmi::Heartbeat) => {}
+                        // The only station of its cell: it confirms.
+                        Ok(ToHmi::Heartbeat | ToHmi::Confirms { .. }) => {}
                         Err(err) => self.tally().errors.push(err),
                     }
                 }
