@@ -119,7 +119,10 @@ async fn a_stations_done_and_a_robots_hello_are_answered_while_two_pages_of_the_
     .map(|path| {
         let (http, finished) = (app.engineer.clone(), finished.clone());
         tokio::spawn(async move {
-            let reply = http.get(&path).await;
+            // Made in a debug build on a busy machine, each takes tens of seconds.
+            let reply = http
+                .get_within(&path, std::time::Duration::from_secs(240))
+                .await;
             finished.fetch_add(1, Ordering::SeqCst);
             (path, reply.status)
         })

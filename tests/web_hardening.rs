@@ -63,15 +63,17 @@ async fn an_upload_over_the_limit_is_refused_as_too_large_naming_the_limit() {
         reply.body
     );
     assert!(!reply.body.contains("UTF-8"), "{}", reply.body);
-    // Under the body limit but over the file's: the reader names the size.
+    // Just over the file's limit (the route takes more, for a job's archive): the same.
     let over = format!("name = \"Big\"\n# {}\n", "x".repeat(1024 * 1024));
     let reply = app
         .engineer
         .post_file("/jobs/import", "file", over.into_bytes())
         .await;
-    assert_eq!(reply.status, 422, "{}", reply.body);
+    assert_eq!(reply.status, 413, "{}", reply.body);
     assert!(
-        reply.body.contains("more than 1048576 (1 MiB)"),
+        reply
+            .body
+            .contains("a job file may have at most 1048576 bytes (1 MiB)"),
         "{}",
         reply.body
     );

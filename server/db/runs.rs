@@ -192,7 +192,7 @@ impl Db {
     pub async fn runs_of_cell(&self, cell: i64) -> Result<Vec<RunRow>, sqlx::Error> {
         sqlx::query_as(
             "SELECT id, cell_id, job_version_id, operator_id, level, absent, outcome, reason,
-                 policy, timings, started_at
+                 policy, timings, started_at, order_id, serial
              FROM runs WHERE cell_id = ? ORDER BY id",
         )
         .bind(cell)

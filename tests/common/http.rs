@@ -82,6 +82,12 @@ impl Http {
         self.get_with(path, &[]).await
     }
 
+    /// A GET that may take up to `wait` (a page of the largest job, in a debug build).
+    pub async fn get_within(&self, path: &str, wait: std::time::Duration) -> Reply {
+        self.send(self.client.get(self.url(path)).timeout(wait))
+            .await
+    }
+
     /// A GET with request headers, e.g. `If-None-Match`.
     pub async fn get_with(&self, path: &str, headers: &[(&str, &str)]) -> Reply {
         let mut request = self.client.get(self.url(path));
