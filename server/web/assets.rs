@@ -43,14 +43,25 @@ async fn built_in(
                 tag
             })
             + "\"";
+    let kind = file.metadata.mimetype().to_string();
+    Ok(revalidated(&headers, etag, kind, file.data.into_owned()))
+}
+
+/// A file under its `etag` that the browser asks for again each time: a 304 when its
+/// `If-None-Match` names the tag, else the body with its content type.
+pub(crate) fn revalidated(
+    headers: &HeaderMap,
+    etag: String,
+    content_type: String,
+    body: Vec<u8>,
+) -> Response {
     let unchanged = headers
         .get(IF_NONE_MATCH)
         .and_then(|v| v.to_str().ok())
         .is_some_and(|tags| tags.split(',').any(|t| t.trim() == etag));
     let caching = [(ETAG, etag), (CACHE_CONTROL, "no-cache".to_string())];
     if unchanged {
-        return Ok((StatusCode::NOT_MODIFIED, caching).into_response());
+        return (StatusCode::NOT_MODIFIED, caching).into_response();
     }
-    let kind = [(CONTENT_TYPE, file.metadata.mimetype().to_string())];
-    Ok((caching, kind, file.data.into_owned()).into_response())
+    (caching, [(CONTENT_TYPE, content_type)], body).into_response()
 }

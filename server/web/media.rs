@@ -7,14 +7,13 @@
 
 use askama::Template;
 use axum::extract::{Multipart, Path, State};
-use axum::http::header::{CACHE_CONTROL, CONTENT_TYPE, ETAG, IF_NONE_MATCH};
 use axum::http::{HeaderMap, StatusCode};
 use axum::response::{Html, IntoResponse, Redirect, Response};
 
-use super::AppState;
 use super::error::WebError;
 use super::identity::access::Person;
 use super::identity::rules::{Routes, Rule};
+use super::{AppState, assets};
 use crate::auth::role::Role;
 use crate::db::media::{MediaRow, NewMedia};
 
@@ -165,15 +164,7 @@ async fn serve(
         .await?
         .ok_or_else(|| WebError::NotFound(format!("There is no picture or video '{name}'.")))?;
     let etag = format!("\"{}\"", row.sha256);
-    let unchanged = headers
-        .get(IF_NONE_MATCH)
-        .and_then(|v| v.to_str().ok())
-        .is_some_and(|tags| tags.split(',').any(|t| t.trim() == etag));
-    let caching = [(ETAG, etag), (CACHE_CONTROL, "no-cache".to_string())];
-    if unchanged {
-        return Ok((StatusCode::NOT_MODIFIED, caching).into_response());
-    }
-    Ok((caching, [(CONTENT_TYPE, row.content_type)], bytes).into_response())
+    Ok(assets::revalidated(&headers, etag, row.content_type, bytes))
 }
 
 #[cfg(test)]
