@@ -8,9 +8,10 @@ use std::time::Duration;
 use fantoccini::Locator;
 
 use crate::common::browser::{
-    click, instruction_id, press_done, screenshot, station_with, text, wait_done_enabled, wait_text,
+    click, done_pressable, instruction_id, press_done, screenshot, station_with, text,
+    wait_done_enabled, wait_text,
 };
-use crate::common::{Robot, spawn_app, spawn_app_with_grace};
+use crate::common::{Robot, WAIT, spawn_app, spawn_app_with_grace};
 use tandem::db::states::ExecutionOutcome;
 
 /// Clicks Done twice, `gap_ms` apart, as fast fingers do (in the page, so the gap is exact).
@@ -235,7 +236,9 @@ async fn the_blocked_screen_names_the_task_nothing_else_can_do_and_the_start_for
     wait_text(&b.client, "start-warning", "no warning", str::is_empty).await;
     job.select_by_label("Gearbox cover").await.expect("the job");
     click(&b.client, "start-run").await;
-    // The operator's tasks up to the cover go by hand (the bearing has a hand press).
+    // The operator's tasks up to the cover go by hand (the bearing has a hand press). The
+    // run may block while the screen is read, so each turn takes whichever shows first.
+    let mut deadline = tokio::time::Instant::now() + WAIT;
     loop {
         let reason = text(&b.client, "blocked-reason").await;
         if !reason.is_empty() {
@@ -246,7 +249,14 @@ async fn the_blocked_screen_names_the_task_nothing_else_can_do_and_the_start_for
             assert!(reason.contains("the run goes on by itself"), "{reason}");
             break;
         }
-        press_done(&b.client).await;
+        if done_pressable(&b.client).await {
+            click(&b.client, "done").await;
+            deadline = tokio::time::Instant::now() + WAIT;
+        }
+        assert!(
+            tokio::time::Instant::now() < deadline,
+            "neither a step nor the blocked screen"
+        );
         tokio::time::sleep(Duration::from_millis(50)).await;
     }
     screenshot(&b.client, "blocked").await;

@@ -223,12 +223,17 @@ pub async fn press_done(client: &Client) {
     click(client, "done").await;
 }
 
+/// Whether Done can be pressed now.
+pub async fn done_pressable(client: &Client) -> bool {
+    let done = client.find(Locator::Id("done")).await.expect("#done");
+    done.is_enabled().await.unwrap_or(false) && done.is_displayed().await.unwrap_or(false)
+}
+
 /// Waits until Done can be pressed.
 pub async fn wait_done_enabled(client: &Client) {
     let deadline = tokio::time::Instant::now() + WAIT;
     loop {
-        let done = client.find(Locator::Id("done")).await.expect("#done");
-        if done.is_enabled().await.unwrap_or(false) && done.is_displayed().await.unwrap_or(false) {
+        if done_pressable(client).await {
             return;
         }
         assert!(
