@@ -8,11 +8,23 @@ use std::time::Duration;
 use fantoccini::Locator;
 
 use crate::common::browser::{
-    click, done_pressable, instruction_id, press_done, screenshot, station_with, text,
+    Browser, click, done_pressable, instruction_id, press_done, screenshot, station_with, text,
     wait_done_enabled, wait_text,
 };
-use crate::common::{Robot, WAIT, spawn_app, spawn_app_with_grace};
+use crate::common::{Robot, TestApp, WAIT, spawn_app, spawn_app_with_grace};
 use tandem::db::states::ExecutionOutcome;
+
+/// Cell 1's station with Nora Novice signed in, a run of the first job started and its
+/// first task shown.
+async fn novice_at_the_first_task(app: &TestApp) -> Browser {
+    let b = station_with(app, 1, Some("Nora Novice")).await;
+    click(&b.client, "start-run").await;
+    wait_text(&b.client, "title", "the first task", |t| {
+        t == "Start the job"
+    })
+    .await;
+    b
+}
 
 /// Clicks Done twice, `gap_ms` apart, as fast fingers do (in the page, so the gap is exact).
 async fn double_tap(client: &fantoccini::Client, gap_ms: u64) {
@@ -29,12 +41,7 @@ async fn double_tap(client: &fantoccini::Client, gap_ms: u64) {
 #[tokio::test]
 async fn a_double_tap_120_ms_apart_confirms_one_step_and_the_next_waits_its_time() {
     let app = spawn_app().await;
-    let b = station_with(&app, 1, Some("Nora Novice")).await;
-    click(&b.client, "start-run").await;
-    wait_text(&b.client, "title", "the first task", |t| {
-        t == "Start the job"
-    })
-    .await;
+    let b = novice_at_the_first_task(&app).await;
     wait_done_enabled(&b.client).await;
     double_tap(&b.client, 120).await;
     wait_text(&b.client, "title", "the casing", |t| {
@@ -71,12 +78,7 @@ async fn a_double_tap_120_ms_apart_confirms_one_step_and_the_next_waits_its_time
 #[tokio::test]
 async fn cannot_complete_waits_for_a_supervisor_who_resumes_the_run_from_its_page() {
     let app = spawn_app().await;
-    let b = station_with(&app, 1, Some("Nora Novice")).await;
-    click(&b.client, "start-run").await;
-    wait_text(&b.client, "title", "the first task", |t| {
-        t == "Start the job"
-    })
-    .await;
+    let b = novice_at_the_first_task(&app).await;
     // Retry possible: the restoring path; then its step cannot be completed either.
     click(&b.client, "problem").await;
     click(&b.client, "retry").await;
@@ -266,12 +268,7 @@ async fn the_blocked_screen_names_the_task_nothing_else_can_do_and_the_start_for
 #[tokio::test]
 async fn abort_asks_for_a_reason_from_a_list_behind_a_confirmation() {
     let app = spawn_app().await;
-    let b = station_with(&app, 1, Some("Nora Novice")).await;
-    click(&b.client, "start-run").await;
-    wait_text(&b.client, "title", "the first task", |t| {
-        t == "Start the job"
-    })
-    .await;
+    let b = novice_at_the_first_task(&app).await;
     click(&b.client, "abort").await;
     wait_text(&b.client, "abort-title", "the confirmation", |t| {
         t == "Abort the run?"
