@@ -3,13 +3,11 @@
 //! on the station; a new version released while a run goes on; the drawing rendered; the
 //! cost table of a capability file worked out, and a broken file's problem shown.
 
-use std::time::Duration;
-
 use crate::common::browser::{
-    click, done_to_the_end, screenshot, signed_in, station_with, text, wait_text,
+    click, done_to_the_end, fill, screenshot, signed_in, station_with, text, wait_for, wait_text,
 };
 use crate::common::people;
-use crate::common::{WAIT, settings, spawn_app, start};
+use crate::common::{settings, spawn_app, start};
 use fantoccini::{Client, Locator};
 use serde_json::json;
 use tandem::auth::credentials::CodeKind;
@@ -21,30 +19,6 @@ use tandem::core::policy::Policy;
 use tandem::db::Db;
 use tandem::db::audit::{AuditQuery, Author};
 use tandem::db::states::{RunOutcome, VersionStatus};
-
-/// Types `value` into the field with this id, replacing what it held.
-async fn fill(client: &Client, id: &str, value: &str) {
-    let field = client
-        .find(Locator::Id(id))
-        .await
-        .unwrap_or_else(|err| panic!("#{id} is on the page: {err}"));
-    field.clear().await.expect("the field clears");
-    if !value.is_empty() {
-        field.send_keys(value).await.expect("typing");
-    }
-}
-
-/// Waits until an element with this id is on the page.
-async fn wait_for(client: &Client, id: &str) {
-    let deadline = tokio::time::Instant::now() + WAIT;
-    while client.find(Locator::Id(id)).await.is_err() {
-        assert!(
-            tokio::time::Instant::now() < deadline,
-            "#{id} never appeared"
-        );
-        tokio::time::sleep(Duration::from_millis(30)).await;
-    }
-}
 
 fn list(items: Option<&Vec<String>>) -> String {
     items.map(|l| l.join(", ")).unwrap_or_default()

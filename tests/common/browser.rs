@@ -177,6 +177,30 @@ pub async fn type_into(client: &Client, id: &str, text: &str) {
         .unwrap_or_else(|err| panic!("#{id} takes typing: {err}"));
 }
 
+/// Types `value` into the field with this id, replacing what it held.
+pub async fn fill(client: &Client, id: &str, value: &str) {
+    let field = client
+        .find(Locator::Id(id))
+        .await
+        .unwrap_or_else(|err| panic!("#{id} is on the page: {err}"));
+    field.clear().await.expect("the field clears");
+    if !value.is_empty() {
+        field.send_keys(value).await.expect("typing");
+    }
+}
+
+/// Waits until an element with this id is on the page.
+pub async fn wait_for(client: &Client, id: &str) {
+    let deadline = tokio::time::Instant::now() + WAIT;
+    while client.find(Locator::Id(id)).await.is_err() {
+        assert!(
+            tokio::time::Instant::now() < deadline,
+            "#{id} never appeared"
+        );
+        tokio::time::sleep(Duration::from_millis(30)).await;
+    }
+}
+
 /// The visible text of an element ("" when hidden or missing).
 pub async fn text(client: &Client, id: &str) -> String {
     match client.find(Locator::Id(id)).await {

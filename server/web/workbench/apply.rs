@@ -5,11 +5,11 @@
 //! transaction. A released version is never changed: the first edit makes a new draft.
 
 use axum::http::StatusCode;
-use axum::response::Response;
+use axum::response::{IntoResponse, Redirect, Response};
 
 use super::forms::{FieldError, field_error};
-use super::page::{Extras, diff_lines, render};
-use super::{Working, only_stops_release, parse_opened, to_job_page, working};
+use super::page::{Extras, anchor_of, diff_lines, render};
+use super::{Working, only_stops_release, parse_opened, working};
 use crate::core::diff::diff;
 use crate::core::intake;
 use crate::core::job::Job;
@@ -83,12 +83,18 @@ pub(crate) async fn apply(
         .save_draft(job_id, (w.row.id, w.row.revision), &source, &audit)
         .await?
     {
-        Saved::Saved { .. } => Ok(to_job_page(job_id)),
+        Saved::Saved { .. } => Ok(back_to_form(job_id, extras.errors_in)),
         Saved::Conflict => {
             let w = working(state, job_id).await?;
             conflict(state, &w, opened, extras).await
         }
     }
+}
+
+/// The job page after a saved edit, opened at the form that was used (the task form for
+/// the next task, the table after a move).
+fn back_to_form(job_id: i64, form: &str) -> Response {
+    Redirect::to(&format!("/jobs/{job_id}#{}", anchor_of(form))).into_response()
 }
 
 /// The audit row of an edit of the working version `w`.

@@ -323,7 +323,11 @@ async fn delete_template(
         job,
         &input.opened,
         None,
-        Extras::default(),
+        // Back to the templates, where the delete was asked.
+        Extras {
+            errors_in: "template",
+            ..Extras::default()
+        },
         |job| {
             job.recovery_tasks.retain(|t| t.id != template);
             Ok(())

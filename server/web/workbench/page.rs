@@ -38,6 +38,23 @@ pub(crate) struct Extras {
     pub trial_input: TrialInput,
 }
 
+/// One line of the summary above the page: a mistake and the field it links to (empty
+/// when it is about no field of the form).
+pub(crate) struct ErrorLink {
+    pub target: String,
+    pub text: String,
+}
+
+/// Where a saved form's page opens again: at the form that was used.
+pub(crate) fn anchor_of(form: &str) -> &'static str {
+    match form {
+        "task" => "task-form",
+        "template" => "template-form",
+        "job" => "job-form",
+        _ => "tasks",
+    }
+}
+
 pub(crate) struct TaskRow {
     pub id: String,
     pub description: String,
@@ -104,6 +121,33 @@ impl JobPage {
             .filter(|e| e.field == field)
             .map(|e| e.message.clone())
             .collect()
+    }
+
+    /// The page id of a field of the form the errors belong to: `task-precedence`.
+    fn field_id(&self, field: &str) -> String {
+        format!("{}-{}", self.extras.errors_in, field.replace('_', "-"))
+    }
+
+    /// Every mistake of the refused form, each linking to its field, in the form's order.
+    pub(crate) fn error_summary(&self) -> Vec<ErrorLink> {
+        self.extras
+            .errors
+            .iter()
+            .map(|e| ErrorLink {
+                target: if self.extras.errors_in.is_empty() {
+                    String::new()
+                } else {
+                    self.field_id(&e.field)
+                },
+                text: format!("{}: {}", e.field.replace('_', " "), e.message),
+            })
+            .collect()
+    }
+
+    /// Whether this field is the first the refused form got wrong: it takes the focus.
+    pub(crate) fn is_first_error(&self, form: &str, field: &str) -> bool {
+        self.extras.errors_in == form
+            && self.extras.errors.first().is_some_and(|e| e.field == field)
     }
 
     pub(crate) fn is_draft(&self) -> bool {

@@ -1,0 +1,155 @@
+//! The job page's forms in a real headless Chromium, as an engineer uses them: a saved
+//! task brings the page back to the task form, a refused one to the summary of its
+//! mistakes with the first bad field focused, and a cycle named in the summary.
+
+use fantoccini::{Client, Locator};
+
+use crate::common::browser::{Browser, click, fill, signed_in, wait_for, wait_text};
+use crate::common::{TestApp, spawn_app};
+use tandem::auth::role::Role;
+
+/// A browser on the page of a new, empty job named `name`, made through the jobs page.
+pub async fn on_a_new_job(app: &TestApp, name: &str) -> Browser {
+    let b = signed_in(app, Role::Engineer).await;
+    b.client
+        .goto(&app.url("/jobs"))
+        .await
+        .expect("the job list opens");
+    fill(&b.client, "new-name", name).await;
+    click(&b.client, "create-job").await;
+    wait_for(&b.client, "task-form").await;
+    b
+}
+
+/// Fills the task form with a human task and saves it.
+pub async fn add_task(client: &Client, id: &str, precedence: &str) {
+    fill(client, "task-id", id).await;
+    fill(client, "task-description", &format!("Task {id}")).await;
+    fill(client, "task-actor", "operator").await;
+    fill(client, "task-precedence", precedence).await;
+    click(client, "save-task").await;
+}
+
+/// The id of the element that has the focus.
+async fn focused(client: &Client) -> String {
+    client
+        .execute("return document.activeElement.id", vec![])
+        .await
+        .expect("the focus is read")
+        .as_str()
+        .unwrap_or_default()
+        .to_string()
+}
+
+/// Whether the element is within the window's height now (scrolled to).
+async fn in_view(client: &Client, id: &str) -> bool {
+    client
+        .execute(
+            "const r = document.getElementById(arguments[0]).getBoundingClientRect();
+             return r.top >= 0 && r.top < window.innerHeight;",
+            vec![serde_json::json!(id)],
+        )
+        .await
+        .expect("the position is read")
+        .as_bool()
+        .unwrap_or(false)
+}
+
+/// What a field holds.
+pub async fn value(client: &Client, id: &str) -> String {
+    client
+        .find(Locator::Id(id))
+        .await
+        .unwrap_or_else(|err| panic!("#{id} is on the page: {err}"))
+        .prop("value")
+        .await
+        .expect("its value")
+        .unwrap_or_default()
+}
+
+async fn url(client: &Client) -> String {
+    client.current_url().await.expect("a url").to_string()
+}
+
+#[tokio::test]
+async fn a_saved_task_returns_to_the_task_form_and_a_refused_one_focuses_its_first_bad_field() {
+    let app = spawn_app().await;
+    let b = on_a_new_job(&app, "Bracket").await;
+    let client = &b.client;
+    add_task(client, "T1", "").await;
+    wait_for(client, "task-T1").await;
+    assert!(
+        url(client).await.ends_with("#task-form"),
+        "{}",
+        url(client).await
+    );
+    assert!(
+        in_view(client, "task-form").await,
+        "the form is where the eye is"
+    );
+    assert_eq!(
+        value(client, "task-id").await,
+        "",
+        "an empty form for the next task"
+    );
+
+    fill(client, "task-id", "T2").await;
+    fill(client, "task-description", "").await;
+    fill(client, "task-precedence", "T1 |").await;
+    click(client, "save-task").await;
+    let summary = wait_text(client, "error-summary", "the summary", |t| !t.is_empty()).await;
+    assert!(summary.contains("2 mistakes"), "{summary}");
+    assert!(
+        summary.contains("description: describe the task"),
+        "{summary}"
+    );
+    assert!(summary.contains("does not parse"), "{summary}");
+    assert_eq!(
+        focused(client).await,
+        "task-description",
+        "the first bad field"
+    );
+    assert!(in_view(client, "task-description").await);
+    let links = client
+        .find_all(Locator::Css("#error-summary a"))
+        .await
+        .expect("links");
+    let mut targets = Vec::new();
+    for link in &links {
+        targets.push(link.attr("href").await.expect("href").unwrap_or_default());
+    }
+    assert_eq!(targets, ["#task-description", "#task-precedence"]);
+    // What was typed stays, and the link takes the eye to its field.
+    assert_eq!(value(client, "task-precedence").await, "T1 |");
+    links[1].click().await.expect("the link is followed");
+    assert!(in_view(client, "task-precedence").await);
+    let _ = b.client.clone().close().await;
+}
+
+#[tokio::test]
+async fn a_cycle_closed_in_the_form_is_named_in_the_summary() {
+    let app = spawn_app().await;
+    let b = on_a_new_job(&app, "Bracket").await;
+    let client = &b.client;
+    add_task(client, "T1", "").await;
+    wait_for(client, "task-T1").await;
+    add_task(client, "T2", "T1").await;
+    wait_for(client, "task-T2").await;
+    client
+        .find(Locator::Css("#task-T1 a"))
+        .await
+        .expect("an Edit link")
+        .click()
+        .await
+        .expect("followed");
+    wait_text(client, "task-form", "the edit", |t| t.contains("Save task")).await;
+    fill(client, "task-precedence", "T2").await;
+    click(client, "save-task").await;
+    let summary = wait_text(client, "error-summary", "the summary", |t| !t.is_empty()).await;
+    assert!(
+        summary.contains("precedence cycle through T1, T2"),
+        "{summary}"
+    );
+    assert_eq!(focused(client).await, "task-precedence");
+    let _ = b.client.clone().close().await;
+}
