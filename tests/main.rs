@@ -45,3 +45,4 @@ mod stations;
 mod web_errors;
 mod web_hardening;
 mod workbench;
+mod workbench_forms;

@@ -30,14 +30,14 @@ const EXAMPLES: [(&str, &str); 3] = [
 ];
 
 /// Uploads a job file on the jobs page, as the import form does.
-async fn upload(app: &common::TestApp, text: &str) -> Reply {
+pub async fn upload(app: &common::TestApp, text: &str) -> Reply {
     app.engineer
         .post_multipart("/jobs/import", &[("file", "job.toml", text)])
         .await
 }
 
 /// The revision the job page was opened at, as its forms send it back.
-async fn opened(app: &common::TestApp, job: i64) -> String {
+pub async fn opened(app: &common::TestApp, job: i64) -> String {
     let Reply {
         status, body: page, ..
     } = app.engineer.get(&format!("/jobs/{job}")).await;
@@ -49,13 +49,13 @@ async fn opened(app: &common::TestApp, job: i64) -> String {
     page[at..].split('"').next().unwrap_or_default().to_string()
 }
 
-async fn job_named(app: &common::TestApp, name: &str) -> i64 {
+pub async fn job_named(app: &common::TestApp, name: &str) -> i64 {
     let jobs = app.db.job_names().await.expect("jobs");
     jobs.iter().find(|j| j.name == name).expect("the job").id
 }
 
 /// The job the page edits now (its draft, or its newest version).
-async fn working_job(app: &common::TestApp, job: i64) -> tandem::core::job::Job {
+pub async fn working_job(app: &common::TestApp, job: i64) -> tandem::core::job::Job {
     let row = app
         .db
         .working_version(job)
@@ -67,7 +67,7 @@ async fn working_job(app: &common::TestApp, job: i64) -> tandem::core::job::Job 
         .0
 }
 
-fn task<'a>(id: &'a str, actor: &'a str, precedence: &'a str) -> Vec<(&'a str, &'a str)> {
+pub fn task<'a>(id: &'a str, actor: &'a str, precedence: &'a str) -> Vec<(&'a str, &'a str)> {
     vec![
         ("id", id),
         ("description", "A task"),
@@ -79,12 +79,12 @@ fn task<'a>(id: &'a str, actor: &'a str, precedence: &'a str) -> Vec<(&'a str, &
 }
 
 /// Sets one field of a form, replacing its value.
-fn set<'a>(fields: &mut Vec<(&'a str, &'a str)>, key: &'a str, value: &'a str) {
+pub fn set<'a>(fields: &mut Vec<(&'a str, &'a str)>, key: &'a str, value: &'a str) {
     fields.retain(|(k, _)| *k != key);
     fields.push((key, value));
 }
 
-async fn add_task(app: &common::TestApp, job: i64, fields: &[(&str, &str)]) -> Reply {
+pub async fn add_task(app: &common::TestApp, job: i64, fields: &[(&str, &str)]) -> Reply {
     let opened = opened(app, job).await;
     let mut all = vec![("opened", opened.as_str())];
     all.extend_from_slice(fields);
@@ -93,7 +93,7 @@ async fn add_task(app: &common::TestApp, job: i64, fields: &[(&str, &str)]) -> R
         .await
 }
 
-async fn new_job(app: &common::TestApp, name: &str) -> i64 {
+pub async fn new_job(app: &common::TestApp, name: &str) -> i64 {
     let reply = app.engineer.post_form("/jobs", &[("name", name)]).await;
     assert_eq!(reply.status, 303, "a new job is created: {}", reply.body);
     job_named(app, name).await

@@ -4,9 +4,11 @@
 //! lists the table; a test walks every entry with every kind of caller.
 
 use axum::Router;
+use axum::extract::RawPathParams;
 use axum::handler::Handler;
 use axum::http::Method;
 use axum::middleware::from_fn_with_state;
+use axum::response::Redirect;
 use axum::routing::{MethodRouter, get, post};
 use tower_http::services::ServeDir;
 
@@ -149,6 +151,19 @@ impl Routes {
             answer: Answer::Handler(Box::new(route)),
             heavy: false,
         });
+    }
+
+    /// A GET of a form's POST URL `path` (the back button, a copied link) sent to `page`,
+    /// the page the form is on, instead of a blank 405. `page` names the path's parameters
+    /// as `path` does (`/jobs/{job}#task-form`); they are put back as they came, still
+    /// percent-encoded.
+    pub(crate) fn form_page(self, path: &'static str, rule: Rule, page: &'static str) -> Routes {
+        self.get(path, rule, move |params: RawPathParams| async move {
+            let to = params.iter().fold(page.to_string(), |to, (name, value)| {
+                to.replace(&format!("{{{name}}}"), value)
+            });
+            Redirect::to(&to)
+        })
     }
 
     /// A folder of files answering every GET under `prefix` (`static_dir`).

@@ -88,6 +88,11 @@ pub(crate) fn routes() -> Routes {
             Rule::Role(Role::Engineer),
             download_instance,
         )
+        .form_page(
+            "/capabilities/instance",
+            Rule::Role(Role::Engineer),
+            "/capabilities",
+        )
 }
 
 pub(crate) struct EntryView {

@@ -41,6 +41,21 @@ pub(crate) fn routes() -> Routes {
             Rule::Role(Role::Engineer),
             remove_actor,
         )
+        .form_page(
+            "/cells/{cell}",
+            Rule::Role(Role::Engineer),
+            "/cells#cell-{cell}",
+        )
+        .form_page(
+            "/cells/{cell}/actors",
+            Rule::Role(Role::Engineer),
+            "/cells#cell-{cell}",
+        )
+        .form_page(
+            "/cells/{cell}/actors/{actor}/delete",
+            Rule::Role(Role::Engineer),
+            "/cells#cell-{cell}",
+        )
 }
 
 pub(crate) struct Offer {

@@ -60,6 +60,46 @@ pub(crate) fn routes() -> Routes {
             Rule::Role(Role::Engineer),
             super::release::release,
         )
+        .form_page(
+            "/jobs/{job}/tasks",
+            Rule::Role(Role::Engineer),
+            "/jobs/{job}#task-form",
+        )
+        .form_page(
+            "/jobs/{job}/tasks/{task}/move",
+            Rule::Role(Role::Engineer),
+            "/jobs/{job}#tasks",
+        )
+        .form_page(
+            "/jobs/{job}/tasks/{task}/duplicate",
+            Rule::Role(Role::Engineer),
+            "/jobs/{job}#tasks",
+        )
+        .form_page(
+            "/jobs/{job}/tasks/{task}/delete",
+            Rule::Role(Role::Engineer),
+            "/jobs/{job}#tasks",
+        )
+        .form_page(
+            "/jobs/{job}/templates",
+            Rule::Role(Role::Engineer),
+            "/jobs/{job}#template-form",
+        )
+        .form_page(
+            "/jobs/{job}/templates/{template}/delete",
+            Rule::Role(Role::Engineer),
+            "/jobs/{job}#template-form",
+        )
+        .form_page(
+            "/jobs/{job}/job",
+            Rule::Role(Role::Engineer),
+            "/jobs/{job}#job-form",
+        )
+        .form_page(
+            "/jobs/{job}/release",
+            Rule::Role(Role::Engineer),
+            "/jobs/{job}",
+        )
 }
 
 async fn save_task(

@@ -42,6 +42,7 @@ pub(crate) fn routes() -> Routes {
             import,
             IMPORT_LIMIT,
         )
+        .form_page("/jobs/import", Rule::Role(Role::Engineer), "/jobs")
         .get("/jobs/{job}", Rule::Role(Role::Engineer), show)
 }
 

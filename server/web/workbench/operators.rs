@@ -28,6 +28,11 @@ pub(crate) fn routes() -> Routes {
             Rule::Role(Role::Engineer),
             set_level,
         )
+        .form_page(
+            "/operators/{operator}/levels",
+            Rule::Role(Role::Engineer),
+            "/operators",
+        )
 }
 
 pub(crate) struct OperatorView {

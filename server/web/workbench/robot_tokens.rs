@@ -20,11 +20,17 @@ use crate::web::paths::{ActorId, KnownCell};
 use crate::web::review::dates;
 
 pub(crate) fn routes() -> Routes {
-    Routes::new().post(
-        "/cells/{cell}/actors/{actor}/token",
-        Rule::Role(Role::Admin),
-        new_robot_token,
-    )
+    Routes::new()
+        .post(
+            "/cells/{cell}/actors/{actor}/token",
+            Rule::Role(Role::Admin),
+            new_robot_token,
+        )
+        .form_page(
+            "/cells/{cell}/actors/{actor}/token",
+            Rule::Role(Role::Admin),
+            "/cells#cell-{cell}",
+        )
 }
 
 /// What the page shows of a robot's credential.

@@ -52,6 +52,11 @@ pub(crate) fn routes() -> Routes {
             Rule::Role(Role::Engineer),
             super::release::retire,
         )
+        .form_page(
+            "/jobs/{job}/versions/{version}/retire",
+            Rule::Role(Role::Engineer),
+            "/jobs/{job}/versions/{version}",
+        )
 }
 
 #[derive(Template)]
