@@ -69,10 +69,14 @@ async fn build_in_the_forms(client: &Client, job: &Job) {
         )
         .await;
         fill(client, "task-actor", &task.actor).await;
-        fill(client, "task-level", &task.level.to_string()).await;
         fill(client, "task-duration", &task.duration.to_string()).await;
-        fill(client, "task-skill", &skill).await;
-        fill(client, "task-params", &params).await;
+        // The form shows the fields of the actor's kind only.
+        if job.actor(&task.actor).map(|a| a.kind) == Some(ActorKind::Robot) {
+            fill(client, "task-skill", &skill).await;
+            fill(client, "task-params", &params).await;
+        } else {
+            fill(client, "task-level", &task.level.to_string()).await;
+        }
         fill(
             client,
             "task-restore",

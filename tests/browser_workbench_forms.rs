@@ -46,7 +46,7 @@ async fn in_view(client: &Client, id: &str) -> bool {
     client
         .execute(
             "const r = document.getElementById(arguments[0]).getBoundingClientRect();
-             return r.top >= 0 && r.top < window.innerHeight;",
+             return r.bottom > 0 && r.top < window.innerHeight;",
             vec![serde_json::json!(id)],
         )
         .await
@@ -121,7 +121,13 @@ async fn a_saved_task_returns_to_the_task_form_and_a_refused_one_focuses_its_fir
     assert_eq!(targets, ["#task-description", "#task-precedence"]);
     // What was typed stays, and the link takes the eye to its field.
     assert_eq!(value(client, "task-precedence").await, "T1 |");
+    // The summary at the top links to each field.
+    client
+        .execute("window.scrollTo(0, 0)", vec![])
+        .await
+        .expect("scrolled up");
     links[1].click().await.expect("the link is followed");
+    assert!(url(client).await.ends_with("#task-precedence"));
     assert!(in_view(client, "task-precedence").await);
     let _ = b.client.clone().close().await;
 }
@@ -151,5 +157,74 @@ async fn a_cycle_closed_in_the_form_is_named_in_the_summary() {
         "{summary}"
     );
     assert_eq!(focused(client).await, "task-precedence");
+    let _ = b.client.clone().close().await;
+}
+
+/// Whether the element with this id is shown.
+async fn shown(client: &Client, id: &str) -> bool {
+    client
+        .find(Locator::Id(id))
+        .await
+        .unwrap_or_else(|err| panic!("#{id} is on the page: {err}"))
+        .is_displayed()
+        .await
+        .expect("its display")
+}
+
+/// The values the precedence field offers now.
+async fn offered(client: &Client) -> Vec<String> {
+    let options = client
+        .execute(
+            "return [...document.getElementById('task-ids').options].map(o => o.value)",
+            vec![],
+        )
+        .await
+        .expect("the options are read");
+    serde_json::from_value(options).expect("a list of values")
+}
+
+#[tokio::test]
+async fn the_task_form_shows_the_actors_kinds_fields_bounds_its_numbers_and_offers_task_ids() {
+    let app = spawn_app().await;
+    let b = on_a_new_job(&app, "Bracket").await;
+    let client = &b.client;
+    add_task(client, "T1", "").await;
+    wait_for(client, "task-T1").await;
+    add_task(client, "T2", "").await;
+    wait_for(client, "task-T2").await;
+
+    fill(client, "task-actor", "panda").await;
+    assert!(shown(client, "task-skill").await, "a robot's skill");
+    assert!(!shown(client, "task-level").await, "no level for a robot");
+    fill(client, "task-actor", "operator").await;
+    assert!(shown(client, "task-level").await, "a human's level");
+    assert!(!shown(client, "task-skill").await, "no skill for a human");
+
+    fill(client, "task-precedence", "T").await;
+    assert_eq!(offered(client).await, ["T1", "T2"]);
+    fill(client, "task-precedence", "(T1 | T").await;
+    assert_eq!(offered(client).await, ["(T1 | T1", "(T1 | T2"]);
+
+    // A level below 1 is stopped in the browser, named at its field.
+    fill(client, "task-id", "T3").await;
+    fill(client, "task-description", "Task T3").await;
+    fill(client, "task-precedence", "T1").await;
+    fill(client, "task-level", "0").await;
+    click(client, "save-task").await;
+    let message = client
+        .execute(
+            "return document.getElementById('task-level').validationMessage",
+            vec![],
+        )
+        .await
+        .expect("the message is read");
+    assert!(
+        !message.as_str().unwrap_or_default().is_empty(),
+        "the browser names the bound"
+    );
+    assert!(
+        client.find(Locator::Id("task-T3")).await.is_err(),
+        "not added"
+    );
     let _ = b.client.clone().close().await;
 }

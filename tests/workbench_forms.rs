@@ -2,7 +2,7 @@
 //! the form.
 
 use crate::common::spawn_app;
-use crate::workbench::new_job;
+use crate::workbench::{add_task, new_job, task};
 
 #[tokio::test]
 async fn a_forms_url_opened_with_get_sends_to_the_page_the_form_is_on() {
@@ -36,4 +36,29 @@ async fn a_forms_url_opened_with_get_sends_to_the_page_the_form_is_on() {
     }
     let reply = app.engineer.get(&format!("/jobs/{job}#task-form")).await;
     assert_eq!(reply.status, 200, "the page it sends to opens");
+}
+
+#[tokio::test]
+async fn without_script_the_task_form_shows_every_field_and_offers_the_task_ids() {
+    let app = spawn_app().await;
+    let job = new_job(&app, "Bracket").await;
+    for id in ["T1", "T2"] {
+        let reply = add_task(&app, job, &task(id, "operator", "")).await;
+        assert_eq!(reply.status, 303, "{}", reply.body);
+    }
+    let page = app.engineer.get(&format!("/jobs/{job}")).await.body;
+    assert!(
+        page.contains(
+            r#"<datalist id="task-ids"><option value="T1"><option value="T2"></datalist>"#
+        ),
+        "{page}"
+    );
+    for field in ["task-level", "task-skill", "task-params"] {
+        assert!(page.contains(&format!(r#"id="{field}""#)), "{field}");
+    }
+    assert!(
+        !page.contains("<fieldset hidden"),
+        "nothing hidden by the server"
+    );
+    assert!(page.contains(r#"id="task-level" name="level" value="" type="number" min="1""#));
 }

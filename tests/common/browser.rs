@@ -183,7 +183,10 @@ pub async fn fill(client: &Client, id: &str, value: &str) {
         .find(Locator::Id(id))
         .await
         .unwrap_or_else(|err| panic!("#{id} is on the page: {err}"));
-    field.clear().await.expect("the field clears");
+    field
+        .clear()
+        .await
+        .unwrap_or_else(|err| panic!("#{id} clears: {err}"));
     if !value.is_empty() {
         field.send_keys(value).await.expect("typing");
     }

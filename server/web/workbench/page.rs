@@ -93,7 +93,11 @@ pub(crate) struct JobPage {
     pub versions: Vec<VersionItem>,
     pub tasks: Vec<TaskRow>,
     pub templates: Vec<TemplateRow>,
-    pub actor_ids: Vec<String>,
+    /// Each actor's id and kind (human or robot): the task form shows the fields of the
+    /// chosen actor's kind.
+    pub actors: Vec<(String, &'static str)>,
+    /// The job's task ids, offered as the precedence is typed.
+    pub task_ids: Vec<String>,
     pub actors_text: String,
     /// The serial rule as the form shows it: none, optional or required, and the pattern.
     pub serial: String,
@@ -194,7 +198,12 @@ pub(crate) fn render(
                 duration: t.duration,
             })
             .collect(),
-        actor_ids: job.actors.iter().map(|a| a.id.clone()).collect(),
+        actors: job
+            .actors
+            .iter()
+            .map(|a| (a.id.clone(), a.kind.as_str()))
+            .collect(),
+        task_ids: job.tasks.iter().map(|t| t.id.clone()).collect(),
         serial: job_form
             .as_ref()
             .and_then(|f| f.serial.clone())
