@@ -4,7 +4,7 @@
 
 use fantoccini::{Client, Locator};
 
-use crate::common::browser::{Browser, click, fill, signed_in, wait_for, wait_text};
+use crate::common::browser::{Browser, click, fill, signed_in, text, wait_for, wait_text};
 use crate::common::{TestApp, spawn_app};
 use tandem::auth::role::Role;
 
@@ -226,5 +226,59 @@ async fn the_task_form_shows_the_actors_kinds_fields_bounds_its_numbers_and_offe
         client.find(Locator::Id("task-T3")).await.is_err(),
         "not added"
     );
+    let _ = b.client.clone().close().await;
+}
+
+#[tokio::test]
+async fn a_release_says_what_was_released_and_leads_to_offering_it_on_a_cell() {
+    let app = spawn_app().await;
+    let b = on_a_new_job(&app, "Bracket").await;
+    let client = &b.client;
+    let job = app
+        .db
+        .job_named("Bracket")
+        .await
+        .expect("db")
+        .expect("the new job")
+        .id;
+    fill(client, "task-id", "T1").await;
+    fill(client, "task-description", "Fit the bracket").await;
+    fill(client, "task-actor", "operator").await;
+    click(client, "task-final").await;
+    click(client, "save-task").await;
+    wait_for(client, "task-T1").await;
+    click(client, "release").await;
+    let released = wait_text(client, "released", "the release", |t| !t.is_empty()).await;
+    assert!(
+        released.contains("Bracket, version 1, 1 task"),
+        "{released}"
+    );
+    assert!(
+        released.contains("No cell offers this job yet"),
+        "{released}"
+    );
+    click(client, "next-offer").await;
+    let offer = format!("#cell-1 input[name=job][value=\"{job}\"]");
+    client
+        .find(Locator::Css(&offer))
+        .await
+        .expect("the job can be offered on Cell 1")
+        .click()
+        .await
+        .expect("ticked");
+    client
+        .find(Locator::Css("#cell-1 button[type=submit]"))
+        .await
+        .expect("a save button")
+        .click()
+        .await
+        .expect("saved");
+    wait_for(client, "cell-1").await;
+    client
+        .goto(&app.url(&format!("/jobs/{job}")))
+        .await
+        .expect("the job page");
+    let versions = text(client, "versions").await;
+    assert_eq!(versions, "v1 released (run by Cell 1)");
     let _ = b.client.clone().close().await;
 }

@@ -410,11 +410,15 @@ async fn a_new_version_page_shows_what_changed_since_the_previous_one() {
         .post_form(&format!("/jobs/{job}/release"), &[("opened", &opened)])
         .await;
     assert_eq!(reply.status, 303, "{}", reply.body);
-    assert_eq!(reply.location(), format!("/jobs/{job}/versions/2"));
+    assert_eq!(
+        reply.location(),
+        format!("/jobs/{job}/versions/2?released=1")
+    );
     let page = app.engineer.get(reply.location()).await.body;
     assert!(page.contains("What changed since version 1"), "{page}");
     assert!(page.contains("T10 duration"), "{page}");
     assert!(page.contains("T10 description"), "{page}");
+    assert!(page.contains("Released: "), "what was released: {page}");
 }
 
 #[tokio::test]

@@ -1,8 +1,9 @@
 //! The workbench's forms over plain HTTP: a form's URL opened with GET goes to the page of
-//! the form.
+//! the form; the task form without script; a release that is not ready.
 
 use crate::common::spawn_app;
-use crate::workbench::{add_task, new_job, task};
+use crate::workbench::{add_task, new_job, opened, task};
+use tandem::db::states::VersionStatus;
 
 #[tokio::test]
 async fn a_forms_url_opened_with_get_sends_to_the_page_the_form_is_on() {
@@ -61,4 +62,29 @@ async fn without_script_the_task_form_shows_every_field_and_offers_the_task_ids(
         "nothing hidden by the server"
     );
     assert!(page.contains(r#"id="task-level" name="level" value="" type="number" min="1""#));
+}
+
+#[tokio::test]
+async fn a_job_without_tasks_is_flagged_not_ready_and_its_release_is_refused() {
+    let app = spawn_app().await;
+    let job = new_job(&app, "Empty").await;
+    let page = app.engineer.get(&format!("/jobs/{job}")).await.body;
+    assert!(page.contains("Release version 1 (not ready)"), "{page}");
+    assert!(page.contains("the job has no task yet"), "{page}");
+    let opened = opened(&app, job).await;
+    let reply = app
+        .engineer
+        .post_form(&format!("/jobs/{job}/release"), &[("opened", &opened)])
+        .await;
+    assert_eq!(reply.status, 422);
+    assert!(reply.body.contains("Not released"), "{}", reply.body);
+    assert!(
+        reply.body.contains("the job has no task yet"),
+        "{}",
+        reply.body
+    );
+    assert_eq!(
+        app.db.versions(job).await.expect("v")[0].status,
+        VersionStatus::Draft
+    );
 }

@@ -141,9 +141,10 @@ pub(crate) async fn page(
     status: StatusCode,
 ) -> Result<Response, WebError> {
     let versions = state.db.versions(w.job_id).await?;
+    let offered_by = state.db.cells_offering(w.job_id).await?;
     let w = w.clone();
     state
         .heavy
-        .run(move || render(&w, &versions, extras, status))
+        .run(move || render(&w, (&versions, &offered_by), extras, status))
         .await?
 }

@@ -79,6 +79,27 @@ pub(crate) struct VersionItem {
     pub version: i64,
     pub status: VersionStatus,
     pub current: bool,
+    /// The cells that run this version (each cell offering the job runs its newest
+    /// released version), "" for any other.
+    pub run_by: String,
+}
+
+/// The version cells start when they run the job: its newest released one.
+pub(crate) fn running_version(versions: &[VersionRow]) -> Option<i64> {
+    versions
+        .iter()
+        .filter(|v| v.status == VersionStatus::Released)
+        .map(|v| v.version)
+        .max()
+}
+
+/// The cells that run `version` of a job offered by `offered_by`, as a page says it.
+pub(crate) fn run_by(versions: &[VersionRow], version: i64, offered_by: &[String]) -> String {
+    if running_version(versions) == Some(version) {
+        offered_by.join(", ")
+    } else {
+        String::new()
+    }
 }
 
 #[derive(Template)]
@@ -157,11 +178,16 @@ impl JobPage {
     pub(crate) fn is_draft(&self) -> bool {
         self.status == VersionStatus::Draft
     }
+
+    /// Whether releasing the draft would go through: no problem left, and a task at least.
+    pub(crate) fn ready(&self) -> bool {
+        self.draft_problems.is_empty() && !self.tasks.is_empty()
+    }
 }
 
 pub(crate) fn render(
     working: &Working,
-    versions: &[VersionRow],
+    (versions, offered_by): (&[VersionRow], &[String]),
     mut extras: Extras,
     status: StatusCode,
 ) -> Result<Response, WebError> {
@@ -185,6 +211,7 @@ pub(crate) fn render(
                 version: v.version,
                 status: v.status,
                 current: v.id == working.row.id,
+                run_by: run_by(versions, v.version, offered_by),
             })
             .collect(),
         tasks: task_rows(job),

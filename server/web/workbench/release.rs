@@ -52,6 +52,9 @@ pub(crate) async fn release(
         })
         .await?;
     if let Some(job) = &job {
+        if job.tasks.is_empty() {
+            problems.push("the job has no task yet: add its tasks first".to_string());
+        }
         problems.extend(missing_media(&state, job).await?);
     }
     if !problems.is_empty() {
@@ -67,7 +70,9 @@ pub(crate) async fn release(
         let w = working(&state, job_id).await?;
         return conflict(&state, &w, &input.opened, Extras::default()).await;
     }
-    Ok(Redirect::to(&format!("/jobs/{job_id}/versions/{}", w.row.version)).into_response())
+    // The version page says what was released and offers the next steps.
+    let to = format!("/jobs/{job_id}/versions/{}?released=1", w.row.version);
+    Ok(Redirect::to(&to).into_response())
 }
 
 /// The tasks whose picture or video is not uploaded (`/media`): the station could not

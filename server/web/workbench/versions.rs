@@ -3,11 +3,12 @@
 //! the graph as Graphviz DOT and as SVG, and the planner's JSON instance (docs/planner.md).
 
 use askama::Template;
-use axum::extract::State;
+use axum::extract::{Query, State};
 use axum::http::header;
 use axum::response::{Html, IntoResponse, Response};
+use serde::Deserialize;
 
-use super::page::diff_lines;
+use super::page::{diff_lines, run_by};
 use super::read_version;
 use crate::auth::role::Role;
 use crate::core::diff::diff;
@@ -70,6 +71,16 @@ struct VersionPage {
     changes: Vec<String>,
     tasks: Vec<(String, String, String, String)>,
     drawing: Markup,
+    /// The cells that run this version, "" when none does.
+    run_by: String,
+    /// Opened right after its release: say what was released and offer the next steps.
+    released_now: bool,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(default)]
+struct VersionQuery {
+    released: Option<String>,
 }
 
 /// The versions of the job and the one the path names.
@@ -93,20 +104,27 @@ async fn show(
     State(state): State<AppState>,
     job: JobId,
     version: VersionNo,
+    Query(query): Query<VersionQuery>,
 ) -> Result<Html<String>, WebError> {
     let (versions, row) = find(&state, &job, &version).await?;
+    let offered_by = state.db.cells_offering(job.0).await?;
+    let run_by = run_by(&versions, row.version, &offered_by);
+    let released_now = query.released.is_some() && row.status == VersionStatus::Released;
     let previous = versions
         .into_iter()
         .filter(|v| v.version < row.version)
         .max_by_key(|v| v.version);
-    let page = state
-        .heavy
-        .run(move || version_page(&row, previous.as_ref()));
+    let page = state.heavy.run(move || {
+        let mut page = version_page(&row, previous.as_ref())?;
+        page.run_by = run_by;
+        page.released_now = released_now;
+        Ok::<_, WebError>(page.render()?)
+    });
     Ok(Html(page.await??))
 }
 
 /// The version page: read both versions, what changed, the drawing (heavy work).
-fn version_page(row: &VersionRow, previous: Option<&VersionRow>) -> Result<String, WebError> {
+fn version_page(row: &VersionRow, previous: Option<&VersionRow>) -> Result<VersionPage, WebError> {
     let (job, _) = read_version(row)?;
     let changes = match previous {
         Some(p) => {
@@ -139,8 +157,10 @@ fn version_page(row: &VersionRow, previous: Option<&VersionRow>) -> Result<Strin
         } else {
             export::draw(&job)
         },
+        run_by: String::new(),
+        released_now: false,
     };
-    Ok(page.render()?)
+    Ok(page)
 }
 
 /// A file the browser saves rather than shows.
