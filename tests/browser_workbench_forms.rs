@@ -282,3 +282,41 @@ async fn a_release_says_what_was_released_and_leads_to_offering_it_on_a_cell() {
     assert_eq!(versions, "v1 released (run by Cell 1)");
     let _ = b.client.clone().close().await;
 }
+
+#[tokio::test]
+async fn importing_a_file_of_an_existing_jobs_name_asks_and_imports_it_as_a_new_job() {
+    let app = spawn_app().await;
+    let b = signed_in(&app, Role::Engineer).await;
+    let client = &b.client;
+    let dir = tempfile::tempdir().expect("a temp dir");
+    let file = dir.path().join("connector-box.toml");
+    std::fs::write(&file, include_str!("../examples/connector-box.toml")).expect("written");
+    client
+        .goto(&app.url("/jobs"))
+        .await
+        .expect("the job list opens");
+    client
+        .find(Locator::Id("import-file"))
+        .await
+        .expect("the file field")
+        .send_keys(&file.display().to_string())
+        .await
+        .expect("the file is chosen");
+    click(client, "import-job").await;
+    let question = wait_text(client, "import-question", "the question", |t| !t.is_empty()).await;
+    assert!(
+        question.contains("There is a job named Connector box already"),
+        "{question}"
+    );
+    assert_eq!(
+        value(client, "import-new-name").await,
+        "Connector box (copy)"
+    );
+    fill(client, "import-new-name", "Connector box, left").await;
+    click(client, "import-as-new").await;
+    wait_text(client, "job-name", "the new job", |t| {
+        t == "Connector box, left"
+    })
+    .await;
+    let _ = b.client.clone().close().await;
+}

@@ -36,6 +36,16 @@ pub async fn upload(app: &common::TestApp, text: &str) -> Reply {
         .await
 }
 
+/// Uploads a job file whose job exists, answering the question it asks: the next version.
+pub async fn upload_as_next_version(app: &common::TestApp, text: &str) -> Reply {
+    app.engineer
+        .post_multipart(
+            "/jobs/import",
+            &[("file", "job.toml", text), ("as", "", "version")],
+        )
+        .await
+}
+
 /// The revision the job page was opened at, as its forms send it back.
 pub async fn opened(app: &common::TestApp, job: i64) -> String {
     let Reply {
@@ -113,7 +123,7 @@ async fn every_example_job_downloaded_and_imported_again_is_the_same_job() {
             .await;
         assert_eq!(status, 200);
         assert_eq!(jobfile::read(&v1).expect("the download reads"), expected);
-        let reply = upload(&app, &v1).await;
+        let reply = upload_as_next_version(&app, &v1).await;
         assert_eq!(reply.status, 303, "{name} imports: {}", reply.body);
         let v2 = app
             .engineer
@@ -147,7 +157,7 @@ async fn a_job_built_in_the_forms_downloads_as_a_file_that_imports_as_the_same_j
         .body;
     let built = jobfile::read(&text).expect("the built job is a valid job file");
     assert_eq!(built, working_job(&app, job).await);
-    assert_eq!(upload(&app, &text).await.status, 303);
+    assert_eq!(upload_as_next_version(&app, &text).await.status, 303);
     assert_eq!(working_job(&app, job).await, built);
 }
 

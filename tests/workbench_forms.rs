@@ -1,8 +1,12 @@
 //! The workbench's forms over plain HTTP: a form's URL opened with GET goes to the page of
-//! the form; the task form without script; a release that is not ready.
+//! the form; the task form without script; a release that is not ready; an import of a name
+//! that exists.
 
 use crate::common::spawn_app;
-use crate::workbench::{add_task, new_job, opened, task};
+use crate::workbench::{
+    add_task, job_named, new_job, opened, task, upload, upload_as_next_version, working_job,
+};
+use tandem::core::jobfile;
 use tandem::db::states::VersionStatus;
 
 #[tokio::test]
@@ -86,5 +90,83 @@ async fn a_job_without_tasks_is_flagged_not_ready_and_its_release_is_refused() {
     assert_eq!(
         app.db.versions(job).await.expect("v")[0].status,
         VersionStatus::Draft
+    );
+}
+
+#[tokio::test]
+async fn importing_a_file_of_an_existing_jobs_name_asks_before_storing_anything() {
+    let app = spawn_app().await;
+    let job = job_named(&app, "Connector box").await;
+    let text = app
+        .engineer
+        .get(&format!("/jobs/{job}/versions/1/job.toml"))
+        .await
+        .body;
+    let reply = upload(&app, &text).await;
+    assert_eq!(reply.status, 200, "a question, not a draft");
+    assert!(
+        reply
+            .body
+            .contains("There is a job named Connector box already")
+    );
+    assert!(
+        reply.body.contains("Connector box (copy)"),
+        "a name offered"
+    );
+    assert_eq!(
+        app.db.versions(job).await.expect("v").len(),
+        1,
+        "nothing stored"
+    );
+
+    // A new job under a name that is taken is asked again, naming the field.
+    let taken = app
+        .engineer
+        .post_multipart(
+            "/jobs/import",
+            &[
+                ("source", "", &text),
+                ("as", "", "new"),
+                ("name", "", "Gearbox cover"),
+            ],
+        )
+        .await;
+    assert_eq!(taken.status, 422);
+    assert!(
+        taken
+            .body
+            .contains("name: there is already a job named &#39;Gearbox cover&#39;"),
+        "{}",
+        taken.body
+    );
+    let copy = app
+        .engineer
+        .post_multipart(
+            "/jobs/import",
+            &[
+                ("source", "", &text),
+                ("as", "", "new"),
+                ("name", "", "Connector box B"),
+            ],
+        )
+        .await;
+    assert_eq!(copy.status, 303, "{}", copy.body);
+    let copied = job_named(&app, "Connector box B").await;
+    assert_eq!(copy.location(), format!("/jobs/{copied}"));
+    let mut expected = jobfile::read(&text).expect("valid");
+    expected.name = "Connector box B".into();
+    assert_eq!(working_job(&app, copied).await, expected);
+    assert_eq!(
+        app.db.versions(job).await.expect("v").len(),
+        1,
+        "the original is untouched"
+    );
+
+    let next = upload_as_next_version(&app, &text).await;
+    assert_eq!(next.status, 303, "{}", next.body);
+    assert_eq!(
+        app.db.versions(job).await.expect("v").len(),
+        2,
+        "its next version"
     );
 }

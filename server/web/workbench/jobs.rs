@@ -1,30 +1,25 @@
 //! `/jobs`: every job with its versions and status, the cells that offer it and its last
-//! run; a form for a new job and an upload of a job file or a job's archive (with its
-//! pictures and videos; an invalid file shows every problem with its line and stores
-//! nothing). `GET /jobs/{job}` shows the job page.
+//! run; a form for a new job and the import form ([`super::import`]). `GET /jobs/{job}`
+//! shows the job page.
 
 use askama::Template;
 use axum::Form;
-use axum::extract::multipart::{MultipartError, MultipartRejection};
-use axum::extract::{Multipart, Query, State};
+use axum::extract::{Query, State};
 use axum::http::StatusCode;
 use axum::response::{Html, IntoResponse, Response};
 use serde::Deserialize;
 
 use super::apply::page;
-use super::bundle;
 use super::forms::TaskInput;
 use super::forms::TemplateInput;
 use super::page::Extras;
 use super::trial::{self, TrialInput};
-use super::{problem_lines, to_job_page, working};
+use super::{to_job_page, working};
 use crate::auth::role::Role;
-use crate::core::intake::{self, name_problem};
+use crate::core::intake::name_problem;
 use crate::core::job::{Actor, ActorKind, Job};
 use crate::core::jobfile;
 use crate::db::audit::{Action, Record};
-use crate::db::versions::Saved;
-use crate::export::archive;
 use crate::web::AppState;
 use crate::web::error::WebError;
 use crate::web::identity::access::Person;
@@ -35,19 +30,8 @@ pub(crate) fn routes() -> Routes {
     Routes::new()
         .get("/jobs", Rule::Role(Role::Engineer), list)
         .post("/jobs", Rule::Role(Role::Engineer), create)
-        // Room for an archive with its pictures and videos.
-        .post_upload(
-            "/jobs/import",
-            Rule::Role(Role::Engineer),
-            import,
-            IMPORT_LIMIT,
-        )
-        .form_page("/jobs/import", Rule::Role(Role::Engineer), "/jobs")
         .get("/jobs/{job}", Rule::Role(Role::Engineer), show)
 }
-
-/// The largest job file or archive an import takes, in bytes.
-const IMPORT_LIMIT: usize = 64 * 1024 * 1024;
 
 pub(crate) struct JobItem {
     pub id: i64,
@@ -57,20 +41,38 @@ pub(crate) struct JobItem {
     pub last_run: String,
 }
 
+/// What the jobs page shows besides the list: the new job's name as typed and its
+/// mistake, an import's problems, or the question an import of an existing job's name asks.
+#[derive(Default)]
+pub(super) struct ListExtras {
+    pub name: String,
+    pub name_error: String,
+    pub import_problems: Vec<String>,
+    pub question: Option<ImportQuestion>,
+}
+
+/// An imported file names a job that exists: a new version of it, or a new job?
+pub(super) struct ImportQuestion {
+    /// The job that has the name.
+    pub job_id: i64,
+    pub name: String,
+    /// The file's text, sent again with the answer.
+    pub source: String,
+    /// The other name offered (or typed, with its mistake).
+    pub new_name: String,
+    pub new_name_error: String,
+}
+
 #[derive(Template)]
 #[template(path = "jobs.html")]
 struct JobsPage {
     jobs: Vec<JobItem>,
-    name: String,
-    name_error: String,
-    import_problems: Vec<String>,
+    extras: ListExtras,
 }
 
-async fn list_page(
+pub(super) async fn list_page(
     state: &AppState,
-    name: String,
-    name_error: String,
-    import_problems: Vec<String>,
+    extras: ListExtras,
     status: StatusCode,
 ) -> Result<Response, WebError> {
     let last_runs = state.db.last_runs().await?;
@@ -101,24 +103,12 @@ async fn list_page(
             last_run,
         });
     }
-    let page = JobsPage {
-        jobs,
-        name,
-        name_error,
-        import_problems,
-    };
+    let page = JobsPage { jobs, extras };
     Ok((status, Html(page.render()?)).into_response())
 }
 
 async fn list(State(state): State<AppState>) -> Result<Response, WebError> {
-    list_page(
-        &state,
-        String::new(),
-        String::new(),
-        Vec::new(),
-        StatusCode::OK,
-    )
-    .await
+    list_page(&state, ListExtras::default(), StatusCode::OK).await
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -139,15 +129,12 @@ async fn create(
         problem => problem,
     };
     if let Some(problem) = problem {
-        let error = format!("name: {problem}");
-        return list_page(
-            &state,
+        let extras = ListExtras {
+            name_error: format!("name: {problem}"),
             name,
-            error,
-            Vec::new(),
-            StatusCode::UNPROCESSABLE_ENTITY,
-        )
-        .await;
+            ..ListExtras::default()
+        };
+        return list_page(&state, extras, StatusCode::UNPROCESSABLE_ENTITY).await;
     }
     let job = Job {
         name: name.clone(),
@@ -174,142 +161,14 @@ async fn create(
     {
         Some(id) => Ok(to_job_page(id)),
         None => {
-            let error = format!("name: there is already a job named '{name}'");
-            list_page(
-                &state,
+            let extras = ListExtras {
+                name_error: format!("name: there is already a job named '{name}'"),
                 name,
-                error,
-                Vec::new(),
-                StatusCode::UNPROCESSABLE_ENTITY,
-            )
-            .await
+                ..ListExtras::default()
+            };
+            list_page(&state, extras, StatusCode::UNPROCESSABLE_ENTITY).await
         }
     }
-}
-
-/// An uploaded job file (field `file`) or pasted text (field `source`). A valid file
-/// becomes a new job's first draft, or the next draft of the job with its name.
-async fn import(
-    State(state): State<AppState>,
-    person: Person,
-    multipart: Result<Multipart, MultipartRejection>,
-) -> Result<Response, WebError> {
-    let read = match multipart {
-        Ok(multipart) => upload(multipart).await,
-        Err(rejection) => Err((
-            rejection.status(),
-            format!("the upload could not be read: {}", rejection.body_text()),
-        )),
-    };
-    let source = match read {
-        Ok(Upload::Text(source)) => source,
-        // A job's archive brings its pictures and videos with it (`bundle`).
-        Ok(Upload::Archive(bytes)) => match bundle::unpack(&state, &person, &bytes).await? {
-            Ok(text) => text,
-            Err(problems) => {
-                return refuse_import(&state, problems, StatusCode::UNPROCESSABLE_ENTITY).await;
-            }
-        },
-        Err((status, problem)) => return refuse_import(&state, vec![problem], status).await,
-    };
-    if source.trim().is_empty() {
-        let problem = "choose a job file to upload".to_string();
-        return refuse_import(&state, vec![problem], StatusCode::UNPROCESSABLE_ENTITY).await;
-    }
-    let (source, read) = state
-        .heavy
-        .run(move || {
-            let read = jobfile::read(&source);
-            (source, read)
-        })
-        .await?;
-    let job = match read {
-        Ok(job) => job,
-        Err(problems) => {
-            let problems = problem_lines(&problems);
-            return refuse_import(&state, problems, StatusCode::UNPROCESSABLE_ENTITY).await;
-        }
-    };
-    let imported = Record::new(&person.author(), Action::JobImported, &job.name);
-    let existing = state.db.job_named(&job.name).await?;
-    let id = match existing {
-        None => match state.db.create_job(&source, &job, &imported).await? {
-            Some(id) => id,
-            None => {
-                let problem = "the job was just created by someone else; upload again";
-                return refuse_import(&state, vec![problem.into()], StatusCode::CONFLICT).await;
-            }
-        },
-        Some(existing) => {
-            let w = working(&state, existing.id).await?;
-            match state
-                .db
-                .save_draft(existing.id, (w.row.id, w.row.revision), &source, &imported)
-                .await?
-            {
-                Saved::Saved { .. } => existing.id,
-                Saved::Conflict => {
-                    let problem = "the job changed while uploading; upload again";
-                    return refuse_import(&state, vec![problem.into()], StatusCode::CONFLICT).await;
-                }
-            }
-        }
-    };
-    Ok(to_job_page(id))
-}
-
-/// What an import form brought.
-enum Upload {
-    /// A job file's text (empty when no field held one).
-    Text(String),
-    /// A job's archive (`export::archive`).
-    Archive(Vec<u8>),
-}
-
-/// The job file or archive from the upload's `file` or `source` field (the last that is not
-/// blank), or the status and the problem to show: a job file over its limit, a field that
-/// is not UTF-8 (it is refused, not stored with replacement characters).
-async fn upload(mut multipart: Multipart) -> Result<Upload, (StatusCode, String)> {
-    let mut upload = Upload::Text(String::new());
-    let unreadable = |err: MultipartError| {
-        let problem = format!("the upload could not be read: {}", err.body_text());
-        (err.status(), problem)
-    };
-    while let Some(field) = multipart.next_field().await.map_err(unreadable)? {
-        let name = field.name().unwrap_or_default().to_string();
-        let bytes = field.bytes().await.map_err(unreadable)?;
-        if name != "file" && name != "source" {
-            continue;
-        }
-        if archive::is_archive(&bytes) {
-            upload = Upload::Archive(bytes.to_vec());
-            continue;
-        }
-        if bytes.len() > intake::MAX_FILE_BYTES {
-            let problem = format!(
-                "the upload is too large: a job file may have at most {} bytes (1 MiB)",
-                intake::MAX_FILE_BYTES
-            );
-            return Err((StatusCode::PAYLOAD_TOO_LARGE, problem));
-        }
-        let text = String::from_utf8(bytes.to_vec()).map_err(|err| {
-            let at = err.utf8_error().valid_up_to();
-            let problem = format!("{name}: the file is not text (UTF-8): byte {at} is not");
-            (StatusCode::UNPROCESSABLE_ENTITY, problem)
-        })?;
-        if !text.trim().is_empty() {
-            upload = Upload::Text(text);
-        }
-    }
-    Ok(upload)
-}
-
-async fn refuse_import(
-    state: &AppState,
-    problems: Vec<String>,
-    status: StatusCode,
-) -> Result<Response, WebError> {
-    list_page(state, String::new(), String::new(), problems, status).await
 }
 
 #[derive(Debug, Default, Deserialize)]

@@ -3,7 +3,7 @@
 //! for each action. Server-rendered pages that work without JavaScript; every form posts,
 //! and a good post that changes something redirects back (post/redirect/get).
 //!
-//! - [`jobs`]: the job list, a new job, import of a job file.
+//! - [`jobs`]: the job list, a new job; [`import`]: import of a job file or archive.
 //! - [`page`]: the job page (task table, drawing, forms, try-it panel) and its view model.
 //! - [`forms`]: reading the task, template and actor forms into the job model, each
 //!   mistake named by field.
@@ -22,6 +22,7 @@ pub(crate) mod capabilities;
 pub(crate) mod cells;
 pub(crate) mod edits;
 pub(crate) mod forms;
+pub(crate) mod import;
 pub(crate) mod jobs;
 pub(crate) mod operators;
 pub(crate) mod page;
@@ -43,6 +44,7 @@ use crate::web::identity::rules::Routes;
 pub(crate) fn routes() -> Routes {
     Routes::new()
         .merge(jobs::routes())
+        .merge(import::routes())
         .merge(edits::routes())
         .merge(versions::routes())
         .merge(bundle::routes())
