@@ -320,3 +320,62 @@ async fn importing_a_file_of_an_existing_jobs_name_asks_and_imports_it_as_a_new_
     .await;
     let _ = b.client.clone().close().await;
 }
+
+#[tokio::test]
+async fn an_engineer_undoes_an_edit_compares_two_versions_and_copies_one_as_a_new_job() {
+    let app = spawn_app().await;
+    let b = signed_in(&app, Role::Engineer).await;
+    let client = &b.client;
+    let job = app.job_id("Connector box").await;
+    client
+        .goto(&app.url(&format!("/jobs/{job}?edit=T2")))
+        .await
+        .expect("the job page opens");
+    fill(client, "task-description", "Place the casing").await;
+    click(client, "save-task").await;
+    wait_text(client, "job-status", "the new draft", |t| {
+        t.contains("version 2 (draft)")
+    })
+    .await;
+    fill(client, "task-id", "T99").await;
+    fill(client, "task-description", "One task too many").await;
+    fill(client, "task-actor", "operator").await;
+    click(client, "save-task").await;
+    wait_for(client, "task-T99").await;
+    click(client, "undo").await;
+    wait_text(client, "tasks", "the undo", |t| !t.contains("T99")).await;
+    assert!(
+        text(client, "tasks").await.contains("Place the casing"),
+        "the edit before stays"
+    );
+
+    click(client, "compare-versions").await;
+    let table = wait_text(client, "comparison", "the comparison", |t| !t.is_empty()).await;
+    assert!(table.contains("Version 1"), "{table}");
+    assert!(table.contains("T2 description"), "{table}");
+    assert!(
+        table.contains("Pick and place casing"),
+        "version 1's side: {table}"
+    );
+    assert!(
+        table.contains("Place the casing"),
+        "version 2's side: {table}"
+    );
+
+    client
+        .goto(&app.url(&format!("/jobs/{job}")))
+        .await
+        .expect("the job page");
+    click(client, "copy-job").await;
+    fill(client, "copy-name", "Connector box, right").await;
+    click(client, "copy").await;
+    wait_text(client, "job-name", "the copy", |t| {
+        t == "Connector box, right"
+    })
+    .await;
+    assert!(
+        text(client, "tasks").await.contains("Place the casing"),
+        "the draft copied"
+    );
+    let _ = b.client.clone().close().await;
+}

@@ -170,3 +170,40 @@ async fn importing_a_file_of_an_existing_jobs_name_asks_before_storing_anything(
         "its next version"
     );
 }
+
+#[tokio::test]
+async fn a_copy_under_a_taken_name_and_an_undo_with_nothing_to_undo_are_refused_in_words() {
+    let app = spawn_app().await;
+    let job = job_named(&app, "Connector box").await;
+    let reply = app
+        .engineer
+        .post_form(
+            &format!("/jobs/{job}/versions/1/copy"),
+            &[("name", "Gearbox cover")],
+        )
+        .await;
+    assert_eq!(reply.status, 422);
+    assert!(
+        reply
+            .body
+            .contains("name: there is already a job named &#39;Gearbox cover&#39;"),
+        "{}",
+        reply.body
+    );
+    let opened = opened(&app, job).await;
+    let reply = app
+        .engineer
+        .post_form(&format!("/jobs/{job}/undo"), &[("opened", &opened)])
+        .await;
+    assert_eq!(reply.status, 422, "a released version has no edit to undo");
+    assert!(
+        reply
+            .body
+            .contains("there is no edit of this draft to undo")
+    );
+    assert_eq!(
+        app.db.versions(job).await.expect("v").len(),
+        1,
+        "nothing stored"
+    );
+}

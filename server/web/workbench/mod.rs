@@ -11,6 +11,8 @@
 //!   [`apply`], which checks the revision the engineer opened and the job's rules before
 //!   anything is stored. [`release`]: releasing a draft, retiring a version.
 //! - [`versions`]: a version's page (what changed since the previous) and its downloads;
+//!   [`compare`]: any two versions side by side; [`copy`]: a new job from a version;
+//!   [`undo`]: a draft's last edit undone;
 //!   [`bundle`]: a version with its pictures and videos as one archive, and its import.
 //! - [`trial`]: the "try it" simulation. [`cells`], [`operators`]: management pages;
 //!   [`robot_tokens`]: a robot's credential on `/cells`.
@@ -20,6 +22,8 @@ pub(crate) mod apply;
 pub(crate) mod bundle;
 pub(crate) mod capabilities;
 pub(crate) mod cells;
+pub(crate) mod compare;
+pub(crate) mod copy;
 pub(crate) mod edits;
 pub(crate) mod forms;
 pub(crate) mod import;
@@ -29,6 +33,7 @@ pub(crate) mod page;
 pub(crate) mod release;
 pub(crate) mod robot_tokens;
 pub(crate) mod trial;
+pub(crate) mod undo;
 pub(crate) mod versions;
 
 use axum::response::{IntoResponse, Redirect, Response};
@@ -47,6 +52,9 @@ pub(crate) fn routes() -> Routes {
         .merge(import::routes())
         .merge(edits::routes())
         .merge(versions::routes())
+        .merge(compare::routes())
+        .merge(copy::routes())
+        .merge(undo::routes())
         .merge(bundle::routes())
         .merge(cells::routes())
         .merge(robot_tokens::routes())

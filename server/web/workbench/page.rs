@@ -111,6 +111,8 @@ pub(crate) struct JobPage {
     pub version: i64,
     pub status: VersionStatus,
     pub opened: String,
+    /// A draft with an edit to undo (a revision before the one shown).
+    pub can_undo: bool,
     pub versions: Vec<VersionItem>,
     pub tasks: Vec<TaskRow>,
     pub templates: Vec<TemplateRow>,
@@ -205,6 +207,7 @@ pub(crate) fn render(
         version: working.row.version,
         status: working.row.status,
         opened: working.opened(),
+        can_undo: working.row.is_draft() && working.row.revision > 1,
         versions: versions
             .iter()
             .map(|v| VersionItem {

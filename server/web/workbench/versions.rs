@@ -4,7 +4,7 @@
 
 use askama::Template;
 use axum::extract::{Query, State};
-use axum::http::header;
+use axum::http::{StatusCode, header};
 use axum::response::{Html, IntoResponse, Response};
 use serde::Deserialize;
 
@@ -73,8 +73,17 @@ struct VersionPage {
     drawing: Markup,
     /// The cells that run this version, "" when none does.
     run_by: String,
+    extras: VersionExtras,
+}
+
+/// What the version page shows besides the version.
+#[derive(Default)]
+pub(super) struct VersionExtras {
     /// Opened right after its release: say what was released and offer the next steps.
-    released_now: bool,
+    pub released_now: bool,
+    /// The copy form's name as typed, and its mistake.
+    pub copy_name: String,
+    pub copy_error: String,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -105,22 +114,39 @@ async fn show(
     job: JobId,
     version: VersionNo,
     Query(query): Query<VersionQuery>,
-) -> Result<Html<String>, WebError> {
-    let (versions, row) = find(&state, &job, &version).await?;
+) -> Result<Response, WebError> {
+    let extras = VersionExtras {
+        released_now: query.released.is_some(),
+        ..VersionExtras::default()
+    };
+    version_response(&state, (&job, &version), extras, StatusCode::OK).await
+}
+
+/// The version page of `job`'s `version`, with `extras`.
+pub(super) async fn version_response(
+    state: &AppState,
+    (job, version): (&JobId, &VersionNo),
+    mut extras: VersionExtras,
+    status: StatusCode,
+) -> Result<Response, WebError> {
+    let (versions, row) = find(state, job, version).await?;
     let offered_by = state.db.cells_offering(job.0).await?;
     let run_by = run_by(&versions, row.version, &offered_by);
-    let released_now = query.released.is_some() && row.status == VersionStatus::Released;
+    extras.released_now &= row.status == VersionStatus::Released;
     let previous = versions
         .into_iter()
         .filter(|v| v.version < row.version)
         .max_by_key(|v| v.version);
     let page = state.heavy.run(move || {
         let mut page = version_page(&row, previous.as_ref())?;
+        if extras.copy_name.is_empty() {
+            extras.copy_name = format!("{} (copy)", page.name);
+        }
         page.run_by = run_by;
-        page.released_now = released_now;
+        page.extras = extras;
         Ok::<_, WebError>(page.render()?)
     });
-    Ok(Html(page.await??))
+    Ok((status, Html(page.await??)).into_response())
 }
 
 /// The version page: read both versions, what changed, the drawing (heavy work).
@@ -158,7 +184,7 @@ fn version_page(row: &VersionRow, previous: Option<&VersionRow>) -> Result<Versi
             export::draw(&job)
         },
         run_by: String::new(),
-        released_now: false,
+        extras: VersionExtras::default(),
     };
     Ok(page)
 }
