@@ -142,7 +142,7 @@ async fn a_cycle_closed_in_the_form_is_named_in_the_summary() {
     add_task(client, "T2", "T1").await;
     wait_for(client, "task-T2").await;
     client
-        .find(Locator::Css("#task-T1 a"))
+        .find(Locator::Css("#task-T1 a[href*=\"edit=\"]"))
         .await
         .expect("an Edit link")
         .click()

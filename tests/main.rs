@@ -19,6 +19,7 @@ mod browser_plant;
 mod browser_review;
 mod browser_station;
 mod browser_workbench;
+mod browser_workbench_drawing;
 mod browser_workbench_forms;
 mod crash_loop;
 mod escaping;

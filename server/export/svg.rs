@@ -16,14 +16,24 @@ const COL_W: f64 = 210.0;
 const ROW_H: f64 = 70.0;
 const MARGIN: f64 = 30.0;
 const HEADER: f64 = 34.0;
-const LEGEND: f64 = 64.0;
+/// Room for the actors' line and one line per mark the drawing uses.
+const LEGEND: f64 = 40.0 + 16.0 * MARKS.len() as f64;
+/// The legend's lines, each short enough for the narrowest drawing ([`MIN_WIDTH`]).
+const MARKS: [&str; 4] = [
+    "An arc joins the edges of an AND.",
+    "OR marks a task with alternatives.",
+    "A double border marks a final task.",
+    "A dashed box groups the first tasks of competing alternatives.",
+];
+/// The legend's longest line at 12 px, so it is never cut off.
+const MIN_WIDTH: f64 = 480.0;
 const HUMAN_COLOURS: [&str; 4] = ["#4e79a7", "#59a14f", "#76b7b2", "#b07aa1"];
 const ROBOT_COLOURS: [&str; 4] = ["#f28e2b", "#e15759", "#edc948", "#9c755f"];
 
 /// The drawing of a job, a standalone SVG document.
 pub(crate) fn draw(job: &Job) -> Markup {
     let l = layout(job);
-    let width = MARGIN * 2.0 + COL_W * l.columns.max(1) as f64 - (COL_W - NODE_W);
+    let width = (MARGIN * 2.0 + COL_W * l.columns.max(1) as f64 - (COL_W - NODE_W)).max(MIN_WIDTH);
     let height = MARGIN * 2.0 + HEADER + ROW_H * l.rows.max(1) as f64 + LEGEND;
     let mut svg = Svg::new(
         width,
@@ -94,6 +104,8 @@ pub(crate) fn draw(job: &Job) -> Markup {
                 ("class", &class),
                 ("data-id", &task.id),
                 ("data-actor", &task.actor),
+                // Reachable by keyboard: its title (the whole description) on focus.
+                ("tabindex", &0),
             ],
         );
         svg.element(
@@ -338,11 +350,17 @@ fn legend(svg: &mut Svg, job: &Job, top: f64) {
         );
         x += 30.0 + 8.0 * (actor.id.chars().count() + actor.kind.as_str().len()) as f64;
     }
-    svg.element(
-        "text",
-        &[("x", &MARGIN), ("y", &D1(y + 22.0)), ("fill", &"#444")],
-        "An arc joins the edges of an AND; OR marks a task with alternatives; a double border marks a final task; a dashed box groups the first tasks of competing alternatives.",
-    );
+    for (n, mark) in MARKS.iter().enumerate() {
+        svg.element(
+            "text",
+            &[
+                ("x", &MARGIN),
+                ("y", &D1(y + 22.0 + 16.0 * n as f64)),
+                ("fill", &"#444"),
+            ],
+            *mark,
+        );
+    }
 }
 
 fn colour<'a>(job: &Job, actor: &str) -> &'a str {
