@@ -379,3 +379,36 @@ async fn an_engineer_undoes_an_edit_compares_two_versions_and_copies_one_as_a_ne
     );
     let _ = b.client.clone().close().await;
 }
+
+#[tokio::test]
+async fn a_capability_file_uploaded_from_disk_gives_its_cost_table() {
+    let app = spawn_app().await;
+    let b = signed_in(&app, Role::Engineer).await;
+    let client = &b.client;
+    let reference = include_str!("../examples/aluminium-structure.capabilities.toml");
+    let dir = tempfile::tempdir().expect("a temp dir");
+    let file = dir.path().join("cell.capabilities.toml");
+    std::fs::write(&file, reference).expect("written");
+    client
+        .goto(&app.url("/capabilities"))
+        .await
+        .expect("the cost page opens");
+    fill(client, "capabilities-text", "").await;
+    client
+        .find(Locator::Id("capabilities-file"))
+        .await
+        .expect("the file field")
+        .send_keys(&file.display().to_string())
+        .await
+        .expect("the file is chosen");
+    click(client, "work-out").await;
+    wait_for(client, "cost-table").await;
+    let row = text(client, "action-place-sp").await;
+    assert!(row.ends_with("panda"), "{row}");
+    assert_eq!(
+        value(client, "capabilities-text").await.trim(),
+        reference.trim(),
+        "the uploaded file is shown in the form"
+    );
+    let _ = b.client.clone().close().await;
+}

@@ -7,14 +7,12 @@
 use std::sync::Arc;
 
 use askama::Template;
-use axum::Form;
-use axum::extract::State;
-use axum::extract::rejection::FormRejection;
+use axum::extract::{Request, State};
 use axum::http::{StatusCode, header};
 use axum::response::{Html, IntoResponse, Response};
-use serde::Deserialize;
 use tokio::sync::Semaphore;
 
+use super::capability_form::posted_text;
 use super::problem_lines;
 use super::versions::download;
 use crate::auth::role::Role;
@@ -154,12 +152,6 @@ async fn show() -> Result<Response, WebError> {
     CapabilitiesPage::new(EXAMPLE.to_string()).respond(StatusCode::OK)
 }
 
-#[derive(Debug, Default, Deserialize)]
-#[serde(default)]
-struct CapabilitiesInput {
-    text: String,
-}
-
 fn too_long() -> Vec<String> {
     vec![format!(
         "the text is longer than {} KiB; a capability file describes one cell and one job",
@@ -168,11 +160,8 @@ fn too_long() -> Vec<String> {
 }
 
 #[tracing::instrument(skip_all)]
-async fn work_out(
-    State(state): State<AppState>,
-    form: Result<Form<CapabilitiesInput>, FormRejection>,
-) -> Result<Response, WebError> {
-    match table_of(&state, form).await? {
+async fn work_out(State(state): State<AppState>, request: Request) -> Result<Response, WebError> {
+    match table_of(&state, request).await? {
         Ok((text, table)) => CapabilitiesPage {
             table: Some(view(&table)),
             ..CapabilitiesPage::new(text)
@@ -187,9 +176,9 @@ async fn work_out(
 #[tracing::instrument(skip_all)]
 async fn download_instance(
     State(state): State<AppState>,
-    form: Result<Form<CapabilitiesInput>, FormRejection>,
+    request: Request,
 ) -> Result<Response, WebError> {
-    match table_of(&state, form).await? {
+    match table_of(&state, request).await? {
         Ok((_, table)) => Ok(download(
             "application/json",
             "capability-instance.json".into(),
@@ -202,20 +191,19 @@ async fn download_instance(
 /// The posted text and its table, or the page that refuses it.
 async fn table_of(
     state: &AppState,
-    form: Result<Form<CapabilitiesInput>, FormRejection>,
+    request: Request,
 ) -> Result<Result<(String, Table), Response>, WebError> {
-    let text = match form {
-        Ok(Form(input)) => input.text,
+    let text = match posted_text(request).await {
+        Ok(text) => text,
         // A body over axum's limit never reaches the form; it is too long all the same.
-        Err(rejection) if rejection.status() == StatusCode::PAYLOAD_TOO_LARGE => {
+        Err((StatusCode::PAYLOAD_TOO_LARGE, _)) => {
             return CapabilitiesPage::refused(String::new(), too_long())
                 .respond(StatusCode::PAYLOAD_TOO_LARGE)
                 .map(Err);
         }
-        Err(rejection) => {
-            let problem = format!("the form could not be read: {}", rejection.body_text());
+        Err((status, problem)) => {
             return CapabilitiesPage::refused(String::new(), vec![problem])
-                .respond(rejection.status())
+                .respond(status)
                 .map(Err);
         }
     };

@@ -16,11 +16,13 @@
 //!   [`bundle`]: a version with its pictures and videos as one archive, and its import.
 //! - [`trial`]: the "try it" simulation. [`cells`], [`operators`]: management pages;
 //!   [`robot_tokens`]: a robot's credential on `/cells`.
-//! - [`capabilities`]: the capability-aware cost table of a pasted capability file.
+//! - [`capabilities`]: the capability-aware cost table of a pasted or uploaded capability
+//!   file ([`capability_form`]).
 
 pub(crate) mod apply;
 pub(crate) mod bundle;
 pub(crate) mod capabilities;
+pub(crate) mod capability_form;
 pub(crate) mod cells;
 pub(crate) mod compare;
 pub(crate) mod copy;
