@@ -188,8 +188,14 @@ pub(crate) async fn enforce(
             }
         }
     }
+    let roles = caller.person.as_ref().map(|p| p.roles);
+    let path = parts.uri.path().to_string();
     parts.extensions.insert(caller);
-    next.run(Request::from_parts(parts, body)).await
+    let response = next.run(Request::from_parts(parts, body)).await;
+    match roles {
+        Some(roles) => super::nav::fill(response, roles, &path).await,
+        None => response,
+    }
 }
 
 fn caller(parts: &Parts) -> Result<&Caller, WebError> {

@@ -3,12 +3,14 @@
 //! and checks their sessions; [`cookies`] are the two cookies that carry the tokens.
 //! [`rules`] is the route table (every route with its rule); [`access`] enforces the rules
 //! and gives handlers their identities (`Person`, `Station`); [`refused`] is the page a
-//! device that is not the cell's station gets.
+//! device that is not the cell's station gets; [`nav`] is the navigation a person's roles
+//! may open.
 
 pub(crate) mod access;
 pub(crate) mod cookies;
 pub(crate) mod cross_site;
 pub(crate) mod gate;
+pub mod nav;
 pub(crate) mod refused;
 pub mod rules;
 
