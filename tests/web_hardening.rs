@@ -96,13 +96,8 @@ async fn a_request_answered_before_its_body_is_read_says_the_connection_closes_a
             400,
             true,
         ),
-        (
-            &app.engineer,
-            "/capabilities",
-            "multipart/form-data; boundary=a",
-            415,
-            true,
-        ),
+        // The cost page takes a form or an upload (multipart), not plain text.
+        (&app.engineer, "/capabilities", "text/plain", 415, true),
         (
             &app.http,
             "/jobs/import",
