@@ -41,7 +41,7 @@ pub(super) struct ServeArgs {
     #[arg(long, value_name = "SECONDS")]
     robot_grace: Option<String>,
     /// Publish run events to the plant's MQTT broker, e.g. mqtt://broker:1883 (setting
-    /// `mqtt.url`; docs/plant.md).
+    /// `mqtt.url`; docs/integration.md).
     #[arg(long, value_name = "URL")]
     mqtt: Option<String>,
     /// Any setting, as KEY=VALUE (repeatable), e.g. --set expertise.promote_after=3.

@@ -1,4 +1,4 @@
-//! The outbox of messages for the plant's MQTT broker (docs/plant.md). A cell's messages are
+//! The outbox of messages for the plant's MQTT broker (docs/integration.md). A cell's messages are
 //! written by the group-commit writer in the transaction of the run event they tell of, so
 //! a message exists exactly when its event does, whatever the broker is doing; the
 //! publisher (`plant::publisher`) reads them in id order and deletes each once the broker

@@ -1,4 +1,4 @@
-//! The messages Tandem publishes to the plant's broker, as docs/plant.md documents them
+//! The messages Tandem publishes to the plant's broker, as docs/integration.md documents them
 //! (topics and payloads are a contract with the plant's MES and dashboards: change both
 //! together). Built by the cell from what it logs, so every message comes from one logged
 //! event; the outbox adds each message's `"id"`. Pure: no clock, no I/O.

@@ -3,7 +3,7 @@
 //!
 //! - [`orders`]: an order as the plant gives it, checked field by field; [`csv`]: orders
 //!   from an uploaded file, each problem named by its line.
-//! - [`messages`]: the topics and payloads (the contract docs/plant.md documents), built by
+//! - [`messages`]: the topics and payloads (the contract docs/integration.md documents), built by
 //!   the cell from what it logs; they wait in the outbox (`db::outbox`).
 //! - [`publisher`]: the task that sends the outbox to the broker; [`settings`]: how to
 //!   reach it.

@@ -1,5 +1,5 @@
 //! The publisher: one task that sends the outbox to the plant's broker, oldest first, QoS 1,
-//! and deletes each message once the broker has acknowledged it (docs/plant.md). Nothing a
+//! and deletes each message once the broker has acknowledged it (docs/integration.md). Nothing a
 //! cell does waits for it: cells only write the outbox. While the broker is away the
 //! messages wait in the database; after a reconnect (or a restart of Tandem) the
 //! unacknowledged ones are sent again from the oldest, so every message arrives at least

@@ -1,4 +1,4 @@
-//! How Tandem reaches the plant's MQTT broker (docs/plant.md, docs/settings.md): off unless
+//! How Tandem reaches the plant's MQTT broker (docs/integration.md, docs/settings.md): off unless
 //! a broker address is given. Owns reading the address (`mqtt://host:port`).
 
 use std::time::Duration;
@@ -14,7 +14,7 @@ pub struct Broker {
 
 impl Broker {
     /// `mqtt://host[:port]` (1883 when no port is given). `mqtts://` is refused by name:
-    /// this build carries no TLS stack (docs/plant.md says how to reach a TLS broker).
+    /// this build carries no TLS stack (docs/integration.md says how to reach a TLS broker).
     pub fn parse(text: &str) -> Result<Broker, String> {
         let rest = match text.split_once("://") {
             Some(("mqtt" | "tcp", rest)) => rest,

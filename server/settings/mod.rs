@@ -44,7 +44,7 @@ pub struct Settings {
     pub heavy_work: HeavyWork,
     /// Sessions, stations, cookies, the proxy in front, sign-in limits (docs/security.md).
     pub access: AccessSettings,
-    /// The plant's MQTT broker, off by default (docs/plant.md).
+    /// The plant's MQTT broker, off by default (docs/integration.md).
     pub mqtt: MqttSettings,
 }
 

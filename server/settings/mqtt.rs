@@ -1,4 +1,4 @@
-//! The settings of the plant's MQTT broker (docs/plant.md): its address, the topic prefix,
+//! The settings of the plant's MQTT broker (docs/integration.md): its address, the topic prefix,
 //! the client id and credentials, how long to wait at most between attempts to reach it.
 
 use super::Key;
