@@ -25,6 +25,8 @@
 //!   `tandem.toml`, the environment and the flags.
 //! - [`plant`] is Tandem in the plant: work orders, serial numbers, a product's trace, and
 //!   the run events published to the plant's MQTT broker.
+//! - [`floor`] is the supervisor's floor: the plant's time zone and shift hours, and the
+//!   calls for help from the stations.
 //! - [`panda`] is the simulated Franka Panda, a WebSocket client like a real robot driver.
 //!
 //! The public surface is what the binary, the integration tests and the benches use; the
@@ -38,6 +40,7 @@ pub mod cli;
 pub mod core;
 pub mod db;
 pub mod export;
+pub mod floor;
 pub mod panda;
 pub mod planner;
 pub mod plant;

@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::core::recovery::RecoveryKind;
 use crate::core::status::{InstructionKind, RunStatus};
+use crate::floor::help::HelpReason;
 
 /// The largest text frame either side accepts; larger ones close the connection.
 pub const MAX_MESSAGE_BYTES: usize = 64 * 1024;
@@ -129,6 +130,12 @@ pub enum FromHmi {
     Abort {
         reason: String,
     },
+    /// Call a supervisor (docs/floor.md): why, from the short list, and an optional note.
+    CallHelp {
+        reason: HelpReason,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        note: Option<String>,
+    },
     /// The operator answered the inactivity warning: still here.
     StillHere,
     Heartbeat,
@@ -172,6 +179,26 @@ pub struct Snapshot {
     /// The station connection that confirms steps (an opaque number), if one does.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub confirmer: Option<u64>,
+    /// The cell's call for help not yet resolved (docs/floor.md).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub help: Option<HelpView>,
+}
+
+/// A call for help as the station and the board show it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct HelpView {
+    pub id: i64,
+    pub reason: HelpReason,
+    /// The reason in words.
+    pub words: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub note: Option<String>,
+    pub raised_by: String,
+    /// ms since 1970.
+    pub raised_at: i64,
+    /// The supervisor who said they are coming.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub coming: Option<String>,
 }
 
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -220,6 +247,9 @@ pub struct RunView {
     /// While the run waits for a supervisor: what for, and who was told.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub held: Option<Held>,
+    /// When the run started, ms since 1970.
+    #[serde(default)]
+    pub started_at: i64,
 }
 
 /// A run waiting for a supervisor (its `reason` says why).

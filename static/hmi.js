@@ -148,7 +148,7 @@
   }
 
   function dialogOpen() {
-    return !$("problem-dialog").hidden || !$("abort-dialog").hidden;
+    return !$("problem-dialog").hidden || !$("abort-dialog").hidden || !$("help-dialog").hidden;
   }
 
   function render() {
@@ -159,6 +159,7 @@
     const acting = signedIn && confirms;
     $("read-only").hidden = !signedIn || confirms;
     $("abort").hidden = !(open && acting);
+    helpStatus(snapshot.help, acting);
     $("start-run").disabled = !acting;
     startWarning();
     const ins = current();
@@ -245,6 +246,49 @@
         ", which is not connected. A run started now stops where it needs the robot, and goes on when it is back."
       : "";
   }
+
+  // Call for help: a reason from the short list and an optional note; the board shows it
+  // at once, and this screen shows who is coming once a supervisor answers.
+  let helpReason = "";
+  function helpStatus(help, acting) {
+    $("call-help").hidden = !acting || !!help;
+    const box = $("help-status");
+    box.hidden = !help;
+    if (help) {
+      box.textContent = help.coming
+        ? "Help is coming: " + help.coming + "."
+        : "Help called (" + help.words + "). A supervisor has been told.";
+      box.classList.toggle("coming", !!help.coming);
+      $("help-dialog").hidden = true;
+    }
+  }
+  function openHelp() {
+    helpReason = "";
+    $("help-note").value = "";
+    $("help-needs").hidden = true;
+    document.querySelectorAll("#help-reasons .reason").forEach(function (b) { b.classList.remove("chosen"); });
+    $("help-dialog").hidden = false;
+    doneButton();
+  }
+  document.querySelectorAll("#help-reasons .reason").forEach(function (b) {
+    b.addEventListener("click", function () {
+      helpReason = b.dataset.reason;
+      document.querySelectorAll("#help-reasons .reason").forEach(function (x) { x.classList.toggle("chosen", x === b); });
+      $("help-needs").hidden = true;
+    });
+  });
+  $("help-send").addEventListener("click", function () {
+    if (!helpReason) {
+      $("help-needs").hidden = false;
+      return;
+    }
+    const note = $("help-note").value.trim();
+    send({ type: "call_help", reason: helpReason, note: note || undefined });
+    $("help-dialog").hidden = true;
+    doneButton();
+  });
+  $("help-cancel").addEventListener("click", function () { $("help-dialog").hidden = true; doneButton(); });
+  $("call-help").addEventListener("click", openHelp);
 
   // Abort: a confirmation with preset reasons, never without one.
   let abortReason = "";

@@ -30,6 +30,12 @@ pub enum CellError {
     NoReason,
     #[error("run {0} is not waiting for a supervisor")]
     NotWaiting(i64),
+    #[error("help was called already; the board shows it")]
+    HelpOpen,
+    #[error("call {0} for help is not open here (answered or resolved already)")]
+    NoSuchCall(i64),
+    #[error("{0}")]
+    BadHelp(String),
     /// The database refused or failed the write (or a read it needed); the details are in
     /// the log, the sender may try again.
     #[error("the change could not be saved; try again")]

@@ -6,6 +6,7 @@
 //! - [`operator`]: starting runs, Done and problem reports, aborts. [`robots`]: robot
 //!   connections and goals. [`supervisor`]: a run waiting for a supervisor, resumed.
 //!   [`plant`]: a run's work order and serial, and the messages for the plant's broker.
+//!   [`help`]: the station's call for help, answered from the board.
 //! - [`live`]: a run plus the shell's bookkeeping (instruction ids), planned then committed;
 //!   [`tally`]: the operator's executions weighed for the expertise rule as they end.
 //! - [`view`]: what the station screen shows. [`error`]: what a command can fail with.
@@ -15,6 +16,7 @@
 
 pub(crate) mod confirmer;
 pub(crate) mod error;
+pub(crate) mod help;
 pub mod live;
 pub(crate) mod operator;
 pub(crate) mod plant;
@@ -34,6 +36,8 @@ pub(crate) use self::error::CellError;
 use crate::core::expertise::Rule;
 use crate::core::hold::Resume;
 use crate::db::Db;
+use crate::db::help_calls::HelpStep;
+use crate::floor::help::HelpReason;
 use crate::plant::messages::Topics;
 use crate::protocol::{FromRobot, Snapshot, ToRobot};
 
@@ -84,6 +88,20 @@ pub enum Command {
     Resume {
         run: i64,
         how: Resume,
+        reply: Reply,
+    },
+    /// The operator at the station calls for help (docs/floor.md).
+    CallHelp {
+        by: String,
+        reason: HelpReason,
+        note: Option<String>,
+        reply: Reply,
+    },
+    /// A supervisor acknowledges or resolves the cell's call for help `call`.
+    AnswerHelp {
+        call: i64,
+        step: HelpStep,
+        by: String,
         reply: Reply,
     },
     /// A station's connection `conn` asks to be the one that confirms the cell's steps.

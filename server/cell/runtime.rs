@@ -15,6 +15,7 @@ use crate::core::job::ActorKind;
 use crate::core::policy::Policy;
 use crate::core::presence::Presence;
 use crate::core::scheduler::Event;
+use crate::db::help_calls::HelpCallRow;
 use crate::db::{Db, events, now_ms};
 use crate::plant::messages::RunTag;
 use crate::protocol::{RunView, Snapshot, ToRobot};
@@ -48,6 +49,8 @@ pub(super) struct Cell {
     pub snapshot: watch::Sender<Snapshot>,
     /// What the plant's messages name of the live run (docs/plant.md).
     pub tag: Option<RunTag>,
+    /// The cell's call for help not yet resolved.
+    pub help: Option<HelpCallRow>,
 }
 
 /// Loads a cell, rebuilds its last run and starts its task.
@@ -74,9 +77,11 @@ pub(crate) async fn spawn(
         confirmer: None,
         snapshot,
         tag: None,
+        help: None,
     };
     cell.reload().await?;
     cell.restore().await?;
+    cell.help = cell.db.open_help_call(id).await?;
     cell.publish();
     tokio::spawn(cell.serve(rx));
     Ok(CellHandle {
@@ -170,6 +175,22 @@ impl Cell {
             Command::Release { conn } => self.release(conn),
             Command::Resume { run, how, reply } => {
                 let _ = reply.send(self.resume(run, how).await);
+            }
+            Command::CallHelp {
+                by,
+                reason,
+                note,
+                reply,
+            } => {
+                let _ = reply.send(self.call_help(by, reason, note).await);
+            }
+            Command::AnswerHelp {
+                call,
+                step,
+                by,
+                reply,
+            } => {
+                let _ = reply.send(self.answer_help(call, step, by).await);
             }
             Command::LevelSet {
                 operator,
@@ -341,6 +362,7 @@ impl Cell {
                 }
             }),
             confirmer: self.confirmer.map(|c| c.conn),
+            help: self.help.as_ref().map(view::help_view),
         };
         self.snapshot.send_if_modified(|now| {
             let changed = *now != next;

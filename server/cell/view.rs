@@ -7,7 +7,8 @@ use super::live::LiveRun;
 use crate::core::job::ActorKind;
 use crate::core::scheduler::{RunTask, Status, TaskState};
 use crate::core::status::{InstructionKind, RunStatus};
-use crate::protocol::{Held, Instruction, Phase, RobotView, RobotWork, RunView};
+use crate::db::help_calls::HelpCallRow;
+use crate::protocol::{Held, HelpView, Instruction, Phase, RobotView, RobotWork, RunView};
 
 /// The run as the screen shows it; `told`: the supervisors told that it waits for one.
 pub(crate) fn run_view(live: &LiveRun, told: &[String]) -> RunView {
@@ -80,6 +81,7 @@ pub(crate) fn run_view(live: &LiveRun, told: &[String]) -> RunView {
         // The run's work order and serial are the cell's to add (`runtime::publish`).
         order: None,
         serial: None,
+        started_at: live.started_at,
     }
 }
 
@@ -132,4 +134,17 @@ fn is_human(live: &LiveRun, actor: &str) -> bool {
     live.job
         .actor(actor)
         .is_some_and(|a| a.kind == ActorKind::Human)
+}
+
+/// The cell's open call for help as the screens show it.
+pub(crate) fn help_view(call: &HelpCallRow) -> HelpView {
+    HelpView {
+        id: call.id,
+        reason: call.reason,
+        words: call.reason.words().to_string(),
+        note: call.note.clone(),
+        raised_by: call.raised_by.clone(),
+        raised_at: call.raised_at,
+        coming: call.acknowledged_by.clone(),
+    }
 }

@@ -40,6 +40,20 @@ pub(crate) struct Replayed {
     pub recoveries: usize,
     /// The run after its last logged event: running, blocked, finished or aborted.
     pub status: Status,
+    /// When the run stood still: blocked or waiting for a supervisor, from and until
+    /// (seconds from the start; `None`: it still does).
+    pub stopped: Vec<(f64, Option<f64>)>,
+}
+
+/// Notes the run's standing still or going on after an event at `at`.
+fn note_stopped(run: &Run, at: f64, stopped: &mut Vec<(f64, Option<f64>)>) {
+    let still = matches!(run.status(), Status::Blocked(_) | Status::Held { .. });
+    match stopped.last_mut() {
+        Some((_, end @ None)) if !still => *end = Some(at),
+        Some((_, None)) => {}
+        _ if still => stopped.push((at, None)),
+        _ => {}
+    }
 }
 
 /// When `task` of `run` became ready, given when tasks ended; `now` if its precedence is
@@ -69,8 +83,10 @@ pub(crate) fn replay(
         dispatches: Vec::new(),
         recoveries: 0,
         status: run.status().clone(),
+        stopped: Vec::new(),
     };
     stamp(&run, &first, 0.0, (&ended, &joined), &mut out);
+    note_stopped(&run, 0.0, &mut out.stopped);
     for (at, event) in events {
         match &event {
             Event::Done { task }
@@ -88,6 +104,7 @@ pub(crate) fn replay(
         run.set_clock(at);
         let decisions = run.handle(event)?;
         stamp(&run, &decisions, at, (&ended, &joined), &mut out);
+        note_stopped(&run, at, &mut out.stopped);
     }
     out.status = run.status().clone();
     Ok(out)

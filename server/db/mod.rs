@@ -12,6 +12,7 @@
 //! [`api_tokens`], [`secrets`] (the server's own keys) and [`audit`] (who changed what).
 //! The plant (docs/plant.md): [`orders`] (work orders, serials, a product's trace) and
 //! [`outbox`] (messages for the MQTT broker, written with the events they tell of).
+//! The floor (docs/floor.md): [`help_calls`] (calls for help from the stations).
 
 pub mod accounts;
 pub mod api_tokens;
@@ -19,6 +20,7 @@ pub mod audit;
 pub(crate) mod cells;
 pub(crate) mod credentials;
 pub(crate) mod events;
+pub mod help_calls;
 pub(crate) mod jobs;
 pub mod levels;
 pub mod media;

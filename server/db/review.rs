@@ -53,6 +53,8 @@ pub struct ReviewRow {
     /// one that ended before they were stored).
     pub operator_failures: Option<i64>,
     pub time_ratio: Option<f64>,
+    /// The work order it was built for (docs/plant.md).
+    pub order_id: Option<i64>,
 }
 
 impl ReviewRow {
@@ -65,7 +67,7 @@ impl ReviewRow {
 const SELECT: &str = "SELECT r.id, r.cell_id, c.name AS cell, v.job_id, j.name AS job,
         r.job_version_id, v.version, r.operator_id, o.name AS operator, r.level, r.absent,
         r.started_at, r.ended_at, r.outcome, r.reason, r.policy, r.timings,
-        r.operator_failures, r.time_ratio
+        r.operator_failures, r.time_ratio, r.order_id
     FROM runs r
     JOIN cells c ON c.id = r.cell_id
     JOIN job_versions v ON v.id = r.job_version_id

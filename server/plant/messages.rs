@@ -7,6 +7,7 @@ use serde_json::{Value, json};
 
 use crate::core::scheduler::Decision;
 use crate::core::status::RunStatus;
+use crate::db::help_calls::HelpCallRow;
 use crate::db::outbox::Outgoing;
 use crate::db::runs::{EventRecord, Started};
 
@@ -36,6 +37,11 @@ impl Topics {
     /// The cell's state, retained.
     pub fn state(&self, cell: i64) -> String {
         format!("{}/state", self.cell(cell))
+    }
+
+    /// The cell's calls for help: raised, acknowledged, resolved (docs/floor.md).
+    pub fn help(&self, cell: i64) -> String {
+        format!("{}/help", self.cell(cell))
     }
 
     /// The server's own status, retained: `online`, and the last will's `offline`.
@@ -190,4 +196,17 @@ pub fn run_event(
         on(topics.response(tag.cell), payload, false)
     });
     (out, response)
+}
+
+/// A step of a call for help (`raised`, `acknowledged` or `resolved`), with the whole call
+/// as it stands after it.
+pub fn help_call(topics: &Topics, kind: &str, call: &HelpCallRow, at: i64) -> Outgoing {
+    let payload = json!({
+        "kind": kind, "call": call.id, "cell": call.cell_id, "run": call.run_id,
+        "reason": call.reason.name(), "note": call.note, "raised_by": call.raised_by,
+        "raised_at": call.raised_at, "acknowledged_by": call.acknowledged_by,
+        "acknowledged_at": call.acknowledged_at, "resolved_by": call.resolved_by,
+        "resolved_at": call.resolved_at, "at": at,
+    });
+    on(topics.help(call.cell_id), payload, false)
 }

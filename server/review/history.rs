@@ -48,6 +48,9 @@ pub struct RunReview {
     pub tasks: Vec<TaskReview>,
     pub fluency: Fluency,
     pub recoveries: usize,
+    /// When it stood still, blocked or waiting for a supervisor: seconds from its start,
+    /// from and until (`None`: it still does).
+    pub stopped: Vec<(f64, Option<f64>)>,
     pub actors: Vec<(String, ActorKind)>,
     pub events: Vec<EventRow>,
     /// Merged when the operator got a merged instruction in the run, else step.
@@ -193,6 +196,9 @@ pub(crate) async fn review_row(db: &Db, row: ReviewRow) -> Result<RunReview, sql
         reason,
         fluency: fluency::metrics(&executions(&tasks)),
         recoveries: replayed.as_ref().map_or(0, |r| r.recoveries),
+        stopped: replayed
+            .as_ref()
+            .map_or_else(Vec::new, |r| r.stopped.clone()),
         tasks,
         actors,
         events,

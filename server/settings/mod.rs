@@ -8,6 +8,7 @@
 mod access;
 mod load;
 mod mqtt;
+mod plant_clock;
 mod values;
 
 use std::path::PathBuf;
@@ -20,6 +21,7 @@ use values::{count, number, seconds, text, yes_or_no};
 use crate::auth::settings::AccessSettings;
 use crate::cell::CellSettings;
 use crate::core::expertise::Rule;
+use crate::floor::clock::PlantClock;
 use crate::plant::settings::MqttSettings;
 
 /// What the server runs with.
@@ -46,6 +48,8 @@ pub struct Settings {
     pub access: AccessSettings,
     /// The plant's MQTT broker, off by default (docs/integration.md).
     pub mqtt: MqttSettings,
+    /// The plant's time zone and shift hours (docs/floor.md).
+    pub clock: PlantClock,
 }
 
 /// How the pages' heavy work (a drawing's layout, a trial, a diff, a run's replay, a cost
@@ -79,6 +83,7 @@ impl Default for Settings {
             },
             access: AccessSettings::default(),
             mqtt: MqttSettings::default(),
+            clock: PlantClock::default(),
         }
     }
 }
@@ -252,4 +257,6 @@ pub(crate) const KEYS: &[Key] = &[
     mqtt::USERNAME,
     mqtt::PASSWORD,
     mqtt::RETRY_MAX,
+    plant_clock::TIME_ZONE,
+    plant_clock::SHIFTS,
 ];

@@ -14,7 +14,6 @@ use super::error::WebError;
 use super::identity::access::{ClientAddress, Person, SessionToken};
 use super::identity::rules::{Routes, Rule};
 use super::paths::TokenId;
-use super::review::dates;
 use crate::auth::credentials::{Password, hash_password};
 use crate::auth::secret::{new_token, presented_hash, token_hash};
 
@@ -61,10 +60,10 @@ async fn page(
         .map(|t| TokenLine {
             id: t.id,
             label: t.label,
-            created: dates::moment(t.created_at),
+            created: state.clock.moment(t.created_at),
             used: t
                 .last_used_at
-                .map_or_else(|| "never".to_string(), dates::moment),
+                .map_or_else(|| "never".to_string(), |at| state.clock.moment(at)),
         })
         .collect();
     let page = AccountPage {

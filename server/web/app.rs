@@ -73,6 +73,8 @@ impl Application {
                 cost_tables: Default::default(),
                 heavy: Heavy::new(&settings.heavy_work),
                 gate,
+                clock: settings.clock.clone(),
+                nominals: Default::default(),
             },
         })
     }

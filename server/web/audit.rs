@@ -11,10 +11,11 @@ use super::AppState;
 use super::error::WebError;
 use super::identity::rules::{Routes, Rule};
 use super::review::api::csv_response;
-use super::review::dates;
+use super::review::listing::day_range;
 use crate::auth::role::Role;
 use crate::db::audit::{Action, AuditQuery, AuditRow};
 use crate::export::csv;
+use crate::floor::clock::PlantClock;
 
 pub(crate) fn routes() -> Routes {
     Routes::new()
@@ -35,34 +36,15 @@ pub(crate) struct AuditParams {
     pub page: String,
 }
 
-fn day(field: &str, text: &str) -> Result<Option<i64>, WebError> {
-    match text.trim() {
-        "" => Ok(None),
-        day => dates::parse_day(day).map(Some).ok_or_else(|| {
-            WebError::BadRequest(format!(
-                "The '{field}' date must be a day written YYYY-MM-DD, not '{day}'."
-            ))
-        }),
-    }
-}
-
 impl AuditParams {
-    fn query(&self) -> Result<AuditQuery, WebError> {
+    fn query(&self, clock: &PlantClock) -> Result<AuditQuery, WebError> {
         let action = match self.action.trim() {
             "" => None,
             name => Some(Action::named(name).ok_or_else(|| {
                 WebError::BadRequest(format!("There is no action '{name}' in the audit trail."))
             })?),
         };
-        let from = day("from", &self.from)?;
-        let until = day("to", &self.to)?.map(|ms| ms + dates::day_ms());
-        if let (Some(from), Some(until)) = (from, until) {
-            if until <= from {
-                return Err(WebError::BadRequest(
-                    "The 'to' date is before the 'from' date.".to_string(),
-                ));
-            }
-        }
+        let (from, until) = day_range(clock, Some(&self.from), Some(&self.to))?;
         let account = Some(self.account.trim().to_string()).filter(|a| !a.is_empty());
         Ok(AuditQuery {
             account,
@@ -104,10 +86,10 @@ pub(crate) struct Line {
     pub details: String,
 }
 
-impl From<AuditRow> for Line {
-    fn from(row: AuditRow) -> Line {
+impl Line {
+    fn of(row: AuditRow, clock: &PlantClock) -> Line {
         Line {
-            at: dates::moment(row.at),
+            at: clock.moment(row.at),
             account: row.account_name,
             action: row.action,
             subject: row.subject,
@@ -135,7 +117,7 @@ async fn page(
     State(state): State<AppState>,
     Query(params): Query<AuditParams>,
 ) -> Result<Html<String>, WebError> {
-    let query = params.query()?;
+    let query = params.query(&state.clock)?;
     let page = params.page()?;
     let total = state.db.count_audit(&query).await?;
     let rows = state
@@ -143,7 +125,10 @@ async fn page(
         .audit(&query, Some((PAGE, (page - 1) * PAGE)))
         .await?;
     let page = AuditPage {
-        lines: rows.into_iter().map(Line::from).collect(),
+        lines: rows
+            .into_iter()
+            .map(|row| Line::of(row, &state.clock))
+            .collect(),
         names: state.db.audit_names().await?,
         actions: Action::ALL.iter().map(|a| a.name()).collect(),
         filters: params.query_string(),
@@ -159,7 +144,10 @@ async fn export(
     State(state): State<AppState>,
     Query(params): Query<AuditParams>,
 ) -> Result<Response, WebError> {
-    let rows = state.db.audit(&params.query()?, None).await?;
-    let lines: Vec<Line> = rows.into_iter().map(Line::from).collect();
+    let rows = state.db.audit(&params.query(&state.clock)?, None).await?;
+    let lines: Vec<Line> = rows
+        .into_iter()
+        .map(|row| Line::of(row, &state.clock))
+        .collect();
     Ok(csv_response("audit.csv", csv(&COLUMNS, &lines)).into_response())
 }

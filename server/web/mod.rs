@@ -8,6 +8,7 @@
 //!   pictures and videos, uploaded and served.
 //! - [`workbench`]: the engineer's pages: jobs, versions, cells, operators, cost tables.
 //! - [`review`]: the supervisor's review: runs, their exports, operators' history, shifts.
+//! - [`board`]: the supervisor's live board of every cell, and the calls for help.
 //! - [`orders`]: work orders; [`trace`]: a product's record by its serial (docs/plant.md).
 //! - [`error`]: the one error type, a page or JSON for each status, 5xx details logged.
 //!   [`headers`]: the security headers on every response. [`heavy`]: the pages' heavy work,
@@ -19,6 +20,7 @@ pub(crate) mod account;
 pub mod app;
 pub(crate) mod assets;
 pub(crate) mod audit;
+pub(crate) mod board;
 pub(crate) mod error;
 pub mod headers;
 pub(crate) mod heavy;
@@ -50,6 +52,7 @@ use tokio::sync::watch;
 use self::identity::rules::Routes;
 use crate::cell::Cells;
 use crate::db::Db;
+use crate::floor::clock::PlantClock;
 use heavy::Heavy;
 
 /// What every handler can reach.
@@ -73,6 +76,10 @@ pub(crate) struct AppState {
     pub heavy: Heavy,
     /// Sign-ins and the sessions they leave (identity::gate).
     pub gate: identity::gate::Gate,
+    /// The plant's time zone and shift hours: every page's times are in its zone.
+    pub clock: PlantClock,
+    /// The board's nominal cycle times of runs, worked out once each.
+    pub nominals: Arc<board::nominal::Nominals>,
 }
 
 /// Every route of the server with its rule: the table docs/security.md lists.
@@ -84,6 +91,7 @@ pub fn routes(static_dir: Option<&Path>) -> Routes {
         .merge(account::routes())
         .merge(users::routes())
         .merge(audit::routes())
+        .merge(board::routes())
         .merge(stations::routes())
         .merge(hmi::routes())
         .merge(media::routes())

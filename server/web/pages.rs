@@ -13,6 +13,7 @@ use super::identity::gate::Refusal;
 use super::paths::KnownCell;
 use crate::core::scheduler::Run;
 use crate::db::orders::OrderRow;
+use crate::floor::help::HelpReason;
 use crate::web::identity::rules::{Routes, Rule};
 
 pub(crate) fn routes() -> Routes {
@@ -81,6 +82,8 @@ struct HmiPage {
     jobs: Vec<Choice>,
     /// The work orders the station may build for (docs/plant.md).
     orders: Vec<OrderRow>,
+    /// The reasons for a call for help: (sent, shown).
+    help_reasons: Vec<(&'static str, &'static str)>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -126,6 +129,7 @@ async fn hmi(
         refused,
         jobs,
         orders: state.db.open_orders(cell.id).await?,
+        help_reasons: HelpReason::ALL.map(|r| (r.name(), r.words())).to_vec(),
     };
     Ok(Html(page.render()?))
 }

@@ -72,6 +72,10 @@ path_id!(
     OperatorId(i64), "operator", "operator"
 );
 path_id!(
+    /// `{call}`: a call for help's id.
+    CallId(i64), "call", "call for help"
+);
+path_id!(
     /// `{task}`: a task's id within its job.
     TaskId(String), "task", "task"
 );

@@ -102,6 +102,16 @@ pub(crate) async fn act(
             })
             .await
         }
+        FromHmi::CallHelp { reason, note } => {
+            let by = operator.author.name.clone();
+            cell.ask(|reply| Command::CallHelp {
+                by,
+                reason,
+                note,
+                reply,
+            })
+            .await
+        }
         FromHmi::Abort { reason } => {
             let said = reason.clone();
             let asked = cell.ask(|reply| Command::Abort { reason, reply }).await;

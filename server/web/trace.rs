@@ -16,7 +16,6 @@ use super::error::WebError;
 use super::identity::rules::{Routes, Rule};
 use super::paths::Serial;
 use super::review::api::csv_response;
-use super::review::dates::moment;
 use crate::auth::role::Role;
 use crate::core::job::ActorKind;
 use crate::export::csv;
@@ -195,8 +194,10 @@ async fn page(State(state): State<AppState>, serial: Serial) -> Result<Response,
         .await?
         .into_iter()
         .map(|run| RunView {
-            started: moment(run.started_at),
-            ended: run.ended_at.map_or_else(|| "not yet".into(), moment),
+            started: state.clock.moment(run.started_at),
+            ended: run
+                .ended_at
+                .map_or_else(|| "not yet".into(), |at| state.clock.moment(at)),
             run,
         })
         .collect();

@@ -136,9 +136,13 @@ pub(crate) fn csv_response(name: &str, body: String) -> Response {
 }
 
 async fn summaries(state: &AppState, params: &FilterParams) -> Result<Vec<RunSummary>, WebError> {
-    let filters = Filters::parse(params)?;
+    let filters = Filters::parse(&state.clock, params)?;
     let listing = listing::list(&state.db, &filters, true).await?;
-    Ok(listing.runs.iter().map(RunSummary::of).collect())
+    Ok(listing
+        .runs
+        .iter()
+        .map(|r| RunSummary::of(r, &state.clock))
+        .collect())
 }
 
 #[tracing::instrument(skip_all)]

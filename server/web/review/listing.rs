@@ -5,11 +5,11 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::dates;
 use crate::core::policy::Policy;
 use crate::core::status::{InstructionKind, RunStatus};
 use crate::db::Db;
 use crate::db::review::RunQuery;
+use crate::floor::clock::PlantClock;
 use crate::review::history::{self, RunReview};
 use crate::web::error::WebError;
 
@@ -65,20 +65,40 @@ fn id(field: &str, value: &Option<String>) -> Result<Option<i64>, WebError> {
         .transpose()
 }
 
-fn date(field: &str, value: &Option<String>) -> Result<Option<i64>, WebError> {
-    given(value)
-        .map(|v| {
-            dates::parse_day(v).ok_or_else(|| {
-                WebError::BadRequest(format!(
-                    "The '{field}' date must be a day written YYYY-MM-DD, not '{v}'."
-                ))
+/// The days of a `from` and `to` filter in the plant (both optional, `to` included), as
+/// `[from, until)` in ms; a field that is no date is named.
+pub(crate) fn day_range(
+    clock: &PlantClock,
+    from: Option<&str>,
+    to: Option<&str>,
+) -> Result<(Option<i64>, Option<i64>), WebError> {
+    let day = |field: &str, value: Option<&str>| {
+        value
+            .map(str::trim)
+            .filter(|v| !v.is_empty())
+            .map(|v| {
+                clock.parse_day(v).ok_or_else(|| {
+                    WebError::BadRequest(format!(
+                        "The '{field}' date must be a day written YYYY-MM-DD, not '{v}'."
+                    ))
+                })
             })
-        })
-        .transpose()
+            .transpose()
+    };
+    let from = day("from", from)?.map(|(from, _)| from);
+    let until = day("to", to)?.map(|(_, until)| until);
+    if let (Some(from), Some(until)) = (from, until) {
+        if until <= from {
+            return Err(WebError::BadRequest(
+                "The 'to' date is before the 'from' date.".to_string(),
+            ));
+        }
+    }
+    Ok((from, until))
 }
 
 impl Filters {
-    pub(crate) fn parse(p: &FilterParams) -> Result<Filters, WebError> {
+    pub(crate) fn parse(clock: &PlantClock, p: &FilterParams) -> Result<Filters, WebError> {
         let status = match given(&p.outcome) {
             None => None,
             Some(v) => Some(RunStatus::named(v).ok_or_else(|| {
@@ -89,16 +109,7 @@ impl Filters {
                 ))
             })?),
         };
-        let from = date("from", &p.from)?;
-        // "to" is the last day included.
-        let until = date("to", &p.to)?.map(|ms| ms + dates::day_ms());
-        if let (Some(from), Some(until)) = (from, until) {
-            if until <= from {
-                return Err(WebError::BadRequest(
-                    "The 'to' date is before the 'from' date.".to_string(),
-                ));
-            }
-        }
+        let (from, until) = day_range(clock, p.from.as_deref(), p.to.as_deref())?;
         let page = match given(&p.page) {
             None => 1,
             Some(v) => v.parse::<i64>().ok().filter(|n| *n >= 1).ok_or_else(|| {
@@ -192,7 +203,7 @@ pub(crate) struct RunSummary {
 }
 
 impl RunSummary {
-    pub(crate) fn of(review: &RunReview) -> RunSummary {
+    pub(crate) fn of(review: &RunReview, clock: &PlantClock) -> RunSummary {
         let (row, m) = (&review.row, &review.fluency);
         let round = |x: f64| (x * 10_000.0).round() / 10_000.0;
         RunSummary {
@@ -207,8 +218,8 @@ impl RunSummary {
             policy: row.policy,
             outcome: review.status,
             reason: review.reason.clone(),
-            started_at: dates::moment(row.started_at),
-            ended_at: row.ended_at.map(dates::moment),
+            started_at: clock.moment(row.started_at),
+            ended_at: row.ended_at.map(|at| clock.moment(at)),
             makespan_s: round(m.makespan),
             tasks: m.tasks,
             failures: m.failures,

@@ -7,10 +7,9 @@
 //! - [`listing`]: the filters and a page of run summaries. [`runs`]: the pages of runs;
 //!   [`resume`]: a run waiting for a supervisor, resumed from its page.
 //! - [`api`]: the same data as CSV and JSON. [`operators`]: history, level plot, override.
-//! - [`shifts`]: a day per cell. [`dates`]: UTC days and moments.
+//! - [`shifts`]: a shift per cell, in the plant's shift hours (`floor::clock`).
 
 pub(crate) mod api;
-pub(crate) mod dates;
 pub(crate) mod listing;
 pub(crate) mod operators;
 pub(crate) mod resume;

@@ -9,7 +9,7 @@ use axum::extract::{Form, State};
 use axum::response::{Html, IntoResponse, Redirect, Response};
 use serde::Deserialize;
 
-use super::{dates, percent, seconds};
+use super::{percent, seconds};
 use crate::auth::role::Role;
 use crate::core::status::RunStatus;
 use crate::db::audit::{Action, Record};
@@ -18,6 +18,7 @@ use crate::db::now_ms;
 use crate::db::review::RunQuery;
 use crate::export::Markup;
 use crate::export::markup::{D1, Svg};
+use crate::floor::clock::PlantClock;
 use crate::review::history::{self, median};
 use crate::review::levels::top_level;
 use crate::web::AppState;
@@ -116,11 +117,11 @@ async fn operator(State(state): State<AppState>, id: OperatorId) -> Result<Html<
                 .map(|r| r.operator_failures)
                 .sum(),
             median_f_del: median(&mut delays).map_or_else(|| "—".to_string(), percent),
-            plot: level_plot(&mine, level, top, first, now_ms()),
+            plot: level_plot(&state.clock, &mine, level, top, first, now_ms()),
             changes: mine
                 .iter()
                 .map(|c| ChangeLine {
-                    at: dates::moment(c.at),
+                    at: state.clock.moment(c.at),
                     from: c.old_level,
                     to: c.new_level,
                     who: c.who.clone(),
@@ -149,6 +150,7 @@ fn evidence_runs(evidence: &str) -> Vec<i64> {
 /// The level over time as a step line: from the first run (or change) to now, a dot at
 /// each change with its reason as a tooltip.
 pub(crate) fn level_plot(
+    clock: &PlantClock,
     changes: &[&LevelChangeRow],
     level: u32,
     top: u32,
@@ -238,7 +240,7 @@ pub(crate) fn level_plot(
             &[],
             format_args!(
                 "{}: {} → {} by {}: {}",
-                dates::moment(c.at),
+                clock.moment(c.at),
                 c.old_level,
                 c.new_level,
                 c.who,
@@ -250,7 +252,7 @@ pub(crate) fn level_plot(
     svg.element(
         "text",
         &[("x", &left), ("y", &D1(h - 4.0)), ("fill", &"#666")],
-        dates::day(start),
+        clock.day(start),
     );
     svg.element(
         "text",

@@ -4,10 +4,10 @@
 
 use axum::Form;
 use axum::extract::State;
-use axum::response::{IntoResponse, Redirect, Response};
+use axum::response::{IntoResponse, Response};
 use serde::Deserialize;
 
-use super::runs::find;
+use super::runs::{back_to, find};
 use crate::auth::role::Role;
 use crate::cell::Command;
 use crate::core::hold::Resume;
@@ -29,6 +29,8 @@ struct ResumeForm {
     /// `retry` or `done_by_hand`.
     how: String,
     note: String,
+    /// `board`: the form was sent from the board, which it goes back to.
+    back: String,
 }
 
 #[tracing::instrument(skip_all)]
@@ -73,5 +75,5 @@ async fn resume(
     let audit =
         Record::new(&person.author(), Action::RunResumed, format!("run {run}")).with(detail);
     state.db.record(&audit).await?;
-    Ok(Redirect::to(&format!("/runs/{run}")).into_response())
+    Ok(back_to(run, &form.back).into_response())
 }

@@ -9,13 +9,14 @@ use axum::response::{Html, IntoResponse, Redirect, Response};
 use serde::Deserialize;
 
 use super::listing::{self, FilterParams, Filters, PAGE_SIZE, RunSummary};
-use super::{dates, percent, seconds};
+use super::{percent, seconds};
 use crate::auth::role::Role;
 use crate::cell::Command;
 use crate::core::status::RunStatus;
 use crate::db::audit::{Action, Record};
 use crate::db::states::ExecutionOutcome;
 use crate::export::{self, Markup};
+use crate::floor::clock::PlantClock;
 use crate::review::history::{self, RunReview};
 use crate::web::AppState;
 use crate::web::error::WebError;
@@ -34,6 +35,18 @@ pub(crate) fn routes() -> Routes {
 #[serde(default)]
 struct AbortForm {
     reason: String,
+    /// `board`: the form was sent from the board, which it goes back to.
+    back: String,
+}
+
+/// Where a supervisor's decision on a run goes back to: the board it came from, or the
+/// run's page.
+pub(crate) fn back_to(run: i64, back: &str) -> Redirect {
+    if back == "board" {
+        Redirect::to("/board")
+    } else {
+        Redirect::to(&format!("/runs/{run}"))
+    }
 }
 
 /// The supervisor's abort (docs/scheduling.md, aborting: a run that needs the job reset):
@@ -72,7 +85,7 @@ async fn abort(
     let audit = Record::new(&person.author(), Action::RunAborted, format!("run {run}"))
         .with(serde_json::json!({ "run": run, "cell": review.row.cell_id, "reason": reason }));
     state.db.record(&audit).await?;
-    Ok(Redirect::to(&format!("/runs/{run}")).into_response())
+    Ok(back_to(run, &form.back).into_response())
 }
 
 pub(crate) struct Choice {
@@ -91,8 +104,8 @@ pub(crate) struct RunLine {
 }
 
 impl RunLine {
-    fn of(review: &RunReview) -> RunLine {
-        let s = RunSummary::of(review);
+    fn of(review: &RunReview, clock: &PlantClock) -> RunLine {
+        let s = RunSummary::of(review, clock);
         RunLine {
             makespan: seconds(s.makespan_s),
             h_idle: percent(s.h_idle),
@@ -124,7 +137,7 @@ async fn runs(
     State(state): State<AppState>,
     Query(params): Query<FilterParams>,
 ) -> Result<Html<String>, WebError> {
-    let filters = Filters::parse(&params)?;
+    let filters = Filters::parse(&state.clock, &params)?;
     let listing = listing::list(&state.db, &filters, false).await?;
     let choice = |value: i64, label: String| Choice {
         value: value.to_string(),
@@ -134,7 +147,11 @@ async fn runs(
     let jobs = state.db.jobs().await?;
     let operators = state.db.operators().await?;
     let page = RunsPage {
-        lines: listing.runs.iter().map(RunLine::of).collect(),
+        lines: listing
+            .runs
+            .iter()
+            .map(|r| RunLine::of(r, &state.clock))
+            .collect(),
         total: listing.total,
         page: filters.page,
         pages: ((listing.total + PAGE_SIZE - 1) / PAGE_SIZE).max(1),
@@ -293,7 +310,7 @@ async fn run(State(state): State<AppState>, id: RunId) -> Result<Html<String>, W
             seq: e.seq,
             at: format!(
                 "{} (+{:.1} s)",
-                dates::moment(e.at),
+                state.clock.moment(e.at),
                 (e.at - start) as f64 / 1000.0
             ),
             event: e.event.clone(),
@@ -301,7 +318,7 @@ async fn run(State(state): State<AppState>, id: RunId) -> Result<Html<String>, W
         .collect();
     let page = RunPage {
         gantt: export::gantt(&review.actors, &review.executions(), 960.0),
-        line: RunLine::of(&review),
+        line: RunLine::of(&review, &state.clock),
         metrics,
         actors,
         tasks,

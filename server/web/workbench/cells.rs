@@ -24,7 +24,6 @@ use crate::web::error::WebError;
 use crate::web::identity::access::Person;
 use crate::web::identity::rules::{Routes, Rule};
 use crate::web::paths::{ActorId, KnownCell};
-use crate::web::review::dates;
 
 pub(crate) fn routes() -> Routes {
     Routes::new()
@@ -122,7 +121,7 @@ pub(super) async fn render(
                 .await?
                 .into_iter()
                 .map(|a| ActorView {
-                    credential: super::robot_tokens::credential(&a, cell.demo),
+                    credential: super::robot_tokens::credential(&a, cell.demo, &state.clock),
                     actor: a.actor,
                     kind: a.kind,
                     name: a.name,
@@ -133,8 +132,10 @@ pub(super) async fn render(
                 .filter(|s| s.cell_id == cell.id)
                 .map(|s| StationView {
                     id: s.id,
-                    enrolled: format!("{} by {}", dates::moment(s.created_at), s.enrolled_by),
-                    last_seen: s.last_seen_at.map_or_else(|| "never".into(), dates::moment),
+                    enrolled: format!("{} by {}", state.clock.moment(s.created_at), s.enrolled_by),
+                    last_seen: s
+                        .last_seen_at
+                        .map_or_else(|| "never".into(), |at| state.clock.moment(at)),
                 })
                 .collect(),
         });

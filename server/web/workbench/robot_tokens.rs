@@ -12,12 +12,12 @@ use crate::auth::role::Role;
 use crate::auth::secret::{new_token, token_hash};
 use crate::core::job::ActorKind;
 use crate::db::workbench_cells::ActorRow;
+use crate::floor::clock::PlantClock;
 use crate::web::AppState;
 use crate::web::error::WebError;
 use crate::web::identity::access::Person;
 use crate::web::identity::rules::{Routes, Rule};
 use crate::web::paths::{ActorId, KnownCell};
-use crate::web::review::dates;
 
 pub(crate) fn routes() -> Routes {
     Routes::new().post(
@@ -28,9 +28,9 @@ pub(crate) fn routes() -> Routes {
 }
 
 /// What the page shows of a robot's credential.
-pub(super) fn credential(actor: &ActorRow, demo: bool) -> String {
+pub(super) fn credential(actor: &ActorRow, demo: bool, clock: &PlantClock) -> String {
     match (actor.kind, actor.token_set_at) {
-        (ActorKind::Robot, Some(at)) => format!("token made {}", dates::moment(at)),
+        (ActorKind::Robot, Some(at)) => format!("token made {}", clock.moment(at)),
         (ActorKind::Robot, None) if demo => {
             "no token: connects without one (demo cell)".to_string()
         }
