@@ -28,6 +28,7 @@ fn concrete(path: &str) -> String {
         .replace("{code}", "not-a-code")
         .replace("{order}", "4711")
         .replace("{serial}", "SN-0001")
+        .replace("{call}", "1")
         .replace("{*file}", "hmi.css")
 }
 

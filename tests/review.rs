@@ -452,7 +452,12 @@ async fn an_open_run_left_blocked_is_listed_as_blocked_with_its_reason() {
     assert!(reason.contains("operator"), "{reason}");
     let json = app.supervisor.get("/api/runs?outcome=running").await.body;
     assert!(json.contains("\"total\":0"), "{json}");
-    let page = app.supervisor.get("/shifts?date=2026-12-13").await.body;
+    // Runs after midnight belong to the night shift that started the evening before.
+    let page = app
+        .supervisor
+        .get("/shifts?date=2026-12-12&shift=night")
+        .await
+        .body;
     assert!(page.contains(&format!("/runs/{blocked}")) && page.contains("outcome-blocked"));
 }
 
@@ -510,12 +515,19 @@ async fn the_shift_view_counts_each_cells_runs_and_names_the_aborted_ones() {
     let aborted = run_and_assess(&app, "Erik Expert", Goes::Aborted, DAY + 2 * HOUR).await;
     let Reply {
         status, body: page, ..
-    } = app.supervisor.get("/shifts?date=2026-12-13").await;
+    } = app
+        .supervisor
+        .get("/shifts?date=2026-12-12&shift=night")
+        .await;
     assert_eq!(status, 200);
     assert!(page.contains(r#"<td class="finished">2</td>"#), "{page}");
     assert!(page.contains(r#"<td class="cycle">55.0 s</td>"#));
     assert!(page.contains(&format!("/runs/{aborted}")) && page.contains("the fixture broke"));
-    let other = app.supervisor.get("/shifts?date=2026-12-12").await.body;
+    let other = app
+        .supervisor
+        .get("/shifts?date=2026-12-13&shift=early")
+        .await
+        .body;
     assert!(other.contains(r#"<td class="finished">0</td>"#));
 }
 

@@ -73,6 +73,8 @@ pub fn settings(dir: &TempDir, bind: &str) -> Settings {
         ..Settings::default()
     };
     settings.cell.robot_grace = Duration::from_millis(300);
+    // The tests' days and shifts are UTC's, whatever the machine's zone.
+    settings.clock.set_zone("UTC").expect("UTC");
     settings
 }
 
