@@ -5,9 +5,17 @@
 //! finished run), p50 and p99, and the run events committed per second. Every event is
 //! committed to SQLite (WAL, synchronous FULL) before it is told.
 //!
+//! The last case keeps the supervisor's board open over its WebSocket (docs/floor.md) and
+//! measures how far behind the station it shows each step: for each (cell, run, step) the
+//! time from the station receiving it to the board receiving it, p50 and p99, and how many
+//! of the steps the board showed at all (it may skip a state a cell left before the board
+//! read it, never the last one).
+//!
 //! `cargo bench --bench cells` prints the figures; under `cargo test` it runs one short
 //! cell as a smoke test.
 
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use futures_util::{SinkExt, StreamExt};
@@ -31,18 +39,20 @@ fn main() {
     // queueing behind the other 99 cells. With think time the load is paced, like people
     // and robots; a fixed one keeps the 100 cells in step (their reports come in bursts of
     // 100), a spread one lets them drift apart as cells in a shop do.
-    let scenarios: &[(usize, usize, Think)] = if benching {
+    // (cells, runs, think, board open).
+    let scenarios: &[(usize, usize, Think, bool)] = if benching {
         &[
-            (1, 30, Think(0, 0)),
-            (100, 3, Think(0, 0)),
-            (100, 3, Think(100, 100)),
-            (100, 3, Think(50, 150)),
+            (1, 30, Think(0, 0), false),
+            (100, 3, Think(0, 0), false),
+            (100, 3, Think(100, 100), false),
+            (100, 3, Think(50, 150), false),
+            (100, 3, Think(50, 150), true),
         ]
     } else {
-        &[(1, 1, Think(0, 0))]
+        &[(1, 1, Think(0, 0), true)]
     };
-    for &(cells, runs, think) in scenarios {
-        let figures = runtime.block_on(measure(cells, runs, think));
+    for &(cells, runs, think, board) in scenarios {
+        let figures = runtime.block_on(measure(cells, runs, think, board));
         println!(
             "{cells:>3} cell(s) x {runs} runs, think {think}: {} reports, p50 {:.2} ms, p99 {:.2} ms, max {:.2} ms, {:.0} events/s",
             figures.latencies.len(),
@@ -51,6 +61,104 @@ fn main() {
             percentile(&figures.latencies, 1.0),
             figures.events as f64 / figures.seconds,
         );
+        if let Some(board) = figures.board {
+            println!(
+                "    the board: {} of {} steps shown, {:.0}% of the cells' last states; behind the station p50 {:.2} ms, p99 {:.2} ms, max {:.2} ms",
+                board.lags.len(),
+                board.steps,
+                board.last_shown * 100.0,
+                percentile(&board.lags, 0.50),
+                percentile(&board.lags, 0.99),
+                percentile(&board.lags, 1.0),
+            );
+        }
+    }
+}
+
+/// When each (cell, run, step) was first seen.
+type Sightings = Arc<Mutex<HashMap<(i64, i64, usize), Instant>>>;
+
+fn sighted(sightings: &Sightings, key: (i64, i64, usize)) {
+    let mut seen = sightings.lock().expect("the sightings");
+    seen.entry(key).or_insert_with(Instant::now);
+}
+
+struct BoardFigures {
+    /// ms from the station's sighting of a step to the board's, sorted.
+    lags: Vec<f64>,
+    /// The steps the stations saw.
+    steps: usize,
+    /// The share of cells whose last step the board showed.
+    last_shown: f64,
+}
+
+/// Keeps the board open as Sara Supervisor until `stop`, noting each cell's steps.
+async fn watch_board(
+    address: std::net::SocketAddr,
+    cookie: String,
+    seen: Sightings,
+    mut stop: tokio::sync::oneshot::Receiver<()>,
+) {
+    let mut request = format!("ws://{address}/ws/board")
+        .into_client_request()
+        .expect("a request");
+    request
+        .headers_mut()
+        .insert("cookie", cookie.parse().expect("a cookie"));
+    let (mut board, _) = tokio_tungstenite::connect_async(request)
+        .await
+        .expect("the board connects");
+    loop {
+        tokio::select! {
+            message = board.next() => {
+                let Some(Ok(Message::Text(text))) = message else { return };
+                let Ok(message) = serde_json::from_str::<serde_json::Value>(text.as_str()) else {
+                    continue;
+                };
+                let cells = match message["type"].as_str() {
+                    Some("cell") => vec![message["cell"].clone()],
+                    Some("floor") => message["cells"].as_array().cloned().unwrap_or_default(),
+                    _ => continue,
+                };
+                for cell in cells {
+                    let run = &cell["run"];
+                    if let (Some(id), Some(run_id), Some(step)) =
+                        (cell["id"].as_i64(), run["id"].as_i64(), run["step"].as_u64())
+                    {
+                        sighted(&seen, (id, run_id, step as usize));
+                    }
+                }
+            }
+            _ = &mut stop => return,
+        }
+    }
+}
+
+fn board_figures(stations: &Sightings, board: &Sightings) -> BoardFigures {
+    let stations = stations.lock().expect("the sightings");
+    let board = board.lock().expect("the sightings");
+    let mut lags: Vec<f64> = stations
+        .iter()
+        .filter_map(|(key, at)| {
+            let shown = board.get(key)?;
+            Some(shown.saturating_duration_since(*at).as_secs_f64() * 1000.0)
+        })
+        .collect();
+    lags.sort_by(f64::total_cmp);
+    // Each cell's last step before its run finished, as the stations saw it.
+    let mut last: HashMap<(i64, i64), usize> = HashMap::new();
+    for &(cell, run, step) in stations.keys() {
+        let top = last.entry((cell, run)).or_default();
+        *top = (*top).max(step);
+    }
+    let shown = last
+        .iter()
+        .filter(|&(&(cell, run), &step)| board.contains_key(&(cell, run, step)))
+        .count();
+    BoardFigures {
+        lags,
+        steps: stations.len(),
+        last_shown: shown as f64 / last.len().max(1) as f64,
     }
 }
 
@@ -88,6 +196,7 @@ struct Figures {
     latencies: Vec<f64>,
     events: usize,
     seconds: f64,
+    board: Option<BoardFigures>,
 }
 
 fn percentile(sorted: &[f64], p: f64) -> f64 {
@@ -98,7 +207,7 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
     sorted[rank.min(sorted.len() - 1)]
 }
 
-async fn measure(cells: usize, runs: usize, think: Think) -> Figures {
+async fn measure(cells: usize, runs: usize, think: Think, board: bool) -> Figures {
     let dir = tempfile::tempdir().expect("a temp dir");
     let database = format!("sqlite://{}", dir.path().join("bench.db").display());
     let db = Db::open(&database).await.expect("the database");
@@ -151,17 +260,50 @@ async fn measure(cells: usize, runs: usize, think: Think) -> Figures {
     let server = tokio::spawn(app.run_until(async {
         let _ = stopped.await;
     }));
+    let (at_stations, on_board) = (Sightings::default(), Sightings::default());
+    let watcher = if board {
+        let sara = db
+            .account_named("Sara Supervisor")
+            .await
+            .expect("accounts")
+            .expect("the demo's supervisor")
+            .0
+            .id;
+        let session = new_token();
+        db.create_session(&token_hash(&session), sara, None)
+            .await
+            .expect("the supervisor signed in");
+        let (stop, stopped) = tokio::sync::oneshot::channel();
+        let cookie = format!("tandem_session={session}");
+        let watch = tokio::spawn(watch_board(address, cookie, on_board.clone(), stopped));
+        Some((stop, watch))
+    } else {
+        None
+    };
     let started = Instant::now();
     let drivers: Vec<_> = credentials
         .into_iter()
         .zip(1..)
-        .map(|(keys, cell)| tokio::spawn(drive(address, cell, keys, runs, think)))
+        .map(|(keys, cell)| {
+            let seen = at_stations.clone();
+            tokio::spawn(drive(address, cell, keys, runs, think, seen))
+        })
         .collect();
     let mut latencies = Vec::new();
     for driver in drivers {
         latencies.extend(driver.await.expect("a driver"));
     }
     let seconds = started.elapsed().as_secs_f64();
+    let board = match watcher {
+        Some((stop, watch)) => {
+            // The last changes on their way to the board.
+            tokio::time::sleep(Duration::from_millis(500)).await;
+            let _ = stop.send(());
+            let _ = watch.await;
+            Some(board_figures(&at_stations, &on_board))
+        }
+        None => None,
+    };
     let mut events = 0;
     for run in 1..=(cells * runs) as i64 {
         events += db.run_events(run).await.expect("events").len();
@@ -173,6 +315,7 @@ async fn measure(cells: usize, runs: usize, think: Think) -> Figures {
         latencies,
         events,
         seconds,
+        board,
     }
 }
 
@@ -184,6 +327,7 @@ async fn drive(
     (cookie, token): (String, String),
     runs: usize,
     think: Think,
+    seen: Sightings,
 ) -> Vec<f64> {
     let (robot, _) = tokio_tungstenite::connect_async_with_config(
         format!("ws://{address}/ws/robot/{cell}"),
@@ -198,6 +342,7 @@ async fn drive(
         &FromRobot::Hello {
             actor: "panda".into(),
             token: Some(token),
+            skills: None,
         },
     )
     .await;
@@ -250,6 +395,9 @@ async fn drive(
                     continue;
                 };
                 let Some(run) = snapshot.run else { continue };
+                if run.status == RunStatus::Running {
+                    sighted(&seen, (cell, run.id, run.step));
+                }
                 if run.status == RunStatus::Finished && run.id != last_run {
                     last_run = run.id;
                     if let Some(at) = sent.take() {

@@ -17,6 +17,20 @@ use tokio_tungstenite::tungstenite::Message;
 
 use crate::protocol::{self, FromRobot, GoalStatus, RobotError, ToRobot};
 
+/// The skills the simulated Panda runs, as a real driver would list its own: a goal of
+/// another skill fails, and the hello tells the server, which checks releases by it.
+pub const SKILLS: &[&str] = &[
+    "align",
+    "dispense",
+    "hold",
+    "insert",
+    "move_home",
+    "pick_place",
+    "place",
+    "press_fit",
+    "screw",
+];
+
 #[derive(Debug, Clone)]
 pub struct PandaSettings {
     /// The server, e.g. ws://127.0.0.1:8080.
@@ -156,6 +170,7 @@ impl Panda {
         let hello = FromRobot::Hello {
             actor: self.settings.actor.clone(),
             token: self.settings.token.clone(),
+            skills: Some(SKILLS.iter().map(|s| s.to_string()).collect()),
         };
         self.welcomed = false;
         if send(&mut sink, &hello).await.is_err() {
@@ -200,11 +215,22 @@ impl Panda {
             Ok(ToRobot::Goal {
                 goal_id,
                 task,
+                skill,
                 nominal_duration,
                 ..
             }) => match self.goals.get(&goal_id) {
                 Some(Goal::Finished(result)) => vec![result.clone()],
                 Some(Goal::Running(_)) => vec![FromRobot::Accepted { goal_id }],
+                None if !SKILLS.contains(&skill.as_str()) => {
+                    let result = FromRobot::Result {
+                        goal_id: goal_id.clone(),
+                        status: GoalStatus::Aborted,
+                        error: Some(RobotError::NonRestorable),
+                        message: Some(format!("the Panda has no skill '{skill}'")),
+                    };
+                    self.goals.insert(goal_id, Goal::Finished(result.clone()));
+                    vec![result]
+                }
                 None => {
                     self.start(goal_id.clone(), &task, nominal_duration.unwrap_or(1.0));
                     vec![FromRobot::Accepted { goal_id }]
@@ -314,10 +340,14 @@ mod tests {
     }
 
     fn goal(id: &str, task: &str) -> String {
+        goal_of(id, task, "pick_place")
+    }
+
+    fn goal_of(id: &str, task: &str, skill: &str) -> String {
         protocol::encode(&ToRobot::Goal {
             goal_id: id.into(),
             task: task.into(),
-            skill: "pick_place".into(),
+            skill: skill.into(),
             params: serde_json::Map::new(),
             nominal_duration: Some(6.0),
         })
@@ -367,5 +397,25 @@ mod tests {
         let draws: Vec<f64> = (0..5).map(|_| a.unit()).collect();
         assert_eq!(draws, (0..5).map(|_| b.unit()).collect::<Vec<_>>());
         assert!(draws.iter().all(|d| (0.0..1.0).contains(d)));
+    }
+
+    #[test]
+    fn a_goal_of_a_skill_the_panda_lacks_fails_at_once_and_says_which() {
+        let (mut panda, _incoming) = panda(PandaSettings::default());
+        let failed = FromRobot::Result {
+            goal_id: "g1".into(),
+            status: GoalStatus::Aborted,
+            error: Some(RobotError::NonRestorable),
+            message: Some("the Panda has no skill 'fly'".into()),
+        };
+        assert_eq!(
+            panda.on_message(&goal_of("g1", "T4", "fly")),
+            Some(vec![failed.clone()])
+        );
+        assert_eq!(
+            panda.on_message(&goal_of("g1", "T4", "fly")),
+            Some(vec![failed]),
+            "asked again, it says the same"
+        );
     }
 }

@@ -58,6 +58,9 @@ pub enum FromRobot {
         actor: String,
         #[serde(default, skip_serializing_if = "Option::is_none")]
         token: Option<String>,
+        /// The skills the robot's driver runs; a release checks robot tasks against them.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        skills: Option<Vec<String>>,
     },
     Accepted {
         goal_id: String,

@@ -123,11 +123,14 @@
       }
       card.appendChild(box);
     }
-    if (run && cell.state === "waiting") {
+    // A run that stands still is decided here: a held one resumed, either one aborted.
+    if (run && (cell.state === "waiting" || cell.state === "blocked")) {
       const box = el("div", "board-resume");
-      if (run.held) box.appendChild(el("p", "", "Held: " + run.held));
-      box.appendChild(form("/runs/" + run.id + "/resume", "Retry the step", [["how", "retry"], ["back", "board"]], "retry"));
-      box.appendChild(form("/runs/" + run.id + "/resume", "Mark done by hand", [["how", "done_by_hand"], ["back", "board"], ["note", "", "who did it, and how"]], "by-hand"));
+      if (run.held) {
+        box.appendChild(el("p", "", "Held: " + run.held));
+        box.appendChild(form("/runs/" + run.id + "/resume", "Retry the step", [["how", "retry"], ["back", "board"]], "retry"));
+        box.appendChild(form("/runs/" + run.id + "/resume", "Mark done by hand", [["how", "done_by_hand"], ["back", "board"], ["note", "", "who did it, and how"]], "by-hand"));
+      }
       box.appendChild(form("/runs/" + run.id + "/abort", "Abort the run", [["back", "board"], ["reason", "", "why the run is aborted"]], "abort"));
       card.appendChild(box);
     }

@@ -145,6 +145,7 @@ async fn a_stations_done_and_a_robots_hello_are_answered_while_two_pages_of_the_
         .send(&FromRobot::Hello {
             actor: "panda".into(),
             token: None,
+            skills: None,
         })
         .await;
     assert!(matches!(robot.next().await, Some(ToRobot::Welcome { .. })));

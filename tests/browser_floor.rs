@@ -212,3 +212,67 @@ async fn the_board_shows_a_blocked_cell_and_a_call_for_help_at_once_and_the_stat
     let _ = station.client.clone().close().await;
     let _ = board.client.clone().close().await;
 }
+
+#[tokio::test]
+async fn a_run_waiting_for_a_supervisor_is_marked_done_by_hand_from_the_board() {
+    let app = spawn_app().await;
+    let board = open_board(&app).await;
+    let station = station_with(&app, 1, Some("Nora Novice")).await;
+    click(&station.client, "start-run").await;
+    wait_text(&station.client, "title", "the first task", |t| {
+        t == "Start the job"
+    })
+    .await;
+    // Cannot complete on the operator's own task: the run waits for a supervisor.
+    click(&station.client, "problem").await;
+    click(&station.client, "cannot").await;
+    wait_text(&station.client, "held-reason", "the wait", |t| {
+        !t.is_empty()
+    })
+    .await;
+    let took = board_shows(&board.client, "the waiting run", |state, words| {
+        state == "waiting" && words.contains("Held: Start the job")
+    })
+    .await;
+    assert!(
+        took < Duration::from_secs(1),
+        "the board took {took:?} to show the wait"
+    );
+
+    // A by-hand decision needs its note; with one, the run goes on at the next step.
+    let by_hand = "#board-cell-1 form.by-hand";
+    board
+        .client
+        .find(Locator::Css(&format!("{by_hand} input[name=note]")))
+        .await
+        .expect("the note")
+        .send_keys("Sara fitted the casing herself")
+        .await
+        .expect("typed");
+    board
+        .client
+        .find(Locator::Css(&format!("{by_hand} button")))
+        .await
+        .expect("Mark done by hand")
+        .click()
+        .await
+        .expect("clicked");
+    wait_text(&station.client, "title", "the next step", |t| {
+        t == "Pick and place casing"
+    })
+    .await;
+    wait_text(&board.client, "board-connection", "the board again", |t| {
+        t == "live"
+    })
+    .await;
+    board_shows(&board.client, "the run going on", |state, _| {
+        state != "waiting"
+    })
+    .await;
+    // The decision is in the audit trail with the supervisor's account and the note.
+    let supervisor = people::signed_in(&app.db, app.address, Role::Supervisor).await;
+    let trail = supervisor.get("/audit?action=run+resumed").await.body;
+    assert!(trail.contains("Sara fitted the casing herself"), "{trail}");
+    let _ = station.client.clone().close().await;
+    let _ = board.client.clone().close().await;
+}

@@ -133,6 +133,12 @@ async fn the_page_recovers_from_a_server_restart_and_sends_a_done_pressed_while_
     .await;
     screenshot(&b.client, "offline").await;
     press_done(&b.client).await;
+    // The Done waits, visibly, for the connection.
+    let label = wait_text(&b.client, "done-label", "the Done queued", |t| {
+        t.starts_with("Done: ")
+    })
+    .await;
+    assert_eq!(label, "Done: sent when the connection is back");
     let app = start(dir, &s).await;
     wait_text(&b.client, "connection", "online again", |t| t == "Online").await;
     // The panda never came: the operator places the connectors after the casing.

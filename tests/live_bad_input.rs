@@ -32,6 +32,7 @@ async fn a_malformed_message_gets_an_error_and_the_connection_stays_open() {
         .send(&FromRobot::Hello {
             actor: "kuka".into(),
             token: None,
+            skills: None,
         })
         .await;
     let Some(ToRobot::Error { message }) = robot.next().await else {
@@ -42,6 +43,7 @@ async fn a_malformed_message_gets_an_error_and_the_connection_stays_open() {
         .send(&FromRobot::Hello {
             actor: "panda".into(),
             token: None,
+            skills: None,
         })
         .await;
     assert!(matches!(robot.next().await, Some(ToRobot::Welcome { .. })));
@@ -78,6 +80,7 @@ async fn a_result_for_a_goal_never_given_is_refused() {
         .send(&FromRobot::Hello {
             actor: "panda".into(),
             token: None,
+            skills: None,
         })
         .await;
     assert!(matches!(robot.next().await, Some(ToRobot::Welcome { .. })));
@@ -109,6 +112,7 @@ async fn a_message_over_64_kib_is_refused() {
         .send(&FromRobot::Hello {
             actor: "panda".into(),
             token: None,
+            skills: None,
         })
         .await;
     assert!(matches!(again.next().await, Some(ToRobot::Welcome { .. })));

@@ -44,6 +44,7 @@ async fn the_robot_disconnecting_mid_run_sends_its_work_to_the_operator() {
         .send(&FromRobot::Hello {
             actor: "panda".into(),
             token: None,
+            skills: None,
         })
         .await;
     assert!(matches!(robot.next().await, Some(ToRobot::Welcome { .. })));
@@ -231,6 +232,7 @@ async fn a_robot_with_a_token_set_connects_only_when_its_hello_gives_it() {
             .send(&FromRobot::Hello {
                 actor: "panda".into(),
                 token: token.map(String::from),
+                skills: None,
             })
             .await;
         let Some(ToRobot::Error { message }) = robot.next().await else {
@@ -247,6 +249,7 @@ async fn a_robot_with_a_token_set_connects_only_when_its_hello_gives_it() {
         .send(&FromRobot::Hello {
             actor: "panda".into(),
             token: Some(token.clone()),
+            skills: None,
         })
         .await;
     assert!(matches!(robot.next().await, Some(ToRobot::Welcome { .. })));

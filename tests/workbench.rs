@@ -624,6 +624,7 @@ async fn a_cell_added_on_the_form_runs_at_once_with_the_robot_added_to_it() {
     let mut hello = FromRobot::Hello {
         actor: "panda".into(),
         token: None,
+        skills: None,
     };
     robot.send(&hello).await;
     assert!(
@@ -642,6 +643,7 @@ async fn a_cell_added_on_the_form_runs_at_once_with_the_robot_added_to_it() {
     hello = FromRobot::Hello {
         actor: "panda".into(),
         token: Some(token),
+        skills: None,
     };
     let job = job_named(&app, "Connector box").await.to_string();
     let fields = [("name", "Cell 2, left"), ("policy", "paper"), ("job", &job)];
@@ -1316,5 +1318,42 @@ async fn a_planning_instance_of_a_task_with_too_many_alternatives_is_refused_by_
         ),
         "{}",
         reply.body
+    );
+}
+
+#[tokio::test]
+async fn a_robot_task_with_a_skill_the_connected_panda_lacks_is_not_released() {
+    let app = spawn_app().await;
+    let _panda = app.panda(0.01, &[]);
+    let mut hmi = common::hmi::Hmi::connect(&app, 1).await;
+    hmi.wait_for_robot().await;
+    let file = include_str!("../examples/connector-box.toml").replacen(
+        "name = \"Connector box\"",
+        "name = \"Flying box\"",
+        1,
+    );
+    let file = file.replacen("skill = \"pick_place\"", "skill = \"fly\"", 1);
+    assert_eq!(upload(&app, &file).await.status, 303);
+    let job = job_named(&app, "Flying box").await;
+    let opened = opened(&app, job).await;
+    let reply = app
+        .engineer
+        .post_form(&format!("/jobs/{job}/release"), &[("opened", &opened)])
+        .await;
+    assert_eq!(reply.status, 422, "{}", reply.body);
+    assert!(
+        reply
+            .body
+            .contains("no robot &#39;panda&#39; has the skill &#39;fly&#39;"),
+        "{}",
+        reply.body
+    );
+    assert!(
+        reply.body.contains("pick_place, place"),
+        "the skills it has are named"
+    );
+    assert_eq!(
+        app.db.versions(job).await.expect("v")[0].status,
+        VersionStatus::Draft
     );
 }

@@ -118,6 +118,7 @@ pub enum Command {
     RobotHello {
         actor: String,
         token: Option<String>,
+        skills: Option<Vec<String>>,
         conn: u64,
         tx: mpsc::UnboundedSender<ToRobot>,
         reply: Reply,

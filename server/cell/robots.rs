@@ -24,6 +24,7 @@ impl Cell {
         &mut self,
         actor: String,
         token: Option<String>,
+        skills: Option<Vec<String>>,
         conn: u64,
         tx: mpsc::UnboundedSender<ToRobot>,
     ) -> Result<(), CellError> {
@@ -52,6 +53,9 @@ impl Cell {
                 return Err(CellError::WrongToken(actor));
             }
             (Some(_), Some(_)) => {}
+        }
+        if let Some(skills) = skills {
+            self.db.set_robot_skills(self.id, &actor, &skills).await?;
         }
         let _ = tx.send(ToRobot::Welcome {
             actor: actor.clone(),

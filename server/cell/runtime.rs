@@ -200,11 +200,12 @@ impl Cell {
             Command::RobotHello {
                 actor,
                 token,
+                skills,
                 conn,
                 tx,
                 reply,
             } => {
-                let _ = reply.send(self.robot_hello(actor, token, conn, tx).await);
+                let _ = reply.send(self.robot_hello(actor, token, skills, conn, tx).await);
             }
             Command::RobotMessage {
                 actor,

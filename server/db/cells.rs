@@ -74,6 +74,41 @@ impl Db {
             .await
     }
 
+    /// Keeps the skills robot `actor` of `cell` said it has in its hello.
+    pub async fn set_robot_skills(
+        &self,
+        cell: i64,
+        actor: &str,
+        skills: &[String],
+    ) -> Result<(), sqlx::Error> {
+        let skills = serde_json::to_string(skills).unwrap_or_else(|_| "[]".into());
+        sqlx::query("UPDATE cell_actors SET skills = ? WHERE cell_id = ? AND actor = ?")
+            .bind(skills)
+            .bind(cell)
+            .bind(actor)
+            .execute(&self.pool)
+            .await?;
+        Ok(())
+    }
+
+    /// Every robot called `actor` that has said its skills: (its cell's name, the skills).
+    pub async fn robot_skills(
+        &self,
+        actor: &str,
+    ) -> Result<Vec<(String, Vec<String>)>, sqlx::Error> {
+        let rows: Vec<(String, String)> = sqlx::query_as(
+            "SELECT c.name, a.skills FROM cell_actors a JOIN cells c ON c.id = a.cell_id
+             WHERE a.actor = ? AND a.kind = 'robot' AND a.skills IS NOT NULL ORDER BY c.id",
+        )
+        .bind(actor)
+        .fetch_all(&self.pool)
+        .await?;
+        Ok(rows
+            .into_iter()
+            .map(|(cell, skills)| (cell, serde_json::from_str(&skills).unwrap_or_default()))
+            .collect())
+    }
+
     pub async fn operators(&self) -> Result<Vec<OperatorRow>, sqlx::Error> {
         sqlx::query_as("SELECT id, name FROM operators ORDER BY id")
             .fetch_all(&self.pool)

@@ -133,12 +133,20 @@ async fn handle(cell: CellHandle, conn: u64, actor: Option<String>, text: String
     };
     match (message, actor) {
         (FromRobot::Heartbeat, _) => Answer::Taken,
-        (FromRobot::Hello { actor: name, token }, None) => {
+        (
+            FromRobot::Hello {
+                actor: name,
+                token,
+                skills,
+            },
+            None,
+        ) => {
             let (tx, rx) = mpsc::unbounded_channel();
             let answer = cell
                 .ask(|reply| Command::RobotHello {
                     actor: name.clone(),
                     token,
+                    skills,
                     conn,
                     tx,
                     reply,

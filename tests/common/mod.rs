@@ -277,6 +277,7 @@ impl Robot {
         self.send(&FromRobot::Hello {
             actor: "panda".into(),
             token: None,
+            skills: None,
         })
         .await;
         assert!(matches!(self.next().await, Some(ToRobot::Welcome { .. })));

@@ -49,7 +49,7 @@ fn robot_command() -> impl Strategy<Value = String> {
     ]);
     let command = prop_oneof![
         1 => (prop_oneof![Just("panda".to_string()), odd_text()], proptest::option::of(odd_text()))
-            .prop_map(|(actor, token)| FromRobot::Hello { actor, token }),
+            .prop_map(|(actor, token)| FromRobot::Hello { actor, token, skills: None }),
         2 => id().prop_map(|goal_id| FromRobot::Accepted { goal_id }),
         1 => (id(), odd_text()).prop_map(|(goal_id, reason)| FromRobot::Rejected { goal_id, reason }),
         1 => (id(), any::<f64>()).prop_map(|(goal_id, progress)| FromRobot::Feedback { goal_id, progress }),
@@ -185,6 +185,7 @@ fn the_station_and_robot_sockets_handle_every_message_and_stay_up() {
     let hello = protocol::encode(&FromRobot::Hello {
         actor: "panda".into(),
         token: None,
+        skills: None,
     });
     fuzz(
         "robot socket",

@@ -10,7 +10,7 @@ use super::apply::{conflict, page};
 use super::edits::OpenedInput;
 use super::page::Extras;
 use super::{parse_opened, working};
-use crate::core::job::Job;
+use crate::core::job::{ActorKind, Job};
 use crate::core::jobfile;
 use crate::core::validate;
 use crate::db::audit::{Action, Record};
@@ -53,6 +53,7 @@ pub(crate) async fn release(
         .await?;
     if let Some(job) = &job {
         problems.extend(missing_media(&state, job).await?);
+        problems.extend(unknown_skills(&state, job).await?);
     }
     if !problems.is_empty() {
         let extras = Extras {
@@ -68,6 +69,40 @@ pub(crate) async fn release(
         return conflict(&state, &w, &input.opened, Extras::default()).await;
     }
     Ok(Redirect::to(&format!("/jobs/{job_id}/versions/{}", w.row.version)).into_response())
+}
+
+/// The robot tasks whose skill no robot of their actor's name has said it has (in its
+/// hello). A robot that has never connected has said nothing: its tasks are not checked.
+async fn unknown_skills(state: &AppState, job: &Job) -> Result<Vec<String>, WebError> {
+    let mut problems = Vec::new();
+    for actor in job.actors.iter().filter(|a| a.kind == ActorKind::Robot) {
+        let robots = state.db.robot_skills(&actor.id).await?;
+        if robots.is_empty() {
+            continue;
+        }
+        for task in job.tasks.iter().filter(|t| t.actor == actor.id) {
+            let Some(skill) = task.robot.as_ref().map(|r| r.skill.as_str()) else {
+                continue;
+            };
+            if robots
+                .iter()
+                .any(|(_, skills)| skills.iter().any(|s| s == skill))
+            {
+                continue;
+            }
+            let known: Vec<String> = robots
+                .iter()
+                .map(|(cell, skills)| format!("in {cell}: {}", skills.join(", ")))
+                .collect();
+            problems.push(format!(
+                "{}: no robot '{}' has the skill '{skill}' (its skills {})",
+                task.id,
+                actor.id,
+                known.join("; ")
+            ));
+        }
+    }
+    Ok(problems)
 }
 
 /// The tasks whose picture or video is not uploaded (`/media`): the station could not
