@@ -12,7 +12,7 @@ use crate::common::browser::{
     Browser, click, done_pressable, screenshot, signed_in, station_with, text, type_into, wait_text,
 };
 use crate::common::people::{self, name_of};
-use crate::common::spawn_app;
+use crate::common::{settings, spawn_app, start};
 use tandem::auth::role::Role;
 
 /// The text of the first element `css` finds ("" when there is none).
@@ -63,8 +63,18 @@ async fn open_board(app: &crate::common::TestApp) -> Browser {
 #[tokio::test]
 async fn the_board_shows_a_blocked_cell_and_a_call_for_help_at_once_and_the_station_hears_who_comes()
  {
-    let app = spawn_app().await;
+    // The plant is in Tokyo: the board and the shift write Tokyo's times.
+    let dir = tempfile::tempdir().expect("a temp dir");
+    let mut settings = settings(&dir, "127.0.0.1:0");
+    settings.clock.set_zone("Asia/Tokyo").expect("the zone");
+    let app = start(dir, &settings).await;
     let board = open_board(&app).await;
+    assert!(
+        css_text(&board.client, ".board-head")
+            .await
+            .contains("Times in Asia/Tokyo"),
+        "the board names the plant's zone"
+    );
     board_shows(
         &board.client,
         "the cell without its robot",
@@ -126,6 +136,20 @@ async fn the_board_shows_a_blocked_cell_and_a_call_for_help_at_once_and_the_stat
         words.contains("Help called: Material missing") && words.contains("bin 4 is empty")
     })
     .await;
+    // Raised at the plant's time of day.
+    let said = css_text(&board.client, "#board-cell-1 .board-help .muted").await;
+    let now = tandem::db::now_ms();
+    let in_tokyo = |ms: i64| {
+        let t = jiff::Timestamp::from_millisecond(ms).expect("a time");
+        t.in_tz("Asia/Tokyo")
+            .expect("Tokyo")
+            .strftime(" at %H:%M")
+            .to_string()
+    };
+    assert!(
+        said.ends_with(&in_tokyo(now)) || said.ends_with(&in_tokyo(now - 60_000)),
+        "{said}"
+    );
     assert!(
         took < Duration::from_secs(1),
         "the board took {took:?} to show the call"
@@ -193,6 +217,10 @@ async fn the_board_shows_a_blocked_cell_and_a_call_for_help_at_once_and_the_stat
     assert!(call.raised_at <= acknowledged && acknowledged <= resolved);
     assert_eq!(call.acknowledged_by.as_deref(), Some(supervisor.as_str()));
     assert_eq!(call.note.as_deref(), Some("bin 4 is empty"));
+    let tokyo = jiff::Timestamp::from_millisecond(call.raised_at)
+        .expect("a time")
+        .in_tz("Asia/Tokyo")
+        .expect("Tokyo");
 
     // The shift now counts the call and the time the run stood still.
     // A new session: the browser's sign-in set the account's password, which ended the
@@ -205,6 +233,8 @@ async fn the_board_shows_a_blocked_cell_and_a_call_for_help_at_once_and_the_stat
     let shift = &page[start..start + page[start..].find("</section>").expect("its end")];
     assert!(shift.contains(r#"<td class="calls">1</td>"#), "{shift}");
     assert!(shift.contains("Material missing") && shift.contains("bin 4 is empty"));
+    let raised = tokyo.strftime("%Y-%m-%d %H:%M:%S JST").to_string();
+    assert!(shift.contains(&raised), "the call at {raised}: {shift}");
     assert!(
         !shift.contains(r#"<td class="stood-still">0.0 s</td>"#),
         "{shift}"

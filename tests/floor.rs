@@ -177,6 +177,14 @@ async fn each_step_of_a_call_waits_in_the_outbox_for_the_plant_broker() {
         .await;
     hmi.wait_for("the call resolved", |s| s.help.is_none())
         .await;
+    let schema: Value =
+        serde_json::from_str(include_str!("../docs/schemas/help-call.schema.json")).unwrap();
+    let required: Vec<&str> = schema["required"]
+        .as_array()
+        .expect("the required fields")
+        .iter()
+        .filter_map(Value::as_str)
+        .collect();
     let kinds: Vec<(String, String)> = app
         .db
         .outbox_after(0, 100)
@@ -186,6 +194,9 @@ async fn each_step_of_a_call_waits_in_the_outbox_for_the_plant_broker() {
         .filter(|m| m.topic.ends_with("/cell-1/tandem/help"))
         .map(|m| {
             let payload: Value = serde_json::from_slice(&m.message()).expect("JSON");
+            for field in &required {
+                assert!(payload.get(field).is_some(), "{field} in {payload}");
+            }
             (
                 payload["kind"].as_str().unwrap_or_default().to_string(),
                 payload["reason"].as_str().unwrap_or_default().to_string(),
