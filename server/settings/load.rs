@@ -297,6 +297,7 @@ mod tests {
             "mqtt.url",
             "mqtt.username",
             "mqtt.password",
+            "plant.time_zone",
         ];
         let mut expected: Vec<String> = KEYS
             .iter()
