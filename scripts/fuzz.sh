@@ -18,5 +18,7 @@ echo "fuzzing ${targets} targets for ${seconds} s each (${minutes} min)"
 status=0
 FUZZ_SECONDS="$seconds" cargo test "${profile[@]}" --test suite fuzz:: -- --nocapture --test-threads=1 \
     > target/fuzz.log 2>&1 || status=$?
-grep -E "^fuzz |^test result|^    fuzz::|panicked: |^input: " target/fuzz.log || true
+# A target's count may follow its test's name on the same line (the test runner's output).
+grep -oE "fuzz [^:]+: [0-9]+ inputs in [0-9.]+ s|^test result.*|^    fuzz::.*|panicked: .*|^input: .*" \
+    target/fuzz.log || true
 exit "$status"
