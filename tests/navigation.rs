@@ -81,11 +81,8 @@ fn each_link_of_the_navigation_has_the_rule_of_its_route() {
     for link in &LINKS {
         let route = table
             .iter()
-            .find(|e| e.method == "GET" && e.path == link.path);
-        match route {
-            Some(route) => assert_eq!(route.rule, link.rule, "{}", link.path),
-            // The supervisors' board comes with its own branch.
-            None => assert_eq!(link.path, "/board", "{} is a page", link.path),
-        }
+            .find(|e| e.method == "GET" && e.path == link.path)
+            .unwrap_or_else(|| panic!("{} is a page", link.path));
+        assert_eq!(route.rule, link.rule, "{}", link.path);
     }
 }
