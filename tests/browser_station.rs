@@ -11,7 +11,7 @@ use crate::common::browser::{
     Browser, click, done_pressable, instruction_id, press_done, screenshot, station_with, text,
     wait_done_enabled, wait_text,
 };
-use crate::common::{Robot, TestApp, WAIT, spawn_app, spawn_app_with_grace};
+use crate::common::{Robot, TestApp, WAIT, settings, spawn_app, start};
 use tandem::db::states::ExecutionOutcome;
 
 /// Cell 1's station with Nora Novice signed in, a run of the first job started and its
@@ -174,7 +174,13 @@ async fn cannot_complete_waits_for_a_supervisor_who_resumes_the_run_from_its_pag
 
 #[tokio::test]
 async fn the_robot_dropping_mid_task_is_shown_at_once_and_then_what_changed() {
-    let app = spawn_app_with_grace(Duration::from_secs(3)).await;
+    let dir = tempfile::tempdir().expect("a temp dir");
+    let mut s = settings(&dir, "127.0.0.1:0");
+    s.cell.robot_grace = Duration::from_secs(5);
+    // The robot is driven by hand and sends no heartbeats while the operator works: a slow
+    // machine must not take its quiet for a lost connection.
+    s.heartbeat = Duration::from_secs(5);
+    let app = start(dir, &s).await;
     let b = station_with(&app, 1, Some("Nora Novice")).await;
     let mut robot = Robot::connect(&app).await;
     robot.hello().await;
