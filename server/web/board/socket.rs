@@ -53,7 +53,12 @@ pub(super) async fn upgrade(State(state): State<AppState>, ws: WebSocketUpgrade)
 /// a run is seen (`changed` hears of the cell again once it is known).
 fn line(state: &AppState, cell: &CellHandle, changed: &mpsc::UnboundedSender<i64>) -> BoardCell {
     let snapshot = cell.watch().borrow().clone();
-    let run = snapshot.run.as_ref().map(|r| r.id);
+    // Only a run going on shows its nominal time: an ended one costs no simulation.
+    let run = snapshot
+        .run
+        .as_ref()
+        .filter(|r| r.status.is_open())
+        .map(|r| r.id);
     let nominal = run.and_then(|run| {
         let (seconds, asked) = state.nominals.get(run);
         if !asked {
