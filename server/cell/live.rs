@@ -51,7 +51,7 @@ impl LiveRun {
     /// A run that the core has just started, with the decisions of its start.
     pub fn new(
         id: i64,
-        job: Job,
+        job: impl Into<Arc<Job>>,
         job_id: i64,
         operator: String,
         run: Run,
@@ -60,7 +60,7 @@ impl LiveRun {
     ) -> (LiveRun, Vec<Started>) {
         let mut live = LiveRun {
             id,
-            job: Arc::new(job),
+            job: job.into(),
             job_id,
             operator,
             run,
