@@ -2,11 +2,12 @@
 //! `migrations/` applied at start. Submodules own one area each: [`jobs`], [`cells`]
 //! (cells, their actors, operators and levels), [`runs`] (runs, their event log and the
 //! task executions derived from it), [`seed`] (the demo on an empty database), [`writer`]
-//! (group commit of the event log), [`review`] (runs as a supervisor reads them),
-//! [`levels`] (changes of level and their audit rows), [`versions`] (drafts, releases,
-//! revisions) and [`workbench_cells`] (what cells offer, levels set by hand);
-//! [`states`]: the states stored as text, as types; [`media`]: the station's pictures and
-//! videos.
+//! (group commit of the event log) with [`batch`] (one batch as SQLite gets it) and
+//! [`checkpoint`] (the log copied into the database file beside it),
+//! [`review`] (runs as a supervisor reads them), [`levels`] (changes of level and their
+//! audit rows), [`versions`] (drafts, releases, revisions) and [`workbench_cells`] (what
+//! cells offer, levels set by hand); [`states`]: the states stored as text, as types;
+//! [`media`]: the station's pictures and videos.
 //! Who may do what (docs/security.md): [`accounts`] (names, roles, operator profiles),
 //! [`credentials`] (password hashes, badges and PINs), [`sessions`], [`stations`], [`robot_credentials`],
 //! [`api_tokens`], [`secrets`] (the server's own keys) and [`audit`] (who changed what).
@@ -17,7 +18,9 @@
 pub mod accounts;
 pub mod api_tokens;
 pub mod audit;
+mod batch;
 pub(crate) mod cells;
+mod checkpoint;
 pub(crate) mod credentials;
 pub(crate) mod events;
 pub mod help_calls;
@@ -44,8 +47,8 @@ mod auth_tests;
 use std::str::FromStr;
 use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
-use sqlx::SqlitePool;
 use sqlx::sqlite::{SqliteConnectOptions, SqliteJournalMode, SqlitePoolOptions, SqliteSynchronous};
+use sqlx::{ConnectOptions, SqlitePool};
 
 /// A handle on the database, cheap to clone.
 #[derive(Clone, Debug)]
@@ -68,14 +71,23 @@ impl Db {
             .busy_timeout(Duration::from_secs(5));
         let pool = SqlitePoolOptions::new()
             .max_connections(4)
-            .connect_with(options)
+            // A connection is a thread of this process, not a socket that may have died:
+            // the ping before each lending was a round trip to it for every read.
+            .test_before_acquire(false)
+            .connect_with(options.clone())
             .await
             .map_err(|err| OpenError::Connect(url.to_string(), err))?;
         sqlx::migrate!("./migrations")
             .run(&pool)
             .await
             .map_err(OpenError::Migrate)?;
-        let writer = writer::Writer::start(pool.clone());
+        let writer_conn = options
+            .pragma("wal_autocheckpoint", "0")
+            .connect()
+            .await
+            .map_err(|err| OpenError::Connect(url.to_string(), err))?;
+        let checkpoints = checkpoint::start(pool.clone());
+        let writer = writer::Writer::start(writer_conn, checkpoints);
         let db = Db { pool, writer };
         // Robot tokens kept in plain text before the accounts migration: hashed once.
         let moved = db

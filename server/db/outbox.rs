@@ -1,5 +1,5 @@
 //! The outbox of messages for the plant's MQTT broker (docs/integration.md). A cell's messages are
-//! written by the group-commit writer in the transaction of the run event they tell of, so
+//! written by the group-commit writer (`batch`) in the transaction of the run event they tell of, so
 //! a message exists exactly when its event does, whatever the broker is doing; the
 //! publisher (`plant::publisher`) reads them in id order and deletes each once the broker
 //! has acknowledged it. Nothing here waits for the broker.
@@ -41,7 +41,8 @@ impl OutboxRow {
     }
 }
 
-/// Writes messages inside the writer's transaction, in order.
+/// Writes messages inside a transaction of the pool's (a call for help's), in order; the
+/// run events' messages are the writer's (`batch`).
 pub(super) async fn insert_all(
     tx: &mut sqlx::Transaction<'_, sqlx::Sqlite>,
     messages: &[Outgoing],

@@ -2,16 +2,24 @@
 //! event to be on disk before it tells anyone; with many cells, one fsync per event would
 //! queue them all behind the disk. One writer task takes every write waiting (events, and
 //! new runs with their first executions), writes them in one transaction, commits once,
-//! then answers each cell. Being the only writer of these tables, it never sleeps in
-//! SQLite's busy wait behind another writer. Durability is unchanged: nobody hears of an
-//! event or a run before the commit that holds it.
+//! then answers each cell. Durability is unchanged: nobody hears of an event or a run
+//! before the commit that holds it.
+//!
+//! The writer has a connection of its own, not one of the pool's: it never waits for one
+//! (nor pings it, as the pool does before lending one), and its statement cache holds only
+//! its own scripts. A batch is one script sent to SQLite's thread in one go (`batch`): one
+//! round trip instead of one per statement. Being the only writer of runs and events, it
+//! never sleeps in SQLite's busy wait behind another writer of them. When it is idle a
+//! write is taken at once; writes that come while a batch commits make the next batch.
 
 use std::sync::Arc;
 
-use sqlx::{Acquire, SqlitePool};
+use sqlx::SqliteConnection;
 use tokio::sync::{Notify, mpsc, oneshot};
 
-use super::runs::{EventRecord, Naming, NewRun, insert_run, write_events};
+use super::batch::{self, Rows};
+use super::checkpoint::COMMITS_PER_CHECKPOINT;
+use super::runs::{EventRecord, Naming, NewRun};
 
 /// The most writes one commit carries.
 const MAX_BATCH: usize = 512;
@@ -41,10 +49,16 @@ pub(crate) struct Writer {
 }
 
 impl Writer {
-    pub(crate) fn start(pool: SqlitePool) -> Writer {
+    /// Starts the writer on `conn`, its own connection to the database, which does not
+    /// checkpoint: every [`COMMITS_PER_CHECKPOINT`] commits it notifies `checkpoints`.
+    pub(crate) fn start(conn: SqliteConnection, checkpoints: Arc<Notify>) -> Writer {
         let (tx, rx) = mpsc::channel(4096);
         let outbox = Arc::new(Notify::new());
-        tokio::spawn(write_all(pool, rx, outbox.clone()));
+        let signals = Signals {
+            outbox: outbox.clone(),
+            checkpoints,
+        };
+        tokio::spawn(write_all(conn, rx, signals));
         Writer { tx, outbox }
     }
 
@@ -71,32 +85,39 @@ impl Writer {
     }
 }
 
-async fn write_all(pool: SqlitePool, mut rx: mpsc::Receiver<Job>, outbox: Arc<Notify>) {
-    while let Some(first) = rx.recv().await {
-        let mut batch = vec![first];
-        while batch.len() < MAX_BATCH {
-            match rx.try_recv() {
-                Ok(job) => batch.push(job),
-                Err(_) => break,
-            }
-        }
+/// Whom the writer wakes after a commit: the MQTT publisher when it put messages in the
+/// outbox, the checkpoint task now and then.
+struct Signals {
+    outbox: Arc<Notify>,
+    checkpoints: Arc<Notify>,
+}
+
+async fn write_all(mut conn: SqliteConnection, mut rx: mpsc::Receiver<Job>, signals: Signals) {
+    let mut waiting = Vec::with_capacity(MAX_BATCH);
+    let mut commits = 0;
+    while rx.recv_many(&mut waiting, MAX_BATCH).await > 0 {
+        let batch = std::mem::take(&mut waiting);
         let messages = batch.iter().any(|job| match job {
             Job::Event(record, _) => !record.outbox.is_empty() || record.response.is_some(),
             // A start's messages are known only inside the commit; a wake-up too many
             // costs one empty read.
             Job::Run(..) => true,
         });
-        commit(&pool, batch).await;
+        commit(&mut conn, batch).await;
         if messages {
-            outbox.notify_one();
+            signals.outbox.notify_one();
+        }
+        commits = (commits + 1) % COMMITS_PER_CHECKPOINT;
+        if commits == 0 {
+            signals.checkpoints.notify_one();
         }
     }
 }
 
 /// Writes a batch in one transaction, rows of a kind in one statement; if that fails, each
 /// write is made in its own transaction so that a bad one fails alone.
-async fn commit(pool: &SqlitePool, batch: Vec<Job>) {
-    let err = match write_batch(pool, &batch).await {
+async fn commit(conn: &mut SqliteConnection, batch: Vec<Job>) {
+    let err = match write_batch(conn, &batch).await {
         Ok(ids) => return answer(batch, ids),
         Err(err) => err,
     };
@@ -106,7 +127,7 @@ async fn commit(pool: &SqlitePool, batch: Vec<Job>) {
     tracing::warn!(%err, "a batch failed; making its writes one by one");
     for job in batch {
         let one = [job];
-        match write_batch(pool, &one).await {
+        match write_batch(conn, &one).await {
             Ok(ids) => answer(one.into(), ids),
             Err(err) => {
                 if let Job::Event(record, _) = &one[0] {
@@ -151,20 +172,47 @@ fn answer_error(batch: Vec<Job>, err: sqlx::Error) {
 
 /// The new runs first (no event of a run can wait in the same batch as its creation: a
 /// cell hears of its run before it logs an event), then the events; returns the runs' ids.
-async fn write_batch(pool: &SqlitePool, batch: &[Job]) -> Result<Vec<i64>, sqlx::Error> {
-    let mut conn = pool.acquire().await?;
-    let mut tx = conn.begin().await?;
-    let mut ids = Vec::new();
-    let mut events = Vec::new();
+/// Whatever fails, the transaction is rolled back: nothing of the batch is written.
+async fn write_batch(conn: &mut SqliteConnection, batch: &[Job]) -> Result<Vec<i64>, sqlx::Error> {
+    let written = write_runs_and_events(conn, batch).await;
+    if written.is_err() {
+        batch::rollback(conn).await;
+    }
+    written
+}
+
+async fn write_runs_and_events(
+    conn: &mut SqliteConnection,
+    batch: &[Job],
+) -> Result<Vec<i64>, sqlx::Error> {
+    let runs: Vec<(&NewRun, &Naming)> = batch
+        .iter()
+        .filter_map(|job| match job {
+            Job::Run(run, naming, _) => Some((run, naming)),
+            Job::Event(..) => None,
+        })
+        .collect();
+    let begun = !runs.is_empty();
+    let ids = if begun {
+        let new: Vec<&NewRun> = runs.iter().map(|(run, _)| *run).collect();
+        batch::begin_with_runs(conn, &new).await?
+    } else {
+        Vec::new()
+    };
+    let openings: Vec<_> = runs
+        .iter()
+        .zip(&ids)
+        .map(|((run, naming), &id)| (id, run.at, naming(id)))
+        .collect();
+    let mut rows = Rows::default();
+    for (id, at, opening) in &openings {
+        rows.opening(*id, *at, opening);
+    }
     for job in batch {
-        match job {
-            Job::Run(run, started, _) => ids.push(insert_run(&mut tx, run, started).await?),
-            Job::Event(record, _) => events.push(record),
+        if let Job::Event(record, _) = job {
+            rows.event(record);
         }
     }
-    if !events.is_empty() {
-        write_events(&mut tx, &events).await?;
-    }
-    tx.commit().await?;
+    rows.commit(conn, begun).await?;
     Ok(ids)
 }
