@@ -10,7 +10,8 @@
 //! its own scripts. A batch is one script sent to SQLite's thread in one go (`batch`): one
 //! round trip instead of one per statement. Being the only writer of runs and events, it
 //! never sleeps in SQLite's busy wait behind another writer of them. When it is idle a
-//! write is taken at once; writes that come while a batch commits make the next batch.
+//! write is committed at once; writes that come while a batch commits make the next batch,
+//! with those of tasks already woken (`gather`).
 
 use std::sync::Arc;
 
@@ -95,8 +96,13 @@ struct Signals {
 async fn write_all(mut conn: SqliteConnection, mut rx: mpsc::Receiver<Job>, signals: Signals) {
     let mut waiting = Vec::with_capacity(MAX_BATCH);
     let mut commits = 0;
+    let mut busy = false;
     while rx.recv_many(&mut waiting, MAX_BATCH).await > 0 {
+        if busy {
+            gather(&mut rx, &mut waiting).await;
+        }
         let batch = std::mem::take(&mut waiting);
+        busy = batch.len() > 1;
         let messages = batch.iter().any(|job| match job {
             Job::Event(record, _) => !record.outbox.is_empty() || record.response.is_some(),
             // A start's messages are known only inside the commit; a wake-up too many
@@ -110,6 +116,27 @@ async fn write_all(mut conn: SqliteConnection, mut rx: mpsc::Receiver<Job>, sign
         commits = (commits + 1) % COMMITS_PER_CHECKPOINT;
         if commits == 0 {
             signals.checkpoints.notify_one();
+        }
+    }
+}
+
+/// While the cells are busy (the last batch carried more than one write), more writes are
+/// on their way from tasks already woken: yielding to the runtime (which polls the sockets
+/// before it resumes a task that yielded) until a turn brings none lets them join this
+/// batch, so that a burst of reports takes fewer commits. No timer: alone, a write is
+/// committed at once.
+async fn gather(rx: &mut mpsc::Receiver<Job>, waiting: &mut Vec<Job>) {
+    loop {
+        let before = waiting.len();
+        tokio::task::yield_now().await;
+        while waiting.len() < MAX_BATCH {
+            match rx.try_recv() {
+                Ok(job) => waiting.push(job),
+                Err(_) => break,
+            }
+        }
+        if waiting.len() == before || waiting.len() >= MAX_BATCH {
+            return;
         }
     }
 }
