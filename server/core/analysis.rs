@@ -6,7 +6,7 @@
 //! through that alternative: the alternative dominates the task in the graph read from the
 //! OR downwards (formula node -> its parts -> the task an atom names -> its formula).
 
-use super::graph::{Graph, Node, NodeIx, Owner, TaskIx};
+use super::graph::{Graph, Node, NodeIx, TaskIx};
 
 /// One OR in the job: where it is, and its alternatives.
 #[derive(Debug, Clone)]
@@ -36,181 +36,124 @@ impl OrPoint {
     }
 }
 
-/// Every OR of the graph (the end node included when there are several finals).
+/// Every OR of the graph (the end node included when there are several finals), in the
+/// order of their nodes.
+///
+/// A formula's nodes form a tree, so every route from an OR down to a task leaves it
+/// through one of its alternatives and never comes back: an alternative owns exactly the
+/// tasks it reaches and no other alternative does. What each node reaches is a bit set over
+/// the tasks, worked out bottom-up in one pass over the formulas (each task's reach is
+/// complete before a formula naming it is read), so a dense job of 2,000 tasks costs a few
+/// words per node rather than a walk of the graph per OR.
 pub(crate) fn or_points(graph: &Graph) -> Vec<OrPoint> {
     let task_count = graph.roots.len();
-    let down = Down::of(graph);
-    let mut dominators = Dominators::new(down.size());
+    let words = task_count.div_ceil(64);
+    // Per task: the tasks its formula reaches, and itself.
+    let mut reach = vec![0u64; task_count * words];
     let mut points = Vec::new();
-    for (n, node) in graph.nodes.iter().enumerate() {
-        let Node::Or(children) = node else { continue };
-        if children.len() < 2 {
-            continue;
-        }
-        dominators.from(&down, n);
-        let mut alternatives: Vec<Alternative> = children
-            .iter()
-            .map(|_| Alternative {
-                tasks: Vec::new(),
-                first: Vec::new(),
-            })
-            .collect();
-        for t in 0..task_count {
-            let below = dominators.under(down.task(t));
-            if let Some(alt) = below.and_then(|b| children.iter().position(|&c| c == b)) {
-                alternatives[alt].tasks.push(t);
+    let formulas = graph.topo.iter().map(|&t| Some(t)).chain([None]);
+    let mut below: Vec<u64> = Vec::new();
+    for task in formulas {
+        let nodes = graph.formula_nodes(task);
+        below.clear();
+        below.resize(nodes.len() * words, 0);
+        // A node comes before its parts, so reading backwards finds them settled.
+        for n in nodes.clone().rev() {
+            let (mine, parts) = below[(n - nodes.start) * words..].split_at_mut(words);
+            match &graph.nodes[n] {
+                Node::True => {}
+                Node::Atom(t) => {
+                    if let Some(r) = reach.get(t * words..(t + 1) * words) {
+                        mine.copy_from_slice(r);
+                    }
+                }
+                Node::And(cs) | Node::Or(cs) => {
+                    for &c in cs {
+                        let at = (c - n - 1) * words;
+                        or_into(mine, &parts[at..at + words]);
+                    }
+                }
             }
         }
-        let mut owned = vec![false; task_count];
-        for alt in &mut alternatives {
-            alt.tasks.iter().for_each(|&t| owned[t] = true);
-            alt.first = alt
-                .tasks
-                .iter()
-                .copied()
-                .filter(|&t| !graph.predecessors(t).iter().any(|&p| owned[p]))
-                .collect();
-            alt.tasks.iter().for_each(|&t| owned[t] = false);
+        for n in nodes.clone() {
+            if let Node::Or(children) = &graph.nodes[n] {
+                if children.len() >= 2 {
+                    let of = |c: NodeIx| &below[(c - nodes.start) * words..][..words];
+                    points.push(or_point(graph, n, children, of));
+                }
+            }
         }
-        let task = match graph.owner[n] {
-            Owner::Task(t) => Some(t),
-            Owner::End => None,
-        };
-        points.push(OrPoint {
-            node: n,
-            task,
-            alternatives,
-        });
+        if let Some(t) = task {
+            let r = &mut reach[t * words..(t + 1) * words];
+            r.copy_from_slice(&below[..words]);
+            r[t / 64] |= 1 << (t % 64);
+        }
     }
+    points.sort_by_key(|p| p.node);
     points
 }
 
-/// The graph read from an OR downwards: formula node -> its parts -> the task an atom names
-/// -> its formula. Nodes `0..formula nodes` are formula nodes, the rest tasks. It has no
-/// cycle (a valid job's precedence has none).
-struct Down {
-    edges: Vec<Vec<usize>>,
-    formula_nodes: usize,
-}
-
-impl Down {
-    fn of(graph: &Graph) -> Down {
-        let formula_nodes = graph.nodes.len();
-        let mut edges: Vec<Vec<usize>> = graph
-            .nodes
+/// One OR, its alternatives owning what they alone reach.
+fn or_point<'a>(
+    graph: &Graph,
+    n: NodeIx,
+    children: &[NodeIx],
+    reach: impl Fn(NodeIx) -> &'a [u64],
+) -> OrPoint {
+    let words = reach(children[0]).len();
+    let (mut once, mut twice) = (vec![0u64; words], vec![0u64; words]);
+    for &c in children {
+        for ((o, t), r) in once.iter_mut().zip(&mut twice).zip(reach(c)) {
+            *t |= *o & r;
+            *o |= r;
+        }
+    }
+    let mut alternatives: Vec<Alternative> = children
+        .iter()
+        .map(|&c| {
+            let tasks = reach(c)
+                .iter()
+                .zip(&twice)
+                .enumerate()
+                .flat_map(|(w, (r, t))| bits(r & !t).map(move |b| w * 64 + b))
+                .collect();
+            Alternative {
+                tasks,
+                first: Vec::new(),
+            }
+        })
+        .collect();
+    let mut owned = vec![false; graph.roots.len()];
+    for alt in &mut alternatives {
+        alt.tasks.iter().for_each(|&t| owned[t] = true);
+        alt.first = alt
+            .tasks
             .iter()
-            .map(|node| match node {
-                Node::True => Vec::new(),
-                Node::Atom(t) => vec![formula_nodes + t],
-                Node::And(cs) | Node::Or(cs) => cs.clone(),
-            })
+            .copied()
+            .filter(|&t| !graph.predecessors(t).iter().any(|&p| owned[p]))
             .collect();
-        edges.extend(graph.roots.iter().map(|&root| vec![root]));
-        Down {
-            edges,
-            formula_nodes,
-        }
+        alt.tasks.iter().for_each(|&t| owned[t] = false);
     }
-
-    fn size(&self) -> usize {
-        self.edges.len()
-    }
-
-    fn task(&self, t: TaskIx) -> usize {
-        self.formula_nodes + t
+    OrPoint {
+        node: n,
+        task: graph.owner_task(n),
+        alternatives,
     }
 }
 
-/// Immediate dominators from one start node of `Down`, and for each node the child of the
-/// start whose subtree of the dominator tree holds it. On a graph without cycles one pass
-/// in reverse postorder settles every dominator (Cooper, Harvey and Kennedy's intersection);
-/// its buffers are kept from one start to the next, so reading every OR of a job costs one
-/// walk of the graph per OR (petgraph's general algorithm with its hash maps took minutes
-/// on a dense 2,000-task job).
-struct Dominators {
-    /// Per node: its place in reverse postorder from the start, `usize::MAX` if unreached.
-    order: Vec<usize>,
-    idom: Vec<usize>,
-    under: Vec<Option<usize>>,
-    up: Vec<Vec<usize>>,
-    postorder: Vec<usize>,
-    stack: Vec<(usize, usize)>,
+fn or_into(into: &mut [u64], from: &[u64]) {
+    into.iter_mut().zip(from).for_each(|(i, f)| *i |= f);
 }
 
-impl Dominators {
-    fn new(size: usize) -> Dominators {
-        Dominators {
-            order: vec![usize::MAX; size],
-            idom: vec![usize::MAX; size],
-            under: vec![None; size],
-            up: vec![Vec::new(); size],
-            postorder: Vec::new(),
-            stack: Vec::new(),
-        }
-    }
-
-    fn from(&mut self, down: &Down, start: usize) {
-        for &x in &self.postorder {
-            self.order[x] = usize::MAX;
-            self.idom[x] = usize::MAX;
-            self.under[x] = None;
-            self.up[x].clear();
-        }
-        self.postorder.clear();
-        // Depth first with an explicit stack (a formula may nest deep, a job be long).
-        let mut seen = std::mem::take(&mut self.order);
-        seen[start] = 0;
-        self.stack.push((start, 0));
-        while let Some((x, next)) = self.stack.pop() {
-            if let Some(&y) = down.edges[x].get(next) {
-                self.stack.push((x, next + 1));
-                self.up[y].push(x);
-                if seen[y] == usize::MAX {
-                    seen[y] = 0;
-                    self.stack.push((y, 0));
-                }
-            } else {
-                self.postorder.push(x);
-            }
-        }
-        self.order = seen;
-        let last = self.postorder.len() - 1;
-        for (i, &x) in self.postorder.iter().enumerate() {
-            self.order[x] = last - i;
-        }
-        self.idom[start] = start;
-        for i in (0..last).rev() {
-            let x = self.postorder[i];
-            let mut preds = self.up[x].iter().copied();
-            let first = preds.next().expect("a reached node has a predecessor");
-            let idom = preds.fold(first, |a, b| self.intersect(a, b));
-            self.idom[x] = idom;
-            self.under[x] = if idom == start {
-                Some(x)
-            } else {
-                self.under[idom]
-            };
-        }
-    }
-
-    /// Every predecessor comes before its node in reverse postorder on a graph without
-    /// cycles, so its dominator is known when the node is reached.
-    fn intersect(&self, mut a: usize, mut b: usize) -> usize {
-        while a != b {
-            while self.order[a] > self.order[b] {
-                a = self.idom[a];
-            }
-            while self.order[b] > self.order[a] {
-                b = self.idom[b];
-            }
-        }
-        a
-    }
-
-    /// The child of the start that dominates the node, if the start reaches it.
-    fn under(&self, x: usize) -> Option<usize> {
-        self.under[x]
-    }
+/// The places of the bits set in a word.
+fn bits(mut word: u64) -> impl Iterator<Item = usize> {
+    std::iter::from_fn(move || {
+        (word != 0).then(|| {
+            let b = word.trailing_zeros() as usize;
+            word &= word - 1;
+            b
+        })
+    })
 }
 
 /// Per task, its equivalent tasks: the first tasks of the alternatives competing with one
@@ -250,4 +193,39 @@ pub(crate) fn equivalent_groups(points: &[OrPoint]) -> Vec<Vec<Vec<TaskIx>>> {
         }
     }
     groups
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::core::precedence::Formula;
+
+    #[test]
+    fn an_alternative_owns_what_it_alone_reaches() {
+        // f waits for (a & s) | (b & s); a waits for p; b for q; q for p.
+        let f = |text: &str| Formula::parse(text).unwrap();
+        let formulas = [f(""), f(""), f("p"), f("p"), f("q"), f("(a & s) | (b & s)")];
+        let refs: Vec<&Formula> = formulas.iter().collect();
+        let graph = Graph::build(
+            &["p", "s", "a", "q", "b", "f"],
+            &refs,
+            &[false, false, false, false, false, true],
+        );
+        let points = or_points(&graph);
+        assert_eq!(points.len(), 1);
+        let owned: Vec<&[TaskIx]> = points[0]
+            .alternatives
+            .iter()
+            .map(|a| &a.tasks[..])
+            .collect();
+        // s and p are reached both ways; q only through b.
+        assert_eq!(owned, [&[2][..], &[3, 4][..]]);
+        assert_eq!(points[0].task, Some(5));
+        let firsts: Vec<&[TaskIx]> = points[0]
+            .alternatives
+            .iter()
+            .map(|a| &a.first[..])
+            .collect();
+        assert_eq!(firsts, [&[2][..], &[3][..]]);
+    }
 }

@@ -159,6 +159,15 @@ impl Graph {
         out
     }
 
+    /// The nodes of a task's formula (`None`: the end's). A formula is laid out in one run
+    /// of nodes, each node before its parts.
+    pub(crate) fn formula_nodes(&self, task: Option<TaskIx>) -> std::ops::Range<NodeIx> {
+        match task {
+            Some(t) => self.roots[t]..self.roots.get(t + 1).copied().unwrap_or(self.end),
+            None => self.end..self.nodes.len(),
+        }
+    }
+
     /// The task whose formula a node is in, climbing from an atom: `None` for the end node.
     pub fn owner_task(&self, n: NodeIx) -> Option<TaskIx> {
         match self.owner[n] {
