@@ -188,4 +188,25 @@ mod tests {
         let outcome = sim::simulate(&small, &scenario).unwrap();
         assert_eq!(outcome.ending, Ending::Finished);
     }
+
+    // One derivation of a job this size is longer than the exact search's budget alone: a
+    // plain job of ANDs at the limits was blocked before its first step.
+    #[test]
+    fn a_job_of_ands_at_the_limits_starts() {
+        use crate::core::intake::{MAX_PRECEDENCE_IDS, MAX_TASKS};
+        use crate::core::scheduler::{Decision, Run};
+        let mut job = dense(MAX_TASKS, MAX_PRECEDENCE_IDS / MAX_TASKS);
+        for task in &mut job.tasks {
+            if let Formula::Or(parts) = &task.precedence {
+                task.precedence = Formula::And(parts.clone());
+            }
+        }
+        let scenario = Scenario {
+            level: 1,
+            ..Scenario::default()
+        };
+        let (_, first) = Run::start_with(&job, scenario.setup()).unwrap();
+        let started = |d: &Decision| matches!(d, Decision::Dispatch { task, .. } if task == "T0");
+        assert!(first.iter().any(started), "{first:?}");
+    }
 }

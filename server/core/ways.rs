@@ -43,10 +43,19 @@ pub(crate) enum Class {
 /// Running tasks tracked one bit each; a cell has fewer actors than this.
 const MAX_RUNNING: usize = 6;
 
-/// Steps of the exact search before it gives up (and answers no). A search that ends in
-/// no may spend all of it, once per task asked about: at 200,000 a run of the densest
-/// 400-task job took 8 s of scheduling, at 20,000 it takes 2.7 s (release build).
+/// Steps of the exact search, beyond one derivation of the whole graph and its check,
+/// before it gives up (and answers no). A search that ends in no may spend all of it, once
+/// per task asked about: at 200,000 a run of the densest 400-task job took 8 s of
+/// scheduling, at 20,000 it takes 2.7 s (release build).
 const BUDGET: usize = 20_000;
+
+/// Steps one derivation of the whole graph and its check can take: each node expanded
+/// once, each task's formulas read once to take it out, and once more to see it needed.
+/// Without it a plain job of ANDs over 1,900 tasks of 8 ids each ran out before the search
+/// could finish its only derivation, and the run was blocked before its first step.
+fn allowance(graph: &Graph) -> usize {
+    graph.nodes.len() + 2 * graph.uses.iter().map(Vec::len).sum::<usize>() + graph.roots.len()
+}
 
 /// A set of subsets of the running tasks (bit `s` set: subset `s` can be reached).
 type Family = u64;
@@ -208,7 +217,9 @@ impl<'g> Ways<'g> {
             &self.holds,
             &targets,
         )?;
-        search.run(BUDGET).then(|| search.way().to_vec())
+        search
+            .run(BUDGET + allowance(self.graph))
+            .then(|| search.way().to_vec())
     }
 
     /// Whether a way of finishing contains every running task and also `t`.
@@ -228,7 +239,7 @@ impl<'g> Ways<'g> {
                 &self.holds,
                 &targets,
             )
-            .is_some_and(|mut search| search.run(BUDGET))
+            .is_some_and(|mut search| search.run(BUDGET + allowance(self.graph)))
         };
         self.compatible.borrow_mut()[t] = Some(answer);
         answer
