@@ -1,5 +1,5 @@
 //! `GET /jobs/{job}/compare?a=1&b=3`: any two versions of a job side by side, each change
-//! a row with its value in the one and in the other (`core::diff`). Without `a` and `b`,
+//! a row with its value in the one and in the other ([`SideBySide`]). Without `a` and `b`,
 //! the newest version against the one before. Reads only.
 
 use askama::Template;
@@ -8,9 +8,8 @@ use axum::response::Html;
 use serde::Deserialize;
 
 use super::read_version;
+use super::side_by_side::SideBySide;
 use crate::auth::role::Role;
-use crate::core::diff::{Diff, diff};
-use crate::core::job::Job;
 use crate::web::AppState;
 use crate::web::error::WebError;
 use crate::web::identity::rules::{Routes, Rule};
@@ -27,13 +26,6 @@ struct CompareQuery {
     b: Option<i64>,
 }
 
-/// One row of the comparison: what, its value in version a, its value in version b.
-struct Row {
-    what: String,
-    a: String,
-    b: String,
-}
-
 #[derive(Template)]
 #[template(path = "job_compare.html")]
 struct ComparePage {
@@ -42,7 +34,7 @@ struct ComparePage {
     numbers: Vec<i64>,
     a: i64,
     b: i64,
-    rows: Vec<Row>,
+    side: SideBySide,
 }
 
 async fn compare(
@@ -75,47 +67,13 @@ async fn compare(
             numbers,
             a,
             b,
-            rows: rows(&before, &after, &diff(&before, &after)),
+            side: SideBySide::new(
+                (format!("Version {a}"), format!("Version {b}")),
+                &before,
+                &after,
+            ),
         };
         Ok::<_, WebError>(page.render()?)
     });
     Ok(Html(page.await??))
-}
-
-/// The diff as rows side by side; an added or removed task shows its description on the
-/// side that has it.
-fn rows(before: &Job, after: &Job, diff: &Diff) -> Vec<Row> {
-    let described = |job: &Job, id: &str| {
-        job.task(id)
-            .map(|t| t.description.clone())
-            .or_else(|| job.template(id).map(|t| t.description.clone()))
-            .unwrap_or_default()
-    };
-    let mut rows: Vec<Row> = diff
-        .job
-        .iter()
-        .map(|c| Row {
-            what: format!("job {}", c.field),
-            a: c.before.clone(),
-            b: c.after.clone(),
-        })
-        .collect();
-    rows.extend(diff.removed.iter().map(|id| Row {
-        what: id.clone(),
-        a: described(before, id),
-        b: "(not in this version)".into(),
-    }));
-    rows.extend(diff.added.iter().map(|id| Row {
-        what: id.clone(),
-        a: "(not in this version)".into(),
-        b: described(after, id),
-    }));
-    for t in &diff.changed {
-        rows.extend(t.fields.iter().map(|c| Row {
-            what: format!("{} {}", t.id, c.field),
-            a: c.before.clone(),
-            b: c.after.clone(),
-        }));
-    }
-    rows
 }

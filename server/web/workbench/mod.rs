@@ -11,7 +11,8 @@
 //!   [`apply`], which checks the revision the engineer opened and the job's rules before
 //!   anything is stored. [`release`]: releasing a draft, retiring a version.
 //! - [`versions`]: a version's page (what changed since the previous) and its downloads;
-//!   [`compare`]: any two versions side by side; [`copy`]: a new job from a version;
+//!   [`compare`]: any two versions side by side ([`side_by_side`], a diff as rows);
+//!   [`copy`]: a new job from a version;
 //!   [`undo`]: a draft's last edit undone;
 //!   [`bundle`]: a version with its pictures and videos as one archive, and its import.
 //! - [`trial`]: the "try it" simulation. [`cells`], [`operators`]: management pages;
@@ -34,6 +35,7 @@ pub(crate) mod operators;
 pub(crate) mod page;
 pub(crate) mod release;
 pub(crate) mod robot_tokens;
+pub(crate) mod side_by_side;
 pub(crate) mod trial;
 pub(crate) mod undo;
 pub(crate) mod versions;
