@@ -7,9 +7,11 @@
 //! - [`kinematics`]: forward and inverse kinematics of a chain; [`reach`]: the dexterity
 //!   index, cached; [`effort`]: the fatigue-recovery model.
 //! - [`cost`]: the indices, the cost, and the table with its allocation; [`instance`]: the
-//!   table as a planning instance, for the planner to allocate from.
+//!   table as a planning instance, for the planner to allocate from; [`assignment`]: the
+//!   table's cheapest agents proposed as a job's actors.
 //! - [`generate`]: the costliest capability file within the limits, for benchmarks and tests.
 
+pub(crate) mod assignment;
 pub(crate) mod cost;
 pub(crate) mod effort;
 pub mod file;
