@@ -3,6 +3,7 @@
 //! agent, its cheapest agent, or every problem of the file with its line. Models must be
 //! built in: the page reads no files from the server's disk. Tables are worked out off the
 //! async threads, a few at once ([`CostTables`]); beyond that the page says to try again.
+//! Below a table, the jobs it can be for ([`super::cost_link`]).
 
 use std::sync::Arc;
 
@@ -13,10 +14,11 @@ use axum::response::{Html, IntoResponse, Response};
 use tokio::sync::Semaphore;
 
 use super::capability_form::posted_text;
+use super::cost_link::{Offer, offers};
 use super::problem_lines;
 use super::versions::download;
 use crate::auth::role::Role;
-use crate::capability::{self, ReachCache, Table, file};
+use crate::capability::{self, Capabilities, ReachCache, Table, file};
 use crate::core::validate::Problem;
 use crate::web::AppState;
 use crate::web::error::WebError;
@@ -50,9 +52,15 @@ impl Default for CostTables {
     }
 }
 
+/// A capability file read, and its table.
+pub(crate) struct Costed {
+    pub cell: Capabilities,
+    pub table: Table,
+}
+
 /// How a request for a table ended.
 enum Outcome {
-    Table(Table),
+    Table(Costed),
     Refused(Vec<Problem>),
     /// As many tables as allowed are being worked out.
     Busy,
@@ -69,7 +77,10 @@ impl CostTables {
         let outcome = tokio::task::spawn_blocking(move || {
             let _permit = permit;
             match file::read(&text, not_built_in) {
-                Ok(capabilities) => Outcome::Table(capability::table(&capabilities, &tables.reach)),
+                Ok(cell) => Outcome::Table(Costed {
+                    table: capability::table(&cell, &tables.reach),
+                    cell,
+                }),
                 Err(problems) => Outcome::Refused(problems),
             }
         });
@@ -123,6 +134,8 @@ struct CapabilitiesPage {
     table: Option<TableView>,
     /// As many tables as allowed are being worked out: try again.
     busy: bool,
+    /// With a table: the jobs with a task of its actions, to propose its agents for.
+    jobs: Vec<Offer>,
 }
 
 impl CapabilitiesPage {
@@ -133,6 +146,7 @@ impl CapabilitiesPage {
             problems: Vec::new(),
             table: None,
             busy: false,
+            jobs: Vec::new(),
         }
     }
 
@@ -161,14 +175,21 @@ fn too_long() -> Vec<String> {
 
 #[tracing::instrument(skip_all)]
 async fn work_out(State(state): State<AppState>, request: Request) -> Result<Response, WebError> {
-    match table_of(&state, request).await? {
-        Ok((text, table)) => CapabilitiesPage {
-            table: Some(view(&table)),
-            ..CapabilitiesPage::new(text)
-        }
-        .respond(StatusCode::OK),
-        Err(refused) => Ok(refused),
+    let text = match posted(request).await? {
+        Ok(text) => text,
+        Err(refused) => return Ok(refused),
+    };
+    let costed = match costed(&state, text.clone()).await? {
+        Ok(costed) => costed,
+        Err(refused) => return Ok(refused),
+    };
+    let jobs = offers(&state, &costed.table).await?;
+    CapabilitiesPage {
+        table: Some(view(&costed.table)),
+        jobs,
+        ..CapabilitiesPage::new(text)
     }
+    .respond(StatusCode::OK)
 }
 
 /// The table as a planning instance (docs/capabilities.md), for `tandem plan FILE
@@ -178,8 +199,12 @@ async fn download_instance(
     State(state): State<AppState>,
     request: Request,
 ) -> Result<Response, WebError> {
-    match table_of(&state, request).await? {
-        Ok((_, table)) => Ok(download(
+    let text = match posted(request).await? {
+        Ok(text) => text,
+        Err(refused) => return Ok(refused),
+    };
+    match costed(&state, text).await? {
+        Ok(Costed { table, .. }) => Ok(download(
             "application/json",
             "capability-instance.json".into(),
             format!("{}\n", capability::instance::instance(&table).to_json()),
@@ -188,25 +213,28 @@ async fn download_instance(
     }
 }
 
-/// The posted text and its table, or the page that refuses it.
-async fn table_of(
-    state: &AppState,
-    request: Request,
-) -> Result<Result<(String, Table), Response>, WebError> {
-    let text = match posted_text(request).await {
-        Ok(text) => text,
+/// The posted text, or the page that refuses the request.
+async fn posted(request: Request) -> Result<Result<String, Response>, WebError> {
+    match posted_text(request).await {
+        Ok(text) => Ok(Ok(text)),
         // A body over axum's limit never reaches the form; it is too long all the same.
         Err((StatusCode::PAYLOAD_TOO_LARGE, _)) => {
-            return CapabilitiesPage::refused(String::new(), too_long())
+            CapabilitiesPage::refused(String::new(), too_long())
                 .respond(StatusCode::PAYLOAD_TOO_LARGE)
-                .map(Err);
+                .map(Err)
         }
-        Err((status, problem)) => {
-            return CapabilitiesPage::refused(String::new(), vec![problem])
-                .respond(status)
-                .map(Err);
-        }
-    };
+        Err((status, problem)) => CapabilitiesPage::refused(String::new(), vec![problem])
+            .respond(status)
+            .map(Err),
+    }
+}
+
+/// The file `text` read and its table worked out, or this page refusing it (its problems,
+/// too long, or busy), the text kept in the form.
+pub(crate) async fn costed(
+    state: &AppState,
+    text: String,
+) -> Result<Result<Costed, Response>, WebError> {
     if text.len() > MAX_TEXT {
         return CapabilitiesPage::refused(text, too_long())
             .respond(StatusCode::PAYLOAD_TOO_LARGE)
@@ -215,7 +243,7 @@ async fn table_of(
     // Reachability is inverse kinematics at hundreds of poses: seconds of CPU that must
     // not stall the runtime's threads, which also serve the stations.
     match state.cost_tables.work_out(text.clone()).await? {
-        Outcome::Table(table) => Ok(Ok((text, table))),
+        Outcome::Table(costed) => Ok(Ok(costed)),
         Outcome::Refused(problems) => CapabilitiesPage::refused(text, problem_lines(&problems))
             .respond(StatusCode::UNPROCESSABLE_ENTITY)
             .map(Err),
@@ -291,7 +319,7 @@ mod tests {
         assert!(matches!(busy, Outcome::Busy));
         drop(held);
         match tables.work_out(ONE_ACTION.into()).await.expect("an answer") {
-            Outcome::Table(table) => assert_eq!(table.rows[0].agent, Some(0)),
+            Outcome::Table(costed) => assert_eq!(costed.table.rows[0].agent, Some(0)),
             _ => panic!("a table once a permit is free"),
         }
         assert_eq!(

@@ -18,7 +18,8 @@
 //! - [`trial`]: the "try it" simulation. [`cells`], [`operators`]: management pages;
 //!   [`robot_tokens`]: a robot's credential on `/cells`.
 //! - [`capabilities`]: the capability-aware cost table of a pasted or uploaded capability
-//!   file ([`capability_form`]).
+//!   file ([`capability_form`]); [`cost_link`]: its cheapest agents proposed as a job's
+//!   actors, saved as an edit once confirmed.
 
 pub(crate) mod apply;
 pub(crate) mod bundle;
@@ -27,6 +28,7 @@ pub(crate) mod capability_form;
 pub(crate) mod cells;
 pub(crate) mod compare;
 pub(crate) mod copy;
+pub(crate) mod cost_link;
 pub(crate) mod edits;
 pub(crate) mod forms;
 pub(crate) mod import;
@@ -64,6 +66,7 @@ pub(crate) fn routes() -> Routes {
         .merge(robot_tokens::routes())
         .merge(operators::routes())
         .merge(capabilities::routes())
+        .merge(cost_link::routes())
 }
 
 /// The version a job page edits, read into the job model.
