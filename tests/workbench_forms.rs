@@ -34,6 +34,11 @@ async fn a_forms_url_opened_with_get_sends_to_the_page_the_form_is_on() {
             "/capabilities/instance".to_string(),
             "/capabilities".to_string(),
         ),
+        (
+            format!("/jobs/{job}/costs/proposal"),
+            "/capabilities".to_string(),
+        ),
+        (format!("/jobs/{job}/costs/confirm"), format!("/jobs/{job}")),
     ] {
         let reply = app.engineer.get(&path).await;
         assert_eq!(reply.status, 303, "GET {path}: {}", reply.body);

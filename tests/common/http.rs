@@ -103,6 +103,18 @@ impl Http {
             .await
     }
 
+    /// A form posted that may take up to `wait` (a server's first cost table, in a debug
+    /// build on a loaded machine).
+    pub async fn post_form_within(
+        &self,
+        path: &str,
+        fields: &[(&str, &str)],
+        wait: std::time::Duration,
+    ) -> Reply {
+        self.send(self.client.post(self.url(path)).form(fields).timeout(wait))
+            .await
+    }
+
     /// A form posted with request headers, e.g. another site's `Origin`.
     pub async fn post_form_with(
         &self,
