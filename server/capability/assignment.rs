@@ -294,8 +294,7 @@ mod tests {
     }
 
     #[test]
-    fn a_task_moved_to_a_human_loses_its_robot_command_and_one_moved_to_a_robot_keeps_its_level()
-    {
+    fn a_task_moved_to_a_human_loses_its_robot_command_and_one_moved_to_a_robot_keeps_its_level() {
         let (cell, table) = cell_and_table(&[("hold-cj", OPERATOR), ("place-lp", PANDA)]);
         let mut job = job(&[("hold-cj", "panda"), ("place-lp", "operator")]);
         job.tasks[0].robot = Some(RobotCommand {
