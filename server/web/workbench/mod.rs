@@ -11,13 +11,15 @@
 //!   [`apply`], which checks the revision the engineer opened and the job's rules before
 //!   anything is stored. [`release`]: releasing a draft, retiring a version.
 //! - [`versions`]: a version's page (what changed since the previous) and its downloads;
-//!   [`compare`]: any two versions side by side; [`copy`]: a new job from a version;
+//!   [`compare`]: any two versions side by side ([`side_by_side`], a diff as rows);
+//!   [`copy`]: a new job from a version;
 //!   [`undo`]: a draft's last edit undone;
 //!   [`bundle`]: a version with its pictures and videos as one archive, and its import.
 //! - [`trial`]: the "try it" simulation. [`cells`], [`operators`]: management pages;
 //!   [`robot_tokens`]: a robot's credential on `/cells`.
 //! - [`capabilities`]: the capability-aware cost table of a pasted or uploaded capability
-//!   file ([`capability_form`]).
+//!   file ([`capability_form`]); [`cost_link`]: its cheapest agents proposed as a job's
+//!   actors, saved as an edit once confirmed.
 
 pub(crate) mod apply;
 pub(crate) mod bundle;
@@ -26,6 +28,7 @@ pub(crate) mod capability_form;
 pub(crate) mod cells;
 pub(crate) mod compare;
 pub(crate) mod copy;
+pub(crate) mod cost_link;
 pub(crate) mod edits;
 pub(crate) mod forms;
 pub(crate) mod import;
@@ -34,6 +37,7 @@ pub(crate) mod operators;
 pub(crate) mod page;
 pub(crate) mod release;
 pub(crate) mod robot_tokens;
+pub(crate) mod side_by_side;
 pub(crate) mod trial;
 pub(crate) mod undo;
 pub(crate) mod versions;
@@ -62,6 +66,7 @@ pub(crate) fn routes() -> Routes {
         .merge(robot_tokens::routes())
         .merge(operators::routes())
         .merge(capabilities::routes())
+        .merge(cost_link::routes())
 }
 
 /// The version a job page edits, read into the job model.
