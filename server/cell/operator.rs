@@ -91,7 +91,8 @@ impl Cell {
             timings,
         };
         let start = (job, setup);
-        let (run, first) = thinking(policy, &start, |(job, setup)| {
+        let tasks = start.0.tasks.len();
+        let (run, first) = thinking(policy, tasks, &start, |(job, setup)| {
             Run::start_with(job, setup.clone())
         })
         .await?;

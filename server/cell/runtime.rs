@@ -285,7 +285,8 @@ impl Cell {
         let live = self.live.as_ref().ok_or(CellError::NoRun)?;
         let at = now_ms();
         let taken = event.clone();
-        let mut planned = thinking(live.run.policy(), live, move |live| {
+        let tasks = live.run.tasks().len();
+        let mut planned = thinking(live.run.policy(), tasks, live, move |live| {
             live.plan(event, note, at)
         })
         .await?;
@@ -375,23 +376,45 @@ impl Cell {
     }
 }
 
-/// Runs `work` (a scheduler decision) and returns its answer. The cost-aware policy asks the
-/// planner, which may think for a tenth of a second: that is done on a blocking thread, on
-/// a copy of `subject`, so that the other cells' tasks keep running meanwhile. The paper's
-/// rule decides in microseconds, in place, with no copy.
+/// Jobs up to this many tasks are decided in place by the paper's rule.
+const DECIDED_IN_PLACE: usize = 100;
+
+/// Runs `work` (a scheduler decision on a job of `tasks` tasks) and returns its answer. The
+/// cost-aware policy asks the planner, which may think for a tenth of a second, and a big
+/// job's ways take milliseconds a decision (a dense job of 2,000 tasks, tens of them): that
+/// is done on a blocking thread, on a copy of `subject`, so that the other cells' tasks
+/// keep running meanwhile. The paper's rule on a job of up to `DECIDED_IN_PLACE` tasks
+/// decides in microseconds, in place, with no copy.
 pub(super) async fn thinking<S: Clone + Send + 'static, T: Send + 'static>(
     policy: Policy,
+    tasks: usize,
     subject: &S,
     work: impl FnOnce(&S) -> T + Send + 'static,
 ) -> T {
-    match policy {
-        Policy::Paper => work(subject),
-        Policy::Fastest => {
-            let subject = subject.clone();
-            match tokio::task::spawn_blocking(move || work(&subject)).await {
-                Ok(answer) => answer,
-                Err(err) => std::panic::resume_unwind(err.into_panic()),
-            }
-        }
+    if policy == Policy::Paper && tasks <= DECIDED_IN_PLACE {
+        return work(subject);
+    }
+    let subject = subject.clone();
+    match tokio::task::spawn_blocking(move || work(&subject)).await {
+        Ok(answer) => answer,
+        Err(err) => std::panic::resume_unwind(err.into_panic()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The thread a decision was worked out on.
+    async fn thread_of(policy: Policy, tasks: usize) -> std::thread::ThreadId {
+        thinking(policy, tasks, &(), |_| std::thread::current().id()).await
+    }
+
+    #[tokio::test]
+    async fn a_big_jobs_decision_leaves_the_cells_thread_and_a_small_ones_does_not() {
+        let here = std::thread::current().id();
+        assert_eq!(thread_of(Policy::Paper, DECIDED_IN_PLACE).await, here);
+        assert_ne!(thread_of(Policy::Paper, DECIDED_IN_PLACE + 1).await, here);
+        assert_ne!(thread_of(Policy::Fastest, 3).await, here);
     }
 }
