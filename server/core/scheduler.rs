@@ -495,15 +495,21 @@ impl Run {
         if matches!(self.status, Status::Held { .. }) {
             return; // nothing new starts until a supervisor resumes the run
         }
+        // Within one decision work only starts or is discarded until something comes back,
+        // so a task no way can take beside the running ones stays so: one the exact check
+        // answered no for (no way, or its budget ran out) is not searched for again at each
+        // dispatch (on a dense job such a search costs milliseconds).
+        let mut refused = vec![false; self.tasks.len()];
         loop {
             let classes = self.classes(true, false);
-            let ways = Ways::new(&self.graph, &classes);
+            let ways = Ways::new(&self.graph, &classes).refusing(&refused);
             let Some(needed) = ways.needed() else {
                 // Discarded alternatives that can finish the job with who is here come back
                 // at once, even while other work runs: an operator whose robot left need not
                 // wait for an unrelated task to end before taking over.
                 if let Some(back) = self.reinstate() {
                     out.push(Decision::Reinstate { tasks: back });
+                    refused.fill(false);
                     continue;
                 }
                 if self.tasks.iter().any(|t| t.state == TaskState::Running) {
@@ -529,12 +535,14 @@ impl Run {
                     // discarded tasks a way needs come back before the run blocks.
                     if let Some(back) = self.reinstate() {
                         out.push(Decision::Reinstate { tasks: back });
+                        refused.fill(false);
                         continue;
                     }
                     self.block(out);
                 }
                 return;
             };
+            refused = ways.refused();
             self.dispatch(t, out);
         }
     }

@@ -222,6 +222,33 @@ impl<'g> Ways<'g> {
             .then(|| search.way().to_vec())
     }
 
+    /// Takes as known that no way of finishing contains every running task and one of the
+    /// tasks `refused` marks (as an earlier [`Ways::refused`] over fewer running tasks or
+    /// more open ones found).
+    pub(crate) fn refusing(self, refused: &[bool]) -> Ways<'g> {
+        for (answer, _) in self
+            .compatible
+            .borrow_mut()
+            .iter_mut()
+            .zip(refused)
+            .filter(|(_, r)| **r)
+        {
+            *answer = Some(false);
+        }
+        self
+    }
+
+    /// The tasks [`Ways::compatible`] has answered no for so far. With more tasks running
+    /// or fewer open, no way can contain them either: the ways that contain more tasks, or
+    /// are made of fewer, are among these ones.
+    pub(crate) fn refused(&self) -> Vec<bool> {
+        self.compatible
+            .borrow()
+            .iter()
+            .map(|a| *a == Some(false))
+            .collect()
+    }
+
     /// Whether a way of finishing contains every running task and also `t`.
     pub(crate) fn compatible(&self, t: TaskIx) -> bool {
         if let Some(known) = self.compatible.borrow()[t] {
