@@ -314,25 +314,39 @@ impl<'a> Search<'a> {
     /// end, still hold without it; leaves `kept` as it was otherwise.
     fn removable(&self, x: TaskIx, kept: &mut [bool]) -> bool {
         kept[x] = false;
-        let holds = self.graph.uses[x].iter().all(|&atom| {
-            let root = self.top(atom);
-            match self.graph.owner[root] {
+        let holds = self.graph.uses[x]
+            .iter()
+            .all(|&atom| match self.graph.owner[atom] {
                 Owner::Task(o) if !kept[o] => true,
-                _ => self.holds_over(root, kept),
-            }
-        });
+                // A running task's formula was not derived: read it whole.
+                Owner::Task(o) if self.class[o] == Class::Running => {
+                    self.holds_over(self.graph.roots[o], kept)
+                }
+                _ => self.still_holds(atom, kept),
+            });
         if !holds {
             kept[x] = true;
         }
         holds
     }
 
-    /// The top node of the formula a node is part of.
-    fn top(&self, mut n: NodeIx) -> NodeIx {
+    /// Whether the formula of `atom`, which held over `kept` with the atom's task, still
+    /// holds without it (taken out of `kept`). Only the nodes above the atom can have
+    /// changed: climbing, an AND falls with its part, an OR stands if another part holds.
+    /// Reading every atom of the task this way answers as reading its formulas whole:
+    /// where a formula falls, some atom of the task lies under a route of nodes that all
+    /// fell, and the climb from it reaches the top.
+    fn still_holds(&self, atom: NodeIx, kept: &[bool]) -> bool {
+        let mut n = atom;
         while let Some(p) = self.graph.parent[n] {
+            if let Node::Or(cs) = &self.graph.nodes[p] {
+                if cs.iter().any(|&c| c != n && self.holds_over(c, kept)) {
+                    return true;
+                }
+            }
             n = p;
         }
-        n
+        false
     }
 
     /// Whether a node holds over the done tasks and the tasks in `kept`.
