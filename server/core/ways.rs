@@ -62,7 +62,8 @@ type Family = u64;
 
 pub(crate) struct Ways<'g> {
     graph: &'g Graph,
-    class: &'g [Class],
+    /// Owned, so a decision can keep the ways of one state for the next step (`scheduler`).
+    class: Vec<Class>,
     feasible: Vec<bool>,
     holds: Vec<bool>,
     /// Bit per running task.
@@ -70,6 +71,9 @@ pub(crate) struct Ways<'g> {
     all: usize,
     /// Per node: which sets of running tasks a derivation from it can reach.
     family: Vec<Family>,
+    /// Per node: no OR the walk could reach lies below it, so the walk reaches the same
+    /// tasks below it whatever it owes there.
+    or_free: Vec<bool>,
     needed: Option<Vec<bool>>,
     /// The answers of [`Ways::compatible`] so far: the scheduler asks about a task again
     /// for each candidate whose level rule weighs it.
@@ -77,7 +81,7 @@ pub(crate) struct Ways<'g> {
 }
 
 impl<'g> Ways<'g> {
-    pub(crate) fn new(graph: &'g Graph, class: &'g [Class]) -> Ways<'g> {
+    pub(crate) fn new(graph: &'g Graph, class: &[Class]) -> Ways<'g> {
         let running: Vec<TaskIx> = (0..class.len())
             .filter(|&t| class[t] == Class::Running)
             .take(MAX_RUNNING)
@@ -88,19 +92,25 @@ impl<'g> Ways<'g> {
         }
         let mut ways = Ways {
             graph,
-            class,
+            class: class.to_vec(),
             feasible: vec![false; graph.nodes.len()],
             holds: vec![false; graph.nodes.len()],
             bit,
             all: (1usize << running.len()) - 1,
             family: vec![0; graph.nodes.len()],
+            or_free: vec![true; graph.nodes.len()],
             needed: None,
             compatible: RefCell::new(vec![None; class.len()]),
         };
+        // Only an open task's formula is read (through the atoms that name it): a done or
+        // running task needs nothing more and a closed one cannot be used, so the formulas
+        // of the part of the job already done are skipped.
         for &t in &graph.topo {
-            ways.eval(graph.roots[t]);
+            if ways.class[t] == Class::Open {
+                ways.eval(Some(t));
+            }
         }
-        ways.eval(graph.end);
+        ways.eval(None);
         if ways.feasible[graph.end] && ways.family[graph.end] & (1 << ways.all) != 0 {
             ways.needed = Some(ways.walk());
         }
@@ -125,30 +135,44 @@ impl<'g> Ways<'g> {
         }
     }
 
-    /// Bottom-up: can the node hold, does it hold already, which running tasks it reaches.
-    fn eval(&mut self, n: NodeIx) {
+    /// Bottom-up over one formula (`None`: the end's): can each node hold, does it hold
+    /// already, which running tasks it reaches. A formula is laid out each node before its
+    /// parts, so going through it backwards meets the parts first: no recursion.
+    fn eval(&mut self, task: Option<TaskIx>) {
+        for n in self.graph.formula_nodes(task).rev() {
+            self.eval_node(n);
+        }
+    }
+
+    fn eval_node(&mut self, n: NodeIx) {
         let (feasible, holds, family) = match &self.graph.nodes[n] {
             Node::True => (true, true, 1),
             Node::Atom(t) => {
                 let (feasible, family) = self.task_family(*t);
+                if self.class.get(*t) == Some(&Class::Open) {
+                    self.or_free[n] = self.or_free[self.graph.roots[*t]];
+                }
                 (feasible, self.class.get(*t) == Some(&Class::Done), family)
             }
-            Node::And(cs) | Node::Or(cs) => {
-                cs.iter().for_each(|&c| self.eval(c));
+            Node::And(cs) => {
                 let parts = cs.iter().filter(|&&c| self.feasible[c]);
-                if matches!(self.graph.nodes[n], Node::And(_)) {
-                    let family = parts.fold(1, |acc, &c| combine(acc, self.family[c]));
-                    let feasible = cs.iter().all(|&c| self.feasible[c]);
-                    (feasible, cs.iter().all(|&c| self.holds[c]), family)
-                } else {
-                    let family = parts.fold(0, |acc, &c| acc | self.family[c]);
-                    let feasible = cs.iter().any(|&c| self.feasible[c]);
-                    (feasible, cs.iter().any(|&c| self.holds[c]), family)
-                }
+                let family = parts.fold(1, |acc, &c| combine(acc, self.family[c]));
+                let feasible = cs.iter().all(|&c| self.feasible[c]);
+                self.or_free[n] = cs.iter().all(|&c| self.or_free[c]);
+                (feasible, cs.iter().all(|&c| self.holds[c]), family)
+            }
+            Node::Or(cs) => {
+                let parts = cs.iter().filter(|&&c| self.feasible[c]);
+                let family = parts.fold(0, |acc, &c| acc | self.family[c]);
+                let feasible = cs.iter().any(|&c| self.feasible[c]);
+                self.or_free[n] = false;
+                (feasible, cs.iter().any(|&c| self.holds[c]), family)
             }
         };
         self.feasible[n] = feasible;
         self.holds[n] = holds;
+        // The walk does not go below what holds or cannot.
+        self.or_free[n] |= holds || !feasible;
         // What already holds needs nothing below it, so reaches no running task.
         self.family[n] = if holds { 1 } else { family };
     }
@@ -158,7 +182,12 @@ impl<'g> Ways<'g> {
         let mut needed = vec![false; self.class.len()];
         let mut seen = vec![0u64; self.graph.nodes.len()];
         let mut stack = vec![(self.graph.end, self.all)];
+        // Per AND visited: what its parts from each one to the last reach together.
+        let mut after: Vec<Family> = Vec::new();
         while let Some((n, owed)) = stack.pop() {
+            // Below an AND every part is visited with some share of what is owed, so
+            // without an OR below, what is owed decides nothing: one visit does.
+            let owed = if self.or_free[n] { 0 } else { owed };
             if seen[n] & (1 << owed) != 0 || self.holds[n] || !self.feasible[n] {
                 continue;
             }
@@ -180,19 +209,25 @@ impl<'g> Ways<'g> {
                 }
                 Node::And(cs) => {
                     // Each part may take any share of what is owed that the others can
-                    // make up the rest of.
+                    // make up the rest of. What the others reach together is the parts
+                    // before it combined with the parts after it.
+                    after.clear();
+                    after.push(1);
+                    for &c in cs.iter().rev() {
+                        let last = after[after.len() - 1];
+                        after.push(combine(self.family[c], last));
+                    }
+                    let mut before = 1;
                     for (i, &c) in cs.iter().enumerate() {
-                        let others = cs
-                            .iter()
-                            .enumerate()
-                            .filter(|&(j, _)| j != i)
-                            .fold(1, |acc, (_, &o)| combine(acc, self.family[o]));
-                        for share in subsets(owed) {
-                            let fits = self.family[c] & (1 << share) != 0
-                                && subsets(owed)
-                                    .any(|rest| share | rest == owed && others & (1 << rest) != 0);
+                        let others = combine(before, after[cs.len() - 1 - i]);
+                        before = combine(before, self.family[c]);
+                        let within = |s: &u32| *s as usize & !owed == 0;
+                        for share in members(self.family[c]).filter(within) {
+                            let fits = members(others)
+                                .filter(within)
+                                .any(|rest| (share | rest) as usize == owed);
                             if fits {
-                                stack.push((c, share));
+                                stack.push((c, share as usize));
                             }
                         }
                     }
@@ -212,7 +247,7 @@ impl<'g> Ways<'g> {
             .collect();
         let mut search = Search::new(
             self.graph,
-            self.class,
+            &self.class,
             &self.feasible,
             &self.holds,
             &targets,
@@ -261,7 +296,7 @@ impl<'g> Ways<'g> {
             targets.push(t);
             Search::new(
                 self.graph,
-                self.class,
+                &self.class,
                 &self.feasible,
                 &self.holds,
                 &targets,
@@ -275,6 +310,13 @@ impl<'g> Ways<'g> {
 
 /// `{a | b : a in x, b in y}` over families of subsets.
 fn combine(x: Family, y: Family) -> Family {
+    // Most nodes reach no running task: `{∅}` combines to the other side.
+    if x == 1 {
+        return y;
+    }
+    if y == 1 {
+        return x;
+    }
     let mut out = 0;
     for a in members(x) {
         for b in members(y) {
@@ -294,11 +336,6 @@ fn members(family: Family) -> impl Iterator<Item = u32> {
             s
         })
     })
-}
-
-/// Every subset of `set` (as bit patterns), including the empty one.
-fn subsets(set: usize) -> impl Iterator<Item = usize> {
-    (0..=set).filter(move |s| s & !set == 0)
 }
 
 #[cfg(test)]
