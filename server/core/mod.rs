@@ -9,7 +9,7 @@
 //!   minimal way of finishing needs, its alternatives and equivalent tasks, and which tasks
 //!   a way of finishing still needs.
 //! - [`scheduler`], [`recovery`], [`policy`]: the online scheduler, event in, decisions
-//!   out; which ready task goes first; [`hold`]: a run waiting for a supervisor. [`status`]: a run's status and an instruction's
+//!   out (`readiness`: which pending tasks may start); which ready task goes first; [`hold`]: a run waiting for a supervisor. [`status`]: a run's status and an instruction's
 //!   kind as the screen and the review name them. [`presence`]: the grace period of an
 //!   actor that leaves while its task runs, a timer the shell is asked to keep.
 //! - [`sim`]: a discrete-event run on nominal durations; [`replay`]: a logged run replayed
@@ -33,6 +33,7 @@ pub(crate) mod planning;
 pub mod policy;
 pub mod precedence;
 pub(crate) mod presence;
+mod readiness;
 pub mod recovery;
 pub(crate) mod replay;
 pub mod scheduler;

@@ -3,6 +3,7 @@
 //! same decisions, so a run can be rebuilt by replaying its log.
 
 use std::collections::HashMap;
+use std::sync::Arc;
 
 use thiserror::Error;
 
@@ -11,6 +12,7 @@ use super::graph::{Graph, TaskIx};
 use super::hold::{self, Resume};
 use super::job::{Actor, ActorKind, Job, RecoveryTemplate, Task};
 use super::policy::{self, Policy, Situation};
+use super::readiness::Readiness;
 use super::recovery::{self, ErrorKind, RecoveryKind};
 use super::timings::Timings;
 use super::ways::{Class, Ways};
@@ -151,7 +153,10 @@ pub struct Run {
     templates: Vec<RecoveryTemplate>,
     operator: Option<String>,
     status: Status,
-    graph: Graph,
+    /// Shared, so a decision can hold ways over it while it changes the run.
+    graph: Arc<Graph>,
+    /// The tasks' precedences as written, to see which may start.
+    readiness: Readiness,
     equivalents: Vec<Vec<TaskIx>>,
     index: HashMap<String, TaskIx>,
     policy: Policy,
@@ -218,7 +223,8 @@ impl Run {
             templates: job.recovery_tasks.clone(),
             operator: job.first_human().map(|a| a.id.clone()),
             status: Status::Running,
-            graph: Graph::build(&[], &[], &[]),
+            graph: Arc::new(Graph::build(&[], &[], &[])),
+            readiness: Readiness::default(),
             equivalents: Vec::new(),
             index: HashMap::new(),
             policy,
@@ -420,13 +426,14 @@ impl Run {
         let ids: Vec<&str> = self.tasks.iter().map(|t| t.task.id.as_str()).collect();
         let formulas: Vec<_> = self.tasks.iter().map(|t| &t.task.precedence).collect();
         let finals: Vec<bool> = self.tasks.iter().map(|t| t.task.is_final).collect();
-        self.graph = Graph::build(&ids, &formulas, &finals);
+        self.graph = Arc::new(Graph::build(&ids, &formulas, &finals));
         self.equivalents = analysis::equivalents(&analysis::or_points(&self.graph), ids.len());
         self.index = ids
             .iter()
             .enumerate()
             .map(|(i, id)| (id.to_string(), i))
             .collect();
+        self.readiness = Readiness::new(formulas, &self.index);
     }
 
     fn actor_state(&self, id: &str) -> Option<&ActorState> {
@@ -462,11 +469,8 @@ impl Run {
     }
 
     fn ready(&self, t: TaskIx) -> bool {
-        self.tasks[t].task.precedence.eval(&|id| {
-            self.index
-                .get(id)
-                .is_some_and(|&p| self.tasks[p].state == TaskState::Done)
-        })
+        self.readiness
+            .ready(t, &|p| self.tasks[p].state == TaskState::Done)
     }
 
     /// The level rule: a human task waits while an equivalent task that suits this operator
@@ -500,9 +504,18 @@ impl Run {
         // answered no for (no way, or its budget ran out) is not searched for again at each
         // dispatch (on a dense job such a search costs milliseconds).
         let mut refused = vec![false; self.tasks.len()];
+        let graph = Arc::clone(&self.graph);
+        // The ways a dispatch found for what it discards: the next step's own when nothing
+        // was discarded and every task left can be done now (a big job's ways take
+        // milliseconds).
+        let mut after_dispatch: Option<Ways> = None;
         loop {
             let classes = self.classes(true, false);
-            let ways = Ways::new(&self.graph, &classes).refusing(&refused);
+            let ways = match after_dispatch.take() {
+                Some(ways) if ways.classes() == classes => ways,
+                _ => Ways::new(&graph, &classes),
+            }
+            .refusing(&refused);
             let Some(needed) = ways.needed() else {
                 // Discarded alternatives that can finish the job with who is here come back
                 // at once, even while other work runs: an operator whose robot left need not
@@ -543,7 +556,7 @@ impl Run {
                 return;
             };
             refused = ways.refused();
-            self.dispatch(t, out);
+            after_dispatch = Some(self.dispatch(t, &graph, out));
         }
     }
 
@@ -600,7 +613,8 @@ impl Run {
         }
     }
 
-    fn dispatch(&mut self, t: TaskIx, out: &mut Vec<Decision>) {
+    /// Starts `t` and discards what no way needs any more; returns the ways that decided it.
+    fn dispatch<'g>(&mut self, t: TaskIx, graph: &'g Graph, out: &mut Vec<Decision>) -> Ways<'g> {
         let actor = self.tasks[t].task.actor.clone();
         self.started
             .insert(self.tasks[t].task.id.clone(), self.clock);
@@ -617,16 +631,15 @@ impl Run {
         // What no way of finishing that uses the running tasks needs any more is discarded,
         // whoever is present: absence alone never discards work.
         let classes = self.classes(false, false);
-        let kept = Ways::new(&self.graph, &classes)
-            .needed()
-            .map(<[bool]>::to_vec)
-            .unwrap_or_default();
+        let ways = Ways::new(graph, &classes);
+        let kept = ways.needed().unwrap_or_default();
         let discarded = self.shift(TaskState::Pending, TaskState::Discarded, |p| {
             !kept.get(p).copied().unwrap_or(false)
         });
         if !discarded.is_empty() {
             out.push(Decision::Discard { tasks: discarded });
         }
+        ways
     }
 
     /// Brings back the discarded tasks that a way of finishing with who is here needs.

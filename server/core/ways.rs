@@ -123,6 +123,11 @@ impl<'g> Ways<'g> {
         self.needed.as_deref()
     }
 
+    /// The classes these ways were found for.
+    pub(crate) fn classes(&self) -> &[Class] {
+        &self.class
+    }
+
     /// Whether the task of an atom can be part of a way, and what it reaches.
     fn task_family(&self, t: TaskIx) -> (bool, Family) {
         match self.class.get(t) {
