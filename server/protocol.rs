@@ -13,8 +13,12 @@ use crate::floor::help::HelpReason;
 /// The largest text frame either side accepts; larger ones close the connection.
 pub const MAX_MESSAGE_BYTES: usize = 64 * 1024;
 
-/// The WebSocket read buffer: messages are small, and a large buffer costs on every read.
-pub(crate) const READ_BUFFER_BYTES: usize = 8 * 1024;
+/// The WebSocket read buffer: messages are small (a Done is under 100 bytes), and the
+/// buffer is each connection's for as long as it is open: tungstenite fills its whole
+/// capacity with zeros before a read, so all of it is resident. At 8 KiB it was over half
+/// of what an idle station connection cost (14.4 KB; 7.4 KB at 1 KiB, `cargo bench --bench
+/// cells -- memory`). A larger message grows it for as long as that message needs.
+pub(crate) const READ_BUFFER_BYTES: usize = 1024;
 
 /// Server -> robot.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
