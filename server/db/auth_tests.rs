@@ -180,6 +180,52 @@ async fn a_disabled_accounts_session_and_api_token_stop_working_at_once() {
 }
 
 #[tokio::test]
+async fn the_session_is_found_by_its_primary_key() {
+    let (_dir, db) = temp_db().await;
+    let plan: Vec<(i64, i64, i64, String)> = sqlx::query_as(sqlx::AssertSqlSafe(format!(
+        "EXPLAIN QUERY PLAN {}",
+        super::sessions::SESSION
+    )))
+    .bind(token_hash("x"))
+    .fetch_all(db.pool())
+    .await
+    .unwrap();
+    let steps: Vec<&str> = plan.iter().map(|(.., step)| step.as_str()).collect();
+    assert!(
+        steps
+            .iter()
+            .any(|s| s.starts_with("SEARCH s USING INDEX sqlite_autoindex_sessions_1")),
+        "{steps:?}"
+    );
+}
+
+#[tokio::test]
+async fn a_sessions_use_is_marked_with_the_writers_next_commit() {
+    let (_dir, db) = temp_db().await;
+    let sam = db
+        .add_account(&new_account("Sam", &[Role::Supervisor]), &admin())
+        .await
+        .unwrap();
+    let session = token_hash(&new_token());
+    db.create_session(&session, sam, None).await.unwrap();
+    sqlx::query("UPDATE sessions SET last_seen_at = 1")
+        .execute(db.pool())
+        .await
+        .unwrap();
+    db.touch_session(&session);
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(10);
+    loop {
+        let seen = db.session(&session).await.unwrap().unwrap().last_seen_at;
+        if seen > 1 {
+            assert!(seen >= super::now_ms() - 60_000);
+            break;
+        }
+        assert!(std::time::Instant::now() < deadline, "never marked used");
+        tokio::time::sleep(std::time::Duration::from_millis(10)).await;
+    }
+}
+
+#[tokio::test]
 async fn a_new_password_ends_every_other_session_of_the_account() {
     let (_dir, db) = temp_db().await;
     let sam = db

@@ -2,9 +2,10 @@
 //! its rows from one JSON array bound to it (`json_each`), so the SQL is the same text
 //! whatever the batch holds: prepared once on the writer's connection, never planned again,
 //! and the whole batch (the events, the executions they start and end, the runs they end,
-//! the MQTT outbox) goes to SQLite's thread as one script, `COMMIT` included: one round
-//! trip per batch. New runs need their ids back before their executions and messages can be
-//! named, so a batch with new runs takes one round trip more, which begins the transaction.
+//! the MQTT outbox, the sessions marked used) goes to SQLite's thread as one script,
+//! `COMMIT` included: one round trip per batch. New runs need their ids back before their
+//! executions and messages can be named, so a batch with new runs takes one round trip
+//! more, which begins the transaction.
 
 use serde::Serialize;
 use sqlx::SqliteConnection;
@@ -55,6 +56,8 @@ SELECT m.value->>'topic',
     END,
     m.value->>'retain', m.value->>'at'
 FROM json_each(?) AS m ORDER BY m.key;
+UPDATE sessions SET last_seen_at = max(last_seen_at, t.value->>'at')
+FROM json_each(?) AS t WHERE sessions.token_hash = unhex(t.value->>'hash');
 COMMIT"
     };
 }
@@ -117,6 +120,13 @@ struct RunEndRow<'a> {
 }
 
 #[derive(Serialize)]
+struct TouchRow {
+    /// The session's token hash, in hex.
+    hash: String,
+    at: i64,
+}
+
+#[derive(Serialize)]
 struct MessageRow<'a> {
     topic: &'a str,
     /// The JSON object as text, stored as it is.
@@ -147,6 +157,7 @@ pub(super) struct Rows<'a> {
     ended: Vec<EndedRow<'a>>,
     run_ends: Vec<RunEndRow<'a>>,
     outbox: Vec<MessageRow<'a>>,
+    touches: Vec<TouchRow>,
 }
 
 impl<'a> Rows<'a> {
@@ -205,6 +216,12 @@ impl<'a> Rows<'a> {
         }
     }
 
+    /// A session used at `at`.
+    pub(super) fn touch(&mut self, token_hash: &[u8], at: i64) {
+        let hash = token_hash.iter().map(|b| format!("{b:02x}")).collect();
+        self.touches.push(TouchRow { hash, at });
+    }
+
     /// Writes the rows and commits; `begun`: `begin_with_runs` began the transaction. Each
     /// statement has one unnamed parameter, bound in the statements' order: sqlx binds a
     /// script's unnamed parameters in turn, but numbered ones only in its first statements.
@@ -220,6 +237,7 @@ impl<'a> Rows<'a> {
             .bind(json(&self.ended))
             .bind(json(&self.run_ends))
             .bind(json(&self.outbox))
+            .bind(json(&self.touches))
             .execute(conn)
             .await?;
         Ok(())

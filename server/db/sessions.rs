@@ -45,6 +45,18 @@ impl From<SignedRow> for Signed {
     }
 }
 
+/// A session's account, by the token's hash. The hash is bound as `+?`: SQLite's planner
+/// looks at a value bound to a bare `col = ?` (is it 0 or 1?) and so marks the statement to
+/// be prepared again whenever a text or blob is bound there, which made this query parsed
+/// and planned anew at every station action (a fifth of the server's CPU at saturation,
+/// `perf`). The unary plus hides the value from that guess; the primary key still finds
+/// the row.
+pub(super) const SESSION: &str = "SELECT s.account_id, a.name, s.station_id, s.last_seen_at,
+        (SELECT group_concat(role) FROM account_roles r WHERE r.account_id = a.id) AS roles,
+        (SELECT o.id FROM operators o WHERE o.account_id = a.id) AS operator_id
+    FROM sessions s JOIN accounts a ON a.id = s.account_id
+    WHERE s.token_hash = +? AND a.disabled_at IS NULL";
+
 impl Db {
     /// Stores a new session. At a station it replaces whoever was signed in there.
     pub async fn create_session(
@@ -78,28 +90,18 @@ impl Db {
     /// The enabled account a session speaks for; `None` for no session or a disabled
     /// account. Whether it is still fresh is the caller's to judge by `last_seen_at`.
     pub async fn session(&self, token_hash: &[u8]) -> Result<Option<Signed>, sqlx::Error> {
-        let row: Option<SignedRow> = sqlx::query_as(
-            "SELECT s.account_id, a.name, s.station_id, s.last_seen_at,
-                (SELECT group_concat(role) FROM account_roles r WHERE r.account_id = a.id)
-                    AS roles,
-                (SELECT o.id FROM operators o WHERE o.account_id = a.id) AS operator_id
-             FROM sessions s JOIN accounts a ON a.id = s.account_id
-             WHERE s.token_hash = ? AND a.disabled_at IS NULL",
-        )
-        .bind(token_hash)
-        .fetch_optional(&self.pool)
-        .await?;
+        let row: Option<SignedRow> = sqlx::query_as(SESSION)
+            .bind(token_hash)
+            .fetch_optional(&self.pool)
+            .await?;
         Ok(row.map(Signed::from))
     }
 
-    /// The session was used now.
-    pub async fn touch_session(&self, token_hash: &[u8]) -> Result<(), sqlx::Error> {
-        sqlx::query("UPDATE sessions SET last_seen_at = ? WHERE token_hash = ?")
-            .bind(now_ms())
-            .bind(token_hash)
-            .execute(&self.pool)
-            .await?;
-        Ok(())
+    /// The session was used now: written with the writer's next commit, not waited for
+    /// (a write of its own on the pool would take SQLite's lock from the event log's
+    /// writer, and its commit would hold up whoever awaited it).
+    pub fn touch_session(&self, token_hash: &[u8]) {
+        self.writer.touch(token_hash.to_vec(), now_ms());
     }
 
     /// Signing out, or a session found stale.

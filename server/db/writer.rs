@@ -1,8 +1,8 @@
-//! Group commit for the run event log and the runs it belongs to. Every cell waits for its
-//! event to be on disk before it tells anyone; with many cells, one fsync per event would
-//! queue them all behind the disk. One writer task takes every write waiting (events, and
-//! new runs with their first executions), writes them in one transaction, commits once,
-//! then answers each cell. Durability is unchanged: nobody hears of an event or a run
+//! Group commit for the run event log and the runs it belongs to (and the marks of
+//! sessions used, which ride along). Every cell waits for its event to be on disk before it
+//! tells anyone; with many cells, one fsync per event would queue them all behind the disk.
+//! One writer task takes every write waiting (events, and new runs with their first
+//! executions), writes them in one transaction, commits once, then answers each cell. Durability is unchanged: nobody hears of an event or a run
 //! before the commit that holds it.
 //!
 //! The writer has a connection of its own, not one of the pool's: it never waits for one
@@ -40,6 +40,8 @@ type Reply<T> = oneshot::Sender<Result<T, WriteError>>;
 enum Job {
     Event(EventRecord, Reply<()>),
     Run(NewRun, Naming, Reply<i64>),
+    /// A session was used at this time (ms): nobody waits for it.
+    Touch(Vec<u8>, i64),
 }
 
 #[derive(Debug, Clone)]
@@ -81,6 +83,14 @@ impl Writer {
         answer.await.unwrap_or(Err(WriteError::Stopped))
     }
 
+    /// Marks the session of `token_hash` used at `at` (ms) in the next commit. Nobody waits
+    /// for it; with the queue full it is left out, and the next use marks it again.
+    pub(crate) fn touch(&self, token_hash: Vec<u8>, at: i64) {
+        if self.tx.try_send(Job::Touch(token_hash, at)).is_err() {
+            tracing::debug!("the writer is full: a session's use is not marked this time");
+        }
+    }
+
     async fn send(&self, job: Job) -> Result<(), WriteError> {
         self.tx.send(job).await.map_err(|_| WriteError::Stopped)
     }
@@ -108,6 +118,7 @@ async fn write_all(mut conn: SqliteConnection, mut rx: mpsc::Receiver<Job>, sign
             // A start's messages are known only inside the commit; a wake-up too many
             // costs one empty read.
             Job::Run(..) => true,
+            Job::Touch(..) => false,
         });
         commit(&mut conn, batch).await;
         if messages {
@@ -157,10 +168,12 @@ async fn commit(conn: &mut SqliteConnection, batch: Vec<Job>) {
         match write_batch(conn, &one).await {
             Ok(ids) => answer(one.into(), ids),
             Err(err) => {
-                if let Job::Event(record, _) = &one[0] {
-                    tracing::error!(run = record.run, seq = record.seq, %err, "an event could not be logged");
-                } else {
-                    tracing::error!(%err, "a run could not be created");
+                match &one[0] {
+                    Job::Event(record, _) => {
+                        tracing::error!(run = record.run, seq = record.seq, %err, "an event could not be logged")
+                    }
+                    Job::Run(..) => tracing::error!(%err, "a run could not be created"),
+                    Job::Touch(..) => tracing::warn!(%err, "a session's use could not be marked"),
                 }
                 answer_error(one.into(), err);
             }
@@ -179,6 +192,7 @@ fn answer(batch: Vec<Job>, ids: Vec<i64>) {
             Job::Run(_, _, reply) => {
                 let _ = reply.send(ids.next().ok_or(WriteError::Stopped));
             }
+            Job::Touch(..) => {}
         }
     }
 }
@@ -193,6 +207,7 @@ fn answer_error(batch: Vec<Job>, err: sqlx::Error) {
             Job::Run(_, _, reply) => {
                 let _ = reply.send(Err(err.clone()));
             }
+            Job::Touch(..) => {}
         }
     }
 }
@@ -216,7 +231,7 @@ async fn write_runs_and_events(
         .iter()
         .filter_map(|job| match job {
             Job::Run(run, naming, _) => Some((run, naming)),
-            Job::Event(..) => None,
+            Job::Event(..) | Job::Touch(..) => None,
         })
         .collect();
     let begun = !runs.is_empty();
@@ -236,8 +251,10 @@ async fn write_runs_and_events(
         rows.opening(*id, *at, opening);
     }
     for job in batch {
-        if let Job::Event(record, _) = job {
-            rows.event(record);
+        match job {
+            Job::Event(record, _) => rows.event(record),
+            Job::Touch(hash, at) => rows.touch(hash, *at),
+            Job::Run(..) => {}
         }
     }
     rows.commit(conn, begun).await?;

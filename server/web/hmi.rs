@@ -138,8 +138,7 @@ async fn serve_screen(
     let mut clock = operator
         .as_ref()
         .map(|_| IdleClock::new(idle, Instant::now()));
-    // When the session was last marked used in the database: at most once a minute, or
-    // the marks would contend with the event log's writer.
+    // When the session was last marked used in the database: at most once a minute.
     let mut touched = Instant::now();
     let mut beat = interval(state.heartbeat);
     let mut closing = state.closing.clone();
@@ -170,7 +169,7 @@ async fn serve_screen(
             answer = answer(&mut answering) => {
                 answering = None;
                 match answer {
-                    Ok(true) => active(&state, &operator, &mut clock, &mut touched).await,
+                    Ok(true) => active(&state, &operator, &mut clock, &mut touched),
                     Ok(false) => {}
                     Err(Refused::Message(message)) => reply = Some(message),
                     Err(Refused::SignedOut) => {
@@ -194,7 +193,7 @@ async fn serve_screen(
                 let given = instruction(&now);
                 if given.is_some() && given != shown {
                     // New work for the operator: waiting for the robot was not idling.
-                    active(&state, &operator, &mut clock, &mut touched).await;
+                    active(&state, &operator, &mut clock, &mut touched);
                 }
                 shown = given;
                 if send(&mut sink, &ToHmi::Snapshot(Box::new(now))).await.is_err() { break; }
@@ -233,8 +232,9 @@ async fn serve_screen(
 }
 
 /// The operator did something, or was given work: their clock starts again, and their
-/// session is marked used (now and then) so that it outlives the wait.
-async fn active(
+/// session is marked used (now and then) so that it outlives the wait. The mark goes with
+/// the writer's next commit: the snapshot that gave the work is not held up by it.
+fn active(
     state: &AppState,
     operator: &Option<Operator>,
     clock: &mut Option<IdleClock>,
@@ -247,9 +247,7 @@ async fn active(
     clock.activity(now);
     if now.duration_since(*touched) > std::time::Duration::from_secs(60) {
         *touched = now;
-        if let Err(err) = state.gate.touch(&operator.token).await {
-            tracing::warn!(%err, "the station's session was not marked used");
-        }
+        state.gate.touch(&operator.token);
     }
 }
 

@@ -51,8 +51,8 @@ struct Inner {
     stations: Limiter,
 }
 
-/// A session is marked used at most this often: a write per request would contend with
-/// the event log's writer for SQLite's lock.
+/// A session is marked used at most this often: the mark rides with the event log's
+/// writer's next commit, but a write per request would still be a row per request.
 const TOUCH_EVERY_MS: i64 = 60_000;
 
 impl Gate {
@@ -198,16 +198,16 @@ impl Gate {
             return Ok(None);
         }
         if unused > TOUCH_EVERY_MS {
-            db.touch_session(&hash).await?;
+            db.touch_session(&hash);
         }
         Ok(Some(signed))
     }
 
-    /// Marks a session used now (an operator's action at a station).
-    pub(crate) async fn touch(&self, token: &str) -> Result<(), sqlx::Error> {
-        match presented_hash(token) {
-            Some(hash) => self.inner.db.touch_session(&hash).await,
-            None => Ok(()),
+    /// Marks a session used now (an operator's action at a station), with the writer's
+    /// next commit: nobody waits for it.
+    pub(crate) fn touch(&self, token: &str) {
+        if let Some(hash) = presented_hash(token) {
+            self.inner.db.touch_session(&hash);
         }
     }
 
