@@ -119,6 +119,19 @@ async fn a_message_over_64_kib_is_refused() {
 }
 
 #[tokio::test]
+async fn a_message_many_times_the_read_buffer_is_read_whole() {
+    let app = spawn_app().await;
+    let mut robot = Robot::connect(&app).await;
+    // 60 KiB: under the limit, sixty times the server's read buffer.
+    let long = format!(r#"{{"type":"hello","actor":"{}"}}"#, "k".repeat(60 * 1024));
+    robot.send_text(&long).await;
+    let Some(ToRobot::Error { message }) = robot.next().await else {
+        panic!("the long hello should be read and answered");
+    };
+    assert!(message.contains("is not a robot"), "{} bytes", message.len());
+}
+
+#[tokio::test]
 async fn an_unknown_cell_is_a_404_page() {
     let app = spawn_app().await;
     let Reply { status, body, .. } = app.http.get("/cells/42/hmi").await;
