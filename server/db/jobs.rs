@@ -76,7 +76,8 @@ impl Db {
 
     /// A job with its newest released version; `None` when it has none (or no such job).
     pub async fn job(&self, id: i64) -> Result<Option<JobRow>, sqlx::Error> {
-        sqlx::query_as(released_sql!("AND j.id = ?"))
+        // `+?`: see `sessions::SESSION`.
+        sqlx::query_as(released_sql!("AND j.id = +?"))
             .bind(id)
             .fetch_optional(&self.pool)
             .await
@@ -86,11 +87,12 @@ impl Db {
     /// one read.
     pub async fn cell_job(&self, cell: i64, id: i64) -> Result<Option<CellJobRow>, sqlx::Error> {
         sqlx::query_as(
+            // `+?`: see `sessions::SESSION` (every run's start asks this).
             "SELECT j.id, j.name, v.id AS version_id, v.version,
-                 EXISTS (SELECT 1 FROM cell_jobs c WHERE c.cell_id = ? AND c.job_id = j.id)
+                 EXISTS (SELECT 1 FROM cell_jobs c WHERE c.cell_id = +? AND c.job_id = j.id)
                      AS offered
              FROM jobs j JOIN job_versions v ON v.job_id = j.id
-             WHERE j.id = ? AND v.version = (SELECT MAX(version) FROM job_versions
+             WHERE j.id = +? AND v.version = (SELECT MAX(version) FROM job_versions
                                              WHERE job_id = j.id AND status = 'released')",
         )
         .bind(cell)
@@ -102,9 +104,10 @@ impl Db {
     /// The released jobs a cell offers on its station screen, by name.
     pub async fn offered_jobs(&self, cell: i64) -> Result<Vec<JobRow>, sqlx::Error> {
         sqlx::query_as(
+            // `+?`: see `sessions::SESSION`.
             "SELECT j.id, j.name, v.id AS version_id, v.version
              FROM jobs j JOIN job_versions v ON v.job_id = j.id
-             JOIN cell_jobs c ON c.job_id = j.id AND c.cell_id = ?
+             JOIN cell_jobs c ON c.job_id = j.id AND c.cell_id = +?
              WHERE v.version = (SELECT MAX(version) FROM job_versions
                                 WHERE job_id = j.id AND status = 'released')
              ORDER BY j.name",

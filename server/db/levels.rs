@@ -101,7 +101,8 @@ impl Db {
         job: i64,
     ) -> Result<Option<i64>, sqlx::Error> {
         let row: (Option<i64>,) = sqlx::query_as(
-            "SELECT MAX(at) FROM level_changes WHERE operator_id = ? AND job_id = ?",
+            // `+?`: see `sessions::SESSION` (a run's start and end ask this).
+            "SELECT MAX(at) FROM level_changes WHERE operator_id = +? AND job_id = +?",
         )
         .bind(operator)
         .bind(job)

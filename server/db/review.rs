@@ -135,7 +135,8 @@ impl Db {
 
     pub async fn review_run(&self, id: i64) -> Result<Option<ReviewRow>, sqlx::Error> {
         let mut sql = QueryBuilder::new(SELECT);
-        sql.push(" AND r.id = ").push_bind(id);
+        // `+?`: see `sessions::SESSION` (every run's end asks this).
+        sql.push(" AND r.id = +").push_bind(id);
         sql.build_query_as().fetch_optional(&self.pool).await
     }
 
@@ -149,8 +150,9 @@ impl Db {
         limit: i64,
     ) -> Result<Vec<ReviewRow>, sqlx::Error> {
         let mut sql = QueryBuilder::new(SELECT);
-        sql.push(" AND r.operator_id = ").push_bind(operator);
-        sql.push(" AND v.job_id = ").push_bind(job);
+        // `+?`: see `sessions::SESSION`, the same planner's guess at a bound value.
+        sql.push(" AND r.operator_id = +").push_bind(operator);
+        sql.push(" AND v.job_id = +").push_bind(job);
         sql.push(" AND r.outcome IN ('finished', 'aborted') AND r.ended_at > ")
             .push_bind(after);
         // The limit is written into the text, not bound: SQLite plans a bound LIMIT for its
