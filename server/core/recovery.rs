@@ -2,6 +2,8 @@
 //! that runs before a retry, and the corrective path that goes around a task that cannot be
 //! completed. Owns the paths' tasks, ids and wiring; the scheduler decides when.
 
+use std::sync::Arc;
+
 use serde::{Deserialize, Serialize};
 
 use super::graph::TaskIx;
@@ -73,7 +75,7 @@ pub fn insert(
         step.precedence = after;
         after = Formula::Task(step.id.clone());
         inserted.push(RunTask {
-            task: step,
+            task: Arc::new(step),
             state: TaskState::Pending,
             actor: None,
             failures: 0,
@@ -87,18 +89,24 @@ pub fn insert(
     match kind {
         RecoveryKind::Restore => {
             let own = &mut tasks[t];
-            own.task.precedence = own.task.precedence.clone().and(Formula::Task(last));
+            let task = Arc::make_mut(&mut own.task);
+            task.precedence = task.precedence.clone().and(Formula::Task(last));
             own.state = TaskState::Pending;
         }
         RecoveryKind::Correct => {
             tasks[t].state = TaskState::Failed;
             let around = Formula::Or(vec![Formula::Task(failed.id.clone()), Formula::Task(last)]);
             for rt in tasks.iter_mut() {
-                rt.task.precedence.replace_task(&failed.id, &around);
+                // Only a task that names the failed one changes (and is copied).
+                if rt.task.precedence.task_ids().contains(&failed.id.as_str()) {
+                    Arc::make_mut(&mut rt.task)
+                        .precedence
+                        .replace_task(&failed.id, &around);
+                }
             }
             if failed.is_final {
                 if let Some(end) = inserted.last_mut() {
-                    end.task.is_final = true;
+                    Arc::make_mut(&mut end.task).is_final = true;
                 }
             }
         }

@@ -3,6 +3,7 @@
 //! same decisions, so a run can be rebuilt by replaying its log.
 
 use std::collections::HashMap;
+use std::sync::Arc;
 
 use thiserror::Error;
 
@@ -25,9 +26,11 @@ pub enum TaskState {
 }
 
 /// A task as the run knows it: the job's task (or an inserted recovery task) and its state.
+/// The task is shared: a run is cloned at every event (`cell::live`), its tasks' texts need
+/// not be; a recovery that changes one (`recovery`) changes its own copy.
 #[derive(Debug, Clone)]
 pub struct RunTask {
-    pub task: Task,
+    pub task: Arc<Task>,
     pub state: TaskState,
     /// The actor running it, while it runs.
     pub actor: Option<String>,
@@ -195,7 +198,7 @@ impl Run {
             .tasks
             .iter()
             .map(|task| RunTask {
-                task: task.clone(),
+                task: Arc::new(task.clone()),
                 state: TaskState::Pending,
                 actor: None,
                 failures: 0,
@@ -566,7 +569,7 @@ impl Run {
             .zip(&self.graph.formulas)
             .map(|(t, formula)| Task {
                 precedence: formula.clone(),
-                ..t.task.clone()
+                ..Task::clone(&t.task)
             })
             .collect();
         let states: Vec<TaskState> = self.tasks.iter().map(|t| t.state).collect();
