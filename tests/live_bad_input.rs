@@ -128,7 +128,11 @@ async fn a_message_many_times_the_read_buffer_is_read_whole() {
     let Some(ToRobot::Error { message }) = robot.next().await else {
         panic!("the long hello should be read and answered");
     };
-    assert!(message.contains("is not a robot"), "{} bytes", message.len());
+    assert!(
+        message.contains("is not a robot"),
+        "{} bytes",
+        message.len()
+    );
 }
 
 #[tokio::test]
