@@ -54,6 +54,11 @@ pub struct CellSettings {
     pub topics: Option<Topics>,
 }
 
+impl CellSettings {
+    /// The default of `robot_grace` (`cell.robot_grace_s`).
+    pub const ROBOT_GRACE: Duration = Duration::from_secs(10);
+}
+
 /// The answer to a command: `Err` says the person or robot that sent it why it failed.
 pub type Reply = oneshot::Sender<Result<(), CellError>>;
 

@@ -7,13 +7,13 @@ use std::process::ExitCode;
 
 use clap::{Args, ValueEnum};
 
+use crate::cell::CellSettings;
 use crate::core::fluency;
 use crate::core::job::Job;
 use crate::core::policy::Policy;
 use crate::core::recovery::ErrorKind;
 use crate::core::sim::{self, Ending, Outcome, Scenario, TraceEvent, What};
 use crate::core::timings::Timings;
-use crate::settings::Settings;
 
 #[derive(Args)]
 pub(super) struct SimulateArgs {
@@ -37,9 +37,11 @@ pub(super) struct SimulateArgs {
     returns: Vec<(String, f64)>,
     /// Seconds an actor that left mid-task may take to come back before the task fails
     /// (restorable), as the server gives a robot (`cell.robot_grace_s`, whose default this
-    /// is); 0 fails it at once.
+    /// is); 0 fails it at once. (A constant, not `Settings::default()`: clap works every
+    /// default out when it reads any command line, and the settings' default reads the
+    /// system's time zone database, 5 ms at every start of every command.)
     #[arg(long, value_name = "SECONDS", value_parser = parse_grace,
-          default_value_t = Settings::default().cell.robot_grace.as_secs_f64())]
+          default_value_t = CellSettings::ROBOT_GRACE.as_secs_f64())]
     robot_grace: f64,
     #[arg(long, value_enum, default_value_t = Format::Json)]
     format: Format,

@@ -72,7 +72,7 @@ impl Default for Settings {
             panda_speed: 1.0,
             confirm_after: Duration::from_millis(700),
             cell: CellSettings {
-                robot_grace: Duration::from_secs(10),
+                robot_grace: CellSettings::ROBOT_GRACE,
                 // The rule's numbers are the core's, where docs/expertise.md explains them.
                 rule: Rule::default(),
                 topics: None,
