@@ -27,6 +27,7 @@ pub mod makespan;
 pub(crate) mod packing;
 pub(crate) mod plan;
 pub(crate) mod problem;
+pub(crate) mod resolve;
 pub mod steps;
 pub(crate) mod view;
 

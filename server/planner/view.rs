@@ -1,33 +1,33 @@
-//! The one validation of an instance (docs/planner.md, the instance file) into a [`Problem`], over a
-//! borrowed view of it: read straight from JSON text (names borrowed from the text, each
+//! A borrowed view of an instance (docs/planner.md, the instance file), what validation
+//! (`resolve`) reads: read straight from JSON text (names borrowed from the text, each
 //! object of costs as its pairs, so a file of 28,501 actions is read without a map or a
-//! string per cost) or taken from a parsed [`Instance`]. Every refusal names the
-//! culprit: the node, action or agent at fault. It owns no search.
+//! string per cost) or taken from a parsed [`Instance`]. It owns no search.
 
 use std::borrow::Cow;
-use std::collections::{HashMap, HashSet};
 use std::fmt;
 
 use serde::Deserialize;
-use serde::de::{MapAccess, SeqAccess, Visitor};
+use serde::de::{self, MapAccess, SeqAccess, Visitor};
 
 use super::instance::{Instance, InstanceError};
-use super::problem::{Action, Problem, Subassembly};
+use super::resolve::{Catalog, Resolver};
 
 /// An instance as validation reads it.
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
 pub(crate) struct InstanceView<'a> {
-    #[serde(borrow)]
     pub agents: Vec<Cow<'a, str>>,
-    #[serde(borrow)]
     pub nodes: Vec<NodeView<'a>>,
-    #[serde(borrow)]
     pub root: Cow<'a, str>,
-    #[serde(borrow)]
-    pub actions: Vec<ActionView<'a>>,
-    #[serde(borrow, default)]
+    pub actions: Actions<'a>,
     pub release: Pairs<'a, f64>,
+}
+
+/// An instance's actions. When the agents and nodes come before them (as in every file
+/// Tandem writes) each is resolved as it is read, so a file of 28,501 actions is never
+/// held a second time as views (12 MB, a fifth of reading it); otherwise they are held
+/// as read and validation resolves them.
+pub(crate) enum Actions<'a> {
+    Read(Vec<ActionView<'a>>),
+    Resolved(Box<Resolver<'a>>),
 }
 
 #[derive(Deserialize)]
@@ -163,6 +163,78 @@ impl<'de: 'a, 'a> Deserialize<'de> for Borrowed<'a> {
     }
 }
 
+const FIELDS: &[&str] = &["agents", "nodes", "root", "actions", "release"];
+
+impl<'de: 'a, 'a> Deserialize<'de> for InstanceView<'a> {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct InstanceVisitor;
+        impl<'de> Visitor<'de> for InstanceVisitor {
+            type Value = InstanceView<'de>;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("an instance: agents, nodes, root and actions")
+            }
+            fn visit_map<M: MapAccess<'de>>(self, mut map: M) -> Result<Self::Value, M::Error> {
+                let mut agents: Option<Vec<Cow<'de, str>>> = None;
+                let mut nodes: Option<Vec<NodeView<'de>>> = None;
+                let mut root = None;
+                let mut actions = None;
+                let mut release = None;
+                while let Some(Borrowed(key)) = map.next_key::<Borrowed<'de>>()? {
+                    match &*key {
+                        "agents" => {
+                            unseen(&agents, "agents")?;
+                            let names: Vec<Borrowed<'de>> = map.next_value()?;
+                            agents = Some(names.into_iter().map(|name| name.0).collect());
+                        }
+                        "nodes" => {
+                            unseen(&nodes, "nodes")?;
+                            nodes = Some(map.next_value()?);
+                        }
+                        "root" => {
+                            unseen(&root, "root")?;
+                            root = Some(map.next_value::<Borrowed<'de>>()?.0);
+                        }
+                        "release" => {
+                            unseen(&release, "release")?;
+                            release = Some(map.next_value()?);
+                        }
+                        "actions" => {
+                            unseen(&actions, "actions")?;
+                            let catalog = match (&agents, &nodes) {
+                                (Some(agents), Some(nodes)) => Catalog::new(agents, nodes).ok(),
+                                _ => None,
+                            };
+                            actions = Some(match catalog {
+                                Some(catalog) => Actions::Resolved(Box::new(
+                                    map.next_value_seed(Resolver::new(catalog))?,
+                                )),
+                                None => Actions::Read(map.next_value()?),
+                            });
+                        }
+                        other => return Err(de::Error::unknown_field(other, FIELDS)),
+                    }
+                }
+                Ok(InstanceView {
+                    agents: agents.ok_or_else(|| de::Error::missing_field("agents"))?,
+                    nodes: nodes.ok_or_else(|| de::Error::missing_field("nodes"))?,
+                    root: root.ok_or_else(|| de::Error::missing_field("root"))?,
+                    actions: actions.ok_or_else(|| de::Error::missing_field("actions"))?,
+                    release: release.unwrap_or_default(),
+                })
+            }
+        }
+        deserializer.deserialize_struct("InstanceView", FIELDS, InstanceVisitor)
+    }
+}
+
+/// Refuses a field written twice, as a derived reader does.
+fn unseen<T, E: de::Error>(slot: &Option<T>, field: &'static str) -> Result<(), E> {
+    match slot {
+        Some(_) => Err(E::duplicate_field(field)),
+        None => Ok(()),
+    }
+}
+
 impl<'a> InstanceView<'a> {
     pub(crate) fn from_json(text: &'a str) -> Result<InstanceView<'a>, InstanceError> {
         serde_json::from_str(text).map_err(|e| InstanceError::Json(e.to_string()))
@@ -181,15 +253,19 @@ impl<'a> InstanceView<'a> {
                 })
                 .collect(),
             root: name(&instance.root),
-            actions: (instance.actions.iter())
-                .map(|a| ActionView {
-                    id: name(&a.id),
-                    output: name(&a.output),
-                    inputs: a.inputs.iter().map(borrowed).collect(),
-                    cost: Pairs(a.cost.iter().map(|(w, &c)| (borrowed(w), c)).collect()),
-                    handover: Pairs(a.handover.iter().map(|(w, &h)| (borrowed(w), h)).collect()),
-                })
-                .collect(),
+            actions: Actions::Read(
+                (instance.actions.iter())
+                    .map(|a| ActionView {
+                        id: name(&a.id),
+                        output: name(&a.output),
+                        inputs: a.inputs.iter().map(borrowed).collect(),
+                        cost: Pairs(a.cost.iter().map(|(w, &c)| (borrowed(w), c)).collect()),
+                        handover: Pairs(
+                            a.handover.iter().map(|(w, &h)| (borrowed(w), h)).collect(),
+                        ),
+                    })
+                    .collect(),
+            ),
             release: Pairs(
                 (instance.release.iter())
                     .map(|(w, &r)| (borrowed(w), r))
@@ -197,194 +273,4 @@ impl<'a> InstanceView<'a> {
             ),
         }
     }
-
-    /// Checks the instance and builds the indexed problem the searches use.
-    pub(crate) fn validate(&self) -> Result<Problem, InstanceError> {
-        if self.agents.is_empty() {
-            return Err(InstanceError::NoAgents);
-        }
-        if self.agents.len() > 64 {
-            return Err(InstanceError::TooManyAgents(self.agents.len()));
-        }
-        // At most 64 agents: a scan finds one faster than hashing its name.
-        if let Some(twice) = (self.agents.iter().enumerate())
-            .find(|(i, a)| self.agents[..*i].contains(a))
-            .map(|(_, a)| a)
-        {
-            return Err(InstanceError::DuplicateAgent(twice.to_string()));
-        }
-        let agent_index = Agents(&self.agents);
-        let node_index = index_of(
-            self.nodes.iter().map(|n| &n.id),
-            InstanceError::DuplicateNode,
-        )?;
-        let mut action_ids = HashSet::with_capacity(self.actions.len());
-        if let Some(twice) = (self.actions.iter()).find(|a| !action_ids.insert(&*a.id)) {
-            return Err(InstanceError::DuplicateAction(twice.id.to_string()));
-        }
-        let subassemblies = self.subassemblies()?;
-        let root = *node_index
-            .get(&*self.root)
-            .ok_or_else(|| InstanceError::UnknownRoot(self.root.to_string()))?;
-        let mut release = vec![0.0; self.agents.len()];
-        for (Borrowed(agent), time) in self.release.0.iter() {
-            let w = agent_index
-                .get(agent)
-                .ok_or_else(|| InstanceError::UnknownReleaseAgent(agent.to_string()))?;
-            if *time < 0.0 {
-                return Err(InstanceError::NegativeRelease(agent.to_string()));
-            }
-            release[w] = *time;
-        }
-        let actions = (self.actions.iter())
-            .map(|spec| spec.resolve(&node_index, &agent_index, &subassemblies))
-            .collect::<Result<Vec<_>, _>>()?;
-        let mut producers = vec![Vec::new(); subassemblies.len()];
-        let mut consumers = vec![Vec::new(); subassemblies.len()];
-        for (a, action) in actions.iter().enumerate() {
-            producers[action.output].push(a);
-            for &input in &action.inputs {
-                consumers[input].push(a);
-            }
-        }
-        let tree_like = actions.iter().all(|a| a.splits_parts(&subassemblies));
-        let mut problem = Problem {
-            agents: self.agents.iter().map(|a| a.to_string()).collect(),
-            release,
-            subassemblies,
-            root,
-            actions,
-            producers,
-            consumers,
-            rank: Vec::new(),
-            tree_like,
-        };
-        problem.rank = problem.topological_rank()?;
-        let buildable = problem.buildable();
-        if !buildable[root] {
-            let (culprit, why) = problem.dead_end(&buildable);
-            return Err(InstanceError::NoFiniteWay {
-                root: self.root.to_string(),
-                culprit: problem.subassemblies[culprit].id.clone(),
-                why,
-            });
-        }
-        Ok(problem)
-    }
-
-    fn subassemblies(&self) -> Result<Vec<Subassembly>, InstanceError> {
-        let mut part_index: HashMap<&str, u32> = HashMap::new();
-        (self.nodes.iter())
-            .map(|node| {
-                if node.parts.is_empty() {
-                    return Err(InstanceError::EmptyNode(node.id.to_string()));
-                }
-                let mut parts: Vec<u32> = (node.parts.iter())
-                    .map(|p| {
-                        let next = part_index.len() as u32;
-                        *part_index.entry(p).or_insert(next)
-                    })
-                    .collect();
-                parts.sort_unstable();
-                parts.dedup();
-                Ok(Subassembly {
-                    id: node.id.to_string(),
-                    parts,
-                })
-            })
-            .collect()
-    }
-}
-
-impl ActionView<'_> {
-    fn resolve(
-        &self,
-        nodes: &HashMap<&str, usize>,
-        agents: &Agents,
-        subassemblies: &[Subassembly],
-    ) -> Result<Action, InstanceError> {
-        let node = |id: &Cow<str>| {
-            nodes
-                .get(&**id)
-                .copied()
-                .ok_or_else(|| InstanceError::UnknownNode {
-                    action: self.id.to_string(),
-                    node: id.to_string(),
-                })
-        };
-        let output = node(&self.output)?;
-        if subassemblies[output].parts.len() == 1 {
-            return Err(InstanceError::AtomicOutput {
-                action: self.id.to_string(),
-                node: self.output.to_string(),
-            });
-        }
-        if self.inputs.is_empty() {
-            return Err(InstanceError::NoInputs(self.id.to_string()));
-        }
-        let inputs = (self.inputs.iter())
-            .map(|input| node(&input.0))
-            .collect::<Result<Vec<_>, _>>()?;
-        let per_agent = |pairs: &mut dyn Iterator<Item = (&Cow<str>, Option<f64>)>| {
-            let mut times = vec![None; agents.0.len()];
-            for (agent, time) in pairs {
-                let w = agents
-                    .get(agent)
-                    .ok_or_else(|| InstanceError::UnknownAgent {
-                        action: self.id.to_string(),
-                        agent: agent.to_string(),
-                    })?;
-                if time.is_some_and(|t| t < 0.0) {
-                    return Err(InstanceError::NegativeTime {
-                        action: self.id.to_string(),
-                        agent: agent.to_string(),
-                    });
-                }
-                times[w] = time;
-            }
-            Ok(times)
-        };
-        let cost = per_agent(&mut self.cost.0.iter().map(|(w, c)| (&w.0, *c)))?;
-        let handover = match self.handover.is_empty() {
-            true => Vec::new(),
-            false => per_agent(&mut self.handover.0.iter().map(|(w, h)| (&w.0, Some(*h))))?,
-        };
-        // A real hand-over takes time; one of none would free its helper at the moment it
-        // began, which the makespan search's order of starts does not provide for.
-        if let Some((Borrowed(agent), _)) = self.handover.0.iter().find(|(_, h)| *h == 0.0) {
-            return Err(InstanceError::InstantHandover {
-                action: self.id.to_string(),
-                agent: agent.to_string(),
-            });
-        }
-        Ok(Action {
-            id: self.id.to_string(),
-            output,
-            inputs,
-            cost,
-            handover,
-        })
-    }
-}
-
-/// The agents' names, found by a scan.
-struct Agents<'v, 'a>(&'v [Cow<'a, str>]);
-
-impl Agents<'_, '_> {
-    fn get(&self, name: &str) -> Option<usize> {
-        self.0.iter().position(|a| a == name)
-    }
-}
-
-fn index_of<'n>(
-    names: impl Iterator<Item = &'n Cow<'n, str>>,
-    duplicate: fn(String) -> InstanceError,
-) -> Result<HashMap<&'n str, usize>, InstanceError> {
-    let mut index = HashMap::new();
-    for (i, name) in names.enumerate() {
-        if index.insert(&**name, i).is_some() {
-            return Err(duplicate(name.to_string()));
-        }
-    }
-    Ok(index)
 }

@@ -102,9 +102,19 @@ fn the_planner_instance_reader_answers_every_document() {
         1 => json_message(&["agents"], &["agents", "nodes", "root", "actions", "release", "id", "parts", "output", "inputs", "cost", "handover"]),
         1 => raw_text(),
     ];
+    // What `tandem plan` reads (straight from the text, each action resolved as it is
+    // read) says what a parsed instance's validation says.
     fuzz("planner instance", instances, |text| {
-        if let Ok(instance) = Instance::from_json(text) {
-            let _ = instance.validate();
+        let read = Instance::problem_from_json(text).map(|p| format!("{p:?}"));
+        match Instance::from_json(text) {
+            Ok(instance) => {
+                let validated = instance.validate().map(|p| format!("{p:?}"));
+                assert_eq!(
+                    read.map_err(|e| e.to_string()),
+                    validated.map_err(|e| e.to_string())
+                );
+            }
+            Err(_) => assert!(read.is_err(), "{text}"),
         }
     });
 }

@@ -1,7 +1,7 @@
 //! Instance validation: every refusal names its culprit.
 
 use tandem::planner::instance::NodeSpec;
-use tandem::planner::{Instance, Objective, Options, solve};
+use tandem::planner::{Instance, Objective, Options, Problem, solve};
 
 fn small_instance() -> Instance {
     Instance::from_json(
@@ -15,14 +15,63 @@ fn small_instance() -> Instance {
     .expect("the example parses")
 }
 
+/// The instance's text as written (agents and nodes first: each action is resolved as it
+/// is read) and with its keys sorted (actions first: resolved after reading).
+fn texts(instance: &Instance) -> [String; 2] {
+    let sorted = serde_json::to_value(instance).expect("an instance is JSON");
+    let sorted = serde_json::to_string(&sorted).expect("a value is JSON");
+    assert!(sorted.starts_with(r#"{"actions""#), "{sorted}");
+    [instance.to_json(), sorted]
+}
+
+/// What validation says of the edited example, the same from a parsed instance and from
+/// both texts.
 fn refusal(edit: impl FnOnce(&mut Instance)) -> String {
     let mut instance = small_instance();
     edit(&mut instance);
-    instance
-        .validate()
-        .err()
-        .map(|e| e.to_string())
-        .unwrap_or_else(|| "accepted".into())
+    let said = |result: Result<Problem, _>| {
+        result
+            .err()
+            .map(|e: tandem::planner::instance::InstanceError| e.to_string())
+            .unwrap_or_else(|| "accepted".into())
+    };
+    let parsed = said(instance.validate());
+    for text in texts(&instance) {
+        assert_eq!(said(Instance::problem_from_json(&text)), parsed, "{text}");
+    }
+    parsed
+}
+
+#[test]
+fn a_text_gives_the_problem_its_parsed_instance_gives_whichever_comes_first() {
+    use tandem::planner::generate::{Family, generate};
+    let instance = generate(Family::StronglyConnected, 4, 2, 1).expect("generated");
+    let parsed = format!("{:?}", instance.validate().expect("valid"));
+    for text in texts(&instance) {
+        let read = Instance::problem_from_json(&text).expect("valid");
+        assert_eq!(format!("{read:?}"), parsed);
+    }
+}
+
+#[test]
+fn a_text_with_a_field_unknown_missing_or_twice_is_refused_naming_it() {
+    let refused = |text: &str| {
+        Instance::problem_from_json(text)
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default()
+    };
+    let unknown = refused(r#"{"agents": ["h"], "colour": "red"}"#);
+    assert!(unknown.contains("unknown field `colour`"), "{unknown}");
+    let missing = refused(r#"{"agents": ["h"], "nodes": [], "root": "A"}"#);
+    assert!(missing.contains("missing field `actions`"), "{missing}");
+    let twice = refused(r#"{"agents": ["h"], "agents": ["r"]}"#);
+    assert!(twice.contains("duplicate field `agents`"), "{twice}");
+    let late = refused(r#"{"agents": ["h"], "nodes": [], "root": "A", "actions": [], "x": 1}"#);
+    assert!(
+        late.contains("unknown field `x`") && late.contains("line 1"),
+        "{late}"
+    );
 }
 
 #[test]
