@@ -208,7 +208,9 @@
         document.getElementById("board-empty").hidden = message.cells.length > 0;
         first = false;
       } else if (message.type === "cell") {
+        // A cell added while the board is open comes as a cell of its own.
         show(message.cell);
+        document.getElementById("board-empty").hidden = true;
       }
     };
     socket.onclose = function () {

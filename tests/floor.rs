@@ -62,6 +62,41 @@ async fn cell_1_until(board: &mut Socket, what: &str, pred: impl Fn(&Value) -> b
 }
 
 #[tokio::test]
+async fn a_cell_added_while_the_board_is_open_joins_it_and_its_changes_follow() {
+    let app = spawn_app().await;
+    let mut board = board(&app).await;
+    let floor = next(&mut board).await;
+    let before = floor["cells"].as_array().expect("the cells").len();
+    let added = app
+        .engineer
+        .post_form("/cells", &[("name", "Line 7 <b>")])
+        .await;
+    assert_eq!(added.status, 303);
+    let cells = app.db.cells().await.expect("cells");
+    assert_eq!(cells.len(), before + 1);
+    let id = cells.iter().map(|c| c.id).max().expect("the new cell");
+    let joined = next(&mut board).await;
+    assert_eq!(joined["type"], "cell", "{joined}");
+    assert_eq!(joined["cell"]["id"], id, "{joined}");
+    assert_eq!(joined["cell"]["name"], "Line 7 <b>", "{joined}");
+    // The new cell is watched like the others: renaming it reaches the board.
+    let renamed = app
+        .engineer
+        .post_form(&format!("/cells/{id}"), &[("name", "Line 8")])
+        .await;
+    assert!(renamed.status < 400, "{}", renamed.status);
+    let deadline = tokio::time::Instant::now() + WAIT;
+    loop {
+        let message = tokio::time::timeout_at(deadline, next(&mut board))
+            .await
+            .expect("the board shows the new name");
+        if message["cell"]["id"] == id && message["cell"]["name"] == "Line 8" {
+            break;
+        }
+    }
+}
+
+#[tokio::test]
 async fn a_call_for_help_reaches_the_board_and_the_station_hears_who_is_coming() {
     let app = spawn_app().await;
     let mut board = board(&app).await;

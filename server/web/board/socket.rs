@@ -3,8 +3,9 @@
 //! Each cell's changes are watched by a small task of this connection that only says which
 //! cell changed; the connection sends the cell as it is when it gets to it, so a cell that
 //! changes faster than the board reads sends its newest state once, and a slow board never
-//! holds up a cell (a watch channel keeps only the last value). Nothing comes up but
-//! heartbeats; anything else is ignored.
+//! holds up a cell (a watch channel keeps only the last value). A cell added on `/cells`
+//! while the board is open is watched from then on and sent as a `cell` of its own. Nothing
+//! comes up but heartbeats; anything else is ignored.
 
 use std::collections::BTreeSet;
 use std::sync::Arc;
@@ -80,20 +81,14 @@ fn line(state: &AppState, cell: &CellHandle, changed: &mpsc::UnboundedSender<i64
 
 async fn serve(socket: WebSocket, state: AppState) {
     let (mut sink, mut stream) = socket.split();
-    let cells = state.cells.all();
+    let mut joined = state.cells.joined();
+    joined.borrow_and_update();
+    let mut cells = state.cells.all();
     let (changed, mut changes) = mpsc::unbounded_channel::<i64>();
     // Dropped with the connection: the watchers end with it.
     let mut watchers = JoinSet::new();
     for cell in &cells {
-        let (mut watch, changed, id) = (cell.watch(), changed.clone(), cell.id);
-        watch.borrow_and_update();
-        watchers.spawn(async move {
-            while watch.changed().await.is_ok() {
-                if changed.send(id).is_err() {
-                    break;
-                }
-            }
-        });
+        watch_cell(&mut watchers, cell, &changed);
     }
     let lines: Vec<BoardCell> = cells.iter().map(|c| line(&state, c, &changed)).collect();
     let first = ToBoard::Floor {
@@ -121,6 +116,19 @@ async fn serve(socket: WebSocket, state: AppState) {
                     }
                 }
             }
+            Ok(()) = joined.changed() => {
+                for cell in state.cells.all() {
+                    if cells.iter().any(|c| c.id == cell.id) {
+                        continue;
+                    }
+                    watch_cell(&mut watchers, &cell, &changed);
+                    let line = line(&state, &cell, &changed);
+                    cells.push(cell);
+                    if send(&mut sink, &ToBoard::Cell { now: now_ms(), cell: &line }).await.is_err() {
+                        return;
+                    }
+                }
+            }
             incoming = stream.next() => match incoming {
                 Some(Ok(Message::Close(_))) | None => return,
                 Some(Ok(_)) => {}
@@ -139,6 +147,19 @@ async fn serve(socket: WebSocket, state: AppState) {
             _ = closing.changed() => return,
         }
     }
+}
+
+/// Says which cell changed, each time it does, until the connection ends.
+fn watch_cell(watchers: &mut JoinSet<()>, cell: &CellHandle, changed: &mpsc::UnboundedSender<i64>) {
+    let (mut watch, changed, id) = (cell.watch(), changed.clone(), cell.id);
+    watch.borrow_and_update();
+    watchers.spawn(async move {
+        while watch.changed().await.is_ok() {
+            if changed.send(id).is_err() {
+                break;
+            }
+        }
+    });
 }
 
 async fn send<S>(sink: &mut S, message: &ToBoard<'_>) -> Result<(), S::Error>
