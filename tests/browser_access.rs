@@ -80,8 +80,10 @@ async fn an_operator_badges_in_at_the_station_and_runs_the_reference_job_as_them
 async fn an_operator_who_does_nothing_is_warned_then_signed_out() {
     let dir = tempfile::tempdir().unwrap();
     let mut s = settings(&dir, "127.0.0.1:0");
-    s.access.station_idle.sign_out_after = Duration::from_secs(4);
-    s.access.station_idle.warn_before = Duration::from_secs(3);
+    // The warning comes 4 s after the last touch and shows for 6: on a loaded machine a
+    // round trip to the browser took over a second, and a shorter warning was missed.
+    s.access.station_idle.sign_out_after = Duration::from_secs(10);
+    s.access.station_idle.warn_before = Duration::from_secs(6);
     let app = start(dir, &s).await;
     let b = station_with(&app, 1, Some("Erik Expert")).await;
     let client = &b.client;
