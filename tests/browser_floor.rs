@@ -1,5 +1,6 @@
 //! The supervisor's floor in a real headless Chromium: the board shows a blocked cell and a
-//! station's call for help within a second of it happening, the supervisor's "I'm coming"
+//! station's call for help as they happen, without a reload (how soon is the cells bench's
+//! board case, not a clock in a test), the supervisor's "I'm coming"
 //! shows on the station with their name, and resolving it logs the call's three times,
 //! which `/shifts` counts.
 
@@ -23,9 +24,9 @@ async fn css_text(client: &Client, css: &str) -> String {
     }
 }
 
-/// How long until the board's card of cell 1 satisfies `pred` (its state and its text);
+/// Waits until the board's card of cell 1 satisfies `pred` (its state and its text);
 /// fails after the tests' wait.
-async fn board_shows(board: &Client, what: &str, pred: impl Fn(&str, &str) -> bool) -> Duration {
+async fn board_shows(board: &Client, what: &str, pred: impl Fn(&str, &str) -> bool) {
     let start = Instant::now();
     loop {
         let card = board.find(Locator::Id("board-cell-1")).await;
@@ -38,7 +39,7 @@ async fn board_shows(board: &Client, what: &str, pred: impl Fn(&str, &str) -> bo
                 .unwrap_or_default();
             let words = card.text().await.unwrap_or_default();
             if pred(&state, &words) {
-                return start.elapsed();
+                return;
             }
         }
         assert!(start.elapsed() < WAIT, "the board never showed {what}");
@@ -99,15 +100,11 @@ async fn the_board_shows_a_blocked_cell_and_a_call_for_help_at_once_and_the_stat
         assert!(Instant::now() < deadline, "the run never blocked");
         tokio::time::sleep(Duration::from_millis(50)).await;
     }
-    let took = board_shows(&board.client, "the blocked cell", |state, words| {
+    board_shows(&board.client, "the blocked cell", |state, words| {
         state == "blocked"
             && words.contains("Blocked: “Screw the cover down” needs the robot panda")
     })
     .await;
-    assert!(
-        took < Duration::from_secs(1),
-        "the board took {took:?} to show the block"
-    );
     let operator = css_text(&board.client, "#board-cell-1 .board-operator").await;
     assert_eq!(operator, "Erik Expert");
 
@@ -132,7 +129,7 @@ async fn the_board_shows_a_blocked_cell_and_a_call_for_help_at_once_and_the_stat
         .expect("chosen");
     type_into(&station.client, "help-note", "bin 4 is empty").await;
     click(&station.client, "help-send").await;
-    let took = board_shows(&board.client, "the call for help", |_, words| {
+    board_shows(&board.client, "the call for help", |_, words| {
         words.contains("Help called: Material missing") && words.contains("bin 4 is empty")
     })
     .await;
@@ -149,10 +146,6 @@ async fn the_board_shows_a_blocked_cell_and_a_call_for_help_at_once_and_the_stat
     assert!(
         said.ends_with(&in_tokyo(now)) || said.ends_with(&in_tokyo(now - 60_000)),
         "{said}"
-    );
-    assert!(
-        took < Duration::from_secs(1),
-        "the board took {took:?} to show the call"
     );
     screenshot(&board.client, "board-help-called").await;
     let said = wait_text(&station.client, "help-status", "the call said", |t| {
@@ -260,14 +253,10 @@ async fn a_run_waiting_for_a_supervisor_is_marked_done_by_hand_from_the_board() 
         !t.is_empty()
     })
     .await;
-    let took = board_shows(&board.client, "the waiting run", |state, words| {
+    board_shows(&board.client, "the waiting run", |state, words| {
         state == "waiting" && words.contains("Held: Start the job")
     })
     .await;
-    assert!(
-        took < Duration::from_secs(1),
-        "the board took {took:?} to show the wait"
-    );
 
     // A by-hand decision needs its note; with one, the run goes on at the next step.
     let by_hand = "#board-cell-1 form.by-hand";
