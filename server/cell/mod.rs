@@ -201,8 +201,8 @@ pub(crate) struct Cells {
     /// Panda of `serve --with-panda`), by (cell, actor): a token made on `/cells` reaches
     /// it here, as only the token's hash is stored.
     in_process: Arc<Mutex<TokenFeeds>>,
-    /// How many cells there are, told each time one joins (the board adds its line).
-    joined: Arc<watch::Sender<usize>>,
+    /// Told each time a cell joins (a board open then adds its line).
+    joined: Arc<watch::Sender<()>>,
 }
 
 /// The current token of each in-process robot, by (cell, actor).
@@ -216,7 +216,7 @@ impl Cells {
             db: db.clone(),
             settings: settings.clone(),
             in_process: Arc::default(),
-            joined: Arc::new(watch::Sender::new(0)),
+            joined: Arc::new(watch::Sender::new(())),
         };
         for row in db.cells().await? {
             cells.open(row.id).await?;
@@ -227,17 +227,13 @@ impl Cells {
     /// Starts the task of a cell just added to the database.
     pub(crate) async fn open(&self, id: i64) -> Result<(), sqlx::Error> {
         let handle = runtime::spawn(self.db.clone(), self.settings.clone(), id).await?;
-        let count = {
-            let mut cells = self.write();
-            cells.insert(id, handle);
-            cells.len()
-        };
-        self.joined.send_replace(count);
+        self.write().insert(id, handle);
+        self.joined.send_replace(());
         Ok(())
     }
 
     /// Changes each time a cell joins.
-    pub(crate) fn joined(&self) -> watch::Receiver<usize> {
+    pub(crate) fn joined(&self) -> watch::Receiver<()> {
         self.joined.subscribe()
     }
 
