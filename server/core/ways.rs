@@ -154,24 +154,38 @@ impl<'g> Ways<'g> {
             Node::True => (true, true, 1),
             Node::Atom(t) => {
                 let (feasible, family) = self.task_family(*t);
-                if self.class.get(*t) == Some(&Class::Open) {
+                let class = self.class.get(*t);
+                if class == Some(&Class::Open) {
                     self.or_free[n] = self.or_free[self.graph.roots[*t]];
                 }
-                (feasible, self.class.get(*t) == Some(&Class::Done), family)
+                (feasible, class == Some(&Class::Done), family)
             }
+            // One pass over the parts: a formula of every open task is read at each decision.
             Node::And(cs) => {
-                let parts = cs.iter().filter(|&&c| self.feasible[c]);
-                let family = parts.fold(1, |acc, &c| combine(acc, self.family[c]));
-                let feasible = cs.iter().all(|&c| self.feasible[c]);
-                self.or_free[n] = cs.iter().all(|&c| self.or_free[c]);
-                (feasible, cs.iter().all(|&c| self.holds[c]), family)
+                let (mut feasible, mut holds, mut or_free, mut family) = (true, true, true, 1);
+                for &c in cs {
+                    if self.feasible[c] {
+                        family = combine(family, self.family[c]);
+                    } else {
+                        feasible = false;
+                    }
+                    holds &= self.holds[c];
+                    or_free &= self.or_free[c];
+                }
+                self.or_free[n] = or_free;
+                (feasible, holds, family)
             }
             Node::Or(cs) => {
-                let parts = cs.iter().filter(|&&c| self.feasible[c]);
-                let family = parts.fold(0, |acc, &c| acc | self.family[c]);
-                let feasible = cs.iter().any(|&c| self.feasible[c]);
+                let (mut feasible, mut holds, mut family) = (false, false, 0);
+                for &c in cs {
+                    if self.feasible[c] {
+                        family |= self.family[c];
+                        feasible = true;
+                    }
+                    holds |= self.holds[c];
+                }
                 self.or_free[n] = false;
-                (feasible, cs.iter().any(|&c| self.holds[c]), family)
+                (feasible, holds, family)
             }
         };
         self.feasible[n] = feasible;
@@ -212,6 +226,9 @@ impl<'g> Ways<'g> {
                         }
                     }
                 }
+                // Owing nothing, every part owes nothing (a part that can be done can also
+                // be done without reaching a running task).
+                Node::And(cs) if owed == 0 => stack.extend(cs.iter().map(|&c| (c, 0))),
                 Node::And(cs) => {
                     // Each part may take any share of what is owed that the others can
                     // make up the rest of. What the others reach together is the parts
