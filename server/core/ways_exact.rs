@@ -65,28 +65,30 @@ impl<'a> Search<'a> {
         if targets.len() > 64 {
             return None;
         }
-        let mut mask = vec![0u64; graph.nodes.len()];
         let mut bit = vec![0u64; class.len()];
         for (i, &t) in targets.iter().enumerate() {
-            let b = 1u64 << i;
-            bit[t] |= b;
-            let mut task_seen = vec![false; class.len()];
-            let mut stack: Vec<NodeIx> = graph.uses[t].clone();
-            while let Some(n) = stack.pop() {
-                if mask[n] & b != 0 || holds[n] || !feasible[n] {
+            bit[t] |= 1u64 << i;
+        }
+        // A wanted task lies below a node when a route climbs to it from an atom naming the
+        // task, through nodes that can hold and do not yet, and from an open task's formula
+        // on to the atoms naming that task. Only open tasks' formulas and the end's can hold
+        // (the others are never read), and the tasks in order have every task a formula
+        // names before it: one pass over them, each node after its parts, for all targets.
+        let mut mask = vec![0u64; graph.nodes.len()];
+        let open = graph.topo.iter().filter(|&&x| class[x] == Class::Open);
+        for formula in open.map(|&x| Some(x)).chain([None]) {
+            for n in graph.formula_nodes(formula).rev() {
+                if holds[n] || !feasible[n] {
                     continue;
                 }
-                mask[n] |= b;
-                match (graph.parent[n], graph.owner[n]) {
-                    (Some(p), _) => stack.push(p),
-                    (None, Owner::End) => {}
-                    (None, Owner::Task(owner)) => {
-                        if class[owner] == Class::Open && !task_seen[owner] {
-                            task_seen[owner] = true;
-                            stack.extend(&graph.uses[owner]);
-                        }
-                    }
-                }
+                mask[n] = match &graph.nodes[n] {
+                    Node::True => 0,
+                    Node::Atom(x) => bit.get(*x).map_or(0, |&b| match class[*x] {
+                        Class::Open => b | mask[graph.roots[*x]],
+                        _ => b,
+                    }),
+                    Node::And(cs) | Node::Or(cs) => cs.iter().fold(0, |m, &c| m | mask[c]),
+                };
             }
         }
         let all = if targets.len() == 64 {
