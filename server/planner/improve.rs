@@ -2,7 +2,8 @@
 //! of two ways (least relaxed finish, least work) and of the plans it is seeded with
 //! (the greedy descent's), improved by a seeded local search over recipes that changes
 //! one thing about one action of the plan at a time (its agent, its priority, or its
-//! output's producer) and keeps the change unless the plan gets longer. A burst of tries
+//! output's producer) and keeps the change unless the plan gets longer. When the agents'
+//! loads relaxation gives an allocation, a second walk starts from it. A burst of tries
 //! comes first; then the search asks for more every few expansions, until the plan
 //! reaches the start's lower bound or a long run of tries brings nothing better. Tries
 //! are counted, not timed, so the answer does not depend on the machine. It owns the
@@ -18,19 +19,40 @@ use super::problem::Problem;
 /// Tries of the first burst, per action of the way.
 const FIRST_TRIES_PER_ACTION: usize = 20;
 
+/// Targets above the floor, one unit apart, at which the loads relaxation's allocation
+/// gives a first recipe.
+const RELAXED_TARGETS: usize = 4;
+
 /// Tries without a better plan, per action of the way, after which improving stops.
 const PATIENCE_PER_ACTION: usize = 2_000;
 
 pub struct Improver<'a> {
     lister: Lister<'a>,
-    /// The recipe tried from, and its schedule (never longer than the last kept).
-    current: (Recipe, Schedule),
+    walks: Vec<Walk>,
     best: Schedule,
     /// A lower bound on every plan: once reached, nothing is left to improve.
     floor: f64,
+    patience: usize,
+}
+
+/// One local search: the recipe tried from and its schedule (never longer than the last
+/// kept), its own best, and its own random draws.
+struct Walk {
+    current: (Recipe, Schedule),
+    best: f64,
     rng: SplitMix64,
     tries_since_better: usize,
-    patience: usize,
+}
+
+impl Walk {
+    fn new(current: (Recipe, Schedule)) -> Walk {
+        Walk {
+            best: current.1.makespan,
+            current,
+            rng: SplitMix64::new(1),
+            tries_since_better: 0,
+        }
+    }
 }
 
 impl<'a> Improver<'a> {
@@ -66,20 +88,45 @@ impl<'a> Improver<'a> {
             }
             recipe
         };
-        let recipes = [by_way(false), by_way(true)]
+        // The loads relaxation's allocations at the floor and a little above it, each
+        // action on its agent there, longest tail first (the relaxation's order).
+        let relaxed = |extra: usize| {
+            let loads = bounds.loads.as_ref()?;
+            let todo = loads.todo(problem, |v| problem.is_atomic(v))?;
+            let target = floor + extra as f64 * loads.unit;
+            let given = loads.assign(&todo, &problem.release, target)?;
+            let mut recipe = by_way(false);
+            for (&(a, agent), &(_, tail)) in given.iter().zip(&todo.actions) {
+                recipe.agent[a as usize] = Some(agent);
+                recipe.priority[a as usize] = f64::from(tail);
+            }
+            Some(recipe)
+        };
+        let shortest = |recipes: Vec<Recipe>| {
+            (recipes.into_iter())
+                .filter_map(|r| lister.schedule(&r).map(|s| (r, s)))
+                .min_by(|a, b| a.1.makespan.total_cmp(&b.1.makespan))
+        };
+        let first = [by_way(false), by_way(true)]
             .into_iter()
             .chain(seeds.iter().map(by_seed));
-        let current = recipes
-            .filter_map(|r| lister.schedule(&r).map(|s| (r, s)))
-            .min_by(|a, b| a.1.makespan.total_cmp(&b.1.makespan))?;
+        let current = shortest(first.collect())?;
+        // On binary 64/3 neither start's walk finds what the other's does (seed 3: the
+        // optimum only from the relaxation's; seeds 1 and 4 only from the other).
+        let second = shortest((0..RELAXED_TARGETS).filter_map(relaxed).collect());
         let actions = current.1.placed.len().max(1);
+        let walks: Vec<Walk> = std::iter::once(current)
+            .chain(second)
+            .map(Walk::new)
+            .collect();
+        let best = (walks.iter().map(|w| &w.current.1))
+            .min_by(|a, b| a.makespan.total_cmp(&b.makespan))?
+            .clone();
         let mut improver = Improver {
             lister,
-            best: current.1.clone(),
-            current,
+            walks,
+            best,
             floor,
-            rng: SplitMix64::new(1),
-            tries_since_better: 0,
             patience: PATIENCE_PER_ACTION * actions,
         };
         improver.improve(FIRST_TRIES_PER_ACTION * actions);
@@ -91,12 +138,12 @@ impl<'a> Improver<'a> {
         self.lister.plan(&self.best)
     }
 
-    /// Changes one thing about one action of the current plan, at random; false if
+    /// Changes one thing about one action of `walk`'s current plan, at random; false if
     /// nothing changed.
-    fn change(&mut self, recipe: &mut Recipe) -> bool {
+    fn change(&self, walk: &mut Walk, recipe: &mut Recipe) -> bool {
         let p = self.lister.problem;
-        let placed = &self.current.1.placed;
-        let rng = &mut self.rng;
+        let placed = &walk.current.1.placed;
+        let rng = &mut walk.rng;
         let mut pick = |n: usize| rng.between(0, n as u64 - 1) as usize;
         if placed.is_empty() {
             return false;
@@ -150,28 +197,42 @@ impl Incumbent for Improver<'_> {
         Some(self.best.makespan)
     }
 
+    /// Each walk works for `tries`.
     fn improve(&mut self, tries: usize) -> Option<f64> {
         let before = self.best.makespan;
+        let mut walks = std::mem::take(&mut self.walks);
+        for walk in &mut walks {
+            self.walk(walk, tries);
+        }
+        self.walks = walks;
+        (self.best.makespan < before).then_some(self.best.makespan)
+    }
+}
+
+impl Improver<'_> {
+    fn walk(&mut self, walk: &mut Walk, tries: usize) {
         for _ in 0..tries {
-            if self.tries_since_better >= self.patience || self.best.makespan <= self.floor + 1e-9 {
+            if walk.tries_since_better >= self.patience || self.best.makespan <= self.floor + 1e-9 {
                 break;
             }
-            self.tries_since_better += 1;
-            let mut trial = self.current.0.clone();
-            if !self.change(&mut trial) {
+            walk.tries_since_better += 1;
+            let mut trial = walk.current.0.clone();
+            if !self.change(walk, &mut trial) {
                 continue;
             }
             let Some(tried) = self.lister.schedule(&trial) else {
                 continue;
             };
-            if tried.makespan <= self.current.1.makespan {
+            if tried.makespan <= walk.current.1.makespan {
+                if tried.makespan < walk.best {
+                    walk.best = tried.makespan;
+                    walk.tries_since_better = 0;
+                }
                 if tried.makespan < self.best.makespan {
                     self.best = tried.clone();
-                    self.tries_since_better = 0;
                 }
-                self.current = (trial, tried);
+                walk.current = (trial, tried);
             }
         }
-        (self.best.makespan < before).then_some(self.best.makespan)
     }
 }

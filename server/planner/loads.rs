@@ -21,6 +21,9 @@ const MOST_UNITS: f64 = 4096.0;
 /// Most cells of the three-agent table (loads of two agents); past it, the pooled test.
 const MOST_CELLS: usize = 1 << 20;
 
+/// No way, in the three-agent table.
+const NONE: i16 = i16::MAX;
+
 pub struct Loads {
     agents: usize,
     /// Per subassembly: its only producer some agent can do, if it has exactly one.
@@ -90,6 +93,14 @@ impl Loads {
         &self.units[action as usize * self.agents..][..self.agents]
     }
 
+    /// `action`'s duration on `agent` and the most load the agent may then have, with room
+    /// `cap` before the target and the action's `tail` after it, if it can at all.
+    fn limit(&self, action: u32, agent: usize, cap: u32, tail: u32) -> Option<(usize, usize)> {
+        let room = cap.checked_sub(tail);
+        let fits = self.times(action)[agent].zip(room).filter(|&(t, l)| t <= l);
+        fits.map(|(t, l)| (t as usize, l as usize))
+    }
+
     /// The actions certainly still to start when the pieces (subassemblies available or
     /// running) are those `is_piece` says; `None` when the root's action is not certain.
     pub fn todo(&self, problem: &Problem, is_piece: impl Fn(usize) -> bool) -> Option<Todo> {
@@ -135,16 +146,79 @@ impl Loads {
         match caps[..] {
             [Some(c0), Some(c1), Some(c2)] if size(0, c0) * size(1, c1) <= MOST_CELLS => {
                 let sizes = [size(0, c0), size(1, c1)];
-                self.fits_three(todo, [c0, c1, c2], sizes, &mut scratch.table)
+                self.fits_three(todo, [c0, c1, c2], sizes, &mut scratch.table, None)
             }
             _ => (0..self.agents).all(|one| self.fits_one(todo, one, &caps, &mut scratch.best)),
         }
     }
 
+    /// For three agents, a way of giving `todo`'s actions to agents that meets `target`
+    /// in the relaxation (as (action, agent)), if [`Loads::fits`] admits it exactly: a
+    /// first plan's allocation, since on binary trees the relaxation's optimum is often
+    /// the real one.
+    pub fn assign(&self, todo: &Todo, free: &[f64], target: f64) -> Option<Vec<(u32, u16)>> {
+        let units = target / self.unit;
+        if self.agents != 3 || units.is_nan() || units > MOST_UNITS * 4.0 {
+            return None;
+        }
+        let cap = |w: usize| {
+            let room = (units + 1e-9).floor() - (free[w] / self.unit).floor();
+            (room >= 0.0).then_some(room as u32)
+        };
+        let caps = [cap(0)?, cap(1)?, cap(2)?];
+        let total = |w: usize| -> usize {
+            let times = todo.actions.iter().filter_map(|&(a, _)| self.times(a)[w]);
+            times.map(|t| t as usize).sum()
+        };
+        let [rows, width] = [0, 1].map(|w| (caps[w] as usize).min(total(w)) + 1);
+        if rows * width > MOST_CELLS {
+            return None;
+        }
+        let mut layers = Vec::new();
+        let mut table = Vec::new();
+        if !self.fits_three(todo, caps, [rows, width], &mut table, Some(&mut layers)) {
+            return None;
+        }
+        // Back from any cell of the last table: each action went to an agent whose choice
+        // gives that cell's value from the table before it.
+        let last = layers.last()?;
+        let at = last.iter().position(|&v| v != NONE)?;
+        let (mut l0, mut l1, mut value) = (at / width, at % width, last[at]);
+        let mut start = vec![NONE; rows * width];
+        start[0] = 0;
+        let mut given = Vec::with_capacity(todo.actions.len());
+        for (k, &(a, tail)) in todo.actions.iter().enumerate().rev() {
+            let old = if k == 0 { &start } else { &layers[k - 1] };
+            let limit = |w: usize| self.limit(a, w, caps[w], tail);
+            let third = limit(2).filter(|&(t, l)| {
+                let o = old[l0 * width + l1];
+                o != NONE && o as usize + t == value as usize && value as usize <= l
+            });
+            let second =
+                limit(1).filter(|&(t, l)| l1 >= t && l1 <= l && old[l0 * width + l1 - t] == value);
+            let first = limit(0)
+                .filter(|&(t, l)| l0 >= t && l0 <= l && old[(l0 - t) * width + l1] == value);
+            let agent = if let Some((t, _)) = third {
+                value -= t as i16;
+                2
+            } else if let Some((t, _)) = second {
+                l1 -= t;
+                1
+            } else {
+                let (t, _) = first?;
+                l0 -= t;
+                0
+            };
+            given.push((a, agent));
+        }
+        given.reverse();
+        Some(given)
+    }
+
     /// [`Loads::fits`] for three agents all free before the target, exactly: `table[l0 *
     /// width + l1]` is the least load of the third agent when the first two have loads l0
     /// and l1 (below `rows` and `width`), over the ways meeting every tail so far
-    /// (`NONE`: no way). Each action makes
+    /// (`NONE`: no way); with `layers`, each action's table is kept there. Each action makes
     /// a new table from the old, row by row, in passes over whole rows (16-bit loads,
     /// which baseline x86-64 compares 8 at a time).
     fn fits_three(
@@ -153,8 +227,8 @@ impl Loads {
         caps: [u32; 3],
         [rows, width]: [usize; 2],
         table: &mut Vec<i16>,
+        mut layers: Option<&mut Vec<Vec<i16>>>,
     ) -> bool {
-        const NONE: i16 = i16::MAX;
         table.clear();
         table.resize(2 * rows * width, NONE);
         let (mut old, mut new) = table.split_at_mut(rows * width);
@@ -162,13 +236,7 @@ impl Loads {
         // Loads reached so far on the first two agents: the rows and columns to visit.
         let (mut top, mut right) = (0usize, 0usize);
         for &(a, tail) in &todo.actions {
-            let times = self.times(a);
-            // Each agent's duration and the most load it may then have, if it can at all.
-            let limit = |w: usize| {
-                let room = caps[w].checked_sub(tail);
-                let fits = times[w].zip(room).filter(|&(t, l)| t <= l);
-                fits.map(|(t, l)| (t as usize, l as usize))
-            };
+            let limit = |w: usize| self.limit(a, w, caps[w], tail);
             let (first, second, third) = (limit(0), limit(1), limit(2));
             let new_top = first.map_or(top, |(t, l)| top.max((top + t).min(l)));
             let new_right = second.map_or(right, |(t, l)| right.max((right + t).min(l)));
@@ -208,6 +276,9 @@ impl Loads {
             }
             if least == NONE {
                 return false;
+            }
+            if let Some(layers) = layers.as_mut() {
+                layers.push(new.to_vec());
             }
             (top, right) = (new_top, new_right);
             std::mem::swap(&mut old, &mut new);

@@ -2,7 +2,8 @@
 //! brute force of the relaxation it decides: every assignment of the actions certainly
 //! still to do, each agent doing its share longest tail first from when it is free. With
 //! up to three agents the test admits exactly the makespans some assignment meets; with
-//! more it never refuses one that is met.
+//! more it never refuses one that is met. With three, the allocation it gives for a target
+//! meets that target.
 
 use proptest::prelude::*;
 use tandem::planner::bounds::Bounds;
@@ -70,6 +71,38 @@ proptest! {
             prop_assert_eq!(least, optimum, "{}", instance.to_json());
         } else {
             prop_assert!(least <= optimum, "{} > {} on {}", least, optimum, instance.to_json());
+        }
+    }
+
+    #[test]
+    fn the_allocation_given_for_a_target_meets_it_in_the_relaxation(
+        parts in prop_oneof![Just(4usize), Just(8), Just(16)], seed in any::<u64>(),
+    ) {
+        let mut instance = generate(Family::Binary, parts, 3, seed).expect("generated");
+        let mut rng = SplitMix64::new(seed ^ 0xa110c);
+        for w in &instance.agents {
+            instance.release.insert(w.clone(), rng.between(0, 12) as f64);
+        }
+        let problem = instance.validate().expect("valid");
+        let bounds = Bounds::new(&problem);
+        let loads = bounds.loads.as_ref().expect("a binary root has one way");
+        let todo = loads.todo(&problem, |v| problem.is_atomic(v)).expect("all to do");
+        let mut scratch = Scratch::default();
+        // Past every release, where the test is the exact three-agent one.
+        let released = problem.release.iter().copied().fold(0.0, f64::max);
+        for target in (0..400).map(f64::from).filter(|&t| t >= released) {
+            let fits = loads.fits(&todo, &problem.release, target, &mut scratch);
+            let given = loads.assign(&todo, &problem.release, target);
+            prop_assert_eq!(fits, given.is_some(), "target {} on {}", target, instance.to_json());
+            let Some(given) = given else { continue };
+            // Each agent's share longest tail first, from when it is free.
+            let mut end = problem.release.clone();
+            for (&(a, agent), &(b, tail)) in given.iter().zip(&todo.actions) {
+                prop_assert_eq!(a, b);
+                let duration = problem.effort(a as usize, usize::from(agent)).expect("able").duration;
+                end[usize::from(agent)] += duration;
+                prop_assert!(end[usize::from(agent)] + f64::from(tail) <= target);
+            }
         }
     }
 }
