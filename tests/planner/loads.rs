@@ -88,10 +88,16 @@ proptest! {
         let loads = bounds.loads.as_ref().expect("a binary root has one way");
         let todo = loads.todo(&problem, |v| problem.is_atomic(v)).expect("all to do");
         let mut scratch = Scratch::default();
-        // Past every release, where the test is the exact three-agent one.
+        // Past every release, where the test is the exact three-agent one, up to a few
+        // seconds past the least target it admits.
         let released = problem.release.iter().copied().fold(0.0, f64::max);
-        for target in (0..400).map(f64::from).filter(|&t| t >= released) {
+        let mut admitted = 0;
+        for target in (0..2000).map(f64::from).filter(|&t| t >= released) {
             let fits = loads.fits(&todo, &problem.release, target, &mut scratch);
+            admitted += usize::from(fits);
+            if admitted > 5 {
+                break;
+            }
             let given = loads.assign(&todo, &problem.release, target);
             prop_assert_eq!(fits, given.is_some(), "target {} on {}", target, instance.to_json());
             let Some(given) = given else { continue };
