@@ -172,7 +172,7 @@ impl LiveRun {
     /// Rebuilds a run from how it started and its logged events, each with its time (ms).
     pub fn replay(
         id: i64,
-        job: Job,
+        job: Arc<Job>,
         job_id: i64,
         operator: String,
         setup: Setup,
@@ -280,7 +280,7 @@ mod tests {
         };
         let replayed = LiveRun::replay(
             7,
-            job,
+            Arc::new(job),
             1,
             "Nora".into(),
             setup,

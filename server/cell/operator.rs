@@ -2,12 +2,10 @@
 //! robots present), the operator's Done and problem reports (counted once per instruction)
 //! and aborting a run.
 
-use std::sync::Arc;
-
 use super::CellError;
 use super::live::LiveRun;
 use super::runtime::{Cell, thinking};
-use crate::core::job::{ActorKind, Job};
+use crate::core::job::ActorKind;
 use crate::core::policy::Policy;
 use crate::core::presence::Presence;
 use crate::core::recovery::ErrorKind;
@@ -16,7 +14,6 @@ use crate::core::timings::Timings;
 use crate::db::jobs::CellJobRow;
 use crate::db::now_ms;
 use crate::db::runs::NewRun;
-use crate::db::states::VersionStatus;
 use crate::plant::messages::RunTag;
 use crate::protocol::ToRobot;
 use crate::review::levels::{self, Standing};
@@ -47,15 +44,12 @@ impl Cell {
             .ok_or(CellError::NoOperator(operator))?;
         // A work order names its job version; a run without one takes the newest released.
         let order = self.order_for(job_id, order.as_deref()).await?;
-        let (version_id, version, fixed) =
-            order
-                .as_ref()
-                .map_or((row.version_id, row.version, true), |o| {
-                    let fixed = o.version_status != VersionStatus::Draft;
-                    (o.job_version_id, o.version, fixed)
-                });
+        let (version_id, version) = order.as_ref().map_or((row.version_id, row.version), |o| {
+            (o.job_version_id, o.version)
+        });
         let job = self
-            .job_of(version_id, fixed)
+            .db
+            .job_version(version_id)
             .await?
             .ok_or(CellError::UnreadableJob(job_id))?;
         let serial = self
@@ -138,25 +132,6 @@ impl Cell {
         self.lost.clear();
         self.send_goals(&started);
         Ok(())
-    }
-
-    /// The job of version `version`, read and parsed once while the cell keeps starting it
-    /// when `fixed` (a version no longer a draft never changes: a new release is a new
-    /// version).
-    async fn job_of(&mut self, version: i64, fixed: bool) -> Result<Option<Arc<Job>>, sqlx::Error> {
-        if let Some((kept, job)) = &self.started_job {
-            if fixed && *kept == version {
-                return Ok(Some(job.clone()));
-            }
-        }
-        let Some(job) = self.db.job_version(version).await? else {
-            return Ok(None);
-        };
-        let job = Arc::new(job);
-        if fixed {
-            self.started_job = Some((version, job.clone()));
-        }
-        Ok(Some(job))
     }
 
     pub(super) async fn operator_report(

@@ -6,13 +6,12 @@
 //! [`Presence`] asks for (`robots` works the timer out and handles its end).
 
 use std::collections::HashMap;
-use std::sync::Arc;
 
 use tokio::sync::{mpsc, watch};
 
 use super::live::LiveRun;
 use super::{CellError, CellHandle, CellSettings, Command, view};
-use crate::core::job::{ActorKind, Job};
+use crate::core::job::ActorKind;
 use crate::core::policy::Policy;
 use crate::core::presence::Presence;
 use crate::core::scheduler::Event;
@@ -37,8 +36,6 @@ pub(super) struct Cell {
     pub robots: Vec<String>,
     pub links: HashMap<String, Link>,
     pub live: Option<LiveRun>,
-    /// The job version the last run started here ran, parsed (`operator::job_of`).
-    pub started_job: Option<(i64, Arc<Job>)>,
     /// The grace periods of the robots away with a goal of the live run running.
     pub presence: Presence,
     /// Goal id -> last feedback.
@@ -73,7 +70,6 @@ pub(crate) async fn spawn(
         robots: Vec::new(),
         links: HashMap::new(),
         live: None,
-        started_job: None,
         presence,
         progress: HashMap::new(),
         told: Vec::new(),

@@ -1,6 +1,8 @@
 //! Jobs and their versions: every saved version is kept. The job file text of a version
 //! is the source the core reads the job from again, and the one copy of it.
 
+use std::sync::Arc;
+
 use sqlx::FromRow;
 
 use super::{Db, now_ms};
@@ -126,14 +128,18 @@ impl Db {
         Ok(row.map(|(id,)| id))
     }
 
-    /// The job of a saved version, read again from its source.
-    pub async fn job_version(&self, version_id: i64) -> Result<Option<Job>, sqlx::Error> {
+    /// The job of a saved version, read from its source (once while the source stays the
+    /// same: `parsed`).
+    pub async fn job_version(&self, version_id: i64) -> Result<Option<Arc<Job>>, sqlx::Error> {
         let row: Option<(String,)> = sqlx::query_as("SELECT source FROM job_versions WHERE id = ?")
             .bind(version_id)
             .fetch_optional(&self.pool)
             .await?;
         // A stored source was valid when saved and the reader does not change under it;
         // should it ever fail, the version is treated as missing and logged by the caller.
-        Ok(row.and_then(|(source,)| jobfile::read_stored(&source).ok()))
+        Ok(row.and_then(|(source,)| {
+            self.parsed
+                .get_or_read(version_id, source, |s| jobfile::read_stored(s).ok())
+        }))
     }
 }

@@ -29,6 +29,7 @@ pub mod levels;
 pub mod media;
 pub mod orders;
 pub mod outbox;
+mod parsed;
 pub(crate) mod review;
 pub mod robot_credentials;
 pub mod runs;
@@ -45,6 +46,7 @@ pub(crate) mod writer;
 mod auth_tests;
 
 use std::str::FromStr;
+use std::sync::Arc;
 use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
 use sqlx::sqlite::{SqliteConnectOptions, SqliteJournalMode, SqlitePoolOptions, SqliteSynchronous};
@@ -55,6 +57,7 @@ use sqlx::{ConnectOptions, SqlitePool};
 pub struct Db {
     pool: SqlitePool,
     writer: writer::Writer,
+    parsed: Arc<parsed::ParsedJobs>,
 }
 
 impl Db {
@@ -88,7 +91,11 @@ impl Db {
             .map_err(|err| OpenError::Connect(url.to_string(), err))?;
         let checkpoints = checkpoint::start(pool.clone());
         let writer = writer::Writer::start(writer_conn, checkpoints);
-        let db = Db { pool, writer };
+        let db = Db {
+            pool,
+            writer,
+            parsed: Arc::default(),
+        };
         // Robot tokens kept in plain text before the accounts migration: hashed once.
         let moved = db
             .hash_plain_robot_tokens()
