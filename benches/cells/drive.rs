@@ -81,6 +81,8 @@ pub(crate) struct Figures {
     pub latencies: Vec<f64>,
     pub events: usize,
     pub seconds: f64,
+    /// The server's CPU time (user and system) while the cells ran, ms.
+    pub server_cpu_ms: f64,
     pub board: Option<BoardFigures>,
 }
 
@@ -148,6 +150,7 @@ pub(crate) async fn measure(
         (stop, watch)
     });
     let started = Instant::now();
+    let cpu_before = server.cpu_ms();
     let drivers: Vec<_> = credentials
         .into_iter()
         .zip(1..)
@@ -161,6 +164,7 @@ pub(crate) async fn measure(
         latencies.extend(driver.await.expect("a driver"));
     }
     let seconds = started.elapsed().as_secs_f64();
+    let server_cpu_ms = server.cpu_ms() - cpu_before;
     let board = match watcher {
         Some((stop, watch)) => {
             // The last changes on their way to the board.
@@ -181,6 +185,7 @@ pub(crate) async fn measure(
         latencies,
         events,
         seconds,
+        server_cpu_ms,
         board,
     }
 }

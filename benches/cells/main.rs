@@ -136,8 +136,9 @@ fn main() {
                 percentile(&figures.latencies, 0.99),
             );
             let rate = figures.events as f64 / figures.seconds;
+            let cpu = figures.server_cpu_ms / figures.latencies.len().max(1) as f64;
             println!(
-                "{:<9} {build:<8} {:>3} cell(s) x {runs} runs, think {}: {} reports, p50 {p50:.2} ms ({:.1}x floor), p99 {p99:.2} ms ({:.1}x floor), max {:.2} ms, {rate:.0} events/s; load {}",
+                "{:<9} {build:<8} {:>3} cell(s) x {runs} runs, think {}: {} reports, p50 {p50:.2} ms ({:.1}x floor), p99 {p99:.2} ms ({:.1}x floor), max {:.2} ms, {rate:.0} events/s, server CPU {cpu:.3} ms a report; load {}",
                 case.name,
                 case.cells,
                 case.pace,
@@ -159,15 +160,16 @@ fn main() {
                     percentile(&board.lags, 1.0),
                 );
             }
-            measured.push((p50, p99, rate));
+            measured.push((p50, p99, rate, cpu));
         }
-        if let [(p50, p99, rate), (b50, b99, brate)] = measured[..] {
+        if let [(p50, p99, rate, cpu), (b50, b99, brate, bcpu)] = measured[..] {
             println!(
-                "{:<9} this / baseline: p50 {:.2}x, p99 {:.2}x, events/s {:.2}x",
+                "{:<9} this / baseline: p50 {:.2}x, p99 {:.2}x, events/s {:.2}x, server CPU a report {:.2}x",
                 case.name,
                 p50 / b50,
                 p99 / b99,
                 rate / brate,
+                cpu / bcpu,
             );
         }
     }
