@@ -61,7 +61,7 @@ mod tests {
     use super::*;
     use crate::core::jobfile;
 
-    const JOB: &str = "name = \"Box\"\n[[actors]]\nid = \"op\"\nkind = \"human\"\n[[tasks]]\nid = \"a\"\ndescription = \"Fit the lid\"\nactor = \"op\"\n";
+    const JOB: &str = include_str!("../../examples/connector-box.toml");
 
     fn read_counting<'c>(count: &'c std::cell::Cell<u32>) -> impl FnOnce(&str) -> Option<Job> + 'c {
         move |s| {
@@ -91,11 +91,11 @@ mod tests {
         cache
             .get_or_read(1, JOB.into(), read_counting(&reads))
             .unwrap();
-        let renamed = JOB.replace("Fit the lid", "Fit the cover");
+        let renamed = JOB.replace("Pick and place casing", "Place the casing");
         let job = cache
             .get_or_read(1, renamed, read_counting(&reads))
             .unwrap();
-        assert_eq!(job.tasks[0].description, "Fit the cover");
+        assert_eq!(job.tasks[1].description, "Place the casing");
         assert_eq!(reads.get(), 2);
     }
 
