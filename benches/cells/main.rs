@@ -4,12 +4,13 @@
 //! instruction and goal after a think time (0: at once, a simulated Panda at infinite
 //! speed), and measures the latency from a report being sent (an operator's Done or a
 //! robot's result) to the station showing it done (the snapshot of the commit that holds
-//! it, which carries the next instruction), p50 and p99, and the run events committed per
-//! second. Every event is committed to SQLite (WAL, synchronous FULL) before it is told.
-//! Right before each case the floor is measured on the same disk (`floor`: one durable
-//! commit of one row), and the case's figures are printed as ratios to it. With
-//! `TANDEM_BIN` naming a baseline's binary (a build of main before a change), each case runs
-//! on it too, right after this build's, and the ratios between the two are printed.
+//! it, which carries the next instruction), p50 and p99, the run events committed per
+//! second, and the server's CPU time per report. Every event is committed to SQLite (WAL,
+//! synchronous FULL) before it is told. Right before each case the floor is measured on the
+//! same disk (`floor`: one durable commit of one row), and the case's figures are printed
+//! as ratios to it. With `TANDEM_BIN` naming a baseline's binary (a build of main before a
+//! change), each case runs on it too, right after this build's, and the ratios between the
+//! two are printed.
 //!
 //! The `board` case keeps the supervisor's board open over its WebSocket (docs/floor.md,
 //! `board`) and measures how far behind the station it shows each step. `memory` measures
