@@ -4,12 +4,13 @@
 //! instruction and goal after a think time (0: at once, a simulated Panda at infinite
 //! speed), and measures the latency from a report being sent (an operator's Done or a
 //! robot's result) to the station showing it done (the snapshot of the commit that holds
-//! it, which carries the next instruction), p50 and p99, and the run events committed per
-//! second. Every event is committed to SQLite (WAL, synchronous FULL) before it is told.
-//! Right before each case the floor is measured on the same disk (`floor`: one durable
-//! commit of one row), and the case's figures are printed as ratios to it. With
-//! `TANDEM_BIN` naming a baseline's binary (a build of main before a change), each case runs
-//! on it too, right after this build's, and the ratios between the two are printed.
+//! it, which carries the next instruction), p50 and p99, the run events committed per
+//! second, and the server's CPU time per report. Every event is committed to SQLite (WAL,
+//! synchronous FULL) before it is told. Right before each case the floor is measured on the
+//! same disk (`floor`: one durable commit of one row), and the case's figures are printed
+//! as ratios to it. With `TANDEM_BIN` naming a baseline's binary (a build of main before a
+//! change), each case runs on it too, right after this build's, and the ratios between the
+//! two are printed.
 //!
 //! The `board` case keeps the supervisor's board open over its WebSocket (docs/floor.md,
 //! `board`) and measures how far behind the station it shows each step. `memory` measures
@@ -136,8 +137,9 @@ fn main() {
                 percentile(&figures.latencies, 0.99),
             );
             let rate = figures.events as f64 / figures.seconds;
+            let cpu = figures.server_cpu_ms / figures.latencies.len().max(1) as f64;
             println!(
-                "{:<9} {build:<8} {:>3} cell(s) x {runs} runs, think {}: {} reports, p50 {p50:.2} ms ({:.1}x floor), p99 {p99:.2} ms ({:.1}x floor), max {:.2} ms, {rate:.0} events/s; load {}",
+                "{:<9} {build:<8} {:>3} cell(s) x {runs} runs, think {}: {} reports, p50 {p50:.2} ms ({:.1}x floor), p99 {p99:.2} ms ({:.1}x floor), max {:.2} ms, {rate:.0} events/s, server CPU {cpu:.3} ms a report; load {}",
                 case.name,
                 case.cells,
                 case.pace,
@@ -159,15 +161,16 @@ fn main() {
                     percentile(&board.lags, 1.0),
                 );
             }
-            measured.push((p50, p99, rate));
+            measured.push((p50, p99, rate, cpu));
         }
-        if let [(p50, p99, rate), (b50, b99, brate)] = measured[..] {
+        if let [(p50, p99, rate, cpu), (b50, b99, brate, bcpu)] = measured[..] {
             println!(
-                "{:<9} this / baseline: p50 {:.2}x, p99 {:.2}x, events/s {:.2}x",
+                "{:<9} this / baseline: p50 {:.2}x, p99 {:.2}x, events/s {:.2}x, server CPU a report {:.2}x",
                 case.name,
                 p50 / b50,
                 p99 / b99,
                 rate / brate,
+                cpu / bcpu,
             );
         }
     }
