@@ -12,6 +12,9 @@
 //! Both paths run today's inverse kinematics. `-- --write FILE` writes the file at the
 //! limits, to time `tandem plan costs FILE` with it.
 
+#[path = "common/cpu.rs"]
+mod cpu;
+
 use std::sync::{Barrier, Mutex};
 use std::time::{Duration, Instant};
 
@@ -30,26 +33,9 @@ fn seconds(d: Duration) -> f64 {
     d.as_secs_f64()
 }
 
-/// Seconds of CPU this process has had, all threads (Linux; 0 elsewhere): on a machine
-/// other work shares, a wall time says little, but one thread's CPU seconds are about what
-/// its wall time would be on an idle one.
+/// Seconds of CPU this process has had, all threads.
 fn cpu() -> f64 {
-    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
-    // After the command's name in parentheses: utime and stime are fields 12 and 13, in
-    // ticks of 1/100 s.
-    let fields: Vec<&str> = stat
-        .rsplit(')')
-        .next()
-        .unwrap_or("")
-        .split_whitespace()
-        .collect();
-    let ticks = |i: usize| {
-        fields
-            .get(i)
-            .and_then(|f| f.parse::<f64>().ok())
-            .unwrap_or(0.0)
-    };
-    (ticks(11) + ticks(12)) / 100.0
+    cpu::seconds("self")
 }
 
 /// Runs `f`, and says how long it took on the clock and on the CPU.

@@ -22,6 +22,8 @@
 //! smoke test.
 
 mod board;
+#[path = "../common/cpu.rs"]
+mod cpu;
 mod drive;
 mod floor;
 mod memory;

@@ -37,25 +37,9 @@ impl Server {
         self.child.id()
     }
 
-    /// The CPU time the server has used so far, user and system, in ms (/proc gives it in
-    /// clock ticks of 10 ms).
+    /// The CPU time the server has used so far, user and system, in ms (in steps of 10).
     pub(crate) fn cpu_ms(&self) -> f64 {
-        let stat = std::fs::read_to_string(format!("/proc/{}/stat", self.pid()))
-            .expect("the server's stat");
-        // The command name in parentheses may hold spaces; the fields after it are plain.
-        let fields: Vec<&str> = stat
-            .rsplit_once(')')
-            .map_or("", |(_, rest)| rest)
-            .split_whitespace()
-            .collect();
-        let ticks = |i: usize| {
-            fields
-                .get(i)
-                .and_then(|f| f.parse::<f64>().ok())
-                .unwrap_or(0.0)
-        };
-        // utime and stime are fields 14 and 15 of the line, 12 and 13 after the name.
-        (ticks(11) + ticks(12)) * 10.0
+        crate::cpu::seconds(&self.pid().to_string()) * 1000.0
     }
 }
 
