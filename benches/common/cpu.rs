@@ -3,7 +3,7 @@
 
 /// Seconds of CPU, user and system, all threads, that process `pid` has had (`"self"`:
 /// this one).
-pub fn seconds(pid: &str) -> f64 {
+pub(crate) fn seconds(pid: &str) -> f64 {
     let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).unwrap_or_default();
     // After the command's name in parentheses (which may hold spaces): utime and stime are
     // fields 12 and 13, in ticks of 1/100 s.
