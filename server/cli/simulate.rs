@@ -37,9 +37,10 @@ pub(super) struct SimulateArgs {
     returns: Vec<(String, f64)>,
     /// Seconds an actor that left mid-task may take to come back before the task fails
     /// (restorable), as the server gives a robot (`cell.robot_grace_s`, whose default this
-    /// is); 0 fails it at once. (A constant, not `Settings::default()`: clap works every
-    /// default out when it reads any command line, and the settings' default reads the
-    /// system's time zone database, 5 ms at every start of every command.)
+    /// is); 0 fails it at once.
+    // A constant, not `Settings::default()`: clap works every default out when it reads any
+    // command line, and the settings' default reads the system's time zone database, 5 ms
+    // at every start of every command.
     #[arg(long, value_name = "SECONDS", value_parser = parse_grace,
           default_value_t = CellSettings::ROBOT_GRACE.as_secs_f64())]
     robot_grace: f64,
