@@ -167,7 +167,9 @@ async fn the_figures_stored_when_a_run_ends_are_those_its_replay_gives() {
             row.operator_failures.is_some(),
             "run {n}: stored when it ended"
         );
-        let stored = history::rule_record(&app.db, row).await.expect("read");
+        let stored = history::rule_record(&app.db, (&row).into())
+            .await
+            .expect("read");
         let replayed = history::review(&app.db, id)
             .await
             .expect("read")

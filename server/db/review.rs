@@ -64,6 +64,34 @@ impl ReviewRow {
     }
 }
 
+/// An ended run as the expertise rule reads it: what it weighs, without the names and the
+/// set-up a review needs (the rule reads these at every run's start and end).
+#[derive(Debug, Clone, FromRow, PartialEq)]
+pub struct RuleRow {
+    pub id: i64,
+    pub level: i64,
+    pub started_at: i64,
+    pub ended_at: Option<i64>,
+    pub outcome: RunOutcome,
+    /// As in [`ReviewRow`].
+    pub operator_failures: Option<i64>,
+    pub time_ratio: Option<f64>,
+}
+
+impl From<&ReviewRow> for RuleRow {
+    fn from(row: &ReviewRow) -> RuleRow {
+        RuleRow {
+            id: row.id,
+            level: row.level,
+            started_at: row.started_at,
+            ended_at: row.ended_at,
+            outcome: row.outcome,
+            operator_failures: row.operator_failures,
+            time_ratio: row.time_ratio,
+        }
+    }
+}
+
 const SELECT: &str = "SELECT r.id, r.cell_id, c.name AS cell, v.job_id, j.name AS job,
         r.job_version_id, v.version, r.operator_id, o.name AS operator, r.level, r.absent,
         r.started_at, r.ended_at, r.outcome, r.reason, r.policy, r.timings,
@@ -148,8 +176,12 @@ impl Db {
         job: i64,
         after: i64,
         limit: i64,
-    ) -> Result<Vec<ReviewRow>, sqlx::Error> {
-        let mut sql = QueryBuilder::new(SELECT);
+    ) -> Result<Vec<RuleRow>, sqlx::Error> {
+        let mut sql = QueryBuilder::new(
+            "SELECT r.id, r.level, r.started_at, r.ended_at, r.outcome, r.operator_failures,
+                r.time_ratio
+            FROM runs r JOIN job_versions v ON v.id = r.job_version_id WHERE 1 = 1",
+        );
         // `+?`: see `sessions::SESSION`, the same planner's guess at a bound value.
         sql.push(" AND r.operator_id = +").push_bind(operator);
         sql.push(" AND v.job_id = +").push_bind(job);
@@ -162,7 +194,7 @@ impl Db {
         // cells at saturation). Two texts, each prepared once.
         sql.push(" ORDER BY r.ended_at DESC, r.id DESC LIMIT ")
             .push(limit);
-        let mut rows: Vec<ReviewRow> = sql.build_query_as().fetch_all(&self.pool).await?;
+        let mut rows: Vec<RuleRow> = sql.build_query_as().fetch_all(&self.pool).await?;
         rows.reverse();
         Ok(rows)
     }

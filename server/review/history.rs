@@ -14,7 +14,7 @@ use crate::core::job::ActorKind;
 use crate::core::replay::{self, Dispatch};
 use crate::core::scheduler::Status;
 use crate::core::status::{InstructionKind, RunStatus};
-use crate::db::review::ReviewRow;
+use crate::db::review::{ReviewRow, RuleRow};
 use crate::db::runs::{EventRow, ExecutionRow};
 use crate::db::states::{ExecutionOutcome, FailureKind, RunOutcome};
 use crate::db::{Db, events};
@@ -79,7 +79,11 @@ impl RunReview {
                 },
                 _ => Attempt::Neither,
             });
-        Some(run_record(&self.row, outcome, Figures::of(attempts)))
+        Some(run_record(
+            &RuleRow::from(&self.row),
+            outcome,
+            Figures::of(attempts),
+        ))
     }
 }
 
@@ -92,7 +96,7 @@ fn ended(outcome: RunOutcome) -> Option<Outcome> {
     }
 }
 
-fn run_record(row: &ReviewRow, outcome: Outcome, figures: Figures) -> RunRecord {
+fn run_record(row: &RuleRow, outcome: Outcome, figures: Figures) -> RunRecord {
     RunRecord {
         run: row.id,
         at: row.ended_at.unwrap_or(row.started_at) as f64 / 1000.0,
@@ -105,7 +109,7 @@ fn run_record(row: &ReviewRow, outcome: Outcome, figures: Figures) -> RunRecord 
 
 /// An ended run as the expertise rule sees it: from the figures stored when it ended, or,
 /// for a run ended before they were stored (or stored unreadably), from its replay.
-pub async fn rule_record(db: &Db, row: ReviewRow) -> Result<Option<RunRecord>, sqlx::Error> {
+pub async fn rule_record(db: &Db, row: RuleRow) -> Result<Option<RunRecord>, sqlx::Error> {
     // Stored figures always have the failures; the ratio is NULL when the operator did
     // none of their tasks.
     let stored = row.operator_failures.and_then(|f| u32::try_from(f).ok());
@@ -117,7 +121,7 @@ pub async fn rule_record(db: &Db, row: ReviewRow) -> Result<Option<RunRecord>, s
             };
             Ok(Some(run_record(&row, outcome, figures)))
         }
-        _ => Ok(review_row(db, row).await?.record()),
+        _ => Ok(review(db, row.id).await?.and_then(|r| r.record())),
     }
 }
 
