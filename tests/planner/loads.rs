@@ -6,6 +6,7 @@
 //! meets that target.
 
 use proptest::prelude::*;
+use tandem::planner::Instance;
 use tandem::planner::bounds::Bounds;
 use tandem::planner::generate::{Family, SplitMix64, generate};
 use tandem::planner::loads::Scratch;
@@ -41,6 +42,19 @@ fn relaxed_optimum(durations: &[Vec<Option<f64>>], tails: &[f64], free: &[f64]) 
     }
 }
 
+/// A binary instance whose agents are free at times drawn (0-12) from `seed ^ salt`
+/// rather than all at 0.
+fn binary_with_releases(parts: usize, agents: usize, seed: u64, salt: u64) -> Instance {
+    let mut instance = generate(Family::Binary, parts, agents, seed).expect("generated");
+    let mut rng = SplitMix64::new(seed ^ salt);
+    for w in &instance.agents {
+        instance
+            .release
+            .insert(w.clone(), rng.between(0, 12) as f64);
+    }
+    instance
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
 
@@ -48,11 +62,7 @@ proptest! {
     fn the_loads_test_admits_exactly_the_makespans_the_relaxation_allows(
         parts in prop_oneof![Just(4usize), Just(8)], agents in 1usize..=4, seed in any::<u64>(),
     ) {
-        let mut instance = generate(Family::Binary, parts, agents, seed).expect("generated");
-        let mut rng = SplitMix64::new(seed ^ 0x5eed);
-        for w in &instance.agents {
-            instance.release.insert(w.clone(), rng.between(0, 12) as f64);
-        }
+        let instance = binary_with_releases(parts, agents, seed, 0x5eed);
         let problem = instance.validate().expect("valid");
         let bounds = Bounds::new(&problem);
         let loads = bounds.loads.as_ref().expect("a binary root has one way");
@@ -78,11 +88,7 @@ proptest! {
     fn the_allocation_given_for_a_target_meets_it_in_the_relaxation(
         parts in prop_oneof![Just(4usize), Just(8), Just(16)], seed in any::<u64>(),
     ) {
-        let mut instance = generate(Family::Binary, parts, 3, seed).expect("generated");
-        let mut rng = SplitMix64::new(seed ^ 0xa110c);
-        for w in &instance.agents {
-            instance.release.insert(w.clone(), rng.between(0, 12) as f64);
-        }
+        let instance = binary_with_releases(parts, 3, seed, 0xa110c);
         let problem = instance.validate().expect("valid");
         let bounds = Bounds::new(&problem);
         let loads = bounds.loads.as_ref().expect("a binary root has one way");
