@@ -136,7 +136,7 @@ impl Db {
             }
         }
         let name = new.name.as_str();
-        let mut tx = self.pool.begin().await?;
+        let mut tx = self.begin_write().await?;
         let inserted: Result<(i64,), sqlx::Error> = sqlx::query_as(
             "INSERT INTO accounts (name, password_hash, created_at) VALUES (?, ?, ?) RETURNING id",
         )
@@ -174,7 +174,7 @@ impl Db {
         if roles.is_empty() {
             return Err(AccountError::NoRole);
         }
-        let mut tx = self.pool.begin().await?;
+        let mut tx = self.begin_write().await?;
         let name = account_name(&mut tx, id).await?;
         if !roles.holds(Role::Admin) {
             last_admin_stays(&mut tx, id, &name).await?;
@@ -198,7 +198,7 @@ impl Db {
         disabled: bool,
         by: &Author,
     ) -> Result<(), AccountError> {
-        let mut tx = self.pool.begin().await?;
+        let mut tx = self.begin_write().await?;
         let name = account_name(&mut tx, id).await?;
         if disabled {
             last_admin_stays(&mut tx, id, &name).await?;

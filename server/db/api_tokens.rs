@@ -37,7 +37,7 @@ impl Db {
         hash: &[u8],
         by: &Author,
     ) -> Result<i64, sqlx::Error> {
-        let mut tx = self.pool.begin().await?;
+        let mut tx = self.begin_write().await?;
         let (id,): (i64,) = sqlx::query_as(
             "INSERT INTO api_tokens (account_id, label, token_hash, created_at)
              VALUES (?, ?, ?, ?) RETURNING id",
@@ -72,7 +72,7 @@ impl Db {
         id: i64,
         by: &Author,
     ) -> Result<bool, sqlx::Error> {
-        let mut tx = self.pool.begin().await?;
+        let mut tx = self.begin_write().await?;
         let label: Option<(String,)> = sqlx::query_as(
             "DELETE FROM api_tokens WHERE id = ? AND account_id = ? RETURNING label",
         )

@@ -35,7 +35,7 @@ impl Db {
         keep: Option<&[u8]>,
         by: &Author,
     ) -> Result<(), AccountError> {
-        let mut tx = self.pool.begin().await?;
+        let mut tx = self.begin_write().await?;
         let name = account_name(&mut tx, id).await?;
         sqlx::query("UPDATE accounts SET password_hash = ? WHERE id = ?")
             .bind(hash)
@@ -74,7 +74,7 @@ impl Db {
         if hash.is_some() && !account.roles.holds(Role::Operator) {
             return Err(AccountError::NotAnOperator(kind));
         }
-        let mut tx = self.pool.begin().await?;
+        let mut tx = self.begin_write().await?;
         sqlx::query("DELETE FROM sign_in_codes WHERE account_id = ? AND kind = ?")
             .bind(id)
             .bind(kind.name())

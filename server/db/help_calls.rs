@@ -62,7 +62,7 @@ impl Db {
         call: &NewHelpCall<'_>,
         messages: impl FnOnce(i64) -> Vec<Outgoing>,
     ) -> Result<i64, sqlx::Error> {
-        let mut tx = self.pool.begin().await?;
+        let mut tx = self.begin_write().await?;
         let (id,): (i64,) = sqlx::query_as(
             "INSERT INTO help_calls (cell_id, run_id, reason, note, raised_at, raised_by)
              VALUES (?, ?, ?, ?, ?, ?) RETURNING id",
@@ -105,7 +105,7 @@ impl Db {
                  WHERE id = ?3 AND resolved_at IS NULL"
             }
         };
-        let mut tx = self.pool.begin().await?;
+        let mut tx = self.begin_write().await?;
         let changed = sqlx::query(sql)
             .bind(at)
             .bind(by)

@@ -44,7 +44,7 @@ impl Db {
     /// Saves a new version of a job (creating the job on its first version) and returns the
     /// version id. The caller has validated the source into `job`.
     pub async fn save_job(&self, source: &str, job: &Job) -> Result<i64, sqlx::Error> {
-        let mut tx = self.pool.begin().await?;
+        let mut tx = self.begin_write().await?;
         sqlx::query("INSERT INTO jobs (name) VALUES (?) ON CONFLICT (name) DO NOTHING")
             .bind(&job.name)
             .execute(&mut *tx)

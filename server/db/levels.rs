@@ -49,7 +49,7 @@ impl Db {
         change: &NewLevelChange,
         audit: Option<&Record>,
     ) -> Result<i64, sqlx::Error> {
-        let mut tx = self.pool.begin().await?;
+        let mut tx = self.begin_write().await?;
         sqlx::query(
             "INSERT INTO operator_levels (operator_id, job_id, level) VALUES (?, ?, ?)
              ON CONFLICT (operator_id, job_id) DO UPDATE SET level = excluded.level",

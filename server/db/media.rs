@@ -41,7 +41,7 @@ impl Db {
             .iter()
             .map(|b| format!("{b:02x}"))
             .collect::<String>();
-        let mut tx = self.pool.begin().await?;
+        let mut tx = self.begin_write().await?;
         sqlx::query(
             "INSERT INTO media (name, content_type, sha256, size, bytes, created_at, created_by)
              VALUES (?, ?, ?, ?, ?, ?, ?)

@@ -114,6 +114,15 @@ impl Db {
         &self.pool
     }
 
+    /// A transaction that writes. It takes SQLite's write lock at its start (`BEGIN
+    /// IMMEDIATE`), waiting its turn behind another writer for the busy timeout. A
+    /// deferred one (sqlx's `begin`) that read first cannot write once another connection
+    /// has committed since its read: SQLite refuses it at once, busy timeout or not, and
+    /// the page that saved failed.
+    async fn begin_write(&self) -> Result<sqlx::Transaction<'static, sqlx::Sqlite>, sqlx::Error> {
+        self.pool.begin_with("BEGIN IMMEDIATE").await
+    }
+
     /// SQLite's own check of the whole file (`PRAGMA integrity_check`): `["ok"]` when the
     /// file is sound, else each problem it found.
     pub async fn integrity_check(&self) -> Result<Vec<String>, sqlx::Error> {

@@ -2,7 +2,7 @@
 //! nothing with their audit rows, listed with how much of them is built, cancelled; whether
 //! a serial was built or is being built; the runs that built a serial, for its trace.
 
-use sqlx::{Acquire, FromRow};
+use sqlx::FromRow;
 
 use super::audit::{self, Action, Author};
 use super::states::VersionStatus;
@@ -78,8 +78,7 @@ impl Db {
         orders: &[NewOrder],
         by: &Author,
     ) -> Result<Result<Vec<i64>, Vec<(usize, String)>>, sqlx::Error> {
-        let mut conn = self.pool.acquire().await?;
-        let mut tx = conn.begin().await?;
+        let mut tx = self.begin_write().await?;
         let mut refused = Vec::new();
         let mut ids = Vec::new();
         for (i, order) in orders.iter().enumerate() {
@@ -204,8 +203,7 @@ impl Db {
         number: &str,
         by: &Author,
     ) -> Result<bool, sqlx::Error> {
-        let mut conn = self.pool.acquire().await?;
-        let mut tx = conn.begin().await?;
+        let mut tx = self.begin_write().await?;
         let done = sqlx::query(
             "UPDATE work_orders SET cancelled_at = ? WHERE id = ? AND cancelled_at IS NULL",
         )

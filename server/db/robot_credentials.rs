@@ -49,7 +49,7 @@ impl Db {
         hash: &[u8],
         by: &Author,
     ) -> Result<bool, sqlx::Error> {
-        let mut tx = self.pool.begin().await?;
+        let mut tx = self.begin_write().await?;
         let done = sqlx::query(
             "UPDATE cell_actors SET token_hash = ?, token_set_at = ?, token = NULL
              WHERE cell_id = ? AND actor = ? AND kind = 'robot'",
@@ -82,7 +82,7 @@ impl Db {
     /// Moves tokens stored in plain text (before the accounts migration) to their hashes;
     /// how many there were. Each robot keeps working with the token it had.
     pub async fn hash_plain_robot_tokens(&self) -> Result<u64, sqlx::Error> {
-        let mut tx = self.pool.begin().await?;
+        let mut tx = self.begin_write().await?;
         let plain: Vec<(i64, String, String)> =
             sqlx::query_as("SELECT cell_id, actor, token FROM cell_actors WHERE token IS NOT NULL")
                 .fetch_all(&mut *tx)

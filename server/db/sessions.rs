@@ -65,7 +65,7 @@ impl Db {
         account: i64,
         station: Option<i64>,
     ) -> Result<(), sqlx::Error> {
-        let mut tx = self.pool.begin().await?;
+        let mut tx = self.begin_write().await?;
         if let Some(station) = station {
             sqlx::query("DELETE FROM sessions WHERE station_id = ?")
                 .bind(station)

@@ -37,7 +37,7 @@ impl Db {
         token_hash: &[u8],
         by: &Author,
     ) -> Result<i64, sqlx::Error> {
-        let mut tx = self.pool.begin().await?;
+        let mut tx = self.begin_write().await?;
         let (id,): (i64,) = sqlx::query_as(
             "INSERT INTO stations (cell_id, token_hash, created_at, enrolled_by)
              VALUES (?, ?, ?, ?) RETURNING id",
@@ -99,7 +99,7 @@ impl Db {
     /// Revokes a station: the device is no station any more, its operator signed out.
     /// Whether there was one.
     pub async fn revoke_station(&self, id: i64, by: &Author) -> Result<bool, sqlx::Error> {
-        let mut tx = self.pool.begin().await?;
+        let mut tx = self.begin_write().await?;
         let row: Option<(i64,)> =
             sqlx::query_as("DELETE FROM stations WHERE id = ? RETURNING cell_id")
                 .bind(id)
@@ -129,7 +129,7 @@ impl Db {
         expires_at: i64,
         by: &Author,
     ) -> Result<(), sqlx::Error> {
-        let mut tx = self.pool.begin().await?;
+        let mut tx = self.begin_write().await?;
         sqlx::query(
             "INSERT INTO station_enrolments (code_hash, cell_id, created_at, expires_at, enrolled_by)
              VALUES (?, ?, ?, ?, ?)",
@@ -167,7 +167,7 @@ impl Db {
         token_hash: &[u8],
     ) -> Result<Option<StationRow>, sqlx::Error> {
         let now = now_ms();
-        let mut tx = self.pool.begin().await?;
+        let mut tx = self.begin_write().await?;
         sqlx::query("DELETE FROM station_enrolments WHERE expires_at <= ?")
             .bind(now)
             .execute(&mut *tx)

@@ -135,7 +135,7 @@ impl Db {
         job: &Job,
         audit: &Record,
     ) -> Result<Option<i64>, sqlx::Error> {
-        let mut tx = self.pool.begin().await?;
+        let mut tx = self.begin_write().await?;
         let created: Option<(i64,)> = sqlx::query_as(
             "INSERT INTO jobs (name) VALUES (?) ON CONFLICT (name) DO NOTHING RETURNING id",
         )
@@ -169,7 +169,7 @@ impl Db {
         source: &str,
         audit: &Record,
     ) -> Result<Saved, sqlx::Error> {
-        let mut tx = self.pool.begin().await?;
+        let mut tx = self.begin_write().await?;
         let working = working(&mut *tx, job_id).await?;
         let Some(working) = working.filter(|w| (w.id, w.revision) == opened) else {
             return Ok(Saved::Conflict);
@@ -225,7 +225,7 @@ impl Db {
         revision: i64,
         audit: &Record,
     ) -> Result<bool, sqlx::Error> {
-        let mut tx = self.pool.begin().await?;
+        let mut tx = self.begin_write().await?;
         let done = sqlx::query(
             "UPDATE job_versions SET status = 'released', released_at = ?
              WHERE id = ? AND revision = ? AND status = 'draft'",
@@ -245,7 +245,7 @@ impl Db {
 
     /// Retires a released version: cells no longer start it (runs on it keep it).
     pub async fn retire(&self, version_id: i64, audit: &Record) -> Result<bool, sqlx::Error> {
-        let mut tx = self.pool.begin().await?;
+        let mut tx = self.begin_write().await?;
         let done = sqlx::query(
             "UPDATE job_versions SET status = 'retired' WHERE id = ? AND status = 'released'",
         )
@@ -291,4 +291,82 @@ async fn keep_revision(
     .execute(&mut *conn)
     .await?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Saved;
+    use crate::core::jobfile;
+    use crate::db::Db;
+    use crate::db::audit::{Action, Author, Record};
+
+    /// Engineers saving the same job at the same moment, each from the revision they read:
+    /// every save is stored or told that someone saved first, none fails, and each stored
+    /// one is a revision of its own.
+    #[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+    async fn saves_at_the_same_moment_are_each_stored_or_told_of_the_conflict_never_failed() {
+        let dir = tempfile::tempdir().expect("a temp dir");
+        let url = format!("sqlite://{}", dir.path().join("t.db").display());
+        let db = Db::open(&url).await.expect("the database opens");
+        let source = include_str!("../../examples/connector-box.toml");
+        let job = jobfile::read(source).expect("the example reads");
+        let author = Author {
+            account: None,
+            name: "Erin Engineer".to_string(),
+        };
+        let audit = Record::new(&author, Action::JobEdited, &job.name);
+        let id = db
+            .create_job(source, &job, &audit)
+            .await
+            .expect("stored")
+            .expect("a new job");
+        let first = db
+            .working_version(id)
+            .await
+            .expect("read")
+            .expect("a draft");
+        let engineers: Vec<_> = (0..8)
+            .map(|engineer| {
+                let (db, audit) = (db.clone(), audit.clone());
+                tokio::spawn(async move {
+                    let mut told = (0, 0, Vec::new());
+                    for edit in 0..20 {
+                        let w = db
+                            .working_version(id)
+                            .await
+                            .expect("read")
+                            .expect("a draft");
+                        let text = format!("{source}\n# engineer {engineer}, edit {edit}\n");
+                        match db.save_draft(id, (w.id, w.revision), &text, &audit).await {
+                            Ok(Saved::Saved { .. }) => told.0 += 1,
+                            Ok(Saved::Conflict) => told.1 += 1,
+                            Err(err) => told.2.push(err.to_string()),
+                        }
+                    }
+                    told
+                })
+            })
+            .collect();
+        let (mut saved, mut conflicts, mut failed) = (0, 0, Vec::new());
+        for engineer in engineers {
+            let (s, c, f) = engineer.await.expect("the engineer's task");
+            saved += s;
+            conflicts += c;
+            failed.extend(f);
+        }
+        assert!(
+            failed.is_empty(),
+            "{} failed: {:?}",
+            failed.len(),
+            &failed[..1]
+        );
+        assert_eq!(saved + conflicts, 160);
+        assert!(saved > 0);
+        let last = db
+            .working_version(id)
+            .await
+            .expect("read")
+            .expect("a draft");
+        assert_eq!(last.revision, first.revision + saved);
+    }
 }

@@ -55,7 +55,7 @@ impl Db {
         policy: Policy,
         audit: &Record,
     ) -> Result<(), sqlx::Error> {
-        let mut tx = self.pool.begin().await?;
+        let mut tx = self.begin_write().await?;
         sqlx::query("UPDATE cells SET name = ?, policy = ? WHERE id = ?")
             .bind(name)
             .bind(policy.name())
@@ -69,7 +69,7 @@ impl Db {
 
     /// Replaces the jobs a cell offers.
     pub async fn set_offered_jobs(&self, cell: i64, jobs: &[i64]) -> Result<(), sqlx::Error> {
-        let mut tx = self.pool.begin().await?;
+        let mut tx = self.begin_write().await?;
         offer(&mut tx, cell, jobs).await?;
         tx.commit().await
     }
@@ -117,7 +117,7 @@ impl Db {
 
     /// Adds a cell; its id.
     pub async fn create_cell(&self, name: &str, audit: &Record) -> Result<i64, sqlx::Error> {
-        let mut tx = self.pool.begin().await?;
+        let mut tx = self.begin_write().await?;
         let (id,): (i64,) = sqlx::query_as("INSERT INTO cells (name) VALUES (?) RETURNING id")
             .bind(name)
             .fetch_one(&mut *tx)
@@ -134,7 +134,7 @@ impl Db {
         (actor, kind, name): (&str, ActorKind, &str),
         audit: &Record,
     ) -> Result<(), sqlx::Error> {
-        let mut tx = self.pool.begin().await?;
+        let mut tx = self.begin_write().await?;
         sqlx::query(
             "INSERT INTO cell_actors (cell_id, actor, kind, name) VALUES (?, ?, ?, ?)
              ON CONFLICT (cell_id, actor) DO UPDATE SET kind = excluded.kind, name = excluded.name",
@@ -155,7 +155,7 @@ impl Db {
         actor: &str,
         audit: &Record,
     ) -> Result<(), sqlx::Error> {
-        let mut tx = self.pool.begin().await?;
+        let mut tx = self.begin_write().await?;
         sqlx::query("DELETE FROM cell_actors WHERE cell_id = ? AND actor = ?")
             .bind(cell)
             .bind(actor)
