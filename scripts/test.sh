@@ -21,6 +21,9 @@ echo "disk free for target/: $(df -h . | awk 'NR == 2 {print $4}')"
 
 # Incremental caches only help rebuilds; a clean run would write them for nothing.
 export CARGO_INCREMENTAL=0
+# A failing test names its file and line; a backtrace of the async helpers would push that
+# message out of the part of the log a reader sees first.
+export RUST_BACKTRACE=0
 
 cargo fmt --all -- --check
 cargo clippy --all-targets --locked -- -D warnings
