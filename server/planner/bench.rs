@@ -190,7 +190,7 @@ pub fn anytime_report(cases: &[Case], seeds: u64, timeouts: &[Duration]) -> Stri
 
 /// A whole `tandem plan` of strongly connected `parts` / `agents` for `step-max`, but the
 /// file read from memory, `runs` times each way, alternating: the text through an
-/// [`Instance`] and its validation (the way before issue 14), and through the borrowed
+/// [`Instance`] and its validation (the way before the view), and through the borrowed
 /// view. Medians in milliseconds, reading alone and in all, and the ratio.
 pub fn reading_report(parts: usize, agents: usize, runs: usize) -> String {
     let Ok(instance) = generate(Family::StronglyConnected, parts, agents, 1) else {
