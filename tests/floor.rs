@@ -13,6 +13,7 @@ use crate::common::logged::{DAY, Goes, HOUR, log_run};
 use crate::common::people::{name_of, session};
 use crate::common::{Socket, TestApp, WAIT, settings, spawn_app, start, ws_request};
 use tandem::auth::role::Role;
+use tandem::db::audit::{Action, AuditQuery, Author, Record};
 use tandem::db::help_calls::{HelpStep, NewHelpCall};
 use tandem::floor::help::HelpReason;
 use tandem::protocol::FromHmi;
@@ -187,6 +188,36 @@ async fn a_call_for_help_reaches_the_board_and_the_station_hears_who_is_coming()
         .post_form(&format!("/board/help/{id}/resolve"), &[])
         .await;
     assert_eq!(gone.status, 400, "a resolved call is not resolved again");
+    // Each step is in the audit trail once, by whom it was taken, refusals not at all.
+    let trail = app
+        .db
+        .audit(&AuditQuery::default(), None)
+        .await
+        .expect("the audit trail");
+    let steps: Vec<_> = trail
+        .iter()
+        .filter(|r| r.action.starts_with("help "))
+        .map(|r| {
+            (
+                r.action.as_str(),
+                r.account_name.as_str(),
+                r.subject.as_str(),
+            )
+        })
+        .collect();
+    let supervisor = name_of(Role::Supervisor);
+    assert_eq!(
+        steps,
+        [
+            ("help resolved", supervisor.as_str(), "cell 1"),
+            ("help acknowledged", supervisor.as_str(), "cell 1"),
+            ("help called", "Nora Novice", "cell 1"),
+        ],
+        "newest first"
+    );
+    let details: Value = serde_json::from_str(&trail[0].details).expect("JSON");
+    assert_eq!(details["call"], id);
+    assert_eq!(details["reason"], "material");
 }
 
 #[tokio::test]
@@ -260,16 +291,25 @@ async fn call_at(app: &TestApp, at: i64, answer_s: i64, resolve_s: i64) {
     };
     let id = app
         .db
-        .raise_help(&call, |_| Vec::new())
+        .raise_help(
+            &call,
+            |_| Vec::new(),
+            |_| Record::new(&Author::command_line(), Action::HelpCalled, "cell 1"),
+        )
         .await
         .expect("raised");
-    for (step, after) in [
-        (HelpStep::Acknowledge, answer_s),
-        (HelpStep::Resolve, resolve_s),
+    let sara = Author {
+        account: None,
+        name: "Sara Supervisor".to_string(),
+    };
+    for (step, action, after) in [
+        (HelpStep::Acknowledge, Action::HelpAcknowledged, answer_s),
+        (HelpStep::Resolve, Action::HelpResolved, resolve_s),
     ] {
+        let supervisor = Record::new(&sara, action, "cell 1");
         let done = app
             .db
-            .help_step(id, step, "Sara Supervisor", at + after * 1000, &[])
+            .help_step(id, step, at + after * 1000, &[], &supervisor)
             .await
             .expect("answered");
         assert!(done);

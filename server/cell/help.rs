@@ -1,11 +1,13 @@
 //! The station's call for help (docs/floor.md): the operator raises it with a reason, a
 //! supervisor acknowledges it (the station shows who is coming) and resolves it. The cell
 //! keeps its one open call so that every screen of the cell shows it; each step is stored,
-//! with its message for the plant's broker, before the screens are told.
+//! with its message for the plant's broker and its row in the audit trail, before the
+//! screens are told.
 
 use super::CellError;
 use super::runtime::Cell;
 use crate::core::scheduler::Status;
+use crate::db::audit::{Action, Author, Record};
 use crate::db::help_calls::{HelpCallRow, HelpStep, NewHelpCall};
 use crate::db::now_ms;
 use crate::floor::help::{self, HelpReason};
@@ -14,7 +16,7 @@ use crate::plant::messages;
 impl Cell {
     pub(super) async fn call_help(
         &mut self,
-        by: String,
+        author: Author,
         reason: HelpReason,
         note: Option<String>,
     ) -> Result<(), CellError> {
@@ -22,6 +24,7 @@ impl Cell {
             return Err(CellError::HelpOpen);
         }
         let note = help::note(note.as_deref()).map_err(CellError::BadHelp)?;
+        let by = author.name.clone();
         let at = now_ms();
         let run = self
             .live
@@ -37,6 +40,7 @@ impl Cell {
             by: &by,
         };
         let topics = self.settings.topics.clone();
+        let audit = |id| self.audit(&author, Action::HelpCalled, id, reason);
         let row = |id| HelpCallRow {
             id,
             cell_id: self.id,
@@ -52,12 +56,16 @@ impl Cell {
         };
         let id = self
             .db
-            .raise_help(&call, |id| {
-                topics
-                    .iter()
-                    .map(|t| messages::help_call(t, "raised", &row(id), at))
-                    .collect()
-            })
+            .raise_help(
+                &call,
+                |id| {
+                    topics
+                        .iter()
+                        .map(|t| messages::help_call(t, "raised", &row(id), at))
+                        .collect()
+                },
+                audit,
+            )
             .await
             .map_err(|err| {
                 tracing::error!(cell = self.id, %err, "a call for help was not stored");
@@ -72,7 +80,7 @@ impl Cell {
         &mut self,
         call: i64,
         step: HelpStep,
-        by: String,
+        author: Author,
     ) -> Result<(), CellError> {
         let mut row = self
             .help
@@ -83,10 +91,12 @@ impl Cell {
             return Err(CellError::BadHelp(format!("{coming} is coming already")));
         }
         let at = now_ms();
-        let kind = match step {
-            HelpStep::Acknowledge => "acknowledged",
-            HelpStep::Resolve => "resolved",
+        let by = author.name.clone();
+        let (kind, action) = match step {
+            HelpStep::Acknowledge => ("acknowledged", Action::HelpAcknowledged),
+            HelpStep::Resolve => ("resolved", Action::HelpResolved),
         };
+        let audit = self.audit(&author, action, call, row.reason);
         if row.acknowledged_at.is_none() {
             row.acknowledged_at = Some(at);
             row.acknowledged_by = Some(by.clone());
@@ -103,7 +113,7 @@ impl Cell {
             .collect();
         let changed = self
             .db
-            .help_step(call, step, &by, at, &messages)
+            .help_step(call, step, at, &messages, &audit)
             .await
             .map_err(|err| {
                 tracing::error!(cell = self.id, call, %err, "a call for help's answer was not stored");
@@ -115,5 +125,14 @@ impl Cell {
         tracing::info!(cell = self.id, call, by = %by, "help call {kind}");
         self.help = (step == HelpStep::Acknowledge).then_some(row);
         Ok(())
+    }
+
+    /// The audit trail's row of a step of call `call` of this cell.
+    fn audit(&self, by: &Author, action: Action, call: i64, reason: HelpReason) -> Record {
+        Record::new(by, action, format!("cell {}", self.id)).with(serde_json::json!({
+            "cell": self.id,
+            "call": call,
+            "reason": reason.name(),
+        }))
     }
 }

@@ -36,6 +36,7 @@ pub(crate) use self::error::CellError;
 use crate::core::expertise::Rule;
 use crate::core::hold::Resume;
 use crate::db::Db;
+use crate::db::audit::Author;
 use crate::db::help_calls::HelpStep;
 use crate::floor::help::HelpReason;
 use crate::plant::messages::Topics;
@@ -97,7 +98,7 @@ pub enum Command {
     },
     /// The operator at the station calls for help (docs/floor.md).
     CallHelp {
-        by: String,
+        by: Author,
         reason: HelpReason,
         note: Option<String>,
         reply: Reply,
@@ -106,7 +107,7 @@ pub enum Command {
     AnswerHelp {
         call: i64,
         step: HelpStep,
-        by: String,
+        by: Author,
         reply: Reply,
     },
     /// A station's connection `conn` asks to be the one that confirms the cell's steps.

@@ -70,10 +70,13 @@ pub enum Action {
     MediaUploaded,
     OrderCreated,
     OrderCancelled,
+    HelpCalled,
+    HelpAcknowledged,
+    HelpResolved,
 }
 
 impl Action {
-    pub const ALL: [Action; 29] = [
+    pub const ALL: [Action; 32] = [
         Action::JobCreated,
         Action::JobImported,
         Action::JobEdited,
@@ -103,6 +106,9 @@ impl Action {
         Action::MediaUploaded,
         Action::OrderCreated,
         Action::OrderCancelled,
+        Action::HelpCalled,
+        Action::HelpAcknowledged,
+        Action::HelpResolved,
     ];
 
     pub fn name(self) -> &'static str {
@@ -136,6 +142,9 @@ impl Action {
             Action::MediaUploaded => "picture or video uploaded",
             Action::OrderCreated => "work order created",
             Action::OrderCancelled => "work order cancelled",
+            Action::HelpCalled => "help called",
+            Action::HelpAcknowledged => "help acknowledged",
+            Action::HelpResolved => "help resolved",
         }
     }
 

@@ -1,11 +1,12 @@
 //! Calls for help from a station (docs/floor.md): raised, acknowledged and resolved, each
 //! step stored with its time and who took it, and with the messages for the plant's broker
-//! in the same transaction (the outbox). A cell has at most one call not yet resolved (a
+//! and the audit trail's row in the same transaction (the outbox). A cell has at most one call not yet resolved (a
 //! unique index): a second raise while one is open is refused by the database too.
 
 use sqlx::FromRow;
 
 use super::Db;
+use super::audit::Record;
 use super::outbox::{self, Outgoing};
 use crate::floor::help::HelpReason;
 
@@ -56,11 +57,13 @@ macro_rules! call_sql {
 }
 
 impl Db {
-    /// Stores a new call with `messages` (made by `messages(id)` once its id is known).
+    /// Stores a new call with `messages` and its audit row (each made from the call's id
+    /// once it is known).
     pub async fn raise_help(
         &self,
         call: &NewHelpCall<'_>,
         messages: impl FnOnce(i64) -> Vec<Outgoing>,
+        audit: impl FnOnce(i64) -> Record,
     ) -> Result<i64, sqlx::Error> {
         let mut tx = self.begin_write().await?;
         let (id,): (i64,) = sqlx::query_as(
@@ -77,20 +80,22 @@ impl Db {
         .await?;
         let messages = messages(id);
         outbox::insert_all(&mut tx, &messages, call.at).await?;
+        audit(id).write(&mut tx).await?;
         tx.commit().await?;
         self.signal_outbox(&messages);
         Ok(id)
     }
 
-    /// Acknowledges or resolves call `id` as `by` at `at`; false when the call is not open
-    /// (resolved already, or no such call) or, to acknowledge, acknowledged already.
+    /// Acknowledges or resolves call `id` at `at`, as the author of `audit` (its row is
+    /// written with the step); false when the call is not open (resolved already, or no
+    /// such call) or, to acknowledge, acknowledged already.
     pub async fn help_step(
         &self,
         id: i64,
         step: HelpStep,
-        by: &str,
         at: i64,
         messages: &[Outgoing],
+        audit: &Record,
     ) -> Result<bool, sqlx::Error> {
         let sql = match step {
             HelpStep::Acknowledge => {
@@ -108,7 +113,7 @@ impl Db {
         let mut tx = self.begin_write().await?;
         let changed = sqlx::query(sql)
             .bind(at)
-            .bind(by)
+            .bind(&audit.by.name)
             .bind(id)
             .execute(&mut *tx)
             .await?
@@ -116,6 +121,7 @@ impl Db {
             == 1;
         if changed {
             outbox::insert_all(&mut tx, messages, at).await?;
+            audit.write(&mut tx).await?;
         }
         tx.commit().await?;
         if changed {

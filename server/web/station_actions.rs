@@ -103,7 +103,7 @@ pub(crate) async fn act(
             .await
         }
         FromHmi::CallHelp { reason, note } => {
-            let by = operator.author.name.clone();
+            let by = operator.author.clone();
             cell.ask(|reply| Command::CallHelp {
                 by,
                 reason,

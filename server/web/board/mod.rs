@@ -86,7 +86,7 @@ async fn answer(
         .cells
         .get(row.cell_id)
         .ok_or_else(|| WebError::NotFound(format!("There is no cell {}.", row.cell_id)))?;
-    let by = person.0.name.clone();
+    let by = person.author();
     cell.ask(|reply| Command::AnswerHelp {
         call,
         step,
